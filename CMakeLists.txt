@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.25)
+project(swarmtune VERSION 0.1 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SWARMTUNE_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+option(SWARMTUNE_WERROR "Treat warnings as errors" OFF)
+option(SWARMTUNE_BENCHMARKS "Build the Google Benchmark programs" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(TBB REQUIRED)
+find_package(NLopt REQUIRED)
+find_package(GTest REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+if(SWARMTUNE_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()
+
+# Warnings and sanitizers for our own targets only (no directory-wide flags).
+function(swarmtune_defaults target)
+  target_compile_features(${target} PUBLIC cxx_std_20)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wconversion -Wshadow)
+  if(SWARMTUNE_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+  if(SWARMTUNE_SANITIZE)
+    target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer)
+    target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+  endif()
+endfunction()
+
+add_subdirectory(sim)
+add_subdirectory(fitness)
+add_subdirectory(ga)
+add_subdirectory(experiments)
+
+enable_testing()
+add_subdirectory(tests)

@@ -1,0 +1,13 @@
+#pragma once
+// One function per subcommand: each adds itself to the app and runs from its callback.
+// A command throws on bad input; main() turns the exception into one line and exit code 2.
+
+#include <CLI/CLI.hpp>
+
+namespace swarmtune::cli {
+
+void add_simulate(CLI::App& app);
+void add_calibrate(CLI::App& app);
+void add_evaluate(CLI::App& app);
+
+}  // namespace swarmtune::cli

@@ -1,0 +1,32 @@
+#pragma once
+// Collective choice on an occupancy trace (DESIGN.md): an episode is a maximal run of samples in
+// which one resource holds more than `quorum` × N robots; the trial's choice is its longest
+// episode (ties: the earliest), s its start, d its duration.
+
+#include <vector>
+
+#include "sim/trace.h"
+
+namespace swarmtune::fitness {
+
+enum class EpisodeRule { longest, first, last };
+
+struct ChoiceRule {
+  double quorum = 0.5;                       // fraction of N, strictly exceeded
+  EpisodeRule episode = EpisodeRule::longest;
+};
+
+struct TrialRecord {
+  int chosen = -1;                           // resource index, -1 = no choice
+  double start = 0.0;                        // s
+  double duration = 0.0;                     // s
+  double run_duration = 0.0;                 // s, the trial's T
+  bool target = false;                       // chosen == trace.target
+  std::vector<double> final_counts;          // outside, r0, r1, ... at the last sample
+};
+
+TrialRecord detect_choice(const sim::OccupancyTrace& trace, const ChoiceRule& rule);
+
+void validate(const ChoiceRule& rule);       // throws std::invalid_argument naming the field
+
+}  // namespace swarmtune::fitness

@@ -1,0 +1,36 @@
+#pragma once
+// An evaluation protocol: scenario variants, each with a trial count, and the choice rule.
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "fitness/choice.h"
+#include "sim/scenario.h"
+
+namespace swarmtune::fitness {
+
+struct Variant {
+  std::string name;
+  sim::Scenario scenario;
+  int trials = 50;
+};
+
+struct Protocol {
+  std::string name = "paper";
+  std::vector<Variant> variants;
+  ChoiceRule choice;
+  bool common_random_numbers = true;   // all genotypes of one generation see the same trials
+};
+
+// The paper's: 10 robots, target 0.25 m; 50 trials with a 0.3 m resource, 50 with a 0.2 m one.
+Protocol paper_protocol();
+Protocol parse_protocol(std::string_view toml_text, const std::string& source);
+Protocol load_protocol(const std::string& path);
+std::string protocol_to_toml(const Protocol& protocol);
+void validate(const Protocol& protocol);
+// Every variant's trial count set to `trials` (> 0).
+void override_trials(Protocol& protocol, int trials);
+int total_trials(const Protocol& protocol);
+
+}  // namespace swarmtune::fitness

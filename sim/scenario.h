@@ -1,0 +1,88 @@
+#pragma once
+// A scenario: everything fixed about one simulated experiment. Plain value structs with the
+// defaults of ../shared/DESIGN.md; validate() checks them once at the edge, the core trusts them.
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace swarmtune::sim {
+
+struct Resource {
+  double radius = 0.25;                  // m
+  std::optional<double> x, y;            // m, arena frame; both absent = seeded random placement
+  bool target = false;
+  double appears_at = 0.0;               // s; Figure 5 adds the target at 300 s
+};
+
+struct RobotParams {                     // the e-puck
+  double body_radius = 0.035;            // m
+  double wheel_base = 0.053;             // m, distance between the wheels
+  double max_wheel_speed = 0.129;        // m/s
+  double cruise_speed = 0.1;             // m/s, forward and on-the-spot wheel speed
+};
+
+struct SensorParams {
+  // Sampled IR proximity response: distance from the sensor (on the body edge) to the obstacle's
+  // surface, metres → raw reading, linearly interpolated; zero beyond the last distance.
+  // Shape of the e-puck's calibration curves (readings fade within a few cm), not a fit.
+  std::vector<double> ir_distance = {0.0, 0.005, 0.01, 0.015, 0.02, 0.03, 0.04, 0.05, 0.06};
+  std::vector<double> ir_reading = {3700, 2600, 1700, 1100, 700, 300, 120, 40, 0};
+  double ir_noise = 0.1;                 // relative Gaussian noise (σ as a fraction of the reading)
+  double ir_aperture_deg = 60.0;         // half-angle of a sensor's cone, degrees
+  double ir_threshold = 300.0;           // reading that triggers avoidance (≈ 3 cm without noise)
+  double ground_offset = 0.03;           // m ahead of the centre: the ground sensor
+};
+
+enum class DensityMode { events_max, fixed_reference };
+
+struct ControllerParams {
+  double theta = 1.0;                    // Q = θ / (1 + ρ D²), per decision
+  double rho = 600.0;
+  double decision_period = 30.0;         // s, also the collision-count window
+  double mean_run_duration = 5.0;        // s, random walk straight runs (exponential)
+  double avoid_duration = 1.0;           // s, one obstacle-avoidance manoeuvre
+  double back_timeout = 5.0;             // s, BackToResource gives up after this
+  DensityMode density = DensityMode::events_max;
+  double c_ref = 10.0;                   // events per window giving D = 1 in fixed_reference mode
+};
+
+enum class Placement { outside_resources, anywhere };
+
+struct Scenario {
+  std::string name = "scenario";
+  int robots = 10;
+  double arena_radius = 1.0;             // m
+  double duration = 3600.0;              // s
+  double control_step = 0.1;             // s, 10 Hz control and integration
+  double sample_period = 1.0;            // s, occupancy trace
+  double placement_gap = 0.07;           // m, least free gap between randomly placed resources
+  Placement initial_placement = Placement::outside_resources;
+  std::vector<Resource> resources;
+  RobotParams robot;
+  SensorParams sensors;
+  ControllerParams controller;
+
+  int target_index() const {             // -1 if none is flagged
+    for (std::size_t i = 0; i < resources.size(); ++i)
+      if (resources[i].target) return static_cast<int>(i);
+    return -1;
+  }
+};
+
+// Throws std::invalid_argument naming the field, the value and what is allowed.
+void validate(const Scenario& scenario);
+
+// TOML in, validated Scenario out. `source` names the file in error messages.
+Scenario parse_scenario(std::string_view toml_text, const std::string& source);
+Scenario load_scenario(const std::string& path);
+// The resolved scenario with every default written out, as TOML.
+std::string scenario_to_toml(const Scenario& scenario);
+
+// Figure 4A: target 0.25 m + large 0.45 m, 10 robots, 1 m arena, 3600 s, θ = 1, ρ = 600.
+Scenario figure4a_scenario();
+
+}  // namespace swarmtune::sim

@@ -1,0 +1,31 @@
+include(GoogleTest)
+
+function(swarmtune_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE swarmtune::sim swarmtune::fitness swarmtune::ga
+    GTest::gtest GTest::gtest_main)
+  swarmtune_defaults(${name})
+  target_compile_definitions(${name} PRIVATE SWARMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    SWARMTUNE_BINARY="$<TARGET_FILE:swarmtune>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+swarmtune_test(sim_tests
+  sim/kinematics_test.cpp
+  sim/world_test.cpp
+  sim/sensors_test.cpp
+  sim/controller_test.cpp
+  sim/scenario_test.cpp
+)
+swarmtune_test(fitness_tests
+  fitness/choice_test.cpp
+  fitness/fitness_test.cpp
+  fitness/protocol_test.cpp
+  fitness/evaluator_test.cpp
+)
+swarmtune_test(cli_tests cli_test.cpp)
+add_dependencies(cli_tests swarmtune)
+
+if(SWARMTUNE_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
