@@ -7,6 +7,7 @@ add_library(swarmtune_sim
   calibrate.cpp
   render.cpp
 )
+add_subdirectory(model)
 add_library(swarmtune::sim ALIAS swarmtune_sim)
 target_include_directories(swarmtune_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(swarmtune_sim PUBLIC Eigen3::Eigen PRIVATE tomlplusplus::tomlplusplus fmt::fmt)
