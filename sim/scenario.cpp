@@ -1,1 +1,422 @@
-// placeholder: being written
+#include "sim/scenario.h"
+
+#include <cmath>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <toml++/toml.h>
+
+#include "sim/io.h"
+
+namespace swarmtune::sim {
+namespace {
+
+[[noreturn]] void fail(const std::string& field, const std::string& value, const std::string& allowed) {
+  throw std::invalid_argument(fmt::format("{} = {}: {}", field, value, allowed));
+}
+
+std::string num(double v) { return fmt::format("{}", v); }
+
+void require_finite(const std::string& field, double v) {
+  if (!std::isfinite(v)) fail(field, num(v), "must be a finite number");
+}
+void require_positive(const std::string& field, double v) {
+  require_finite(field, v);
+  if (!(v > 0.0)) fail(field, num(v), "must be > 0");
+}
+void require_non_negative(const std::string& field, double v) {
+  require_finite(field, v);
+  if (v < 0.0) fail(field, num(v), "must be >= 0");
+}
+void require_range(const std::string& field, double v, double lo, double hi) {
+  require_finite(field, v);
+  if (v < lo || v > hi) fail(field, num(v), fmt::format("must be in [{}, {}]", lo, hi));
+}
+
+// Most robots that random sequential placement fills without stalling: robot discs may cover at
+// most this share of the disc their centres can reach (the 2-D random-packing limit is ≈ 0.547).
+constexpr double kMaxCoverage = 0.35;
+
+const char* to_string(DensityMode mode) {
+  return mode == DensityMode::events_max ? "events_max" : "fixed_reference";
+}
+const char* to_string(Placement p) {
+  return p == Placement::outside_resources ? "outside_resources" : "anywhere";
+}
+
+// ---- TOML reading: every key consumed is checked off; any left over is unknown. ----
+
+class TableReader {
+ public:
+  TableReader(const toml::table& table, std::string prefix) : table_(table), prefix_(std::move(prefix)) {}
+
+  std::string field(std::string_view key) const {
+    return prefix_.empty() ? std::string(key) : prefix_ + "." + std::string(key);
+  }
+
+  const toml::node* take(std::string_view key) {
+    seen_.insert(std::string(key));
+    return table_.get(key);
+  }
+
+  void number(std::string_view key, double& out) {
+    const toml::node* node = take(key);
+    if (!node) return;
+    if (auto v = node->value<double>(); v && (node->is_floating_point() || node->is_integer())) {
+      out = *v;
+      return;
+    }
+    fail(field(key), describe(*node), "must be a number");
+  }
+
+  void optional_number(std::string_view key, std::optional<double>& out) {
+    if (!table_.contains(key)) {
+      take(key);
+      return;
+    }
+    double v = 0.0;
+    number(key, v);
+    out = v;
+  }
+
+  void integer(std::string_view key, int& out) {
+    const toml::node* node = take(key);
+    if (!node) return;
+    if (node->is_integer()) {
+      const auto v = *node->value<std::int64_t>();
+      if (v < -1'000'000'000 || v > 1'000'000'000) fail(field(key), std::to_string(v), "out of range");
+      out = static_cast<int>(v);
+      return;
+    }
+    if (node->is_floating_point()) {
+      const double v = *node->value<double>();
+      fail(field(key), num(v), "must be a whole number");
+    }
+    fail(field(key), describe(*node), "must be a whole number");
+  }
+
+  void boolean(std::string_view key, bool& out) {
+    const toml::node* node = take(key);
+    if (!node) return;
+    if (!node->is_boolean()) fail(field(key), describe(*node), "must be true or false");
+    out = *node->value<bool>();
+  }
+
+  void string(std::string_view key, std::string& out) {
+    const toml::node* node = take(key);
+    if (!node) return;
+    if (!node->is_string()) fail(field(key), describe(*node), "must be a string");
+    out = *node->value<std::string>();
+  }
+
+  void number_array(std::string_view key, std::vector<double>& out) {
+    const toml::node* node = take(key);
+    if (!node) return;
+    const toml::array* array = node->as_array();
+    if (!array) fail(field(key), describe(*node), "must be an array of numbers");
+    out.clear();
+    for (std::size_t i = 0; i < array->size(); ++i) {
+      const toml::node& item = *array->get(i);
+      auto v = item.value<double>();
+      if (!v || !(item.is_floating_point() || item.is_integer()))
+        fail(fmt::format("{}[{}]", field(key), i), describe(item), "must be a number");
+      out.push_back(*v);
+    }
+  }
+
+  const toml::table* subtable(std::string_view key) {
+    const toml::node* node = take(key);
+    if (!node) return nullptr;
+    if (!node->is_table()) fail(field(key), describe(*node), "must be a table");
+    return node->as_table();
+  }
+
+  void reject_unknown() const {
+    for (const auto& [key, node] : table_) {
+      if (!seen_.contains(std::string(key.str())))
+        fail(field(key.str()), describe(node), "unknown key");
+    }
+  }
+
+  static std::string describe(const toml::node& node) {
+    if (node.is_table()) return "(a table)";
+    if (node.is_array()) return "(an array)";
+    std::ostringstream os;
+    node.visit([&os](const auto& v) {
+      if constexpr (toml::is_string<decltype(v)>)
+        os << '"' << v.get() << '"';
+      else if constexpr (toml::is_value<decltype(v)>)
+        os << v.get();
+    });
+    return os.str();
+  }
+
+ private:
+  const toml::table& table_;
+  std::string prefix_;
+  std::set<std::string> seen_;
+};
+
+Scenario from_table(const toml::table& root) {
+  Scenario s;
+  TableReader top(root, "");
+  top.string("name", s.name);
+  top.integer("robots", s.robots);
+  top.number("arena_radius", s.arena_radius);
+  top.number("duration", s.duration);
+  top.number("control_step", s.control_step);
+  top.number("sample_period", s.sample_period);
+  top.number("placement_gap", s.placement_gap);
+  std::string placement = to_string(s.initial_placement);
+  top.string("initial_placement", placement);
+  if (placement == "outside_resources")
+    s.initial_placement = Placement::outside_resources;
+  else if (placement == "anywhere")
+    s.initial_placement = Placement::anywhere;
+  else
+    fail("initial_placement", "\"" + placement + "\"", "must be \"outside_resources\" or \"anywhere\"");
+
+  if (const toml::node* node = top.take("resources")) {
+    const toml::array* array = node->as_array();
+    if (!array) fail("resources", TableReader::describe(*node), "must be an array of tables ([[resources]])");
+    for (std::size_t i = 0; i < array->size(); ++i) {
+      const toml::table* t = array->get(i)->as_table();
+      const std::string prefix = fmt::format("resources[{}]", i);
+      if (!t) fail(prefix, TableReader::describe(*array->get(i)), "must be a table");
+      TableReader r(*t, prefix);
+      Resource res;
+      r.number("radius", res.radius);
+      r.optional_number("x", res.x);
+      r.optional_number("y", res.y);
+      r.boolean("target", res.target);
+      r.number("appears_at", res.appears_at);
+      r.reject_unknown();
+      s.resources.push_back(res);
+    }
+  }
+
+  if (const toml::table* t = top.subtable("controller")) {
+    TableReader c(*t, "controller");
+    c.number("theta", s.controller.theta);
+    c.number("rho", s.controller.rho);
+    c.number("decision_period", s.controller.decision_period);
+    c.number("mean_run_duration", s.controller.mean_run_duration);
+    c.number("avoid_duration", s.controller.avoid_duration);
+    c.number("back_timeout", s.controller.back_timeout);
+    std::string density = to_string(s.controller.density);
+    c.string("density", density);
+    if (density == "events_max")
+      s.controller.density = DensityMode::events_max;
+    else if (density == "fixed_reference")
+      s.controller.density = DensityMode::fixed_reference;
+    else
+      fail("controller.density", "\"" + density + "\"", "must be \"events_max\" or \"fixed_reference\"");
+    c.number("c_ref", s.controller.c_ref);
+    c.reject_unknown();
+  }
+  if (const toml::table* t = top.subtable("robot")) {
+    TableReader r(*t, "robot");
+    r.number("body_radius", s.robot.body_radius);
+    r.number("wheel_base", s.robot.wheel_base);
+    r.number("max_wheel_speed", s.robot.max_wheel_speed);
+    r.number("cruise_speed", s.robot.cruise_speed);
+    r.reject_unknown();
+  }
+  if (const toml::table* t = top.subtable("sensors")) {
+    TableReader r(*t, "sensors");
+    r.number_array("ir_distance", s.sensors.ir_distance);
+    r.number_array("ir_reading", s.sensors.ir_reading);
+    r.number("ir_noise", s.sensors.ir_noise);
+    r.number("ir_aperture_deg", s.sensors.ir_aperture_deg);
+    r.number("ir_threshold", s.sensors.ir_threshold);
+    r.number("ground_offset", s.sensors.ground_offset);
+    r.reject_unknown();
+  }
+  top.reject_unknown();
+  return s;
+}
+
+}  // namespace
+
+void validate(const Scenario& s) {
+  if (s.robots < 1) fail("robots", std::to_string(s.robots), "must be >= 1");
+  require_positive("arena_radius", s.arena_radius);
+  require_positive("duration", s.duration);
+  require_range("control_step", s.control_step, 1e-4, 1.0);
+  if (!(s.control_step > 0.0)) fail("control_step", num(s.control_step), "must be > 0");
+  require_positive("sample_period", s.sample_period);
+  if (s.sample_period < s.control_step)
+    fail("sample_period", num(s.sample_period), fmt::format("must be >= control_step ({})", s.control_step));
+  require_non_negative("placement_gap", s.placement_gap);
+
+  const RobotParams& rb = s.robot;
+  require_positive("robot.body_radius", rb.body_radius);
+  require_positive("robot.wheel_base", rb.wheel_base);
+  if (rb.wheel_base > 2.0 * rb.body_radius)
+    fail("robot.wheel_base", num(rb.wheel_base), fmt::format("must be <= the body diameter ({})", 2.0 * rb.body_radius));
+  require_positive("robot.max_wheel_speed", rb.max_wheel_speed);
+  require_positive("robot.cruise_speed", rb.cruise_speed);
+  if (rb.cruise_speed > rb.max_wheel_speed)
+    fail("robot.cruise_speed", num(rb.cruise_speed), fmt::format("must be <= robot.max_wheel_speed ({})", rb.max_wheel_speed));
+  if (rb.body_radius >= s.arena_radius)
+    fail("robot.body_radius", num(rb.body_radius), fmt::format("must be < arena_radius ({})", s.arena_radius));
+
+  // Robots that fit: their discs may cover at most kMaxCoverage of the disc their centres reach.
+  const double reach = s.arena_radius - rb.body_radius;
+  const int fit = static_cast<int>(std::floor(kMaxCoverage * reach * reach / (rb.body_radius * rb.body_radius)));
+  if (s.robots > fit)
+    fail("robots", std::to_string(s.robots),
+         fmt::format("more robots than fit: at most {} robots of body_radius {} m in arena_radius {} m", fit,
+                     rb.body_radius, s.arena_radius));
+
+  int targets = 0;
+  for (std::size_t i = 0; i < s.resources.size(); ++i) {
+    const Resource& r = s.resources[i];
+    const std::string p = fmt::format("resources[{}]", i);
+    require_positive(p + ".radius", r.radius);
+    if (r.radius >= s.arena_radius)
+      fail(p + ".radius", num(r.radius), fmt::format("must be < arena_radius ({})", s.arena_radius));
+    require_non_negative(p + ".appears_at", r.appears_at);
+    if (r.x.has_value() != r.y.has_value())
+      fail(p + (r.x ? ".y" : ".x"), "(missing)", "give both x and y, or neither for random placement");
+    if (r.x) {
+      require_finite(p + ".x", *r.x);
+      require_finite(p + ".y", *r.y);
+      const double reach_r = std::hypot(*r.x, *r.y) + r.radius;
+      if (reach_r > s.arena_radius + 1e-12)
+        fail(p, fmt::format("(x {}, y {}, radius {})", *r.x, *r.y, r.radius),
+             fmt::format("resource outside the arena: must lie fully inside arena_radius {}", s.arena_radius));
+      for (std::size_t j = 0; j < i; ++j) {
+        const Resource& o = s.resources[j];
+        if (!o.x) continue;
+        if (std::hypot(*r.x - *o.x, *r.y - *o.y) < r.radius + o.radius)
+          fail(p, fmt::format("(x {}, y {}, radius {})", *r.x, *r.y, r.radius),
+               fmt::format("overlaps resources[{}]: resources must not overlap", j));
+      }
+    }
+    if (r.target) ++targets;
+  }
+  if (targets > 1) fail("resources.target", std::to_string(targets) + " targets", "at most one resource may be the target");
+  // Random placement must be possible at all: the resources' discs (with the gap) must fit.
+  double area = 0.0;
+  for (const Resource& r : s.resources) area += (r.radius + s.placement_gap) * (r.radius + s.placement_gap);
+  if (area > 0.6 * s.arena_radius * s.arena_radius)
+    fail("resources", fmt::format("(total radius² {:.3g} m²)", area),
+         fmt::format("resources too large to place without overlap in arena_radius {}", s.arena_radius));
+
+  const ControllerParams& c = s.controller;
+  require_range("controller.theta", c.theta, 0.0, 1.0);
+  require_non_negative("controller.rho", c.rho);
+  require_positive("controller.decision_period", c.decision_period);
+  if (c.decision_period < s.control_step)
+    fail("controller.decision_period", num(c.decision_period), fmt::format("must be >= control_step ({})", s.control_step));
+  require_positive("controller.mean_run_duration", c.mean_run_duration);
+  require_positive("controller.avoid_duration", c.avoid_duration);
+  if (c.avoid_duration > c.decision_period)
+    fail("controller.avoid_duration", num(c.avoid_duration),
+         fmt::format("must be <= controller.decision_period ({})", c.decision_period));
+  require_positive("controller.back_timeout", c.back_timeout);
+  require_positive("controller.c_ref", c.c_ref);
+
+  const SensorParams& sn = s.sensors;
+  if (sn.ir_distance.size() < 2)
+    fail("sensors.ir_distance", fmt::format("({} values)", sn.ir_distance.size()), "needs at least 2 samples");
+  if (sn.ir_reading.size() != sn.ir_distance.size())
+    fail("sensors.ir_reading", fmt::format("({} values)", sn.ir_reading.size()),
+         fmt::format("must have as many values as sensors.ir_distance ({})", sn.ir_distance.size()));
+  for (std::size_t i = 0; i < sn.ir_distance.size(); ++i) {
+    require_non_negative(fmt::format("sensors.ir_distance[{}]", i), sn.ir_distance[i]);
+    require_non_negative(fmt::format("sensors.ir_reading[{}]", i), sn.ir_reading[i]);
+    if (i > 0 && !(sn.ir_distance[i] > sn.ir_distance[i - 1]))
+      fail(fmt::format("sensors.ir_distance[{}]", i), num(sn.ir_distance[i]), "distances must increase strictly");
+  }
+  if (sn.ir_distance.front() != 0.0)
+    fail("sensors.ir_distance[0]", num(sn.ir_distance.front()), "must be 0 (contact)");
+  require_non_negative("sensors.ir_noise", sn.ir_noise);
+  require_range("sensors.ir_aperture_deg", sn.ir_aperture_deg, 1.0, 90.0);
+  require_positive("sensors.ir_threshold", sn.ir_threshold);
+  require_range("sensors.ground_offset", sn.ground_offset, 0.0, rb.body_radius);
+}
+
+Scenario parse_scenario(std::string_view toml_text, const std::string& source) {
+  toml::table root;
+  try {
+    root = toml::parse(toml_text, source);
+  } catch (const toml::parse_error& e) {
+    const auto& where = e.source().begin;
+    throw std::invalid_argument(fmt::format("scenario '{}': line {}, column {}: {}", source, where.line, where.column,
+                                            std::string(e.description())));
+  }
+  try {
+    Scenario s = from_table(root);
+    validate(s);
+    return s;
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(fmt::format("scenario '{}': {}", source, e.what()));
+  }
+}
+
+Scenario load_scenario(const std::string& path) {
+  std::string text;
+  try {
+    text = read_file(path);
+  } catch (const std::exception& e) {
+    throw std::invalid_argument(fmt::format("scenario file '{}' cannot be read (does it exist?)", path));
+  }
+  return parse_scenario(text, path);
+}
+
+std::string scenario_to_toml(const Scenario& s) {
+  // Written by hand rather than through toml++ so the key order matches DESIGN.md's example and
+  // every number round-trips ({} prints the shortest representation that reads back exactly).
+  std::string out;
+  out += fmt::format("name = \"{}\"\n", s.name);
+  out += fmt::format("robots = {}\n", s.robots);
+  out += fmt::format("arena_radius = {}        # m\n", s.arena_radius);
+  out += fmt::format("duration = {}            # s\n", s.duration);
+  out += fmt::format("control_step = {}        # s\n", s.control_step);
+  out += fmt::format("sample_period = {}       # s, occupancy trace\n", s.sample_period);
+  out += fmt::format("placement_gap = {}       # m, least gap between randomly placed resources\n", s.placement_gap);
+  out += fmt::format("initial_placement = \"{}\"\n", to_string(s.initial_placement));
+  for (const Resource& r : s.resources) {
+    out += "\n[[resources]]\n";
+    out += fmt::format("radius = {}\n", r.radius);
+    if (r.x) out += fmt::format("x = {}\ny = {}\n", *r.x, *r.y);
+    out += fmt::format("target = {}\n", r.target);
+    out += fmt::format("appears_at = {}\n", r.appears_at);
+  }
+  const ControllerParams& c = s.controller;
+  out += "\n[controller]\n";
+  out += fmt::format("theta = {}\nrho = {}\ndecision_period = {}\nmean_run_duration = {}\n", c.theta, c.rho,
+                     c.decision_period, c.mean_run_duration);
+  out += fmt::format("avoid_duration = {}\nback_timeout = {}\ndensity = \"{}\"\nc_ref = {}\n", c.avoid_duration,
+                     c.back_timeout, to_string(c.density), c.c_ref);
+  const RobotParams& r = s.robot;
+  out += "\n[robot]\n";
+  out += fmt::format("body_radius = {}\nwheel_base = {}\nmax_wheel_speed = {}\ncruise_speed = {}\n", r.body_radius,
+                     r.wheel_base, r.max_wheel_speed, r.cruise_speed);
+  const SensorParams& sn = s.sensors;
+  out += "\n[sensors]\n";
+  out += fmt::format("ir_distance = [{}]\n", fmt::join(sn.ir_distance, ", "));
+  out += fmt::format("ir_reading = [{}]\n", fmt::join(sn.ir_reading, ", "));
+  out += fmt::format("ir_noise = {}\nir_aperture_deg = {}\nir_threshold = {}\nground_offset = {}\n", sn.ir_noise,
+                     sn.ir_aperture_deg, sn.ir_threshold, sn.ground_offset);
+  return out;
+}
+
+Scenario figure4a_scenario() {
+  Scenario s;
+  s.name = "fig4a";
+  Resource target;
+  target.radius = 0.25;
+  target.target = true;
+  Resource large;
+  large.radius = 0.45;
+  s.resources = {target, large};
+  return s;
+}
+
+}  // namespace swarmtune::sim
