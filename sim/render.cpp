@@ -1,1 +1,1 @@
-// placeholder: being written
+#include "sim/world.h"

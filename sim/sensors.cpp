@@ -1,1 +1,85 @@
-// placeholder: being written
+#include "sim/sensors.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace swarmtune::sim {
+
+double interpolate_response(const SensorParams& p, double distance) {
+  const auto& d = p.ir_distance;
+  const auto& r = p.ir_reading;
+  if (distance <= d.front()) return r.front();
+  if (distance >= d.back()) return r.back();
+  const auto hi = static_cast<std::size_t>(std::upper_bound(d.begin(), d.end(), distance) - d.begin());
+  const std::size_t lo = hi - 1;
+  const double f = (distance - d[lo]) / (d[hi] - d[lo]);
+  return r[lo] + f * (r[hi] - r[lo]);
+}
+
+IrResponse::IrResponse(const SensorParams& params) {
+  constexpr double step = 0.0005;  // m; the e-puck tables are sampled at ≥ 5 mm
+  range_ = params.ir_distance.back();
+  const auto n = static_cast<std::size_t>(std::ceil(range_ / step)) + 2;
+  table_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) table_[i] = interpolate_response(params, static_cast<double>(i) * step);
+  inv_step_ = 1.0 / step;
+  // Beyond the last sample the response is its last value; a reading that is not 0 there
+  // would never fade, so `range_` is where the table reaches its last sample.
+}
+
+SensorGeometry::SensorGeometry(const Scenario& scenario)
+    : body_radius(scenario.robot.body_radius),
+      arena_radius(scenario.arena_radius),
+      cos_aperture(std::cos(scenario.sensors.ir_aperture_deg * std::numbers::pi / 180.0)),
+      aperture(scenario.sensors.ir_aperture_deg * std::numbers::pi / 180.0),
+      noise(scenario.sensors.ir_noise) {
+  for (std::size_t k = 0; k < kProximitySensors; ++k) {
+    const double b = kSensorBearingDeg[k] * std::numbers::pi / 180.0;
+    cb[k] = std::cos(b);
+    sb[k] = std::sin(b);
+  }
+}
+
+void read_proximity(const SensorGeometry& g, const IrResponse& response, double x, double y, double c, double s,
+                    const double* ox, const double* oy, int count, Rng* noise_rng, ProximityReadings& out) {
+  const double r = g.body_radius;
+  const double reach = response.range();
+  for (std::size_t k = 0; k < kProximitySensors; ++k) {
+    // Sensor axis in the world frame, and the sensor's position on the body edge.
+    const double ux = c * g.cb[k] - s * g.sb[k];
+    const double uy = s * g.cb[k] + c * g.sb[k];
+    const double px = x + r * ux;
+    const double py = y + r * uy;
+
+    double from_robots = 0.0;
+    for (int j = 0; j < count; ++j) {
+      const double wx = ox[j] - px;
+      const double wy = oy[j] - py;
+      const double dist2 = wx * wx + wy * wy;
+      const double far = reach + r;
+      if (dist2 >= far * far) continue;
+      const double dist = std::sqrt(dist2);
+      const double along = wx * ux + wy * uy;          // = dist · cos α
+      if (along <= dist * g.cos_aperture) continue;      // outside the cone
+      from_robots += response(dist - r) * aperture_factor(along / dist, g.cos_aperture);
+    }
+
+    // The wall along the axis: |p + t·u| = R, the positive root (p is inside the arena).
+    double from_wall = 0.0;
+    const double pu = px * ux + py * uy;
+    const double pp = px * px + py * py;
+    const double disc = pu * pu - (pp - g.arena_radius * g.arena_radius);
+    const double t = -pu + std::sqrt(std::max(0.0, disc));
+    if (t < reach) from_wall = response(t);
+
+    if (noise_rng && g.noise > 0.0) {
+      if (from_robots > 0.0) from_robots = std::max(0.0, from_robots * (1.0 + g.noise * noise_rng->normal()));
+      if (from_wall > 0.0) from_wall = std::max(0.0, from_wall * (1.0 + g.noise * noise_rng->normal()));
+    }
+    out.robots[k] = from_robots;
+    out.wall[k] = from_wall;
+  }
+}
+
+}  // namespace swarmtune::sim

@@ -1,1 +1,505 @@
-// placeholder: being written
+#include "sim/world.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "sim/engine.h"
+#include "sim/kinematics.h"
+
+namespace swarmtune::sim {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+long to_steps(double seconds, double dt) { return std::lround(seconds / dt); }
+
+// Front sensors (17°, 50°, 310°, 343°): the ones that see what a forward run would hit.
+constexpr int kFrontLeft0 = 0, kFrontLeft1 = 1, kFrontRight1 = 6, kFrontRight0 = 7;
+
+void start_rotation(Swarm& w, std::size_t i, Motion motion, double angle, int steps) {
+  // `angle` signed (counter-clockwise positive), spread evenly over `steps` control steps.
+  const double per_step = angle / steps;
+  w.motion[i] = motion;
+  w.motion_left[i] = steps;
+  w.rc[i] = std::cos(per_step);
+  w.rs[i] = std::sin(per_step);
+}
+
+void start_run(const World& world, Swarm& w, std::size_t i, Rng& rng) {
+  // A straight run of exponentially distributed length; renormalise the heading, which drifts
+  // by rounding during turns.
+  const double norm = 1.0 / std::sqrt(w.c[i] * w.c[i] + w.s[i] * w.s[i]);
+  w.c[i] *= norm;
+  w.s[i] *= norm;
+  w.motion[i] = Motion::forward;
+  const long steps = std::max(1L, to_steps(rng.exponential(world.scenario.controller.mean_run_duration), world.dt));
+  w.motion_left[i] = static_cast<std::int32_t>(std::min(steps, 1L << 30));
+  w.rc[i] = 1.0;
+  w.rs[i] = 0.0;
+}
+
+void start_turn(const World& world, Swarm& w, std::size_t i, Rng& rng) {
+  // Random-walk turn on the spot: angle uniform in (−π, π] at the cruise spin rate.
+  const double angle = kPi * (2.0 * rng.uniform() - 1.0);
+  const int steps = std::max(1, static_cast<int>(std::ceil(std::fabs(angle) / (world.spin_rate * world.dt))));
+  start_rotation(w, i, Motion::turn, angle, steps);
+}
+
+void start_u_turn(const World& world, Swarm& w, std::size_t i, Rng& rng) {
+  const double sign = rng.uniform() < 0.5 ? -1.0 : 1.0;
+  const int steps = std::max(1, static_cast<int>(std::ceil(kPi / (world.spin_rate * world.dt))));
+  start_rotation(w, i, Motion::u_turn, sign * kPi, steps);
+}
+
+void enter_stay(const World& world, Swarm& w, std::size_t i, int resource) {
+  w.state[i] = State::stay;
+  w.home[i] = static_cast<std::int8_t>(resource);
+  w.decision_left[i] = world.decision_steps;
+  w.events[i] = 0;
+}
+
+void build_grid(const World& world, Swarm& w) {
+  const std::size_t n = w.x.size();
+  const int g = world.grid_n;
+  const double inv = 1.0 / world.cell;
+  std::fill(w.cell_start.begin(), w.cell_start.end(), 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const int cx = std::clamp(static_cast<int>((w.x[i] - world.grid_origin) * inv), 0, g - 1);
+    const int cy = std::clamp(static_cast<int>((w.y[i] - world.grid_origin) * inv), 0, g - 1);
+    const int cellid = cy * g + cx;
+    w.robot_cell[i] = cellid;
+    ++w.cell_start[static_cast<std::size_t>(cellid) + 1];
+  }
+  // Prefix sums: cell c spans [cell_start[c], cell_start[c + 1]); fill in robot order.
+  for (std::size_t k = 1; k < w.cell_start.size(); ++k) w.cell_start[k] += w.cell_start[k - 1];
+  std::copy(w.cell_start.begin(), w.cell_start.end() - 1, w.cell_cursor.begin());
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto cellid = static_cast<std::size_t>(w.robot_cell[i]);
+    w.cell_items[static_cast<std::size_t>(w.cell_cursor[cellid]++)] = static_cast<std::int32_t>(i);
+  }
+}
+
+// Robots within `world.interaction` of robot i (their current positions), into w.nx / w.ny.
+int gather_neighbours(const World& world, Swarm& w, std::size_t i) {
+  const int g = world.grid_n;
+  const int cellid = w.robot_cell[i];
+  const int cx = cellid % g;
+  const int cy = cellid / g;
+  const double xi = w.x[i], yi = w.y[i];
+  const double reach2 = world.interaction * world.interaction;
+  int count = 0;
+  for (int yy = std::max(0, cy - 1); yy <= std::min(g - 1, cy + 1); ++yy) {
+    for (int xx = std::max(0, cx - 1); xx <= std::min(g - 1, cx + 1); ++xx) {
+      const auto c = static_cast<std::size_t>(yy * g + xx);
+      for (std::int32_t k = w.cell_start[c]; k < w.cell_start[c + 1]; ++k) {
+        const auto j = static_cast<std::size_t>(w.cell_items[static_cast<std::size_t>(k)]);
+        if (j == i) continue;
+        const double dx = w.x[j] - xi, dy = w.y[j] - yi;
+        if (dx * dx + dy * dy < reach2) {
+          w.nx[static_cast<std::size_t>(count)] = w.x[j];
+          w.ny[static_cast<std::size_t>(count)] = w.y[j];
+          ++count;
+        }
+      }
+    }
+  }
+  return count;
+}
+
+// Largest t in [0, 1] such that the disc moving from p by t·d touches neither the discs at
+// (nx, ny) (centre distance ≥ 2r) nor the wall (|p + t·d| ≤ R − r). Each constraint is the
+// smaller root of a quadratic in t; a pair already moving apart (b ≥ 0) constrains nothing.
+double sweep(const World& world, const Swarm& w, int count, double px, double py, double dx, double dy) {
+  const double a = dx * dx + dy * dy;
+  if (a == 0.0) return 0.0;
+  double t = 1.0;
+  for (int k = 0; k < count; ++k) {
+    const double wx = px - w.nx[static_cast<std::size_t>(k)];
+    const double wy = py - w.ny[static_cast<std::size_t>(k)];
+    const double b = 2.0 * (wx * dx + wy * dy);
+    if (b >= 0.0) continue;
+    const double c = wx * wx + wy * wy - world.contact2;
+    const double disc = b * b - 4.0 * a * c;
+    if (disc <= 0.0) continue;
+    const double root = (-b - std::sqrt(disc)) / (2.0 * a);
+    if (root < t) t = std::max(0.0, root);
+  }
+  const double b = 2.0 * (px * dx + py * dy);
+  const double c = px * px + py * py - world.arena_reach2;
+  if (b > 0.0 || c > 0.0) {
+    const double disc = std::max(0.0, b * b - 4.0 * a * c);
+    const double root = (-b + std::sqrt(disc)) / (2.0 * a);
+    if (root < t) t = std::max(0.0, root);
+  }
+  return t;
+}
+
+}  // namespace
+
+const char* to_string(State state) {
+  switch (state) {
+    case State::explore: return "explore";
+    case State::stay: return "stay";
+    case State::back_to_resource: return "back";
+  }
+  return "?";
+}
+
+World::World(const Scenario& sc, std::vector<PlacedResource> placed)
+    : scenario(sc), resources(std::move(placed)), ir(sc.sensors), geometry(sc) {
+  dt = sc.control_step;
+  steps = to_steps(sc.duration, dt);
+  steps_per_sample = std::max(1L, to_steps(sc.sample_period, dt));
+  decision_steps = static_cast<int>(std::max(1L, to_steps(sc.controller.decision_period, dt)));
+  avoid_steps = static_cast<int>(std::max(1L, to_steps(sc.controller.avoid_duration, dt)));
+  back_steps = static_cast<int>(std::max(1L, to_steps(sc.controller.back_timeout, dt)));
+  speed = sc.robot.cruise_speed;
+  spin_rate = 2.0 * sc.robot.cruise_speed / sc.robot.wheel_base;
+  // The most events that fit in a window: one per manoeuvre, back to back.
+  e_max = static_cast<double>(decision_steps) / static_cast<double>(avoid_steps);
+  const double r = sc.robot.body_radius;
+  const double reach = sc.arena_radius - r;
+  arena_reach2 = reach * reach;
+  contact2 = 4.0 * r * r;
+  const double max_move = sc.robot.max_wheel_speed * dt;
+  interaction = 2.0 * r + ir.range() + max_move;
+  // A robot found through the start-of-step cells may have moved by max_move since.
+  const double min_cell = interaction + max_move;
+  grid_n = std::max(1, static_cast<int>(std::floor(2.0 * sc.arena_radius / min_cell)));
+  cell = 2.0 * sc.arena_radius / grid_n;
+  grid_origin = -sc.arena_radius;
+  for (const PlacedResource& p : resources) appear_step.push_back(to_steps(p.appears_at, dt));
+}
+
+World make_world(const Scenario& scenario, Rng& rng) {
+  std::vector<PlacedResource> placed;
+  std::vector<bool> fixed;
+  for (const Resource& r : scenario.resources) {
+    PlacedResource p{r.x.value_or(0.0), r.y.value_or(0.0), r.radius, r.appears_at, r.target};
+    placed.push_back(p);
+    fixed.push_back(r.x.has_value());
+  }
+  // Random ones: whole layouts drawn uniformly (each centre uniform over the disc that keeps its
+  // resource inside the arena) and rejected as a whole if any pair is closer than the gap, so
+  // accepted layouts are uniform over the valid ones. 10⁶ layouts is far beyond what a valid
+  // scenario needs.
+  const double gap = scenario.placement_gap;
+  bool any_random = false;
+  for (bool f : fixed) any_random = any_random || !f;
+  if (any_random) {
+    bool ok = false;
+    for (int attempt = 0; attempt < 1000000 && !ok; ++attempt) {
+      for (std::size_t i = 0; i < placed.size(); ++i) {
+        if (fixed[i]) continue;
+        const double reach = scenario.arena_radius - placed[i].radius;
+        double px, py;
+        do {
+          px = reach * (2.0 * rng.uniform() - 1.0);
+          py = reach * (2.0 * rng.uniform() - 1.0);
+        } while (px * px + py * py > reach * reach);
+        placed[i].x = px;
+        placed[i].y = py;
+      }
+      ok = true;
+      for (std::size_t i = 0; i < placed.size() && ok; ++i) {
+        for (std::size_t j = 0; j < i && ok; ++j) {
+          const double min_d = placed[i].radius + placed[j].radius + ((fixed[i] && fixed[j]) ? 0.0 : gap);
+          const double ddx = placed[i].x - placed[j].x, ddy = placed[i].y - placed[j].y;
+          if (ddx * ddx + ddy * ddy < min_d * min_d) ok = false;
+        }
+      }
+    }
+    if (!ok)
+      throw std::runtime_error(fmt::format("could not place the resources without overlap in arena_radius {} m "
+                                           "with placement_gap {} m",
+                                           scenario.arena_radius, gap));
+  }
+  return World(scenario, std::move(placed));
+}
+
+int resource_at(const World& world, double px, double py, long step) {
+  for (std::size_t k = 0; k < world.resources.size(); ++k) {
+    const PlacedResource& r = world.resources[k];
+    const double dx = px - r.x, dy = py - r.y;
+    if (dx * dx + dy * dy <= r.radius * r.radius && step >= world.appear_step[k]) return static_cast<int>(k);
+  }
+  return -1;
+}
+
+double density_estimate(const ControllerParams& params, double e_max, int events) {
+  const double ref = params.density == DensityMode::events_max ? e_max : params.c_ref;
+  return std::min(1.0, static_cast<double>(events) / ref);
+}
+
+namespace {
+
+Swarm allocate(const World& world, std::size_t n) {
+  Swarm w;
+  w.x.assign(n, 0.0);
+  w.y.assign(n, 0.0);
+  w.c.assign(n, 1.0);
+  w.s.assign(n, 0.0);
+  w.rc.assign(n, 1.0);
+  w.rs.assign(n, 0.0);
+  w.state.assign(n, State::explore);
+  w.motion.assign(n, Motion::forward);
+  w.motion_left.assign(n, 1);
+  w.decision_left.assign(n, 0);
+  w.back_left.assign(n, 0);
+  w.events.assign(n, 0);
+  w.home.assign(n, -1);
+  w.leaving.assign(n, -1);
+  w.on.assign(n, -1);
+  const auto cells = static_cast<std::size_t>(world.grid_n) * static_cast<std::size_t>(world.grid_n);
+  w.cell_start.assign(cells + 1, 0);
+  w.cell_cursor.assign(cells, 0);
+  w.cell_items.assign(n, 0);
+  w.robot_cell.assign(n, 0);
+  // Hard discs: at most ~ (interaction / r)² others fit within the interaction distance.
+  w.nx.assign(n, 0.0);
+  w.ny.assign(n, 0.0);
+  return w;
+}
+
+// Uniform non-overlapping positions inside the disc of radius `reach` about (cx, cy); `keep_off`
+// rejects positions whose body touches an existing resource.
+void place_robots(const World& world, Swarm& w, double cx, double cy, double reach, bool keep_off, Rng& prng) {
+  const double r = world.scenario.robot.body_radius;
+  const std::size_t n = w.x.size();
+  constexpr long kAttempts = 2'000'000;
+  long attempts = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    bool ok = false;
+    while (!ok) {
+      if (++attempts > kAttempts)
+        throw std::runtime_error(fmt::format("could not place {} robots without overlap (placed {})", n, i));
+      const double px = cx + reach * (2.0 * prng.uniform() - 1.0);
+      const double py = cy + reach * (2.0 * prng.uniform() - 1.0);
+      if ((px - cx) * (px - cx) + (py - cy) * (py - cy) > reach * reach) continue;
+      if (px * px + py * py > world.arena_reach2) continue;
+      ok = true;
+      for (std::size_t j = 0; j < i && ok; ++j) {
+        const double ddx = px - w.x[j], ddy = py - w.y[j];
+        if (ddx * ddx + ddy * ddy < world.contact2) ok = false;
+      }
+      if (ok && keep_off) {
+        for (const PlacedResource& res : world.resources) {
+          const double ddx = px - res.x, ddy = py - res.y;
+          const double min_d = res.radius + r;
+          if (ddx * ddx + ddy * ddy < min_d * min_d) ok = false;
+        }
+      }
+      if (ok) {
+        w.x[i] = px;
+        w.y[i] = py;
+        const double h = 2.0 * kPi * prng.uniform();
+        w.c[i] = std::cos(h);
+        w.s[i] = std::sin(h);
+      }
+    }
+  }
+}
+
+}  // namespace
+
+Swarm make_swarm(const World& world, Rng& prng, Rng& rng) {
+  const auto n = static_cast<std::size_t>(world.scenario.robots);
+  Swarm w = allocate(world, n);
+  const bool keep_off = world.scenario.initial_placement == Placement::outside_resources;
+  place_robots(world, w, 0.0, 0.0, world.scenario.arena_radius - world.scenario.robot.body_radius, keep_off, prng);
+  for (std::size_t i = 0; i < n; ++i) {
+    start_run(world, w, i, rng);
+    w.on[i] = static_cast<std::int8_t>(resource_at(world, w.x[i], w.y[i], 0));
+  }
+  return w;
+}
+
+Swarm make_swarm_on_resource(const World& world, int resource, int count, Rng& prng, Rng& rng) {
+  Swarm w = allocate(world, static_cast<std::size_t>(count));
+  const PlacedResource& res = world.resources.at(static_cast<std::size_t>(resource));
+  place_robots(world, w, res.x, res.y, res.radius - world.scenario.robot.body_radius, false, prng);
+  for (std::size_t i = 0; i < w.x.size(); ++i) {
+    start_run(world, w, i, rng);
+    enter_stay(world, w, i, resource);
+    w.on[i] = static_cast<std::int8_t>(resource_at(world, w.x[i], w.y[i], 0));
+  }
+  return w;
+}
+
+void step(const World& world, Swarm& w, Rng& rng) {
+  const Scenario& sc = world.scenario;
+  const ControllerParams& ctl = sc.controller;
+  const double dt = world.dt;
+  const double ground = sc.sensors.ground_offset;
+  const double r = sc.robot.body_radius;
+  const double wall_sense = sc.arena_radius - r - world.ir.range();  // beyond: the wall may be seen
+  const double threshold = sc.sensors.ir_threshold;
+  const std::size_t n = w.x.size();
+  const long now = w.step;
+  ProximityReadings prox;
+
+  build_grid(world, w);
+
+  for (std::size_t i = 0; i < n; ++i) {
+    // --- Ground sensor, then the controller's state machine (paper, Materials and Methods).
+    const int g = resource_at(world, w.x[i] + ground * w.c[i], w.y[i] + ground * w.s[i], now);
+    switch (w.state[i]) {
+      case State::explore:
+        if (w.leaving[i] >= 0 && g != w.leaving[i]) w.leaving[i] = -1;  // off the resource it left
+        if (w.leaving[i] < 0 && g >= 0) enter_stay(world, w, i, g);
+        break;
+      case State::stay:
+        if (g != w.home[i]) {
+          w.state[i] = State::back_to_resource;
+          w.back_left[i] = world.back_steps;
+          start_u_turn(world, w, i, rng);
+        } else if (--w.decision_left[i] <= 0) {
+          const double density = density_estimate(ctl, world.e_max, w.events[i]);
+          const double q = leave_probability(ctl.theta, ctl.rho, density);
+          ++w.decisions;
+          w.sum_events += w.events[i];
+          w.sum_events2 += static_cast<double>(w.events[i]) * w.events[i];
+          w.sum_density += density;
+          if (rng.uniform() < q) {
+            ++w.leaves;
+            w.state[i] = State::explore;
+            w.leaving[i] = w.home[i];
+            w.home[i] = -1;
+          } else {
+            w.decision_left[i] = world.decision_steps;
+            w.events[i] = 0;
+          }
+        }
+        break;
+      case State::back_to_resource:
+        if (g == w.home[i]) {
+          w.state[i] = State::stay;
+          start_run(world, w, i, rng);
+        } else if (--w.back_left[i] <= 0) {
+          w.state[i] = State::explore;
+          w.home[i] = -1;
+          start_run(world, w, i, rng);
+        }
+        break;
+    }
+
+    // --- Motion: straight runs check the front IR sensors and start avoidance when one fires.
+    int count = 0;
+    if (w.motion[i] == Motion::forward) {
+      count = gather_neighbours(world, w, i);
+      const bool wall_near = w.x[i] * w.x[i] + w.y[i] * w.y[i] > wall_sense * wall_sense;
+      bool avoid = false;
+      if (count > 0 || wall_near) {
+        read_proximity(world.geometry, world.ir, w.x[i], w.y[i], w.c[i], w.s[i], w.nx.data(), w.ny.data(), count,
+                       &rng, prox);
+        int best = kFrontLeft0;
+        for (int k : {kFrontLeft1, kFrontRight1, kFrontRight0})
+          if (prox.total(k) > prox.total(best)) best = k;
+        if (prox.total(best) > threshold) {
+          avoid = true;
+          const auto b = static_cast<std::size_t>(best);
+          if (prox.robots[b] >= prox.wall[b]) {
+            ++w.events[i];
+            ++w.robot_events;
+          } else {
+            ++w.wall_events;
+          }
+          const double left = prox.total(kFrontLeft0) + prox.total(kFrontLeft1);
+          const double right = prox.total(kFrontRight0) + prox.total(kFrontRight1);
+          const double sign = left > right ? -1.0 : 1.0;  // obstacle on the left: turn clockwise
+          const double angle = kPi * (0.5 + 0.5 * rng.uniform());
+          start_rotation(w, i, Motion::avoid, sign * angle, world.avoid_steps);
+        }
+      }
+      if (!avoid && --w.motion_left[i] <= 0) start_turn(world, w, i, rng);
+    }
+
+    if (w.motion[i] == Motion::forward) {
+      const double ddx = world.speed * dt * w.c[i];
+      const double ddy = world.speed * dt * w.s[i];
+      const double t = sweep(world, w, count, w.x[i], w.y[i], ddx, ddy);
+      w.x[i] += t * ddx;
+      w.y[i] += t * ddy;
+    } else {
+      const double c0 = w.c[i];
+      w.c[i] = c0 * w.rc[i] - w.s[i] * w.rs[i];
+      w.s[i] = w.s[i] * w.rc[i] + c0 * w.rs[i];
+      if (w.motion[i] != Motion::spin && --w.motion_left[i] <= 0) {
+        if (w.motion[i] == Motion::u_turn) {
+          w.motion[i] = Motion::spin;  // keep turning the same way until the resource shows
+          w.motion_left[i] = -1;
+        } else {
+          start_run(world, w, i, rng);
+        }
+      }
+    }
+    w.on[i] = static_cast<std::int8_t>(resource_at(world, w.x[i], w.y[i], now + 1));
+  }
+  ++w.step;
+}
+
+namespace {
+
+void record_sample(const World& world, const Swarm& w, OccupancyTrace& trace) {
+  const std::size_t cols = trace.columns();
+  const std::size_t base = trace.counts.size();
+  trace.counts.resize(base + cols, 0.0);
+  for (std::int8_t k : w.on) trace.counts[base + static_cast<std::size_t>(k + 1)] += 1.0;
+  trace.times.push_back(static_cast<double>(w.step) * world.dt);
+}
+
+void record_poses(const World& world, const Swarm& w, std::vector<PoseSample>& poses) {
+  const double t = static_cast<double>(w.step) * world.dt;
+  for (std::size_t i = 0; i < w.x.size(); ++i)
+    poses.push_back({t, static_cast<int>(i), w.x[i], w.y[i], std::atan2(w.s[i], w.c[i]), w.state[i]});
+}
+
+}  // namespace
+
+OccupancyTrace simulate(const Scenario& scenario, std::uint64_t seed, const RunOptions& options) {
+  validate(scenario);
+  Rng placement(derive_seed(seed, {stream_id(Stream::placement)}));
+  Rng rng(derive_seed(seed, {stream_id(Stream::robot)}));
+  const World world = make_world(scenario, placement);
+  Swarm swarm = make_swarm(world, placement, rng);
+
+  OccupancyTrace trace;
+  trace.robots = scenario.robots;
+  trace.resources = static_cast<int>(world.resources.size());
+  trace.target = scenario.target_index();
+  trace.duration = static_cast<double>(world.steps) * world.dt;
+  for (const PlacedResource& p : world.resources) trace.appears_at.push_back(p.appears_at);
+  const auto samples = static_cast<std::size_t>(world.steps / world.steps_per_sample) + 1;
+  trace.times.reserve(samples);
+  trace.counts.reserve(samples * trace.columns());
+
+  const long pose_every = options.pose_period > 0.0 ? std::max(1L, to_steps(options.pose_period, world.dt)) : 0;
+  record_sample(world, swarm, trace);
+  if (pose_every) record_poses(world, swarm, *options.poses);
+  while (swarm.step < world.steps) {
+    step(world, swarm, rng);
+    if (swarm.step % world.steps_per_sample == 0) record_sample(world, swarm, trace);
+    if (pose_every && swarm.step % pose_every == 0) record_poses(world, swarm, *options.poses);
+  }
+  if (options.placed) *options.placed = world.resources;
+  if (options.final_swarm) *options.final_swarm = std::move(swarm);
+  return trace;
+}
+
+std::string poses_to_csv(const std::vector<PoseSample>& poses) {
+  std::string out = "t,robot,x,y,heading,state\n";
+  for (const PoseSample& p : poses)
+    out += fmt::format("{:g},{},{:.5f},{:.5f},{:.4f},{}\n", p.t, p.robot, p.x, p.y, p.heading, to_string(p.state));
+  return out;
+}
+
+Engine robot_engine() {
+  return [](const Scenario& scenario, std::uint64_t seed) { return simulate(scenario, seed); };
+}
+
+}  // namespace swarmtune::sim

@@ -1,0 +1,135 @@
+#pragma once
+// The robot simulator. `World` is fixed for one run (the scenario plus where its resources were
+// placed, and everything derived from them); `Swarm` is the mutable state, one array per field.
+// `step(world, swarm, rng)` advances every robot by one control step (MuJoCo's model/data split).
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "sim/rng.h"
+#include "sim/scenario.h"
+#include "sim/sensors.h"
+#include "sim/trace.h"
+
+namespace swarmtune::sim {
+
+enum class State : std::uint8_t { explore = 0, stay = 1, back_to_resource = 2 };
+// What the wheels are doing. forward: straight run; turn: random-walk turn on the spot;
+// avoid: obstacle-avoidance turn on the spot; u_turn / spin: BackToResource's turns.
+enum class Motion : std::uint8_t { forward = 0, turn = 1, avoid = 2, u_turn = 3, spin = 4 };
+
+const char* to_string(State state);
+
+struct PlacedResource {
+  double x = 0.0, y = 0.0;     // m
+  double radius = 0.0;         // m
+  double appears_at = 0.0;     // s
+  bool target = false;
+};
+
+struct World {
+  Scenario scenario;
+  std::vector<PlacedResource> resources;
+
+  // Derived once (all times in control steps).
+  double dt = 0.1;             // s
+  long steps = 0;              // control steps in the run
+  long steps_per_sample = 10;
+  int decision_steps = 300;    // 30 s window
+  int avoid_steps = 10;        // one avoidance manoeuvre
+  int back_steps = 50;         // BackToResource timeout
+  double speed = 0.1;          // m/s forward
+  double spin_rate = 3.77;     // rad/s on the spot at cruise wheel speed: 2·v/wheel_base
+  double e_max = 30.0;         // most collision events in one window
+  double arena_reach2 = 0.0;   // (R − r)²: squared distance the centre may reach
+  double contact2 = 0.0;       // (2r)²
+  double interaction = 0.0;    // m, centre distance below which another robot can matter
+  std::vector<long> appear_step;  // per resource, first step at which it exists
+
+  // Uniform grid over the arena's bounding square (cell lists).
+  int grid_n = 1;              // cells per side
+  double cell = 1.0;           // m
+  double grid_origin = -1.0;   // m
+
+  IrResponse ir;
+  SensorGeometry geometry;
+
+  World(const Scenario& scenario, std::vector<PlacedResource> placed);
+};
+
+// Places the scenario's resources (fixed ones where given, the others uniformly at random, fully
+// inside the arena and `placement_gap` apart) and builds the World. Throws std::runtime_error if
+// random placement fails.
+World make_world(const Scenario& scenario, Rng& placement_rng);
+
+struct Swarm {
+  // Hot state, one entry per robot.
+  std::vector<double> x, y;            // m
+  std::vector<double> c, s;            // heading unit vector
+  std::vector<double> rc, rs;          // per-step rotation of the current motion (cos, sin)
+  std::vector<State> state;
+  std::vector<Motion> motion;
+  std::vector<std::int32_t> motion_left;     // steps left in the current motion (-1: open-ended)
+  std::vector<std::int32_t> decision_left;   // steps to the next leave decision (Stay)
+  std::vector<std::int32_t> back_left;       // steps before BackToResource gives up
+  std::vector<std::int32_t> events;          // collision events in the current window
+  std::vector<std::int8_t> home;             // resource of Stay / BackToResource, -1 none
+  std::vector<std::int8_t> leaving;          // resource just left and ignored, -1 none
+  std::vector<std::int8_t> on;               // resource under the centre (occupancy), -1 none
+
+  // Cell lists, rebuilt each step (counting sort, no allocation).
+  std::vector<std::int32_t> cell_start, cell_cursor, cell_items, robot_cell;
+  // Scratch for one robot's neighbourhood.
+  std::vector<double> nx, ny;
+
+  long step = 0;
+
+  // Cold statistics, for calibrate and tests.
+  long decisions = 0;
+  long leaves = 0;
+  double sum_events = 0.0;
+  double sum_events2 = 0.0;
+  double sum_density = 0.0;
+  long robot_events = 0;
+  long wall_events = 0;
+};
+
+// Robots at random non-overlapping positions (outside the resources unless the scenario says
+// `anywhere`), random headings, all in Explore. Throws std::runtime_error if they cannot be placed.
+Swarm make_swarm(const World& world, Rng& placement_rng, Rng& rng);
+// `count` robots at random non-overlapping positions inside resource `resource`, all in Stay.
+Swarm make_swarm_on_resource(const World& world, int resource, int count, Rng& placement_rng, Rng& rng);
+
+void step(const World& world, Swarm& swarm, Rng& rng);
+
+// Density estimate and leave probability of one decision (DESIGN.md).
+double density_estimate(const ControllerParams& params, double e_max, int events);
+inline double leave_probability(double theta, double rho, double density) {
+  return theta / (1.0 + rho * density * density);
+}
+
+// Which resource (index) contains point (px, py) at step `step`, -1 if none.
+int resource_at(const World& world, double px, double py, long step);
+
+struct PoseSample {
+  double t;
+  int robot;
+  double x, y, heading;   // heading in radians, (−π, π]
+  State state;
+};
+
+struct RunOptions {
+  double pose_period = 0.0;                  // s; 0 = no poses
+  std::vector<PoseSample>* poses = nullptr;  // filled when pose_period > 0
+  std::vector<PlacedResource>* placed = nullptr;  // where the resources went
+  Swarm* final_swarm = nullptr;              // the state at the end
+};
+
+// One full run: placement from Stream::placement, behaviour from Stream::robot of `seed`.
+OccupancyTrace simulate(const Scenario& scenario, std::uint64_t seed, const RunOptions& options = {});
+
+std::string poses_to_csv(const std::vector<PoseSample>& poses);
+
+}  // namespace swarmtune::sim
