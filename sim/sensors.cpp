@@ -41,11 +41,63 @@ SensorGeometry::SensorGeometry(const Scenario& scenario)
   }
 }
 
+namespace {
+
+struct NormalTable {
+  static constexpr int kSize = 4096;
+  std::array<double, kSize + 1> z{};
+  NormalTable() {
+    // z[i] = Φ⁻¹((i + 0.5) / kSize) by bisection on erfc; z[kSize] repeats the last entry so
+    // interpolation never reads past the end.
+    for (int i = 0; i < kSize; ++i) {
+      const double p = (i + 0.5) / kSize;
+      double lo = -10.0, hi = 10.0;
+      for (int it = 0; it < 80; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        if (0.5 * std::erfc(-mid / std::numbers::sqrt2) < p) lo = mid; else hi = mid;
+      }
+      z[static_cast<std::size_t>(i)] = 0.5 * (lo + hi);
+    }
+    z[kSize] = z[kSize - 1];
+  }
+};
+
+const NormalTable& normal_table() {
+  static const NormalTable table;  // immutable after its thread-safe first use
+  return table;
+}
+
+}  // namespace
+
+double bounded_normal(Rng& rng) {
+  const NormalTable& t = normal_table();
+  const std::uint64_t bits = rng.next();
+  const auto i = static_cast<std::size_t>(bits >> 52);                       // 12 bits: the cell
+  const double f = static_cast<double>((bits >> 11) & ((1ULL << 41) - 1)) * 0x1.0p-41;  // within it
+  return t.z[i] + f * (t.z[i + 1] - t.z[i]);
+}
+
+double trigger_distance(const SensorParams& p) {
+  const double gain = 1.0 + kNoiseBound * p.ir_noise;
+  double d = 0.0;
+  for (double probe = 0.0; probe <= p.ir_distance.back(); probe += 0.0001)
+    if (interpolate_response(p, probe) * gain > p.ir_threshold) d = probe;
+  return d + 0.0001;
+}
+
 void read_proximity(const SensorGeometry& g, const IrResponse& response, double x, double y, double c, double s,
                     const double* ox, const double* oy, int count, Rng* noise_rng, ProximityReadings& out) {
+  static constexpr std::array<int, kProximitySensors> all = {0, 1, 2, 3, 4, 5, 6, 7};
+  read_proximity(g, response, x, y, c, s, ox, oy, count, noise_rng, out, all);
+}
+
+void read_proximity(const SensorGeometry& g, const IrResponse& response, double x, double y, double c, double s,
+                    const double* ox, const double* oy, int count, Rng* noise_rng, ProximityReadings& out,
+                    std::span<const int> sensors) {
   const double r = g.body_radius;
   const double reach = response.range();
-  for (std::size_t k = 0; k < kProximitySensors; ++k) {
+  for (int sensor : sensors) {
+    const auto k = static_cast<std::size_t>(sensor);
     // Sensor axis in the world frame, and the sensor's position on the body edge.
     const double ux = c * g.cb[k] - s * g.sb[k];
     const double uy = s * g.cb[k] + c * g.sb[k];
@@ -74,8 +126,8 @@ void read_proximity(const SensorGeometry& g, const IrResponse& response, double 
     if (t < reach) from_wall = response(t);
 
     if (noise_rng && g.noise > 0.0) {
-      if (from_robots > 0.0) from_robots = std::max(0.0, from_robots * (1.0 + g.noise * noise_rng->normal()));
-      if (from_wall > 0.0) from_wall = std::max(0.0, from_wall * (1.0 + g.noise * noise_rng->normal()));
+      if (from_robots > 0.0) from_robots = std::max(0.0, from_robots * (1.0 + g.noise * bounded_normal(*noise_rng)));
+      if (from_wall > 0.0) from_wall = std::max(0.0, from_wall * (1.0 + g.noise * bounded_normal(*noise_rng)));
     }
     out.robots[k] = from_robots;
     out.wall[k] = from_wall;

@@ -3,6 +3,7 @@
 // and a ground sensor that says which resource lies under a point ahead of the centre.
 
 #include <array>
+#include <span>
 #include <vector>
 
 #include "sim/rng.h"
@@ -55,6 +56,13 @@ struct ProximityReadings {
   double total(int k) const { return robots[static_cast<std::size_t>(k)] + wall[static_cast<std::size_t>(k)]; }
 };
 
+// Standard normal deviates from a 4096-entry inverse-CDF table with linear interpolation: one
+// raw draw per deviate, no logarithm, and bounded at |z| ≤ kNoiseBound (the table's last
+// midpoint), which lets the controller skip sensing exactly when no obstacle could reach the
+// threshold even with the largest noise.
+inline constexpr double kNoiseBound = 3.5;
+double bounded_normal(Rng& rng);
+
 struct SensorGeometry {
   std::array<double, kProximitySensors> cb{}, sb{};   // cos, sin of each bearing
   double body_radius = 0.035;
@@ -65,8 +73,16 @@ struct SensorGeometry {
   explicit SensorGeometry(const Scenario& scenario);
 };
 
+// `sensors` lists which of the eight to compute (the others are left untouched).
+void read_proximity(const SensorGeometry& geometry, const IrResponse& response, double x, double y, double c,
+                    double s, const double* ox, const double* oy, int count, Rng* noise_rng,
+                    ProximityReadings& out, std::span<const int> sensors);
 void read_proximity(const SensorGeometry& geometry, const IrResponse& response, double x, double y, double c,
                     double s, const double* ox, const double* oy, int count, Rng* noise_rng,
                     ProximityReadings& out);
+
+// Largest obstacle distance (m from the sensor) at which a reading can still exceed the
+// threshold, noise included; beyond it sensing cannot trigger avoidance.
+double trigger_distance(const SensorParams& params);
 
 }  // namespace swarmtune::sim

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 
@@ -20,6 +21,7 @@ long to_steps(double seconds, double dt) { return std::lround(seconds / dt); }
 
 // Front sensors (17°, 50°, 310°, 343°): the ones that see what a forward run would hit.
 constexpr int kFrontLeft0 = 0, kFrontLeft1 = 1, kFrontRight1 = 6, kFrontRight0 = 7;
+constexpr std::array<int, 4> kFrontSensors = {kFrontLeft0, kFrontLeft1, kFrontRight1, kFrontRight0};
 
 void start_rotation(Swarm& w, std::size_t i, Motion motion, double angle, int steps) {
   // `angle` signed (counter-clockwise positive), spread evenly over `steps` control steps.
@@ -85,29 +87,41 @@ void build_grid(const World& world, Swarm& w) {
 }
 
 // Robots within `world.interaction` of robot i (their current positions), into w.nx / w.ny.
-int gather_neighbours(const World& world, Swarm& w, std::size_t i) {
+// Also reports whether any of them is close enough to fire a sensor.
+int gather_neighbours(const World& world, Swarm& w, std::size_t i, bool& can_trigger) {
+  const double xi = w.x[i], yi = w.y[i];
+  const double reach2 = world.interaction * world.interaction;
+  double nearest2 = reach2;
+  int count = 0;
+  // Branch-free: every candidate is written, and kept by advancing the count only if it is
+  // within reach. d2 = 0 only for robot i itself (hard discs never coincide).
+  const auto consider = [&](std::size_t j) {
+    const double dx = w.x[j] - xi, dy = w.y[j] - yi;
+    const double d2 = dx * dx + dy * dy;
+    const auto slot = static_cast<std::size_t>(count);
+    w.nx[slot] = w.x[j];
+    w.ny[slot] = w.y[j];
+    const bool keep = (d2 < reach2) & (d2 > 0.0);
+    count += keep ? 1 : 0;
+    nearest2 = keep && d2 < nearest2 ? d2 : nearest2;
+  };
+  if (!world.use_grid) {
+    for (std::size_t j = 0; j < w.x.size(); ++j) consider(j);
+    can_trigger = nearest2 < world.trigger2;
+    return count;
+  }
   const int g = world.grid_n;
   const int cellid = w.robot_cell[i];
   const int cx = cellid % g;
   const int cy = cellid / g;
-  const double xi = w.x[i], yi = w.y[i];
-  const double reach2 = world.interaction * world.interaction;
-  int count = 0;
   for (int yy = std::max(0, cy - 1); yy <= std::min(g - 1, cy + 1); ++yy) {
     for (int xx = std::max(0, cx - 1); xx <= std::min(g - 1, cx + 1); ++xx) {
       const auto c = static_cast<std::size_t>(yy * g + xx);
-      for (std::int32_t k = w.cell_start[c]; k < w.cell_start[c + 1]; ++k) {
-        const auto j = static_cast<std::size_t>(w.cell_items[static_cast<std::size_t>(k)]);
-        if (j == i) continue;
-        const double dx = w.x[j] - xi, dy = w.y[j] - yi;
-        if (dx * dx + dy * dy < reach2) {
-          w.nx[static_cast<std::size_t>(count)] = w.x[j];
-          w.ny[static_cast<std::size_t>(count)] = w.y[j];
-          ++count;
-        }
-      }
+      for (std::int32_t k = w.cell_start[c]; k < w.cell_start[c + 1]; ++k)
+        consider(static_cast<std::size_t>(w.cell_items[static_cast<std::size_t>(k)]));
     }
   }
+  can_trigger = nearest2 < world.trigger2;
   return count;
 }
 
@@ -173,6 +187,12 @@ World::World(const Scenario& sc, std::vector<PlacedResource> placed)
   grid_n = std::max(1, static_cast<int>(std::floor(2.0 * sc.arena_radius / min_cell)));
   cell = 2.0 * sc.arena_radius / grid_n;
   grid_origin = -sc.arena_radius;
+  // Below ~48 robots a scan over all of them costs less than maintaining the cells.
+  use_grid = sc.robots > 48 && grid_n > 3;
+  const double trig = trigger_distance(sc.sensors);
+  trigger2 = (2.0 * r + trig) * (2.0 * r + trig);
+  const double inner = std::max(0.0, sc.arena_radius - r - trig);
+  wall_trigger2 = inner * inner;
   for (const PlacedResource& p : resources) appear_step.push_back(to_steps(p.appears_at, dt));
 }
 
@@ -223,10 +243,12 @@ World make_world(const Scenario& scenario, Rng& rng) {
 }
 
 int resource_at(const World& world, double px, double py, long step) {
-  for (std::size_t k = 0; k < world.resources.size(); ++k) {
-    const PlacedResource& r = world.resources[k];
-    const double dx = px - r.x, dy = py - r.y;
-    if (dx * dx + dy * dy <= r.radius * r.radius && step >= world.appear_step[k]) return static_cast<int>(k);
+  const std::size_t k_count = world.resources.size();
+  const PlacedResource* res = world.resources.data();
+  for (std::size_t k = 0; k < k_count; ++k) {
+    const double dx = px - res[k].x, dy = py - res[k].y;
+    if (dx * dx + dy * dy <= res[k].radius * res[k].radius)
+      return step >= world.appear_step[k] ? static_cast<int>(k) : -1;  // resources never overlap
   }
   return -1;
 }
@@ -254,15 +276,14 @@ Swarm allocate(const World& world, std::size_t n) {
   w.events.assign(n, 0);
   w.home.assign(n, -1);
   w.leaving.assign(n, -1);
-  w.on.assign(n, -1);
   const auto cells = static_cast<std::size_t>(world.grid_n) * static_cast<std::size_t>(world.grid_n);
   w.cell_start.assign(cells + 1, 0);
   w.cell_cursor.assign(cells, 0);
   w.cell_items.assign(n, 0);
   w.robot_cell.assign(n, 0);
   // Hard discs: at most ~ (interaction / r)² others fit within the interaction distance.
-  w.nx.assign(n, 0.0);
-  w.ny.assign(n, 0.0);
+  w.nx.assign(n + 1, 0.0);
+  w.ny.assign(n + 1, 0.0);
   return w;
 }
 
@@ -314,7 +335,6 @@ Swarm make_swarm(const World& world, Rng& prng, Rng& rng) {
   place_robots(world, w, 0.0, 0.0, world.scenario.arena_radius - world.scenario.robot.body_radius, keep_off, prng);
   for (std::size_t i = 0; i < n; ++i) {
     start_run(world, w, i, rng);
-    w.on[i] = static_cast<std::int8_t>(resource_at(world, w.x[i], w.y[i], 0));
   }
   return w;
 }
@@ -326,7 +346,6 @@ Swarm make_swarm_on_resource(const World& world, int resource, int count, Rng& p
   for (std::size_t i = 0; i < w.x.size(); ++i) {
     start_run(world, w, i, rng);
     enter_stay(world, w, i, resource);
-    w.on[i] = static_cast<std::int8_t>(resource_at(world, w.x[i], w.y[i], 0));
   }
   return w;
 }
@@ -336,14 +355,12 @@ void step(const World& world, Swarm& w, Rng& rng) {
   const ControllerParams& ctl = sc.controller;
   const double dt = world.dt;
   const double ground = sc.sensors.ground_offset;
-  const double r = sc.robot.body_radius;
-  const double wall_sense = sc.arena_radius - r - world.ir.range();  // beyond: the wall may be seen
   const double threshold = sc.sensors.ir_threshold;
   const std::size_t n = w.x.size();
   const long now = w.step;
   ProximityReadings prox;
 
-  build_grid(world, w);
+  if (world.use_grid) build_grid(world, w);
 
   for (std::size_t i = 0; i < n; ++i) {
     // --- Ground sensor, then the controller's state machine (paper, Materials and Methods).
@@ -391,12 +408,14 @@ void step(const World& world, Swarm& w, Rng& rng) {
     // --- Motion: straight runs check the front IR sensors and start avoidance when one fires.
     int count = 0;
     if (w.motion[i] == Motion::forward) {
-      count = gather_neighbours(world, w, i);
-      const bool wall_near = w.x[i] * w.x[i] + w.y[i] * w.y[i] > wall_sense * wall_sense;
+      bool robot_close = false;
+      count = gather_neighbours(world, w, i, robot_close);
+      const bool wall_close = w.x[i] * w.x[i] + w.y[i] * w.y[i] > world.wall_trigger2;
       bool avoid = false;
-      if (count > 0 || wall_near) {
+      // Sensing is skipped only where no reading could pass the threshold, noise included.
+      if (robot_close || wall_close) {
         read_proximity(world.geometry, world.ir, w.x[i], w.y[i], w.c[i], w.s[i], w.nx.data(), w.ny.data(), count,
-                       &rng, prox);
+                       &rng, prox, kFrontSensors);
         int best = kFrontLeft0;
         for (int k : {kFrontLeft1, kFrontRight1, kFrontRight0})
           if (prox.total(k) > prox.total(best)) best = k;
@@ -438,7 +457,6 @@ void step(const World& world, Swarm& w, Rng& rng) {
         }
       }
     }
-    w.on[i] = static_cast<std::int8_t>(resource_at(world, w.x[i], w.y[i], now + 1));
   }
   ++w.step;
 }
@@ -449,7 +467,9 @@ void record_sample(const World& world, const Swarm& w, OccupancyTrace& trace) {
   const std::size_t cols = trace.columns();
   const std::size_t base = trace.counts.size();
   trace.counts.resize(base + cols, 0.0);
-  for (std::int8_t k : w.on) trace.counts[base + static_cast<std::size_t>(k + 1)] += 1.0;
+  // A robot is on a resource when its centre is (what an overhead camera counts).
+  for (std::size_t i = 0; i < w.x.size(); ++i)
+    trace.counts[base + static_cast<std::size_t>(resource_at(world, w.x[i], w.y[i], w.step) + 1)] += 1.0;
   trace.times.push_back(static_cast<double>(w.step) * world.dt);
 }
 

@@ -46,6 +46,9 @@ struct World {
   double arena_reach2 = 0.0;   // (R − r)²: squared distance the centre may reach
   double contact2 = 0.0;       // (2r)²
   double interaction = 0.0;    // m, centre distance below which another robot can matter
+  double trigger2 = 0.0;       // squared centre distance below which a robot can fire a sensor
+  double wall_trigger2 = 0.0;  // squared centre radius beyond which the wall can fire a sensor
+  bool use_grid = true;        // cell lists pay off only for larger swarms
   std::vector<long> appear_step;  // per resource, first step at which it exists
 
   // Uniform grid over the arena's bounding square (cell lists).
@@ -77,7 +80,6 @@ struct Swarm {
   std::vector<std::int32_t> events;          // collision events in the current window
   std::vector<std::int8_t> home;             // resource of Stay / BackToResource, -1 none
   std::vector<std::int8_t> leaving;          // resource just left and ignored, -1 none
-  std::vector<std::int8_t> on;               // resource under the centre (occupancy), -1 none
 
   // Cell lists, rebuilt each step (counting sort, no allocation).
   std::vector<std::int32_t> cell_start, cell_cursor, cell_items, robot_cell;
