@@ -23,6 +23,11 @@ swarmtune_test(fitness_tests
   fitness/protocol_test.cpp
   fitness/evaluator_test.cpp
 )
+swarmtune_test(ga_tests
+  ga/breed_test.cpp
+  ga/config_test.cpp
+  ga/run_test.cpp
+)
 swarmtune_test(cli_tests cli_test.cpp)
 add_dependencies(cli_tests swarmtune)
 

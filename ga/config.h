@@ -1,0 +1,47 @@
+#pragma once
+// The generational GA's configuration (paper, "Parameters tuning"; ../shared/DESIGN.md).
+// A plain value struct with the paper's defaults; validate() checks it once at the edge.
+//
+// Counts from fractions round to the nearest integer, halves up: with 64 genotypes the best
+// 5% is 3.2 → 3 clones and the best 70% is 44.8 → 45 parents, the paper's 3 and 45.
+
+#include <string>
+#include <string_view>
+
+#include "ga/genotype.h"
+
+namespace swarmtune::ga {
+
+struct GaConfig {
+  int population = 64;
+  int generations = 1000;              // generations evaluated, numbered 0 .. generations-1
+  double elite_fraction = 0.05;        // best fraction cloned unchanged into the next generation
+  double parent_fraction = 0.70;       // children's parents drawn uniformly from this best share
+  // Per gene and per child, exclusive: re-drawn uniformly within bounds with reinit_probability,
+  // otherwise Gaussian-mutated with mutation_probability, otherwise kept.
+  double mutation_probability = 0.2;
+  double reinit_probability = 0.07;
+  double sigma_theta = 0.1;            // Gaussian σ on θ
+  double sigma_rho_gene = 1.1;         // Gaussian σ on the ρ gene (decades under log10)
+  RhoEncoding rho_encoding = RhoEncoding::log10;
+  GeneBounds bounds;                   // out-of-range genes are clipped to these
+  // The run's answer: the best `reevaluate_top` distinct genotypes of the last generation are
+  // re-evaluated on `held_out_trials` fresh trials per protocol variant, never used in training;
+  // the best `hall_of_fame` of them by that re-evaluation are reported.
+  int held_out_trials = 1000;
+  int reevaluate_top = 10;
+  int hall_of_fame = 5;
+};
+
+// Throws std::invalid_argument: "ga.<field> = <value>: <what is allowed>".
+void validate(const GaConfig& config);
+
+int elite_count(const GaConfig& config);    // round(elite_fraction × population)
+int parent_count(const GaConfig& config);   // round(parent_fraction × population)
+
+// [ga] table with every field written out, and its inverse (unknown keys rejected, missing
+// keys keep their defaults). `source` names the text in error messages.
+std::string to_toml(const GaConfig& config);
+GaConfig parse_ga_config(std::string_view toml_text, const std::string& source);
+
+}  // namespace swarmtune::ga

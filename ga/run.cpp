@@ -1,0 +1,349 @@
+#include "ga/run.h"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "ga/breed.h"
+#include "sim/io.h"
+
+namespace swarmtune::ga {
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::ordered_json;
+
+constexpr const char* kFormat = "swarmtune-evolve-checkpoint/1";
+constexpr const char* kCsvHeader =
+    "generation,best_theta,best_rho,best_fitness,mean_fitness,std_fitness,best_n,best_s,best_d,"
+    "best_c,distinct,invalid,simulations,wall_seconds\n";
+
+std::string path_in(const std::string& dir, const char* name) { return (fs::path(dir) / name).string(); }
+
+struct Checkpoint {
+  std::string ga_toml;
+  std::uint64_t seed = 0;
+  std::string protocol_toml;
+  GaState state;                          // the generation to evaluate next
+  std::vector<Ranked> last_top;           // best distinct genotypes of the generation before
+  long simulations = 0;
+  double wall_seconds = 0.0;
+  std::uintmax_t csv_bytes = 0;
+  std::uintmax_t jsonl_bytes = 0;
+};
+
+Json genotype_json(const Genotype& g) { return Json::array({g.theta, g.rho_gene}); }
+Genotype genotype_from(const Json& j) { return {j.at(0).get<double>(), j.at(1).get<double>()}; }
+
+void write_checkpoint(const std::string& dir, const Checkpoint& c) {
+  Json j;
+  j["format"] = kFormat;
+  j["seed"] = c.seed;
+  j["next_generation"] = c.state.generation;
+  j["simulations"] = c.simulations;
+  j["wall_seconds"] = c.wall_seconds;
+  j["generations_csv_bytes"] = c.csv_bytes;
+  j["evaluations_jsonl_bytes"] = c.jsonl_bytes;
+  Json population = Json::array();
+  for (const Genotype& g : c.state.population) population.push_back(genotype_json(g));
+  j["population"] = std::move(population);   // [θ, ρ gene] per genotype, exact doubles
+  Json top = Json::array();
+  for (const Ranked& r : c.last_top)
+    top.push_back(Json{{"genotype", genotype_json(r.genotype)}, {"fitness", r.fitness}});
+  j["last_top"] = std::move(top);
+  j["ga_toml"] = c.ga_toml;
+  j["protocol_toml"] = c.protocol_toml;
+  sim::write_file_atomic(path_in(dir, "checkpoint.json"), j.dump(1) + "\n");
+}
+
+Checkpoint read_checkpoint(const std::string& dir) {
+  const std::string path = path_in(dir, "checkpoint.json");
+  Json j;
+  try {
+    j = Json::parse(sim::read_file(path));
+    if (j.at("format").get<std::string>() != kFormat)
+      throw std::runtime_error("format is " + j.at("format").get<std::string>() + ", expected " +
+                               kFormat);
+    Checkpoint c;
+    c.seed = j.at("seed").get<std::uint64_t>();
+    c.state.generation = j.at("next_generation").get<std::uint64_t>();
+    c.simulations = j.at("simulations").get<long>();
+    c.wall_seconds = j.at("wall_seconds").get<double>();
+    c.csv_bytes = j.at("generations_csv_bytes").get<std::uintmax_t>();
+    c.jsonl_bytes = j.at("evaluations_jsonl_bytes").get<std::uintmax_t>();
+    for (const Json& g : j.at("population")) c.state.population.push_back(genotype_from(g));
+    for (const Json& r : j.at("last_top")) {
+      const Json& f = r.at("fitness");
+      c.last_top.push_back({genotype_from(r.at("genotype")),
+                            f.is_null() ? std::nan("") : f.get<double>()});
+    }
+    c.ga_toml = j.at("ga_toml").get<std::string>();
+    c.protocol_toml = j.at("protocol_toml").get<std::string>();
+    return c;
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error("checkpoint " + path + " is damaged: " + e.what());
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error("checkpoint " + path + ": " + e.what());
+  }
+}
+
+// Appends and reports the file's new length.
+std::uintmax_t append(const std::string& path, const std::string& text) {
+  {
+    std::ofstream out(path, std::ios::binary | std::ios::app);
+    out << text;
+    out.flush();
+    if (!out) throw std::runtime_error("cannot append to " + path);
+  }
+  return fs::file_size(path);
+}
+
+void truncate_to(const std::string& path, std::uintmax_t bytes) {
+  const std::uintmax_t have = fs::exists(path) ? fs::file_size(path) : 0;
+  if (have < bytes)
+    throw std::runtime_error(fmt::format(
+        "{} has {} bytes but the checkpoint recorded {}: the file was cut or replaced; "
+        "the run cannot be resumed exactly", path, have, bytes));
+  if (have > bytes) fs::resize_file(path, bytes);
+}
+
+std::string real(double value) { return fmt::format("{}", value); }
+
+Json evaluation_line(const char* phase, std::uint64_t generation, std::size_t index,
+                     const Genotype& genotype, const fitness::Evaluation& e) {
+  Json j;
+  j["phase"] = phase;
+  j["generation"] = generation;
+  j["index"] = index;
+  j["theta"] = e.candidate.theta;
+  j["rho"] = e.candidate.rho;
+  j["rho_gene"] = genotype.rho_gene;
+  j["fitness"] = score(e);
+  j["n"] = e.overall.n;
+  j["s"] = e.overall.s;
+  j["d"] = e.overall.d;
+  j["c"] = e.overall.c;
+  j["simulations"] = e.simulations;
+  j["valid"] = e.valid;
+  if (!e.error.empty()) j["error"] = e.error;
+  return j;
+}
+
+std::string generation_lines(const GaConfig& config, const GaState& state,
+                             const GenerationStats& stats,
+                             std::span<const fitness::Evaluation> evaluations) {
+  std::vector<int> rank(evaluations.size());
+  for (std::size_t r = 0; r < stats.ranked.size(); ++r) rank[stats.ranked[r]] = static_cast<int>(r);
+  const auto elite = static_cast<std::size_t>(elite_count(config));
+  std::string out;
+  for (std::size_t i = 0; i < evaluations.size(); ++i) {
+    Json j = evaluation_line("train", state.generation, i, state.population[i], evaluations[i]);
+    j["rank"] = rank[i];
+    j["clone"] = state.generation > 0 && i < elite;   // positions [0, elite) are clones
+    out += j.dump() + "\n";
+  }
+  return out;
+}
+
+std::string csv_row(const GenerationStats& stats, const fitness::Evaluation& best,
+                    long simulations, double wall_seconds) {
+  return fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{:.3f}\n", stats.generation,
+                     real(best.candidate.theta), real(best.candidate.rho), real(stats.best_fitness),
+                     real(stats.mean_fitness), real(stats.std_fitness), real(best.overall.n),
+                     real(best.overall.s), real(best.overall.d), real(best.overall.c),
+                     stats.distinct, stats.invalid, simulations, wall_seconds);
+}
+
+Json hall_json(const HallOfFameEntry& h) {
+  Json j;
+  j["theta"] = h.candidate.theta;
+  j["rho"] = h.candidate.rho;
+  j["rho_gene"] = h.genotype.rho_gene;
+  j["fitness"] = score(h.held_out);
+  j["ci"] = Json::array({h.held_out.overall.ci_low, h.held_out.overall.ci_high});
+  j["n"] = h.held_out.overall.n;
+  j["s"] = h.held_out.overall.s;
+  j["d"] = h.held_out.overall.d;
+  j["c"] = h.held_out.overall.c;
+  j["trials"] = h.held_out.overall.trials;
+  j["training_fitness"] = h.training_fitness;
+  return j;
+}
+
+void check_same_run(const RunSpec& spec, const Checkpoint& c, const std::string& dir) {
+  if (c.seed != spec.seed)
+    throw std::runtime_error(fmt::format("{} was run with --seed {}, not {}; resume with the same seed",
+                                         dir, c.seed, spec.seed));
+  GaConfig stored = parse_ga_config(c.ga_toml, dir + "/checkpoint.json");
+  stored.generations = spec.ga.generations;   // the one setting a resume may change (extend)
+  if (to_toml(stored) != to_toml(spec.ga))
+    throw std::runtime_error(fmt::format(
+        "{} was run with a different GA configuration (population or another [ga] setting); "
+        "resume with the stored one:\n{}", dir, c.ga_toml));
+  if (c.protocol_toml != spec.protocol_toml)
+    throw std::runtime_error(fmt::format(
+        "{} was run with a different protocol or --trials; resume with the same ones", dir));
+  if (spec.ga.generations < 0 || c.state.generation > static_cast<std::uint64_t>(spec.ga.generations))
+    throw std::runtime_error(fmt::format("{} already holds {} generations; --generations must be at "
+                                         "least that", dir, c.state.generation));
+}
+
+}  // namespace
+
+std::string config_toml(const RunSpec& spec) {
+  std::string out = "# swarmtune evolve: the resolved configuration of this run\n";
+  out += spec.protocol_toml;
+  if (!out.empty() && out.back() != '\n') out += '\n';
+  out += "\n";
+  out += to_toml(spec.ga);
+  out += "\n[run]\n";
+  out += fmt::format("seed = {}\n", spec.seed);
+  out += fmt::format("deduplicate = {}          # equal genotypes evaluated once per generation\n",
+                     spec.deduplicate ? "true" : "false");
+  return out;
+}
+
+bool has_checkpoint(const std::string& out_dir) { return fs::exists(path_in(out_dir, "checkpoint.json")); }
+
+StoredRun read_stored_run(const std::string& out_dir) {
+  const Checkpoint c = read_checkpoint(out_dir);
+  return {parse_ga_config(c.ga_toml, out_dir + "/checkpoint.json"), c.seed, c.protocol_toml,
+          c.state.generation};
+}
+
+RunOutcome run_evolution(const RunSpec& spec, const Objective& training, const Objective& held_out,
+                         const RunHooks& hooks) {
+  validate(spec.ga);
+  const GaConfig& config = spec.ga;
+  const std::string& dir = spec.out_dir;
+  const std::string csv_path = path_in(dir, "generations.csv");
+  const std::string jsonl_path = path_in(dir, "evaluations.jsonl");
+
+  Checkpoint c;
+  if (spec.resume) {
+    if (!has_checkpoint(dir))
+      throw std::runtime_error("no checkpoint.json in " + dir + " to resume; run without --resume");
+    c = read_checkpoint(dir);
+    check_same_run(spec, c, dir);
+    truncate_to(csv_path, c.csv_bytes);
+    truncate_to(jsonl_path, c.jsonl_bytes);
+    fs::remove(path_in(dir, "best.json"));   // rewritten when the run finishes
+    c.ga_toml = to_toml(config);              // an extension is recorded from now on
+  } else {
+    if (has_checkpoint(dir))
+      throw std::runtime_error(dir + " already holds a run (checkpoint.json); pass --resume to "
+                               "continue it or choose another --out");
+    fs::create_directories(dir);
+    c.ga_toml = to_toml(config);
+    c.seed = spec.seed;
+    c.protocol_toml = spec.protocol_toml;
+    c.state = start(config, spec.seed);
+    sim::write_file_atomic(csv_path, kCsvHeader);
+    sim::write_file_atomic(jsonl_path, "");
+    c.csv_bytes = fs::file_size(csv_path);
+    c.jsonl_bytes = 0;
+    fs::remove(path_in(dir, "best.json"));
+    write_checkpoint(dir, c);
+  }
+  sim::write_file_atomic(path_in(dir, "config.toml"), config_toml(spec));
+
+  using Clock = std::chrono::steady_clock;
+  const auto session_start = Clock::now();
+  const double wall_before = c.wall_seconds;
+  const long simulations_before = c.simulations;
+  const std::uint64_t generation_before = c.state.generation;
+  const auto total = static_cast<std::uint64_t>(config.generations);
+  auto session_seconds = [&] {
+    return std::chrono::duration<double>(Clock::now() - session_start).count();
+  };
+
+  RunOutcome outcome;
+  while (c.state.generation < total) {
+    const std::vector<fitness::Candidate> candidates = ask(config, c.state);
+    const std::vector<fitness::Evaluation> evaluations =
+        evaluate_population(training, candidates, c.state.generation, spec.deduplicate);
+    if (evaluations.size() != candidates.size())
+      throw std::runtime_error(fmt::format("the objective returned {} evaluations for {} candidates",
+                                           evaluations.size(), candidates.size()));
+    const GenerationStats stats = summarise(c.state, evaluations);
+    c.simulations += stats.simulations;
+    c.wall_seconds = wall_before + session_seconds();
+
+    c.jsonl_bytes = append(jsonl_path, generation_lines(config, c.state, stats, evaluations));
+    c.csv_bytes = append(csv_path, csv_row(stats, evaluations[stats.best], c.simulations,
+                                           c.wall_seconds));
+    c.last_top = top_distinct(c.state, stats, evaluations, config.reevaluate_top);
+    const fitness::Candidate best = evaluations[stats.best].candidate;
+    tell(config, spec.seed, c.state, stats);
+    write_checkpoint(dir, c);
+
+    if (hooks.on_generation) {
+      GenerationReport report;
+      report.stats = &stats;
+      report.best = best;
+      report.generations_done = c.state.generation;
+      report.generations_total = total;
+      report.simulations = c.simulations;
+      report.wall_seconds = c.wall_seconds;
+      report.session_seconds = session_seconds();
+      report.session_simulations = c.simulations - simulations_before;
+      report.session_generations = c.state.generation - generation_before;
+      hooks.on_generation(report);
+    }
+    if (c.state.generation < total && hooks.stop_requested && hooks.stop_requested()) {
+      outcome.generations_done = c.state.generation;
+      outcome.simulations = c.simulations;
+      return outcome;
+    }
+  }
+
+  // The answer: the last generation's best distinct genotypes on trials never used in training.
+  std::vector<fitness::Candidate> finalists;
+  for (const Ranked& r : c.last_top) finalists.push_back(decode(r.genotype, config.rho_encoding));
+  if (hooks.on_held_out) hooks.on_held_out(static_cast<int>(finalists.size()));
+  const std::vector<fitness::Evaluation> scored = held_out(finalists, 0);
+  if (scored.size() != finalists.size())
+    throw std::runtime_error("the held-out objective returned the wrong number of evaluations");
+  std::vector<double> scores;
+  for (const fitness::Evaluation& e : scored) {
+    scores.push_back(score(e));
+    outcome.held_out_simulations += e.simulations;
+  }
+  std::string lines;
+  for (std::size_t i = 0; i < scored.size(); ++i) {
+    Json j = evaluation_line("held_out", c.state.generation, i, c.last_top[i].genotype, scored[i]);
+    j["training_fitness"] = c.last_top[i].fitness;
+    lines += j.dump() + "\n";
+  }
+  append(jsonl_path, lines);
+
+  const std::vector<std::size_t> order = rank_by_fitness(scores);
+  for (std::size_t k = 0; k < order.size() && static_cast<int>(k) < config.hall_of_fame; ++k) {
+    const std::size_t i = order[k];
+    outcome.hall_of_fame.push_back({c.last_top[i].genotype, finalists[i], c.last_top[i].fitness,
+                                    scored[i]});
+  }
+  Json best = hall_json(outcome.hall_of_fame.front());
+  best["generations"] = c.state.generation;
+  best["seed"] = spec.seed;
+  best["training_simulations"] = c.simulations;
+  best["held_out_simulations"] = outcome.held_out_simulations;
+  best["held_out_trials_per_variant"] = config.held_out_trials;
+  best["reevaluated"] = finalists.size();
+  Json hall = Json::array();
+  for (const HallOfFameEntry& h : outcome.hall_of_fame) hall.push_back(hall_json(h));
+  best["hall_of_fame"] = std::move(hall);
+  sim::write_file_atomic(path_in(dir, "best.json"), best.dump(2) + "\n");
+
+  outcome.finished = true;
+  outcome.generations_done = c.state.generation;
+  outcome.simulations = c.simulations;
+  return outcome;
+}
+
+}  // namespace swarmtune::ga

@@ -1,0 +1,91 @@
+#pragma once
+// A GA run on disk (../shared/DESIGN.md, "What a run leaves behind"). DIR holds
+//   config.toml        the resolved configuration: protocol, [ga], [run], every default written
+//   generations.csv    one row per generation (wall_seconds, the last column, is the only one
+//                      that differs between repeats of a run)
+//   evaluations.jsonl  every genotype evaluated: phase "train" per generation, then "held_out"
+//   best.json          the answer: the re-evaluated best with its 95% CI and the hall of fame
+//   checkpoint.json    after every generation, written atomically
+//
+// Resume is exact because (1) generation g's breeding draws only from derive_seed(seed, ga, g),
+// so the checkpoint needs no RNG state, only the population it produced; (2) the objective is
+// deterministic in (candidates, generation); (3) the checkpoint records the byte lengths of the
+// two append-only files, and resuming cuts them back to those lengths, dropping whatever a
+// killed generation had appended. Each generation appends its rows, flushes, then replaces the
+// checkpoint, so kill -9 loses at most the generation in progress.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "ga/config.h"
+#include "ga/generational.h"
+#include "ga/objective.h"
+
+namespace swarmtune::ga {
+
+struct RunSpec {
+  GaConfig ga;
+  std::uint64_t seed = 1;
+  std::string out_dir;
+  bool resume = false;
+  std::string protocol_toml;   // resolved protocol; written to config.toml, must match on resume
+  bool deduplicate = true;     // evaluate equal genotypes once per generation (needs CRN)
+};
+
+struct GenerationReport {
+  const GenerationStats* stats = nullptr;
+  fitness::Candidate best;                 // this generation's best by training fitness
+  std::uint64_t generations_done = 0;      // including this one
+  std::uint64_t generations_total = 0;
+  long simulations = 0;                    // whole run so far, training only
+  double wall_seconds = 0.0;               // whole run so far, across resumes
+  double session_seconds = 0.0;            // since this process started the run
+  long session_simulations = 0;
+  std::uint64_t session_generations = 0;
+};
+
+struct RunHooks {
+  // Asked after each checkpoint; true stops the run there (Ctrl-C).
+  std::function<bool()> stop_requested;
+  std::function<void(const GenerationReport&)> on_generation;
+  // Called before the held-out re-evaluation starts, with the number of candidates.
+  std::function<void(int candidates)> on_held_out;
+};
+
+struct HallOfFameEntry {
+  Genotype genotype;
+  fitness::Candidate candidate;
+  double training_fitness = 0.0;           // in the last generation
+  fitness::Evaluation held_out;
+};
+
+struct RunOutcome {
+  bool finished = false;                   // false: stopped early, resumable
+  std::uint64_t generations_done = 0;
+  long simulations = 0;                    // training
+  long held_out_simulations = 0;
+  std::vector<HallOfFameEntry> hall_of_fame;   // best first, by held-out fitness
+};
+
+// Runs (or, with spec.resume, continues) the GA in spec.out_dir. `training` is called with the
+// generation as round; `held_out` once at the end with round 0 on trials the run never used.
+// Throws std::runtime_error on I/O problems or a resume that does not match the stored run.
+RunOutcome run_evolution(const RunSpec& spec, const Objective& training, const Objective& held_out,
+                         const RunHooks& hooks = {});
+
+// What a run directory's checkpoint says: enough to rebuild the spec for --resume.
+struct StoredRun {
+  GaConfig ga;
+  std::uint64_t seed = 0;
+  std::string protocol_toml;
+  std::uint64_t generations_done = 0;
+};
+bool has_checkpoint(const std::string& out_dir);
+StoredRun read_stored_run(const std::string& out_dir);
+
+// The resolved configuration file: protocol first (its top-level keys), then [ga] and [run].
+std::string config_toml(const RunSpec& spec);
+
+}  // namespace swarmtune::ga

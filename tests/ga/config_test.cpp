@@ -1,0 +1,103 @@
+#include "ga/config.h"
+
+#include <functional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace swarmtune::ga {
+namespace {
+
+std::string rejection(const GaConfig& config) {
+  try {
+    validate(config);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(GaConfig, PaperDefaultsAreValid) { EXPECT_NO_THROW(validate(GaConfig{})); }
+
+struct BadCase {
+  std::function<void(GaConfig&)> spoil;
+  std::vector<std::string> message_has;   // the field, the value, the allowed range
+};
+
+TEST(GaConfig, EveryBadFieldIsRejectedWithFieldValueAndRange) {
+  const std::vector<BadCase> cases = {
+      {[](GaConfig& c) { c.population = 1; }, {"ga.population = 1", "[2, 1000000]"}},
+      {[](GaConfig& c) { c.generations = 0; }, {"ga.generations = 0", "[1, "}},
+      {[](GaConfig& c) { c.elite_fraction = -0.1; }, {"ga.elite_fraction = -0.1", "[0, 1)"}},
+      {[](GaConfig& c) { c.elite_fraction = 0.995; }, {"ga.elite_fraction = 0.995", "clones 64 of 64"}},
+      {[](GaConfig& c) { c.parent_fraction = 1.5; }, {"ga.parent_fraction = 1.5", "[0, 1]"}},
+      {[](GaConfig& c) { c.parent_fraction = 0.001; }, {"ga.parent_fraction = 0.001", "no parent"}},
+      {[](GaConfig& c) { c.mutation_probability = 1.2; },
+       {"ga.mutation_probability = 1.2", "[0, 1]"}},
+      {[](GaConfig& c) { c.reinit_probability = -1; }, {"ga.reinit_probability = -1", "[0, 1]"}},
+      {[](GaConfig& c) { c.mutation_probability = 0.8; c.reinit_probability = 0.3; },
+       {"ga.reinit_probability = 0.3", "must be <= 1"}},
+      {[](GaConfig& c) { c.sigma_theta = -0.1; }, {"ga.sigma_theta = -0.1", "[0, "}},
+      {[](GaConfig& c) { c.sigma_rho_gene = std::nan(""); }, {"ga.sigma_rho_gene = nan"}},
+      {[](GaConfig& c) { c.bounds.theta_min = -0.5; }, {"ga.bounds.theta_min = -0.5", "[0, 1]"}},
+      {[](GaConfig& c) { c.bounds.theta_max = 2; }, {"ga.bounds.theta_max = 2", "[0, 1]"}},
+      {[](GaConfig& c) { c.bounds.rho_gene_max = -1; }, {"ga.bounds.rho_gene_max = -1", "[0, 300]"}},
+      {[](GaConfig& c) { c.rho_encoding = RhoEncoding::linear; c.bounds.rho_gene_min = -5; },
+       {"ga.bounds.rho_gene_min = -5", "[0, "}},
+      {[](GaConfig& c) { c.held_out_trials = 0; }, {"ga.held_out_trials = 0", "[1, "}},
+      {[](GaConfig& c) { c.reevaluate_top = 65; }, {"ga.reevaluate_top = 65", "[1, 64]"}},
+      {[](GaConfig& c) { c.hall_of_fame = 11; }, {"ga.hall_of_fame = 11", "[1, 10]"}},
+  };
+  for (const BadCase& bad : cases) {
+    GaConfig config;
+    bad.spoil(config);
+    const std::string message = rejection(config);
+    ASSERT_FALSE(message.empty()) << "accepted: " << bad.message_has.front();
+    for (const std::string& part : bad.message_has)
+      EXPECT_NE(message.find(part), std::string::npos) << "'" << message << "' lacks '" << part << "'";
+  }
+}
+
+TEST(GaConfig, TomlRoundTripKeepsEveryField) {
+  GaConfig c;
+  c.population = 20;
+  c.generations = 7;
+  c.elite_fraction = 0.1;
+  c.parent_fraction = 0.5;
+  c.mutation_probability = 0.3;
+  c.reinit_probability = 0.05;
+  c.sigma_theta = 0.2;
+  c.sigma_rho_gene = 0.7;
+  c.rho_encoding = RhoEncoding::linear;
+  c.bounds = {0.1, 0.9, 1.0, 1e6};
+  c.held_out_trials = 40;
+  c.reevaluate_top = 6;
+  c.hall_of_fame = 3;
+  const std::string text = to_toml(c);
+  EXPECT_EQ(to_toml(parse_ga_config(text, "test")), text);
+}
+
+TEST(GaConfig, TomlWithUnknownKeyIsRejectedNamingIt) {
+  try {
+    parse_ga_config("[ga]\npopulaton = 10\n", "run.toml");
+    FAIL() << "accepted a misspelt key";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("run.toml: unknown key ga.populaton"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(GaConfig, TomlWithBadEncodingListsTheAllowedOnes) {
+  try {
+    parse_ga_config("[ga]\nrho_encoding = \"cubic\"\n", "run.toml");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("ga.rho_encoding = \"cubic\""), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("\"log10\", \"linear\""), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace swarmtune::ga

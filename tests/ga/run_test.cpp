@@ -1,0 +1,263 @@
+#include "ga/run.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include "ga/progress.h"
+#include "sim/io.h"
+#include "tests/ga/fake_objective.h"
+
+namespace swarmtune::ga {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::fake_objective;
+
+// A fresh directory per test, removed afterwards.
+class RunDir : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    root_ = fs::temp_directory_path() /
+            (std::string("swarmtune_ga_") + info->name() + "_" + std::to_string(::getpid()));
+    fs::remove_all(root_);
+    fs::create_directories(root_);
+  }
+  void TearDown() override { fs::remove_all(root_); }
+  std::string dir(const std::string& name) const { return (root_ / name).string(); }
+  fs::path root_;
+};
+
+RunSpec small_spec(const std::string& out, int generations = 8) {
+  RunSpec spec;
+  spec.ga.population = 16;
+  spec.ga.generations = generations;
+  spec.ga.held_out_trials = 50;
+  spec.ga.reevaluate_top = 5;
+  spec.ga.hall_of_fame = 3;
+  spec.seed = 2024;
+  spec.out_dir = out;
+  spec.protocol_toml = "name = \"fake\"\n";
+  return spec;
+}
+
+std::string slurp(const std::string& dir, const char* name) {
+  return sim::read_file((fs::path(dir) / name).string());
+}
+
+// generations.csv without its last column (wall_seconds), the only one allowed to differ.
+std::string without_wall(const std::string& csv) {
+  std::istringstream in(csv);
+  std::string line, out;
+  while (std::getline(in, line)) out += line.substr(0, line.rfind(',')) + "\n";
+  return out;
+}
+
+void expect_same_run(const std::string& a, const std::string& b) {
+  EXPECT_EQ(without_wall(slurp(a, "generations.csv")), without_wall(slurp(b, "generations.csv")));
+  EXPECT_EQ(slurp(a, "evaluations.jsonl"), slurp(b, "evaluations.jsonl"));
+  EXPECT_EQ(slurp(a, "best.json"), slurp(b, "best.json"));
+  EXPECT_EQ(slurp(a, "config.toml"), slurp(b, "config.toml"));
+}
+
+RunOutcome run(const RunSpec& spec, const RunHooks& hooks = {}) {
+  return run_evolution(spec, fake_objective(20, 1), fake_objective(100, 2), hooks);
+}
+
+TEST_F(RunDir, LeavesEveryFileWithOneRowPerGeneration) {
+  const RunOutcome outcome = run(small_spec(dir("a")));
+  EXPECT_TRUE(outcome.finished);
+  EXPECT_EQ(outcome.generations_done, 8u);
+  for (const char* name : {"config.toml", "generations.csv", "evaluations.jsonl", "best.json",
+                           "checkpoint.json"})
+    EXPECT_TRUE(fs::exists(fs::path(dir("a")) / name)) << name;
+  const std::string csv = slurp(dir("a"), "generations.csv");
+  EXPECT_EQ(csv.rfind("generation,best_theta,best_rho,best_fitness,mean_fitness,std_fitness,", 0), 0u);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 8);
+  const std::string jsonl = slurp(dir("a"), "evaluations.jsonl");
+  EXPECT_EQ(std::count(jsonl.begin(), jsonl.end(), '\n'), 8 * 16 + 5);   // + held-out finalists
+  const std::string best = slurp(dir("a"), "best.json");
+  for (const char* key : {"\"theta\"", "\"rho\"", "\"fitness\"", "\"ci\"", "\"hall_of_fame\""})
+    EXPECT_NE(best.find(key), std::string::npos) << key;
+  EXPECT_EQ(outcome.hall_of_fame.size(), 3u);
+  const std::string config = slurp(dir("a"), "config.toml");
+  EXPECT_NE(config.find("name = \"fake\""), std::string::npos);
+  EXPECT_NE(config.find("[ga]\npopulation = 16\n"), std::string::npos);
+  EXPECT_NE(config.find("seed = 2024"), std::string::npos);
+}
+
+TEST_F(RunDir, SameSeedGivesTheSameBytes) {
+  run(small_spec(dir("a")));
+  run(small_spec(dir("b")));
+  expect_same_run(dir("a"), dir("b"));
+  RunSpec other = small_spec(dir("c"));
+  other.seed = 2025;
+  run(other);
+  EXPECT_NE(without_wall(slurp(dir("a"), "generations.csv")),
+            without_wall(slurp(dir("c"), "generations.csv")));
+}
+
+TEST_F(RunDir, InterruptedAndResumedRunEqualsAnUninterruptedOne) {
+  run(small_spec(dir("straight")));
+  for (int stop_after : {1, 3, 7}) {
+    const std::string d = dir("stopped" + std::to_string(stop_after));
+    int generations = 0;
+    RunHooks hooks;
+    hooks.on_generation = [&](const GenerationReport&) { ++generations; };
+    hooks.stop_requested = [&] { return generations >= stop_after; };
+    const RunOutcome first = run(small_spec(d), hooks);
+    EXPECT_FALSE(first.finished);
+    EXPECT_EQ(first.generations_done, static_cast<std::uint64_t>(stop_after));
+    EXPECT_FALSE(fs::exists(fs::path(d) / "best.json"));
+    EXPECT_EQ(read_stored_run(d).generations_done, static_cast<std::uint64_t>(stop_after));
+    RunSpec again = small_spec(d);
+    again.resume = true;
+    EXPECT_TRUE(run(again).finished);
+    expect_same_run(dir("straight"), d);
+  }
+}
+
+TEST_F(RunDir, KilledMidGenerationLosesOnlyThatGeneration) {
+  run(small_spec(dir("straight")));
+  const std::string d = dir("killed");
+  int generations = 0;
+  RunHooks hooks;
+  hooks.on_generation = [&](const GenerationReport&) { ++generations; };
+  hooks.stop_requested = [&] { return generations >= 4; };
+  run(small_spec(d), hooks);
+  // What kill -9 during generation 4 leaves: rows appended, checkpoint not yet replaced.
+  std::ofstream(fs::path(d) / "evaluations.jsonl", std::ios::app) << "{\"phase\":\"train\",\"gen";
+  std::ofstream(fs::path(d) / "generations.csv", std::ios::app) << "4,0.5,1000,0.1\n";
+  RunSpec again = small_spec(d);
+  again.resume = true;
+  run(again);
+  expect_same_run(dir("straight"), d);
+}
+
+TEST_F(RunDir, ResumingWithMoreGenerationsEqualsTheLongerRun) {
+  run(small_spec(dir("long"), 10));
+  run(small_spec(dir("short"), 6));
+  RunSpec extend = small_spec(dir("short"), 10);
+  extend.resume = true;
+  run(extend);
+  expect_same_run(dir("long"), dir("short"));
+}
+
+TEST_F(RunDir, ResumeThatDoesNotMatchTheStoredRunIsRefused) {
+  RunHooks hooks;
+  hooks.stop_requested = [] { return true; };
+  run(small_spec(dir("a")), hooks);
+  RunSpec seed = small_spec(dir("a"));
+  seed.resume = true;
+  seed.seed = 7;
+  EXPECT_THROW(
+      {
+        try {
+          run(seed);
+        } catch (const std::runtime_error& e) {
+          EXPECT_NE(std::string(e.what()).find("--seed 2024"), std::string::npos) << e.what();
+          throw;
+        }
+      },
+      std::runtime_error);
+  RunSpec population = small_spec(dir("a"));
+  population.resume = true;
+  population.ga.population = 20;
+  EXPECT_THROW(run(population), std::runtime_error);
+  RunSpec protocol = small_spec(dir("a"));
+  protocol.resume = true;
+  protocol.protocol_toml = "name = \"other\"\n";
+  EXPECT_THROW(run(protocol), std::runtime_error);
+}
+
+TEST_F(RunDir, FreshRunIntoAnExistingRunIsRefusedAndResumeNeedsACheckpoint) {
+  run(small_spec(dir("a"), 2));
+  EXPECT_THROW(run(small_spec(dir("a"), 2)), std::runtime_error);
+  RunSpec nothing = small_spec(dir("empty"), 2);
+  nothing.resume = true;
+  EXPECT_THROW(run(nothing), std::runtime_error);
+}
+
+TEST_F(RunDir, EveryGenerationIsEvaluatedOnItsOwnRoundAndHeldOutOnlyAtTheEnd) {
+  std::vector<std::uint64_t> training_rounds, held_rounds;
+  RunSpec spec = small_spec(dir("a"), 5);
+  spec.deduplicate = false;
+  run_evolution(spec, fake_objective(20, 1, &training_rounds), fake_objective(100, 2, &held_rounds));
+  EXPECT_EQ(training_rounds, (std::vector<std::uint64_t>{0, 1, 2, 3, 4}));
+  EXPECT_EQ(held_rounds, (std::vector<std::uint64_t>{0}));
+}
+
+TEST_F(RunDir, ClonesAreReEvaluatedEveryGeneration) {
+  run(small_spec(dir("a"), 3));
+  std::istringstream in(slurp(dir("a"), "evaluations.jsonl"));
+  std::string line;
+  int clone_lines = 0;
+  while (std::getline(in, line))
+    if (line.find("\"clone\":true") != std::string::npos) {
+      ++clone_lines;
+      EXPECT_NE(line.find("\"phase\":\"train\""), std::string::npos);
+    }
+  EXPECT_EQ(clone_lines, 2 * 1);   // 5% of 16 = 0.8 → 1 clone, in generations 1 and 2
+}
+
+TEST_F(RunDir, DeduplicationChangesOnlyTheSimulationCount) {
+  RunSpec with = small_spec(dir("with"));
+  RunSpec without = small_spec(dir("without"));
+  without.deduplicate = false;
+  const RunOutcome a = run(with);
+  const RunOutcome b = run(without);
+  EXPECT_LT(a.simulations, b.simulations);
+  EXPECT_EQ(b.simulations, 8L * 16 * 20);
+  // Everything but the simulation counts is the same.
+  auto answer = [&](const std::string& d) {
+    const std::string best = slurp(d, "best.json");
+    return best.substr(best.find("\"hall_of_fame\""));
+  };
+  EXPECT_EQ(answer(dir("with")), answer(dir("without")));
+  // generations.csv without its last two columns (simulations, wall_seconds).
+  EXPECT_EQ(without_wall(without_wall(slurp(dir("with"), "generations.csv"))),
+            without_wall(without_wall(slurp(dir("without"), "generations.csv"))));
+}
+
+TEST_F(RunDir, FindsTheFakePeakNearThetaOneRhoSixHundred) {
+  RunSpec spec = small_spec(dir("a"), 40);
+  spec.ga.population = 32;
+  const RunOutcome outcome = run(spec);
+  ASSERT_TRUE(outcome.finished);
+  const fitness::Candidate best = outcome.hall_of_fame.front().candidate;
+  EXPECT_GT(best.theta, 0.8);
+  EXPECT_NEAR(std::log10(best.rho), std::log10(600.0), 0.7);
+  // The hall of fame is ordered by the held-out re-evaluation, not by training fitness.
+  for (std::size_t i = 1; i < outcome.hall_of_fame.size(); ++i)
+    EXPECT_GE(outcome.hall_of_fame[i - 1].held_out.overall.fitness,
+              outcome.hall_of_fame[i].held_out.overall.fitness);
+}
+
+TEST(Progress, BarAndLineShowGenerationBestRateAndEta) {
+  ProgressView v;
+  v.done = 25;
+  v.total = 100;
+  v.best_fitness = 0.4321;
+  v.theta = 0.98;
+  v.rho = 612.0;
+  v.simulations_per_second = 1500;
+  v.eta_seconds = 3725;
+  v.simulations = 160000;
+  const std::string bar = progress_bar(v, 20);
+  EXPECT_EQ(bar.rfind("[#####...............] gen 25/100  best 0.4321", 0), 0u) << bar;
+  EXPECT_NE(bar.find("1500 sim/s  ETA 1h02m"), std::string::npos) << bar;
+  const std::string line = progress_line(v);
+  EXPECT_EQ(line, "generation 25/100 best 0.4321 theta 0.9800 rho 612 simulations 160000 (1500/s) "
+                  "eta 1h02m");
+  EXPECT_EQ(format_duration(187), "3m07s");
+  EXPECT_EQ(format_duration(std::nan("")), "?");
+}
+
+}  // namespace
+}  // namespace swarmtune::ga
