@@ -3,6 +3,8 @@
 // which one resource holds more than `quorum` × N robots; the trial's choice is its longest
 // episode (ties: the earliest), s its start, d its duration.
 
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include "sim/trace.h"
@@ -23,10 +25,15 @@ struct TrialRecord {
   double run_duration = 0.0;                 // s, the trial's T
   bool target = false;                       // chosen == trace.target
   std::vector<double> final_counts;          // outside, r0, r1, ... at the last sample
+  int episodes = 0;                          // quorum episodes seen, all resources together
 };
 
 TrialRecord detect_choice(const sim::OccupancyTrace& trace, const ChoiceRule& rule);
 
 void validate(const ChoiceRule& rule);       // throws std::invalid_argument naming the field
+
+// "longest", "first", "last" (the protocol file's spelling); parse throws naming `field`.
+std::string to_string(EpisodeRule rule);
+EpisodeRule parse_episode_rule(std::string_view text, const std::string& field = "choice.episode");
 
 }  // namespace swarmtune::fitness

@@ -1,1 +1,171 @@
-// placeholder: being written
+#include "fitness/evaluator.h"
+
+#include <cmath>
+#include <exception>
+#include <stdexcept>
+
+#include <fmt/format.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+namespace swarmtune::fitness {
+
+namespace {
+
+// One simulation's outcome, written by whichever thread ran it into its own slot.
+struct Job {
+  TrialRecord record;
+  std::string error;  // empty = fine
+};
+
+// A trace the fitness can trust: consistent shape, finite numbers. Returns what is wrong, or "".
+std::string check_trace(const sim::OccupancyTrace& trace, const sim::Scenario& scenario) {
+  if (trace.resources != static_cast<int>(scenario.resources.size()))
+    return fmt::format("trace has {} resources, the scenario {}", trace.resources,
+                       scenario.resources.size());
+  if (trace.counts.size() != trace.samples() * trace.columns())
+    return fmt::format("trace has {} counts for {} samples × {} columns", trace.counts.size(),
+                       trace.samples(), trace.columns());
+  if (!std::isfinite(trace.duration)) return fmt::format("trace duration = {}", trace.duration);
+  for (std::size_t row = 0; row < trace.samples(); ++row) {
+    if (!std::isfinite(trace.times[row]))
+      return fmt::format("non-finite time {} at sample {}", trace.times[row], row);
+    for (std::size_t col = 0; col < trace.columns(); ++col) {
+      const double v = trace.counts[row * trace.columns() + col];
+      if (!std::isfinite(v))
+        return fmt::format("non-finite count {} at t = {} s, column {}", v, trace.times[row],
+                           col == 0 ? std::string("outside") : fmt::format("r{}", col - 1));
+    }
+  }
+  return {};
+}
+
+}  // namespace
+
+void validate(const EvaluatorOptions& options) {
+  if (options.threads < 0 || options.threads > 4096)
+    throw std::invalid_argument(fmt::format(
+        "threads = {}: must be in [0, 4096] (0 = all hardware threads)", options.threads));
+}
+
+std::uint64_t trial_seed(std::uint64_t master, sim::Stream purpose, std::uint64_t round,
+                         std::size_t variant, int trial, std::optional<std::size_t> candidate) {
+  if (candidate)
+    return sim::derive_seed(master, {sim::stream_id(purpose), round, variant,
+                                     static_cast<std::uint64_t>(trial), *candidate});
+  return sim::derive_seed(master,
+                          {sim::stream_id(purpose), round, variant, static_cast<std::uint64_t>(trial)});
+}
+
+Evaluator::Evaluator(sim::Engine engine, Protocol protocol, EvaluatorOptions options)
+    : engine_(std::move(engine)), protocol_(std::move(protocol)), options_(options) {
+  if (!engine_) throw std::invalid_argument("evaluator: no engine given");
+  validate(protocol_);
+  validate(options_);
+}
+
+std::vector<Evaluation> Evaluator::evaluate(std::span<const Candidate> candidates,
+                                            std::uint64_t round, sim::Stream purpose) {
+  const std::size_t n_variants = protocol_.variants.size();
+  // first[v]: flat trial index of variant v's trial 0 within one candidate (variant-major).
+  std::vector<std::size_t> first(n_variants + 1, 0);
+  for (std::size_t v = 0; v < n_variants; ++v)
+    first[v + 1] = first[v] + static_cast<std::size_t>(protocol_.variants[v].trials);
+  const std::size_t per_candidate = first[n_variants];
+  const std::size_t jobs = candidates.size() * per_candidate;
+
+  // One scenario per (candidate, variant): the variant's, with the candidate's θ and ρ.
+  std::vector<sim::Scenario> scenarios;
+  scenarios.reserve(candidates.size() * n_variants);
+  for (const Candidate& candidate : candidates) {
+    for (const Variant& variant : protocol_.variants) {
+      scenarios.push_back(variant.scenario);
+      scenarios.back().controller.theta = candidate.theta;
+      scenarios.back().controller.rho = candidate.rho;
+    }
+  }
+  // Seeds depend only on indices, so the trial a slot holds never depends on the thread.
+  std::vector<std::uint64_t> seeds(jobs);
+  std::vector<std::size_t> variant_of(per_candidate);
+  for (std::size_t v = 0; v < n_variants; ++v)
+    for (std::size_t t = first[v]; t < first[v + 1]; ++t) variant_of[t] = v;
+  for (std::size_t j = 0; j < jobs; ++j) {
+    const std::size_t c = j / per_candidate, t = j % per_candidate, v = variant_of[t];
+    const int trial = static_cast<int>(t - first[v]);
+    seeds[j] = protocol_.common_random_numbers
+                   ? trial_seed(options_.seed, purpose, round, v, trial)
+                   : trial_seed(options_.seed, purpose, round, v, trial, c);
+  }
+
+  std::vector<Job> results(jobs);
+  const auto run_one = [&](std::size_t j) {
+    const std::size_t c = j / per_candidate, t = j % per_candidate, v = variant_of[t];
+    const sim::Scenario& scenario = scenarios[c * n_variants + v];
+    Job& job = results[j];
+    try {
+      const sim::OccupancyTrace trace = engine_(scenario, seeds[j]);
+      job.error = check_trace(trace, scenario);
+      if (job.error.empty()) job.record = detect_choice(trace, protocol_.choice);
+    } catch (const std::exception& e) {
+      job.error = e.what();
+    } catch (...) {
+      job.error = "unknown exception";
+    }
+    if (!job.error.empty()) {
+      job.error = fmt::format("variant {} trial {} (seed {:#018x}): {}",
+                              protocol_.variants[v].name, t - first[v], seeds[j], job.error);
+      job.record = TrialRecord{};
+      job.record.run_duration = scenario.duration;
+    }
+  };
+
+  // Grain 1: a simulation costs milliseconds or more, so scheduling one at a time is free and
+  // balances best.
+  tbb::task_arena arena(options_.threads > 0 ? options_.threads : tbb::task_arena::automatic);
+  arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, jobs, 1),
+                      [&](const tbb::blocked_range<std::size_t>& range) {
+                        for (std::size_t j = range.begin(); j != range.end(); ++j) run_one(j);
+                      });
+  });
+  simulations_ += static_cast<long>(jobs);
+
+  // Reduction in a fixed order, on this thread.
+  std::vector<Evaluation> out(candidates.size());
+  for (std::size_t c = 0; c < candidates.size(); ++c) {
+    Evaluation& e = out[c];
+    e.candidate = candidates[c];
+    e.simulations = static_cast<long>(per_candidate);
+    e.trials.reserve(per_candidate);
+    std::vector<bool> failed(n_variants, false);
+    for (std::size_t t = 0; t < per_candidate; ++t) {
+      Job& job = results[c * per_candidate + t];
+      if (!job.error.empty()) {
+        failed[variant_of[t]] = true;
+        if (e.valid) e.error = job.error;  // the first failure in trial order
+        e.valid = false;
+      }
+      e.trials.push_back(std::move(job.record));
+    }
+    const std::span<const TrialRecord> all(e.trials);
+    e.overall = paper_fitness(all);
+    e.per_variant.reserve(n_variants);
+    for (std::size_t v = 0; v < n_variants; ++v) {
+      e.per_variant.push_back(paper_fitness(all.subspan(first[v], first[v + 1] - first[v])));
+      if (failed[v]) e.per_variant.back().fitness = e.per_variant.back().ci_low =
+                         e.per_variant.back().ci_high = 0.0;
+    }
+    // A failed simulation voids the genotype's score: a GA must not reward whatever made the
+    // simulator fail, and a partial fitness over the trials that ran is not the protocol's.
+    if (!e.valid) e.overall.fitness = e.overall.ci_low = e.overall.ci_high = 0.0;
+  }
+  return out;
+}
+
+Evaluation Evaluator::evaluate_one(const Candidate& candidate, std::uint64_t round,
+                                   sim::Stream purpose) {
+  return std::move(evaluate(std::span<const Candidate>(&candidate, 1), round, purpose).front());
+}
+
+}  // namespace swarmtune::fitness

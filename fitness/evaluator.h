@@ -5,6 +5,7 @@
 // at any thread count.
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -35,6 +36,15 @@ struct EvaluatorOptions {
   std::uint64_t seed = 1;
   int threads = 0;                           // 0 = all hardware threads
 };
+
+void validate(const EvaluatorOptions& options);   // threads in [0, 4096]
+
+// The seed of one simulation: derive_seed(master, {purpose, round, variant, trial}), with the
+// candidate's index appended when common random numbers are off. The evaluator uses exactly this,
+// so anyone can replay one trial (e.g. to draw it) with the same engine.
+std::uint64_t trial_seed(std::uint64_t master, sim::Stream purpose, std::uint64_t round,
+                         std::size_t variant, int trial,
+                         std::optional<std::size_t> candidate = std::nullopt);
 
 class Evaluator {
  public:

@@ -25,6 +25,13 @@ struct Protocol {
 
 // The paper's: 10 robots, target 0.25 m; 50 trials with a 0.3 m resource, 50 with a 0.2 m one.
 Protocol paper_protocol();
+// The TOML text paper_protocol() is parsed from (the same as experiments/protocols/paper.toml).
+std::string_view paper_protocol_toml();
+// Top level: name, common_random_numbers; [choice] quorum, episode; [scenario] the base scenario
+// (the keys of a scenario file); [[variants]] name, trials and any scenario keys, which override
+// the base (tables merge key by key, arrays such as `resources` replace). Each variant's merged
+// table goes through sim::parse_scenario, so scenario checks live in one place. Unknown keys are
+// rejected naming the key; `source` names the file in error messages.
 Protocol parse_protocol(std::string_view toml_text, const std::string& source);
 Protocol load_protocol(const std::string& path);
 std::string protocol_to_toml(const Protocol& protocol);

@@ -17,12 +17,18 @@ swarmtune_test(sim_tests
   sim/controller_test.cpp
   sim/scenario_test.cpp
 )
-swarmtune_test(fitness_tests
+# Only sim and fitness: the arrows point one way, so these build without ga/.
+add_executable(fitness_tests
   fitness/choice_test.cpp
   fitness/fitness_test.cpp
   fitness/protocol_test.cpp
   fitness/evaluator_test.cpp
 )
+target_link_libraries(fitness_tests PRIVATE swarmtune::sim swarmtune::fitness
+  GTest::gtest GTest::gtest_main)
+swarmtune_defaults(fitness_tests)
+target_compile_definitions(fitness_tests PRIVATE SWARMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(fitness_tests DISCOVERY_TIMEOUT 60)
 swarmtune_test(ga_tests
   ga/breed_test.cpp
   ga/config_test.cpp
