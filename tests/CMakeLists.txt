@@ -34,6 +34,15 @@ swarmtune_test(ga_tests
   ga/config_test.cpp
   ga/run_test.cpp
 )
+swarmtune_test(model_tests
+  model/model_test.cpp
+  model/ode_test.cpp
+  model/fixed_points_test.cpp
+  model/ssa_test.cpp
+  model/engine_test.cpp
+  model/figure1_test.cpp
+)
+target_link_libraries(model_tests PRIVATE swarmtune::model)
 swarmtune_test(cli_tests cli_test.cpp)
 add_dependencies(cli_tests swarmtune)
 
