@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   swarmtune::cli::add_simulate(app);
   swarmtune::cli::add_calibrate(app);
   swarmtune::cli::add_evaluate(app);
+  swarmtune::cli::add_model(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

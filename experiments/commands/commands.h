@@ -9,5 +9,6 @@ namespace swarmtune::cli {
 void add_simulate(CLI::App& app);
 void add_calibrate(CLI::App& app);
 void add_evaluate(CLI::App& app);
+void add_model(CLI::App& app);
 
 }  // namespace swarmtune::cli

@@ -1,0 +1,271 @@
+// `swarmtune model ...`: the mean-field model of equation 2 without a scenario file.
+//   model ode           expected occupancy trace (t,outside,r0,r1,...) from the adaptive RK45
+//   model ssa           one Gillespie run of the same model, same columns, whole individuals
+//   model fixed-points  every fixed point with its Jacobian eigenvalues and stability
+//   model fig1          Figure 1's sweep (SSA) and the bifurcation data (fixed points) as CSV
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "experiments/commands/commands.h"
+#include "sim/io.h"
+#include "sim/model/figure1.h"
+#include "sim/model/fixed_points.h"
+#include "sim/model/model.h"
+#include "sim/model/ode.h"
+#include "sim/model/ssa.h"
+#include "sim/rng.h"
+
+namespace swarmtune::cli {
+namespace {
+
+namespace model = sim::model;
+
+// Flags shared by ode, ssa and fixed-points.
+struct ModelFlags {
+  int robots = 10;
+  std::vector<double> radii;
+  double theta = 0.01;
+  double rho = 1667.0;
+  double mu = 0.001;
+  int capacity_of = 1;                     // 1-based, as the paper numbers resources
+  std::string entry = "perimeter";
+  std::string capacity_rule = "relative";
+  double packing_fraction = 0.5;
+  double body_radius = 0.035;
+  std::vector<double> appears_at;
+  double duration = 3600.0;
+  double sample_period = 1.0;
+  std::string out;                         // "" or "-" = stdout
+};
+
+void add_model_flags(CLI::App& cmd, ModelFlags& f, bool with_time) {
+  cmd.add_option("--robots", f.robots, "group size N")->capture_default_str();
+  cmd.add_option("--radii", f.radii, "resource radii in m, comma-separated (resource 1 first)")
+      ->delimiter(',')
+      ->required();
+  cmd.add_option("--theta", f.theta, "θ, leaving rate of a lone individual, s^-1 (Amé et al.: 0.01)")
+      ->capture_default_str();
+  cmd.add_option("--rho", f.rho, "ρ in Q = θ/(1 + ρ(X/S)²) (Amé et al.: 1667)")->capture_default_str();
+  cmd.add_option("--mu", f.mu, "μ, entry rate of the capacity resource, s^-1 (Amé et al.: 0.001)")
+      ->capture_default_str();
+  cmd.add_option("--capacity-of", f.capacity_of, "resource (1-based) whose capacity S equals N")
+      ->capture_default_str();
+  cmd.add_option("--entry", f.entry, "μ_i law: perimeter | area | constant")->capture_default_str();
+  cmd.add_option("--capacity-rule", f.capacity_rule,
+                 "S_i law: relative (S = N on --capacity-of, ∝ area) | packing (φ r²/b²)")
+      ->capture_default_str();
+  cmd.add_option("--packing-fraction", f.packing_fraction, "φ for --capacity-rule packing")->capture_default_str();
+  cmd.add_option("--body-radius", f.body_radius, "b in m for --capacity-rule packing")->capture_default_str();
+  cmd.add_option("--appears-at", f.appears_at, "per resource, s: when it appears (comma-separated)")
+      ->delimiter(',');
+  if (with_time) {
+    cmd.add_option("--duration", f.duration, "s")->capture_default_str();
+    cmd.add_option("--sample-period", f.sample_period, "s between trace rows")->capture_default_str();
+  }
+  cmd.add_option("--out", f.out, "output file (default: stdout)");
+}
+
+model::Model build_model(const ModelFlags& f) {
+  const int k = static_cast<int>(f.radii.size());
+  if (k > 0 && (f.capacity_of < 1 || f.capacity_of > k))
+    throw std::invalid_argument(fmt::format(
+        "--capacity-of = {}: must be 1..{} (the 1-based resource whose capacity equals the group size)",
+        f.capacity_of, k));
+  model::ModelConfig c;
+  c.robots = f.robots;
+  c.radii = f.radii;
+  c.capacity_index = f.capacity_of - 1;
+  c.theta = f.theta;
+  c.rho = f.rho;
+  c.mu = f.mu;
+  c.entry = model::parse_entry_law(f.entry, "--entry");
+  c.capacity = model::parse_capacity_rule(f.capacity_rule, "--capacity-rule");
+  c.packing_fraction = f.packing_fraction;
+  c.body_radius = f.body_radius;
+  c.appears_at = f.appears_at;
+  return model::make_model(c);
+}
+
+void emit(const std::string& path, const std::string& content) {
+  if (path.empty() || path == "-") {
+    std::cout << content;
+    std::cout.flush();
+  } else {
+    sim::write_file_atomic(path, content);
+  }
+}
+
+std::string fixed_points_csv(const std::vector<model::FixedPoint>& points, int k) {
+  std::string out = "point";
+  for (int i = 0; i < k; ++i) out += fmt::format(",r{}", i);
+  out += ",outside,stability,favoured,eigenvalues\n";
+  for (std::size_t p = 0; p < points.size(); ++p) {
+    const model::FixedPoint& fp = points[p];
+    out += fmt::format("{}", p);
+    for (double v : fp.x) out += fmt::format(",{:.6f}", v);
+    out += fmt::format(",{:.6f},{},r{},", fp.outside, model::to_string(fp.stability), fp.favoured());
+    // Eigenvalues in s^-1, ';'-separated, a+bi when complex.
+    for (std::size_t e = 0; e < fp.eigenvalues.size(); ++e) {
+      const auto& ev = fp.eigenvalues[e];
+      out += e ? ";" : "";
+      out += ev.imag() == 0.0 ? fmt::format("{:.6g}", ev.real()) : fmt::format("{:.6g}{:+.6g}i", ev.real(), ev.imag());
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+void add_ode(CLI::App& parent) {
+  auto flags = std::make_shared<ModelFlags>();
+  auto ode = std::make_shared<model::OdeOptions>();
+  CLI::App* cmd = parent.add_subcommand("ode", "expected occupancy trace of equation 2 (adaptive Dormand–Prince RK45)");
+  add_model_flags(*cmd, *flags, true);
+  cmd->add_option("--rtol", ode->rtol, "relative tolerance")->capture_default_str();
+  cmd->add_option("--atol", ode->atol, "absolute tolerance, individuals")->capture_default_str();
+  cmd->callback([flags, ode] {
+    const model::Model m = build_model(*flags);
+    const sim::OccupancyTrace trace =
+        model::integrate_trace(m, flags->duration, flags->sample_period, flags->capacity_of - 1, *ode);
+    emit(flags->out, sim::trace_to_csv(trace));
+  });
+}
+
+void add_ssa(CLI::App& parent) {
+  auto flags = std::make_shared<ModelFlags>();
+  auto seed = std::make_shared<std::uint64_t>(1);
+  CLI::App* cmd = parent.add_subcommand("ssa", "one exact stochastic (Gillespie) run of equation 2 with N individuals");
+  add_model_flags(*cmd, *flags, true);
+  cmd->add_option("--seed", *seed, "master seed (stream derive_seed(seed, {model}))")->capture_default_str();
+  cmd->callback([flags, seed] {
+    const model::Model m = build_model(*flags);
+    sim::Rng rng(sim::derive_seed(*seed, {sim::stream_id(sim::Stream::model)}));
+    const sim::OccupancyTrace trace =
+        model::simulate_ssa(m, flags->duration, flags->sample_period, flags->capacity_of - 1, rng);
+    emit(flags->out, sim::trace_to_csv(trace));
+  });
+}
+
+void add_fixed_points(CLI::App& parent) {
+  auto flags = std::make_shared<ModelFlags>();
+  CLI::App* cmd = parent.add_subcommand("fixed-points", "fixed points of equation 2 with Jacobian eigenvalues and stability");
+  add_model_flags(*cmd, *flags, false);
+  cmd->callback([flags] {
+    const model::Model m = build_model(*flags);
+    emit(flags->out, fixed_points_csv(model::find_fixed_points(m), m.resources()));
+  });
+}
+
+void add_fig1(CLI::App& parent) {
+  struct Flags {
+    model::Figure1Config config;
+    std::vector<int> robots = {10};
+    std::vector<double> durations = {36000.0};
+    std::string entry = "perimeter";
+    int bifurcation_points = 201;
+    std::string out = "results/fig1";
+  };
+  auto f = std::make_shared<Flags>();
+  CLI::App* cmd = parent.add_subcommand(
+      "fig1", "Figure 1: share of SSA trials choosing resource 1 vs resource 2's radius, and the ODE's fixed points");
+  model::Figure1Config& cfg = f->config;
+  cmd->add_option("--trials", cfg.trials, "trials per radius")->capture_default_str();
+  cmd->add_option("--points", cfg.points, "log-spaced radii of resource 2")->capture_default_str();
+  cmd->add_option("--ratio-min", cfg.ratio_min, "smallest r2/r1")->capture_default_str();
+  cmd->add_option("--ratio-max", cfg.ratio_max, "largest r2/r1")->capture_default_str();
+  cmd->add_option("--radius1", cfg.radius1, "m, resource 1 (a label: only r2/r1 matters)")->capture_default_str();
+  cmd->add_option("--robots", f->robots, "group sizes N, comma-separated: one curve each")->delimiter(',');
+  cmd->add_option("--durations", f->durations, "s, comma-separated: one curve each")->delimiter(',');
+  cmd->add_option("--theta", cfg.theta, "s^-1")->capture_default_str();
+  cmd->add_option("--rho", cfg.rho, "")->capture_default_str();
+  cmd->add_option("--mu", cfg.mu, "s^-1")->capture_default_str();
+  cmd->add_option("--entry", f->entry, "μ_i law: perimeter | area | constant")->capture_default_str();
+  cmd->add_option("--seed", cfg.seed, "master seed")->capture_default_str();
+  cmd->add_option("--threads", cfg.threads, "0 = all hardware threads (results do not depend on it)")
+      ->capture_default_str();
+  cmd->add_option("--bifurcation-points", f->bifurcation_points, "log-spaced ratios for the fixed points")
+      ->capture_default_str();
+  cmd->add_option("--out", f->out, "directory for fig1.csv, bifurcation.csv, config.json")->capture_default_str();
+  cmd->callback([f] {
+    if (f->robots.empty()) throw std::invalid_argument("--robots = []: give at least one group size");
+    if (f->durations.empty()) throw std::invalid_argument("--durations = []: give at least one duration (s)");
+    if (f->bifurcation_points < 2)
+      throw std::invalid_argument(fmt::format("--bifurcation-points = {}: must be >= 2", f->bifurcation_points));
+    model::Figure1Config base = f->config;
+    base.entry = model::parse_entry_law(f->entry, "--entry");
+    // Validate every curve's config before any work.
+    for (int n : f->robots)
+      for (double d : f->durations) {
+        model::Figure1Config c = base;
+        c.robots = n;
+        c.duration = d;
+        model::validate(c);
+      }
+    std::filesystem::create_directories(f->out);
+    std::string sweep_csv, bif_csv;
+    nlohmann::json curves = nlohmann::json::array();
+    for (int n : f->robots) {
+      for (double d : f->durations) {
+        model::Figure1Config c = base;
+        c.robots = n;
+        c.duration = d;
+        const auto start = std::chrono::steady_clock::now();
+        const auto points = model::figure1_sweep(c);
+        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        std::string csv = model::figure1_csv(c, points);
+        sweep_csv += sweep_csv.empty() ? csv : csv.substr(csv.find('\n') + 1);
+        // Timing goes to stderr: the files must not depend on the machine.
+        fmt::print(stderr, "fig1: N = {}, T = {} s: {} radii x {} trials in {:.2f} s\n", n, d, c.points, c.trials,
+                   seconds);
+        curves.push_back({{"robots", n}, {"duration_s", d}});
+      }
+      model::Figure1Config c = base;
+      c.robots = n;
+      std::string csv = model::bifurcation_csv(c, model::figure1_bifurcation(c, f->bifurcation_points));
+      bif_csv += bif_csv.empty() ? csv : csv.substr(csv.find('\n') + 1);
+    }
+    const nlohmann::json config = {
+        {"command", "swarmtune model fig1"},
+        {"trials", base.trials},
+        {"points", base.points},
+        {"ratio_min", base.ratio_min},
+        {"ratio_max", base.ratio_max},
+        {"radius1_m", base.radius1},
+        {"theta_per_s", base.theta},
+        {"rho", base.rho},
+        {"mu_per_s", base.mu},
+        {"entry", model::to_string(base.entry)},
+        {"capacity", "relative: S1 = N, S2 = N (r2/r1)^2"},
+        {"choice_rule", "resource with most individuals at the end; equal counts = tie (neither)"},
+        {"ci", "95% Wilson score"},
+        {"seed", base.seed},
+        {"curves", curves},
+        {"bifurcation_points", f->bifurcation_points},
+    };
+    sim::write_file_atomic(f->out + "/fig1.csv", sweep_csv);
+    sim::write_file_atomic(f->out + "/bifurcation.csv", bif_csv);
+    sim::write_file_atomic(f->out + "/config.json", config.dump(2) + "\n");
+  });
+}
+
+}  // namespace
+
+void add_model(CLI::App& app) {
+  CLI::App* cmd = app.add_subcommand("model", "the mean-field model of equation 2: ODE, Gillespie SSA, fixed points, Figure 1");
+  cmd->require_subcommand(1);
+  add_ode(*cmd);
+  add_ssa(*cmd);
+  add_fixed_points(*cmd);
+  add_fig1(*cmd);
+}
+
+}  // namespace swarmtune::cli
