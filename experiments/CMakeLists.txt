@@ -2,7 +2,10 @@ add_executable(swarmtune
   main.cpp
   commands/simulate.cpp
   commands/calibrate.cpp
+  commands/scenario_flags.cpp
   commands/evaluate.cpp
+  commands/common.cpp
+  commands/evolve.cpp
   commands/model.cpp
 )
 target_link_libraries(swarmtune PRIVATE swarmtune::sim swarmtune::fitness swarmtune::ga

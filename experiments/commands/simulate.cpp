@@ -1,5 +1,85 @@
+// swarmtune simulate: one run of the robot simulator; trace, poses and pictures.
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <optional>
 #include <stdexcept>
+#include <string>
+
+#include <fmt/format.h>
+
 #include "experiments/commands/commands.h"
+#include "experiments/commands/scenario_flags.h"
+#include "sim/io.h"
+#include "sim/render.h"
+#include "sim/world.h"
+
 namespace swarmtune::cli {
-void add_simulate(CLI::App& app) { app.add_subcommand("simulate", "run one simulation (being written)"); }
+namespace {
+
+struct SimulateArgs {
+  ScenarioFlags scenario;
+  std::uint64_t seed = 1;
+  std::string out = "trace.csv";
+  std::string poses;
+  std::string svg;
+  std::string html;
+  double pose_period = 1.0;  // s
+};
+
+void run_simulate(const SimulateArgs& a) {
+  sim::Scenario scenario = resolve_scenario(a.scenario);
+  if (!std::isfinite(a.pose_period) || a.pose_period < scenario.control_step)
+    throw std::invalid_argument(fmt::format("--pose-period = {}: must be a finite number >= control_step ({} s)",
+                                            a.pose_period, scenario.control_step));
+  const bool want_poses = !a.poses.empty() || !a.svg.empty() || !a.html.empty();
+  std::vector<sim::PoseSample> poses;
+  std::vector<sim::PlacedResource> placed;
+  sim::RunOptions options;
+  options.placed = &placed;
+  if (want_poses) {
+    options.pose_period = a.pose_period;
+    options.poses = &poses;
+  }
+  fmt::print(stderr, "simulate: {} · {} robots · arena {} m · {} s at {} s steps · θ = {} · ρ = {} · seed {}\n",
+             scenario.name, scenario.robots, scenario.arena_radius, scenario.duration, scenario.control_step,
+             scenario.controller.theta, scenario.controller.rho, a.seed);
+  const auto t0 = std::chrono::steady_clock::now();
+  const sim::OccupancyTrace trace = sim::simulate(scenario, a.seed, options);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  sim::write_file_atomic(a.out, sim::trace_to_csv(trace));
+  if (!a.poses.empty()) sim::write_file_atomic(a.poses, sim::poses_to_csv(poses));
+  sim::RunPicture picture{fmt::format("{} · θ = {} · ρ = {} · seed {}", scenario.name, scenario.controller.theta,
+                                      scenario.controller.rho, a.seed),
+                          scenario.arena_radius, scenario.robot.body_radius, placed, std::move(poses), scenario.robots};
+  if (!a.svg.empty()) sim::write_file_atomic(a.svg, sim::render_svg(picture));
+  if (!a.html.empty()) sim::write_file_atomic(a.html, sim::render_replay_html(picture, trace));
+
+  const std::size_t last = trace.samples() - 1;
+  std::string where = fmt::format("outside {}", trace.outside(last));
+  for (int r = 0; r < trace.resources; ++r)
+    where += fmt::format(", r{}{} ({} m) {}", r, r == trace.target ? " target" : "", placed[static_cast<std::size_t>(r)].radius,
+                         trace.on(last, r));
+  fmt::print("at t = {} s: {}\n", trace.times[last], where);
+  fmt::print("wrote {}{}{}{} ({:.3f} s)\n", a.out, a.poses.empty() ? "" : ", " + a.poses,
+             a.svg.empty() ? "" : ", " + a.svg, a.html.empty() ? "" : ", " + a.html, wall);
 }
+
+}  // namespace
+
+void add_simulate(CLI::App& app) {
+  auto args = std::make_shared<SimulateArgs>();
+  CLI::App* cmd = app.add_subcommand("simulate", "one run of the robot simulator: occupancy trace, poses, pictures");
+  add_scenario_flags(cmd, args->scenario);
+  cmd->add_option("--seed", args->seed, "master seed of the run")->capture_default_str();
+  cmd->add_option("--out", args->out, "occupancy trace CSV (t,outside,r0,r1,...)")->capture_default_str();
+  cmd->add_option("--poses", args->poses, "every robot's pose CSV (t,robot,x,y,heading,state)");
+  cmd->add_option("--svg", args->svg, "picture: arena, resources, robot trails, final positions");
+  cmd->add_option("--html", args->html, "animated replay, one self-contained HTML page");
+  cmd->add_option("--pose-period", args->pose_period, "s between recorded poses")->capture_default_str();
+  cmd->callback([args] { run_simulate(*args); });
+}
+
+}  // namespace swarmtune::cli

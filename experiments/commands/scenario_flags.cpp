@@ -1,0 +1,49 @@
+#include "experiments/commands/scenario_flags.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+namespace swarmtune::cli {
+
+void add_scenario_flags(CLI::App* cmd, ScenarioFlags& flags) {
+  cmd->add_option("scenario", flags.path, "scenario TOML file (default: the built-in Figure 4A scenario)");
+  cmd->add_option("--theta", flags.theta, "override controller.theta, in [0, 1]");
+  cmd->add_option("--rho", flags.rho, "override controller.rho, >= 0");
+  cmd->add_option("--robots", flags.robots, "override the number of robots");
+  cmd->add_option("--duration", flags.duration, "override the duration (s)");
+}
+
+sim::Scenario resolve_scenario(const ScenarioFlags& flags) {
+  sim::Scenario s = flags.path.empty() ? sim::figure4a_scenario() : sim::load_scenario(flags.path);
+  const auto check = [](const char* flag, double v, double lo, double hi) {
+    if (!std::isfinite(v) || v < lo || v > hi)
+      throw std::invalid_argument(fmt::format("{} = {}: must be a finite number in [{}, {}]", flag, v, lo, hi));
+  };
+  if (flags.theta) {
+    check("--theta", *flags.theta, 0.0, 1.0);
+    s.controller.theta = *flags.theta;
+  }
+  if (flags.rho) {
+    check("--rho", *flags.rho, 0.0, 1e300);
+    s.controller.rho = *flags.rho;
+  }
+  if (flags.duration) {
+    check("--duration", *flags.duration, 1e-3, 1e9);
+    s.duration = *flags.duration;
+  }
+  if (flags.robots) {
+    if (*flags.robots < 1) throw std::invalid_argument(fmt::format("--robots = {}: must be >= 1", *flags.robots));
+    s.robots = *flags.robots;
+  }
+  try {
+    sim::validate(s);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(fmt::format("scenario '{}' with the command-line overrides: {}",
+                                            flags.path.empty() ? "built-in fig4a" : flags.path, e.what()));
+  }
+  return s;
+}
+
+}  // namespace swarmtune::cli
