@@ -1,0 +1,129 @@
+#include "experiments/commands/common.h"
+
+#include <cmath>
+#include <functional>
+#include <stdexcept>
+#include <utility>
+
+#include <fmt/format.h>
+
+namespace swarmtune::cli {
+
+namespace {
+
+constexpr int kMaxTrials = 1'000'000;
+constexpr int kMaxThreads = 4096;
+
+struct EngineEntry {
+  std::string name;
+  std::string description;
+  std::function<sim::Engine()> make;
+};
+
+// The engines a command can run on. Add a line here for a new one (the mean-field model's
+// engines land here too); every name is listed in the error for an unknown one.
+std::vector<EngineEntry> engine_table() {
+  return {
+      {"robot", "the fixed-timestep e-puck simulator", [] { return sim::robot_engine(); }},
+  };
+}
+
+std::string suffix(std::string_view what) {
+  return what.empty() ? std::string() : fmt::format(" ({})", what);
+}
+
+}  // namespace
+
+void check_flag(std::string_view flag, double value, double lo, double hi, std::string_view what) {
+  if (!std::isfinite(value) || value < lo || value > hi)
+    throw std::invalid_argument(
+        fmt::format("{} = {}: must be a finite number in [{}, {}]{}", flag, value, lo, hi, suffix(what)));
+}
+
+void check_flag_at_least(std::string_view flag, double value, double lo, std::string_view what) {
+  if (!std::isfinite(value) || value < lo)
+    throw std::invalid_argument(
+        fmt::format("{} = {}: must be a finite number >= {}{}", flag, value, lo, suffix(what)));
+}
+
+void check_int_flag(std::string_view flag, long long value, long long lo, long long hi,
+                std::string_view what) {
+  if (value < lo || value > hi)
+    throw std::invalid_argument(
+        fmt::format("{} = {}: must be in [{}, {}]{}", flag, value, lo, hi, suffix(what)));
+}
+
+void add_protocol_flags(CLI::App& command, ProtocolFlags& flags) {
+  command.add_option("protocol", flags.protocol_path,
+                     "PROTOCOL.toml (default: the paper's protocol, built in)");
+  command.add_option("--trials", flags.trials,
+                     "trials per protocol variant (default: the protocol's; 50 + 50 for the paper)");
+  command.add_option("--seed", flags.seed, "master seed (default 1)");
+  command.add_option("--threads", flags.threads, "worker threads (default 0 = all)");
+  std::string engines;
+  for (const std::string& name : engine_names()) engines += (engines.empty() ? "" : ", ") + name;
+  command.add_option("--engine", flags.engine,
+                     fmt::format("simulation engine: {} (default robot)", engines));
+}
+
+void validate(const ProtocolFlags& flags) {
+  if (flags.trials) check_int_flag("--trials", *flags.trials, 1, kMaxTrials, "trials per variant");
+  check_int_flag("--threads", flags.threads, 0, kMaxThreads, "0 = all hardware threads");
+}
+
+fitness::Protocol resolve_protocol(const ProtocolFlags& flags) {
+  validate(flags);
+  fitness::Protocol protocol = flags.protocol_path.empty()
+                                   ? fitness::paper_protocol()
+                                   : fitness::load_protocol(flags.protocol_path);
+  if (flags.trials) fitness::override_trials(protocol, *flags.trials);
+  fitness::validate(protocol);
+  return protocol;
+}
+
+fitness::EvaluatorOptions evaluator_options(const ProtocolFlags& flags) {
+  validate(flags);
+  fitness::EvaluatorOptions options;
+  options.seed = flags.seed;
+  options.threads = flags.threads;
+  return options;
+}
+
+std::vector<std::string> engine_names() {
+  std::vector<std::string> names;
+  for (const EngineEntry& entry : engine_table()) names.push_back(entry.name);
+  return names;
+}
+
+sim::Engine make_engine(const std::string& name) {
+  std::string valid;
+  for (const EngineEntry& entry : engine_table()) {
+    if (entry.name == name) return entry.make();
+    valid += fmt::format("{}{} ({})", valid.empty() ? "" : ", ", entry.name, entry.description);
+  }
+  throw std::invalid_argument(fmt::format("--engine = {}: unknown engine; valid engines: {}", name, valid));
+}
+
+nlohmann::json to_json(const fitness::FitnessSummary& f) {
+  return {{"fitness", f.fitness}, {"n", f.n},         {"s", f.s},
+          {"d", f.d},             {"c", f.c},         {"T", f.T},
+          {"trials", f.trials},   {"choices", f.choices}, {"ci", {f.ci_low, f.ci_high}}};
+}
+
+nlohmann::json to_json(const fitness::Evaluation& e, const fitness::Protocol& protocol) {
+  nlohmann::json out = {{"theta", e.candidate.theta}, {"rho", e.candidate.rho}};
+  out.update(to_json(e.overall));
+  out["simulations"] = e.simulations;
+  out["valid"] = e.valid;
+  if (!e.valid) out["error"] = e.error;
+  nlohmann::json variants = nlohmann::json::array();
+  for (std::size_t v = 0; v < e.per_variant.size(); ++v) {
+    nlohmann::json item = {{"name", v < protocol.variants.size() ? protocol.variants[v].name : ""}};
+    item.update(to_json(e.per_variant[v]));
+    variants.push_back(std::move(item));
+  }
+  out["variants"] = std::move(variants);
+  return out;
+}
+
+}  // namespace swarmtune::cli

@@ -1,0 +1,58 @@
+#pragma once
+// What every protocol-driven command (evaluate, evolve, refine, landscape, compare) shares: the
+// optional PROTOCOL.toml, --trials, --seed, --threads and --engine; the engine table; checks on
+// numeric flags; the JSON form of an evaluation.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "fitness/evaluator.h"
+#include "fitness/protocol.h"
+#include "sim/engine.h"
+
+namespace swarmtune::cli {
+
+struct ProtocolFlags {
+  std::string protocol_path;     // empty: the paper's protocol, built in
+  std::optional<int> trials;     // per variant; absent: the protocol's own
+  std::uint64_t seed = 1;        // master seed
+  int threads = 0;               // 0 = all hardware threads
+  std::string engine = "robot";
+};
+
+// Adds the positional PROTOCOL.toml and --trials, --seed, --threads, --engine to `command`,
+// writing into `flags` (which must outlive the parse, e.g. a shared_ptr the callback holds).
+void add_protocol_flags(CLI::App& command, ProtocolFlags& flags);
+
+// Throws std::invalid_argument naming the flag, its value and the allowed range.
+void validate(const ProtocolFlags& flags);
+
+// The protocol file or the built-in paper protocol, with --trials applied, validated.
+fitness::Protocol resolve_protocol(const ProtocolFlags& flags);
+fitness::EvaluatorOptions evaluator_options(const ProtocolFlags& flags);
+
+// Engines by name: "robot" is the e-puck simulator. Unknown names throw, listing the valid ones.
+std::vector<std::string> engine_names();
+sim::Engine make_engine(const std::string& name);
+
+// A numeric flag must be finite and in [lo, hi]; otherwise std::invalid_argument such as
+// "--theta = 1.5: must be in [0, 1]". `what` may add the meaning ("ρ, the density weight").
+void check_flag(std::string_view flag, double value, double lo, double hi, std::string_view what = {});
+// Finite and ≥ lo: "--rho = -1: must be a finite number >= 0".
+void check_flag_at_least(std::string_view flag, double value, double lo, std::string_view what = {});
+void check_int_flag(std::string_view flag, long long value, long long lo, long long hi,
+                    std::string_view what = {});
+
+// JSON forms: a summary has fitness, n, s, d, c, T, trials, choices and ci = [low, high]; an
+// evaluation has theta, rho, the overall summary's fields at top level, simulations, valid,
+// error (when invalid) and variants = [{name, ...summary}].
+nlohmann::json to_json(const fitness::FitnessSummary& summary);
+nlohmann::json to_json(const fitness::Evaluation& evaluation, const fitness::Protocol& protocol);
+
+}  // namespace swarmtune::cli
