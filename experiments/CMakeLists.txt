@@ -5,7 +5,6 @@ add_executable(swarmtune
   commands/scenario_flags.cpp
   commands/evaluate.cpp
   commands/common.cpp
-  commands/common.cpp
   commands/evolve.cpp
   commands/model.cpp
 )
