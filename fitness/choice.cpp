@@ -88,29 +88,27 @@ TrialRecord detect_choice(const sim::OccupancyTrace& trace, const ChoiceRule& ru
   const double threshold = rule.quorum * static_cast<double>(trace.robots);
   // The end of the run: T, or the last sample if a trace runs past its stated duration.
   const double end_time = std::max(trace.duration, trace.times.back());
-  const auto appears = [&](int resource) {
-    const auto i = static_cast<std::size_t>(resource);
-    return i < trace.appears_at.size() ? trace.appears_at[i] : 0.0;
-  };
-  const auto in_quorum = [&](std::size_t row, int resource) {
-    return trace.times[row] >= appears(resource) && trace.on(row, resource) > threshold;
-  };
+  const double* times = trace.times.data();
 
-  // Every episode of every resource, in the order they close.
+  // Every episode of every resource: one strided pass down each resource's column.
   std::vector<Episode> episodes;
-  std::vector<std::size_t> open(static_cast<std::size_t>(trace.resources), samples);  // start row
-  for (std::size_t row = 0; row <= samples; ++row) {
-    for (int r = 0; r < trace.resources; ++r) {
-      auto& begin = open[static_cast<std::size_t>(r)];
-      const bool on = row < samples && in_quorum(row, r);
-      if (begin == samples && on) {
+  for (int r = 0; r < trace.resources; ++r) {
+    const auto ri = static_cast<std::size_t>(r);
+    const double appears = ri < trace.appears_at.size() ? trace.appears_at[ri] : 0.0;
+    std::size_t row = 0;
+    while (row < samples && times[row] < appears) ++row;
+    const double* column = trace.counts.data() + 1 + ri;
+    std::size_t begin = samples;  // start row of the open episode; samples = none open
+    for (; row < samples; ++row) {
+      const bool on = column[row * columns] > threshold;
+      if (on && begin == samples) {
         begin = row;
-      } else if (begin != samples && !on) {
-        const double stop = row < samples ? trace.times[row] : end_time;
-        episodes.push_back({r, trace.times[begin], stop - trace.times[begin]});
+      } else if (!on && begin != samples) {
+        episodes.push_back({r, times[begin], times[row] - times[begin]});
         begin = samples;
       }
     }
+    if (begin != samples) episodes.push_back({r, times[begin], end_time - times[begin]});
   }
   record.episodes = static_cast<int>(episodes.size());
   // By start, then resource index, so that "strictly better" keeps the earliest on ties.

@@ -1,3 +1,6 @@
 add_executable(sim_bench sim_bench.cpp)
 target_link_libraries(sim_bench PRIVATE swarmtune::sim benchmark::benchmark)
 swarmtune_defaults(sim_bench)
+add_executable(fitness_bench fitness_bench.cpp)
+target_link_libraries(fitness_bench PRIVATE swarmtune::sim swarmtune::fitness benchmark::benchmark)
+swarmtune_defaults(fitness_bench)
