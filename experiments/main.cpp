@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   swarmtune::cli::add_calibrate(app);
   swarmtune::cli::add_evaluate(app);
   swarmtune::cli::add_model(app);
+  swarmtune::cli::add_evolve(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,5 +1,6 @@
 #include "ga/config.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <set>
@@ -88,27 +89,38 @@ void validate(const GaConfig& c) {
 }
 
 std::string to_toml(const GaConfig& c) {
+  // One "key = value" per line, comments aligned in one column.
   std::string out = "[ga]\n";
-  out += fmt::format("population = {}\n", c.population);
-  out += fmt::format("generations = {}\n", c.generations);
-  out += fmt::format("elite_fraction = {}            # {} clones\n", toml_real(c.elite_fraction),
-                     elite_count(c));
-  out += fmt::format("parent_fraction = {}           # parents drawn from the best {}\n",
-                     toml_real(c.parent_fraction), parent_count(c));
-  out += fmt::format("mutation_probability = {}      # per gene\n", toml_real(c.mutation_probability));
-  out += fmt::format("reinit_probability = {}        # per gene, exclusive with mutation\n",
-                     toml_real(c.reinit_probability));
-  out += fmt::format("sigma_theta = {}\n", toml_real(c.sigma_theta));
-  out += fmt::format("sigma_rho_gene = {}            # gene units\n", toml_real(c.sigma_rho_gene));
-  out += fmt::format("rho_encoding = \"{}\"\n", to_string(c.rho_encoding));
-  out += fmt::format("held_out_trials = {}           # per protocol variant\n", c.held_out_trials);
-  out += fmt::format("reevaluate_top = {}\n", c.reevaluate_top);
-  out += fmt::format("hall_of_fame = {}\n", c.hall_of_fame);
+  auto line = [&out](std::string key_value, std::string_view comment = {}) {
+    if (!comment.empty()) {
+      key_value.resize(std::max<std::size_t>(key_value.size() + 1, 34), ' ');
+      key_value += "# ";
+      key_value += comment;
+    }
+    out += key_value + "\n";
+  };
+  line(fmt::format("population = {}", c.population));
+  line(fmt::format("generations = {}", c.generations));
+  line(fmt::format("elite_fraction = {}", toml_real(c.elite_fraction)),
+       fmt::format("{} clones (nearest integer of fraction × population)", elite_count(c)));
+  line(fmt::format("parent_fraction = {}", toml_real(c.parent_fraction)),
+       fmt::format("parents drawn uniformly from the best {}", parent_count(c)));
+  line(fmt::format("mutation_probability = {}", toml_real(c.mutation_probability)), "per gene");
+  line(fmt::format("reinit_probability = {}", toml_real(c.reinit_probability)),
+       "per gene, exclusive with mutation");
+  line(fmt::format("sigma_theta = {}", toml_real(c.sigma_theta)));
+  line(fmt::format("sigma_rho_gene = {}", toml_real(c.sigma_rho_gene)), "in gene units");
+  line(fmt::format("rho_encoding = \"{}\"", to_string(c.rho_encoding)),
+       c.rho_encoding == RhoEncoding::log10 ? "gene = log10 rho" : "gene = rho");
+  line(fmt::format("held_out_trials = {}", c.held_out_trials), "per protocol variant");
+  line(fmt::format("reevaluate_top = {}", c.reevaluate_top),
+       "distinct best of the last generation");
+  line(fmt::format("hall_of_fame = {}", c.hall_of_fame));
   out += "\n[ga.bounds]\n";
-  out += fmt::format("theta_min = {}\n", toml_real(c.bounds.theta_min));
-  out += fmt::format("theta_max = {}\n", toml_real(c.bounds.theta_max));
-  out += fmt::format("rho_gene_min = {}\n", toml_real(c.bounds.rho_gene_min));
-  out += fmt::format("rho_gene_max = {}\n", toml_real(c.bounds.rho_gene_max));
+  line(fmt::format("theta_min = {}", toml_real(c.bounds.theta_min)));
+  line(fmt::format("theta_max = {}", toml_real(c.bounds.theta_max)));
+  line(fmt::format("rho_gene_min = {}", toml_real(c.bounds.rho_gene_min)));
+  line(fmt::format("rho_gene_max = {}", toml_real(c.bounds.rho_gene_max)));
   return out;
 }
 

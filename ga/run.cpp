@@ -29,6 +29,7 @@ struct Checkpoint {
   std::string ga_toml;
   std::uint64_t seed = 0;
   std::string protocol_toml;
+  std::string engine;
   GaState state;                          // the generation to evaluate next
   std::vector<Ranked> last_top;           // best distinct genotypes of the generation before
   long simulations = 0;
@@ -58,6 +59,7 @@ void write_checkpoint(const std::string& dir, const Checkpoint& c) {
   j["last_top"] = std::move(top);
   j["ga_toml"] = c.ga_toml;
   j["protocol_toml"] = c.protocol_toml;
+  j["engine"] = c.engine;
   sim::write_file_atomic(path_in(dir, "checkpoint.json"), j.dump(1) + "\n");
 }
 
@@ -84,6 +86,7 @@ Checkpoint read_checkpoint(const std::string& dir) {
     }
     c.ga_toml = j.at("ga_toml").get<std::string>();
     c.protocol_toml = j.at("protocol_toml").get<std::string>();
+    c.engine = j.at("engine").get<std::string>();
     return c;
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error("checkpoint " + path + " is damaged: " + e.what());
@@ -188,6 +191,9 @@ void check_same_run(const RunSpec& spec, const Checkpoint& c, const std::string&
   if (c.protocol_toml != spec.protocol_toml)
     throw std::runtime_error(fmt::format(
         "{} was run with a different protocol or --trials; resume with the same ones", dir));
+  if (c.engine != spec.engine)
+    throw std::runtime_error(fmt::format("{} was run with --engine {}, not {}; resume with the same "
+                                         "engine", dir, c.engine, spec.engine));
   if (spec.ga.generations < 0 || c.state.generation > static_cast<std::uint64_t>(spec.ga.generations))
     throw std::runtime_error(fmt::format("{} already holds {} generations; --generations must be at "
                                          "least that", dir, c.state.generation));
@@ -203,7 +209,8 @@ std::string config_toml(const RunSpec& spec) {
   out += to_toml(spec.ga);
   out += "\n[run]\n";
   out += fmt::format("seed = {}\n", spec.seed);
-  out += fmt::format("deduplicate = {}          # equal genotypes evaluated once per generation\n",
+  out += fmt::format("engine = \"{}\"\n", spec.engine);
+  out += fmt::format("deduplicate = {}                # equal genotypes evaluated once per generation\n",
                      spec.deduplicate ? "true" : "false");
   return out;
 }
@@ -213,7 +220,7 @@ bool has_checkpoint(const std::string& out_dir) { return fs::exists(path_in(out_
 StoredRun read_stored_run(const std::string& out_dir) {
   const Checkpoint c = read_checkpoint(out_dir);
   return {parse_ga_config(c.ga_toml, out_dir + "/checkpoint.json"), c.seed, c.protocol_toml,
-          c.state.generation};
+          c.engine, c.state.generation};
 }
 
 RunOutcome run_evolution(const RunSpec& spec, const Objective& training, const Objective& held_out,
@@ -242,6 +249,7 @@ RunOutcome run_evolution(const RunSpec& spec, const Objective& training, const O
     c.ga_toml = to_toml(config);
     c.seed = spec.seed;
     c.protocol_toml = spec.protocol_toml;
+    c.engine = spec.engine;
     c.state = start(config, spec.seed);
     sim::write_file_atomic(csv_path, kCsvHeader);
     sim::write_file_atomic(jsonl_path, "");

@@ -32,6 +32,7 @@ struct RunSpec {
   bool resume = false;
   std::string protocol_toml;   // resolved protocol; written to config.toml, must match on resume
   bool deduplicate = true;     // evaluate equal genotypes once per generation (needs CRN)
+  std::string engine = "robot";   // names what the objective simulates; must match on resume
 };
 
 struct GenerationReport {
@@ -80,6 +81,7 @@ struct StoredRun {
   GaConfig ga;
   std::uint64_t seed = 0;
   std::string protocol_toml;
+  std::string engine;
   std::uint64_t generations_done = 0;
 };
 bool has_checkpoint(const std::string& out_dir);

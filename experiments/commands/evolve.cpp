@@ -1,0 +1,167 @@
+// swarmtune evolve: the paper's generational GA on a protocol, into a resumable run directory.
+
+#include <algorithm>
+#include <csignal>
+#include <cstdint>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include "experiments/commands/commands.h"
+#include "experiments/commands/common.h"
+#include "fitness/evaluator.h"
+#include "fitness/protocol.h"
+#include "ga/config.h"
+#include "ga/progress.h"
+#include "ga/run.h"
+#include "sim/engine.h"
+
+namespace swarmtune::cli {
+namespace {
+
+// The one global: a signal handler can only reach a flag. It sets it and nothing else; the run
+// loop reads it after each checkpoint. SA_RESETHAND restores the default action, so a second
+// Ctrl-C kills at once (losing at most the generation in progress, like kill -9).
+volatile std::sig_atomic_t g_interrupted = 0;
+
+extern "C" void on_interrupt(int) { g_interrupted = 1; }
+
+void install_interrupt_handler() {
+  struct sigaction action {};
+  action.sa_handler = on_interrupt;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESETHAND;
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
+
+struct EvolveOptions {
+  ProtocolFlags common;           // PROTOCOL.toml, --trials, --seed, --threads, --engine
+  std::string out;
+  std::optional<int> generations, population, held_out_trials;
+  std::string rho_encoding;       // empty: default (log10) or the stored run's
+  bool resume = false;
+  bool quiet = false;
+};
+
+void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
+  validate(o.common);
+  const bool seed_given = cmd.count("--seed") > 0;
+  const bool protocol_given = !o.common.protocol_path.empty() || o.common.trials.has_value();
+  ga::RunSpec spec;
+  spec.out_dir = o.out;
+  spec.resume = o.resume;
+  spec.seed = o.common.seed;
+  spec.engine = o.common.engine;
+  fitness::Protocol protocol;
+  if (o.resume) {
+    // The stored run is the configuration. Flags given again must agree with it (the run loop
+    // checks), except --generations, which may extend the run, and --threads.
+    const ga::StoredRun stored = ga::read_stored_run(o.out);
+    spec.ga = stored.ga;
+    if (!seed_given) spec.seed = stored.seed;
+    if (cmd.count("--engine") == 0) spec.engine = stored.engine;
+    protocol = protocol_given
+                   ? resolve_protocol(o.common)
+                   : fitness::parse_protocol(stored.protocol_toml, o.out + "/checkpoint.json");
+  } else {
+    protocol = resolve_protocol(o.common);
+  }
+  if (o.generations) spec.ga.generations = *o.generations;
+  if (o.population) {
+    spec.ga.population = *o.population;
+    // The default finalist counts (10 re-evaluated, 5 kept) shrink with a small population.
+    if (!o.resume && spec.ga.population >= 1) {
+      spec.ga.reevaluate_top = std::min(spec.ga.reevaluate_top, spec.ga.population);
+      spec.ga.hall_of_fame = std::min(spec.ga.hall_of_fame, spec.ga.reevaluate_top);
+    }
+  }
+  if (o.held_out_trials) spec.ga.held_out_trials = *o.held_out_trials;
+  if (!o.rho_encoding.empty()) {
+    spec.ga.rho_encoding = ga::parse_rho_encoding(o.rho_encoding, "--rho-encoding");
+    if (spec.ga.rho_encoding == ga::RhoEncoding::linear && !o.resume)
+      spec.ga.bounds.rho_gene_max = 1e9;   // ρ itself, in the paper's [0, 1e9]
+  }
+  ga::validate(spec.ga);
+  spec.protocol_toml = fitness::protocol_to_toml(protocol);
+  spec.deduplicate = protocol.common_random_numbers;
+
+  fitness::Protocol held_protocol = protocol;
+  fitness::override_trials(held_protocol, spec.ga.held_out_trials);
+  fitness::EvaluatorOptions options = evaluator_options(o.common);
+  options.seed = spec.seed;
+  const sim::Engine engine = make_engine(spec.engine);
+  fitness::Evaluator training(engine, protocol, options);
+  fitness::Evaluator held_out(engine, held_protocol, options);
+
+  const bool terminal = ::isatty(STDERR_FILENO) != 0;
+  ga::RunHooks hooks;
+  hooks.stop_requested = [] { return g_interrupted != 0; };
+  hooks.on_generation = [&](const ga::GenerationReport& report) {
+    if (o.quiet) return;
+    const ga::ProgressView view = ga::progress_view(report);
+    if (terminal)
+      std::cerr << "\r" << ga::progress_bar(view) << "\x1b[K" << std::flush;
+    else
+      std::cerr << ga::progress_line(view) << "\n" << std::flush;
+  };
+  hooks.on_held_out = [&](int candidates) {
+    if (terminal && !o.quiet) std::cerr << "\n";
+    std::cerr << fmt::format("re-evaluating the best {} genotypes on {} held-out trials per "
+                             "variant\n", candidates, spec.ga.held_out_trials);
+  };
+
+  if (!o.quiet)
+    std::cerr << fmt::format("evolve: {} genotypes × {} generations, {} simulations per "
+                             "evaluation, engine {}, seed {}, into {}{}\n",
+                             spec.ga.population, spec.ga.generations, fitness::total_trials(protocol),
+                             spec.engine, spec.seed, spec.out_dir, o.resume ? " (resuming)" : "");
+  install_interrupt_handler();
+  const ga::RunOutcome outcome = ga::run_evolution(spec, ga::evaluator_objective(training),
+                                                   ga::evaluator_objective(held_out,
+                                                                           sim::Stream::held_out),
+                                                   hooks);
+  if (!outcome.finished) {
+    if (terminal && !o.quiet) std::cerr << "\n";
+    std::cerr << fmt::format("interrupted: generation {} of {} is checkpointed in {}; resume with\n"
+                             "  swarmtune evolve --out {} --resume\n",
+                             outcome.generations_done, spec.ga.generations, spec.out_dir,
+                             spec.out_dir);
+    throw CLI::RuntimeError(130);
+  }
+  const ga::HallOfFameEntry& best = outcome.hall_of_fame.front();
+  std::cout << fmt::format(
+      "best: theta = {:.4f}, rho = {:.5g} (log10 rho = {:.3f}); held-out fitness {:.4f}, 95% CI "
+      "[{:.4f}, {:.4f}] over {} trials (training fitness {:.4f}); {} training simulations; "
+      "{}/best.json\n",
+      best.candidate.theta, best.candidate.rho, best.genotype.rho_gene,
+      best.held_out.overall.fitness, best.held_out.overall.ci_low, best.held_out.overall.ci_high,
+      best.held_out.overall.trials, best.training_fitness, outcome.simulations, spec.out_dir);
+}
+
+}  // namespace
+
+void add_evolve(CLI::App& app) {
+  auto options = std::make_shared<EvolveOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "evolve", "tune (theta, rho) with the paper's generational GA; resumable run directory");
+  add_protocol_flags(*cmd, options->common);
+  cmd->add_option("--out", options->out, "run directory (config.toml, generations.csv, "
+                  "evaluations.jsonl, best.json, checkpoint.json)")->required();
+  cmd->add_option("--generations", options->generations, "generations (default 1000; on "
+                  "--resume, more extends the run)");
+  cmd->add_option("--population", options->population, "genotypes per generation (default 64)");
+  cmd->add_option("--held-out-trials", options->held_out_trials,
+                  "held-out trials per variant for the final re-evaluation (default 1000)");
+  cmd->add_option("--rho-encoding", options->rho_encoding, "log10 (default) or linear");
+  cmd->add_flag("--resume", options->resume, "continue the run in --out from its checkpoint");
+  cmd->add_flag("--quiet", options->quiet, "no progress output");
+  cmd->callback([options, cmd] { run_evolve(*options, *cmd); });
+}
+
+}  // namespace swarmtune::cli
