@@ -7,6 +7,8 @@
 
 #include <fmt/format.h>
 
+#include "sim/model/engine.h"
+
 namespace swarmtune::cli {
 
 namespace {
@@ -25,6 +27,10 @@ struct EngineEntry {
 std::vector<EngineEntry> engine_table() {
   return {
       {"robot", "the fixed-timestep e-puck simulator", [] { return sim::robot_engine(); }},
+      {"model", "the mean-field ODE of equation 2 (expected counts; sim/model/engine.h)",
+       [] { return sim::model::ode_engine(); }},
+      {"ssa", "the exact stochastic (Gillespie) model of equation 2 (sim/model/engine.h)",
+       [] { return sim::model::ssa_engine(); }},
   };
 }
 
