@@ -33,6 +33,7 @@ swarmtune_test(ga_tests
   ga/breed_test.cpp
   ga/config_test.cpp
   ga/run_test.cpp
+  ga/evaluator_run_test.cpp
 )
 swarmtune_test(model_tests
   model/model_test.cpp
