@@ -93,6 +93,44 @@ TEST(Ssa, MeanOfManyRunsMatchesTheOdeForALargeGroup) {
   EXPECT_NEAR(mean[last + 1], ode.counts[last + 1], 3.0);
 }
 
+TEST(Ssa, OneResourceVisitsStatesWithTheExactStationaryDistribution) {
+  // With one resource the SSA is a birth–death chain on X = 0..N: births λ_x = μ(1 − x/S)(N − x),
+  // deaths δ_x = x θ/(1 + ρ(x/S)²). Detailed balance gives π_{x+1}/π_x = λ_x/δ_{x+1}. A long run's
+  // time average must match π — a check of the propensities and of the waiting times, which the
+  // mean-field comparison alone does not give. 2e6 s sampled every 10 s; the chain relaxes in
+  // ~1/θ = 100 s, so ~2e4 independent samples: tolerance 0.015 per state, 0.05 on the mean.
+  const int n = 10;
+  const double s = 10.0, theta = 0.01, rho = 10.0, mu = 0.003;
+  Model m;
+  m.robots = n;
+  m.theta = theta;
+  m.rho = rho;
+  m.capacity = {s};
+  m.entry = {mu};
+  m.appears_at = {0.0};
+  std::vector<double> pi(n + 1, 1.0);
+  for (int x = 0; x < n; ++x) {
+    const double birth = mu * (1 - x / s) * (n - x);
+    const double death = (x + 1) * theta / (1 + rho * ((x + 1) / s) * ((x + 1) / s));
+    pi[static_cast<std::size_t>(x + 1)] = pi[static_cast<std::size_t>(x)] * birth / death;
+  }
+  double z = 0.0;
+  for (double p : pi) z += p;
+  for (double& p : pi) p /= z;
+  Rng rng(2024);
+  const OccupancyTrace trace = simulate_ssa(m, 2e6, 10.0, 0, rng);
+  std::vector<double> seen(n + 1, 0.0);
+  for (std::size_t row = 1000; row < trace.samples(); ++row)  // skip the first 1e4 s
+    seen[static_cast<std::size_t>(trace.on(row, 0))] += 1.0 / static_cast<double>(trace.samples() - 1000);
+  double mean_exact = 0.0, mean_seen = 0.0;
+  for (int x = 0; x <= n; ++x) {
+    EXPECT_NEAR(seen[static_cast<std::size_t>(x)], pi[static_cast<std::size_t>(x)], 0.015) << "x = " << x;
+    mean_exact += x * pi[static_cast<std::size_t>(x)];
+    mean_seen += x * seen[static_cast<std::size_t>(x)];
+  }
+  EXPECT_NEAR(mean_seen, mean_exact, 0.05);
+}
+
 TEST(Ssa, NobodyMovesWhenEveryRateIsZero) {
   Model m;
   m.robots = 5;
