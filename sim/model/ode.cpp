@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -20,6 +21,14 @@ constexpr double a51 = 19372.0 / 6561, a52 = -25360.0 / 2187, a53 = 64448.0 / 65
 constexpr double a61 = 9017.0 / 3168, a62 = -355.0 / 33, a63 = 46732.0 / 5247, a64 = 49.0 / 176,
                  a65 = -5103.0 / 18656;
 constexpr double b1 = 35.0 / 384, b3 = 500.0 / 1113, b4 = 125.0 / 192, b5 = -2187.0 / 6784, b6 = 11.0 / 84;
+// Dense output (Hairer's DOPRI5 `contd5`, a 4th-order continuous extension). With Δ = y1 − y0,
+// b = h k1 − Δ, c = Δ − h k7 − b and r = h Σ dn_j k_j, at t0 + s h (0 ≤ s ≤ 1):
+//   y(s) = y0 + s (Δ + (1 − s)(b + s (c + (1 − s) r)))
+// It samples the trace between natural steps instead of forcing a step onto every sample time
+// (about 180 steps instead of 3600 for an hour sampled every second).
+constexpr double dn1 = -12715105075.0 / 11282082432, dn3 = 87487479700.0 / 32700410799,
+                 dn4 = -10690763975.0 / 1880347072, dn5 = 701980252875.0 / 199316789632,
+                 dn6 = -1453857185.0 / 822651844, dn7 = 69997945.0 / 29380423;
 constexpr double e1 = 71.0 / 57600, e3 = -71.0 / 16695, e4 = 71.0 / 1920, e5 = -17253.0 / 339200,
                  e6 = 22.0 / 525, e7 = -1.0 / 40;
 
@@ -57,11 +66,15 @@ struct Integrator {
   const OdeOptions& opt;
   OdeStats stats;
   double h = 0.0;                              // s, the step the controller would take next
-  std::vector<double> k1, k2, k3, k4, k5, k6, k7, y, err;
+  std::vector<double> k1, k2, k3, k4, k5, k6, k7, y, err, dense;
+  // Optional sampling: every time in *times within a step is interpolated and handed to sample().
+  const std::vector<double>* times = nullptr;
+  std::size_t next = 0;
+  std::function<void(const std::vector<char>&, std::vector<double>&)> sample;
 
   Integrator(const Model& model, const OdeOptions& options) : m(model), opt(options) {
     const std::size_t k = static_cast<std::size_t>(model.resources());
-    for (auto* v : {&k1, &k2, &k3, &k4, &k5, &k6, &k7, &y, &err}) v->assign(k, 0.0);
+    for (auto* v : {&k1, &k2, &k3, &k4, &k5, &k6, &k7, &y, &err, &dense}) v->assign(k, 0.0);
   }
 
   double scale(double a, double b) const { return opt.atol + opt.rtol * std::max(std::fabs(a), std::fabs(b)); }
@@ -93,6 +106,29 @@ struct Integrator {
     const double big = std::max(d1, d2);
     const double h1 = big <= 1e-15 ? std::max(1e-6, h0 * 1e-3) : std::pow(0.01 / big, 1.0 / 5.0);
     return std::min({100.0 * h0, h1, span});
+  }
+
+  // Samples in (t0, t1] of the step just accepted (x = y(t0), y = y(t1), k1 = f(t0), k7 = f(t1)).
+  void emit_samples(const std::vector<char>& present, const std::vector<double>& x, double t0, double t1,
+                    double step) {
+    const std::size_t k = x.size();
+    while (next < times->size() && (*times)[next] <= t1) {
+      const double ts = (*times)[next++];
+      if (ts >= t1) {
+        dense = y;
+      } else {
+        const double s = (ts - t0) / step, s1 = 1.0 - s;
+        for (std::size_t i = 0; i < k; ++i) {
+          const double delta = y[i] - x[i];
+          const double b = step * k1[i] - delta;
+          const double c = delta - step * k7[i] - b;
+          const double r5 = step * (dn1 * k1[i] + dn3 * k3[i] + dn4 * k4[i] + dn5 * k5[i] + dn6 * k6[i] + dn7 * k7[i]);
+          dense[i] = x[i] + s * (delta + s1 * (b + s * (c + s1 * r5)));
+        }
+      }
+      project(m, present, dense);
+      sample(present, dense);
+    }
   }
 
   // Advances x from t to t_end with the present-set fixed.
@@ -141,7 +177,9 @@ struct Integrator {
       const double factor = norm == 0.0 ? 5.0 : std::clamp(0.9 * std::pow(norm, -0.2), 0.2, 5.0);
       if (norm <= 1.0) {
         ++stats.accepted;
+        const double t_old = t;
         t = last ? t_end : t + step;
+        if (times) emit_samples(present, x, t_old, t, step);
         x = y;
         project(m, present, x);
         // FSAL: k7 is f(y); after a projection that moved y, recompute.
@@ -239,15 +277,17 @@ OccupancyTrace integrate_trace(const Model& model, double duration, double sampl
   Integrator in(model, options);
   project(model, present_at(model, 0.0), x);
   const double n = static_cast<double>(model.robots);
-  double t = 0.0;
-  for (double ts : trace.times) {
-    advance(in, x, t, ts);
-    t = ts;
+  const auto record = [&](const std::vector<char>&, const std::vector<double>& v) {
     double total = 0.0;
-    for (double v : x) total += v;
+    for (double c : v) total += c;
     trace.counts.push_back(std::max(0.0, n - total));
-    trace.counts.insert(trace.counts.end(), x.begin(), x.end());
-  }
+    trace.counts.insert(trace.counts.end(), v.begin(), v.end());
+  };
+  record({}, x);  // t = 0
+  in.times = &trace.times;
+  in.next = 1;
+  in.sample = record;
+  advance(in, x, 0.0, trace.times.back());
   if (stats) *stats = in.stats;
   return trace;
 }

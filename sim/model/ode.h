@@ -15,7 +15,7 @@ namespace swarmtune::sim::model {
 struct OdeOptions {
   double rtol = 1e-8;            // relative tolerance per component
   double atol = 1e-10;           // absolute tolerance, individuals
-  double max_step = 0.0;         // s; 0 = no limit beyond the sample period
+  double max_step = 0.0;         // s; 0 = no limit
   long max_steps = 10'000'000;   // accepted + rejected steps before giving up (throws)
 };
 
@@ -35,7 +35,8 @@ std::vector<double> integrate_to(const Model& model, std::vector<double> x0, dou
                                  const OdeOptions& options = {}, OdeStats* stats = nullptr);
 
 // The expected-count occupancy trace from everyone outside (or from x0, one value per resource),
-// sampled at 0, p, 2p, ... ≤ duration. Column 0 = N − ΣX. `target` is copied into the trace.
+// sampled at 0, p, 2p, ... ≤ duration by the method's 4th-order dense output (the steps follow
+// the error control, not the sample grid). Column 0 = N − ΣX. `target` is copied into the trace.
 OccupancyTrace integrate_trace(const Model& model, double duration, double sample_period, int target,
                                const OdeOptions& options = {}, std::span<const double> x0 = {},
                                OdeStats* stats = nullptr);

@@ -104,6 +104,24 @@ TEST(Ode, TighterToleranceConvergesToTheSameSolution) {
   EXPECT_GT(tight_stats.accepted, loose_stats.accepted);  // error control really adapts the step
 }
 
+TEST(Ode, DenseOutputSamplesAgreeWithSteppingOntoEachSampleTime) {
+  ModelConfig c;
+  c.robots = 10;
+  c.radii = {0.25, 0.4};
+  c.theta = 1.0 / 30.0;
+  c.rho = 600.0;
+  const Model m = make_model(c);
+  const OccupancyTrace trace = integrate_trace(m, 3600.0, 7.0, 0);
+  std::vector<double> x = {0.0, 0.0};
+  double t = 0.0;
+  for (std::size_t row = 0; row < trace.samples(); ++row) {
+    x = integrate_to(m, x, t, trace.times[row]);
+    t = trace.times[row];
+    EXPECT_NEAR(trace.on(row, 0), x[0], 1e-6) << "t = " << t;
+    EXPECT_NEAR(trace.on(row, 1), x[1], 1e-6) << "t = " << t;
+  }
+}
+
 TEST(Ode, ResourceIsEmptyUntilItAppears) {
   ModelConfig c;
   c.robots = 10;
