@@ -97,16 +97,20 @@ TrialRecord detect_choice(const sim::OccupancyTrace& trace, const ChoiceRule& ru
     const double appears = ri < trace.appears_at.size() ? trace.appears_at[ri] : 0.0;
     std::size_t row = 0;
     while (row < samples && times[row] < appears) ++row;
-    const double* column = trace.counts.data() + 1 + ri;
+    const double* counts = trace.counts.data();
+    std::size_t at = row * columns + 1 + ri;  // index of (row, resource r) in counts
     std::size_t begin = samples;  // start row of the open episode; samples = none open
-    for (; row < samples; ++row) {
-      const bool on = column[row * columns] > threshold;
-      if (on && begin == samples) {
+    bool open = false;
+    // One compare and one well-predicted branch per sample: only transitions do any work.
+    for (; row < samples; ++row, at += columns) {
+      if ((counts[at] > threshold) == open) continue;
+      if (!open) {
         begin = row;
-      } else if (!on && begin != samples) {
+      } else {
         episodes.push_back({r, times[begin], times[row] - times[begin]});
         begin = samples;
       }
+      open = !open;
     }
     if (begin != samples) episodes.push_back({r, times[begin], end_time - times[begin]});
   }

@@ -1,5 +1,6 @@
 #include "fitness/evaluator.h"
 
+#include <bit>
 #include <cmath>
 #include <exception>
 #include <stdexcept>
@@ -19,6 +20,16 @@ struct Job {
   std::string error;  // empty = fine
 };
 
+// Whether no value is NaN or ±∞ (all exponent bits set). On the bit patterns with an OR
+// reduction so that the compiler vectorises it: this runs on every trace, the check is ~1 µs.
+bool all_finite(const std::vector<double>& values) {
+  constexpr std::uint64_t exponent = 0x7ff0000000000000ULL;
+  std::uint64_t bad = 0;
+  for (double v : values)
+    bad |= static_cast<std::uint64_t>((std::bit_cast<std::uint64_t>(v) & exponent) == exponent);
+  return bad == 0;
+}
+
 // A trace the fitness can trust: consistent shape, finite numbers. Returns what is wrong, or "".
 std::string check_trace(const sim::OccupancyTrace& trace, const sim::Scenario& scenario) {
   if (trace.resources != static_cast<int>(scenario.resources.size()))
@@ -28,6 +39,8 @@ std::string check_trace(const sim::OccupancyTrace& trace, const sim::Scenario& s
     return fmt::format("trace has {} counts for {} samples × {} columns", trace.counts.size(),
                        trace.samples(), trace.columns());
   if (!std::isfinite(trace.duration)) return fmt::format("trace duration = {}", trace.duration);
+  if (all_finite(trace.times) && all_finite(trace.counts)) return {};
+  // Slow path, only for a bad trace: find the first offender for the message.
   for (std::size_t row = 0; row < trace.samples(); ++row) {
     if (!std::isfinite(trace.times[row]))
       return fmt::format("non-finite time {} at sample {}", trace.times[row], row);

@@ -1,10 +1,13 @@
 // Evaluator throughput with a stand-in engine that costs a fixed amount of work per simulation
-// (about 1 ms), so that what is measured is the evaluator: scheduling on the TBB pool, choice
-// detection on a full-length trace, the reduction. Compare
-//   BM_EngineAlone            the same simulations called one after another, no evaluator;
-//   BM_Evaluator/threads:1    the evaluator on one thread: its overhead is the difference;
-//   BM_Evaluator/threads:2    two threads: the speed-up over one.
-// All timings are wall-clock (UseRealTime). Figures: results/performance_fitness.md.
+// (about 1 ms), so that what is measured is the evaluator: scheduling on the TBB pool, the trace
+// checks, choice detection on a full-length trace, the reduction. Compare
+//   BM_EngineAlone/work:1          the same 400 simulations called one after another, no evaluator;
+//   BM_Evaluator/threads:1/work:1  the evaluator on one thread: its overhead is the difference;
+//   BM_Evaluator/threads:2/work:1  two threads: the speed-up over one.
+// work:0 runs the same with no busy work (the engine only builds its trace), so the difference
+// between BM_Evaluator/threads:1/work:0 and BM_EngineAlone/work:0 is the evaluator's own cost per
+// simulation, free of the noise of timing two long runs. Timings are wall-clock (UseRealTime).
+// Figures: results/performance_fitness.md.
 
 #include <cstdint>
 #include <vector>
@@ -20,17 +23,11 @@ namespace {
 using namespace swarmtune;
 
 constexpr std::uint64_t kWorkSteps = 1'200'000;  // xoshiro steps per simulation: ≈ 1 ms
-constexpr int kCandidates = 4;                 // × 100 paper trials = 400 simulations per round
+constexpr int kCandidates = 4;                   // × 100 paper trials = 400 simulations a round
 
-// A full-size trace (every sample of the scenario, as the robot simulator emits) after
-// kWorkSteps of dependent arithmetic standing in for the physics. Deterministic in (scenario,
-// seed); the trace is a plausible gathering so that choice detection does its real work.
-sim::OccupancyTrace busy_engine(const sim::Scenario& s, std::uint64_t seed) {
-  sim::Rng rng(seed);
-  std::uint64_t acc = 0;
-  for (std::uint64_t k = 0; k < kWorkSteps; ++k) acc ^= rng.next() + (acc << 1);
-  benchmark::DoNotOptimize(acc);
-
+// A full-size trace (every sample of the scenario, as the robot simulator emits): the group
+// gathers on a random resource at a random time, so that choice detection does its real work.
+sim::OccupancyTrace plausible_trace(const sim::Scenario& s, sim::Rng& rng) {
   sim::OccupancyTrace trace;
   trace.robots = s.robots;
   trace.resources = static_cast<int>(s.resources.size());
@@ -52,6 +49,20 @@ sim::OccupancyTrace busy_engine(const sim::Scenario& s, std::uint64_t seed) {
   return trace;
 }
 
+// `steps` of dependent arithmetic standing in for the physics, then the trace. Deterministic in
+// (scenario, seed).
+sim::OccupancyTrace busy(const sim::Scenario& s, std::uint64_t seed, std::uint64_t steps) {
+  sim::Rng rng(seed);
+  std::uint64_t acc = 0;
+  for (std::uint64_t k = 0; k < steps; ++k) acc ^= rng.next() + (acc << 1);
+  benchmark::DoNotOptimize(acc);
+  return plausible_trace(s, rng);
+}
+
+sim::Engine engine_with(std::uint64_t steps) {
+  return [steps](const sim::Scenario& s, std::uint64_t seed) { return busy(s, seed, steps); };
+}
+
 std::vector<fitness::Candidate> candidates() {
   std::vector<fitness::Candidate> out;
   for (int c = 0; c < kCandidates; ++c) out.push_back({1.0 - 0.1 * c, 600.0 * (c + 1)});
@@ -59,8 +70,8 @@ std::vector<fitness::Candidate> candidates() {
 }
 
 void BM_EngineAlone(benchmark::State& state) {
+  const std::uint64_t steps = state.range(0) != 0 ? kWorkSteps : 0;
   const fitness::Protocol protocol = fitness::paper_protocol();
-  const int trials = fitness::total_trials(protocol);
   long simulations = 0;
   for (auto _ : state) {
     for (const fitness::Candidate& c : candidates()) {
@@ -69,7 +80,7 @@ void BM_EngineAlone(benchmark::State& state) {
         scenario.controller.theta = c.theta;
         scenario.controller.rho = c.rho;
         for (int k = 0; k < protocol.variants[v].trials; ++k) {
-          const auto trace = busy_engine(scenario, fitness::trial_seed(1, sim::Stream::trial, 0, v, k));
+          const auto trace = busy(scenario, fitness::trial_seed(1, sim::Stream::trial, 0, v, k), steps);
           benchmark::DoNotOptimize(trace.counts.data());
           ++simulations;
         }
@@ -77,28 +88,34 @@ void BM_EngineAlone(benchmark::State& state) {
     }
   }
   state.SetItemsProcessed(simulations);
-  state.counters["sims_per_round"] = static_cast<double>(kCandidates * trials);
+  state.counters["us_per_sim"] = benchmark::Counter(
+      static_cast<double>(simulations) * 1e-6, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_EngineAlone)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(BM_EngineAlone)->ArgName("work")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)
+    ->UseRealTime()->MinTime(2.0);
 
 void BM_Evaluator(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(0));
-  fitness::Evaluator evaluator(busy_engine, fitness::paper_protocol(), {.seed = 1, .threads = threads});
+  const std::uint64_t steps = state.range(1) != 0 ? kWorkSteps : 0;
+  fitness::Evaluator evaluator(engine_with(steps), fitness::paper_protocol(),
+                               {.seed = 1, .threads = threads});
   const auto pool = candidates();
   for (auto _ : state) {
     const auto evaluations = evaluator.evaluate(pool, 0);
     benchmark::DoNotOptimize(evaluations.data());
   }
   state.SetItemsProcessed(evaluator.simulations_run());
-  state.counters["threads"] = threads;
+  state.counters["us_per_sim"] = benchmark::Counter(
+      static_cast<double>(evaluator.simulations_run()) * 1e-6,
+      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_Evaluator)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)
-    ->UseRealTime()->MinTime(2.0);
+BENCHMARK(BM_Evaluator)->ArgNames({"threads", "work"})->Args({1, 0})->Args({1, 1})->Args({2, 1})
+    ->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 
-// The evaluator's own work per simulation: choice detection on one full paper-length trace.
+// Parts of the evaluator's own work per simulation, on one full paper-length trace.
 void BM_DetectChoice(benchmark::State& state) {
   const fitness::Protocol protocol = fitness::paper_protocol();
-  const auto trace = busy_engine(protocol.variants[0].scenario, 3);
+  const auto trace = busy(protocol.variants[0].scenario, 3, 0);
   for (auto _ : state) benchmark::DoNotOptimize(fitness::detect_choice(trace, protocol.choice));
   state.SetItemsProcessed(state.iterations());
 }
