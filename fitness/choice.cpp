@@ -132,4 +132,29 @@ TrialRecord detect_choice(const sim::OccupancyTrace& trace, const ChoiceRule& ru
   return record;
 }
 
+namespace {
+double appears_at(const sim::OccupancyTrace& trace, int resource) {
+  const auto i = static_cast<std::size_t>(resource);
+  return i < trace.appears_at.size() ? trace.appears_at[i] : 0.0;
+}
+}  // namespace
+
+std::optional<double> first_time_above(const sim::OccupancyTrace& trace, int resource,
+                                       double quorum) {
+  assert(resource >= 0 && resource < trace.resources);
+  const double threshold = quorum * static_cast<double>(trace.robots);
+  const double appears = appears_at(trace, resource);
+  for (std::size_t row = 0; row < trace.samples(); ++row)
+    if (trace.times[row] >= appears && trace.on(row, resource) > threshold) return trace.times[row];
+  return std::nullopt;
+}
+
+std::optional<double> first_time_more(const sim::OccupancyTrace& trace, int a, int b) {
+  assert(a >= 0 && a < trace.resources && b >= 0 && b < trace.resources);
+  const double appears = std::max(appears_at(trace, a), appears_at(trace, b));
+  for (std::size_t row = 0; row < trace.samples(); ++row)
+    if (trace.times[row] >= appears && trace.on(row, a) > trace.on(row, b)) return trace.times[row];
+  return std::nullopt;
+}
+
 }  // namespace swarmtune::fitness

@@ -3,6 +3,7 @@
 // which one resource holds more than `quorum` × N robots; the trial's choice is its longest
 // episode (ties: the earliest), s its start, d its duration.
 
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -31,6 +32,14 @@ struct TrialRecord {
 TrialRecord detect_choice(const sim::OccupancyTrace& trace, const ChoiceRule& rule);
 
 void validate(const ChoiceRule& rule);       // throws std::invalid_argument naming the field
+
+// Figure 4D's decision time: the first sample time (s) at which `resource` holds more than
+// quorum × N robots, once it exists; nullopt if never.
+std::optional<double> first_time_above(const sim::OccupancyTrace& trace, int resource,
+                                       double quorum = 0.5);
+// Figure 5C's adaptation time: the first sample time (s), once both exist, at which resource `a`
+// holds more robots than resource `b`; nullopt if never.
+std::optional<double> first_time_more(const sim::OccupancyTrace& trace, int a, int b);
 
 // "longest", "first", "last" (the protocol file's spelling); parse throws naming `field`.
 std::string to_string(EpisodeRule rule);

@@ -185,6 +185,21 @@ TEST(Choice, EmptyTraceHasNoChoice) {
   EXPECT_EQ(r.final_counts.size(), 3u);
 }
 
+TEST(DecisionTime, FirstTimeTheTargetHoldsMostRobots) {
+  const auto trace = make_trace(100, {{10, 19, 4, 4}, {20, 29, 6, 0}, {30, 99, 7, 0}});
+  EXPECT_EQ(first_time_above(trace, 0), 20.0);
+  EXPECT_EQ(first_time_above(trace, 0, 0.65), 30.0);
+  EXPECT_EQ(first_time_above(trace, 1), std::nullopt);
+}
+
+TEST(AdaptationTime, FirstTimeTheLateTargetOvertakesTheLargeResource) {
+  // r0 (the target) appears at t = 300; the group leaves r1 for it from t = 400.
+  const auto trace = make_trace(1000, {{0, 399, 0, 8}, {400, 449, 4, 4}, {450, 999, 8, 1}},
+                                {300.0, 0.0});
+  EXPECT_EQ(first_time_more(trace, 0, 1), 450.0);
+  EXPECT_EQ(first_time_more(trace, 1, 0), 300.0);  // only once both exist
+}
+
 TEST(ChoiceRule, QuorumOutsideZeroOneIsRejectedNamingTheField) {
   for (double q : {0.0, 1.0, -0.5, 2.0}) {
     ChoiceRule rule;
