@@ -87,41 +87,47 @@ void build_grid(const World& world, Swarm& w) {
 }
 
 // Robots within `world.interaction` of robot i (their current positions), into w.nx / w.ny.
-// Also reports whether any of them is close enough to fire a sensor.
-int gather_neighbours(const World& world, Swarm& w, std::size_t i, bool& can_trigger) {
+// Also reports whether any of them is close enough to fire a sensor, and a lower bound on the
+// distance to the nearest other robot anywhere (robots outside the 3×3 block of cells are at
+// least one cell away).
+int gather_neighbours(const World& world, Swarm& w, std::size_t i, bool& can_trigger, double& nearest) {
   const double xi = w.x[i], yi = w.y[i];
   const double reach2 = world.interaction * world.interaction;
-  double nearest2 = reach2;
+  double nearest2 = std::numeric_limits<double>::infinity();
   int count = 0;
   // Branch-free: every candidate is written, and kept by advancing the count only if it is
   // within reach. d2 = 0 only for robot i itself (hard discs never coincide).
+  const double* __restrict px = w.x.data();
+  const double* __restrict py = w.y.data();
+  double* __restrict nx = w.nx.data();
+  double* __restrict ny = w.ny.data();
   const auto consider = [&](std::size_t j) {
-    const double dx = w.x[j] - xi, dy = w.y[j] - yi;
+    const double dx = px[j] - xi, dy = py[j] - yi;
     const double d2 = dx * dx + dy * dy;
-    const auto slot = static_cast<std::size_t>(count);
-    w.nx[slot] = w.x[j];
-    w.ny[slot] = w.y[j];
-    const bool keep = (d2 < reach2) & (d2 > 0.0);
-    count += keep ? 1 : 0;
-    nearest2 = keep && d2 < nearest2 ? d2 : nearest2;
+    nx[count] = px[j];
+    ny[count] = py[j];
+    const bool other = d2 > 0.0;
+    count += (other & (d2 < reach2)) ? 1 : 0;
+    nearest2 = other && d2 < nearest2 ? d2 : nearest2;
   };
   if (!world.use_grid) {
     for (std::size_t j = 0; j < w.x.size(); ++j) consider(j);
-    can_trigger = nearest2 < world.trigger2;
-    return count;
-  }
-  const int g = world.grid_n;
-  const int cellid = w.robot_cell[i];
-  const int cx = cellid % g;
-  const int cy = cellid / g;
-  for (int yy = std::max(0, cy - 1); yy <= std::min(g - 1, cy + 1); ++yy) {
-    for (int xx = std::max(0, cx - 1); xx <= std::min(g - 1, cx + 1); ++xx) {
-      const auto c = static_cast<std::size_t>(yy * g + xx);
-      for (std::int32_t k = w.cell_start[c]; k < w.cell_start[c + 1]; ++k)
-        consider(static_cast<std::size_t>(w.cell_items[static_cast<std::size_t>(k)]));
+  } else {
+    const int g = world.grid_n;
+    const int cellid = w.robot_cell[i];
+    const int cx = cellid % g;
+    const int cy = cellid / g;
+    for (int yy = std::max(0, cy - 1); yy <= std::min(g - 1, cy + 1); ++yy) {
+      for (int xx = std::max(0, cx - 1); xx <= std::min(g - 1, cx + 1); ++xx) {
+        const auto c = static_cast<std::size_t>(yy * g + xx);
+        for (std::int32_t k = w.cell_start[c]; k < w.cell_start[c + 1]; ++k)
+          consider(static_cast<std::size_t>(w.cell_items[static_cast<std::size_t>(k)]));
+      }
     }
+    nearest2 = std::min(nearest2, world.cell * world.cell);
   }
   can_trigger = nearest2 < world.trigger2;
+  nearest = std::sqrt(nearest2);
   return count;
 }
 
@@ -180,7 +186,12 @@ World::World(const Scenario& sc, std::vector<PlacedResource> placed)
   const double reach = sc.arena_radius - r;
   arena_reach2 = reach * reach;
   contact2 = 4.0 * r * r;
-  const double max_move = sc.robot.max_wheel_speed * dt;
+  max_move = sc.robot.max_wheel_speed * dt;
+  inv_close_in = 1.0 / (2.0 * max_move);
+  // The ground point (ground_offset ahead) moves with the body and swings with each turn; no
+  // motion turns by more than max(spin_rate·dt, π/avoid_steps) per step.
+  const double max_turn = std::max(spin_rate * dt, std::numbers::pi / avoid_steps);
+  inv_ground_step = 1.0 / (max_move + sc.sensors.ground_offset * max_turn);
   interaction = 2.0 * r + ir.range() + max_move;
   // A robot found through the start-of-step cells may have moved by max_move since.
   const double min_cell = interaction + max_move;
@@ -253,6 +264,30 @@ int resource_at(const World& world, double px, double py, long step) {
   return -1;
 }
 
+namespace {
+
+// resource_at, plus how many further steps the answer certainly holds.
+int ground_reading(const World& world, double px, double py, long step, std::int32_t& quiet_steps) {
+  int found = -1;
+  double clearance = std::numeric_limits<double>::infinity();
+  long horizon = std::numeric_limits<long>::max();
+  for (std::size_t k = 0; k < world.resources.size(); ++k) {
+    const PlacedResource& r = world.resources[k];
+    const double dx = px - r.x, dy = py - r.y;
+    const double dist = std::sqrt(dx * dx + dy * dy);
+    clearance = std::min(clearance, std::fabs(dist - r.radius));
+    const bool exists = step >= world.appear_step[k];
+    if (!exists) horizon = std::min(horizon, world.appear_step[k] - step - 1);
+    if (dist <= r.radius && exists) found = static_cast<int>(k);
+  }
+  // Truncation is floor here (the value is ≥ 0) and avoids a libm call without SSE4.1.
+  const double steps = std::min({clearance * world.inv_ground_step, static_cast<double>(horizon), 1e6});
+  quiet_steps = steps > 0.0 ? static_cast<std::int32_t>(steps) : 0;
+  return found;
+}
+
+}  // namespace
+
 double density_estimate(const ControllerParams& params, double e_max, int events) {
   const double ref = params.density == DensityMode::events_max ? e_max : params.c_ref;
   return std::min(1.0, static_cast<double>(events) / ref);
@@ -274,6 +309,9 @@ Swarm allocate(const World& world, std::size_t n) {
   w.decision_left.assign(n, 0);
   w.back_left.assign(n, 0);
   w.events.assign(n, 0);
+  w.quiet.assign(n, 0);
+  w.ground_quiet.assign(n, 0);
+  w.ground.assign(n, -1);
   w.home.assign(n, -1);
   w.leaving.assign(n, -1);
   const auto cells = static_cast<std::size_t>(world.grid_n) * static_cast<std::size_t>(world.grid_n);
@@ -364,7 +402,18 @@ void step(const World& world, Swarm& w, Rng& rng) {
 
   for (std::size_t i = 0; i < n; ++i) {
     // --- Ground sensor, then the controller's state machine (paper, Materials and Methods).
-    const int g = resource_at(world, w.x[i] + ground * w.c[i], w.y[i] + ground * w.s[i], now);
+    // The ground point moves at most ground_step per step, so its reading cannot change before
+    // it has covered its clearance to the nearest resource edge (or a resource appears).
+    int g;
+    if (w.ground_quiet[i] > 0) {
+      --w.ground_quiet[i];
+      g = w.ground[i];
+    } else {
+      std::int32_t quiet_steps = 0;
+      g = ground_reading(world, w.x[i] + ground * w.c[i], w.y[i] + ground * w.s[i], now, quiet_steps);
+      w.ground[i] = static_cast<std::int8_t>(g);
+      w.ground_quiet[i] = quiet_steps;
+    }
     switch (w.state[i]) {
       case State::explore:
         if (w.leaving[i] >= 0 && g != w.leaving[i]) w.leaving[i] = -1;  // off the resource it left
@@ -407,9 +456,19 @@ void step(const World& world, Swarm& w, Rng& rng) {
 
     // --- Motion: straight runs check the front IR sensors and start avoidance when one fires.
     int count = 0;
+    const bool quiet = w.quiet[i] > 0;  // counts time, whatever the robot is doing
+    if (quiet) --w.quiet[i];
     if (w.motion[i] == Motion::forward) {
       bool robot_close = false;
-      count = gather_neighbours(world, w, i, robot_close);
+      // Two robots close in by at most 2·max_move per step, so a robot whose nearest neighbour
+      // was d away cannot meet anyone within `interaction` for (d − interaction)/(2·max_move)
+      // steps: skip the search until then (exact, not an approximation).
+      if (!quiet) {
+        double nearest = 0.0;
+        count = gather_neighbours(world, w, i, robot_close, nearest);
+        const double q = std::min((nearest - world.interaction) * world.inv_close_in, 1e6);
+        w.quiet[i] = q > 0.0 ? static_cast<std::int32_t>(q) : 0;  // truncation = floor for q ≥ 0
+      }
       const bool wall_close = w.x[i] * w.x[i] + w.y[i] * w.y[i] > world.wall_trigger2;
       bool avoid = false;
       // Sensing is skipped only where no reading could pass the threshold, noise included.

@@ -45,6 +45,9 @@ struct World {
   double e_max = 30.0;         // most collision events in one window
   double arena_reach2 = 0.0;   // (R − r)²: squared distance the centre may reach
   double contact2 = 0.0;       // (2r)²
+  double max_move = 0.0;       // m, the most a robot moves in one step
+  double inv_ground_step = 0.0;  // 1 / the most the ground point moves in one step
+  double inv_close_in = 0.0;   // 1 / (2·max_move): steps per metre two robots can close in
   double interaction = 0.0;    // m, centre distance below which another robot can matter
   double trigger2 = 0.0;       // squared centre distance below which a robot can fire a sensor
   double wall_trigger2 = 0.0;  // squared centre radius beyond which the wall can fire a sensor
@@ -78,6 +81,9 @@ struct Swarm {
   std::vector<std::int32_t> decision_left;   // steps to the next leave decision (Stay)
   std::vector<std::int32_t> back_left;       // steps before BackToResource gives up
   std::vector<std::int32_t> events;          // collision events in the current window
+  std::vector<std::int32_t> quiet;           // steps during which nobody can be within reach
+  std::vector<std::int32_t> ground_quiet;    // steps during which the ground reading holds
+  std::vector<std::int8_t> ground;           // last ground reading: resource index or -1
   std::vector<std::int8_t> home;             // resource of Stay / BackToResource, -1 none
   std::vector<std::int8_t> leaving;          // resource just left and ignored, -1 none
 
