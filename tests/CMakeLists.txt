@@ -42,6 +42,7 @@ swarmtune_test(model_tests
   model/ssa_test.cpp
   model/engine_test.cpp
   model/figure1_test.cpp
+  model/model_cli_test.cpp
 )
 target_link_libraries(model_tests PRIVATE swarmtune::model)
 swarmtune_test(cli_tests cli_test.cpp)
