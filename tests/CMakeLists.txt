@@ -17,6 +17,7 @@ swarmtune_test(sim_tests
   sim/controller_test.cpp
   sim/scenario_test.cpp
 )
+target_link_libraries(sim_tests PRIVATE GTest::gmock)  # HasSubstr on error messages
 # Only sim and fitness: the arrows point one way, so these build without ga/.
 add_executable(fitness_tests
   fitness/choice_test.cpp
@@ -47,6 +48,7 @@ swarmtune_test(model_tests
 target_link_libraries(model_tests PRIVATE swarmtune::model)
 swarmtune_test(cli_tests cli_test.cpp)
 add_dependencies(cli_tests swarmtune)
+target_link_libraries(cli_tests PRIVATE GTest::gmock)
 
 if(SWARMTUNE_BENCHMARKS)
   add_subdirectory(bench)

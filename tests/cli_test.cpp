@@ -1,1 +1,208 @@
-// placeholder: being written
+// End-to-end tests of the `swarmtune` binary (SWARMTUNE_BINARY): simulate's files, bad flags
+// reported as one line naming the flag, a missing scenario file, calibrate's table. Each test
+// writes into its own temporary directory. Runs are short (--duration 200 s or less).
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
+
+struct Result {
+  int status = -1;  // exit code
+  std::string output;  // stdout and stderr together
+};
+
+Result run(const std::string& args) {
+  const std::string command = std::string("'") + SWARMTUNE_BINARY + "' " + args + " 2>&1";
+  Result r;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return r;
+  char buffer[4096];
+  std::size_t n = 0;
+  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) r.output.append(buffer, n);
+  const int raw = pclose(pipe);
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return r;
+}
+
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+std::vector<std::string> lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) out.push_back(line);
+  return out;
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = std::filesystem::temp_directory_path() /
+           (std::string("swarmtune_cli_") + info->name() + "_" + std::to_string(::getpid()));
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  std::filesystem::path dir_;
+};
+
+const std::string kFig4ab = std::string(SWARMTUNE_SOURCE_DIR) + "/experiments/scenarios/fig4ab.toml";
+
+TEST_F(Cli, SimulateWritesTracePosesSvgAndHtml) {
+  const Result r = run("simulate '" + kFig4ab + "' --duration 200 --seed 3 --out '" + path("trace.csv") + "' --poses '" +
+                       path("poses.csv") + "' --svg '" + path("run.svg") + "' --html '" + path("run.html") + "'");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("wrote"));
+
+  const std::vector<std::string> trace = lines(slurp(path("trace.csv")));
+  ASSERT_EQ(trace.size(), 1u + 201u) << "header + t = 0..200 s at 1 s";
+  EXPECT_EQ(trace[0], "t,outside,r0,r1");
+  EXPECT_EQ(trace[1], "0,10,0,0") << "the robots start outside the resources";
+  EXPECT_THAT(trace.back(), StartsWith("200,"));
+
+  const std::vector<std::string> poses = lines(slurp(path("poses.csv")));
+  ASSERT_FALSE(poses.empty());
+  EXPECT_EQ(poses[0], "t,robot,x,y,heading,state");
+  EXPECT_EQ(poses.size(), 1u + 201u * 10u) << "10 robots at every second";
+
+  const std::string svg = slurp(path("run.svg"));
+  EXPECT_THAT(svg, HasSubstr("<svg"));
+  EXPECT_THAT(svg, HasSubstr("</svg>"));
+  const std::string html = slurp(path("run.html"));
+  EXPECT_THAT(html, HasSubstr("<html"));
+  EXPECT_THAT(html, HasSubstr("</html>"));
+  EXPECT_THAT(html, ::testing::Not(HasSubstr("src=\"http"))) << "self-contained: no external resources";
+}
+
+TEST_F(Cli, SimulateIsReproducibleAndSeedDependent) {
+  for (const char* name : {"a.csv", "b.csv"})
+    ASSERT_EQ(run("simulate --duration 100 --seed 9 --out '" + path(name) + "'").status, 0);
+  ASSERT_EQ(run("simulate --duration 100 --seed 10 --out '" + path("c.csv") + "'").status, 0);
+  EXPECT_EQ(slurp(path("a.csv")), slurp(path("b.csv")));
+  EXPECT_NE(slurp(path("a.csv")), slurp(path("c.csv")));
+}
+
+// A bad value: non-zero exit, one line of output that names the flag and the value, no file.
+void expect_one_line_error(const Result& r, const std::string& flag, const std::string& value) {
+  EXPECT_NE(r.status, 0) << r.output;
+  const std::vector<std::string> out = lines(r.output);
+  ASSERT_EQ(out.size(), 1u) << r.output;
+  EXPECT_THAT(out[0], HasSubstr(flag));
+  EXPECT_THAT(out[0], HasSubstr(value));
+}
+
+TEST_F(Cli, ThetaAboveOneIsRejectedInOneLine) {
+  const Result r = run("simulate --duration 10 --theta 2 --out '" + path("t.csv") + "'");
+  expect_one_line_error(r, "--theta", "2");
+  EXPECT_THAT(r.output, HasSubstr("[0, 1]"));
+  EXPECT_FALSE(std::filesystem::exists(path("t.csv")));
+}
+
+TEST_F(Cli, ThetaNanIsRejectedInOneLine) {
+  const Result r = run("simulate --duration 10 --theta nan --out '" + path("t.csv") + "'");
+  expect_one_line_error(r, "--theta", "nan");
+  EXPECT_FALSE(std::filesystem::exists(path("t.csv")));
+}
+
+TEST_F(Cli, NegativeRhoIsRejectedInOneLine) {
+  const Result r = run("simulate --duration 10 --rho -1 --out '" + path("t.csv") + "'");
+  expect_one_line_error(r, "--rho", "-1");
+  EXPECT_FALSE(std::filesystem::exists(path("t.csv")));
+}
+
+TEST_F(Cli, TooManyRobotsIsRejectedInOneLine) {
+  const Result r = run("simulate --duration 10 --robots 100000 --out '" + path("t.csv") + "'");
+  expect_one_line_error(r, "robots", "100000");
+}
+
+TEST_F(Cli, MissingScenarioFileIsRejectedNamingThePath) {
+  const std::string missing = path("no_such_scenario.toml");
+  const Result r = run("simulate '" + missing + "' --duration 10 --out '" + path("t.csv") + "'");
+  EXPECT_NE(r.status, 0);
+  const std::vector<std::string> out = lines(r.output);
+  ASSERT_EQ(out.size(), 1u) << r.output;
+  EXPECT_THAT(out[0], HasSubstr(missing));
+  EXPECT_FALSE(std::filesystem::exists(path("t.csv")));
+}
+
+TEST_F(Cli, BadScenarioFileIsRejectedNamingTheField) {
+  const std::string file = path("bad.toml");
+  std::ofstream(file) << "robots = 10\n[[resources]]\nradius = -0.2\n";
+  const Result r = run("simulate '" + file + "' --duration 10 --out '" + path("t.csv") + "'");
+  EXPECT_NE(r.status, 0);
+  const std::vector<std::string> out = lines(r.output);
+  ASSERT_EQ(out.size(), 1u) << r.output;
+  EXPECT_THAT(out[0], HasSubstr("resources[0].radius = -0.2"));
+  EXPECT_THAT(out[0], HasSubstr(file));
+}
+
+struct CalibrationLine {
+  int k = 0;
+  double density = 0.0;
+};
+
+// Rows of the printed table for resource `resource`: "k robots/m² events sd D Q(D)".
+std::vector<CalibrationLine> calibration_rows(const std::string& output, int resource) {
+  std::vector<CalibrationLine> rows;
+  bool in_block = false;
+  for (const std::string& line : lines(output)) {
+    if (line.rfind("resource r", 0) == 0) {
+      in_block = line.rfind("resource r" + std::to_string(resource) + " ", 0) == 0;
+      continue;
+    }
+    if (!in_block) continue;
+    std::istringstream in(line);
+    CalibrationLine row;
+    double per_m2 = 0, events = 0, sd = 0, q = 0;
+    if (in >> row.k >> per_m2 >> events >> sd >> row.density >> q) rows.push_back(row);
+  }
+  return rows;
+}
+
+TEST_F(Cli, CalibrateShowsDRisingWithTheRobotsOnTheTarget) {
+  const Result r = run("calibrate '" + kFig4ab + "' --windows 6 --runs 2 --csv '" + path("cal.csv") + "'");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("resource r0 (radius 0.25 m, target)"));
+  const std::vector<CalibrationLine> target = calibration_rows(r.output, 0);
+  ASSERT_EQ(target.size(), 10u) << r.output;  // k = 1..10 robots fit on the 0.25 m target
+  EXPECT_EQ(target.front().k, 1);
+  EXPECT_EQ(target.front().density, 0.0) << "a robot alone meets nobody";
+  EXPECT_EQ(target.back().k, 10);
+  // D saturates near the top (k = 7..10 are all crowded), so allow the noise of 12 windows there.
+  for (const CalibrationLine& row : target)
+    EXPECT_LE(row.density, target.back().density + 0.1) << "k = 10 crowds the target most; k = " << row.k;
+  EXPECT_GT(target.back().density, 0.5) << "D approaches 1 when the group crowds the target";
+  EXPECT_LT(target[1].density, target.back().density / 2) << "two robots are far from crowded";
+  // The same numbers are written as CSV.
+  const std::vector<std::string> csv = lines(slurp(path("cal.csv")));
+  ASSERT_FALSE(csv.empty());
+  EXPECT_THAT(csv[0], StartsWith("resource,radius,robots,"));
+  EXPECT_EQ(csv.size(), 1u + target.size() + calibration_rows(r.output, 1).size());
+}
+
+TEST_F(Cli, CalibrateRejectsZeroWindows) {
+  const Result r = run("calibrate --windows 0");
+  expect_one_line_error(r, "--windows", "0");
+}
+
+}  // namespace
