@@ -57,6 +57,12 @@ def plot_fitness(run_dir, gens, best):
                     color="tab:blue", alpha=0.15, linewidth=0, label="mean ± 1 std")
     ax.plot(g, mean, color="tab:blue", linewidth=1.2, label="mean (training)")
     ax.plot(g, gens["best_fitness"], color="tab:red", linewidth=1.0, label="best (training)")
+    if len(g) > 100:  # long runs: the trend under the generation-to-generation trial noise
+        w = max(5, len(g) // 50)
+        b = gens["best_fitness"]
+        smooth = [sum(b[max(0, i - w + 1):i + 1]) / len(b[max(0, i - w + 1):i + 1])
+                  for i in range(len(b))]
+        ax.plot(g, smooth, color="darkred", linewidth=2.0, label=f"best, {w}-generation mean")
     if best is not None:
         lo, hi = best["ci"]
         ax.errorbar([g[-1]], [best["fitness"]], yerr=[[best["fitness"] - lo], [hi - best["fitness"]]],

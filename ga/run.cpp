@@ -6,6 +6,10 @@
 #include <fstream>
 #include <stdexcept>
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
@@ -199,6 +203,28 @@ void check_same_run(const RunSpec& spec, const Checkpoint& c, const std::string&
                                          "least that", dir, c.state.generation));
 }
 
+// An exclusive advisory lock on DIR/lock for the run's lifetime, so two processes never append to
+// one run directory. The kernel drops it when the process dies, kill -9 included.
+class DirLock {
+ public:
+  explicit DirLock(const std::string& dir) {
+    const std::string path = path_in(dir, "lock");
+    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw std::runtime_error("cannot open " + path);
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      ::close(fd_);
+      throw std::runtime_error("another swarmtune evolve is running in " + dir + " (" + path +
+                               " is locked)");
+    }
+  }
+  ~DirLock() { ::close(fd_); }
+  DirLock(const DirLock&) = delete;
+  DirLock& operator=(const DirLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
 }  // namespace
 
 std::string config_toml(const RunSpec& spec) {
@@ -232,9 +258,11 @@ RunOutcome run_evolution(const RunSpec& spec, const Objective& training, const O
   const std::string jsonl_path = path_in(dir, "evaluations.jsonl");
 
   Checkpoint c;
+  if (spec.resume && !has_checkpoint(dir))
+    throw std::runtime_error("no checkpoint.json in " + dir + " to resume; run without --resume");
+  fs::create_directories(dir);
+  const DirLock lock(dir);
   if (spec.resume) {
-    if (!has_checkpoint(dir))
-      throw std::runtime_error("no checkpoint.json in " + dir + " to resume; run without --resume");
     c = read_checkpoint(dir);
     check_same_run(spec, c, dir);
     truncate_to(csv_path, c.csv_bytes);
@@ -245,7 +273,6 @@ RunOutcome run_evolution(const RunSpec& spec, const Objective& training, const O
     if (has_checkpoint(dir))
       throw std::runtime_error(dir + " already holds a run (checkpoint.json); pass --resume to "
                                "continue it or choose another --out");
-    fs::create_directories(dir);
     c.ga_toml = to_toml(config);
     c.seed = spec.seed;
     c.protocol_toml = spec.protocol_toml;

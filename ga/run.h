@@ -6,6 +6,7 @@
 //   evaluations.jsonl  every genotype evaluated: phase "train" per generation, then "held_out"
 //   best.json          the answer: the re-evaluated best with its 95% CI and the hall of fame
 //   checkpoint.json    after every generation, written atomically
+//   lock               flock'd while a process runs in DIR, so two never write one run
 //
 // Resume is exact because (1) generation g's breeding draws only from derive_seed(seed, ga, g),
 // so the checkpoint needs no RNG state, only the population it produced; (2) the objective is

@@ -1,11 +1,16 @@
 // swarmtune evolve: the paper's generational GA on a protocol, into a resumable run directory.
 
 #include <algorithm>
+#include <chrono>
+#include <condition_variable>
 #include <csignal>
 #include <cstdint>
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <mutex>
+#include <stop_token>
+#include <thread>
 #include <optional>
 #include <string>
 
@@ -39,6 +44,55 @@ void install_interrupt_handler() {
   sigaction(SIGINT, &action, nullptr);
   sigaction(SIGTERM, &action, nullptr);
 }
+
+// The terminal's live bar: redrawn at each generation's end and once a second in between (a
+// paper generation is about a minute), saying how long the current generation has run.
+class LiveBar {
+ public:
+  LiveBar() : ticker_([this](std::stop_token stop) { tick(stop); }) {}
+  ~LiveBar() { finish(); }
+
+  void update(const ga::ProgressView& view) {
+    std::lock_guard lock(mutex_);
+    view_ = view;
+    have_view_ = true;
+    generation_start_ = Clock::now();
+    draw();
+  }
+  // Stops redrawing and ends the bar's line.
+  void finish() {
+    if (!ticker_.joinable()) return;
+    ticker_.request_stop();
+    wake_.notify_all();
+    ticker_.join();
+    std::cerr << "\n" << std::flush;
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  void tick(std::stop_token stop) {
+    std::unique_lock lock(mutex_);
+    while (!stop.stop_requested()) {
+      wake_.wait_for(lock, std::chrono::seconds(1));
+      if (!stop.stop_requested()) draw();
+    }
+  }
+  void draw() {   // mutex_ held
+    const double running = std::chrono::duration<double>(Clock::now() - generation_start_).count();
+    std::string text = have_view_ ? ga::progress_bar(view_) : std::string("[starting]");
+    if (!have_view_ || view_.done < view_.total)
+      text += fmt::format("  | gen {} running {}", have_view_ ? view_.done + 1 : 1,
+                          ga::format_duration(running));
+    if (g_interrupted) text += "  stopping after this generation…";
+    std::cerr << "\r" << text << "\x1b[K" << std::flush;
+  }
+  std::mutex mutex_;
+  std::condition_variable_any wake_;
+  ga::ProgressView view_;
+  bool have_view_ = false;
+  Clock::time_point generation_start_ = Clock::now();
+  std::jthread ticker_;   // last: starts after the members it reads exist
+};
 
 struct EvolveOptions {
   ProtocolFlags common;           // PROTOCOL.toml, --trials, --seed, --threads, --engine
@@ -100,18 +154,20 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
   fitness::Evaluator held_out(engine, held_protocol, options);
 
   const bool terminal = ::isatty(STDERR_FILENO) != 0;
+  std::unique_ptr<LiveBar> bar;
   ga::RunHooks hooks;
   hooks.stop_requested = [] { return g_interrupted != 0; };
   hooks.on_generation = [&](const ga::GenerationReport& report) {
     if (o.quiet) return;
     const ga::ProgressView view = ga::progress_view(report);
-    if (terminal)
-      std::cerr << "\r" << ga::progress_bar(view) << "\x1b[K" << std::flush;
+    if (bar)
+      bar->update(view);
     else
       std::cerr << ga::progress_line(view) << "\n" << std::flush;
   };
   hooks.on_held_out = [&](int candidates) {
-    if (terminal && !o.quiet) std::cerr << "\n";
+    if (bar) bar->finish();
+    if (o.quiet) return;
     std::cerr << fmt::format("re-evaluating the best {} genotypes on {} held-out trials per "
                              "variant\n", candidates, spec.ga.held_out_trials);
   };
@@ -122,12 +178,13 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
                              spec.ga.population, spec.ga.generations, fitness::total_trials(protocol),
                              spec.engine, spec.seed, spec.out_dir, o.resume ? " (resuming)" : "");
   install_interrupt_handler();
+  if (terminal && !o.quiet) bar = std::make_unique<LiveBar>();
   const ga::RunOutcome outcome = ga::run_evolution(spec, ga::evaluator_objective(training),
                                                    ga::evaluator_objective(held_out,
                                                                            sim::Stream::held_out),
                                                    hooks);
+  if (bar) bar->finish();
   if (!outcome.finished) {
-    if (terminal && !o.quiet) std::cerr << "\n";
     std::cerr << fmt::format("interrupted: generation {} of {} is checkpointed in {}; resume with\n"
                              "  swarmtune evolve --out {} --resume\n",
                              outcome.generations_done, spec.ga.generations, spec.out_dir,

@@ -184,6 +184,24 @@ TEST_F(RunDir, FreshRunIntoAnExistingRunIsRefusedAndResumeNeedsACheckpoint) {
   EXPECT_THROW(run(nothing), std::runtime_error);
 }
 
+TEST_F(RunDir, SecondProcessInARunningDirectoryIsRefused) {
+  std::string refusal;
+  RunHooks hooks;
+  hooks.on_generation = [&](const GenerationReport&) {
+    if (!refusal.empty()) return;
+    RunSpec again = small_spec(dir("a"));
+    again.resume = true;
+    try {
+      run(again);
+      refusal = "accepted";
+    } catch (const std::runtime_error& e) {
+      refusal = e.what();
+    }
+  };
+  run(small_spec(dir("a"), 2), hooks);
+  EXPECT_NE(refusal.find("another swarmtune evolve is running in"), std::string::npos) << refusal;
+}
+
 TEST_F(RunDir, EveryGenerationIsEvaluatedOnItsOwnRoundAndHeldOutOnlyAtTheEnd) {
   std::vector<std::uint64_t> training_rounds, held_rounds;
   RunSpec spec = small_spec(dir("a"), 5);
