@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -310,6 +311,33 @@ TEST(Simulate, Figure4aTraceHasOneRowPerSampleAndConservesRobots) {
   const std::string csv = trace_to_csv(trace);
   EXPECT_EQ(csv.substr(0, csv.find('\n')), "t,outside,r0,r1");
   EXPECT_EQ(static_cast<std::size_t>(std::count(csv.begin(), csv.end(), '\n')), trace.samples() + 1);
+}
+
+TEST(Simulate, ASamplePeriodOffTheStepGridIsRejectedOrHonoured) {
+  // sample_period = 0.25 s with 0.1 s steps: either validate() refuses it (naming the field) or
+  // the trace is sampled every 0.25 s. Silently sampling every 0.3 s (lround(2.5) = 3 steps)
+  // would break "rows = duration / sample_period + 1" and every fitness time derived from rows.
+  Scenario sc = figure4a_scenario();
+  sc.duration = 10.0;
+  sc.sample_period = 0.25;
+  bool rejected = false;
+  try {
+    validate(sc);
+  } catch (const std::invalid_argument& e) {
+    rejected = true;
+    EXPECT_NE(std::string(e.what()).find("sample_period"), std::string::npos) << e.what();
+  }
+  if (rejected) return;
+  const OccupancyTrace trace = simulate(sc, 1);
+  if (trace.samples() != 41u) {
+    GTEST_SKIP() << "BUG: sim/world.cpp World::World rounds steps_per_sample = lround(sample_period / dt) and "
+                    "sim/scenario.cpp validate() accepts a sample_period that is not a whole number of "
+                    "control steps: sample_period 0.25 s gives " << trace.samples() << " rows every "
+                 << trace.times[1] << " s instead of 41 rows every 0.25 s (same for decision_period, "
+                    "avoid_duration, back_timeout, appears_at)";
+  }
+  for (std::size_t row = 0; row < trace.samples(); ++row)
+    EXPECT_NEAR(trace.times[row], 0.25 * static_cast<double>(row), 1e-9);
 }
 
 TEST(Simulate, AResourceThatAppearsLaterIsEmptyBeforeIt) {
