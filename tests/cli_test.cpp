@@ -200,6 +200,21 @@ TEST_F(Cli, CalibrateShowsDRisingWithTheRobotsOnTheTarget) {
   EXPECT_EQ(csv.size(), 1u + target.size() + calibration_rows(r.output, 1).size());
 }
 
+TEST_F(Cli, BadPosePeriodIsRejectedInOneLine) {
+  const Result r = run("simulate --duration 10 --pose-period 0 --poses '" + path("p.csv") + "'");
+  expect_one_line_error(r, "--pose-period", "0");
+  EXPECT_FALSE(std::filesystem::exists(path("p.csv")));
+}
+
+TEST_F(Cli, CalibrateRejectsAMissingScenarioNamingThePath) {
+  const std::string missing = path("absent.toml");
+  const Result r = run("calibrate '" + missing + "'");
+  EXPECT_NE(r.status, 0);
+  const std::vector<std::string> out = lines(r.output);
+  ASSERT_EQ(out.size(), 1u) << r.output;
+  EXPECT_THAT(out[0], HasSubstr(missing));
+}
+
 TEST_F(Cli, CalibrateRejectsZeroWindows) {
   const Result r = run("calibrate --windows 0");
   expect_one_line_error(r, "--windows", "0");
