@@ -2,12 +2,16 @@
 // Explore / Stay / BackToResource, the leave decision and its probability Q = θ/(1 + ρD²), and
 // the density estimate D. Robots are posed by writing Swarm's arrays directly.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <numbers>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
+#include "sim/calibrate.h"
 #include "sim/rng.h"
 #include "sim/scenario.h"
 #include "sim/sensors.h"
@@ -525,6 +529,39 @@ TEST(LeaveProbability, CrowdedRobotsSeeAHighDensity) {
   EXPECT_LT(d2, 0.3);
   EXPECT_GT(d10, 0.5);
   EXPECT_GT(d10, 2.0 * d2);
+}
+
+TEST(Calibration, DGrowsWithTheRobotsConfinedToAResource) {
+  // sim::calibrate: k = 1..N robots on each resource alone (θ = 0 while measuring).
+  Scenario sc = figure4a_scenario();
+  sc.robots = 6;
+  CalibrationOptions options;
+  options.windows = 4;
+  options.runs = 2;
+  const std::vector<CalibrationRow> rows = calibrate(sc, options);
+  ASSERT_EQ(rows.size(), 12u) << "k = 1..6 on each of the two resources";
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const CalibrationRow& r = rows[i];
+    const int resource = i < 6 ? 0 : 1;
+    const double radius = sc.resources[static_cast<std::size_t>(resource)].radius;
+    EXPECT_EQ(r.resource, resource);
+    EXPECT_EQ(r.radius, radius);
+    EXPECT_EQ(r.robots, static_cast<int>(i % 6) + 1);
+    EXPECT_GT(r.windows, 0);
+    EXPECT_GE(r.mean_density, 0.0);
+    EXPECT_LE(r.mean_density, 1.0);
+    EXPECT_NEAR(r.robots_per_m2, r.robots / (std::numbers::pi * radius * radius), 1e-9);
+    EXPECT_NEAR(r.leave_q, leave_probability(1.0, 600.0, r.mean_density), 1e-12) << "Q at the mean D, θ = 1, ρ = 600";
+  }
+  EXPECT_EQ(rows[0].mean_density, 0.0) << "alone on the target";
+  EXPECT_EQ(rows[0].mean_events, 0.0);
+  EXPECT_EQ(rows[6].mean_density, 0.0) << "alone on the large resource";
+  EXPECT_GT(rows[5].mean_density, rows[1].mean_density) << "6 robots on the target meet more than 2";
+  EXPECT_GT(rows[5].mean_density, rows[11].mean_density) << "6 robots are denser on the 0.25 m target than on 0.45 m";
+  const std::string csv = calibration_to_csv(rows);
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
+            "resource,radius,robots,robots_per_m2,windows,mean_events,sd_events,mean_D,Q_at_mean_D");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 13);
 }
 
 }  // namespace

@@ -114,7 +114,9 @@ TEST(HardDiscs, UseGridOnlyForLargeSwarms) {
 
 TEST(HardDiscs, CellListsAndAllPairsScanGiveTheSameRun) {
   // The grid is an acceleration only: the same world stepped with use_grid off must produce
-  // the same trajectories (neighbour order may differ, so allow rounding, not divergence).
+  // the same trajectories, bit for bit. Neighbour order differs between the paths, but it only
+  // changes the order in which readings are summed, which moves nobody unless a sum lands within
+  // an ulp of the threshold (never seen: 30 seeds × 3000 steps × 60 robots gave identical runs).
   Scenario sc = dense_figure4a(60);
   LiveRun a = start(sc, 21);
   LiveRun b = start(sc, 21);
@@ -124,8 +126,8 @@ TEST(HardDiscs, CellListsAndAllPairsScanGiveTheSameRun) {
     step(a.world, a.swarm, a.rng);
     step(b.world, b.swarm, b.rng);
     for (std::size_t i = 0; i < a.swarm.x.size(); ++i) {
-      ASSERT_NEAR(a.swarm.x[i], b.swarm.x[i], 1e-9) << "robot " << i << " step " << k;
-      ASSERT_NEAR(a.swarm.y[i], b.swarm.y[i], 1e-9) << "robot " << i << " step " << k;
+      ASSERT_EQ(a.swarm.x[i], b.swarm.x[i]) << "robot " << i << " step " << k;
+      ASSERT_EQ(a.swarm.y[i], b.swarm.y[i]) << "robot " << i << " step " << k;
       ASSERT_EQ(a.swarm.state[i], b.swarm.state[i]) << "robot " << i << " step " << k;
     }
   }
