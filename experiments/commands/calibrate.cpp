@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "experiments/commands/commands.h"
+#include "experiments/commands/common.h"
 #include "experiments/commands/scenario_flags.h"
 #include "sim/calibrate.h"
 #include "sim/io.h"
@@ -20,8 +21,8 @@ struct CalibrateArgs {
 
 void run_calibrate(const CalibrateArgs& a) {
   const sim::Scenario scenario = resolve_scenario(a.scenario);
-  if (a.options.windows < 1) throw std::invalid_argument(fmt::format("--windows = {}: must be >= 1", a.options.windows));
-  if (a.options.runs < 1) throw std::invalid_argument(fmt::format("--runs = {}: must be >= 1", a.options.runs));
+  check_int_flag("--windows", a.options.windows, 1, 100000);
+  check_int_flag("--runs", a.options.runs, 1, 100000);
   const auto& c = scenario.controller;
   fmt::print("calibrate: {} · k = 1..{} robots confined to each resource (θ = 0 while measuring)\n", scenario.name,
              scenario.robots);

@@ -1,6 +1,7 @@
 #include "experiments/commands/scenario_flags.h"
 
-#include <cmath>
+#include "experiments/commands/common.h"
+
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -17,24 +18,20 @@ void add_scenario_flags(CLI::App* cmd, ScenarioFlags& flags) {
 
 sim::Scenario resolve_scenario(const ScenarioFlags& flags) {
   sim::Scenario s = flags.path.empty() ? sim::figure4a_scenario() : sim::load_scenario(flags.path);
-  const auto check = [](const char* flag, double v, double lo, double hi) {
-    if (!std::isfinite(v) || v < lo || v > hi)
-      throw std::invalid_argument(fmt::format("{} = {}: must be a finite number in [{}, {}]", flag, v, lo, hi));
-  };
   if (flags.theta) {
-    check("--theta", *flags.theta, 0.0, 1.0);
+    check_flag("--theta", *flags.theta, 0.0, 1.0);
     s.controller.theta = *flags.theta;
   }
   if (flags.rho) {
-    check("--rho", *flags.rho, 0.0, 1e300);
+    check_flag_at_least("--rho", *flags.rho, 0.0);
     s.controller.rho = *flags.rho;
   }
   if (flags.duration) {
-    check("--duration", *flags.duration, 1e-3, 1e9);
+    check_flag("--duration", *flags.duration, 1e-3, 1e9);
     s.duration = *flags.duration;
   }
   if (flags.robots) {
-    if (*flags.robots < 1) throw std::invalid_argument(fmt::format("--robots = {}: must be >= 1", *flags.robots));
+    check_int_flag("--robots", *flags.robots, 1, 100000);
     s.robots = *flags.robots;
   }
   try {

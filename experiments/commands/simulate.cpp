@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "experiments/commands/commands.h"
+#include "experiments/commands/common.h"
 #include "experiments/commands/scenario_flags.h"
 #include "sim/io.h"
 #include "sim/render.h"
@@ -30,9 +31,7 @@ struct SimulateArgs {
 
 void run_simulate(const SimulateArgs& a) {
   sim::Scenario scenario = resolve_scenario(a.scenario);
-  if (!std::isfinite(a.pose_period) || a.pose_period < scenario.control_step)
-    throw std::invalid_argument(fmt::format("--pose-period = {}: must be a finite number >= control_step ({} s)",
-                                            a.pose_period, scenario.control_step));
+  check_flag_at_least("--pose-period", a.pose_period, scenario.control_step, "s, at least the control step");
   const bool want_poses = !a.poses.empty() || !a.svg.empty() || !a.html.empty();
   std::vector<sim::PoseSample> poses;
   std::vector<sim::PlacedResource> placed;
