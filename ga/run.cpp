@@ -244,6 +244,8 @@ std::string config_toml(const RunSpec& spec) {
 bool has_checkpoint(const std::string& out_dir) { return fs::exists(path_in(out_dir, "checkpoint.json")); }
 
 StoredRun read_stored_run(const std::string& out_dir) {
+  if (!has_checkpoint(out_dir))
+    throw std::runtime_error("no checkpoint.json in " + out_dir + " to resume; run without --resume");
   const Checkpoint c = read_checkpoint(out_dir);
   return {parse_ga_config(c.ga_toml, out_dir + "/checkpoint.json"), c.seed, c.protocol_toml,
           c.engine, c.state.generation};

@@ -36,6 +36,8 @@ swarmtune_test(ga_tests
   ga/run_test.cpp
   ga/evaluator_run_test.cpp
 )
+swarmtune_test(evolve_cli_tests ga/evolve_cli_test.cpp)
+add_dependencies(evolve_cli_tests swarmtune)
 swarmtune_test(model_tests
   model/model_test.cpp
   model/ode_test.cpp

@@ -1,0 +1,145 @@
+// End-to-end tests of `swarmtune evolve` (SWARMTUNE_BINARY) on the robot engine, kept tiny
+// (4 genotypes, 1 + 1 trials): the run directory's files, bad configuration reported as one line
+// naming the field, and Ctrl-C → checkpoint → resume giving the uninterrupted run's bytes.
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int status = -1;       // exit code, -1 if killed by a signal
+  std::string output;    // stdout and stderr together
+};
+
+Result run(const std::string& args) {
+  const std::string command = std::string("'") + SWARMTUNE_BINARY + "' " + args + " 2>&1";
+  Result r;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return r;
+  char buffer[4096];
+  std::size_t n = 0;
+  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) r.output.append(buffer, n);
+  const int raw = pclose(pipe);
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return r;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+std::string without_wall(const std::string& csv) {
+  std::istringstream in(csv);
+  std::string line, out;
+  while (std::getline(in, line)) out += line.substr(0, line.rfind(',')) + "\n";
+  return out;
+}
+
+long count_lines(const fs::path& p) {
+  const std::string text = slurp(p);
+  return static_cast<long>(std::count(text.begin(), text.end(), '\n'));
+}
+
+class EvolveCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() /
+           (std::string("swarmtune_evolve_") + info->name() + "_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+const std::string kTiny = "--population 4 --trials 1 --held-out-trials 1 --threads 2 ";
+
+TEST_F(EvolveCli, WritesTheRunDirectoryAndPrintsWhereThetaAndRhoLanded) {
+  const Result r = run("evolve " + kTiny + "--generations 2 --out '" + (dir_ / "a").string() + "'");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("best: theta = "), std::string::npos) << r.output;
+  for (const char* f : {"config.toml", "generations.csv", "evaluations.jsonl", "best.json",
+                        "checkpoint.json"})
+    EXPECT_TRUE(fs::exists(dir_ / "a" / f)) << f;
+  EXPECT_EQ(count_lines(dir_ / "a" / "generations.csv"), 3);
+  const std::string config = slurp(dir_ / "a" / "config.toml");
+  EXPECT_NE(config.find("name = 'paper'"), std::string::npos) << config;
+  EXPECT_NE(config.find("population = 4"), std::string::npos);
+  EXPECT_NE(config.find("engine = \"robot\""), std::string::npos);
+}
+
+TEST_F(EvolveCli, BadConfigurationIsOneLineNamingTheField) {
+  const Result r = run("evolve --population 1 --out '" + (dir_ / "a").string() + "'");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("swarmtune: error: ga.population = 1: must be an integer in [2, 1000000]"),
+            std::string::npos) << r.output;
+  const Result resume = run("evolve --resume --out '" + (dir_ / "none").string() + "'");
+  EXPECT_EQ(resume.status, 2);
+  EXPECT_NE(resume.output.find("no checkpoint.json in"), std::string::npos) << resume.output;
+}
+
+TEST_F(EvolveCli, CtrlCCheckpointsSaysHowToResumeAndTheResumedRunMatches) {
+  const fs::path stopped = dir_ / "stopped";
+  const std::string log = (dir_ / "stopped.log").string();
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(fd, 1);
+    ::dup2(fd, 2);
+    ::execl(SWARMTUNE_BINARY, SWARMTUNE_BINARY, "evolve", "--population", "4", "--trials", "1",
+            "--held-out-trials", "1", "--threads", "2", "--generations", "100000", "--out",
+            stopped.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  // Interrupt once at least one generation is on disk.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (std::chrono::steady_clock::now() < deadline &&
+         (!fs::exists(stopped / "generations.csv") || count_lines(stopped / "generations.csv") < 2))
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ::kill(pid, SIGINT);
+  int raw = 0;
+  ::waitpid(pid, &raw, 0);
+  ASSERT_TRUE(WIFEXITED(raw));
+  EXPECT_EQ(WEXITSTATUS(raw), 130);
+  const std::string output = slurp(log);
+  EXPECT_NE(output.find("interrupted: generation "), std::string::npos) << output;
+  EXPECT_NE(output.find("swarmtune evolve --out " + stopped.string() + " --resume"),
+            std::string::npos) << output;
+
+  // Finish it one generation later, and compare with a straight run of that length.
+  const long done = count_lines(stopped / "generations.csv") - 1;
+  const std::string generations = std::to_string(done + 1);
+  const Result resumed =
+      run("evolve --resume --threads 1 --generations " + generations + " --out '" + stopped.string() + "'");
+  ASSERT_EQ(resumed.status, 0) << resumed.output;
+  const fs::path straight = dir_ / "straight";
+  const Result whole = run("evolve " + kTiny + "--generations " + generations + " --out '" +
+                           straight.string() + "'");
+  ASSERT_EQ(whole.status, 0) << whole.output;
+  for (const char* f : {"evaluations.jsonl", "best.json", "config.toml"})
+    EXPECT_EQ(slurp(stopped / f), slurp(straight / f)) << f;
+  EXPECT_EQ(without_wall(slurp(stopped / "generations.csv")),
+            without_wall(slurp(straight / "generations.csv")));
+}
+
+}  // namespace
