@@ -20,14 +20,24 @@ struct Job {
   std::string error;  // empty = fine
 };
 
-// Whether no value is NaN or ±∞ (all exponent bits set). On the bit patterns with an OR
-// reduction so that the compiler vectorises it: this runs on every trace, the check is ~1 µs.
+// Whether no value is NaN or ±∞, i.e. no exponent field is all ones. On the bit patterns:
+// (bits & exponent) + 2^52 reaches bit 63 exactly when the exponent is 0x7ff, so an OR of those
+// sums tells. and/add/or on 64-bit lanes vectorise with plain SSE2, and eight independent
+// accumulators keep the loop from waiting on one chain: ≈ 2 µs for a paper-length trace, which
+// this runs on every simulation.
 bool all_finite(const std::vector<double>& values) {
-  constexpr std::uint64_t exponent = 0x7ff0000000000000ULL;
-  std::uint64_t bad = 0;
-  for (double v : values)
-    bad |= static_cast<std::uint64_t>((std::bit_cast<std::uint64_t>(v) & exponent) == exponent);
-  return bad == 0;
+  constexpr std::uint64_t exponent = 0x7ff0000000000000ULL, lowest_exponent_bit = 1ULL << 52;
+  const double* v = values.data();
+  const std::size_t n = values.size();
+  std::uint64_t bad[8] = {};
+  std::size_t i = 0;
+  for (; i + 8 <= n; i += 8)
+    for (std::size_t k = 0; k < 8; ++k)
+      bad[k] |= (std::bit_cast<std::uint64_t>(v[i + k]) & exponent) + lowest_exponent_bit;
+  for (; i < n; ++i) bad[0] |= (std::bit_cast<std::uint64_t>(v[i]) & exponent) + lowest_exponent_bit;
+  std::uint64_t any = 0;
+  for (std::uint64_t b : bad) any |= b;
+  return (any >> 63) == 0;
 }
 
 // A trace the fitness can trust: consistent shape, finite numbers. Returns what is wrong, or "".

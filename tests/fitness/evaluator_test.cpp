@@ -311,6 +311,26 @@ TEST(Evaluator, NonFiniteCountMarksTheEvaluationInvalid) {
   EXPECT_TRUE(e[1].valid);
 }
 
+TEST(Evaluator, InfiniteCountOrTimeAnywhereMarksTheEvaluationInvalid) {
+  const sim::Engine engine = [](const sim::Scenario& s, std::uint64_t seed) {
+    sim::OccupancyTrace trace = fake_engine(s, seed);
+    if (s.controller.rho == 2.0) trace.counts.back() = -std::numeric_limits<double>::infinity();
+    if (s.controller.rho == 3.0) trace.counts[trace.counts.size() / 2] = 1e308 * 10.0;
+    if (s.controller.rho == 4.0) trace.times[3] = std::numeric_limits<double>::quiet_NaN();
+    if (s.controller.rho == 5.0) trace.counts.back() = std::numeric_limits<double>::max();
+    return trace;
+  };
+  Evaluator evaluator(engine, small_protocol(), {.seed = 1, .threads = 2});
+  const auto e = evaluator.evaluate(
+      std::vector<Candidate>{{1.0, 2.0}, {1.0, 3.0}, {1.0, 4.0}, {1.0, 5.0}}, 0);
+  EXPECT_FALSE(e[0].valid);
+  EXPECT_NE(e[0].error.find("non-finite count -inf"), std::string::npos) << e[0].error;
+  EXPECT_FALSE(e[1].valid);
+  EXPECT_FALSE(e[2].valid);
+  EXPECT_NE(e[2].error.find("non-finite time"), std::string::npos) << e[2].error;
+  EXPECT_TRUE(e[3].valid) << "the largest finite double is finite";
+}
+
 TEST(Evaluator, MisshapenTraceMarksTheEvaluationInvalid) {
   const sim::Engine engine = [](const sim::Scenario& s, std::uint64_t seed) {
     sim::OccupancyTrace trace = fake_engine(s, seed);
