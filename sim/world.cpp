@@ -111,7 +111,21 @@ int gather_neighbours(const World& world, Swarm& w, std::size_t i, bool& can_tri
     nearest2 = other && d2 < nearest2 ? d2 : nearest2;
   };
   if (!world.use_grid) {
-    for (std::size_t j = 0; j < w.x.size(); ++j) consider(j);
+    // Two passes: squared distances (vectorisable), then a branch-free compaction.
+    const std::size_t n = w.x.size();
+    double* __restrict d2s = w.scratch.data();
+    for (std::size_t j = 0; j < n; ++j) {
+      const double dx = px[j] - xi, dy = py[j] - yi;
+      d2s[j] = dx * dx + dy * dy;
+    }
+    for (std::size_t j = 0; j < n; ++j) {
+      const double d2 = d2s[j];
+      nx[count] = px[j];
+      ny[count] = py[j];
+      const bool other = d2 > 0.0;
+      count += (other & (d2 < reach2)) ? 1 : 0;
+      nearest2 = other && d2 < nearest2 ? d2 : nearest2;
+    }
   } else {
     const int g = world.grid_n;
     const int cellid = w.robot_cell[i];
@@ -186,12 +200,15 @@ World::World(const Scenario& sc, std::vector<PlacedResource> placed)
   const double reach = sc.arena_radius - r;
   arena_reach2 = reach * reach;
   contact2 = 4.0 * r * r;
-  max_move = sc.robot.max_wheel_speed * dt;
+  // The controller drives its wheels at ±cruise speed only, so a robot moves at most
+  // cruise·dt per step, and translates or turns in a step, never both.
+  max_move = sc.robot.cruise_speed * dt;
   inv_close_in = 1.0 / (2.0 * max_move);
   // The ground point (ground_offset ahead) moves with the body and swings with each turn; no
-  // motion turns by more than max(spin_rate·dt, π/avoid_steps) per step.
+  // motion turns by more than max(spin_rate·dt, π/avoid_steps) per step, and a step either
+  // translates or turns.
   const double max_turn = std::max(spin_rate * dt, std::numbers::pi / avoid_steps);
-  inv_ground_step = 1.0 / (max_move + sc.sensors.ground_offset * max_turn);
+  inv_ground_step = 1.0 / std::max(max_move, sc.sensors.ground_offset * max_turn);
   interaction = 2.0 * r + ir.range() + max_move;
   // A robot found through the start-of-step cells may have moved by max_move since.
   const double min_cell = interaction + max_move;
@@ -320,6 +337,7 @@ Swarm allocate(const World& world, std::size_t n) {
   w.cell_items.assign(n, 0);
   w.robot_cell.assign(n, 0);
   // Hard discs: at most ~ (interaction / r)² others fit within the interaction distance.
+  w.scratch.assign(n, 0.0);
   w.nx.assign(n + 1, 0.0);
   w.ny.assign(n + 1, 0.0);
   return w;

@@ -45,7 +45,7 @@ struct World {
   double e_max = 30.0;         // most collision events in one window
   double arena_reach2 = 0.0;   // (R − r)²: squared distance the centre may reach
   double contact2 = 0.0;       // (2r)²
-  double max_move = 0.0;       // m, the most a robot moves in one step
+  double max_move = 0.0;       // m, the most a robot moves in one step (cruise speed · dt)
   double inv_ground_step = 0.0;  // 1 / the most the ground point moves in one step
   double inv_close_in = 0.0;   // 1 / (2·max_move): steps per metre two robots can close in
   double interaction = 0.0;    // m, centre distance below which another robot can matter
@@ -90,7 +90,7 @@ struct Swarm {
   // Cell lists, rebuilt each step (counting sort, no allocation).
   std::vector<std::int32_t> cell_start, cell_cursor, cell_items, robot_cell;
   // Scratch for one robot's neighbourhood.
-  std::vector<double> nx, ny;
+  std::vector<double> nx, ny, scratch;
 
   long step = 0;
 
