@@ -187,7 +187,12 @@ void check_same_run(const RunSpec& spec, const Checkpoint& c, const std::string&
     throw std::runtime_error(fmt::format("{} was run with --seed {}, not {}; resume with the same seed",
                                          dir, c.seed, spec.seed));
   GaConfig stored = parse_ga_config(c.ga_toml, dir + "/checkpoint.json");
-  stored.generations = spec.ga.generations;   // the one setting a resume may change (extend)
+  // What a resume may change: how long the run goes on, and how its answer is chosen at the
+  // end (nothing of these reaches the training generations).
+  stored.generations = spec.ga.generations;
+  stored.held_out_trials = spec.ga.held_out_trials;
+  stored.reevaluate_top = spec.ga.reevaluate_top;
+  stored.hall_of_fame = spec.ga.hall_of_fame;
   if (to_toml(stored) != to_toml(spec.ga))
     throw std::runtime_error(fmt::format(
         "{} was run with a different GA configuration (population or another [ga] setting); "

@@ -71,7 +71,9 @@ struct RunOutcome {
   std::vector<HallOfFameEntry> hall_of_fame;   // best first, by held-out fitness
 };
 
-// Runs (or, with spec.resume, continues) the GA in spec.out_dir. `training` is called with the
+// Runs (or, with spec.resume, continues) the GA in spec.out_dir. A resume must match the stored
+// seed, engine, protocol and breeding configuration; it may change generations (to extend the
+// run) and held_out_trials, reevaluate_top and hall_of_fame (the final answer only). `training` is called with the
 // generation as round; `held_out` once at the end with round 0 on trials the run never used.
 // Throws std::runtime_error on I/O problems or a resume that does not match the stored run.
 RunOutcome run_evolution(const RunSpec& spec, const Objective& training, const Objective& held_out,

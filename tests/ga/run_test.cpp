@@ -149,6 +149,21 @@ TEST_F(RunDir, ResumingWithMoreGenerationsEqualsTheLongerRun) {
   expect_same_run(dir("long"), dir("short"));
 }
 
+TEST_F(RunDir, ResumeMayChangeHowTheAnswerIsChosen) {
+  RunHooks hooks;
+  hooks.stop_requested = [] { return true; };
+  run(small_spec(dir("a")), hooks);
+  RunSpec again = small_spec(dir("a"));
+  again.resume = true;
+  again.ga.held_out_trials = 80;
+  again.ga.reevaluate_top = 8;
+  again.ga.hall_of_fame = 4;
+  const RunOutcome outcome = run(again);
+  ASSERT_TRUE(outcome.finished);
+  EXPECT_EQ(outcome.hall_of_fame.size(), 4u);
+  EXPECT_NE(slurp(dir("a"), "config.toml").find("held_out_trials = 80"), std::string::npos);
+}
+
 TEST_F(RunDir, ResumeThatDoesNotMatchTheStoredRunIsRefused) {
   RunHooks hooks;
   hooks.stop_requested = [] { return true; };
