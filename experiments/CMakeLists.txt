@@ -1,3 +1,13 @@
+# Statistics and the early-stopping run behind `swarmtune experiment` (tested on their own).
+add_library(swarmtune_analysis
+  analysis/stats.cpp
+  analysis/run.cpp
+)
+add_library(swarmtune::analysis ALIAS swarmtune_analysis)
+target_include_directories(swarmtune_analysis PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(swarmtune_analysis PUBLIC swarmtune::sim)
+swarmtune_defaults(swarmtune_analysis)
+
 add_executable(swarmtune
   main.cpp
   commands/simulate.cpp
@@ -7,6 +17,8 @@ add_executable(swarmtune
   commands/common.cpp
   commands/evolve.cpp
   commands/model.cpp
+  commands/experiment.cpp
+  commands/experiment_figures.cpp
 )
 target_link_libraries(swarmtune PRIVATE swarmtune::sim swarmtune::fitness swarmtune::ga
   CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt TBB::tbb)
@@ -14,3 +26,5 @@ swarmtune_defaults(swarmtune)
 # The binary knows where the shipped scenarios and protocols live in the source tree.
 target_compile_definitions(swarmtune PRIVATE SWARMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(swarmtune PRIVATE swarmtune::model)
+target_link_libraries(swarmtune PRIVATE swarmtune::analysis tomlplusplus::tomlplusplus)
+target_compile_definitions(swarmtune PRIVATE TOML_HEADER_ONLY=0)

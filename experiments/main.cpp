@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   swarmtune::cli::add_evaluate(app);
   swarmtune::cli::add_model(app);
   swarmtune::cli::add_evolve(app);
+  swarmtune::cli::add_experiment(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -55,3 +55,12 @@ target_link_libraries(cli_tests PRIVATE GTest::gmock)
 if(SWARMTUNE_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+# swarmtune experiment: statistics and the early-stopping run (unit), every --quick end to end.
+swarmtune_test(experiments_tests
+  experiments/stats_test.cpp
+  experiments/run_test.cpp
+  experiments_test.cpp
+)
+add_dependencies(experiments_tests swarmtune)
+target_link_libraries(experiments_tests PRIVATE swarmtune::analysis GTest::gmock nlohmann_json::nlohmann_json)

@@ -11,5 +11,6 @@ void add_calibrate(CLI::App& app);
 void add_evaluate(CLI::App& app);
 void add_evolve(CLI::App& app);
 void add_model(CLI::App& app);
+void add_experiment(CLI::App& app);
 
 }  // namespace swarmtune::cli

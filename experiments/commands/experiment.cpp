@@ -1,0 +1,377 @@
+// swarmtune experiment NAME [--quick] [--out DIR] [--threads J] [--seed S] [--theta T --rho R]
+//                           [--params-from best.json] [--config FILE]
+// The paper's Results, one NAME per figure (experiments/runs/NAME.toml holds its settings).
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+#include <toml++/toml.h>
+
+#include "experiments/commands/commands.h"
+#include "experiments/commands/common.h"
+#include "experiments/commands/experiment_runs.h"
+#include "sim/io.h"
+#include "sim/rng.h"
+
+namespace swarmtune::cli {
+namespace experiment {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+
+namespace {
+
+Json to_json(const toml::node& node, const std::string& where) {
+  if (const auto* t = node.as_table()) {
+    Json out = Json::object();
+    for (const auto& [k, v] : *t) out[std::string(k.str())] = to_json(v, where + "." + std::string(k.str()));
+    return out;
+  }
+  if (const auto* a = node.as_array()) {
+    Json out = Json::array();
+    for (std::size_t i = 0; i < a->size(); ++i) out.push_back(to_json(*a->get(i), where));
+    return out;
+  }
+  if (const auto* v = node.as_integer()) return v->get();
+  if (const auto* v = node.as_floating_point()) return v->get();
+  if (const auto* v = node.as_string()) return v->get();
+  if (const auto* v = node.as_boolean()) return v->get();
+  throw std::invalid_argument(fmt::format("{}: unsupported TOML value type", where));
+}
+
+}  // namespace
+
+Settings::Settings(const fs::path& path, bool quick) : file_(path) {
+  toml::table table;
+  try {
+    table = toml::parse_file(path.string());
+  } catch (const toml::parse_error& e) {
+    throw std::invalid_argument(fmt::format("{}: {}", path.string(), e.description()));
+  }
+  values_ = to_json(table, path.string());
+  if (quick) {
+    if (!values_.contains("quick") || !values_["quick"].is_object())
+      throw std::invalid_argument(fmt::format("{}: --quick needs a [quick] table", path.string()));
+    for (const auto& [k, v] : values_["quick"].items()) values_[k] = v;
+  }
+  values_.erase("quick");
+}
+
+bool Settings::has(const std::string& key) const { return values_.contains(key); }
+
+const Json& Settings::at(const std::string& key) const {
+  if (!values_.contains(key)) throw std::invalid_argument(fmt::format("{}: missing key '{}'", file_.string(), key));
+  return values_.at(key);
+}
+
+double Settings::number(const std::string& key) const {
+  const Json& v = at(key);
+  if (!v.is_number() || !std::isfinite(v.get<double>()))
+    throw std::invalid_argument(fmt::format("{}: {} = {}: must be a finite number", file_.string(), key, v.dump()));
+  return v.get<double>();
+}
+double Settings::number(const std::string& key, double fallback) const { return has(key) ? number(key) : fallback; }
+
+int Settings::integer(const std::string& key) const {
+  const Json& v = at(key);
+  if (!v.is_number_integer() || v.get<long long>() < -1'000'000'000 || v.get<long long>() > 1'000'000'000)
+    throw std::invalid_argument(fmt::format("{}: {} = {}: must be an integer", file_.string(), key, v.dump()));
+  return v.get<int>();
+}
+int Settings::integer(const std::string& key, int fallback) const { return has(key) ? integer(key) : fallback; }
+
+std::string Settings::text(const std::string& key) const {
+  const Json& v = at(key);
+  if (!v.is_string()) throw std::invalid_argument(fmt::format("{}: {} = {}: must be a string", file_.string(), key, v.dump()));
+  return v.get<std::string>();
+}
+
+std::vector<double> Settings::numbers(const std::string& key) const {
+  const Json& v = at(key);
+  std::vector<double> out;
+  if (v.is_array())
+    for (const Json& item : v)
+      if (item.is_number() && std::isfinite(item.get<double>())) out.push_back(item.get<double>());
+  if (!v.is_array() || out.size() != v.size() || out.empty())
+    throw std::invalid_argument(fmt::format("{}: {} = {}: must be a non-empty array of numbers", file_.string(), key, v.dump()));
+  return out;
+}
+
+std::vector<int> Settings::integers(const std::string& key) const {
+  const Json& v = at(key);
+  std::vector<int> out;
+  if (v.is_array())
+    for (const Json& item : v)
+      if (item.is_number_integer()) out.push_back(item.get<int>());
+  if (!v.is_array() || out.size() != v.size() || out.empty())
+    throw std::invalid_argument(fmt::format("{}: {} = {}: must be a non-empty array of integers", file_.string(), key, v.dump()));
+  return out;
+}
+
+fs::path Settings::path(const std::string& key) const {
+  fs::path p = text(key);
+  return p.is_absolute() ? p : file_.parent_path() / p;
+}
+
+const std::vector<Table1Row>& table1() {
+  static const std::vector<Table1Row> rows = {
+      {10, 0.250, 1.000, 3600.0}, {20, 0.334, 1.335, 4804.6}, {30, 0.385, 1.541, 5546.3},
+      {40, 0.440, 1.761, 6340.0}, {50, 0.476, 1.905, 6858.6}, {60, 0.502, 2.010, 7235.3},
+      {70, 0.519, 2.078, 7479.3}, {80, 0.544, 2.177, 7837.6}, {90, 0.570, 2.279, 8204.5},
+      {100, 0.578, 2.312, 8323.1}};
+  return rows;
+}
+
+const Table1Row& table1_row(int robots) {
+  for (const Table1Row& row : table1())
+    if (row.robots == robots) return row;
+  throw std::invalid_argument(fmt::format("group size {}: not in Table 1 (10, 20, ..., 100)", robots));
+}
+
+sim::Scenario with_params(sim::Scenario scenario, const ParamSet& set) {
+  scenario.controller.theta = set.theta;
+  scenario.controller.rho = set.rho;
+  return scenario;
+}
+
+sim::Scenario table1_scenario(const Context& context, int robots, const ParamSet& set) {
+  table1_row(robots);
+  const std::string pattern = context.settings.text("scenario_pattern");
+  const fs::path p = context.settings.file().parent_path() / fmt::format(fmt::runtime(pattern), robots);
+  return with_params(sim::load_scenario(p.string()), set);
+}
+
+namespace {
+constexpr std::uint64_t fnv1a(std::string_view s) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (char c : s) h = (h ^ static_cast<unsigned char>(c)) * 0x100000001b3ULL;
+  return h;
+}
+constexpr std::uint64_t kExperimentStream = 0x45585054;  // "EXPT"
+}  // namespace
+
+std::uint64_t trial_seed(const Context& context, std::initializer_list<std::uint64_t> keys) {
+  std::uint64_t h = sim::derive_seed(context.seed, {kExperimentStream, fnv1a(context.name)});
+  for (std::uint64_t k : keys) h = sim::derive_seed(h, {k});
+  return h;
+}
+
+std::uint64_t ratio_key(double ratio) { return static_cast<std::uint64_t>(std::llround(ratio * 1e6)); }
+
+Progress::Progress(std::string name, std::string what, std::size_t total)
+    : name_(std::move(name)), what_(std::move(what)), total_(total),
+      start_(std::chrono::steady_clock::now()), last_(start_) {}
+
+void Progress::tick() {
+  const std::size_t done = ++done_;
+  const auto now = std::chrono::steady_clock::now();
+  std::unique_lock lock(mutex_, std::try_to_lock);
+  if (!lock.owns_lock() || now - last_ < std::chrono::seconds(5)) return;
+  last_ = now;
+  print(done);
+}
+
+void Progress::finish() {
+  std::lock_guard lock(mutex_);
+  print(done_.load());
+}
+
+void Progress::print(std::size_t done) {
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  fmt::print(stderr, "{}: {}: {}/{} runs, {:.1f} s\n", name_, what_, done, total_, seconds);
+}
+
+std::string cell(double value) {
+  if (std::isnan(value)) return "nan";
+  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
+  return fmt::format("{}", value);
+}
+
+double parse_cell(const std::string& text) {
+  if (text == "nan") return std::nan("");
+  if (text == "inf") return INFINITY;
+  if (text == "-inf") return -INFINITY;
+  return std::stod(text);
+}
+
+Json json_number(double value) { return std::isfinite(value) ? Json(value) : Json(nullptr); }
+
+void write_text(const fs::path& path, const std::string& text) { sim::write_file_atomic(path.string(), text); }
+void write_json(const fs::path& path, const Json& value) { write_text(path, value.dump(2) + "\n"); }
+
+namespace {
+std::vector<std::string> split_csv(const std::string& line) {
+  std::vector<std::string> out;
+  std::string field;
+  std::istringstream in(line);
+  while (std::getline(in, field, ',')) out.push_back(field);
+  if (!line.empty() && line.back() == ',') out.emplace_back();
+  return out;
+}
+std::string join_csv(const std::vector<std::string>& fields) {
+  std::string out;
+  for (std::size_t i = 0; i < fields.size(); ++i) out += (i ? "," : "") + fields[i];
+  return out;
+}
+}  // namespace
+
+PointTable::PointTable(fs::path path, std::vector<std::string> columns, std::size_t key_columns)
+    : path_(std::move(path)), columns_(std::move(columns)), key_columns_(key_columns) {
+  std::ifstream in(path_);
+  std::string line;
+  if (!in || !std::getline(in, line)) return;
+  if (line != join_csv(columns_)) {
+    fmt::print(stderr, "{}: columns differ from this version's, starting afresh\n", path_.string());
+    return;
+  }
+  while (std::getline(in, line)) {
+    std::vector<std::string> row = split_csv(line);
+    if (row.size() == columns_.size()) rows_.push_back(std::move(row));
+  }
+}
+
+const std::vector<std::string>* PointTable::find(const std::vector<std::string>& key) const {
+  for (const auto& row : rows_)
+    if (std::equal(key.begin(), key.end(), row.begin(), row.begin() + static_cast<std::ptrdiff_t>(key_columns_))) {
+      ++reused_;
+      return &row;
+    }
+  return nullptr;
+}
+
+void PointTable::add(std::vector<std::string> row) {
+  if (row.size() != columns_.size())
+    throw std::logic_error(fmt::format("{}: row of {} fields for {} columns", path_.string(), row.size(), columns_.size()));
+  bool replaced = false;
+  for (auto& existing : rows_)
+    if (std::equal(row.begin(), row.begin() + static_cast<std::ptrdiff_t>(key_columns_), existing.begin())) {
+      existing = row;
+      replaced = true;
+    }
+  if (!replaced) rows_.push_back(std::move(row));
+  save();
+}
+
+std::size_t PointTable::column(const std::string& name) const {
+  for (std::size_t i = 0; i < columns_.size(); ++i)
+    if (columns_[i] == name) return i;
+  throw std::logic_error(fmt::format("{}: no column {}", path_.string(), name));
+}
+
+void PointTable::save() const {
+  std::string text = join_csv(columns_) + "\n";
+  for (const auto& row : rows_) text += join_csv(row) + "\n";
+  write_text(path_, text);
+}
+
+}  // namespace experiment
+
+namespace {
+
+struct ExperimentFlags {
+  std::string name;
+  bool quick = false;
+  std::string out;
+  int threads = 0;
+  std::uint64_t seed = 1;
+  std::optional<double> theta, rho;
+  std::string params_from;
+  std::string config;
+  bool plot = false;
+};
+
+const std::vector<std::pair<std::string, void (*)(experiment::Context&)>>& experiment_table() {
+  static const std::vector<std::pair<std::string, void (*)(experiment::Context&)>> table = {
+      {"fig4ab", experiment::run_fig4ab}, {"fig4c", experiment::run_fig4c}, {"fig4d", experiment::run_fig4d},
+      {"fig5ab", experiment::run_fig5ab}, {"fig5c", experiment::run_fig5c}, {"table1", experiment::run_table1},
+      {"fig1", experiment::run_fig1}};
+  return table;
+}
+
+std::string quote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+void run_experiment(const ExperimentFlags& f) {
+  void (*run)(experiment::Context&) = nullptr;
+  std::string names;
+  for (const auto& [name, fn] : experiment_table()) {
+    names += (names.empty() ? "" : ", ") + name;
+    if (name == f.name) run = fn;
+  }
+  if (!run) throw std::invalid_argument(fmt::format("experiment = {}: unknown; valid: {}", f.name, names));
+  check_int_flag("--threads", f.threads, 0, 4096, "0 = all hardware threads");
+  if (f.theta.has_value() != f.rho.has_value())
+    throw std::invalid_argument("--theta and --rho go together: give both or neither");
+  if (f.theta) check_flag("--theta", *f.theta, 0.0, 1.0, "θ, the leave probability when alone");
+  if (f.rho) check_flag("--rho", *f.rho, 0.0, 1e9, "ρ, the density weight");
+
+  const std::filesystem::path config =
+      f.config.empty() ? std::filesystem::path(SWARMTUNE_SOURCE_DIR) / "experiments/runs" / (f.name + ".toml")
+                       : std::filesystem::path(f.config);
+  experiment::Context context{.name = f.name,
+                              .quick = f.quick,
+                              .out = f.out.empty() ? std::filesystem::path("results") / f.name : std::filesystem::path(f.out),
+                              .threads = f.threads,
+                              .seed = f.seed,
+                              .sets = {},
+                              .params_from = f.params_from,
+                              .command = {},
+                              .settings = experiment::Settings(config, f.quick)};
+  context.sets.push_back({"paper", f.theta.value_or(1.0), f.rho.value_or(600.0)});
+  if (!f.params_from.empty()) {
+    const nlohmann::json best = nlohmann::json::parse(sim::read_file(f.params_from), nullptr, false);
+    if (best.is_discarded() || !best.contains("theta") || !best.contains("rho") || !best["theta"].is_number() ||
+        !best["rho"].is_number())
+      throw std::invalid_argument(fmt::format("--params-from = {}: needs a JSON object with numbers theta and rho", f.params_from));
+    const double theta = best["theta"].get<double>(), rho = best["rho"].get<double>();
+    check_flag("--params-from theta", theta, 0.0, 1.0);
+    check_flag("--params-from rho", rho, 0.0, 1e9);
+    context.sets.push_back({"ga", theta, rho});
+  }
+  context.command = fmt::format("swarmtune experiment {}{}{}{}{}", f.name, f.quick ? " --quick" : "",
+                                f.seed != 1 ? fmt::format(" --seed {}", f.seed) : "",
+                                f.theta ? fmt::format(" --theta {} --rho {}", *f.theta, *f.rho) : "",
+                                f.params_from.empty() ? "" : " --params-from " + f.params_from);
+  std::filesystem::create_directories(context.out);
+  run(context);
+  fmt::print("{}: wrote {}\n", f.name, context.out.string());
+  if (f.plot) {
+    const std::string script = std::string(SWARMTUNE_SOURCE_DIR) + "/experiments/plot_experiments.py";
+    const std::string cmd = fmt::format("/usr/bin/python3 {} {} {}", quote(script), quote(f.name), quote(context.out.string()));
+    if (std::system(cmd.c_str()) != 0) throw std::runtime_error(fmt::format("plot failed: {}", cmd));
+  }
+}
+
+}  // namespace
+
+void add_experiment(CLI::App& app) {
+  auto f = std::make_shared<ExperimentFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "experiment", "the paper's Results: fig4ab, fig4c, fig4d, fig5ab, fig5c, table1, fig1 (settings in experiments/runs/NAME.toml)");
+  cmd->add_option("name", f->name, "fig4ab | fig4c | fig4d | fig5ab | fig5c | table1 | fig1")->required();
+  cmd->add_flag("--quick", f->quick, "the small version in the run file's [quick] table (the test suite runs it)");
+  cmd->add_option("--out", f->out, "output folder (default results/NAME)");
+  cmd->add_option("--threads", f->threads, "worker threads (default 0 = all; results do not depend on it)");
+  cmd->add_option("--seed", f->seed, "master seed (default 1)");
+  cmd->add_option("--theta", f->theta, "θ of the baseline set (default 1)");
+  cmd->add_option("--rho", f->rho, "ρ of the baseline set (default 600)");
+  cmd->add_option("--params-from", f->params_from, "best.json of a GA run: its θ, ρ run side by side as set 'ga'");
+  cmd->add_option("--config", f->config, "run file (default experiments/runs/NAME.toml)");
+  cmd->add_flag("--plot", f->plot, "then draw NAME.png with experiments/plot_experiments.py (/usr/bin/python3)");
+  cmd->callback([f] { run_experiment(*f); });
+}
+
+}  // namespace swarmtune::cli

@@ -1,0 +1,162 @@
+#pragma once
+// What every `swarmtune experiment NAME` shares: its settings file (experiments/runs/NAME.toml,
+// with a [quick] table laid over the top level for --quick), the parameter sets it runs side by
+// side (θ = 1, ρ = 600 and the GA's best when --params-from names one), a parallel batch runner
+// on TBB whose results never depend on the thread count, progress lines on stderr, and the
+// resumable point table (one CSV row per finished point, reused on restart when its key matches).
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include "sim/scenario.h"
+
+namespace swarmtune::cli::experiment {
+
+// A run file's settings: the top-level keys, with --quick's [quick] table laid over them.
+// Every getter names the file and key when the key is missing or of the wrong type.
+class Settings {
+ public:
+  Settings(const std::filesystem::path& path, bool quick);
+  double number(const std::string& key) const;
+  double number(const std::string& key, double fallback) const;
+  int integer(const std::string& key) const;
+  int integer(const std::string& key, int fallback) const;
+  std::string text(const std::string& key) const;
+  std::vector<double> numbers(const std::string& key) const;
+  std::vector<int> integers(const std::string& key) const;
+  bool has(const std::string& key) const;
+  // A path from the file, relative to the file's own folder.
+  std::filesystem::path path(const std::string& key) const;
+  const std::filesystem::path& file() const { return file_; }
+  nlohmann::json as_json() const { return values_; }  // the resolved settings, for summary.json
+
+ private:
+  const nlohmann::json& at(const std::string& key) const;
+  std::filesystem::path file_;
+  nlohmann::json values_;
+};
+
+struct ParamSet {
+  std::string label;   // "paper" (θ = 1, ρ = 600 or --theta/--rho) or "ga" (--params-from)
+  double theta = 1.0;
+  double rho = 600.0;
+};
+
+struct Context {
+  std::string name;                 // fig4ab, fig4c, ...
+  bool quick = false;
+  std::filesystem::path out;        // output folder
+  int threads = 0;                  // 0 = all
+  std::uint64_t seed = 1;
+  std::vector<ParamSet> sets;
+  std::string params_from;          // "" = none given
+  std::string command;              // the command line that regenerates this, for summary.json
+  Settings settings;
+};
+
+// Table 1 of the paper, row by row (group size, target radius m, arena radius m, duration s).
+struct Table1Row {
+  int robots;
+  double target_radius, arena_radius, duration;
+};
+const std::vector<Table1Row>& table1();
+const Table1Row& table1_row(int robots);   // throws naming the group size if not in Table 1
+
+// The Table 1 scenario for `robots` (file pattern from the settings key `scenario_pattern`, e.g.
+// "../scenarios/table1_{:03}.toml"), with θ, ρ of `set`.
+sim::Scenario table1_scenario(const Context& context, int robots, const ParamSet& set);
+sim::Scenario with_params(sim::Scenario scenario, const ParamSet& set);
+
+// Seed of one trial: derive_seed(master, {tag(name), keys...}). Keys are stable values (group
+// size, ratio in millionths, trial), never positions in a list, so that adding a point to a sweep
+// leaves the others' trials unchanged. Both parameter sets share trials (common random numbers).
+std::uint64_t trial_seed(const Context& context, std::initializer_list<std::uint64_t> keys);
+std::uint64_t ratio_key(double ratio);   // llround(ratio · 1e6)
+
+// Progress on stderr: "fig4c: [paper] N = 20, ratio 1.30: 12/30 trials, 4.1 s". Thread-safe,
+// at most one line every few seconds while a batch runs, and one when it ends.
+class Progress {
+ public:
+  Progress(std::string name, std::string what, std::size_t total);
+  void tick();
+  void finish();
+ private:
+  void print(std::size_t done);
+  std::string name_, what_;
+  std::size_t total_;
+  std::atomic<std::size_t> done_{0};
+  std::mutex mutex_;
+  std::chrono::steady_clock::time_point start_, last_;
+};
+
+// Runs job(i) for i in [0, n) on `threads` TBB workers, each result in its own slot: byte-identical
+// at any thread count. job must be safe to call concurrently.
+template <class R>
+std::vector<R> run_batch(int threads, std::size_t n, const std::function<R(std::size_t)>& job,
+                         Progress& progress) {
+  std::vector<R> out(n);
+  tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+  arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        out[i] = job(i);
+        progress.tick();
+      }
+    });
+  });
+  progress.finish();
+  return out;
+}
+
+// A CSV of finished points: a header and one row per point, the first `key_columns` columns
+// being the point's identity (set, θ, ρ, sizes, trials, seed...). Rows already in the file whose
+// key matches are reused on restart; every add() rewrites the file atomically.
+class PointTable {
+ public:
+  PointTable(std::filesystem::path path, std::vector<std::string> columns, std::size_t key_columns);
+  // The stored row with this key, or nullptr. `key` holds the first key_columns fields as text.
+  const std::vector<std::string>* find(const std::vector<std::string>& key) const;
+  void add(std::vector<std::string> row);   // replaces a row with the same key
+  std::size_t reused() const { return reused_; }
+  const std::vector<std::vector<std::string>>& rows() const { return rows_; }
+  std::size_t column(const std::string& name) const;   // index of a column; throws if absent
+
+ private:
+  void save() const;
+  std::filesystem::path path_;
+  std::vector<std::string> columns_;
+  std::size_t key_columns_;
+  std::vector<std::vector<std::string>> rows_;
+  mutable std::size_t reused_ = 0;
+};
+
+// Number formatting for CSV cells: shortest round-trip form; NaN as "nan", +∞ as "inf".
+std::string cell(double value);
+double parse_cell(const std::string& text);
+
+void write_json(const std::filesystem::path& path, const nlohmann::json& value);
+void write_text(const std::filesystem::path& path, const std::string& text);
+nlohmann::json json_number(double value);   // NaN/∞ become null (JSON has neither)
+
+// The experiments.
+void run_fig4ab(Context& context);
+void run_fig5ab(Context& context);
+void run_fig4c(Context& context);
+void run_fig4d(Context& context);
+void run_fig5c(Context& context);
+void run_table1(Context& context);
+void run_fig1(Context& context);
+
+}  // namespace swarmtune::cli::experiment

@@ -1,0 +1,229 @@
+// End to end: every `swarmtune experiment NAME --quick` runs into a temporary folder and leaves
+// the CSV and summary.json it promises, with sane contents (shares in [0, 1], columns present,
+// the same bytes at 1 and 2 threads, a rerun reuses the finished points). Plus the bad flags.
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+using ::testing::HasSubstr;
+namespace fs = std::filesystem;
+
+struct Result {
+  int status = -1;
+  std::string output;
+};
+
+Result run(const std::string& args) {
+  const std::string command = std::string("'") + SWARMTUNE_BINARY + "' " + args + " 2>&1";
+  Result r;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return r;
+  char buffer[4096];
+  std::size_t n = 0;
+  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) r.output.append(buffer, n);
+  const int raw = pclose(pipe);
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return r;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+// A CSV as a header and rows of named fields.
+struct Csv {
+  std::vector<std::string> header;
+  std::vector<std::map<std::string, std::string>> rows;
+};
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out;
+  std::string field;
+  std::istringstream in(line);
+  while (std::getline(in, field, ',')) out.push_back(field);
+  return out;
+}
+
+Csv read_csv(const fs::path& p) {
+  Csv csv;
+  std::istringstream in(slurp(p));
+  std::string line;
+  if (!std::getline(in, line)) return csv;
+  csv.header = split(line);
+  while (std::getline(in, line)) {
+    const std::vector<std::string> fields = split(line);
+    std::map<std::string, std::string> row;
+    for (std::size_t i = 0; i < fields.size() && i < csv.header.size(); ++i) row[csv.header[i]] = fields[i];
+    csv.rows.push_back(row);
+  }
+  return csv;
+}
+
+double num(const std::string& s) { return s == "inf" ? INFINITY : s == "nan" ? NAN : std::stod(s); }
+
+nlohmann::json summary(const fs::path& dir) { return nlohmann::json::parse(slurp(dir / "summary.json")); }
+
+class Experiment : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() / (std::string("swarmtune_exp_") + info->name() + "_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  Result quick(const std::string& name, const std::string& sub, const std::string& extra = "") {
+    return run("experiment " + name + " --quick --threads 2 --out '" + (dir_ / sub).string() + "' " + extra);
+  }
+  fs::path dir_;
+};
+
+TEST_F(Experiment, Fig4abWritesMedianAndCiPerSeriesOverTime) {
+  const Result r = quick("fig4ab", "a");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const Csv csv = read_csv(dir_ / "a/fig4ab.csv");
+  EXPECT_EQ(csv.header, (std::vector<std::string>{"set", "theta", "rho", "t", "series", "median", "ci_low", "ci_high", "mean"}));
+  ASSERT_EQ(csv.rows.size(), 3u * 11u) << "t = 0, 30, ..., 300 s for outside, target, large";
+  for (const auto& row : csv.rows) {
+    EXPECT_EQ(row.at("set"), "paper");
+    EXPECT_LE(num(row.at("ci_low")), num(row.at("median")));
+    EXPECT_LE(num(row.at("median")), num(row.at("ci_high")));
+    EXPECT_GE(num(row.at("ci_low")), 0.0);
+    EXPECT_LE(num(row.at("ci_high")), 10.0);
+  }
+  EXPECT_EQ(csv.rows[0].at("series"), "outside");
+  EXPECT_EQ(csv.rows[0].at("median"), "10") << "everyone starts outside";
+  const auto s = summary(dir_ / "a");
+  const auto& p = s["results"]["paper"];
+  EXPECT_EQ(p["chose_target"].get<int>() + p["chose_large"].get<int>() + p["ties"].get<int>(), 6);
+  EXPECT_GE(p["share_target"].get<double>(), 0.0);
+  EXPECT_LE(p["share_target"].get<double>(), 1.0);
+  EXPECT_THAT(s["ga_params"].get<std::string>(), HasSubstr("absent"));
+  EXPECT_EQ(read_csv(dir_ / "a/fig4ab_trials.csv").rows.size(), 6u);
+}
+
+TEST_F(Experiment, Fig4abIsByteIdenticalAtOneAndTwoThreads) {
+  ASSERT_EQ(quick("fig4ab", "two").status, 0);
+  const Result one = run("experiment fig4ab --quick --threads 1 --out '" + (dir_ / "one").string() + "'");
+  ASSERT_EQ(one.status, 0) << one.output;
+  EXPECT_EQ(slurp(dir_ / "one/fig4ab.csv"), slurp(dir_ / "two/fig4ab.csv"));
+  EXPECT_EQ(slurp(dir_ / "one/fig4ab_trials.csv"), slurp(dir_ / "two/fig4ab_trials.csv"));
+}
+
+TEST_F(Experiment, ParamsFromAddsTheGaSetSideBySide) {
+  std::ofstream(dir_ / "best.json") << R"({"theta": 0.8, "rho": 1000.0, "fitness": 0.5})";
+  const Result r = quick("fig4ab", "ga", "--params-from '" + (dir_ / "best.json").string() + "'");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto s = summary(dir_ / "ga");
+  ASSERT_TRUE(s["results"].contains("ga"));
+  EXPECT_DOUBLE_EQ(s["results"]["ga"]["rho"].get<double>(), 1000.0);
+  EXPECT_EQ(read_csv(dir_ / "ga/fig4ab.csv").rows.size(), 2u * 3u * 11u);
+}
+
+TEST_F(Experiment, Fig5abReportsTheAdaptationTime) {
+  const Result r = quick("fig5ab", "b");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto a = summary(dir_ / "b")["results"]["paper"]["adaptation_time_s"];
+  EXPECT_EQ(a["adapted"].get<int>() + a["never"].get<int>(), 6);
+  if (a["adapted"].get<int>() > 0) {
+    EXPECT_GT(a["mean_of_adapted"].get<double>(), 0.0);
+  }
+  // Before 300 s the target does not exist: nobody is on it.
+  for (const auto& row : read_csv(dir_ / "b/fig5ab.csv").rows)
+    if (row.at("series") == "target" && num(row.at("t")) < 300.0) {
+      EXPECT_EQ(row.at("ci_high"), "0");
+    }
+}
+
+TEST_F(Experiment, Fig4cSharesAreFractionsAndARerunReusesEveryPoint) {
+  const Result r = quick("fig4c", "c");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const Csv inset = read_csv(dir_ / "c/fig4c_inset.csv");
+  ASSERT_EQ(inset.rows.size(), 4u) << "3 log-spaced ratios (0.25, 1, 4) + 1.5";
+  for (const auto& row : inset.rows) {
+    EXPECT_GE(num(row.at("share")), 0.0);
+    EXPECT_LE(num(row.at("share")), 1.0);
+    EXPECT_GE(num(row.at("p_value")), 0.0);
+    EXPECT_LE(num(row.at("p_value")), 1.0);
+    EXPECT_EQ(std::stoi(row.at("target")) + std::stoi(row.at("other")) + std::stoi(row.at("ties")), 6);
+  }
+  const Csv main = read_csv(dir_ / "c/fig4c_main_summary.csv");
+  EXPECT_EQ(main.rows.size(), 2u);
+  const std::string before = slurp(dir_ / "c/fig4c_main.csv");
+  const Result again = quick("fig4c", "c");
+  ASSERT_EQ(again.status, 0) << again.output;
+  EXPECT_EQ(slurp(dir_ / "c/fig4c_main.csv"), before);
+  EXPECT_EQ(summary(dir_ / "c")["reused_points"].get<int>(),
+            static_cast<int>(inset.rows.size() + read_csv(dir_ / "c/fig4c_main.csv").rows.size()));
+  EXPECT_THAT(again.output, ::testing::Not(HasSubstr("runs,"))) << "no simulation ran the second time";
+}
+
+TEST_F(Experiment, Fig4dAndFig5cWriteOneRowPerGroupSizeWithCensoring) {
+  for (const std::string name : {"fig4d", "fig5c"}) {
+    const Result r = quick(name, name);
+    ASSERT_EQ(r.status, 0) << r.output;
+    const Csv csv = read_csv(dir_ / name / (name + ".csv"));
+    ASSERT_EQ(csv.rows.size(), 2u) << name;
+    for (const auto& row : csv.rows) {
+      EXPECT_EQ(std::stoi(row.at("reached")) + std::stoi(row.at("censored")), 4) << name;
+      const std::string times = row.at("times_s");
+      EXPECT_EQ(std::count(times.begin(), times.end(), ';'), 3) << name;
+    }
+    EXPECT_TRUE(summary(dir_ / name).contains("censoring")) << name;
+  }
+  EXPECT_EQ(read_csv(dir_ / "fig5c/fig5c.csv").rows[1].at("appears_at_s"), "400.40000000000003")
+      << "300 s x 4804.6 / 3600, on the 0.1 s step";
+}
+
+TEST_F(Experiment, Table1SearchSharesAreFractions) {
+  const Result r = quick("table1", "t");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const Csv csv = read_csv(dir_ / "t/table1.csv");
+  ASSERT_EQ(csv.rows.size(), 4u) << "2 sizes x (both resources, target only)";
+  for (const auto& row : csv.rows) {
+    EXPECT_GE(num(row.at("search_share_mean")), 0.0);
+    EXPECT_LE(num(row.at("search_share_mean")), 1.0);
+    EXPECT_NEAR(num(row.at("target_radius")), num(row.at("paper_target_radius")), 1e-9);
+  }
+}
+
+TEST_F(Experiment, Fig1DelegatesToTheModel) {
+  const Result r = quick("fig1", "f");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const Csv csv = read_csv(dir_ / "f/fig1.csv");
+  EXPECT_EQ(csv.rows.size(), 5u);
+}
+
+TEST(ExperimentFlags, BadNamesAndFlagsAreOneLineNamingThem) {
+  Result r = run("experiment fig9");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.output, HasSubstr("experiment = fig9: unknown; valid: fig4ab"));
+  r = run("experiment fig4ab --theta 1.5 --rho 600");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.output, HasSubstr("--theta = 1.5"));
+  r = run("experiment fig4ab --theta 0.5");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.output, HasSubstr("--theta and --rho go together"));
+  r = run("experiment fig4ab --params-from /nonexistent/best.json");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.output, HasSubstr("/nonexistent/best.json"));
+}
+
+}  // namespace
