@@ -452,9 +452,10 @@ TEST(Avoidance, SensingIsNeverSkippedWhenTheReadingsWouldTrigger) {
   ProximityReadings prox;
   read_proximity(c.world.geometry, c.world.ir, 0.0, 0.0, 1.0, 0.0, c.w.x.data() + 1, c.w.y.data() + 1, 2, nullptr, prox);
   ASSERT_GT(prox.total(7), c.world.scenario.sensors.ir_threshold) << "the full sensor model says: avoid";
-  ASSERT_GT(cc * cc, c.world.trigger2) << "each robot alone is beyond the trigger distance";
+  const double single = 2.0 * c.world.scenario.robot.body_radius + trigger_distance(c.world.scenario.sensors);
+  ASSERT_GT(cc, single) << "each robot alone is beyond the single-obstacle trigger distance";
   GTEST_SKIP() << "BUG: sim/world.cpp step() skips read_proximity when gather_neighbours' nearest robot is "
-                  "beyond World::trigger2 (a single-obstacle bound), but readings sum over all robots in a "
+                  "beyond World::trigger2 = (2r + trigger_distance)² (a single-obstacle bound), but readings sum over all robots in a "
                   "cone (and robots + wall): robot 0 here reads " << prox.total(7) << " > 300 yet keeps going";
   step(c.world, c.w, c.rng);
   EXPECT_EQ(c.w.motion[0], Motion::avoid);
