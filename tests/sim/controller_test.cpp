@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <numbers>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -327,15 +328,15 @@ TEST(Controller, ARobotSpinningOnItsResourceLeavesAfterExactlyDecisionSteps) {
   EXPECT_EQ(w.step, 300);
 }
 
-TEST(Controller, StaysOnAResourceWithAHighIndex) {
-  // Swarm::home and Swarm::leaving are int8: a scenario with more than 127 resources passes
-  // validation (130 fixed 2 cm patches, placement_gap 0), and a robot on resource 129 must stay.
+TEST(Controller, StaysOnTheHighestResourceIndexAndRejectsMore) {
+  // Swarm::home and Swarm::leaving are int8: validate() must refuse a 128th resource, and a robot
+  // on resource 126 (the last one allowed) must stay. 127 fixed 2 cm patches, placement_gap 0.
   Scenario sc = figure4a_scenario();
   sc.resources.clear();
   sc.robots = 1;
   sc.placement_gap = 0.0;
-  for (int iy = -9; iy <= 9 && sc.resources.size() < 130; ++iy)
-    for (int ix = -9; ix <= 9 && sc.resources.size() < 130; ++ix) {
+  for (int iy = -9; iy <= 9 && sc.resources.size() < 128; ++iy)
+    for (int ix = -9; ix <= 9 && sc.resources.size() < 128; ++ix) {
       const double x = 0.1 * ix, y = 0.1 * iy;
       if (std::hypot(x, y) > 0.85) continue;
       Resource r;
@@ -344,25 +345,29 @@ TEST(Controller, StaysOnAResourceWithAHighIndex) {
       r.y = y;
       sc.resources.push_back(r);
     }
-  ASSERT_EQ(sc.resources.size(), 130u);
+  ASSERT_EQ(sc.resources.size(), 128u);
+  try {
+    validate(sc);
+    ADD_FAILURE() << "128 resources accepted, but Swarm::home is an int8";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("resources"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("127"), std::string::npos) << e.what();
+  }
+  sc.resources.pop_back();
   ASSERT_NO_THROW(validate(sc));
-  ASSERT_NO_THROW(parse_scenario(scenario_to_toml(sc), "many.toml")) << "accepted from a file as well";
   Rng prng(1), rng(2);
   const World world = make_world(sc, prng);
   Swarm w = make_swarm(world, prng, rng);
-  const PlacedResource& last = world.resources[129];
-  pose(w, last.x - 0.03, last.y, 0.0);  // ground sensor on the centre of resource 129
+  const PlacedResource& last = world.resources[126];
+  pose(w, last.x - 0.03, last.y, 0.0);  // ground sensor on the centre of resource 126
   w.motion[0] = Motion::spin;
   w.motion_left[0] = -1;
   w.rc[0] = std::cos(0.05);
   w.rs[0] = std::sin(0.05);
-  ASSERT_EQ(ground(world, w), 129);
-  GTEST_SKIP() << "BUG: sim/world.h Swarm::home / Swarm::leaving are std::int8_t and sim/scenario.cpp validate() "
-                  "does not cap the number of resources at 127: enter_stay() stores resource 129 as -127, "
-                  "so the next step sees g (129) != home and turns into BackToResource at once";
+  ASSERT_EQ(ground(world, w), 126);
   step(world, w, rng);
   ASSERT_EQ(w.state[0], State::stay);
-  EXPECT_EQ(w.home[0], 129);
+  EXPECT_EQ(w.home[0], 126);
   step(world, w, rng);
   EXPECT_EQ(w.state[0], State::stay) << "it is still on its resource";
 }
