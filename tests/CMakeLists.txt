@@ -38,6 +38,12 @@ swarmtune_test(ga_tests
 )
 swarmtune_test(evolve_cli_tests ga/evolve_cli_test.cpp)
 add_dependencies(evolve_cli_tests swarmtune)
+# Issue 5: the optimiser interface, NLopt, landscape grid and statistics on test functions.
+swarmtune_test(optimiser_tests
+  ga/optimiser_test.cpp
+  ga/statistics_test.cpp
+)
+target_link_libraries(optimiser_tests PRIVATE GTest::gmock)
 swarmtune_test(model_tests
   model/model_test.cpp
   model/ode_test.cpp

@@ -1,0 +1,176 @@
+#include "ga/nlopt_optimiser.h"
+
+#include <array>
+#include <cmath>
+#include <exception>
+#include <stdexcept>
+
+#include <fmt/format.h>
+#include <nlopt.hpp>
+
+#include "sim/rng.h"
+
+namespace swarmtune::ga {
+namespace {
+
+struct AlgorithmEntry {
+  const char* name;
+  nlopt::algorithm algorithm;
+  bool local;
+};
+
+constexpr std::array<AlgorithmEntry, 8> kAlgorithms{{
+    {"LN_SBPLX", nlopt::LN_SBPLX, true},
+    {"LN_BOBYQA", nlopt::LN_BOBYQA, true},
+    {"LN_COBYLA", nlopt::LN_COBYLA, true},
+    {"LN_NELDERMEAD", nlopt::LN_NELDERMEAD, true},
+    {"GN_DIRECT_L", nlopt::GN_DIRECT_L, false},
+    {"GN_CRS2_LM", nlopt::GN_CRS2_LM, false},
+    {"GN_ESCH", nlopt::GN_ESCH, false},
+    {"GN_ISRES", nlopt::GN_ISRES, false},
+}};
+
+const AlgorithmEntry* find(std::string_view name) {
+  for (const AlgorithmEntry& entry : kAlgorithms)
+    if (name == entry.name) return &entry;
+  return nullptr;
+}
+
+// What the callback shares with the phase loop. NLopt only sees a void*.
+struct CallbackState {
+  Ledger* ledger = nullptr;
+  std::string_view phase;
+  RoundPolicy rounds = RoundPolicy::fixed;
+  std::uint64_t round_base = 0;
+  std::uint64_t* calls = nullptr;       // across restarts, so fresh rounds never repeat
+  long evaluations = 0;                 // this attempt
+  bool budget_spent = false;
+  std::exception_ptr error;             // the objective's own exception, rethrown afterwards
+};
+
+double callback(unsigned n, const double* x, double* gradient, void* data) {
+  (void)n;
+  (void)gradient;   // derivative-free algorithms only: NLopt passes no gradient
+  auto& state = *static_cast<CallbackState*>(data);
+  try {
+    if (state.ledger->affordable() <= 0) {
+      state.budget_spent = true;
+      throw nlopt::forced_stop();
+    }
+    const fitness::Candidate candidate{x[0], std::pow(10.0, x[1])};
+    const std::uint64_t round =
+        state.rounds == RoundPolicy::fixed ? state.round_base : state.round_base + *state.calls;
+    ++*state.calls;
+    const std::vector<fitness::Evaluation> e =
+        state.ledger->evaluate(std::span(&candidate, 1), round, state.phase);
+    ++state.evaluations;
+    const double f = score(e.front());
+    return std::isfinite(f) ? f : -1.0;
+  } catch (const nlopt::forced_stop&) {
+    throw;
+  } catch (const BudgetExhausted&) {
+    state.budget_spent = true;
+  } catch (...) {
+    state.error = std::current_exception();
+  }
+  throw nlopt::forced_stop();
+}
+
+std::string result_name(nlopt::result r) {
+  switch (r) {
+    case nlopt::SUCCESS: return "success";
+    case nlopt::STOPVAL_REACHED: return "stopval reached";
+    case nlopt::FTOL_REACHED: return "ftol reached";
+    case nlopt::XTOL_REACHED: return "xtol reached";
+    case nlopt::MAXEVAL_REACHED: return "maxeval reached";
+    case nlopt::MAXTIME_REACHED: return "maxtime reached";
+    default: return fmt::format("nlopt result {}", static_cast<int>(r));
+  }
+}
+
+}  // namespace
+
+std::vector<std::string> nlopt_algorithm_names() {
+  std::vector<std::string> names;
+  for (const AlgorithmEntry& entry : kAlgorithms) names.emplace_back(entry.name);
+  return names;
+}
+
+bool is_nlopt_algorithm(std::string_view name) { return find(name) != nullptr; }
+
+bool is_local_algorithm(std::string_view name) {
+  const AlgorithmEntry* entry = find(name);
+  return entry != nullptr && entry->local;
+}
+
+void nlopt_phase(std::string_view algorithm, const OptimiserOptions& options, Ledger& ledger,
+                 OptimiserRun& run, const Genotype& start, std::uint64_t seed,
+                 std::uint64_t round_base) {
+  const AlgorithmEntry* entry = find(algorithm);
+  if (entry == nullptr) {
+    std::string valid;
+    for (const std::string& name : nlopt_algorithm_names()) valid += (valid.empty() ? "" : ", ") + name;
+    throw std::invalid_argument(
+        fmt::format("unknown NLopt algorithm \"{}\"; valid: {}", algorithm, valid));
+  }
+  const GeneBounds& b = options.ga.bounds;
+  const std::vector<double> lower{b.theta_min, b.rho_gene_min};
+  const std::vector<double> upper{b.theta_max, b.rho_gene_max};
+  // Restart points come from their own stream, so they do not depend on what NLopt drew.
+  sim::Rng restart_rng(sim::derive_seed(seed, {sim::stream_id(sim::Stream::optimiser), 1}));
+  Genotype x0 = clip(start, b);
+  std::uint64_t calls = 0;
+  for (std::uint64_t attempt = 0;; ++attempt) {
+    if (ledger.affordable() <= 0) {
+      run.stops.push_back(fmt::format("{}: budget spent", algorithm));
+      return;
+    }
+    nlopt::opt opt(entry->algorithm, 2);
+    opt.set_lower_bounds(lower);
+    opt.set_upper_bounds(upper);
+    CallbackState state;
+    state.ledger = &ledger;
+    state.phase = entry->name;
+    state.rounds = options.rounds;
+    state.round_base = round_base;
+    state.calls = &calls;
+    opt.set_max_objective(callback, &state);
+    // 0 disables each criterion (NLopt's convention): only the budget stops a run.
+    opt.set_xtol_rel(0.0);
+    opt.set_xtol_abs(0.0);
+    opt.set_ftol_rel(0.0);
+    opt.set_ftol_abs(0.0);
+    if (entry->local) opt.set_initial_step({options.step_theta, options.step_log_rho});
+    std::vector<double> x{x0.theta, x0.rho_gene};
+    double best = 0.0;
+    std::string stop;
+    // NLopt's generator is thread-local: seed it here, in the thread that runs optimize().
+    nlopt::srand(static_cast<unsigned long>(
+        sim::derive_seed(seed, {sim::stream_id(sim::Stream::optimiser), 2, attempt})));
+    try {
+      stop = result_name(opt.optimize(x, best));
+    } catch (const nlopt::forced_stop&) {
+      stop = "forced stop";
+    } catch (const nlopt::roundoff_limited&) {
+      stop = "roundoff limited";
+    } catch (const std::exception& e) {
+      if (!state.error) stop = e.what();
+    }
+    if (state.error) std::rethrow_exception(state.error);
+    if (state.budget_spent) {
+      run.stops.push_back(fmt::format("{} run {}: budget spent", algorithm, attempt + 1));
+      return;
+    }
+    run.stops.push_back(fmt::format("{} run {}: {} after {} evaluations", algorithm, attempt + 1,
+                                    stop, state.evaluations));
+    if (!options.restart) return;
+    if (state.evaluations == 0) {   // it cannot make progress; restarting would loop for ever
+      run.stops.push_back(fmt::format("{}: stopped without evaluating; not restarted", algorithm));
+      return;
+    }
+    x0 = {restart_rng.uniform(b.theta_min, b.theta_max),
+          restart_rng.uniform(b.rho_gene_min, b.rho_gene_max)};
+  }
+}
+
+}  // namespace swarmtune::ga

@@ -1,0 +1,137 @@
+#pragma once
+// One optimiser interface for the GA, every NLopt algorithm and "GA then NLopt" (issue 5).
+//
+// An optimiser is a value: a name and one function run(objective, request) → OptimiserRun
+// (STYLE.md item 9: one small interface, no class tree). Every optimiser searches the genotype
+// box (θ, log10 ρ) and is given
+//   - a budget counted in SIMULATIONS, not evaluations, and the declared cost of one evaluation
+//     (`simulations_per_evaluation`, an upper bound: the protocol's total trials). The budget is
+//     enforced by counting in one place, the Ledger below: an evaluation is refused (the
+//     optimiser stops) when the simulations used plus its declared cost would exceed the budget,
+//     so the budget is never exceeded whatever the algorithm does;
+//   - a seed, from which all of the optimiser's own randomness derives (GA breeding, NLopt's
+//     stochastic algorithms, restart points), so the same request repeats the same log.
+// Every evaluation is logged: the point (θ, log10 ρ, ρ), its training fitness, the
+// simulations it used and the cumulative simulations after it.
+//
+// The objective must be deterministic in (candidates, round) (ga/objective.h). Which rounds an
+// optimiser passes decides its noise: the GA passes its generation (fresh trials each
+// generation, common to the whole population); NLopt passes one fixed round by default (common
+// random numbers: a deterministic sample-average surface on which simplex and trust-region
+// logic stays meaningful) or a fresh round per call (RoundPolicy::fresh).
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "fitness/evaluator.h"
+#include "ga/config.h"
+#include "ga/genotype.h"
+#include "ga/objective.h"
+
+namespace swarmtune::ga {
+
+enum class RoundPolicy {
+  fixed,   // every NLopt call on round `round_base`: common random numbers across calls
+  fresh,   // call k on round `round_base + k`: noise sampled anew each call
+};
+std::string_view to_string(RoundPolicy policy);
+RoundPolicy parse_round_policy(std::string_view text, std::string_view field);   // "crn" | "fresh"
+
+struct OptimiserOptions {
+  GaConfig ga;                            // the GA's configuration (population, breeding, bounds)
+  // NLopt: initial steps in gene units (θ, decades of ρ), and the noise policy.
+  double step_theta = 0.2;
+  double step_log_rho = 2.0;
+  RoundPolicy rounds = RoundPolicy::fixed;
+  // NLopt: when an algorithm stops before the budget is spent (converged, roundoff, its own
+  // limit), restart it from a uniform random point drawn from the seed, until the budget is
+  // spent. Without restarts the rest of the budget is left unused.
+  bool restart = true;
+  // "ga+NAME": the GA's share of the budget; NAME then refines the GA's best-so-far.
+  double ga_fraction = 0.5;
+  // The GA evaluates equal genotypes of one generation once (needs common random numbers).
+  bool deduplicate = true;
+};
+
+// Throws std::invalid_argument naming the field.
+void validate(const OptimiserOptions& options);
+
+struct OptimiseRequest {
+  long budget = 0;                        // simulations, > 0
+  long simulations_per_evaluation = 1;    // declared cost (upper bound) of one candidate, > 0
+  std::uint64_t seed = 1;
+  std::optional<Genotype> start;          // local NLopt algorithms start here; default: centre
+  std::uint64_t round_base = 0;           // first round the optimiser uses
+};
+
+struct LogEntry {
+  std::string phase;                      // "ga" or the NLopt algorithm's name
+  std::uint64_t round = 0;
+  double theta = 0.0;
+  double log10_rho = 0.0;
+  double rho = 0.0;
+  double fitness = 0.0;                   // training fitness; NaN when invalid
+  bool valid = true;
+  long simulations = 0;                   // this evaluation (0 for a GA duplicate)
+  long cumulative = 0;                    // all simulations so far, this one included
+};
+
+struct OptimiserRun {
+  std::vector<LogEntry> log;              // every evaluation, in order
+  long simulations = 0;                   // = log.back().cumulative; never above the budget
+  std::optional<std::size_t> best;        // index of the best valid entry (first of equals)
+  std::vector<std::string> stops;         // why each phase / restart ended, for the record
+};
+
+struct Optimiser {
+  std::string name;
+  std::function<OptimiserRun(const Objective&, const OptimiseRequest&)> run;
+};
+
+// "ga", the NLopt names (nlopt_algorithm_names()) and "ga+NAME" for each. An unknown name throws
+// std::invalid_argument listing every valid one.
+Optimiser make_optimiser(std::string_view name, const OptimiserOptions& options = {});
+std::vector<std::string> optimiser_names();
+
+// The best valid entry among the first `count` entries of `log` (first of equals), if any.
+std::optional<std::size_t> best_in_prefix(std::span<const LogEntry> log, std::size_t count);
+// The best valid entry among those with cumulative ≤ simulations (best-so-far at a checkpoint).
+std::optional<std::size_t> best_at(std::span<const LogEntry> log, long simulations);
+
+// The one place budgets are counted. Wraps an objective; evaluate() logs every evaluation and
+// throws BudgetExhausted, evaluating nothing, when the batch's declared cost would exceed the
+// budget. An objective that reports more simulations than declared is a logic error (the
+// budget could no longer be guaranteed) and throws std::logic_error.
+struct BudgetExhausted {};
+
+class Ledger {
+ public:
+  Ledger(const Objective& objective, const OptimiseRequest& request, OptimiserRun& run,
+         RhoEncoding encoding = RhoEncoding::log10);
+
+  long remaining() const { return limit_ - run_.simulations; }
+  // How many more candidates fit in the budget at the declared cost.
+  long affordable() const { return remaining() / cost_; }
+  std::vector<fitness::Evaluation> evaluate(std::span<const fitness::Candidate> candidates,
+                                            std::uint64_t round, std::string_view phase);
+  // Lowers (or restores) the simulations this phase may reach, never above the budget: the GA
+  // phase of "ga+NAME" stops at its share.
+  void limit(long simulations);
+  // The wrapped objective with the budget check in front, for evaluate_population().
+  Objective checked(std::string_view phase);
+
+ private:
+  const Objective& objective_;
+  long budget_;
+  long limit_;
+  long cost_;
+  OptimiserRun& run_;
+  RhoEncoding encoding_;
+};
+
+}  // namespace swarmtune::ga

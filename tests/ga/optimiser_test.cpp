@@ -1,0 +1,257 @@
+// The optimiser interface on deterministic test functions (no simulator): local NLopt
+// algorithms converge, no optimiser ever exceeds its budget, the same seed repeats the same
+// log, and errors reach the caller with their own messages.
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "ga/landscape.h"
+#include "ga/nlopt_optimiser.h"
+#include "ga/optimiser.h"
+
+namespace swarmtune::ga {
+namespace {
+
+using ::testing::HasSubstr;
+
+constexpr double kThetaStar = 0.7;
+constexpr double kGeneStar = 3.0;   // log10 ρ at the optimum
+
+// A smooth concave quadratic in (θ, log10 ρ), maximum 1 at (0.7, 3); the scales make both genes
+// matter over their ranges.
+double quadratic(double theta, double gene) {
+  const double a = (theta - kThetaStar) / 0.5, b = (gene - kGeneStar) / 4.0;
+  return 1.0 - a * a - b * b;
+}
+
+// One simulation per candidate, deterministic; `calls` counts candidates evaluated.
+Objective test_objective(long* calls = nullptr, long simulations = 1) {
+  return [calls, simulations](std::span<const fitness::Candidate> candidates, std::uint64_t) {
+    std::vector<fitness::Evaluation> out;
+    for (const fitness::Candidate& c : candidates) {
+      if (calls) ++*calls;
+      fitness::Evaluation e;
+      e.candidate = c;
+      e.overall.fitness = quadratic(c.theta, std::log10(c.rho));
+      e.simulations = simulations;
+      out.push_back(e);
+    }
+    return out;
+  };
+}
+
+OptimiserOptions small_ga() {
+  OptimiserOptions o;
+  o.ga.population = 12;
+  return o;
+}
+
+TEST(Optimiser, EveryLocalAlgorithmConvergesOnAQuadratic) {
+  for (const std::string& name : nlopt_algorithm_names()) {
+    if (!is_local_algorithm(name)) continue;
+    const Optimiser opt = make_optimiser(name);
+    OptimiseRequest request;
+    request.budget = 400;
+    request.start = Genotype{0.2, 7.0};
+    const OptimiserRun run = opt.run(test_objective(), request);
+    ASSERT_TRUE(run.best) << name;
+    const LogEntry& best = run.log[*run.best];
+    EXPECT_NEAR(best.theta, kThetaStar, 1e-3) << name;
+    EXPECT_NEAR(best.log10_rho, kGeneStar, 1e-2) << name;
+    EXPECT_NEAR(best.fitness, 1.0, 1e-6) << name;
+  }
+}
+
+TEST(Optimiser, GlobalAlgorithmsAndTheGaGetCloseOnAQuadratic) {
+  for (const std::string& name : optimiser_names()) {
+    if (is_local_algorithm(name)) continue;
+    OptimiseRequest request;
+    request.budget = 1500;
+    request.seed = 3;
+    const OptimiserRun run = make_optimiser(name, small_ga()).run(test_objective(), request);
+    ASSERT_TRUE(run.best) << name;
+    EXPECT_GT(run.log[*run.best].fitness, 0.97) << name;
+  }
+}
+
+TEST(Optimiser, NeverExceedsTheBudgetInSimulations) {
+  // Budgets that are not multiples of the cost, and one smaller than a GA generation.
+  for (const std::string& name : optimiser_names()) {
+    for (const long budget : {7L, 37L, 101L}) {
+      for (const long cost : {1L, 3L}) {
+        long calls = 0;
+        OptimiseRequest request;
+        request.budget = budget;
+        request.simulations_per_evaluation = cost;
+        const OptimiserRun run = make_optimiser(name, small_ga()).run(test_objective(&calls, cost), request);
+        EXPECT_LE(run.simulations, budget) << name;
+        EXPECT_EQ(calls * cost, run.simulations) << name;
+        // And it uses what fits: every optimiser spends the budget to the last whole evaluation.
+        EXPECT_EQ(run.simulations, (budget / cost) * cost) << name << " budget " << budget;
+        ASSERT_FALSE(run.log.empty());
+        EXPECT_EQ(run.log.back().cumulative, run.simulations);
+      }
+    }
+  }
+}
+
+TEST(Optimiser, LogsEveryEvaluationWithCumulativeSimulations) {
+  OptimiseRequest request;
+  request.budget = 30;
+  request.simulations_per_evaluation = 2;
+  const OptimiserRun run = make_optimiser("LN_SBPLX").run(test_objective(nullptr, 2), request);
+  ASSERT_EQ(run.log.size(), 15u);
+  long sum = 0;
+  for (const LogEntry& e : run.log) {
+    sum += e.simulations;
+    EXPECT_EQ(e.cumulative, sum);
+    EXPECT_DOUBLE_EQ(e.rho, std::pow(10.0, e.log10_rho));
+    EXPECT_DOUBLE_EQ(e.fitness, quadratic(e.theta, e.log10_rho));
+    EXPECT_EQ(e.phase, "LN_SBPLX");
+  }
+}
+
+TEST(Optimiser, SameSeedRepeatsTheSameLog) {
+  for (const std::string& name : optimiser_names()) {
+    OptimiseRequest request;
+    request.budget = 120;
+    request.seed = 11;
+    const Optimiser opt = make_optimiser(name, small_ga());
+    const OptimiserRun a = opt.run(test_objective(), request);
+    const OptimiserRun b = opt.run(test_objective(), request);
+    ASSERT_EQ(a.log.size(), b.log.size()) << name;
+    for (std::size_t i = 0; i < a.log.size(); ++i) {
+      EXPECT_EQ(a.log[i].theta, b.log[i].theta) << name << " entry " << i;
+      EXPECT_EQ(a.log[i].log10_rho, b.log[i].log10_rho) << name << " entry " << i;
+      EXPECT_EQ(a.log[i].round, b.log[i].round) << name;
+    }
+  }
+}
+
+TEST(Optimiser, StochasticAlgorithmsDependOnTheSeed) {
+  for (const std::string name : {"ga", "GN_CRS2_LM", "GN_ESCH", "GN_ISRES"}) {
+    OptimiseRequest request;
+    request.budget = 100;
+    request.seed = 1;
+    const Optimiser opt = make_optimiser(name, small_ga());
+    const OptimiserRun a = opt.run(test_objective(), request);
+    request.seed = 2;
+    const OptimiserRun b = opt.run(test_objective(), request);
+    bool differ = false;
+    for (std::size_t i = 0; i < std::min(a.log.size(), b.log.size()); ++i)
+      differ = differ || a.log[i].theta != b.log[i].theta;
+    EXPECT_TRUE(differ) << name;
+  }
+}
+
+TEST(Optimiser, UnknownNameListsTheValidOnes) {
+  try {
+    make_optimiser("LN_PRAXISS");
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    const std::string message = e.what();
+    EXPECT_THAT(message, HasSubstr("LN_PRAXISS"));
+    for (const std::string& name : optimiser_names()) EXPECT_THAT(message, HasSubstr(name));
+  }
+}
+
+TEST(Optimiser, ObjectiveExceptionReachesTheCallerWithItsOwnMessage) {
+  for (const std::string& name : optimiser_names()) {
+    long calls = 0;
+    const Objective inner = test_objective();
+    const Objective throwing = [&](std::span<const fitness::Candidate> c, std::uint64_t round) {
+      if (++calls > 5) throw std::runtime_error("simulator exploded at call 6");
+      return inner(c, round);
+    };
+    OptimiseRequest request;
+    request.budget = 200;
+    try {
+      OptimiserOptions o = small_ga();
+      o.ga.population = 4;
+      o.ga.reevaluate_top = 4;
+      o.ga.hall_of_fame = 4;
+      make_optimiser(name, o).run(throwing, request);
+      FAIL() << name << ": no exception";
+    } catch (const std::runtime_error& e) {
+      EXPECT_STREQ(e.what(), "simulator exploded at call 6") << name;
+    }
+  }
+}
+
+TEST(Optimiser, ObjectiveOverspendingItsDeclaredCostIsRejected) {
+  OptimiseRequest request;
+  request.budget = 100;
+  request.simulations_per_evaluation = 1;
+  EXPECT_THROW(make_optimiser("LN_SBPLX").run(test_objective(nullptr, 2), request), std::logic_error);
+}
+
+TEST(Optimiser, GaThenNloptSplitsTheBudget) {
+  OptimiserOptions o = small_ga();
+  o.ga_fraction = 0.5;
+  OptimiseRequest request;
+  request.budget = 100;
+  const OptimiserRun run = make_optimiser("ga+LN_BOBYQA", o).run(test_objective(), request);
+  long ga = 0, nlopt = 0;
+  for (const LogEntry& e : run.log) (e.phase == "ga" ? ga : nlopt) += e.simulations;
+  EXPECT_EQ(ga, 50);
+  EXPECT_EQ(nlopt, 50);
+  // NLopt starts at the GA's best: its first point is the best of the GA phase.
+  std::size_t first_nlopt = 0;
+  while (run.log[first_nlopt].phase == "ga") ++first_nlopt;
+  const auto ga_best = best_in_prefix(run.log, first_nlopt);
+  ASSERT_TRUE(ga_best);
+  EXPECT_EQ(run.log[first_nlopt].theta, run.log[*ga_best].theta);
+  EXPECT_EQ(run.log[first_nlopt].log10_rho, run.log[*ga_best].log10_rho);
+}
+
+TEST(Optimiser, BestAtACheckpointOnlySeesEvaluationsWithinIt) {
+  std::vector<LogEntry> log(4);
+  const double fitness[] = {0.1, 0.5, 0.3, 0.9};
+  for (std::size_t i = 0; i < 4; ++i) {
+    log[i].fitness = fitness[i];
+    log[i].simulations = 10;
+    log[i].cumulative = 10 * static_cast<long>(i + 1);
+  }
+  EXPECT_FALSE(best_at(log, 9));
+  EXPECT_EQ(best_at(log, 10), 0u);
+  EXPECT_EQ(best_at(log, 35), 1u);
+  EXPECT_EQ(best_at(log, 40), 3u);
+}
+
+TEST(Optimiser, FreshRoundsDifferPerCallAndCrnRoundsDoNot) {
+  OptimiserOptions o;
+  OptimiseRequest request;
+  request.budget = 10;
+  request.round_base = 5;
+  o.rounds = RoundPolicy::fresh;
+  const OptimiserRun fresh = make_optimiser("LN_NELDERMEAD", o).run(test_objective(), request);
+  for (std::size_t i = 0; i < fresh.log.size(); ++i) EXPECT_EQ(fresh.log[i].round, 5 + i);
+  o.rounds = RoundPolicy::fixed;
+  const OptimiserRun crn = make_optimiser("LN_NELDERMEAD", o).run(test_objective(), request);
+  for (const LogEntry& e : crn.log) EXPECT_EQ(e.round, 5u);
+}
+
+TEST(Landscape, AxisParsesAndRejectsWithTheFlag) {
+  const GridAxis axis = parse_axis("0:9:37", "--log-rho");
+  EXPECT_EQ(axis.points, 37);
+  EXPECT_DOUBLE_EQ(axis.value(0), 0.0);
+  EXPECT_DOUBLE_EQ(axis.value(36), 9.0);
+  EXPECT_DOUBLE_EQ(axis.value(4), 1.0);
+  try {
+    parse_axis("0:1", "--theta");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("--theta"));
+    EXPECT_THAT(e.what(), HasSubstr("FROM:TO:POINTS"));
+  }
+  EXPECT_THROW(parse_axis("1:0:5", "--theta"), std::invalid_argument);
+  EXPECT_THROW(parse_axis("0:1:x", "--theta"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace swarmtune::ga
