@@ -17,6 +17,10 @@ add_executable(swarmtune
   commands/common.cpp
   commands/evolve.cpp
   commands/model.cpp
+  commands/optimiser_flags.cpp
+  commands/refine.cpp
+  commands/landscape.cpp
+  commands/compare.cpp
   commands/experiment.cpp
   commands/experiment_figures.cpp
 )

@@ -17,6 +17,9 @@ int main(int argc, char** argv) {
   swarmtune::cli::add_evaluate(app);
   swarmtune::cli::add_model(app);
   swarmtune::cli::add_evolve(app);
+  swarmtune::cli::add_refine(app);
+  swarmtune::cli::add_landscape(app);
+  swarmtune::cli::add_compare(app);
   swarmtune::cli::add_experiment(app);
   try {
     app.parse(argc, argv);

@@ -11,6 +11,9 @@ void add_calibrate(CLI::App& app);
 void add_evaluate(CLI::App& app);
 void add_evolve(CLI::App& app);
 void add_model(CLI::App& app);
+void add_refine(CLI::App& app);
+void add_landscape(CLI::App& app);
+void add_compare(CLI::App& app);
 void add_experiment(CLI::App& app);
 
 }  // namespace swarmtune::cli

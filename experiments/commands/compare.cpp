@@ -1,0 +1,434 @@
+// swarmtune compare: optimisers side by side under one budget of simulations.
+//
+// Design (paired): repeat r gives every optimiser the same training trials (one evaluator master
+// seed per repeat), the same start point for the local algorithms (uniform in the box) and the
+// same optimiser seed, so the optimisers differ only in how they search. Repeats differ in all
+// three. The (optimiser, repeat) runs are independent and run side by side, one simulation
+// thread each, --threads of them at a time; every run is deterministic, so the output does not
+// depend on the thread count.
+//
+// Each run's best-so-far by TRAINING fitness is taken at a few checkpoints (25/50/75/100% of the
+// budget by default) and re-evaluated on held-out trials (Stream::held_out, round 0, one master
+// seed for all): every optimiser's answer is judged on the same fresh trials, and a point chosen
+// by several runs is simulated once. Held-out simulations are not charged to any budget.
+
+#include <algorithm>
+#include <atomic>
+#include <bit>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "experiments/commands/commands.h"
+#include "experiments/commands/common.h"
+#include "experiments/commands/optimiser_flags.h"
+#include "fitness/evaluator.h"
+#include "ga/optimiser.h"
+#include "ga/statistics.h"
+#include "sim/io.h"
+#include "sim/rng.h"
+
+namespace swarmtune::cli {
+namespace {
+
+constexpr double kPaperTheta = 1.0;
+const double kPaperLogRho = std::log10(600.0);
+
+struct CompareOptions {
+  ProtocolFlags common;
+  OptimiserFlags optimiser;
+  std::string optimisers = "ga,LN_SBPLX,LN_BOBYQA,LN_NELDERMEAD,GN_CRS2_LM";
+  long budget = 800;
+  int repeats = 10;
+  int held_out_trials = 50;
+  int checkpoints = 4;
+  std::string landscape;
+  double delta = 0.05;
+  double region_theta = 0.15;
+  double region_log_rho = 0.5;
+  std::string out;
+};
+
+std::vector<std::string> split(const std::string& text) {
+  std::vector<std::string> parts;
+  std::stringstream stream(text);
+  std::string item;
+  while (std::getline(stream, item, ','))
+    if (!item.empty()) parts.push_back(item);
+  return parts;
+}
+
+struct LandscapeBest {
+  double fitness = std::numeric_limits<double>::quiet_NaN();
+  double theta = 0.0, log10_rho = 0.0;
+};
+
+// The best row of a landscape CSV (columns theta, log10_rho, fitness by header name).
+LandscapeBest read_landscape_best(const std::string& path) {
+  std::istringstream in(sim::read_file(path));
+  std::string line;
+  if (!std::getline(in, line)) throw std::runtime_error(path + ": empty");
+  const std::vector<std::string> header = split(line);
+  const auto column = [&](const std::string& name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    if (it == header.end()) throw std::runtime_error(fmt::format("{}: no column {}", path, name));
+    return static_cast<std::size_t>(it - header.begin());
+  };
+  const std::size_t ct = column("theta"), cg = column("log10_rho"), cf = column("fitness");
+  LandscapeBest best;
+  while (std::getline(in, line)) {
+    const std::vector<std::string> cells = split(line);
+    if (cells.size() < header.size()) continue;
+    const double f = std::stod(cells[cf]);
+    if (std::isnan(best.fitness) || f > best.fitness)
+      best = {f, std::stod(cells[ct]), std::stod(cells[cg])};
+  }
+  if (std::isnan(best.fitness)) throw std::runtime_error(path + ": no rows");
+  return best;
+}
+
+struct Job {
+  std::string optimiser;
+  int repeat = 0;
+  ga::OptimiserRun run;
+  double wall = 0.0;
+};
+
+using Key = std::pair<std::uint64_t, std::uint64_t>;
+Key key_of(double theta, double rho) {
+  return {std::bit_cast<std::uint64_t>(theta), std::bit_cast<std::uint64_t>(rho)};
+}
+
+void run_compare(const CompareOptions& o) {
+  const fitness::Protocol protocol = resolve_protocol(o.common);
+  const ga::OptimiserOptions options = optimiser_options(o.optimiser, protocol);
+  const std::vector<std::string> names = split(o.optimisers);
+  if (names.empty()) throw std::invalid_argument("--optimisers: give at least one name");
+  std::vector<ga::Optimiser> optimisers;
+  for (const std::string& name : names) optimisers.push_back(ga::make_optimiser(name, options));
+  check_int_flag("--repeats", o.repeats, 1, 100000);
+  check_int_flag("--held-out-trials", o.held_out_trials, 1, 1'000'000, "per variant");
+  check_int_flag("--checkpoints", o.checkpoints, 1, 1000);
+  check_flag_at_least("--delta", o.delta, 0.0);
+  check_flag_at_least("--region-theta", o.region_theta, 0.0);
+  check_flag_at_least("--region-log-rho", o.region_log_rho, 0.0);
+  const long cost = fitness::total_trials(protocol);
+  check_int_flag("--budget", o.budget, cost, 1'000'000'000'000LL,
+                 fmt::format("simulations; at least one evaluation = {}", cost));
+  std::optional<LandscapeBest> landscape;
+  if (!o.landscape.empty()) landscape = read_landscape_best(o.landscape);
+
+  const fitness::EvaluatorOptions base = evaluator_options(o.common);
+  const sim::Engine engine = make_engine(o.common.engine);
+  const auto stream = sim::stream_id(sim::Stream::optimiser);
+  const auto in_region = [&](double theta, double log10_rho) {
+    return std::abs(theta - kPaperTheta) <= o.region_theta &&
+           std::abs(log10_rho - kPaperLogRho) <= o.region_log_rho;
+  };
+  std::vector<ga::Genotype> starts;
+  for (int r = 0; r < o.repeats; ++r) {
+    sim::Rng rng(sim::derive_seed(o.common.seed, {stream, 101, static_cast<std::uint64_t>(r)}));
+    const double theta = rng.uniform(options.ga.bounds.theta_min, options.ga.bounds.theta_max);
+    starts.push_back({theta, rng.uniform(options.ga.bounds.rho_gene_min, options.ga.bounds.rho_gene_max)});
+  }
+
+  // ---- training runs, side by side --------------------------------------------------------
+  std::vector<Job> jobs;
+  for (int r = 0; r < o.repeats; ++r)
+    for (const std::string& name : names) jobs.push_back({name, r, {}, 0.0});
+  const unsigned hardware = std::max(1u, std::thread::hardware_concurrency());
+  const unsigned workers = std::min<unsigned>(
+      o.common.threads > 0 ? static_cast<unsigned>(o.common.threads) : hardware,
+      static_cast<unsigned>(jobs.size()));
+  std::cerr << fmt::format("compare: {} optimisers × {} repeats, budget {} simulations ({} per "
+                           "evaluation), {} runs side by side; held-out {} trials per variant at "
+                           "{} checkpoints\n",
+                           names.size(), o.repeats, o.budget, cost, workers, o.held_out_trials,
+                           o.checkpoints);
+  const auto started = std::chrono::steady_clock::now();
+  std::atomic<std::size_t> next{0};
+  std::atomic<int> finished{0};
+  std::vector<std::exception_ptr> errors(jobs.size());
+  {
+    std::vector<std::jthread> pool;
+    for (unsigned w = 0; w < workers; ++w) {
+      pool.emplace_back([&] {
+        for (std::size_t k = next++; k < jobs.size(); k = next++) {
+          Job& job = jobs[k];
+          try {
+            const auto r = static_cast<std::uint64_t>(job.repeat);
+            fitness::EvaluatorOptions eo = base;
+            eo.seed = sim::derive_seed(o.common.seed, {stream, 100, r});
+            eo.threads = 1;
+            fitness::Evaluator training(engine, protocol, eo);
+            ga::OptimiseRequest request;
+            request.budget = o.budget;
+            request.simulations_per_evaluation = cost;
+            request.seed = sim::derive_seed(o.common.seed, {stream, 102, r});
+            request.start = starts[static_cast<std::size_t>(job.repeat)];
+            const std::size_t which = static_cast<std::size_t>(
+                std::find(names.begin(), names.end(), job.optimiser) - names.begin());
+            const auto t0 = std::chrono::steady_clock::now();
+            job.run = optimisers[which].run(ga::evaluator_objective(training), request);
+            job.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            const int done = ++finished;
+            std::cerr << fmt::format("  [{}/{}] {} repeat {}: {} evaluations, {:.0f} s\n", done,
+                                     jobs.size(), job.optimiser, job.repeat, job.run.log.size(),
+                                     job.wall);
+          } catch (...) {
+            errors[k] = std::current_exception();
+          }
+        }
+      });
+    }
+  }
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
+  const double training_wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+
+  // ---- held-out re-evaluation of the best-so-far at the checkpoints -------------------------
+  std::vector<long> checkpoints;
+  for (int c = 1; c <= o.checkpoints; ++c)
+    checkpoints.push_back(static_cast<long>(std::llround(static_cast<double>(o.budget) * c / o.checkpoints)));
+  std::map<Key, std::size_t> point_index;
+  std::vector<fitness::Candidate> points;
+  // best[job][checkpoint]: log index or none
+  std::vector<std::vector<std::optional<std::size_t>>> best(jobs.size());
+  for (std::size_t k = 0; k < jobs.size(); ++k) {
+    for (long c : checkpoints) {
+      const auto b = ga::best_at(jobs[k].run.log, c);
+      best[k].push_back(b);
+      if (!b) continue;
+      const ga::LogEntry& e = jobs[k].run.log[*b];
+      if (point_index.emplace(key_of(e.theta, e.rho), points.size()).second)
+        points.push_back({e.theta, e.rho});
+    }
+  }
+  fitness::Protocol held = protocol;
+  fitness::override_trials(held, o.held_out_trials);
+  fitness::Evaluator held_out(engine, held, base);
+  std::cerr << fmt::format("re-evaluating {} distinct best-so-far points on {} held-out "
+                           "simulations each\n", points.size(), fitness::total_trials(held));
+  const auto held_started = std::chrono::steady_clock::now();
+  std::vector<double> held_fitness;
+  constexpr std::size_t kChunk = 16;
+  for (std::size_t first = 0; first < points.size(); first += kChunk) {
+    const std::size_t last = std::min(points.size(), first + kChunk);
+    const std::vector<fitness::Evaluation> scored = held_out.evaluate(
+        std::span(points).subspan(first, last - first), 0, sim::Stream::held_out);
+    for (const fitness::Evaluation& e : scored) held_fitness.push_back(e.overall.fitness);
+    std::cerr << fmt::format("  {}/{} points\n", last, points.size());
+  }
+  const double held_wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - held_started).count();
+
+  // ---- tables -------------------------------------------------------------------------------
+  std::string runs_csv = "optimiser,repeat,start_theta,start_log10_rho,checkpoint,simulations,"
+                         "theta,log10_rho,rho,training_fitness,held_out_fitness,in_region\n";
+  std::string log_csv = "optimiser,repeat,index,phase,round,theta,log10_rho,fitness,valid,"
+                        "simulations,cumulative\n";
+  // value[optimiser][checkpoint][repeat]: held-out fitness of the best-so-far (0 if none yet).
+  std::vector<std::vector<std::vector<double>>> value(
+      names.size(), std::vector<std::vector<double>>(checkpoints.size(),
+                                                     std::vector<double>(static_cast<std::size_t>(o.repeats), 0.0)));
+  std::vector<std::vector<double>> to_region(names.size());   // sims; ∞ when never reached
+  std::vector<std::vector<bool>> final_region(names.size());
+  std::vector<std::vector<double>> final_theta(names.size()), final_log_rho(names.size());
+  for (std::size_t k = 0; k < jobs.size(); ++k) {
+    const Job& job = jobs[k];
+    const std::size_t opt = static_cast<std::size_t>(
+        std::find(names.begin(), names.end(), job.optimiser) - names.begin());
+    const ga::Genotype& s = starts[static_cast<std::size_t>(job.repeat)];
+    for (std::size_t c = 0; c < checkpoints.size(); ++c) {
+      if (!best[k][c]) continue;
+      const ga::LogEntry& e = job.run.log[*best[k][c]];
+      const double h = held_fitness[point_index.at(key_of(e.theta, e.rho))];
+      value[opt][c][static_cast<std::size_t>(job.repeat)] = h;
+      runs_csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", job.optimiser, job.repeat,
+                              s.theta, s.rho_gene, c + 1, checkpoints[c], e.theta, e.log10_rho,
+                              e.rho, e.fitness, h, in_region(e.theta, e.log10_rho) ? 1 : 0);
+      if (c + 1 == checkpoints.size()) {
+        final_region[opt].push_back(in_region(e.theta, e.log10_rho));
+        final_theta[opt].push_back(e.theta);
+        final_log_rho[opt].push_back(e.log10_rho);
+      }
+    }
+    // First simulation count at which the best-so-far (training) lies in the region.
+    double reached = std::numeric_limits<double>::infinity();
+    std::optional<std::size_t> b;
+    for (std::size_t i = 0; i < job.run.log.size(); ++i) {
+      const ga::LogEntry& e = job.run.log[i];
+      log_csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", job.optimiser, job.repeat, i,
+                             e.phase, e.round, e.theta, e.log10_rho, e.fitness, e.valid ? 1 : 0,
+                             e.simulations, e.cumulative);
+      if (e.valid && (!b || e.fitness > job.run.log[*b].fitness)) b = i;
+      if (b && std::isinf(reached) &&
+          in_region(job.run.log[*b].theta, job.run.log[*b].log10_rho))
+        reached = static_cast<double>(e.cumulative);
+    }
+    to_region[opt].push_back(reached);
+  }
+
+  std::string curve_csv = "optimiser,simulations,median,q1,q3,runs\n";
+  for (std::size_t opt = 0; opt < names.size(); ++opt)
+    for (std::size_t c = 0; c < checkpoints.size(); ++c)
+      curve_csv += fmt::format("{},{},{},{},{},{}\n", names[opt], checkpoints[c],
+                               ga::quantile(value[opt][c], 0.5), ga::quantile(value[opt][c], 0.25),
+                               ga::quantile(value[opt][c], 0.75), value[opt][c].size());
+
+  const double threshold = landscape ? landscape->fitness - o.delta : std::numeric_limits<double>::quiet_NaN();
+  std::string table_csv = "optimiser,runs,median,q1,q3,iqr,share_within_delta,share_in_region_final,"
+                          "reached_region,median_sims_to_region,median_theta,median_log10_rho\n";
+  std::string table_text = fmt::format(
+      "{:<18} {:>7} {:>15} {:>8} {:>8} {:>8} {:>10} {:>7} {:>7}\n", "optimiser", "median",
+      "IQR", "within δ", "region", "reached", "sims→reg", "θ̃", "log ρ̃");
+  nlohmann::json table_json = nlohmann::json::array();
+  const std::size_t last_c = checkpoints.size() - 1;
+  for (std::size_t opt = 0; opt < names.size(); ++opt) {
+    const std::vector<double>& v = value[opt][last_c];
+    const double med = ga::quantile(v, 0.5), q1 = ga::quantile(v, 0.25), q3 = ga::quantile(v, 0.75);
+    int within = 0;
+    for (double x : v) within += landscape && x >= threshold ? 1 : 0;
+    const double share = landscape ? static_cast<double>(within) / static_cast<double>(v.size())
+                                   : std::numeric_limits<double>::quiet_NaN();
+    int region = 0, reached = 0;
+    for (bool in : final_region[opt]) region += in ? 1 : 0;
+    for (double s : to_region[opt]) reached += std::isinf(s) ? 0 : 1;
+    // Median over all runs with never = ∞: "∞" when more than half never got there.
+    const double med_sims = ga::quantile(to_region[opt], 0.5);
+    const double region_share = static_cast<double>(region) / static_cast<double>(o.repeats);
+    const double mt = ga::quantile(final_theta[opt], 0.5), mg = ga::quantile(final_log_rho[opt], 0.5);
+    table_csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", names[opt], v.size(), med, q1,
+                             q3, q3 - q1, share, region_share, reached, med_sims, mt, mg);
+    table_text += fmt::format("{:<18} {:>7.4f} [{:.4f},{:.4f}] {:>8} {:>8} {:>8} {:>10} {:>7.3f} {:>7.3f}\n",
+                              names[opt], med, q1, q3,
+                              landscape ? fmt::format("{}/{}", within, v.size()) : "-",
+                              fmt::format("{}/{}", region, o.repeats),
+                              fmt::format("{}/{}", reached, o.repeats),
+                              std::isinf(med_sims) ? std::string("never") : fmt::format("{:.0f}", med_sims),
+                              mt, mg);
+    table_json.push_back({{"optimiser", names[opt]}, {"median", med}, {"q1", q1}, {"q3", q3},
+                          {"share_within_delta", landscape ? nlohmann::json(share) : nlohmann::json()},
+                          {"share_in_region_final", region_share}, {"reached_region", reached},
+                          {"median_sims_to_region", std::isinf(med_sims) ? nlohmann::json("never")
+                                                                         : nlohmann::json(med_sims)}});
+  }
+
+  // Paired tests on the final held-out best-so-far, every pair, Holm-corrected together.
+  struct Test { std::size_t a, b; ga::Wilcoxon w; double median_difference; };
+  std::vector<Test> tests;
+  std::vector<double> ps;
+  for (std::size_t a = 0; a < names.size(); ++a)
+    for (std::size_t b = a + 1; b < names.size(); ++b) {
+      std::vector<double> diff;
+      for (int r = 0; r < o.repeats; ++r)
+        diff.push_back(value[a][last_c][static_cast<std::size_t>(r)] -
+                       value[b][last_c][static_cast<std::size_t>(r)]);
+      tests.push_back({a, b, ga::wilcoxon_signed_rank(value[a][last_c], value[b][last_c]),
+                       ga::quantile(diff, 0.5)});
+      ps.push_back(tests.back().w.p);
+    }
+  const std::vector<double> adjusted = ga::holm(ps);
+  std::string tests_csv = "optimiser_a,optimiser_b,median_difference,n,zeros,w_plus,w_minus,w,p,p_holm,method\n";
+  std::string tests_text = fmt::format("{:<18} {:<18} {:>9} {:>3} {:>6} {:>8} {:>8}\n", "a", "b",
+                                       "med(a−b)", "n", "W", "p", "p_holm");
+  for (std::size_t t = 0; t < tests.size(); ++t) {
+    const Test& x = tests[t];
+    tests_csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", names[x.a], names[x.b],
+                             x.median_difference, x.w.n, x.w.zeros, x.w.w_plus, x.w.w_minus,
+                             x.w.w, x.w.p, adjusted[t], x.w.method);
+    tests_text += fmt::format("{:<18} {:<18} {:>9.4f} {:>3} {:>6.1f} {:>8.4f} {:>8.4f}\n",
+                              names[x.a], names[x.b], x.median_difference, x.w.n, x.w.w, x.w.p,
+                              adjusted[t]);
+  }
+
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  long training_sims = 0;
+  for (const Job& j : jobs) training_sims += j.run.simulations;
+  nlohmann::json summary = {
+      {"optimisers", names},
+      {"budget", o.budget},
+      {"repeats", o.repeats},
+      {"simulations_per_evaluation", cost},
+      {"held_out_trials_per_variant", o.held_out_trials},
+      {"checkpoints", checkpoints},
+      {"seed", o.common.seed},
+      {"engine", o.common.engine},
+      {"threads", workers},
+      {"noise", ga::to_string(options.rounds)},
+      {"restart", options.restart},
+      {"ga_population", options.ga.population},
+      {"ga_fraction", options.ga_fraction},
+      {"region", {{"theta", kPaperTheta}, {"log10_rho", kPaperLogRho},
+                  {"half_width_theta", o.region_theta}, {"half_width_log10_rho", o.region_log_rho}}},
+      {"delta", o.delta},
+      {"training_simulations", training_sims},
+      {"held_out_simulations", static_cast<long>(points.size()) * fitness::total_trials(held)},
+      {"wall_s", wall},
+      {"training_wall_s", training_wall},
+      {"held_out_wall_s", held_wall},
+      {"table", table_json}};
+  if (landscape)
+    summary["landscape"] = {{"file", o.landscape}, {"best_fitness", landscape->fitness},
+                            {"best_theta", landscape->theta}, {"best_log10_rho", landscape->log10_rho}};
+  sim::write_file_atomic(o.out + "/runs.csv", runs_csv);
+  sim::write_file_atomic(o.out + "/evaluations.csv", log_csv);
+  sim::write_file_atomic(o.out + "/curve.csv", curve_csv);
+  sim::write_file_atomic(o.out + "/table.csv", table_csv);
+  sim::write_file_atomic(o.out + "/tests.csv", tests_csv);
+  sim::write_file_atomic(o.out + "/compare.json", summary.dump(2) + "\n");
+  sim::write_file_atomic(o.out + "/table.txt", table_text + "\n" + tests_text);
+  std::cout << fmt::format("final held-out best-so-far at {} simulations ({} runs each){}:\n",
+                           o.budget, o.repeats,
+                           landscape ? fmt::format("; within δ = fitness ≥ {:.4f} (landscape best "
+                                                   "{:.4f} − {})", threshold, landscape->fitness, o.delta)
+                                     : "")
+            << table_text << "\npaired Wilcoxon signed-rank tests, Holm-corrected:\n" << tests_text
+            << fmt::format("\n{} training + {} held-out simulations in {:.0f} s; {}/\n", training_sims,
+                           static_cast<long>(points.size()) * fitness::total_trials(held), wall, o.out);
+}
+
+}  // namespace
+
+void add_compare(CLI::App& app) {
+  auto options = std::make_shared<CompareOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "compare", "optimisers side by side under one budget of simulations, repeated, with "
+                 "held-out re-evaluation and paired tests");
+  add_protocol_flags(*cmd, options->common);
+  add_optimiser_flags(*cmd, options->optimiser);
+  cmd->add_option("--optimisers", options->optimisers, "comma-separated names (ga, LN_SBPLX, "
+                  "ga+LN_BOBYQA, ...)");
+  cmd->add_option("--budget", options->budget, "training simulations per run")->required();
+  cmd->add_option("--repeats", options->repeats, "runs per optimiser (default 10)");
+  cmd->add_option("--held-out-trials", options->held_out_trials,
+                  "held-out trials per variant for each best-so-far (default 50)");
+  cmd->add_option("--checkpoints", options->checkpoints,
+                  "budget checkpoints for the held-out re-evaluation (default 4: 25/50/75/100%)");
+  cmd->add_option("--landscape", options->landscape, "landscape CSV whose best defines 'within δ'");
+  cmd->add_option("--delta", options->delta, "δ in fitness units (default 0.05)");
+  cmd->add_option("--region-theta", options->region_theta,
+                  "half-width in theta of the region around the paper's (1, 600) (default 0.15)");
+  cmd->add_option("--region-log-rho", options->region_log_rho,
+                  "half-width in log10 rho of that region (default 0.5)");
+  cmd->add_option("--out", options->out, "directory for the CSVs, compare.json and table.txt")
+      ->required();
+  cmd->callback([options] { run_compare(*options); });
+}
+
+}  // namespace swarmtune::cli

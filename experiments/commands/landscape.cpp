@@ -1,0 +1,132 @@
+// swarmtune landscape: the fitness on a (θ, log10 ρ) grid, every point on the same trials
+// (round 0 under the protocol's common random numbers, so differences between points are not
+// differences between trial draws), in parallel batches, resumable.
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "experiments/commands/commands.h"
+#include "experiments/commands/common.h"
+#include "fitness/evaluator.h"
+#include "ga/landscape.h"
+#include "sim/io.h"
+
+namespace swarmtune::cli {
+namespace {
+
+struct LandscapeOptions {
+  ProtocolFlags common;
+  std::string theta = "0:1:21";
+  std::string log_rho = "0:9:37";
+  std::string out;
+  int batch = 37;   // grid points per batch: one θ row of the paper grid
+};
+
+void run_landscape(const LandscapeOptions& o) {
+  const fitness::Protocol protocol = resolve_protocol(o.common);
+  const ga::GridAxis theta = ga::parse_axis(o.theta, "--theta");
+  const ga::GridAxis log_rho = ga::parse_axis(o.log_rho, "--log-rho");
+  check_flag("--theta", theta.from, 0.0, 1.0, "θ range");
+  check_flag("--theta", theta.to, 0.0, 1.0, "θ range");
+  check_flag("--log-rho", log_rho.from, -300.0, 300.0, "log10 ρ range");
+  check_flag("--log-rho", log_rho.to, -300.0, 300.0, "log10 ρ range");
+  check_int_flag("--batch", o.batch, 1, 1'000'000, "grid points per batch");
+
+  // The run's identity; a resumed file must have been made by the same one.
+  const nlohmann::json meta = {{"protocol", fitness::protocol_to_toml(protocol)},
+                               {"seed", o.common.seed},
+                               {"engine", o.common.engine},
+                               {"theta", o.theta},
+                               {"log_rho", o.log_rho},
+                               {"round", 0},
+                               {"stream", "trial"}};
+  const std::string meta_path = o.out + ".meta.json";
+  const std::string header = ga::landscape_header(protocol);
+  ga::LandscapeFile existing;
+  double previous_wall = 0.0;         // s, earlier sessions of this landscape
+  long previous_simulations = 0;
+  if (std::filesystem::exists(o.out)) {
+    if (!std::filesystem::exists(meta_path))
+      throw std::runtime_error(fmt::format("{} exists without {}; cannot tell how it was made", o.out, meta_path));
+    const nlohmann::json stored = nlohmann::json::parse(sim::read_file(meta_path));
+    nlohmann::json stored_id = stored;
+    stored_id.erase("wall_s");
+    stored_id.erase("simulations");
+    if (stored_id != meta)
+      throw std::runtime_error(fmt::format(
+          "{} was made with another protocol, seed, engine or grid ({}); use another --out or "
+          "delete it", o.out, meta_path));
+    existing = ga::read_landscape(o.out, header);
+    previous_wall = stored.value("wall_s", 0.0);
+    previous_simulations = stored.value("simulations", 0L);
+  }
+
+  struct Point { int i, j; double log10_rho; };
+  std::vector<Point> todo;
+  for (int i = 0; i < theta.points; ++i)
+    for (int j = 0; j < log_rho.points; ++j)
+      if (!existing.done.contains({i, j})) todo.push_back({i, j, log_rho.value(j)});
+  const int total = theta.points * log_rho.points;
+  std::cerr << fmt::format("landscape: {} × {} grid, {} simulations per point, {} of {} points to "
+                           "evaluate, engine {}, seed {}, into {}\n",
+                           theta.points, log_rho.points, fitness::total_trials(protocol),
+                           todo.size(), total, o.common.engine, o.common.seed, o.out);
+
+  fitness::Evaluator evaluator(make_engine(o.common.engine), protocol, evaluator_options(o.common));
+  std::string rows = existing.rows;
+  nlohmann::json state = meta;
+  const double wall = previous_wall;
+  long simulations = previous_simulations;
+  const auto started = std::chrono::steady_clock::now();
+  double session = 0.0;
+  for (std::size_t first = 0; first < todo.size(); first += static_cast<std::size_t>(o.batch)) {
+    const std::size_t last = std::min(todo.size(), first + static_cast<std::size_t>(o.batch));
+    std::vector<fitness::Candidate> candidates;
+    for (std::size_t k = first; k < last; ++k)
+      candidates.push_back({theta.value(todo[k].i), std::pow(10.0, todo[k].log10_rho)});
+    // Round 0 for every point: common random numbers across the grid.
+    const std::vector<fitness::Evaluation> results = evaluator.evaluate(candidates, 0);
+    for (std::size_t k = first; k < last; ++k) {
+      rows += ga::landscape_row(todo[k].i, todo[k].j, todo[k].log10_rho, results[k - first]);
+      simulations += results[k - first].simulations;
+    }
+    session = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    state["wall_s"] = wall + session;
+    state["simulations"] = simulations;
+    // Meta first, then the rows: a crash between them leaves a meta that still matches.
+    sim::write_file_atomic(meta_path, state.dump(2) + "\n");
+    sim::write_file_atomic(o.out, header + rows);
+    std::cerr << fmt::format("  {}/{} points, {:.0f} s\n", total - static_cast<long>(todo.size()) +
+                                                               static_cast<long>(last),
+                             total, session);
+  }
+  std::cout << fmt::format("{} points in {}; {} simulations this session in {:.1f} s\n", total,
+                           o.out, static_cast<long>(todo.size()) * fitness::total_trials(protocol),
+                           session);
+}
+
+}  // namespace
+
+void add_landscape(CLI::App& app) {
+  auto options = std::make_shared<LandscapeOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "landscape", "the fitness on a (theta, log10 rho) grid; CSV, resumable");
+  add_protocol_flags(*cmd, options->common);
+  cmd->add_option("--theta", options->theta, "FROM:TO:POINTS over theta (default 0:1:21)");
+  cmd->add_option("--log-rho", options->log_rho, "FROM:TO:POINTS over log10 rho (default 0:9:37)");
+  cmd->add_option("--out", options->out, "landscape.csv (plus landscape.csv.meta.json); an "
+                  "existing file is resumed")->required();
+  cmd->add_option("--batch", options->batch, "grid points per parallel batch and write (default 37)");
+  cmd->callback([options] { run_landscape(*options); });
+}
+
+}  // namespace swarmtune::cli

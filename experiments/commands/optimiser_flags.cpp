@@ -1,0 +1,43 @@
+#include "experiments/commands/optimiser_flags.h"
+
+#include <algorithm>
+
+#include "experiments/commands/common.h"
+
+namespace swarmtune::cli {
+
+void add_optimiser_flags(CLI::App& command, OptimiserFlags& flags) {
+  command.add_option("--ga-population", flags.ga_population,
+                     "GA population for the ga and ga+NAME optimisers (default 16)");
+  command.add_option("--ga-fraction", flags.ga_fraction,
+                     "ga+NAME: the GA's share of the budget (default 0.5)");
+  command.add_option("--step-theta", flags.step_theta, "NLopt initial step in theta (default 0.2)");
+  command.add_option("--step-log-rho", flags.step_log_rho,
+                     "NLopt initial step in log10 rho (default 2)");
+  command.add_option("--noise", flags.noise,
+                     "NLopt rounds: crn (one round for every call, default) or fresh (new trials "
+                     "each call)");
+  command.add_flag("--no-restart", flags.no_restart,
+                   "do not restart an NLopt algorithm that stops before the budget is spent");
+}
+
+ga::OptimiserOptions optimiser_options(const OptimiserFlags& flags, const fitness::Protocol& protocol) {
+  check_int_flag("--ga-population", flags.ga_population, 2, 1'000'000);
+  check_flag("--ga-fraction", flags.ga_fraction, 0.0, 1.0);
+  check_flag_at_least("--step-theta", flags.step_theta, 0.0);
+  check_flag_at_least("--step-log-rho", flags.step_log_rho, 0.0);
+  ga::OptimiserOptions o;
+  o.ga.population = flags.ga_population;
+  o.ga.reevaluate_top = std::min(o.ga.reevaluate_top, o.ga.population);
+  o.ga.hall_of_fame = std::min(o.ga.hall_of_fame, o.ga.reevaluate_top);
+  o.ga_fraction = flags.ga_fraction;
+  o.step_theta = flags.step_theta;
+  o.step_log_rho = flags.step_log_rho;
+  o.rounds = ga::parse_round_policy(flags.noise, "--noise");
+  o.restart = !flags.no_restart;
+  o.deduplicate = protocol.common_random_numbers;
+  ga::validate(o);
+  return o;
+}
+
+}  // namespace swarmtune::cli

@@ -1,0 +1,26 @@
+#pragma once
+// Flags that refine and compare share: how the optimisers behind ga/optimiser.h are set up.
+
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "fitness/protocol.h"
+#include "ga/optimiser.h"
+
+namespace swarmtune::cli {
+
+struct OptimiserFlags {
+  int ga_population = 16;          // small: a budget of hundreds of evaluations, not 64 000
+  double ga_fraction = 0.5;
+  double step_theta = 0.2;
+  double step_log_rho = 2.0;
+  std::string noise = "crn";
+  bool no_restart = false;
+};
+
+void add_optimiser_flags(CLI::App& command, OptimiserFlags& flags);
+// The options, with deduplication following the protocol's common random numbers; validated.
+ga::OptimiserOptions optimiser_options(const OptimiserFlags& flags, const fitness::Protocol& protocol);
+
+}  // namespace swarmtune::cli

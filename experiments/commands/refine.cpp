@@ -1,0 +1,147 @@
+// swarmtune refine: one optimiser (an NLopt algorithm, "ga" or "ga+NAME") under a budget of
+// simulations, from a GA run's best.json or a given point; the best-so-far re-evaluated on
+// held-out trials.
+
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "experiments/commands/commands.h"
+#include "experiments/commands/common.h"
+#include "experiments/commands/optimiser_flags.h"
+#include "fitness/evaluator.h"
+#include "ga/optimiser.h"
+#include "sim/io.h"
+
+namespace swarmtune::cli {
+namespace {
+
+struct RefineOptions {
+  ProtocolFlags common;
+  OptimiserFlags optimiser;
+  std::string from;
+  std::optional<double> theta, rho;
+  std::string algorithm;
+  long budget = 0;
+  int held_out_trials = 100;
+  std::string out;
+};
+
+std::string log_csv(const ga::OptimiserRun& run) {
+  std::string text = "index,phase,round,theta,log10_rho,rho,fitness,valid,simulations,cumulative\n";
+  for (std::size_t i = 0; i < run.log.size(); ++i) {
+    const ga::LogEntry& e = run.log[i];
+    text += fmt::format("{},{},{},{},{},{},{},{},{},{}\n", i, e.phase, e.round, e.theta,
+                        e.log10_rho, e.rho, e.fitness, e.valid ? 1 : 0, e.simulations, e.cumulative);
+  }
+  return text;
+}
+
+void run_refine(const RefineOptions& o) {
+  const fitness::Protocol protocol = resolve_protocol(o.common);
+  const ga::OptimiserOptions options = optimiser_options(o.optimiser, protocol);
+  const ga::Optimiser optimiser = ga::make_optimiser(o.algorithm, options);
+  check_int_flag("--budget", o.budget, 1, 1'000'000'000'000LL, "simulations");
+  check_int_flag("--held-out-trials", o.held_out_trials, 0, 1'000'000, "per variant; 0 = none");
+
+  fitness::Candidate start;
+  if (!o.from.empty()) {
+    if (o.theta || o.rho) throw std::invalid_argument("give --from or --theta/--rho, not both");
+    const nlohmann::json best = nlohmann::json::parse(sim::read_file(o.from));
+    if (!best.contains("theta") || !best.contains("rho"))
+      throw std::invalid_argument(fmt::format("--from {}: no theta and rho in it", o.from));
+    start = {best.at("theta").get<double>(), best.at("rho").get<double>()};
+  } else if (o.theta && o.rho) {
+    start = {*o.theta, *o.rho};
+  } else {
+    throw std::invalid_argument("give a start point: --from DIR/best.json or --theta T --rho R");
+  }
+  check_flag("--theta", start.theta, 0.0, 1.0, "θ of the start point");
+  check_flag("--rho", start.rho, 1.0, 1e9, "ρ of the start point; log10 ρ in [0, 9]");
+
+  const long cost = fitness::total_trials(protocol);
+  if (o.budget < cost)
+    throw std::invalid_argument(fmt::format(
+        "--budget = {}: less than one evaluation ({} simulations with this protocol)", o.budget, cost));
+  const fitness::EvaluatorOptions eval_options = evaluator_options(o.common);
+  const sim::Engine engine = make_engine(o.common.engine);
+  fitness::Evaluator training(engine, protocol, eval_options);
+
+  ga::OptimiseRequest request;
+  request.budget = o.budget;
+  request.simulations_per_evaluation = cost;
+  request.seed = o.common.seed;
+  request.start = ga::encode(start, ga::RhoEncoding::log10);
+
+  std::cerr << fmt::format("refine: {} from theta = {}, rho = {} with {} simulations ({} per "
+                           "evaluation), noise {}, seed {}\n",
+                           o.algorithm, start.theta, start.rho, o.budget, cost,
+                           ga::to_string(options.rounds), o.common.seed);
+  const auto started = std::chrono::steady_clock::now();
+  const ga::OptimiserRun run = optimiser.run(ga::evaluator_objective(training), request);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  if (!run.best) throw std::runtime_error("no valid evaluation within the budget");
+  const ga::LogEntry& best = run.log[*run.best];
+
+  nlohmann::json out = {{"algorithm", o.algorithm},    {"theta", best.theta},
+                        {"rho", best.rho},             {"log10_rho", best.log10_rho},
+                        {"training_fitness", best.fitness}, {"fitness", best.fitness},
+                        {"evaluations", run.log.size()}, {"simulations", run.simulations},
+                        {"budget", o.budget},          {"seed", o.common.seed},
+                        {"engine", o.common.engine},   {"noise", ga::to_string(options.rounds)},
+                        {"start", {{"theta", start.theta}, {"rho", start.rho}}},
+                        {"stops", run.stops},          {"wall_s", wall}};
+  std::string held_text;
+  if (o.held_out_trials > 0) {
+    fitness::Protocol held = protocol;
+    fitness::override_trials(held, o.held_out_trials);
+    fitness::Evaluator held_out(engine, held, eval_options);
+    const fitness::Evaluation e =
+        held_out.evaluate_one({best.theta, best.rho}, 0, sim::Stream::held_out);
+    out["held_out"] = to_json(e, held);
+    out["fitness"] = e.overall.fitness;   // the answer's fitness is the held-out one
+    held_text = fmt::format("; held-out fitness {:.4f} [{:.4f}, {:.4f}] over {} trials",
+                            e.overall.fitness, e.overall.ci_low, e.overall.ci_high, e.overall.trials);
+  }
+  if (!o.out.empty()) {
+    sim::write_file_atomic(o.out + "/evaluations.csv", log_csv(run));
+    sim::write_file_atomic(o.out + "/best.json", out.dump(2) + "\n");
+    sim::write_file_atomic(o.out + "/protocol.toml", fitness::protocol_to_toml(protocol));
+  }
+  std::cout << fmt::format("best: theta = {:.4f}, rho = {:.5g} (log10 rho = {:.3f}); training "
+                           "fitness {:.4f}{}; {} evaluations, {} simulations in {:.1f} s{}\n",
+                           best.theta, best.rho, best.log10_rho, best.fitness, held_text,
+                           run.log.size(), run.simulations, wall,
+                           o.out.empty() ? "" : "; " + o.out + "/best.json");
+}
+
+}  // namespace
+
+void add_refine(CLI::App& app) {
+  auto options = std::make_shared<RefineOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "refine", "refine (theta, rho) with an NLopt algorithm (or ga, ga+NAME) under a budget of "
+                "simulations");
+  add_protocol_flags(*cmd, options->common);
+  add_optimiser_flags(*cmd, options->optimiser);
+  cmd->add_option("--from", options->from, "start from a GA run's best.json (theta, rho)");
+  cmd->add_option("--theta", options->theta, "start theta in [0, 1]");
+  cmd->add_option("--rho", options->rho, "start rho in [1, 1e9]");
+  std::string names;
+  for (const std::string& n : ga::optimiser_names()) names += (names.empty() ? "" : ", ") + n;
+  cmd->add_option("--algorithm", options->algorithm, "one of: " + names)->required();
+  cmd->add_option("--budget", options->budget, "simulations (not evaluations)")->required();
+  cmd->add_option("--held-out-trials", options->held_out_trials,
+                  "held-out trials per variant to re-evaluate the best (default 100; 0 = none)");
+  cmd->add_option("--out", options->out, "directory: evaluations.csv, best.json, protocol.toml");
+  cmd->callback([options] { run_refine(*options); });
+}
+
+}  // namespace swarmtune::cli

@@ -1,0 +1,69 @@
+#!/usr/bin/python3
+"""Heat map of a `swarmtune landscape` CSV: fitness over (theta, log10 rho), with the paper's
+(theta = 1, rho = 600) and the grid's best marked.
+
+Usage: /usr/bin/python3 experiments/plot_landscape.py landscape.csv [--out landscape.png]
+(Debian's python3 has matplotlib; the one first on PATH may not.)
+"""
+import argparse
+import csv
+import math
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("csv")
+    parser.add_argument("--out", default=None, help="PNG (default: CSV name with .png)")
+    parser.add_argument("--title", default=None)
+    args = parser.parse_args()
+    with open(args.csv) as f:
+        rows = list(csv.DictReader(f))
+    if not rows:
+        raise SystemExit(f"{args.csv}: no rows")
+    ni = max(int(r["i"]) for r in rows) + 1
+    nj = max(int(r["j"]) for r in rows) + 1
+    grid = np.full((nj, ni), np.nan)
+    thetas = np.full(ni, np.nan)
+    genes = np.full(nj, np.nan)
+    for r in rows:
+        i, j = int(r["i"]), int(r["j"])
+        grid[j, i] = float(r["fitness"])
+        thetas[i] = float(r["theta"])
+        genes[j] = float(r["log10_rho"])
+    best = max(rows, key=lambda r: float(r["fitness"]))
+
+    def edges(centres):
+        if len(centres) == 1:
+            return np.array([centres[0] - 0.5, centres[0] + 0.5])
+        mid = (centres[1:] + centres[:-1]) / 2
+        return np.concatenate(([2 * centres[0] - mid[0]], mid, [2 * centres[-1] - mid[-1]]))
+
+    fig, ax = plt.subplots(figsize=(7.5, 6))
+    mesh = ax.pcolormesh(edges(thetas), edges(genes), grid, cmap="viridis", shading="flat",
+                         vmin=0.0)
+    fig.colorbar(mesh, ax=ax, label="fitness  n·(1−s/T)·(d/T)·c")
+    ax.plot([1.0], [math.log10(600.0)], marker="*", markersize=16, color="red",
+            markeredgecolor="white", linestyle="none", label="paper (θ = 1, ρ = 600)")
+    ax.plot([float(best["theta"])], [float(best["log10_rho"])], marker="o", markersize=11,
+            markerfacecolor="none", markeredgecolor="white", markeredgewidth=2, linestyle="none",
+            label=f"grid best: θ = {float(best['theta']):.2f}, log10 ρ = "
+                  f"{float(best['log10_rho']):.2f}, fitness {float(best['fitness']):.3f}")
+    ax.set_xlabel("θ (leave probability when alone)")
+    ax.set_ylabel("log10 ρ (density weight)")
+    sims = rows[0].get("simulations", "?")
+    ax.set_title(args.title or f"fitness landscape, {sims} simulations per point")
+    ax.legend(loc="upper left", fontsize=8, framealpha=0.8)
+    fig.tight_layout()
+    out = args.out or args.csv.rsplit(".", 1)[0] + ".png"
+    fig.savefig(out, dpi=120)
+    print(out)
+
+
+if __name__ == "__main__":
+    main()
