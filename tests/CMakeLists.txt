@@ -44,6 +44,9 @@ swarmtune_test(optimiser_tests
   ga/statistics_test.cpp
 )
 target_link_libraries(optimiser_tests PRIVATE GTest::gmock)
+swarmtune_test(optimiser_cli_tests ga/optimiser_cli_test.cpp)
+add_dependencies(optimiser_cli_tests swarmtune)
+target_link_libraries(optimiser_cli_tests PRIVATE GTest::gmock)
 swarmtune_test(model_tests
   model/model_test.cpp
   model/ode_test.cpp

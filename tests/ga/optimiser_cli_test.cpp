@@ -1,0 +1,139 @@
+// End-to-end tests of `swarmtune refine`, `landscape` and `compare` (SWARMTUNE_BINARY) on the
+// built-in paper protocol with the mean-field ODE engine (--engine model: milliseconds per
+// evaluation), kept tiny: the files they write, the budget, bad flags as one line, the landscape
+// resuming without recomputing, and the same bytes at 1 and 2 threads.
+
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+struct Result {
+  int status = -1;
+  std::string output;   // stdout and stderr together
+};
+
+Result run(const std::string& args) {
+  const std::string command = std::string("'") + SWARMTUNE_BINARY + "' " + args + " 2>&1";
+  Result r;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return r;
+  char buffer[4096];
+  std::size_t n = 0;
+  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) r.output.append(buffer, n);
+  const int raw = pclose(pipe);
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return r;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("swarmtune_optimiser_cli_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+bool have_binary() { return fs::exists(SWARMTUNE_BINARY); }
+
+TEST(RefineCli, RunsWithinTheBudgetAndWritesItsFiles) {
+  if (!have_binary()) GTEST_SKIP() << "swarmtune not built";
+  const fs::path dir = scratch("refine");
+  const Result r = run("refine --engine model --trials 2 --threads 1 --theta 0.5 --rho 1000 "
+                       "--algorithm LN_SBPLX --budget 42 --held-out-trials 2 --out " + dir.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("best: theta = "));
+  const std::string best = slurp(dir / "best.json");
+  EXPECT_THAT(best, HasSubstr("\"simulations\": 40"));   // 10 evaluations of 4 fit in 42
+  EXPECT_THAT(best, HasSubstr("\"held_out\""));
+  EXPECT_THAT(slurp(dir / "evaluations.csv"), HasSubstr("index,phase,round,theta,log10_rho"));
+}
+
+TEST(RefineCli, UnknownAlgorithmListsTheValidOnes) {
+  if (!have_binary()) GTEST_SKIP() << "swarmtune not built";
+  const Result r = run("refine --engine model --theta 0.5 --rho 10 --algorithm LN_FOO --budget 100");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.output, HasSubstr("unknown optimiser \"LN_FOO\""));
+  EXPECT_THAT(r.output, HasSubstr("LN_BOBYQA"));
+  EXPECT_THAT(r.output, HasSubstr("ga+GN_ISRES"));
+}
+
+TEST(RefineCli, StartsFromAGaRunsBestJson) {
+  if (!have_binary()) GTEST_SKIP() << "swarmtune not built";
+  const fs::path dir = scratch("refine_from");
+  std::ofstream(dir / "best.json") << R"({"theta": 0.9, "rho": 600.0, "fitness": 0.3})";
+  const Result r = run("refine --engine model --trials 1 --threads 1 --from " +
+                       (dir / "best.json").string() +
+                       " --algorithm LN_NELDERMEAD --budget 10 --held-out-trials 0 --out " +
+                       (dir / "out").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("from theta = 0.9, rho = 600"));
+  // The first evaluation is the start point.
+  EXPECT_THAT(slurp(dir / "out" / "evaluations.csv"), HasSubstr("\n0,LN_NELDERMEAD,0,0.9,"));
+}
+
+TEST(LandscapeCli, ResumesWithoutRecomputingAndMatchesOneRun) {
+  if (!have_binary()) GTEST_SKIP() << "swarmtune not built";
+  const fs::path dir = scratch("landscape");
+  const std::string common = "landscape --engine model --trials 1 --threads 2 --batch 2 ";
+  // Whole grid at once, then the same grid in two sessions (the first cut to 3 points by
+  // keeping 3 rows of the file, as a kill after a batch would).
+  ASSERT_EQ(run(common + "--theta 0:1:3 --log-rho 0:9:2 --out " + (dir / "a.csv").string()).status, 0);
+  const std::string whole = slurp(dir / "a.csv");
+  fs::copy(dir / "a.csv.meta.json", dir / "b.csv.meta.json");
+  {
+    std::istringstream in(whole);
+    std::string line, kept;
+    for (int k = 0; k < 4 && std::getline(in, line); ++k) kept += line + "\n";
+    std::ofstream(dir / "b.csv") << kept;
+  }
+  const Result resumed = run(common + "--theta 0:1:3 --log-rho 0:9:2 --out " + (dir / "b.csv").string());
+  ASSERT_EQ(resumed.status, 0) << resumed.output;
+  EXPECT_THAT(resumed.output, HasSubstr("3 of 6 points to evaluate"));
+  EXPECT_EQ(slurp(dir / "b.csv"), whole);
+  // A different grid on the same file is refused.
+  const Result other = run(common + "--theta 0:1:4 --log-rho 0:9:2 --out " + (dir / "b.csv").string());
+  EXPECT_EQ(other.status, 2);
+  EXPECT_THAT(other.output, HasSubstr("another protocol, seed, engine or grid"));
+}
+
+TEST(LandscapeCli, BadAxisIsOneLineNamingTheFlag) {
+  if (!have_binary()) GTEST_SKIP() << "swarmtune not built";
+  const Result r = run("landscape --engine model --theta 0:1 --out /tmp/never.csv");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.output, HasSubstr("--theta = \"0:1\""));
+}
+
+TEST(CompareCli, SameBytesOnOneAndTwoThreads) {
+  if (!have_binary()) GTEST_SKIP() << "swarmtune not built";
+  const fs::path dir = scratch("compare");
+  const std::string common = "compare --engine model --trials 1 --optimisers ga,LN_BOBYQA,ga+LN_SBPLX "
+                             "--budget 40 --repeats 3 --held-out-trials 1 --ga-population 4 ";
+  const Result one = run(common + "--threads 1 --out " + (dir / "one").string());
+  ASSERT_EQ(one.status, 0) << one.output;
+  const Result two = run(common + "--threads 2 --out " + (dir / "two").string());
+  ASSERT_EQ(two.status, 0) << two.output;
+  for (const char* file : {"runs.csv", "evaluations.csv", "curve.csv", "table.csv", "tests.csv"})
+    EXPECT_EQ(slurp(dir / "one" / file), slurp(dir / "two" / file)) << file;
+  EXPECT_THAT(slurp(dir / "one" / "tests.csv"), HasSubstr("ga,LN_BOBYQA,"));
+  EXPECT_THAT(one.output, HasSubstr("paired Wilcoxon signed-rank tests, Holm-corrected"));
+}
+
+}  // namespace
