@@ -28,7 +28,9 @@ def num(s):
 
 
 def set_label(r):
-    return f"{r['set']} (θ={num(r['theta']):g}, ρ={num(r['rho']):g})"
+    # Our runs; set "paper" is the paper's θ = 1, ρ = 600, set "ga" the GA's best (--params-from).
+    tag = "GA best, " if r["set"] == "ga" else ""
+    return f"ours ({tag}θ={num(r['theta']):g}, ρ={num(r['rho']):g})"
 
 
 def timecourse(name, d, title):

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -209,6 +210,16 @@ TEST_F(Experiment, Fig1DelegatesToTheModel) {
   ASSERT_EQ(r.status, 0) << r.output;
   const Csv csv = read_csv(dir_ / "f/fig1.csv");
   EXPECT_EQ(csv.rows.size(), 5u);
+}
+
+TEST_F(Experiment, PlotScriptDrawsEveryQuickExperiment) {
+  if (std::system("/usr/bin/python3 -c 'import matplotlib' > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "/usr/bin/python3 has no matplotlib";
+  for (const std::string name : {"fig4ab", "fig5ab", "fig4c", "fig4d", "fig5c", "table1", "fig1"}) {
+    const Result r = quick(name, name, "--plot");
+    ASSERT_EQ(r.status, 0) << name << ": " << r.output;
+    EXPECT_GT(fs::file_size(dir_ / name / (name + ".png")), 1000u) << name;
+  }
 }
 
 TEST(ExperimentFlags, BadNamesAndFlagsAreOneLineNamingThem) {

@@ -329,6 +329,13 @@ void run_fig4c_impl(Context& c) {
       points.push_back(choice_point(c, inset_table, inset, set, r, inset_trials, sweep.alpha,
                                     fmt::format("inset [{}] N = {}, area ratio {:.3f}", set.label, inset.robots, r)));
     const auto [low, high] = thresholds(points);
+    // Also the discriminating ratio nearest 1 on each side, whatever lies further out.
+    double near_low = kNaN, near_high = kNaN;
+    for (const ChoicePoint& p : points) {
+      if (!p.discriminates) continue;
+      if (p.ratio < 1.0) near_low = p.ratio;
+      if (p.ratio > 1.0 && std::isnan(near_high)) near_high = p.ratio;
+    }
     Json r = set_json(set);
     r["inset"] = {{"robots", inset.robots},
                   {"trials_per_ratio", inset_trials},
@@ -336,7 +343,10 @@ void run_fig4c_impl(Context& c) {
                   {"lower_threshold_ratio", json_number(low)},
                   {"upper_threshold_ratio", json_number(high)},
                   {"lower_min_difference", json_number(1.0 - low)},
-                  {"upper_min_difference", json_number(high - 1.0)}};
+                  {"upper_min_difference", json_number(high - 1.0)},
+                  {"threshold_rule", "nearest 1 from which every ratio further out discriminates"},
+                  {"nearest_discriminating_below", json_number(near_low)},
+                  {"nearest_discriminating_above", json_number(near_high)}};
 
     std::vector<double> xs, ys;
     Json per_size = Json::array();
