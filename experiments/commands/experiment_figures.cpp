@@ -223,8 +223,9 @@ void run_timecourse(Context& c, bool adaptation) {
 
 struct ChoiceSweep {
   double alpha = 0.05;
+  // The first 9 columns are a point's identity: a row is reused on restart only if all match.
   std::vector<std::string> columns = {"set", "theta", "rho", "robots", "ratio", "trials", "seed",
-                                      "other_radius", "target", "other", "ties", "share", "p_value", "discriminates"};
+                                      "duration", "target_radius", "other_radius", "target", "other", "ties", "share", "p_value", "discriminates"};
 };
 
 struct ChoicePoint {
@@ -241,7 +242,8 @@ ChoicePoint choice_point(Context& c, PointTable& table, const sim::Scenario& bas
   scenario.resources[static_cast<std::size_t>(other)].radius =
       scenario.resources[static_cast<std::size_t>(target)].radius * std::sqrt(ratio);
   const std::vector<std::string> key = {set.label, cell(set.theta), cell(set.rho), std::to_string(base.robots),
-                                        cell(ratio), std::to_string(trials), std::to_string(c.seed)};
+                                        cell(ratio), std::to_string(trials), std::to_string(c.seed),
+                                        cell(base.duration), cell(base.resources[static_cast<std::size_t>(target)].radius)};
   ChoicePoint p;
   p.ratio = ratio;
   p.trials = trials;
@@ -313,14 +315,14 @@ void run_fig4c_impl(Context& c) {
   for (double r : ratios)
     if (!(r > 0.0)) throw std::invalid_argument(fmt::format("{}: ratio {}: must be > 0", s.file().string(), r));
   const int inset_trials = positive(s, "inset_trials");
-  PointTable inset_table(c.out / "fig4c_inset.csv", sweep.columns, 7);
+  PointTable inset_table(c.out / "fig4c_inset.csv", sweep.columns, 9);
 
   // Main: Table 1's scaling, ratios above 1 scanned upwards.
   const std::vector<int> sizes = s.integers("main_sizes");
   std::vector<double> main_ratios = s.numbers("main_ratios");
   std::sort(main_ratios.begin(), main_ratios.end());
   const int main_trials = positive(s, "main_trials");
-  PointTable main_table(c.out / "fig4c_main.csv", sweep.columns, 7);
+  PointTable main_table(c.out / "fig4c_main.csv", sweep.columns, 9);
   std::string main_csv = "set,theta,rho,robots,target_radius,arena_radius,duration,threshold_ratio,min_difference\n";
 
   for (const ParamSet& set : c.sets) {
