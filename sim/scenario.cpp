@@ -36,6 +36,23 @@ void require_range(const std::string& field, double v, double lo, double hi) {
   if (v < lo || v > hi) fail(field, num(v), fmt::format("must be in [{}, {}]", lo, hi));
 }
 
+// A TOML basic string: quotes, backslashes and control characters escaped.
+std::string toml_string(const std::string& text) {
+  std::string out = "\"";
+  for (const char ch : text) {
+    const auto u = static_cast<unsigned char>(ch);
+    if (ch == '"' || ch == '\\') {
+      out += '\\';
+      out += ch;
+    } else if (u < 0x20 || u == 0x7f) {
+      out += fmt::format("\\u{:04x}", u);
+    } else {
+      out += ch;
+    }
+  }
+  return out + "\"";
+}
+
 // Most robots that random sequential placement fills without stalling: robot discs may cover at
 // most this share of the disc their centres can reach (the 2-D random-packing limit is ≈ 0.547).
 constexpr double kMaxCoverage = 0.35;
@@ -148,6 +165,8 @@ class TableReader {
     node.visit([&os](const auto& v) {
       if constexpr (toml::is_string<decltype(v)>)
         os << '"' << v.get() << '"';
+      else if constexpr (toml::is_boolean<decltype(v)>)
+        os << (v.get() ? "true" : "false");
       else if constexpr (toml::is_value<decltype(v)>)
         os << v.get();
     });
@@ -251,6 +270,16 @@ void validate(const Scenario& s) {
   if (s.sample_period < s.control_step)
     fail("sample_period", num(s.sample_period), fmt::format("must be >= control_step ({})", s.control_step));
   require_non_negative("placement_gap", s.placement_gap);
+  // Every time in the scenario is counted in control steps, so it must be a whole number of them.
+  const auto whole_steps = [&s](const std::string& field, double seconds) {
+    const double steps = seconds / s.control_step;
+    if (std::fabs(steps - std::round(steps)) > 1e-6 * std::max(1.0, steps))
+      fail(field, num(seconds), fmt::format("must be a whole number of control steps ({} s)", s.control_step));
+  };
+  whole_steps("duration", s.duration);
+  whole_steps("sample_period", s.sample_period);
+  if (s.resources.size() > 127)
+    fail("resources", fmt::format("({} resources)", s.resources.size()), "at most 127 resources");
 
   const RobotParams& rb = s.robot;
   require_positive("robot.body_radius", rb.body_radius);
@@ -297,6 +326,7 @@ void validate(const Scenario& s) {
                fmt::format("overlaps resources[{}]: resources must not overlap", j));
       }
     }
+    whole_steps(p + ".appears_at", r.appears_at);
     if (r.target) ++targets;
   }
   if (targets > 1) fail("resources.target", std::to_string(targets) + " targets", "at most one resource may be the target");
@@ -319,6 +349,9 @@ void validate(const Scenario& s) {
     fail("controller.avoid_duration", num(c.avoid_duration),
          fmt::format("must be <= controller.decision_period ({})", c.decision_period));
   require_positive("controller.back_timeout", c.back_timeout);
+  whole_steps("controller.decision_period", c.decision_period);
+  whole_steps("controller.avoid_duration", c.avoid_duration);
+  whole_steps("controller.back_timeout", c.back_timeout);
   require_positive("controller.c_ref", c.c_ref);
 
   const SensorParams& sn = s.sensors;
@@ -333,6 +366,14 @@ void validate(const Scenario& s) {
     if (i > 0 && !(sn.ir_distance[i] > sn.ir_distance[i - 1]))
       fail(fmt::format("sensors.ir_distance[{}]", i), num(sn.ir_distance[i]), "distances must increase strictly");
   }
+  // The controller bounds readings by the response at the nearest possible distance, which
+  // needs a response that never rises with distance and fades to 0 at the last sample.
+  for (std::size_t i = 1; i < sn.ir_reading.size(); ++i)
+    if (sn.ir_reading[i] > sn.ir_reading[i - 1])
+      fail(fmt::format("sensors.ir_reading[{}]", i), num(sn.ir_reading[i]), "readings must not rise with distance");
+  if (sn.ir_reading.back() != 0.0)
+    fail(fmt::format("sensors.ir_reading[{}]", sn.ir_reading.size() - 1), num(sn.ir_reading.back()),
+         "the last reading must be 0 (the response fades out)");
   if (sn.ir_distance.front() != 0.0)
     fail("sensors.ir_distance[0]", num(sn.ir_distance.front()), "must be 0 (contact)");
   require_non_negative("sensors.ir_noise", sn.ir_noise);
@@ -373,7 +414,7 @@ std::string scenario_to_toml(const Scenario& s) {
   // Written by hand rather than through toml++ so the key order matches DESIGN.md's example and
   // every number round-trips ({} prints the shortest representation that reads back exactly).
   std::string out;
-  out += fmt::format("name = \"{}\"\n", s.name);
+  out += fmt::format("name = {}\n", toml_string(s.name));
   out += fmt::format("robots = {}\n", s.robots);
   out += fmt::format("arena_radius = {}        # m\n", s.arena_radius);
   out += fmt::format("duration = {}            # s\n", s.duration);

@@ -57,10 +57,10 @@ struct ProximityReadings {
 };
 
 // Standard normal deviates from a 4096-entry inverse-CDF table with linear interpolation: one
-// raw draw per deviate, no logarithm, and bounded at |z| ≤ kNoiseBound (the table's last
-// midpoint), which lets the controller skip sensing exactly when no obstacle could reach the
-// threshold even with the largest noise.
-inline constexpr double kNoiseBound = 3.5;
+// raw draw per deviate, no logarithm, and bounded: the table's extreme entries are
+// Φ⁻¹(0.5/4096) ≈ ∓3.668, so |z| ≤ kNoiseBound always, which lets the controller skip sensing
+// exactly when no obstacle could reach the threshold even with the largest noise.
+inline constexpr double kNoiseBound = 3.67;
 double bounded_normal(Rng& rng);
 
 struct SensorGeometry {

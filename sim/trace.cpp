@@ -12,7 +12,7 @@ std::string trace_to_csv(const OccupancyTrace& trace) {
   out += '\n';
   const std::size_t columns = trace.columns();
   for (std::size_t row = 0; row < trace.samples(); ++row) {
-    out += fmt::format("{:g}", trace.times[row]);
+    out += fmt::format("{}", trace.times[row]);  // shortest text that reads back exactly
     for (std::size_t c = 0; c < columns; ++c) {
       const double v = trace.counts[row * columns + c];
       if (v == std::floor(v) && std::fabs(v) < 1e15)

@@ -87,10 +87,9 @@ void build_grid(const World& world, Swarm& w) {
 }
 
 // Robots within `world.interaction` of robot i (their current positions), into w.nx / w.ny.
-// Also reports whether any of them is close enough to fire a sensor, and a lower bound on the
-// distance to the nearest other robot anywhere (robots outside the 3×3 block of cells are at
+// Also reports a lower bound on the distance to the nearest other robot anywhere (robots outside the 3×3 block of cells are at
 // least one cell away).
-int gather_neighbours(const World& world, Swarm& w, std::size_t i, bool& can_trigger, double& nearest) {
+int gather_neighbours(const World& world, Swarm& w, std::size_t i, double& nearest) {
   const double xi = w.x[i], yi = w.y[i];
   const double reach2 = world.interaction * world.interaction;
   double nearest2 = std::numeric_limits<double>::infinity();
@@ -140,7 +139,6 @@ int gather_neighbours(const World& world, Swarm& w, std::size_t i, bool& can_tri
     }
     nearest2 = std::min(nearest2, world.cell * world.cell);
   }
-  can_trigger = nearest2 < world.trigger2;
   nearest = std::sqrt(nearest2);
   return count;
 }
@@ -163,9 +161,11 @@ double sweep(const World& world, const Swarm& w, int count, double px, double py
     const double root = (-b - std::sqrt(disc)) / (2.0 * a);
     if (root < t) t = std::max(0.0, root);
   }
+  // The wall: constrain whenever the end point would be outside (a + b + c is |p + d|² − reach²),
+  // which covers a chord that starts at the wall almost tangentially and leaves again.
   const double b = 2.0 * (px * dx + py * dy);
   const double c = px * px + py * py - world.arena_reach2;
-  if (b > 0.0 || c > 0.0) {
+  if (c > 0.0 || a + b + c > 0.0) {
     const double disc = std::max(0.0, b * b - 4.0 * a * c);
     const double root = (-b + std::sqrt(disc)) / (2.0 * a);
     if (root < t) t = std::max(0.0, root);
@@ -217,10 +217,9 @@ World::World(const Scenario& sc, std::vector<PlacedResource> placed)
   grid_origin = -sc.arena_radius;
   // Below ~48 robots a scan over all of them costs less than maintaining the cells.
   use_grid = sc.robots > 48 && grid_n > 3;
-  const double trig = trigger_distance(sc.sensors);
-  trigger2 = (2.0 * r + trig) * (2.0 * r + trig);
-  const double inner = std::max(0.0, sc.arena_radius - r - trig);
-  wall_trigger2 = inner * inner;
+  noise_gain = 1.0 + kNoiseBound * sc.sensors.ir_noise;
+  const double watch = std::max(0.0, sc.arena_radius - r - ir.range());
+  wall_watch2 = watch * watch;
   for (const PlacedResource& p : resources) appear_step.push_back(to_steps(p.appears_at, dt));
 }
 
@@ -412,6 +411,7 @@ void step(const World& world, Swarm& w, Rng& rng) {
   const double dt = world.dt;
   const double ground = sc.sensors.ground_offset;
   const double threshold = sc.sensors.ir_threshold;
+  const double r = sc.robot.body_radius;
   const std::size_t n = w.x.size();
   const long now = w.step;
   ProximityReadings prox;
@@ -438,11 +438,15 @@ void step(const World& world, Swarm& w, Rng& rng) {
         if (w.leaving[i] < 0 && g >= 0) enter_stay(world, w, i, g);
         break;
       case State::stay:
+        // The 30 s window runs on the clock while the robot is at its resource, Stay and
+        // BackToResource alike; a decision that falls due during BackToResource is taken on
+        // the first step back in Stay.
+        --w.decision_left[i];
         if (g != w.home[i]) {
           w.state[i] = State::back_to_resource;
           w.back_left[i] = world.back_steps;
           start_u_turn(world, w, i, rng);
-        } else if (--w.decision_left[i] <= 0) {
+        } else if (w.decision_left[i] <= 0) {
           const double density = density_estimate(ctl, world.e_max, w.events[i]);
           const double q = leave_probability(ctl.theta, ctl.rho, density);
           ++w.decisions;
@@ -461,6 +465,7 @@ void step(const World& world, Swarm& w, Rng& rng) {
         }
         break;
       case State::back_to_resource:
+        --w.decision_left[i];
         if (g == w.home[i]) {
           w.state[i] = State::stay;
           start_run(world, w, i, rng);
@@ -477,20 +482,31 @@ void step(const World& world, Swarm& w, Rng& rng) {
     const bool quiet = w.quiet[i] > 0;  // counts time, whatever the robot is doing
     if (quiet) --w.quiet[i];
     if (w.motion[i] == Motion::forward) {
-      bool robot_close = false;
+
       // Two robots close in by at most 2·max_move per step, so a robot whose nearest neighbour
       // was d away cannot meet anyone within `interaction` for (d − interaction)/(2·max_move)
       // steps: skip the search until then (exact, not an approximation).
       if (!quiet) {
         double nearest = 0.0;
-        count = gather_neighbours(world, w, i, robot_close, nearest);
+        count = gather_neighbours(world, w, i, nearest);
         const double q = std::min((nearest - world.interaction) * world.inv_close_in, 1e6);
         w.quiet[i] = q > 0.0 ? static_cast<std::int32_t>(q) : 0;  // truncation = floor for q ≥ 0
       }
-      const bool wall_close = w.x[i] * w.x[i] + w.y[i] * w.y[i] > world.wall_trigger2;
       bool avoid = false;
-      // Sensing is skipped only where no reading could pass the threshold, noise included.
-      if (robot_close || wall_close) {
+      // Sensing is skipped only where no front reading could pass the threshold, noise
+      // included: a robot at centre distance d adds at most response(d − 2r) to any sensor
+      // (the sensor sits on the body edge, the aperture factor is ≤ 1, the response falls with
+      // distance), the wall at most response(R − |p| − r), and noise multiplies the robots' sum
+      // and the wall's reading by at most noise_gain.
+      double bound = 0.0;
+      for (int k = 0; k < count; ++k) {
+        const double dx = w.nx[static_cast<std::size_t>(k)] - w.x[i];
+        const double dy = w.ny[static_cast<std::size_t>(k)] - w.y[i];
+        bound += world.ir(std::sqrt(dx * dx + dy * dy) - 2.0 * r);
+      }
+      const double radius2 = w.x[i] * w.x[i] + w.y[i] * w.y[i];
+      if (radius2 > world.wall_watch2) bound += world.ir(sc.arena_radius - std::sqrt(radius2) - r);
+      if (bound * world.noise_gain > threshold) {
         read_proximity(world.geometry, world.ir, w.x[i], w.y[i], w.c[i], w.s[i], w.nx.data(), w.ny.data(), count,
                        &rng, prox, kFrontSensors);
         int best = kFrontLeft0;
@@ -591,7 +607,7 @@ OccupancyTrace simulate(const Scenario& scenario, std::uint64_t seed, const RunO
 std::string poses_to_csv(const std::vector<PoseSample>& poses) {
   std::string out = "t,robot,x,y,heading,state\n";
   for (const PoseSample& p : poses)
-    out += fmt::format("{:g},{},{:.5f},{:.5f},{:.4f},{}\n", p.t, p.robot, p.x, p.y, p.heading, to_string(p.state));
+    out += fmt::format("{},{},{:.5f},{:.5f},{:.4f},{}\n", p.t, p.robot, p.x, p.y, p.heading, to_string(p.state));
   return out;
 }
 

@@ -49,8 +49,8 @@ struct World {
   double inv_ground_step = 0.0;  // 1 / the most the ground point moves in one step
   double inv_close_in = 0.0;   // 1 / (2·max_move): steps per metre two robots can close in
   double interaction = 0.0;    // m, centre distance below which another robot can matter
-  double trigger2 = 0.0;       // squared centre distance below which a robot can fire a sensor
-  double wall_trigger2 = 0.0;  // squared centre radius beyond which the wall can fire a sensor
+  double noise_gain = 1.0;     // the most sensor noise can multiply a reading by
+  double wall_watch2 = 0.0;    // squared centre radius beyond which the wall can be sensed
   bool use_grid = true;        // cell lists pay off only for larger swarms
   std::vector<long> appear_step;  // per resource, first step at which it exists
 

@@ -158,7 +158,9 @@ TEST(Controller, BackToResourceReturnsToStayWhenItSeesTheResourceAgain) {
   // Back on the resource it resumes its random walk (a straight run, or a turn if that run was
   // drawn one step long).
   EXPECT_TRUE(w.motion[0] == Motion::forward || w.motion[0] == Motion::turn) << int(w.motion[0]);
-  EXPECT_EQ(w.decision_left[0], 123) << "a short excursion does not restart the decision window";
+  // The window runs on the clock at the resource: two steps (one in Stay, one in
+  // BackToResource) took it from 123 to 121, and the excursion did not restart it.
+  EXPECT_EQ(w.decision_left[0], 121) << "a short excursion neither restarts nor pauses the decision window";
 }
 
 TEST(Controller, BackToResourceGivesUpAfterTheTimeout) {
@@ -283,27 +285,29 @@ TEST(Controller, ALeavingRobotStopsAtAnotherResource) {
 TEST(Controller, ARobotAloneLeavesAtItsFirstDecisionWithThetaOne) {
   // Random walk on the resource with θ = 1: D = 0 (nobody to meet), so Q = 1 and it leaves at
   // the first decision. decision_left starts at decision_steps = 300 and counts down once per
-  // step that begins in Stay with the ground sensor on the resource; the 300th such step takes
-  // it to 0 and decides, so the decision falls at exactly 30 s of Stay (no off-by-one).
-  // Excursions pause the window: the step on which Stay sees the edge (and turns into
-  // BackToResource) does not count down, nor do the steps spent in BackToResource. So
-  //   (steps begun in Stay) − (Stay → BackToResource transitions) == 300.
+  // step the robot begins at its resource (Stay or BackToResource): the window runs on the
+  // clock. The decision is taken on the 300th such step if the robot is then in Stay on the
+  // resource, else on the first later step that is — a decision never falls during an
+  // excursion. So the robot leaves on the first step n ≥ 300 that begins in Stay and does not
+  // turn into BackToResource.
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
     Scenario sc = lone_world().scenario;
     sc.resources[0].radius = 0.45;
     Rng prng(seed), rng(seed + 100);
     const World world = make_world(sc, prng);
     Swarm w = make_swarm_on_resource(world, 0, 1, prng, rng);
-    int stay_steps = 0, excursions = 0, total = 0;
-    while (w.state[0] != State::explore && total < 5000) {
+    int at_resource = 0, expected = 0, excursions = 0;
+    while (w.state[0] != State::explore && at_resource < 5000) {
       const bool in_stay = w.state[0] == State::stay;
-      stay_steps += in_stay ? 1 : 0;
+      ++at_resource;
       step(world, w, rng);
-      excursions += in_stay && w.state[0] == State::back_to_resource ? 1 : 0;
-      ++total;
+      const bool turned_back = in_stay && w.state[0] == State::back_to_resource;
+      excursions += turned_back ? 1 : 0;
+      if (expected == 0 && at_resource >= world.decision_steps && in_stay && !turned_back) expected = at_resource;
     }
     ASSERT_EQ(w.state[0], State::explore) << "seed " << seed;
-    EXPECT_EQ(stay_steps - excursions, world.decision_steps) << "seed " << seed << ", " << excursions << " excursions";
+    EXPECT_EQ(at_resource, expected) << "seed " << seed << ", " << excursions << " excursions";
+    EXPECT_GE(at_resource, world.decision_steps);
     EXPECT_EQ(w.decisions, 1) << "seed " << seed;
     EXPECT_EQ(w.leaves, 1) << "seed " << seed;
     EXPECT_EQ(w.robot_events, 0) << "alone: no collisions with robots";
@@ -459,9 +463,6 @@ TEST(Avoidance, SensingIsNeverSkippedWhenTheReadingsWouldTrigger) {
   ASSERT_GT(prox.total(7), c.world.scenario.sensors.ir_threshold) << "the full sensor model says: avoid";
   const double single = 2.0 * c.world.scenario.robot.body_radius + trigger_distance(c.world.scenario.sensors);
   ASSERT_GT(cc, single) << "each robot alone is beyond the single-obstacle trigger distance";
-  GTEST_SKIP() << "BUG: sim/world.cpp step() skips read_proximity when gather_neighbours' nearest robot is "
-                  "beyond World::trigger2 = (2r + trigger_distance)² (a single-obstacle bound), but readings sum over all robots in a "
-                  "cone (and robots + wall): robot 0 here reads " << prox.total(7) << " > 300 yet keeps going";
   step(c.world, c.w, c.rng);
   EXPECT_EQ(c.w.motion[0], Motion::avoid);
 }

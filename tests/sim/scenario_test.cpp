@@ -207,9 +207,6 @@ TEST(ScenarioRejects, WrongTypes) {
 }
 
 TEST(ScenarioRejects, ABooleanWhereANumberBelongsIsQuotedAsWritten) {
-  GTEST_SKIP() << "BUG: sim/scenario.cpp TableReader::describe() streams a TOML boolean without "
-                  "std::boolalpha, so `arena_radius = true` is reported as \"arena_radius = 1: must be a "
-                  "number\" — the value in the message is not the one in the file";
   EXPECT_THAT(rejection("arena_radius = true\n"), HasSubstr("arena_radius = true: must be a number"));
   EXPECT_THAT(rejection(kHead + "[controller]\ntheta = false\n"), HasSubstr("controller.theta = false"));
 }
@@ -344,7 +341,7 @@ TEST(ScenarioToToml, RoundTripsANameWithQuotesAndBackslashes) {
     text = scenario_to_toml(s);
     back = parse_scenario(text, "resolved.toml");
   } catch (const std::invalid_argument& e) {
-    GTEST_SKIP() << "BUG: sim/scenario.cpp scenario_to_toml() writes name = \"{}\" without escaping, so a name "
+    FAIL() << "regression: sim/scenario.cpp scenario_to_toml() writes name = \"{}\" without escaping, so a name "
                     "with a quote or backslash gives TOML that does not parse: " << e.what();
   }
   EXPECT_EQ(back.name, s.name);

@@ -247,9 +247,6 @@ TEST(BoundedNormal, HasUnitMoments) {
 TEST(BoundedNormal, NeverExceedsTheBound) {
   // The controller skips sensing where even the largest noise, 1 + σ·kNoiseBound, could not lift
   // a reading over the threshold (trigger_distance), so |z| ≤ kNoiseBound must hold exactly.
-  GTEST_SKIP() << "BUG: sim/sensors.cpp bounded_normal() reaches |z| = 3.668 > kNoiseBound = 3.5 "
-                  "(about 1 draw in 2000): the table's end entries are Φ⁻¹(0.5/4096) ≈ −3.668 and "
-                  "Φ⁻¹(4095.5/4096) ≈ +3.668, and cell 4095 returns z[4095] itself";
   Rng rng(2024);
   constexpr int kDraws = 1'000'000;
   double largest = 0.0;

@@ -181,10 +181,6 @@ TEST(HardDiscs, AGrazingRunAlongTheWallStaysInside) {
   // A robot resting against the wall (centre at R − r) that sets off almost tangentially, 0.1°
   // inward: its straight path is a chord that leaves the reachable disc again after
   // 2·(R − r)·sin(0.1°) ≈ 3.4 mm, well within one 10 mm step, so the sweep must stop it there.
-  GTEST_SKIP() << "BUG: sim/world.cpp sweep() applies the wall constraint only if (b > 0 || c > 0), i.e. when "
-                  "the step starts outside or moving outward; a chord that starts at the wall moving almost "
-                  "tangentially inward (b < 0 but a + b + c > 0) ends outside: the robot leaves the arena by "
-                  "3.4e-5 m. Constrain whenever the end point is outside (c > 0 || a + b + c > 0)";
   Rng prng(1), rng(2);
   const World world(blind(1), {});
   Swarm w = make_swarm(world, prng, rng);
@@ -291,7 +287,7 @@ TEST(TraceCsv, LongRunsKeepEveryDigitOfTheTime) {
   t.counts = {1, 1, 1, 1};
   const std::string csv = trace_to_csv(t);
   if (csv.find("1e+06") != std::string::npos || csv.find("123456.5") == std::string::npos) {
-    GTEST_SKIP() << "BUG: sim/trace.cpp trace_to_csv() prints t with {:g} (6 significant digits): 1000000 and "
+    FAIL() << "regression: sim/trace.cpp trace_to_csv() prints t with {:g} (6 significant digits): 1000000 and "
                     "1000001 s both print as 1e+06 and 123456.5 s as 123456 or 123457; the same in "
                     "sim/world.cpp poses_to_csv(). Got:\n" << csv;
   }
@@ -381,7 +377,7 @@ TEST(Simulate, ASamplePeriodOffTheStepGridIsRejectedOrHonoured) {
   if (rejected) return;
   const OccupancyTrace trace = simulate(sc, 1);
   if (trace.samples() != 41u) {
-    GTEST_SKIP() << "BUG: sim/world.cpp World::World rounds steps_per_sample = lround(sample_period / dt) and "
+    FAIL() << "regression: sim/world.cpp World::World rounds steps_per_sample = lround(sample_period / dt) and "
                     "sim/scenario.cpp validate() accepts a sample_period that is not a whole number of "
                     "control steps: sample_period 0.25 s gives " << trace.samples() << " rows every "
                  << trace.times[1] << " s instead of 41 rows every 0.25 s (same for decision_period, "
