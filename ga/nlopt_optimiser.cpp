@@ -135,9 +135,10 @@ void nlopt_phase(std::string_view algorithm, const OptimiserOptions& options, Le
     state.round_base = round_base;
     state.calls = &calls;
     opt.set_max_objective(callback, &state);
-    // 0 disables each criterion (NLopt's convention): only the budget stops a run.
+    // 0 disables a criterion (NLopt's convention): no f-tolerance, so noise in the fitness
+    // cannot make a run look converged; only the x-resolution (OptimiserOptions) and the budget.
     opt.set_xtol_rel(0.0);
-    opt.set_xtol_abs(0.0);
+    opt.set_xtol_abs({options.xtol_theta, options.xtol_log_rho});
     opt.set_ftol_rel(0.0);
     opt.set_ftol_abs(0.0);
     if (entry->local) opt.set_initial_step({options.step_theta, options.step_log_rho});

@@ -104,6 +104,12 @@ void validate(const OptimiserOptions& o) {
   };
   positive("step_theta", o.step_theta);
   positive("step_log_rho", o.step_log_rho);
+  const auto non_negative = [](std::string_view field, double v) {
+    if (!std::isfinite(v) || v < 0.0)
+      throw std::invalid_argument(fmt::format("{} = {}: must be a finite number >= 0", field, v));
+  };
+  non_negative("xtol_theta", o.xtol_theta);
+  non_negative("xtol_log_rho", o.xtol_log_rho);
   if (!std::isfinite(o.ga_fraction) || o.ga_fraction <= 0.0 || o.ga_fraction >= 1.0)
     throw std::invalid_argument(
         fmt::format("ga_fraction = {}: must be in (0, 1)", o.ga_fraction));

@@ -48,6 +48,13 @@ struct OptimiserOptions {
   double step_theta = 0.2;
   double step_log_rho = 2.0;
   RoundPolicy rounds = RoundPolicy::fixed;
+  // NLopt: the x-resolution (absolute, gene units) below which a local algorithm stops — and,
+  // with `restart`, starts again elsewhere. Noise cannot trip it (it is about steps, not
+  // values); without it a trust-region or simplex method on the piecewise-constant surface of
+  // a finite trial set shrinks onto one plateau and spends the rest of the budget there (seen:
+  // BOBYQA evaluating one point to 1e-9 for 24 of its 40 evaluations). f-tolerances stay 0.
+  double xtol_theta = 1e-3;
+  double xtol_log_rho = 1e-2;
   // NLopt: when an algorithm stops before the budget is spent (converged, roundoff, its own
   // limit), restart it from a uniform random point drawn from the seed, until the budget is
   // spent. Without restarts the rest of the budget is left unused.

@@ -14,6 +14,11 @@ void add_optimiser_flags(CLI::App& command, OptimiserFlags& flags) {
   command.add_option("--step-theta", flags.step_theta, "NLopt initial step in theta (default 0.2)");
   command.add_option("--step-log-rho", flags.step_log_rho,
                      "NLopt initial step in log10 rho (default 2)");
+  command.add_option("--xtol-theta", flags.xtol_theta,
+                     "NLopt x-resolution in theta; a local run stops (and restarts) below it "
+                     "(default 1e-3)");
+  command.add_option("--xtol-log-rho", flags.xtol_log_rho,
+                     "NLopt x-resolution in log10 rho (default 1e-2)");
   command.add_option("--noise", flags.noise,
                      "NLopt rounds: crn (one round for every call, default) or fresh (new trials "
                      "each call)");
@@ -33,6 +38,8 @@ ga::OptimiserOptions optimiser_options(const OptimiserFlags& flags, const fitnes
   o.ga_fraction = flags.ga_fraction;
   o.step_theta = flags.step_theta;
   o.step_log_rho = flags.step_log_rho;
+  o.xtol_theta = flags.xtol_theta;
+  o.xtol_log_rho = flags.xtol_log_rho;
   o.rounds = ga::parse_round_policy(flags.noise, "--noise");
   o.restart = !flags.no_restart;
   o.deduplicate = protocol.common_random_numbers;

@@ -15,6 +15,8 @@ struct OptimiserFlags {
   double ga_fraction = 0.5;
   double step_theta = 0.2;
   double step_log_rho = 2.0;
+  double xtol_theta = 1e-3;
+  double xtol_log_rho = 1e-2;
   std::string noise = "crn";
   bool no_restart = false;
 };

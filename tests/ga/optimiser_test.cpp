@@ -54,7 +54,9 @@ OptimiserOptions small_ga() {
 TEST(Optimiser, EveryLocalAlgorithmConvergesOnAQuadratic) {
   for (const std::string& name : nlopt_algorithm_names()) {
     if (!is_local_algorithm(name)) continue;
-    const Optimiser opt = make_optimiser(name);
+    OptimiserOptions fine;   // a smooth function: resolve finer than the noisy default
+    fine.xtol_theta = fine.xtol_log_rho = 1e-7;
+    const Optimiser opt = make_optimiser(name, fine);
     OptimiseRequest request;
     request.budget = 400;
     request.start = Genotype{0.2, 7.0};
@@ -64,6 +66,28 @@ TEST(Optimiser, EveryLocalAlgorithmConvergesOnAQuadratic) {
     EXPECT_NEAR(best.theta, kThetaStar, 1e-3) << name;
     EXPECT_NEAR(best.log10_rho, kGeneStar, 1e-2) << name;
     EXPECT_NEAR(best.fitness, 1.0, 1e-6) << name;
+  }
+}
+
+TEST(Optimiser, LocalAlgorithmRestartsOnceItsXResolutionIsReached) {
+  // On a flat function every local method collapses onto its start's plateau; with the default
+  // x-resolution it stops there and restarts elsewhere instead of evaluating one point for ever.
+  const Objective flat = [](std::span<const fitness::Candidate> candidates, std::uint64_t) {
+    std::vector<fitness::Evaluation> out(candidates.size());
+    for (std::size_t i = 0; i < candidates.size(); ++i) {
+      out[i].candidate = candidates[i];
+      out[i].overall.fitness = candidates[i].theta > 0.3 ? 0.5 : 0.2;
+      out[i].simulations = 1;
+    }
+    return out;
+  };
+  OptimiseRequest request;
+  request.budget = 300;
+  for (const std::string& name : nlopt_algorithm_names()) {
+    if (!is_local_algorithm(name)) continue;
+    const OptimiserRun run = make_optimiser(name).run(flat, request);
+    EXPECT_GE(run.stops.size(), 3u) << name << ": expected restarts";
+    EXPECT_EQ(run.simulations, 300) << name;
   }
 }
 
