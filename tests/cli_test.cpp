@@ -220,4 +220,36 @@ TEST_F(Cli, CalibrateRejectsZeroWindows) {
   expect_one_line_error(r, "--windows", "0");
 }
 
+// evaluate --json: one JSON object with the keys, and the same bytes for the same seed at
+// 1 and 2 threads once the wall-clock and thread-count fields are left out.
+std::string without_run_fields(std::string json) {
+  for (const char* key : {"\"threads\":", "\"wall_s\":"}) {
+    const auto at = json.find(key);
+    if (at == std::string::npos) continue;
+    const auto end = json.find_first_of(",}", at);
+    json.erase(at, end - at + (json[end] == ',' ? 1 : 0));
+  }
+  return json;
+}
+
+TEST_F(Cli, EvaluateJsonHasTheFitnessTermsAndCountsSimulations) {
+  const Result r = run("evaluate --theta 1 --rho 600 --trials 2 --seed 5 --threads 1 --json");
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* key : {"\"fitness\":", "\"n\":", "\"s\":", "\"d\":", "\"c\":", "\"ci\":", "\"variants\":"})
+    EXPECT_THAT(r.output, HasSubstr(key));
+  EXPECT_THAT(r.output, HasSubstr("\"simulations\":4")) << "2 trials × 2 variants";
+  const Result again = run("evaluate --theta 1 --rho 600 --trials 2 --seed 5 --threads 2 --json");
+  ASSERT_EQ(again.status, 0) << again.output;
+  EXPECT_EQ(without_run_fields(r.output), without_run_fields(again.output));
+  const Result other = run("evaluate --theta 1 --rho 600 --trials 2 --seed 6 --threads 1 --json");
+  EXPECT_NE(without_run_fields(r.output), without_run_fields(other.output)) << "the seed matters";
+}
+
+TEST_F(Cli, EvaluateRejectsBadGenotypesInOneLine) {
+  expect_one_line_error(run("evaluate --theta 1.5 --rho 600"), "--theta", "1.5");
+  expect_one_line_error(run("evaluate --theta 1 --rho -3"), "--rho", "-3");
+  expect_one_line_error(run("evaluate --theta 1 --rho inf"), "--rho", "inf");
+  expect_one_line_error(run("evaluate --theta 1 --rho 600 --trials 0"), "--trials", "0");
+}
+
 }  // namespace
