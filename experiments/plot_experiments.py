@@ -117,8 +117,9 @@ def timed(name, d):
             n, m, lo, hi, cap = int(r["robots"]), num(r["median_s"]), num(r["ci_low_s"]), num(r["ci_high_s"]), num(r["cap_s"])
             if math.isfinite(m):
                 top = hi if math.isfinite(hi) else cap
-                ax.errorbar([n], [m], yerr=[[m - lo], [top - m]], fmt="o", color=colour, capsize=3,
-                            uplims=not math.isfinite(hi))
+                ax.errorbar([n], [m], yerr=[[m - lo], [top - m]], fmt="o", color=colour, capsize=3)
+                if not math.isfinite(hi):  # the CI's upper rank is censored: open above the cap
+                    ax.plot([n], [cap], "^", color=colour, mfc="white", ms=6)
             else:
                 ax.plot([n], [cap], "^", color=colour, mfc="white", ms=8)
         key = "fit_log_median_vs_robots" if adapt else "fit_median_vs_robots"
