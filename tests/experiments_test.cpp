@@ -2,10 +2,7 @@
 // the CSV and summary.json it promises, with sane contents (shares in [0, 1], columns present,
 // the same bytes at 1 and 2 threads, a rerun reuses the finished points). Plus the bad flags.
 
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <cstdio>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -18,35 +15,15 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/support/cli.h"
+
 namespace {
 
 using ::testing::HasSubstr;
 namespace fs = std::filesystem;
-
-struct Result {
-  int status = -1;
-  std::string output;
-};
-
-Result run(const std::string& args) {
-  const std::string command = std::string("'") + SWARMTUNE_BINARY + "' " + args + " 2>&1";
-  Result r;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return r;
-  char buffer[4096];
-  std::size_t n = 0;
-  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) r.output.append(buffer, n);
-  const int raw = pclose(pipe);
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  return r;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
+using swarmtune::test::Result;
+using swarmtune::test::run;
+using swarmtune::test::slurp;
 
 // A CSV as a header and rows of named fields.
 struct Csv {
@@ -81,19 +58,12 @@ double num(const std::string& s) { return s == "inf" ? INFINITY : s == "nan" ? N
 
 nlohmann::json summary(const fs::path& dir) { return nlohmann::json::parse(slurp(dir / "summary.json")); }
 
-class Experiment : public ::testing::Test {
+class Experiment : public swarmtune::test::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / (std::string("swarmtune_exp_") + info->name() + "_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+  Experiment() : TempDirTest("swarmtune_exp_") {}
   Result quick(const std::string& name, const std::string& sub, const std::string& extra = "") {
     return run("experiment " + name + " --quick --threads 2 --out '" + (dir_ / sub).string() + "' " + extra);
   }
-  fs::path dir_;
 };
 
 TEST_F(Experiment, Fig4abWritesMedianAndCiPerSeriesOverTime) {

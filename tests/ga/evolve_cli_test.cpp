@@ -7,44 +7,23 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
-#include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <thread>
 
 #include <gtest/gtest.h>
 
+#include "tests/support/cli.h"
+
 namespace {
 
 namespace fs = std::filesystem;
-
-struct Result {
-  int status = -1;       // exit code, -1 if killed by a signal
-  std::string output;    // stdout and stderr together
-};
-
-Result run(const std::string& args) {
-  const std::string command = std::string("'") + SWARMTUNE_BINARY + "' " + args + " 2>&1";
-  Result r;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return r;
-  char buffer[4096];
-  std::size_t n = 0;
-  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) r.output.append(buffer, n);
-  const int raw = pclose(pipe);
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  return r;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
+using swarmtune::test::Result;
+using swarmtune::test::run;
+using swarmtune::test::slurp;
 
 std::string without_wall(const std::string& csv) {
   std::istringstream in(csv);
@@ -58,17 +37,9 @@ long count_lines(const fs::path& p) {
   return static_cast<long>(std::count(text.begin(), text.end(), '\n'));
 }
 
-class EvolveCli : public ::testing::Test {
+class EvolveCli : public swarmtune::test::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           (std::string("swarmtune_evolve_") + info->name() + "_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
+  EvolveCli() : TempDirTest("swarmtune_evolve_") {}
 };
 
 const std::string kTiny = "--population 4 --trials 1 --held-out-trials 1 --threads 2 ";

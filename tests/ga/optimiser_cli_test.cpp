@@ -3,9 +3,6 @@
 // evaluation), kept tiny: the files they write, the budget, bad flags as one line, the landscape
 // resuming without recomputing, and the same bytes at 1 and 2 threads.
 
-#include <sys/wait.h>
-
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -14,35 +11,16 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "tests/support/cli.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
-
-struct Result {
-  int status = -1;
-  std::string output;   // stdout and stderr together
-};
-
-Result run(const std::string& args) {
-  const std::string command = std::string("'") + SWARMTUNE_BINARY + "' " + args + " 2>&1";
-  Result r;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return r;
-  char buffer[4096];
-  std::size_t n = 0;
-  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) r.output.append(buffer, n);
-  const int raw = pclose(pipe);
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  return r;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
+using swarmtune::test::have_binary;
+using swarmtune::test::Result;
+using swarmtune::test::run;
+using swarmtune::test::slurp;
 
 fs::path scratch(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("swarmtune_optimiser_cli_" + name);
@@ -50,8 +28,6 @@ fs::path scratch(const std::string& name) {
   fs::create_directories(dir);
   return dir;
 }
-
-bool have_binary() { return fs::exists(SWARMTUNE_BINARY); }
 
 TEST(RefineCli, RunsWithinTheBudgetAndWritesItsFiles) {
   if (!have_binary()) GTEST_SKIP() << "swarmtune not built";

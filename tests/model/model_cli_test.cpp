@@ -2,62 +2,33 @@
 // binary has not been built yet (model_tests does not depend on it, so the library tests build
 // on their own); a full build always has it.
 
-#include <sys/wait.h>
-
 #include <algorithm>
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
 
 #include <gtest/gtest.h>
 
+#include "tests/support/cli.h"
+
 namespace {
 
-struct Result {
-  int status = -1;
-  std::string output;  // stdout and stderr together
-};
+using swarmtune::test::have_binary;
+using swarmtune::test::Result;
+using swarmtune::test::run;
+using swarmtune::test::slurp;
 
-Result swarmtune(const std::string& args) {
-  const std::string command = std::string("'") + SWARMTUNE_BINARY + "' " + args + " 2>&1";
-  Result r;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return r;
-  char buffer[4096];
-  for (std::size_t n; (n = fread(buffer, 1, sizeof buffer, pipe)) > 0;) r.output.append(buffer, n);
-  const int raw = pclose(pipe);
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  return r;
-}
-
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
-
-class ModelCli : public ::testing::Test {
+class ModelCli : public swarmtune::test::TempDirTest {
  protected:
+  ModelCli() : TempDirTest("swarmtune_model_cli_") {}
   void SetUp() override {
-    if (!std::filesystem::exists(SWARMTUNE_BINARY)) GTEST_SKIP() << "swarmtune not built";
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = std::filesystem::temp_directory_path() / (std::string("swarmtune_model_cli_") + info->name());
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
+    if (!have_binary()) GTEST_SKIP() << "swarmtune not built";
+    TempDirTest::SetUp();
   }
-  void TearDown() override {
-    if (!dir_.empty()) std::filesystem::remove_all(dir_);
-  }
-  std::filesystem::path dir_;
 };
 
 TEST_F(ModelCli, OdeWritesTheTraceColumns) {
   const auto out = dir_ / "trace.csv";
-  const Result r = swarmtune("model ode --robots 10 --radii 0.25,0.4 --duration 100 --sample-period 50 --out '" +
-                             out.string() + "'");
+  const Result r = run("model ode --robots 10 --radii 0.25,0.4 --duration 100 --sample-period 50 --out '" +
+                       out.string() + "'");
   ASSERT_EQ(r.status, 0) << r.output;
   const std::string csv = slurp(out);
   EXPECT_EQ(csv.substr(0, csv.find('\n')), "t,outside,r0,r1");
@@ -67,7 +38,7 @@ TEST_F(ModelCli, OdeWritesTheTraceColumns) {
 
 TEST_F(ModelCli, SsaWithTheSameSeedWritesTheSameBytes) {
   const std::string args = "model ssa --robots 10 --radii 0.25,0.3 --duration 36000 --sample-period 60 --seed 5";
-  const Result a = swarmtune(args), b = swarmtune(args), c = swarmtune(
+  const Result a = run(args), b = run(args), c = run(
       "model ssa --robots 10 --radii 0.25,0.3 --duration 36000 --sample-period 60 --seed 6");
   ASSERT_EQ(a.status, 0) << a.output;
   EXPECT_EQ(a.output, b.output);
@@ -75,7 +46,7 @@ TEST_F(ModelCli, SsaWithTheSameSeedWritesTheSameBytes) {
 }
 
 TEST_F(ModelCli, FixedPointsListsEachWithItsStability) {
-  const Result r = swarmtune("model fixed-points --robots 10 --radii 0.25,0.25");
+  const Result r = run("model fixed-points --robots 10 --radii 0.25,0.25");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_EQ(r.output.substr(0, r.output.find('\n')), "point,r0,r1,outside,stability,favoured,eigenvalues");
   EXPECT_NE(r.output.find(",unstable,"), std::string::npos);
@@ -99,14 +70,14 @@ TEST_F(ModelCli, BadParametersAreOneLineNamingTheFlag) {
                 "swarmtune: error: --entry = \"volume\": must be one of perimeter, area, constant\n"},
            Case{"model fig1 --trials 0 --out /tmp/unused", "swarmtune: error: trials = 0: must be in [1, 1e8]\n"},
        }) {
-    const Result r = swarmtune(c.args);
+    const Result r = run(c.args);
     EXPECT_EQ(r.status, 2) << c.args;
     EXPECT_EQ(r.output, c.message) << c.args;
   }
 }
 
 TEST_F(ModelCli, Fig1WritesTheSweepBifurcationAndConfig) {
-  const Result r = swarmtune("model fig1 --trials 50 --points 5 --bifurcation-points 5 --out '" + dir_.string() + "'");
+  const Result r = run("model fig1 --trials 50 --points 5 --bifurcation-points 5 --out '" + dir_.string() + "'");
   ASSERT_EQ(r.status, 0) << r.output;
   const std::string sweep = slurp(dir_ / "fig1.csv");
   EXPECT_EQ(std::count(sweep.begin(), sweep.end(), '\n'), 6);

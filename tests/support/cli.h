@@ -1,0 +1,112 @@
+// Support for the end-to-end tests of the `swarmtune` binary: run it with arguments and collect
+// what it printed and its exit code, read a file whole, split text into lines, and a temporary
+// directory per test. SWARMTUNE_BINARY (the binary's path) is defined for every test target by
+// swarmtune_test() in tests/CMakeLists.txt.
+
+#pragma once
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#ifndef SWARMTUNE_BINARY
+#error "SWARMTUNE_BINARY must be defined (tests/CMakeLists.txt: swarmtune_test)"
+#endif
+
+namespace swarmtune::test {
+
+struct Result {
+  int status = -1;     // exit code, -1 if the binary could not be started or was killed by a signal
+  std::string output;  // stdout and stderr together
+};
+
+// Runs `'SWARMTUNE_BINARY' args 2>&1` through the shell; `args` is spliced in as written, so quote
+// paths in it.
+inline Result run(const std::string& args) {
+  const std::string command = std::string("'") + SWARMTUNE_BINARY + "' " + args + " 2>&1";
+  Result r;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return r;
+  char buffer[4096];
+  std::size_t n = 0;
+  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) r.output.append(buffer, n);
+  const int raw = pclose(pipe);
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return r;
+}
+
+// Whether the binary has been built (targets that do not depend on it skip without it).
+inline bool have_binary() { return std::filesystem::exists(SWARMTUNE_BINARY); }
+
+// The file's bytes; empty if it cannot be read.
+inline std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+// The lines of `text`, without their '\n'.
+inline std::vector<std::string> lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) out.push_back(line);
+  return out;
+}
+
+// <temp>/<prefix><current test's name>_<pid>, emptied and created on construction, removed with
+// everything in it on destruction. Construct it while a test runs (in SetUp or the test body).
+class TempDir {
+ public:
+  explicit TempDir(const std::string& prefix) {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    path_ = std::filesystem::temp_directory_path() /
+            (prefix + (info ? info->name() : "none") + "_" + std::to_string(::getpid()));
+    std::filesystem::remove_all(path_);
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ignored;
+    std::filesystem::remove_all(path_, ignored);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+// A fixture with a fresh TempDir per test in dir_ (empty before SetUp and after TearDown). A
+// derived SetUp that skips before calling TempDirTest::SetUp() creates no directory.
+class TempDirTest : public ::testing::Test {
+ protected:
+  explicit TempDirTest(std::string prefix) : prefix_(std::move(prefix)) {}
+  void SetUp() override {
+    tmp_.emplace(prefix_);
+    dir_ = tmp_->path();
+  }
+  void TearDown() override {
+    tmp_.reset();
+    dir_.clear();
+  }
+
+  std::filesystem::path dir_;
+
+ private:
+  std::string prefix_;
+  std::optional<TempDir> tmp_;
+};
+
+}  // namespace swarmtune::test
