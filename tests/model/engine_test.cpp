@@ -11,19 +11,12 @@
 
 #include "sim/model/engine.h"
 #include "sim/model/model.h"
+#include "tests/support/messages.h"
 
 namespace swarmtune::sim::model {
 namespace {
 
-template <class F>
-std::string message_of(F&& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "";
-}
+using swarmtune::test::message_of;
 
 Scenario two_resource_scenario() {
   Scenario s;

@@ -9,20 +9,12 @@
 #include <string>
 
 #include "sim/model/model.h"
+#include "tests/support/messages.h"
 
 namespace swarmtune::sim::model {
 namespace {
 
-// The message of the std::invalid_argument thrown by f, or "" if none.
-template <class F>
-std::string message_of(F&& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "";
-}
+using swarmtune::test::message_of;
 
 ModelConfig two_resources() {
   ModelConfig c;

@@ -9,19 +9,12 @@
 
 #include "sim/model/model.h"
 #include "sim/model/ode.h"
+#include "tests/support/messages.h"
 
 namespace swarmtune::sim::model {
 namespace {
 
-template <class F>
-std::string message_of(F&& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "";
-}
+using swarmtune::test::message_of;
 
 // ρ = 0, one resource: 0 = −θX + μ(1 − X/S)(N − X) is the quadratic aX² − bX + μN = 0 with
 // a = μ/S, b = θ + μ + μN/S; the smaller root is the one in [0, min(S, N)].

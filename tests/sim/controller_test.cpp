@@ -17,6 +17,7 @@
 #include "sim/scenario.h"
 #include "sim/sensors.h"
 #include "sim/world.h"
+#include "tests/sim/swarm_setup.h"
 
 namespace swarmtune::sim {
 namespace {
@@ -396,16 +397,8 @@ Crowd crowd(int robots, double noise) {
   return {std::move(world), std::move(w)};
 }
 
-void park(Swarm& w, std::size_t i, double x, double y, double heading) {
-  w.x[i] = x;
-  w.y[i] = y;
-  w.c[i] = std::cos(heading);
-  w.s[i] = std::sin(heading);
-  w.motion[i] = Motion::forward;
-  w.motion_left[i] = 100000;
-  w.rc[i] = 1.0;
-  w.rs[i] = 0.0;
-}
+// A robot parked on a long straight run (tests/sim/swarm_setup.h).
+constexpr auto park = test::hold_straight;
 
 TEST(Avoidance, ARobotAheadStartsAManoeuvreAndCountsAnEvent) {
   Crowd c = crowd(2, 0.0);

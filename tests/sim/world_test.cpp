@@ -17,6 +17,7 @@
 #include "sim/rng.h"
 #include "sim/scenario.h"
 #include "sim/trace.h"
+#include "tests/sim/swarm_setup.h"
 
 namespace swarmtune::sim {
 namespace {
@@ -144,16 +145,7 @@ Scenario blind(int robots) {
   return sc;
 }
 
-void hold_straight(Swarm& w, std::size_t i, double x, double y, double heading) {
-  w.x[i] = x;
-  w.y[i] = y;
-  w.c[i] = std::cos(heading);
-  w.s[i] = std::sin(heading);
-  w.motion[i] = Motion::forward;
-  w.motion_left[i] = 100000;
-  w.rc[i] = 1.0;
-  w.rs[i] = 0.0;
-}
+using test::hold_straight;
 
 TEST(HardDiscs, ARunIntoAnotherRobotStopsExactlyAtContact) {
   Rng prng(1), rng(2);
