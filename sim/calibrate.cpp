@@ -23,9 +23,8 @@ std::vector<CalibrationRow> calibrate(const Scenario& scenario, const Calibratio
     alone.resources = {r};
     alone.controller.theta = 0.0;
     const double area = std::numbers::pi * r.radius * r.radius;
-    // Robots that fit on the resource (same packing bound as the arena's).
-    const double reach = r.radius - scenario.robot.body_radius;
-    const int fit = static_cast<int>(std::floor(0.35 * reach * reach / (scenario.robot.body_radius * scenario.robot.body_radius)));
+    // Robots that fit on the resource (the same packing bound as the arena's).
+    const int fit = robots_that_fit(r.radius - scenario.robot.body_radius, scenario.robot.body_radius);
     for (int k = 1; k <= std::min(scenario.robots, fit); ++k) {
       alone.robots = k;
       double sum_e = 0.0, sum_e2 = 0.0, sum_d = 0.0;

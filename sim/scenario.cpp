@@ -53,9 +53,6 @@ std::string toml_string(const std::string& text) {
   return out + "\"";
 }
 
-// Most robots that random sequential placement fills without stalling: robot discs may cover at
-// most this share of the disc their centres can reach (the 2-D random-packing limit is ≈ 0.547).
-constexpr double kMaxCoverage = 0.35;
 
 const char* to_string(DensityMode mode) {
   return mode == DensityMode::events_max ? "events_max" : "fixed_reference";
@@ -260,6 +257,15 @@ Scenario from_table(const toml::table& root) {
 
 }  // namespace
 
+int robots_that_fit(double reach, double body_radius) {
+  // Most robots that random sequential placement fills without stalling: robot discs may cover
+  // at most this share of the disc their centres can reach (the 2-D random-packing limit is
+  // ≈ 0.547).
+  constexpr double kMaxCoverage = 0.35;
+  if (reach <= 0.0) return 0;
+  return static_cast<int>(std::floor(kMaxCoverage * reach * reach / (body_radius * body_radius)));
+}
+
 void validate(const Scenario& s) {
   if (s.robots < 1) fail("robots", std::to_string(s.robots), "must be >= 1");
   require_positive("arena_radius", s.arena_radius);
@@ -293,9 +299,7 @@ void validate(const Scenario& s) {
   if (rb.body_radius >= s.arena_radius)
     fail("robot.body_radius", num(rb.body_radius), fmt::format("must be < arena_radius ({})", s.arena_radius));
 
-  // Robots that fit: their discs may cover at most kMaxCoverage of the disc their centres reach.
-  const double reach = s.arena_radius - rb.body_radius;
-  const int fit = static_cast<int>(std::floor(kMaxCoverage * reach * reach / (rb.body_radius * rb.body_radius)));
+  const int fit = robots_that_fit(s.arena_radius - rb.body_radius, rb.body_radius);
   if (s.robots > fit)
     fail("robots", std::to_string(s.robots),
          fmt::format("more robots than fit: at most {} robots of body_radius {} m in arena_radius {} m", fit,

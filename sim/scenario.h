@@ -76,6 +76,10 @@ struct Scenario {
 // Throws std::invalid_argument naming the field, the value and what is allowed.
 void validate(const Scenario& scenario);
 
+// How many robots of `body_radius` can be placed at random in a disc whose centres may reach
+// `reach` metres from its middle (the bound validate() applies to the arena).
+int robots_that_fit(double reach, double body_radius);
+
 // TOML in, validated Scenario out. `source` names the file in error messages.
 Scenario parse_scenario(std::string_view toml_text, const std::string& source);
 Scenario load_scenario(const std::string& path);
