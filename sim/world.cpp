@@ -7,6 +7,10 @@
 #include <numbers>
 #include <stdexcept>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include <fmt/format.h>
 
 #include "sim/engine.h"
@@ -72,75 +76,123 @@ void build_grid(const World& world, Swarm& w) {
   const std::size_t n = w.x.size();
   const int g = world.grid_n;
   const double inv = 1.0 / world.cell;
-  std::fill(w.cell_start.begin(), w.cell_start.end(), 0);
+  std::int32_t* __restrict start = w.cell_start.data();
+  std::int32_t* __restrict cursor = w.cell_cursor.data();
+  std::int32_t* __restrict items = w.cell_items.data();
+  std::int32_t* __restrict robot_cell = w.robot_cell.data();
+  const std::size_t cells = w.cell_cursor.size();
+  std::fill(start, start + cells + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
     const int cx = std::clamp(static_cast<int>((w.x[i] - world.grid_origin) * inv), 0, g - 1);
     const int cy = std::clamp(static_cast<int>((w.y[i] - world.grid_origin) * inv), 0, g - 1);
     const int cellid = cy * g + cx;
-    w.robot_cell[i] = cellid;
-    ++w.cell_start[static_cast<std::size_t>(cellid) + 1];
+    robot_cell[i] = cellid;
+    ++start[static_cast<std::size_t>(cellid) + 1];
   }
-  // Prefix sums: cell c spans [cell_start[c], cell_start[c + 1]); fill in robot order.
-  for (std::size_t k = 1; k < w.cell_start.size(); ++k) w.cell_start[k] += w.cell_start[k - 1];
-  std::copy(w.cell_start.begin(), w.cell_start.end() - 1, w.cell_cursor.begin());
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto cellid = static_cast<std::size_t>(w.robot_cell[i]);
-    w.cell_items[static_cast<std::size_t>(w.cell_cursor[cellid]++)] = static_cast<std::int32_t>(i);
+  // Prefix sums: cell c spans [start[c], start[c + 1]); fill in robot order (stable).
+  std::int32_t sum = 0;
+  for (std::size_t c = 0; c < cells; ++c) {
+    cursor[c] = sum;
+    sum += start[c + 1];
+    start[c + 1] = sum;
   }
+  for (std::size_t i = 0; i < n; ++i) items[cursor[static_cast<std::size_t>(robot_cell[i])]++] = static_cast<std::int32_t>(i);
 }
 
-// Robots within `world.interaction` of robot i (their current positions), into w.nx / w.ny.
-// Also reports a lower bound on the distance to the nearest other robot anywhere (robots outside the 3×3 block of cells are at
-// least one cell away).
+
+// Robots within `world.interaction` of robot i (their current positions), into w.nx / w.ny, in
+// increasing index order (scan) or block order (cells): the order in which their readings are
+// summed. Also reports a lower bound on the distance to the nearest other robot anywhere.
 int gather_neighbours(const World& world, Swarm& w, std::size_t i, double& nearest) {
   const double xi = w.x[i], yi = w.y[i];
   const double reach2 = world.interaction * world.interaction;
   double nearest2 = std::numeric_limits<double>::infinity();
   int count = 0;
-  // Branch-free: every candidate is written, and kept by advancing the count only if it is
-  // within reach. d2 = 0 only for robot i itself (hard discs never coincide).
   const double* __restrict px = w.x.data();
   const double* __restrict py = w.y.data();
   double* __restrict nx = w.nx.data();
   double* __restrict ny = w.ny.data();
-  const auto consider = [&](std::size_t j) {
-    const double dx = px[j] - xi, dy = py[j] - yi;
-    const double d2 = dx * dx + dy * dy;
-    nx[count] = px[j];
-    ny[count] = py[j];
-    const bool other = d2 > 0.0;
-    count += (other & (d2 < reach2)) ? 1 : 0;
-    nearest2 = other && d2 < nearest2 ? d2 : nearest2;
-  };
+  double* __restrict nd2 = w.nd2.data();
   if (!world.use_grid) {
-    // Two passes: squared distances (vectorisable), then a branch-free compaction.
+    // Squared distances and the indices of those within reach, then their positions.
+    // d2 = 0 only for robot i itself (hard discs never coincide). The scalar tail writes every
+    // index and keeps it by advancing the count only if it is within reach (branch-free).
     const std::size_t n = w.x.size();
     double* __restrict d2s = w.scratch.data();
-    for (std::size_t j = 0; j < n; ++j) {
-      const double dx = px[j] - xi, dy = py[j] - yi;
-      d2s[j] = dx * dx + dy * dy;
+    std::int32_t* __restrict kept = w.kept.data();
+    std::size_t j = 0;
+#if defined(__SSE2__)
+    // Two robots per instruction: the squared distances, the minimum over the others (exact in
+    // any order: no NaNs, no ties that min could break differently) and a 2-bit mask of those
+    // within reach, whose bits keep the two indices in increasing order, branch-free.
+    const __m128d vxi = _mm_set1_pd(xi), vyi = _mm_set1_pd(yi);
+    const __m128d vreach2 = _mm_set1_pd(reach2), vzero = _mm_setzero_pd();
+    const __m128d vinf = _mm_set1_pd(std::numeric_limits<double>::infinity());
+    __m128d vnear = vinf;
+    for (; j + 2 <= n; j += 2) {
+      const __m128d dx = _mm_sub_pd(_mm_loadu_pd(px + j), vxi);
+      const __m128d dy = _mm_sub_pd(_mm_loadu_pd(py + j), vyi);
+      const __m128d d2 = _mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy));
+      _mm_storeu_pd(d2s + j, d2);
+      const __m128d other = _mm_cmpgt_pd(d2, vzero);
+      vnear = _mm_min_pd(vnear, _mm_or_pd(_mm_and_pd(other, d2), _mm_andnot_pd(other, vinf)));
+      const int mask = _mm_movemask_pd(_mm_and_pd(other, _mm_cmplt_pd(d2, vreach2)));
+      kept[count] = static_cast<std::int32_t>(j);
+      count += mask & 1;
+      kept[count] = static_cast<std::int32_t>(j + 1);
+      count += mask >> 1;
     }
-    for (std::size_t j = 0; j < n; ++j) {
-      const double d2 = d2s[j];
-      nx[count] = px[j];
-      ny[count] = py[j];
+    nearest2 = std::min(_mm_cvtsd_f64(vnear), _mm_cvtsd_f64(_mm_unpackhi_pd(vnear, vnear)));
+#endif
+    for (; j < n; ++j) {
+      const double dx = px[j] - xi, dy = py[j] - yi;
+      const double d2 = dx * dx + dy * dy;
+      d2s[j] = d2;
+      kept[count] = static_cast<std::int32_t>(j);
       const bool other = d2 > 0.0;
       count += (other & (d2 < reach2)) ? 1 : 0;
       nearest2 = other && d2 < nearest2 ? d2 : nearest2;
+    }
+    for (int k = 0; k < count; ++k) {
+      const auto m = static_cast<std::size_t>(kept[k]);
+      nx[k] = px[m];
+      ny[k] = py[m];
+      nd2[k] = d2s[m];
     }
   } else {
     const int g = world.grid_n;
     const int cellid = w.robot_cell[i];
     const int cx = cellid % g;
     const int cy = cellid / g;
+    // The block's cells of one row are contiguous in row-major order, and so are their robots
+    // in cell_items: one range per row, in the same order as cell by cell.
+    const int x0 = std::max(0, cx - 1), x1 = std::min(g - 1, cx + 1);
+    const std::int32_t* __restrict start = w.cell_start.data();
+    const std::int32_t* __restrict items = w.cell_items.data();
     for (int yy = std::max(0, cy - 1); yy <= std::min(g - 1, cy + 1); ++yy) {
-      for (int xx = std::max(0, cx - 1); xx <= std::min(g - 1, cx + 1); ++xx) {
-        const auto c = static_cast<std::size_t>(yy * g + xx);
-        for (std::int32_t k = w.cell_start[c]; k < w.cell_start[c + 1]; ++k)
-          consider(static_cast<std::size_t>(w.cell_items[static_cast<std::size_t>(k)]));
+      const std::int32_t end = start[yy * g + x1 + 1];
+      for (std::int32_t k = start[yy * g + x0]; k < end; ++k) {
+        const auto j = static_cast<std::size_t>(items[k]);
+        const double dx = px[j] - xi, dy = py[j] - yi;
+        const double d2 = dx * dx + dy * dy;
+        nx[count] = px[j];
+        ny[count] = py[j];
+        nd2[count] = d2;
+        const bool other = d2 > 0.0;
+        count += (other & (d2 < reach2)) ? 1 : 0;
+        nearest2 = other && d2 < nearest2 ? d2 : nearest2;
       }
     }
-    nearest2 = std::min(nearest2, world.cell * world.cell);
+    // A robot outside the 3×3 block started this step beyond one of the block's edges (cells are
+    // binned from start-of-step positions, robot i has not moved yet) and has moved at most
+    // max_move since; a side with no cells beyond it bounds nothing.
+    const double inf = std::numeric_limits<double>::infinity();
+    const double left = world.grid_origin + (cx - 1) * world.cell;
+    const double bottom = world.grid_origin + (cy - 1) * world.cell;
+    const double to_edge = std::min({cx >= 2 ? xi - left : inf, cx + 2 < g ? left + 3.0 * world.cell - xi : inf,
+                                     cy >= 2 ? yi - bottom : inf, cy + 2 < g ? bottom + 3.0 * world.cell - yi : inf});
+    const double outside = std::max(0.0, to_edge - world.max_move);
+    nearest2 = std::min(nearest2, outside * outside);
   }
   nearest = std::sqrt(nearest2);
   return count;
@@ -154,6 +206,7 @@ double sweep(const World& world, const Swarm& w, int count, double px, double py
   if (a == 0.0) return 0.0;
   double t = 1.0;
   for (int k = 0; k < count; ++k) {
+    if (w.nd2[static_cast<std::size_t>(k)] > world.sweep_reach2) continue;  // cannot be touched this step
     const double wx = px - w.nx[static_cast<std::size_t>(k)];
     const double wy = py - w.ny[static_cast<std::size_t>(k)];
     const double b = 2.0 * (wx * dx + wy * dy);
@@ -213,6 +266,11 @@ World::World(const Scenario& sc, std::vector<PlacedResource> placed)
   const double max_turn = std::max(spin_rate * dt, std::numbers::pi / avoid_steps);
   inv_ground_step = 1.0 / std::max(max_move, sc.sensors.ground_offset * max_turn);
   interaction = 2.0 * r + ir.range() + max_move;
+  // A disc whose centre is farther than 2r + max_move cannot be touched by a move of at most
+  // max_move: its contact root lies beyond t = 1. The relative margin of 1e-6 (≈ 1e-7 m) keeps
+  // the skip exact, far above the rounding of the root (≈ 1e-16), so the sweep's result is the
+  // one it would compute with that disc included.
+  sweep_reach2 = (2.0 * r + max_move) * (2.0 * r + max_move) * (1.0 + 1e-6);
   // A robot found through the start-of-step cells may have moved by max_move since.
   const double min_cell = interaction + max_move;
   grid_n = std::max(1, static_cast<int>(std::floor(2.0 * sc.arena_radius / min_cell)));
@@ -341,6 +399,8 @@ Swarm allocate(const World& world, std::size_t n) {
   w.robot_cell.assign(n, 0);
   // Hard discs: at most ~ (interaction / r)² others fit within the interaction distance.
   w.scratch.assign(n, 0.0);
+  w.kept.assign(n, 0);
+  w.nd2.assign(n + 1, 0.0);
   w.nx.assign(n + 1, 0.0);
   w.ny.assign(n + 1, 0.0);
   return w;
@@ -412,31 +472,51 @@ Swarm make_swarm_on_resource(const World& world, int resource, int count, Rng& p
 void step(const World& world, Swarm& w, Rng& rng) {
   const Scenario& sc = world.scenario;
   const ControllerParams& ctl = sc.controller;
-  const double dt = world.dt;
   const double ground = sc.sensors.ground_offset;
   const double threshold = sc.sensors.ir_threshold;
+  const double two_r = 2.0 * sc.robot.body_radius;
+  const double move = world.speed * world.dt;
+  const double arena_radius = sc.arena_radius;
   const double r = sc.robot.body_radius;
+  const double wall_watch2 = world.wall_watch2;
+  const double noise_gain = world.noise_gain;
   const std::size_t n = w.x.size();
   const long now = w.step;
   ProximityReadings prox;
 
   if (world.use_grid) build_grid(world, w);
 
+  // The hot arrays through local pointers: the int8 fields are character types, which may alias
+  // anything, so without these every store to one would make the compiler reload every vector.
+  double* const x = w.x.data();
+  double* const y = w.y.data();
+  double* const hc = w.c.data();
+  double* const hs = w.s.data();
+  State* const state = w.state.data();
+  Motion* const motion = w.motion.data();
+  std::int32_t* const motion_left = w.motion_left.data();
+  std::int32_t* const quiet_left = w.quiet.data();
+  std::int32_t* const ground_quiet = w.ground_quiet.data();
+  std::int8_t* const ground_seen = w.ground.data();
+  const double* const nx = w.nx.data();
+  const double* const ny = w.ny.data();
+  const double* const nd2 = w.nd2.data();
+
   for (std::size_t i = 0; i < n; ++i) {
     // --- Ground sensor, then the controller's state machine (paper, Materials and Methods).
     // The ground point moves at most ground_step per step, so its reading cannot change before
     // it has covered its clearance to the nearest resource edge (or a resource appears).
     int g;
-    if (w.ground_quiet[i] > 0) {
-      --w.ground_quiet[i];
-      g = w.ground[i];
+    if (ground_quiet[i] > 0) {
+      --ground_quiet[i];
+      g = ground_seen[i];
     } else {
       std::int32_t quiet_steps = 0;
-      g = ground_reading(world, w.x[i] + ground * w.c[i], w.y[i] + ground * w.s[i], now, quiet_steps);
-      w.ground[i] = static_cast<std::int8_t>(g);
-      w.ground_quiet[i] = quiet_steps;
+      g = ground_reading(world, x[i] + ground * hc[i], y[i] + ground * hs[i], now, quiet_steps);
+      ground_seen[i] = static_cast<std::int8_t>(g);
+      ground_quiet[i] = quiet_steps;
     }
-    switch (w.state[i]) {
+    switch (state[i]) {
       case State::explore:
         if (w.leaving[i] >= 0 && g != w.leaving[i]) w.leaving[i] = -1;  // off the resource it left
         if (w.leaving[i] < 0 && g >= 0) enter_stay(world, w, i, g);
@@ -447,7 +527,7 @@ void step(const World& world, Swarm& w, Rng& rng) {
         // the first step back in Stay.
         --w.decision_left[i];
         if (g != w.home[i]) {
-          w.state[i] = State::back_to_resource;
+          state[i] = State::back_to_resource;
           w.back_left[i] = world.back_steps;
           start_u_turn(world, w, i, rng);
         } else if (w.decision_left[i] <= 0) {
@@ -459,7 +539,7 @@ void step(const World& world, Swarm& w, Rng& rng) {
           w.sum_density += density;
           if (rng.uniform() < q) {
             ++w.leaves;
-            w.state[i] = State::explore;
+            state[i] = State::explore;
             w.leaving[i] = w.home[i];
             w.home[i] = -1;
           } else {
@@ -474,11 +554,11 @@ void step(const World& world, Swarm& w, Rng& rng) {
         // U-turn is complete, so a robot that stepped off the rim always ends up facing back
         // into the resource instead of driving off along the rim.
         --w.decision_left[i];
-        if (g == w.home[i] && w.motion[i] != Motion::u_turn) {
-          w.state[i] = State::stay;
+        if (g == w.home[i] && motion[i] != Motion::u_turn) {
+          state[i] = State::stay;
           start_run(world, w, i, rng);
         } else if (--w.back_left[i] <= 0) {
-          w.state[i] = State::explore;
+          state[i] = State::explore;
           w.home[i] = -1;
           start_run(world, w, i, rng);
         }
@@ -487,10 +567,9 @@ void step(const World& world, Swarm& w, Rng& rng) {
 
     // --- Motion: straight runs check the front IR sensors and start avoidance when one fires.
     int count = 0;
-    const bool quiet = w.quiet[i] > 0;  // counts time, whatever the robot is doing
-    if (quiet) --w.quiet[i];
-    if (w.motion[i] == Motion::forward) {
-
+    const bool quiet = quiet_left[i] > 0;  // counts time, whatever the robot is doing
+    if (quiet) --quiet_left[i];
+    if (motion[i] == Motion::forward) {
       // Two robots close in by at most 2·max_move per step, so a robot whose nearest neighbour
       // was d away cannot meet anyone within `interaction` for (d − interaction)/(2·max_move)
       // steps: skip the search until then (exact, not an approximation).
@@ -498,7 +577,7 @@ void step(const World& world, Swarm& w, Rng& rng) {
         double nearest = 0.0;
         count = gather_neighbours(world, w, i, nearest);
         const double q = std::min((nearest - world.interaction) * world.inv_close_in, 1e6);
-        w.quiet[i] = q > 0.0 ? static_cast<std::int32_t>(q) : 0;  // truncation = floor for q ≥ 0
+        quiet_left[i] = q > 0.0 ? static_cast<std::int32_t>(q) : 0;  // truncation = floor for q ≥ 0
       }
       bool avoid = false;
       // Sensing is skipped only where no front reading could pass the threshold, noise
@@ -507,16 +586,11 @@ void step(const World& world, Swarm& w, Rng& rng) {
       // distance), the wall at most response(R − |p| − r), and noise multiplies the robots' sum
       // and the wall's reading by at most noise_gain.
       double bound = 0.0;
-      for (int k = 0; k < count; ++k) {
-        const double dx = w.nx[static_cast<std::size_t>(k)] - w.x[i];
-        const double dy = w.ny[static_cast<std::size_t>(k)] - w.y[i];
-        bound += world.ir(std::sqrt(dx * dx + dy * dy) - 2.0 * r);
-      }
-      const double radius2 = w.x[i] * w.x[i] + w.y[i] * w.y[i];
-      if (radius2 > world.wall_watch2) bound += world.ir(sc.arena_radius - std::sqrt(radius2) - r);
-      if (bound * world.noise_gain > threshold) {
-        read_proximity(world.geometry, world.ir, w.x[i], w.y[i], w.c[i], w.s[i], w.nx.data(), w.ny.data(), count,
-                       &rng, prox, kFrontSensors);
+      for (int k = 0; k < count; ++k) bound += world.ir(std::sqrt(nd2[k]) - two_r);
+      const double radius2 = x[i] * x[i] + y[i] * y[i];
+      if (radius2 > wall_watch2) bound += world.ir(arena_radius - std::sqrt(radius2) - r);
+      if (bound * noise_gain > threshold) {
+        read_proximity(world.geometry, world.ir, x[i], y[i], hc[i], hs[i], nx, ny, count, &rng, prox, kFrontSensors);
         int best = kFrontLeft0;
         for (int k : {kFrontLeft1, kFrontRight1, kFrontRight0})
           if (prox.total(k) > prox.total(best)) best = k;
@@ -536,23 +610,23 @@ void step(const World& world, Swarm& w, Rng& rng) {
           start_rotation(w, i, Motion::avoid, sign * angle, world.avoid_steps);
         }
       }
-      if (!avoid && --w.motion_left[i] <= 0) start_turn(world, w, i, rng);
+      if (!avoid && --motion_left[i] <= 0) start_turn(world, w, i, rng);
     }
 
-    if (w.motion[i] == Motion::forward) {
-      const double ddx = world.speed * dt * w.c[i];
-      const double ddy = world.speed * dt * w.s[i];
-      const double t = sweep(world, w, count, w.x[i], w.y[i], ddx, ddy);
-      w.x[i] += t * ddx;
-      w.y[i] += t * ddy;
+    if (motion[i] == Motion::forward) {
+      const double ddx = move * hc[i];
+      const double ddy = move * hs[i];
+      const double t = sweep(world, w, count, x[i], y[i], ddx, ddy);
+      x[i] += t * ddx;
+      y[i] += t * ddy;
     } else {
-      const double c0 = w.c[i];
-      w.c[i] = c0 * w.rc[i] - w.s[i] * w.rs[i];
-      w.s[i] = w.s[i] * w.rc[i] + c0 * w.rs[i];
-      if (w.motion[i] != Motion::spin && --w.motion_left[i] <= 0) {
-        if (w.motion[i] == Motion::u_turn) {
-          w.motion[i] = Motion::spin;  // keep turning the same way until the resource shows
-          w.motion_left[i] = -1;
+      const double c0 = hc[i];
+      hc[i] = c0 * w.rc[i] - hs[i] * w.rs[i];
+      hs[i] = hs[i] * w.rc[i] + c0 * w.rs[i];
+      if (motion[i] != Motion::spin && --motion_left[i] <= 0) {
+        if (motion[i] == Motion::u_turn) {
+          motion[i] = Motion::spin;  // keep turning the same way until the resource shows
+          motion_left[i] = -1;
         } else {
           start_run(world, w, i, rng);
         }

@@ -49,6 +49,7 @@ struct World {
   double inv_ground_step = 0.0;  // 1 / the most the ground point moves in one step
   double inv_close_in = 0.0;   // 1 / (2·max_move): steps per metre two robots can close in
   double interaction = 0.0;    // m, centre distance below which another robot can matter
+  double sweep_reach2 = 0.0;   // squared centre distance beyond which a move cannot touch a disc
   double noise_gain = 1.0;     // the most sensor noise can multiply a reading by
   double wall_watch2 = 0.0;    // squared centre radius beyond which the wall can be sensed
   bool use_grid = true;        // cell lists pay off only for larger swarms
@@ -89,8 +90,9 @@ struct Swarm {
 
   // Cell lists, rebuilt each step (counting sort, no allocation).
   std::vector<std::int32_t> cell_start, cell_cursor, cell_items, robot_cell;
-  // Scratch for one robot's neighbourhood.
-  std::vector<double> nx, ny, scratch;
+  // Scratch for one robot's neighbourhood: positions, squared distances, indices.
+  std::vector<double> nx, ny, nd2, scratch;
+  std::vector<std::int32_t> kept;
 
   long step = 0;
 

@@ -7,37 +7,13 @@
 
 #include <cmath>
 
-#include "sim/scenario.h"
 #include "sim/world.h"
+#include "tests/bench/bench_scenarios.h"
 
 namespace {
 
 using swarmtune::sim::Scenario;
-
-Scenario fig4a() { return swarmtune::sim::figure4a_scenario(); }
-
-// Table 1, 100 robots: target 0.578 m, arena 2.312 m, 8323.1 s; second resource 1.8× the target.
-Scenario table1_100() {
-  Scenario s = fig4a();
-  s.robots = 100;
-  s.arena_radius = 2.312;
-  s.duration = 8323.1;
-  s.resources[0].radius = 0.578;
-  s.resources[1].radius = 1.8 * 0.578;
-  return s;
-}
-
-// 1000 robots: Table 1's 100-robot set-up with every length scaled by √10 (same density), 1 h.
-Scenario swarm_1000() {
-  Scenario s = table1_100();
-  const double k = std::sqrt(10.0);
-  s.robots = 1000;
-  s.arena_radius *= k;
-  s.resources[0].radius *= k;
-  s.resources[1].radius *= k;
-  s.duration = 3600.0;
-  return s;
-}
+using namespace swarmtune::bench;
 
 void run(benchmark::State& state, const Scenario& scenario) {
   std::uint64_t seed = 1;
