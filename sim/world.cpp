@@ -265,14 +265,21 @@ World::World(const Scenario& sc, std::vector<PlacedResource> placed)
   // translates or turns.
   const double max_turn = std::max(spin_rate * dt, std::numbers::pi / avoid_steps);
   inv_ground_step = 1.0 / std::max(max_move, sc.sensors.ground_offset * max_turn);
-  interaction = 2.0 * r + ir.range() + max_move;
+  // Another robot matters to robot i only through its sensors (centre distance < 2r + IR range:
+  // beyond it every reading of it is exactly 0 and draws no noise) and its sweep (< 2r +
+  // max_move, less). The 1e-6 m margin keeps that exact against rounding in the sensor's
+  // position on the body edge (≈ 1e-16 m).
+  interaction = 2.0 * r + ir.range() + 1e-6;
   // A disc whose centre is farther than 2r + max_move cannot be touched by a move of at most
   // max_move: its contact root lies beyond t = 1. The relative margin of 1e-6 (≈ 1e-7 m) keeps
   // the skip exact, far above the rounding of the root (≈ 1e-16), so the sweep's result is the
   // one it would compute with that disc included.
   sweep_reach2 = (2.0 * r + max_move) * (2.0 * r + max_move) * (1.0 + 1e-6);
   // A robot found through the start-of-step cells may have moved by max_move since.
-  const double min_cell = interaction + max_move;
+  // Cells at least (2r + range + max_move) + max_move wide, as before the margin above was
+  // tightened, so the cells, and with them the order in which neighbours are summed, stay
+  // the same (the quiet skip's bound needs only interaction + max_move).
+  const double min_cell = (2.0 * r + ir.range() + max_move) + max_move;
   grid_n = std::max(1, static_cast<int>(std::floor(2.0 * sc.arena_radius / min_cell)));
   cell = 2.0 * sc.arena_radius / grid_n;
   grid_origin = -sc.arena_radius;
