@@ -8,6 +8,19 @@ target_include_directories(swarmtune_analysis PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(swarmtune_analysis PUBLIC swarmtune::sim)
 swarmtune_defaults(swarmtune_analysis)
 
+# The paper's experiments (figures, Table 1, the target size) as a library: the command line,
+# the Python module and the MPI backend call the same functions.
+add_library(swarmtune_paper
+  paper/runs.cpp
+  paper/figures.cpp
+  paper/target_size.cpp
+)
+add_library(swarmtune::paper ALIAS swarmtune_paper)
+target_link_libraries(swarmtune_paper PUBLIC swarmtune::analysis swarmtune::sim swarmtune::fitness swarmtune::model
+  nlohmann_json::nlohmann_json fmt::fmt TBB::tbb PRIVATE tomlplusplus::tomlplusplus)
+target_compile_definitions(swarmtune_paper PRIVATE TOML_HEADER_ONLY=0)
+swarmtune_defaults(swarmtune_paper)
+
 add_executable(swarmtune
   main.cpp
   commands/simulate.cpp
@@ -26,8 +39,6 @@ add_executable(swarmtune
   commands/landscape_shard.cpp
   commands/compare.cpp
   commands/experiment.cpp
-  commands/experiment_figures.cpp
-  commands/experiment_target_size.cpp
 )
 target_link_libraries(swarmtune PRIVATE swarmtune::sim swarmtune::fitness swarmtune::ga
   CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt TBB::tbb)
@@ -43,5 +54,5 @@ install(DIRECTORY runs scenarios protocols DESTINATION ${CMAKE_INSTALL_DATADIR}/
 install(FILES plot_compare.py plot_evolution.py plot_experiments.py plot_fig1.py plot_landscape.py
   DESTINATION ${CMAKE_INSTALL_DATADIR}/swarmtune)
 target_link_libraries(swarmtune PRIVATE swarmtune::model)
-target_link_libraries(swarmtune PRIVATE swarmtune::analysis tomlplusplus::tomlplusplus)
+target_link_libraries(swarmtune PRIVATE swarmtune::analysis swarmtune::paper tomlplusplus::tomlplusplus)
 target_compile_definitions(swarmtune PRIVATE TOML_HEADER_ONLY=0)

@@ -76,10 +76,11 @@ endif()
 swarmtune_test(experiments_tests
   experiments/stats_test.cpp
   experiments/run_test.cpp
+  experiments/paper_test.cpp
   experiments_test.cpp
 )
 add_dependencies(experiments_tests swarmtune)
-target_link_libraries(experiments_tests PRIVATE swarmtune::analysis GTest::gmock nlohmann_json::nlohmann_json)
+target_link_libraries(experiments_tests PRIVATE swarmtune::analysis swarmtune::paper GTest::gmock nlohmann_json::nlohmann_json)
 
 # The MPI backend end to end under mpirun (fitness/cluster.h), when the build has it.
 if(MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE)

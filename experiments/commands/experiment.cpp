@@ -20,7 +20,7 @@
 #include "experiments/commands/commands.h"
 #include "experiments/commands/common.h"
 #include "experiments/commands/data_dir.h"
-#include "experiments/commands/experiment_runs.h"
+#include "experiments/paper/runs.h"
 #include "sim/io.h"
 #include "sim/rng.h"
 #include "sim/scenario.h"
@@ -28,362 +28,6 @@
 #include "sim/world.h"
 
 namespace swarmtune::cli {
-namespace experiment {
-
-namespace fs = std::filesystem;
-using Json = nlohmann::json;
-
-namespace {
-
-Json to_json(const toml::node& node, const std::string& where) {
-  if (const auto* t = node.as_table()) {
-    Json out = Json::object();
-    for (const auto& [k, v] : *t) out[std::string(k.str())] = to_json(v, where + "." + std::string(k.str()));
-    return out;
-  }
-  if (const auto* a = node.as_array()) {
-    Json out = Json::array();
-    for (std::size_t i = 0; i < a->size(); ++i) out.push_back(to_json(*a->get(i), where));
-    return out;
-  }
-  if (const auto* v = node.as_integer()) return v->get();
-  if (const auto* v = node.as_floating_point()) return v->get();
-  if (const auto* v = node.as_string()) return v->get();
-  if (const auto* v = node.as_boolean()) return v->get();
-  throw std::invalid_argument(fmt::format("{}: unsupported TOML value type", where));
-}
-
-}  // namespace
-
-Settings::Settings(const fs::path& path, bool quick) : file_(path) {
-  toml::table table;
-  try {
-    table = toml::parse_file(path.string());
-  } catch (const toml::parse_error& e) {
-    throw std::invalid_argument(fmt::format("{}: {}", path.string(), sim::one_line(e.description())));
-  }
-  values_ = to_json(table, path.string());
-  if (quick) {
-    if (!values_.contains("quick") || !values_["quick"].is_object())
-      throw std::invalid_argument(fmt::format("{}: --quick needs a [quick] table", path.string()));
-    for (const auto& [k, v] : values_["quick"].items()) values_[k] = v;
-  }
-  values_.erase("quick");
-}
-
-bool Settings::has(const std::string& key) const { return values_.contains(key); }
-
-const Json& Settings::at(const std::string& key) const {
-  if (!values_.contains(key)) throw std::invalid_argument(fmt::format("{}: missing key '{}'", file_.string(), key));
-  return values_.at(key);
-}
-
-double Settings::number(const std::string& key) const {
-  const Json& v = at(key);
-  if (!v.is_number() || !std::isfinite(v.get<double>()))
-    throw std::invalid_argument(fmt::format("{}: {} = {}: must be a finite number", file_.string(), key, v.dump()));
-  return v.get<double>();
-}
-double Settings::number(const std::string& key, double fallback) const { return has(key) ? number(key) : fallback; }
-
-int Settings::integer(const std::string& key) const {
-  const Json& v = at(key);
-  if (!v.is_number_integer() || v.get<long long>() < -1'000'000'000 || v.get<long long>() > 1'000'000'000)
-    throw std::invalid_argument(fmt::format("{}: {} = {}: must be an integer", file_.string(), key, v.dump()));
-  return v.get<int>();
-}
-int Settings::integer(const std::string& key, int fallback) const { return has(key) ? integer(key) : fallback; }
-
-std::string Settings::text(const std::string& key) const {
-  const Json& v = at(key);
-  if (!v.is_string()) throw std::invalid_argument(fmt::format("{}: {} = {}: must be a string", file_.string(), key, v.dump()));
-  return v.get<std::string>();
-}
-
-std::vector<double> Settings::numbers(const std::string& key) const {
-  const Json& v = at(key);
-  std::vector<double> out;
-  if (v.is_array())
-    for (const Json& item : v)
-      if (item.is_number() && std::isfinite(item.get<double>())) out.push_back(item.get<double>());
-  if (!v.is_array() || out.size() != v.size() || out.empty())
-    throw std::invalid_argument(fmt::format("{}: {} = {}: must be a non-empty array of numbers", file_.string(), key, v.dump()));
-  return out;
-}
-
-std::vector<int> Settings::integers(const std::string& key) const {
-  const Json& v = at(key);
-  std::vector<int> out;
-  if (v.is_array())
-    for (const Json& item : v)
-      if (item.is_number_integer()) out.push_back(item.get<int>());
-  if (!v.is_array() || out.size() != v.size() || out.empty())
-    throw std::invalid_argument(fmt::format("{}: {} = {}: must be a non-empty array of integers", file_.string(), key, v.dump()));
-  return out;
-}
-
-fs::path Settings::path(const std::string& key) const {
-  fs::path p = text(key);
-  return p.is_absolute() ? p : file_.parent_path() / p;
-}
-
-const std::vector<Table1Row>& table1() {
-  static const std::vector<Table1Row> rows = {
-      {10, 0.250, 1.000, 3600.0}, {20, 0.334, 1.335, 4804.6}, {30, 0.385, 1.541, 5546.3},
-      {40, 0.440, 1.761, 6340.0}, {50, 0.476, 1.905, 6858.6}, {60, 0.502, 2.010, 7235.3},
-      {70, 0.519, 2.078, 7479.3}, {80, 0.544, 2.177, 7837.6}, {90, 0.570, 2.279, 8204.5},
-      {100, 0.578, 2.312, 8323.1}};
-  return rows;
-}
-
-const Table1Row& table1_row(int robots) {
-  for (const Table1Row& row : table1())
-    if (row.robots == robots) return row;
-  throw std::invalid_argument(fmt::format("group size {}: not in Table 1 (10, 20, ..., 100)", robots));
-}
-
-sim::Scenario with_params(sim::Scenario scenario, const ParamSet& set) {
-  scenario.controller.theta = set.theta;
-  scenario.controller.rho = set.rho;
-  if (!set.radius_scale.empty()) {
-    const auto it = set.radius_scale.find(scenario.robots);
-    if (it == set.radius_scale.end())
-      throw std::invalid_argument(fmt::format("--targets derived: {} has no derived target for {} robots; run "
-                                              "swarmtune experiment target-size for that group size",
-                                              set.radius_scale_source, scenario.robots));
-    // The setup scales with its target the way Table 1 scales it: every resource and the arena
-    // by the same factor (area ratios and target/arena stay), the duration with the arena (s/m
-    // stays), on the control-step grid.
-    const double f = it->second;
-    for (sim::Resource& r : scenario.resources) {
-      r.radius *= f;
-      if (r.x) *r.x *= f, *r.y *= f;
-    }
-    scenario.arena_radius *= f;
-    scenario.duration = std::round(scenario.duration * f / scenario.control_step) * scenario.control_step;
-    sim::validate(scenario);
-  }
-  return scenario;
-}
-
-std::map<int, double> derived_radius_scale(const std::string& path) {
-  const nlohmann::json j = nlohmann::json::parse(sim::read_file(path), nullptr, false);
-  std::map<int, double> scale;
-  const auto bad = [&](const std::string& what) {
-    return std::invalid_argument(fmt::format("--targets-from {}: {} (expected the summary.json of swarmtune experiment "
-                                             "target-size)", path, what));
-  };
-  if (j.is_discarded() || !j.is_object()) throw bad("not a JSON object");
-  if (!j.contains("results") || !j["results"].is_object() || !j["results"].contains("paper") ||
-      !j["results"]["paper"].is_array())
-    throw bad("no results.paper array");
-  for (const auto& row : j["results"]["paper"]) {
-    if (!row.is_object() || !row.contains("robots") || !row["robots"].is_number_integer() ||
-        !row.contains("derived_over_paper") || !row["derived_over_paper"].is_number())
-      throw bad("a results.paper entry lacks robots or derived_over_paper");
-    const double f = row["derived_over_paper"].get<double>();
-    if (!std::isfinite(f) || f <= 0.0 || f > 100.0)
-      throw bad(fmt::format("derived_over_paper = {}: must be in (0, 100]", f));
-    scale[row["robots"].get<int>()] = f;
-  }
-  if (scale.empty()) throw bad("results.paper is empty");
-  return scale;
-}
-
-sim::Scenario table1_scenario(const Context& context, int robots, const ParamSet& set) {
-  table1_row(robots);
-  const std::string pattern = context.settings.text("scenario_pattern");
-  const fs::path p = context.settings.file().parent_path() / fmt::format(fmt::runtime(pattern), robots);
-  return with_params(sim::load_scenario(p.string()), set);
-}
-
-namespace {
-constexpr std::uint64_t fnv1a(std::string_view s) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (char c : s) h = (h ^ static_cast<unsigned char>(c)) * 0x100000001b3ULL;
-  return h;
-}
-constexpr std::uint64_t kExperimentStream = 0x45585054;  // "EXPT"
-}  // namespace
-
-std::uint64_t trial_seed(const Context& context, std::initializer_list<std::uint64_t> keys) {
-  std::uint64_t h = sim::derive_seed(context.seed, {kExperimentStream, fnv1a(context.name)});
-  for (std::uint64_t k : keys) h = sim::derive_seed(h, {k});
-  return h;
-}
-
-std::uint64_t ratio_key(double ratio) { return static_cast<std::uint64_t>(std::llround(ratio * 1e6)); }
-
-Progress::Progress(std::string name, std::string what, std::size_t total)
-    : name_(std::move(name)), what_(std::move(what)), total_(total),
-      start_(std::chrono::steady_clock::now()), last_(start_) {}
-
-void Progress::tick() {
-  const std::size_t done = ++done_;
-  const auto now = std::chrono::steady_clock::now();
-  std::unique_lock lock(mutex_, std::try_to_lock);
-  if (!lock.owns_lock() || now - last_ < std::chrono::seconds(5)) return;
-  last_ = now;
-  print(done);
-}
-
-void Progress::finish() {
-  std::lock_guard lock(mutex_);
-  print(done_.load());
-}
-
-void Progress::print(std::size_t done) {
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  fmt::print(stderr, "{}: {}: {}/{} runs, {:.1f} s\n", name_, what_, done, total_, seconds);
-}
-
-std::string cell(double value) {
-  if (std::isnan(value)) return "nan";
-  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
-  return fmt::format("{}", value);
-}
-
-double parse_cell(const std::string& text) {
-  if (text == "nan") return std::nan("");
-  if (text == "inf") return INFINITY;
-  if (text == "-inf") return -INFINITY;
-  return std::stod(text);
-}
-
-Json json_number(double value) { return std::isfinite(value) ? Json(value) : Json(nullptr); }
-
-void write_text(const fs::path& path, const std::string& text) { sim::write_file_atomic(path.string(), text); }
-void write_json(const fs::path& path, const Json& value) { write_text(path, value.dump(2) + "\n"); }
-
-namespace {
-std::vector<std::string> split_csv(const std::string& line) {
-  std::vector<std::string> out;
-  std::string field;
-  std::istringstream in(line);
-  while (std::getline(in, field, ',')) out.push_back(field);
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
-std::string join_csv(const std::vector<std::string>& fields) {
-  std::string out;
-  for (std::size_t i = 0; i < fields.size(); ++i) out += (i ? "," : "") + fields[i];
-  return out;
-}
-}  // namespace
-
-namespace {
-fs::path provenance_path(const fs::path& table) { return fs::path(table.string() + ".settings.json"); }
-
-// "trials: 100 in the file, 6 now; ..." over the keys that differ. Lists (ratios, group sizes)
-// only say which points a run has, and rows are keyed by point, so they may differ; scalars
-// (trials, durations, levels) say how every point was made, and may not.
-std::string differences(const Json& stored, const Json& now) {
-  std::string out;
-  const auto note = [&out](const std::string& key, const Json* a, const Json* b) {
-    out += fmt::format("{}{}: {} in the file, {} now", out.empty() ? "" : "; ", key, a ? a->dump() : "absent",
-                       b ? b->dump() : "absent");
-  };
-  std::vector<std::string> keys;
-  for (const auto& [k, v] : stored.items()) keys.push_back(k);
-  for (const auto& [k, v] : now.items())
-    if (!stored.contains(k)) keys.push_back(k);
-  for (const std::string& k : keys) {
-    const Json* a = stored.contains(k) ? &stored.at(k) : nullptr;
-    const Json* b = now.contains(k) ? &now.at(k) : nullptr;
-    if (a && b && *a == *b) continue;
-    if (a && b && a->is_array() && b->is_array()) continue;   // which points: a sweep may grow
-    if (a && b && a->is_object() && b->is_object()) {
-      std::string inner = differences(*a, *b);
-      out += (out.empty() ? "" : "; ") + inner;
-      continue;
-    }
-    note(k, a, b);
-  }
-  return out;
-}
-}  // namespace
-
-Json provenance(const Context& context) {
-  return {{"settings", context.settings.as_json()}, {"seed", context.seed}, {"simulator", simulator_fingerprint()}};
-}
-
-std::string simulator_fingerprint() {
-  static const std::string fingerprint = [] {
-    sim::Scenario scenario = sim::figure4a_scenario();
-    scenario.duration = 300.0;
-    const std::string csv = sim::trace_to_csv(sim::simulate(scenario, 1, {}));
-    return fmt::format("{:016x}", fnv1a(csv));
-  }();
-  return fingerprint;
-}
-
-PointTable::PointTable(fs::path path, std::vector<std::string> columns, std::size_t key_columns, Json made_by)
-    : path_(std::move(path)), provenance_(std::move(made_by)), columns_(std::move(columns)),
-      key_columns_(key_columns) {
-  std::ifstream in(path_);
-  std::string line;
-  if (!in || !std::getline(in, line)) return;
-  std::string next;
-  if (std::getline(in, next) && !next.empty()) {   // rows to resume: made the same way?
-    const fs::path record = provenance_path(path_);
-    const Json stored = fs::exists(record) ? Json::parse(sim::read_file(record.string()), nullptr, false) : Json();
-    const std::string why = stored.is_discarded() || stored.is_null() ? std::string("no readable ") + record.filename().string()
-                                                                      : differences(stored, provenance_);
-    if (!why.empty())
-      throw std::invalid_argument(fmt::format(
-          "{}: its rows were made with other settings ({}); refusing to mix them with this run's. Use another --out "
-          "(the default is out/NAME) or delete the file to start afresh",
-          path_.string(), why));
-  }
-  in.clear();
-  in.seekg(0);
-  std::getline(in, line);
-  if (line != join_csv(columns_)) {
-    fmt::print(stderr, "{}: columns differ from this version's, starting afresh\n", path_.string());
-    return;
-  }
-  while (std::getline(in, line)) {
-    std::vector<std::string> row = split_csv(line);
-    if (row.size() == columns_.size()) rows_.push_back(std::move(row));
-  }
-}
-
-const std::vector<std::string>* PointTable::find(const std::vector<std::string>& key) const {
-  for (const auto& row : rows_)
-    if (std::equal(key.begin(), key.end(), row.begin(), row.begin() + static_cast<std::ptrdiff_t>(key_columns_))) {
-      ++reused_;
-      return &row;
-    }
-  return nullptr;
-}
-
-void PointTable::add(std::vector<std::string> row) {
-  if (row.size() != columns_.size())
-    throw std::logic_error(fmt::format("{}: row of {} fields for {} columns", path_.string(), row.size(), columns_.size()));
-  bool replaced = false;
-  for (auto& existing : rows_)
-    if (std::equal(row.begin(), row.begin() + static_cast<std::ptrdiff_t>(key_columns_), existing.begin())) {
-      existing = row;
-      replaced = true;
-    }
-  if (!replaced) rows_.push_back(std::move(row));
-  save();
-}
-
-std::size_t PointTable::column(const std::string& name) const {
-  for (std::size_t i = 0; i < columns_.size(); ++i)
-    if (columns_[i] == name) return i;
-  throw std::logic_error(fmt::format("{}: no column {}", path_.string(), name));
-}
-
-void PointTable::save() const {
-  std::string text = join_csv(columns_) + "\n";
-  for (const auto& row : rows_) text += join_csv(row) + "\n";
-  write_json(provenance_path(path_), provenance_);   // first: a table never has rows without its record
-  write_text(path_, text);
-}
-
-}  // namespace experiment
 
 namespace {
 
@@ -401,14 +45,6 @@ struct ExperimentFlags {
   std::string targets_from = "results/target-size/summary.json";
 };
 
-const std::vector<std::pair<std::string, void (*)(experiment::Context&)>>& experiment_table() {
-  static const std::vector<std::pair<std::string, void (*)(experiment::Context&)>> table = {
-      {"fig4ab", experiment::run_fig4ab}, {"fig4c", experiment::run_fig4c}, {"fig4d", experiment::run_fig4d},
-      {"fig5ab", experiment::run_fig5ab}, {"fig5c", experiment::run_fig5c}, {"table1", experiment::run_table1},
-      {"fig1", experiment::run_fig1}, {"target-size", experiment::run_target_size}};
-  return table;
-}
-
 std::string quote(const std::string& s) {
   std::string out = "'";
   for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
@@ -416,13 +52,12 @@ std::string quote(const std::string& s) {
 }
 
 void run_experiment(const ExperimentFlags& f) {
-  void (*run)(experiment::Context&) = nullptr;
-  std::string names;
-  for (const auto& [name, fn] : experiment_table()) {
-    names += (names.empty() ? "" : ", ") + name;
-    if (name == f.name) run = fn;
+  const paper::Experiment* experiment = paper::find_experiment(f.name);
+  if (!experiment) {
+    std::string names;
+    for (const paper::Experiment& e : paper::experiments()) names += (names.empty() ? "" : ", ") + e.name;
+    throw std::invalid_argument(fmt::format("experiment = {}: unknown; valid: {}", f.name, names));
   }
-  if (!run) throw std::invalid_argument(fmt::format("experiment = {}: unknown; valid: {}", f.name, names));
   check_int_flag("--threads", f.threads, 0, 4096, "0 = all hardware threads");
   if (f.theta.has_value() != f.rho.has_value())
     throw std::invalid_argument("--theta and --rho go together: give both or neither");
@@ -431,7 +66,7 @@ void run_experiment(const ExperimentFlags& f) {
 
   const std::filesystem::path config =
       f.config.empty() ? data_dir() / "runs" / (f.name + ".toml") : std::filesystem::path(f.config);
-  experiment::Context context{.name = f.name,
+  paper::Context context{.name = f.name,
                               .quick = f.quick,
                               .out = f.out.empty() ? std::filesystem::path("out") / f.name : std::filesystem::path(f.out),
                               .threads = f.threads,
@@ -439,7 +74,7 @@ void run_experiment(const ExperimentFlags& f) {
                               .sets = {},
                               .params_from = f.params_from,
                               .command = {},
-                              .settings = experiment::Settings(config, f.quick)};
+                              .settings = paper::Settings(config, f.quick)};
   context.sets.push_back({"paper", f.theta.value_or(1.0), f.rho.value_or(600.0), {}, {}});
   if (!f.params_from.empty()) {
     const nlohmann::json best = nlohmann::json::parse(sim::read_file(f.params_from), nullptr, false);
@@ -455,8 +90,8 @@ void run_experiment(const ExperimentFlags& f) {
     throw std::invalid_argument(fmt::format("--targets = {}: must be paper or derived", f.targets));
   if (f.targets == "derived") {
     if (f.name == "target-size") throw std::invalid_argument("--targets derived: target-size is what derives them");
-    const std::map<int, double> scale = experiment::derived_radius_scale(f.targets_from);
-    for (experiment::ParamSet& set : context.sets) set.radius_scale = scale, set.radius_scale_source = f.targets_from;
+    const std::map<int, double> scale = paper::derived_radius_scale(f.targets_from);
+    for (paper::ParamSet& set : context.sets) set.radius_scale = scale, set.radius_scale_source = f.targets_from;
   }
   context.command = fmt::format("swarmtune experiment {}{}{}{}{}{}", f.name, f.quick ? " --quick" : "",
                                 f.seed != 1 ? fmt::format(" --seed {}", f.seed) : "",
@@ -466,7 +101,7 @@ void run_experiment(const ExperimentFlags& f) {
   fmt::print(stderr, "{}: settings from {}{}, writing into {}\n", f.name, config.string(), f.quick ? " [quick]" : "",
              context.out.string());
   std::filesystem::create_directories(context.out);
-  run(context);
+  experiment->run(context);
   fmt::print("{}: wrote {}\n", f.name, context.out.string());
   if (f.plot) {
     const std::string script = (data_dir() / "plot_experiments.py").string();

@@ -1,5 +1,9 @@
 #pragma once
-// What every `swarmtune experiment NAME` shares: its settings file (experiments/runs/NAME.toml,
+// The paper's experiments as a library (swarmtune::paper): the command line (`swarmtune
+// experiment`, experiments/commands/experiment.cpp) only parses flags into a Context and prints;
+// the Python module and the MPI backend can call the same functions.
+//
+// What every experiment shares: its settings file (experiments/runs/NAME.toml,
 // with a [quick] table laid over the top level for --quick), the parameter sets it runs side by
 // side (θ = 1, ρ = 600 and the GA's best when --params-from names one), a parallel batch runner
 // on TBB whose results never depend on the thread count, progress lines on stderr, and the
@@ -12,6 +16,7 @@
 #include <functional>
 #include <map>
 #include <mutex>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -22,7 +27,7 @@
 
 #include "sim/scenario.h"
 
-namespace swarmtune::cli::experiment {
+namespace swarmtune::paper {
 
 // A run file's settings: the top-level keys, with --quick's [quick] table laid over them.
 // Every getter names the file and key when the key is missing or of the wrong type.
@@ -170,7 +175,26 @@ void write_json(const std::filesystem::path& path, const nlohmann::json& value);
 void write_text(const std::filesystem::path& path, const std::string& text);
 nlohmann::json json_number(double value);   // NaN/∞ become null (JSON has neither)
 
-// The experiments.
+// The experiments, as data: name, one line on what it reproduces, and the function that runs it
+// (writing its CSVs and summary.json into context.out).
+struct Experiment {
+  std::string name;
+  std::string what;
+  void (*run)(Context& context);
+};
+const std::vector<Experiment>& experiments();
+const Experiment* find_experiment(const std::string& name);   // nullptr if unknown
+
+// The analysis shared by the figures, tested on its own.
+// The paper's rule for a trial's choice: the resource holding the most robots at the end of an
+// occupancy row (time, then one count per resource); equal counts choose neither. -1 = none.
+int chosen_at_end(std::span<const double> row, int resources);
+// What every summary.json opens with: experiment, command, seed, settings, parameter sets.
+nlohmann::json common_summary(const Context& context);
+// A list of numbers in one CSV cell, ';'-separated, each in cell() form; split_values inverts it.
+std::string join_values(const std::vector<double>& values);
+std::vector<double> split_values(const std::string& text);
+
 void run_fig4ab(Context& context);
 void run_fig5ab(Context& context);
 void run_fig4c(Context& context);
@@ -180,4 +204,4 @@ void run_table1(Context& context);
 void run_fig1(Context& context);
 void run_target_size(Context& context);
 
-}  // namespace swarmtune::cli::experiment
+}  // namespace swarmtune::paper

@@ -11,10 +11,10 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "experiments/commands/experiment_runs.h"
+#include "experiments/paper/runs.h"
 #include "fitness/target_size.h"
 
-namespace swarmtune::cli::experiment {
+namespace swarmtune::paper {
 
 void run_target_size(Context& c) {
   const Settings& s = c.settings;
@@ -63,22 +63,14 @@ void run_target_size(Context& c) {
     }
     results[set.label] = per;
   }
-  nlohmann::json sets = nlohmann::json::array();
-  for (const ParamSet& set : c.sets) sets.push_back({{"label", set.label}, {"theta", set.theta}, {"rho", set.rho}});
-  const nlohmann::json summary = {
-      {"experiment", c.name},
-      {"quick", c.quick},
-      {"command", c.command},
-      {"seed", c.seed},
-      {"settings_file", c.settings.file().filename().string()},
-      {"settings", c.settings.as_json()},
-      {"parameter_sets", sets},
-      {"procedure", "every pair of candidate radii offered to the group (random placement); the trial's choice is its "
-                    "longest quorum episode; the derived target is the radius with the best worst-pairing win share"},
-      {"results", results}};
+  nlohmann::json summary = common_summary(c);
+  summary["procedure"] =
+      "every pair of candidate radii offered to the group (random placement); the trial's choice is its "
+      "longest quorum episode; the derived target is the radius with the best worst-pairing win share";
+  summary["results"] = results;
   write_text(c.out / "target_size.csv", csv);
   write_text(c.out / "target_size_pairs.csv", pairs_csv);
   write_json(c.out / "summary.json", summary);
 }
 
-}  // namespace swarmtune::cli::experiment
+}  // namespace swarmtune::paper

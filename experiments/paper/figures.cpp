@@ -1,6 +1,6 @@
 // The experiments behind `swarmtune experiment NAME`: what each one runs, measures and writes.
 // Every output lands in context.out: NAME*.csv, summary.json (settings, parameter sets, the
-// numbers the paper states next to ours). Point tables are resumable (experiment_runs.h).
+// numbers the paper states next to ours). Point tables are resumable (experiments/paper/runs.h).
 
 #include <algorithm>
 #include <cmath>
@@ -16,13 +16,13 @@
 
 #include "experiments/analysis/run.h"
 #include "experiments/analysis/stats.h"
-#include "experiments/commands/experiment_runs.h"
+#include "experiments/paper/runs.h"
 #include "fitness/choice.h"
 #include "sim/model/figure1.h"
 #include "sim/scenario.h"
 #include "sim/world.h"
 
-namespace swarmtune::cli::experiment {
+namespace swarmtune::paper {
 
 namespace {
 
@@ -56,8 +56,20 @@ int target_index(const sim::Scenario& scenario) {
   return t;
 }
 
-// The paper's rule: the chosen resource holds the most robots at the end; equal counts choose
-// neither (a tie). Returns the resource index or -1.
+Json set_json(const ParamSet& set) { return {{"label", set.label}, {"theta", set.theta}, {"rho", set.rho}}; }
+
+Json ci_json(const analysis::MedianCi& ci) {
+  return {{"median", json_number(ci.median)}, {"ci_low", json_number(ci.low)}, {"ci_high", json_number(ci.high)},
+          {"ci_coverage", json_number(ci.coverage)}, {"n", ci.n}};
+}
+
+Json fit_json(const analysis::LinearFit& fit) {
+  return {{"slope", json_number(fit.slope)}, {"intercept", json_number(fit.intercept)}, {"r2", json_number(fit.r2)},
+          {"slope_t", json_number(fit.t)}, {"slope_p", json_number(fit.p)}, {"points", fit.n}};
+}
+
+}  // namespace
+
 int chosen_at_end(std::span<const double> row, int resources) {
   int best = -1;
   double most = -1.0;
@@ -69,8 +81,6 @@ int chosen_at_end(std::span<const double> row, int resources) {
   }
   return tie || most <= 0.0 ? -1 : best;
 }
-
-Json set_json(const ParamSet& set) { return {{"label", set.label}, {"theta", set.theta}, {"rho", set.rho}}; }
 
 Json common_summary(const Context& c) {
   Json sets = Json::array();
@@ -85,17 +95,7 @@ Json common_summary(const Context& c) {
           {"ga_params", c.params_from.empty() ? Json("absent: run with theta = 1, rho = 600 only") : Json(c.params_from)}};
 }
 
-Json ci_json(const analysis::MedianCi& ci) {
-  return {{"median", json_number(ci.median)}, {"ci_low", json_number(ci.low)}, {"ci_high", json_number(ci.high)},
-          {"ci_coverage", json_number(ci.coverage)}, {"n", ci.n}};
-}
-
-Json fit_json(const analysis::LinearFit& fit) {
-  return {{"slope", json_number(fit.slope)}, {"intercept", json_number(fit.intercept)}, {"r2", json_number(fit.r2)},
-          {"slope_t", json_number(fit.t)}, {"slope_p", json_number(fit.p)}, {"points", fit.n}};
-}
-
-std::string join(const std::vector<double>& values) {
+std::string join_values(const std::vector<double>& values) {
   std::string out;
   for (double v : values) {
     if (!out.empty()) out += ';';
@@ -115,6 +115,8 @@ std::vector<double> split_values(const std::string& text) {
   }
   return out;
 }
+
+namespace {
 
 // ---------------------------------------------------------------------------------------------
 // Figures 4A/B and 5A/B: robots on each resource over time, median and CI over the trials.
@@ -464,7 +466,7 @@ void run_timed(Context& c, TimedSweep kind) {
       const double mean = reached ? sum / reached : kNaN;
       std::vector<std::string> row = key;
       for (const std::string& v : {std::to_string(reached), std::to_string(trials - reached), cell(ci.median), cell(ci.low),
-                                   cell(ci.high), cell(mean), join(times)})
+                                   cell(ci.high), cell(mean), join_values(times)})
         row.push_back(v);
       table.add(row);
       Json item = ci_json(ci);
@@ -625,4 +627,4 @@ void run_fig1(Context& c) {
   write_json(c.out / "summary.json", summary);
 }
 
-}  // namespace swarmtune::cli::experiment
+}  // namespace swarmtune::paper

@@ -1,0 +1,152 @@
+// The paper's experiments as a library (experiments/paper/), tested without the command line.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "experiments/paper/runs.h"
+
+namespace swarmtune::paper {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("swarmtune_paper_test_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+fs::path write(const fs::path& path, const std::string& text) {
+  std::ofstream(path) << text;
+  return path;
+}
+
+Context context_for(const fs::path& run_file, bool quick = false) {
+  return Context{.name = "test",
+                 .quick = quick,
+                 .out = run_file.parent_path(),
+                 .threads = 1,
+                 .seed = 9,
+                 .sets = {{"paper", 1.0, 600.0, {}, {}}},
+                 .params_from = {},
+                 .command = "swarmtune experiment test",
+                 .settings = Settings(run_file, quick)};
+}
+
+TEST(PaperRegistry, EveryShippedRunFileHasAnExperimentAndEveryExperimentARunFile) {
+  std::set<std::string> files;
+  for (const auto& entry : fs::directory_iterator(fs::path(SWARMTUNE_SOURCE_DIR) / "experiments" / "runs"))
+    if (entry.path().extension() == ".toml") files.insert(entry.path().stem().string());
+  std::set<std::string> names;
+  for (const Experiment& e : experiments()) {
+    EXPECT_TRUE(names.insert(e.name).second) << "two experiments named " << e.name;
+    EXPECT_NE(e.run, nullptr) << e.name;
+    EXPECT_FALSE(e.what.empty()) << e.name;
+    EXPECT_EQ(find_experiment(e.name), &e);
+  }
+  EXPECT_EQ(names, files);
+  EXPECT_EQ(find_experiment("fig4"), nullptr);
+}
+
+TEST(PaperAnalysis, TheChoiceIsTheResourceWithTheMostRobotsAndATieChoosesNeither) {
+  const std::vector<double> target_wins = {3600.0, 2.0, 7.0, 1.0};   // time, then resources 0, 1, 2
+  EXPECT_EQ(chosen_at_end(target_wins, 3), 1);
+  const std::vector<double> tie = {3600.0, 5.0, 5.0, 0.0};
+  EXPECT_EQ(chosen_at_end(tie, 3), -1);
+  const std::vector<double> nobody = {3600.0, 0.0, 0.0, 0.0};
+  EXPECT_EQ(chosen_at_end(nobody, 3), -1);
+  // Only the first `resources` counts take part: the 9 robots of column 3 are outside.
+  const std::vector<double> outside = {3600.0, 1.0, 0.0, 9.0};
+  EXPECT_EQ(chosen_at_end(outside, 2), 0);
+}
+
+TEST(PaperAnalysis, ListsInOneCellRoundTripIncludingNonFiniteValues) {
+  const double inf = std::numeric_limits<double>::infinity();
+  const std::vector<double> values = {0.1, 1896.0, -2.5e-7, inf};
+  const std::string text = join_values(values);
+  EXPECT_EQ(text, "0.1;1896;-2.5e-07;inf");
+  EXPECT_EQ(split_values(text), values);
+  const std::vector<double> with_nan = split_values(join_values({std::nan(""), 3.0}));
+  ASSERT_EQ(with_nan.size(), 2u);
+  EXPECT_TRUE(std::isnan(with_nan[0]));
+  EXPECT_EQ(with_nan[1], 3.0);
+  EXPECT_TRUE(split_values("").empty());
+}
+
+TEST(PaperSettings, QuickOverlaysItsTableAndAMissingKeyNamesTheFileAndKey) {
+  const fs::path dir = scratch("settings");
+  const fs::path file = write(dir / "run.toml", "trials = 35\nscenario = 'a.toml'\n[quick]\ntrials = 4\n");
+  EXPECT_EQ(Settings(file, false).integer("trials"), 35);
+  EXPECT_EQ(Settings(file, true).integer("trials"), 4);
+  EXPECT_EQ(Settings(file, false).path("scenario"), dir / "a.toml");   // relative to the run file
+  try {
+    Settings(file, false).number("duration");
+    FAIL() << "a missing key must throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), HasSubstr(file.string()));
+    EXPECT_THAT(e.what(), HasSubstr("'duration'"));
+  }
+  const fs::path no_quick = write(dir / "plain.toml", "trials = 35\n");
+  EXPECT_THROW(Settings(no_quick, true), std::invalid_argument);
+}
+
+TEST(PaperPointTable, RowsAreReusedOnlyWhenMadeTheSameWay) {
+  const fs::path dir = scratch("table");
+  const fs::path run_file = write(dir / "run.toml", "trials = 35\n[quick]\ntrials = 4\n");
+  const fs::path csv = dir / "points.csv";
+  const Context full = context_for(run_file);
+  {
+    PointTable table(csv, {"set", "ratio", "share"}, 2, provenance(full));
+    table.add({"paper", "1.3", "0.8"});
+  }
+  PointTable again(csv, {"set", "ratio", "share"}, 2, provenance(full));
+  ASSERT_NE(again.find({"paper", "1.3"}), nullptr);
+  EXPECT_EQ((*again.find({"paper", "1.3"}))[2], "0.8");
+  EXPECT_EQ(again.find({"paper", "1.5"}), nullptr);
+
+  const Context quick = context_for(run_file, true);   // other settings: its rows must not mix in
+  try {
+    PointTable mixed(csv, {"set", "ratio", "share"}, 2, provenance(quick));
+    FAIL() << "a table made with other settings must be refused";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), HasSubstr(csv.string()));
+    EXPECT_THAT(e.what(), HasSubstr("trials"));
+  }
+}
+
+TEST(PaperSeeds, ATrialSeedDependsOnItsKeysNotOnItsPlaceInASweep) {
+  const fs::path dir = scratch("seeds");
+  const Context c = context_for(write(dir / "run.toml", "trials = 1\n"));
+  EXPECT_EQ(trial_seed(c, {20, ratio_key(1.3), 4}), trial_seed(c, {20, ratio_key(1.3), 4}));
+  EXPECT_NE(trial_seed(c, {20, ratio_key(1.3), 4}), trial_seed(c, {20, ratio_key(1.3), 5}));
+  EXPECT_NE(trial_seed(c, {20, ratio_key(1.3), 4}), trial_seed(c, {20, ratio_key(1.31), 4}));
+  EXPECT_EQ(ratio_key(1.3), 1300000u);
+  Context other = c;
+  other.seed = 10;
+  EXPECT_NE(trial_seed(c, {20}), trial_seed(other, {20}));
+}
+
+TEST(PaperSummary, EverySummaryOpensWithWhatRegeneratesIt) {
+  const fs::path dir = scratch("summary");
+  const Context c = context_for(write(dir / "run.toml", "trials = 3\n"));
+  const nlohmann::json s = common_summary(c);
+  EXPECT_EQ(s["command"], "swarmtune experiment test");
+  EXPECT_EQ(s["seed"], 9);
+  EXPECT_EQ(s["settings"]["trials"], 3);
+  ASSERT_EQ(s["parameter_sets"].size(), 1u);
+  EXPECT_EQ(s["parameter_sets"][0]["rho"], 600.0);
+}
+
+}  // namespace
+}  // namespace swarmtune::paper
