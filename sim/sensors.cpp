@@ -34,6 +34,9 @@ SensorGeometry::SensorGeometry(const Scenario& scenario)
       cos_aperture(std::cos(scenario.sensors.ir_aperture_deg * std::numbers::pi / 180.0)),
       aperture(scenario.sensors.ir_aperture_deg * std::numbers::pi / 180.0),
       noise(scenario.sensors.ir_noise) {
+  // From a sensor at p, |p| ≤ |centre| + r, the wall is at least R − |p| away along any axis.
+  const double clear = scenario.arena_radius - scenario.robot.body_radius - scenario.sensors.ir_distance.back() - 1e-9;
+  wall_clear2 = clear > 0.0 ? clear * clear : 0.0;
   for (std::size_t k = 0; k < kProximitySensors; ++k) {
     const double b = kSensorBearingDeg[k] * std::numbers::pi / 180.0;
     cb[k] = std::cos(b);
@@ -96,6 +99,7 @@ void read_proximity(const SensorGeometry& g, const IrResponse& response, double 
                     std::span<const int> sensors) {
   const double r = g.body_radius;
   const double reach = response.range();
+  const bool wall_in_range = x * x + y * y >= g.wall_clear2;
   for (int sensor : sensors) {
     const auto k = static_cast<std::size_t>(sensor);
     // Sensor axis in the world frame, and the sensor's position on the body edge.
@@ -119,11 +123,13 @@ void read_proximity(const SensorGeometry& g, const IrResponse& response, double 
 
     // The wall along the axis: |p + t·u| = R, the positive root (p is inside the arena).
     double from_wall = 0.0;
-    const double pu = px * ux + py * uy;
-    const double pp = px * px + py * py;
-    const double disc = pu * pu - (pp - g.arena_radius * g.arena_radius);
-    const double t = -pu + std::sqrt(std::max(0.0, disc));
-    if (t < reach) from_wall = response(t);
+    if (wall_in_range) {
+      const double pu = px * ux + py * uy;
+      const double pp = px * px + py * py;
+      const double disc = pu * pu - (pp - g.arena_radius * g.arena_radius);
+      const double t = -pu + std::sqrt(std::max(0.0, disc));
+      if (t < reach) from_wall = response(t);
+    }
 
     if (noise_rng && g.noise > 0.0) {
       if (from_robots > 0.0) from_robots = std::max(0.0, from_robots * (1.0 + g.noise * bounded_normal(*noise_rng)));
