@@ -28,7 +28,9 @@ namespace {
 namespace fs = std::filesystem;
 using swarmtune::test::Result;
 using swarmtune::test::run;
+using swarmtune::test::signal_when;
 using swarmtune::test::slurp;
+using swarmtune::test::spawn;
 using ::testing::AllOf;
 using ::testing::HasSubstr;
 using ::testing::Not;
@@ -56,26 +58,15 @@ TEST_F(HardeningCli, SeedThatIsNotAnUnsigned64BitIntegerIsRefused) {
 TEST_F(HardeningCli, SigtermCheckpointsAndExits143) {
   const fs::path out = dir_ / "run";
   const std::string log = (dir_ / "run.log").string();
-  const pid_t pid = fork();
+  const pid_t pid = spawn({"evolve", "--engine", "model", "--population", "4", "--trials", "1", "--held-out-trials", "1",
+                           "--threads", "1", "--generations", "100000000", "--out", out.string()},
+                          log);
   ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(fd, 1);
-    ::dup2(fd, 2);
-    ::execl(SWARMTUNE_BINARY, SWARMTUNE_BINARY, "evolve", "--engine", "model", "--population", "4", "--trials",
-            "1", "--held-out-trials", "1", "--threads", "1", "--generations", "100000000", "--out", out.c_str(),
-            static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
   // Signal once a generation is on disk (the handler is installed by then).
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (std::chrono::steady_clock::now() < deadline && slurp(out / "generations.csv").find("\n0,") == std::string::npos)
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  ::kill(pid, SIGTERM);
-  int raw = 0;
-  ::waitpid(pid, &raw, 0);
-  ASSERT_TRUE(WIFEXITED(raw)) << slurp(log);
-  EXPECT_EQ(WEXITSTATUS(raw), 143);
+  EXPECT_EQ(signal_when(pid, SIGTERM, std::chrono::seconds(60),
+                        [&] { return slurp(out / "generations.csv").find("\n0,") != std::string::npos; }),
+            143)
+      << slurp(log);
   EXPECT_THAT(slurp(log), HasSubstr("interrupted: generation "));
 }
 

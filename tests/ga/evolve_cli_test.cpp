@@ -23,7 +23,9 @@ namespace {
 namespace fs = std::filesystem;
 using swarmtune::test::Result;
 using swarmtune::test::run;
+using swarmtune::test::signal_when;
 using swarmtune::test::slurp;
+using swarmtune::test::spawn;
 
 std::string without_wall(const std::string& csv) {
   std::istringstream in(csv);
@@ -71,27 +73,14 @@ TEST_F(EvolveCli, BadConfigurationIsOneLineNamingTheField) {
 TEST_F(EvolveCli, CtrlCCheckpointsSaysHowToResumeAndTheResumedRunMatches) {
   const fs::path stopped = dir_ / "stopped";
   const std::string log = (dir_ / "stopped.log").string();
-  const pid_t pid = fork();
+  const pid_t pid = spawn({"evolve", "--population", "4", "--trials", "1", "--held-out-trials", "1", "--threads", "2",
+                           "--generations", "100000", "--out", stopped.string()},
+                          log);
   ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(fd, 1);
-    ::dup2(fd, 2);
-    ::execl(SWARMTUNE_BINARY, SWARMTUNE_BINARY, "evolve", "--population", "4", "--trials", "1",
-            "--held-out-trials", "1", "--threads", "2", "--generations", "100000", "--out",
-            stopped.c_str(), static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
   // Interrupt once at least one generation is on disk.
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (std::chrono::steady_clock::now() < deadline &&
-         (!fs::exists(stopped / "generations.csv") || count_lines(stopped / "generations.csv") < 2))
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  ::kill(pid, SIGINT);
-  int raw = 0;
-  ::waitpid(pid, &raw, 0);
-  ASSERT_TRUE(WIFEXITED(raw));
-  EXPECT_EQ(WEXITSTATUS(raw), 130);
+  EXPECT_EQ(signal_when(pid, SIGINT, std::chrono::seconds(60),
+                        [&] { return fs::exists(stopped / "generations.csv") && count_lines(stopped / "generations.csv") >= 2; }),
+            130);
   const std::string output = slurp(log);
   EXPECT_NE(output.find("interrupted: generation "), std::string::npos) << output;
   EXPECT_NE(output.find("swarmtune evolve --out " + stopped.string() + " --resume"),
@@ -140,26 +129,14 @@ TEST_F(EvolveCli, ResumingAFinishedRunSaysItIsCompleteAndRedoesNothing) {
 TEST_F(EvolveCli, CtrlCDuringTheHeldOutStageStopsAfterOneGenotypeAndResumeFinishesIt) {
   const fs::path d = dir_ / "held";
   const std::string log = (dir_ / "held.log").string();
-  const pid_t pid = fork();
+  // 4 finalists × 2 × 200 held-out trials: seconds each, so the signal lands inside the stage.
+  const pid_t pid = spawn({"evolve", "--population", "4", "--trials", "1", "--held-out-trials", "200", "--threads", "2",
+                           "--generations", "1", "--out", d.string()},
+                          log);
   ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(fd, 1);
-    ::dup2(fd, 2);
-    // 4 finalists × 2 × 200 held-out trials: seconds each, so the signal lands inside the stage.
-    ::execl(SWARMTUNE_BINARY, SWARMTUNE_BINARY, "evolve", "--population", "4", "--trials", "1",
-            "--held-out-trials", "200", "--threads", "2", "--generations", "1", "--out", d.c_str(),
-            static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-  while (std::chrono::steady_clock::now() < deadline && slurp(log).find("held-out stage: re-evaluating") == std::string::npos)
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  ::kill(pid, SIGINT);
-  int raw = 0;
-  ::waitpid(pid, &raw, 0);
-  ASSERT_TRUE(WIFEXITED(raw));
-  EXPECT_EQ(WEXITSTATUS(raw), 130);
+  EXPECT_EQ(signal_when(pid, SIGINT, std::chrono::seconds(120),
+                        [&] { return slurp(log).find("held-out stage: re-evaluating") != std::string::npos; }),
+            130);
   const std::string output = slurp(log);
   EXPECT_NE(output.find("interrupted in the held-out stage"), std::string::npos) << output;
   EXPECT_NE(output.find("swarmtune evolve --out " + d.string() + " --resume"), std::string::npos) << output;

@@ -5,15 +5,20 @@
 
 #pragma once
 
+#include <fcntl.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
+#include <functional>
 #include <filesystem>
 #include <fstream>
 #include <optional>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -108,5 +113,33 @@ class TempDirTest : public ::testing::Test {
   std::string prefix_;
   std::optional<TempDir> tmp_;
 };
+
+// Starts `SWARMTUNE_BINARY args...` in the background with stdout and stderr into `log`;
+// returns its pid (< 0 if fork failed).
+inline pid_t spawn(const std::vector<std::string>& args, const std::string& log) {
+  const pid_t pid = ::fork();
+  if (pid != 0) return pid;
+  const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  ::dup2(fd, 1);
+  ::dup2(fd, 2);
+  std::vector<char*> argv;
+  argv.push_back(const_cast<char*>(SWARMTUNE_BINARY));
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  ::execv(SWARMTUNE_BINARY, argv.data());
+  ::_exit(127);
+}
+
+// Polls `ready` every 20 ms for up to `timeout`, then sends `signal` to `pid` and waits for it.
+// Returns its exit code, or -1 if it did not exit normally.
+inline int signal_when(pid_t pid, int signal, std::chrono::seconds timeout, const std::function<bool()>& ready) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline && !ready())
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ::kill(pid, signal);
+  int raw = 0;
+  ::waitpid(pid, &raw, 0);
+  return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+}
 
 }  // namespace swarmtune::test
