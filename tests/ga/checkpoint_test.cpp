@@ -17,6 +17,7 @@
 #include "sim/checksum.h"
 #include "sim/io.h"
 #include "tests/ga/fake_objective.h"
+#include "tests/support/temp_dir.h"
 
 namespace swarmtune::ga {
 namespace {
@@ -26,17 +27,9 @@ using Json = nlohmann::ordered_json;
 using ::testing::AllOf;
 using ::testing::HasSubstr;
 
-class Checkpoint : public ::testing::Test {
+class Checkpoint : public swarmtune::test::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    root_ = fs::temp_directory_path() / (std::string("swarmtune_ckpt_") + info->name() + "_" + std::to_string(::getpid()));
-    fs::remove_all(root_);
-    fs::create_directories(root_);
-  }
-  void TearDown() override { fs::remove_all(root_); }
-  std::string dir(const std::string& name) const { return (root_ / name).string(); }
-  fs::path root_;
+  Checkpoint() : TempDirTest("swarmtune_ckpt_") {}
 };
 
 RunSpec spec_for(const std::string& out, int generations = 6) {

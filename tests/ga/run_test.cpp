@@ -12,6 +12,7 @@
 #include "ga/progress.h"
 #include "sim/io.h"
 #include "tests/ga/fake_objective.h"
+#include "tests/support/temp_dir.h"
 
 namespace swarmtune::ga {
 namespace {
@@ -19,19 +20,9 @@ namespace {
 namespace fs = std::filesystem;
 using testing::fake_objective;
 
-// A fresh directory per test, removed afterwards.
-class RunDir : public ::testing::Test {
+class RunDir : public swarmtune::test::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    root_ = fs::temp_directory_path() /
-            (std::string("swarmtune_ga_") + info->name() + "_" + std::to_string(::getpid()));
-    fs::remove_all(root_);
-    fs::create_directories(root_);
-  }
-  void TearDown() override { fs::remove_all(root_); }
-  std::string dir(const std::string& name) const { return (root_ / name).string(); }
-  fs::path root_;
+  RunDir() : TempDirTest("swarmtune_ga_") {}
 };
 
 RunSpec small_spec(const std::string& out, int generations = 8) {
