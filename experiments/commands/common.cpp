@@ -7,6 +7,7 @@
 #include <utility>
 
 #include <fmt/format.h>
+#include <tbb/task_arena.h>
 
 #include "sim/model/engine.h"
 
@@ -151,6 +152,17 @@ nlohmann::json to_json(const fitness::Evaluation& e, const fitness::Protocol& pr
     variants.push_back(std::move(item));
   }
   out["variants"] = std::move(variants);
+  return out;
+}
+
+nlohmann::json evaluate_report(const fitness::Evaluation& e, const fitness::Protocol& protocol,
+                               const fitness::EvaluatorOptions& options, double wall_s) {
+  nlohmann::json out = to_json(e, protocol);
+  out["protocol"] = protocol.name;
+  out["seed"] = options.seed;
+  out["engine"] = options.engine;
+  out["threads"] = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
+  out["wall_s"] = wall_s;
   return out;
 }
 

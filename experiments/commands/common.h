@@ -61,5 +61,9 @@ void check_int_flag(std::string_view flag, long long value, long long lo, long l
 // error (when invalid) and variants = [{name, ...summary}].
 nlohmann::json to_json(const fitness::FitnessSummary& summary);
 nlohmann::json to_json(const fitness::Evaluation& evaluation, const fitness::Protocol& protocol);
+// What `evaluate --json` prints (and the Python module's evaluate returns): the evaluation's JSON
+// with protocol, seed, engine, threads (0 resolved to the pool's size) and wall_s.
+nlohmann::json evaluate_report(const fitness::Evaluation& evaluation, const fitness::Protocol& protocol,
+                               const fitness::EvaluatorOptions& options, double wall_s);
 
 }  // namespace swarmtune::cli

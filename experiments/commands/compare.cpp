@@ -38,6 +38,7 @@
 #include "experiments/commands/optimiser_flags.h"
 #include "fitness/evaluator.h"
 #include "ga/optimiser.h"
+#include "ga/repeat_seeds.h"
 #include "ga/statistics.h"
 #include "sim/io.h"
 #include "sim/rng.h"
@@ -136,16 +137,17 @@ void run_compare(const CompareOptions& o) {
 
   const fitness::EvaluatorOptions base = evaluator_options(o.common);
   const sim::Engine engine = make_engine(o.common.engine);
-  const auto stream = sim::stream_id(sim::Stream::optimiser);
   const auto in_region = [&](double theta, double log10_rho) {
     return std::abs(theta - kPaperTheta) <= o.region_theta &&
            std::abs(log10_rho - kPaperLogRho) <= o.region_log_rho;
   };
   std::vector<ga::Genotype> starts;
+  const std::pair<double, double> box[] = {
+      {options.ga.bounds.theta_min, options.ga.bounds.theta_max},
+      {options.ga.bounds.rho_gene_min, options.ga.bounds.rho_gene_max}};
   for (int r = 0; r < o.repeats; ++r) {
-    sim::Rng rng(sim::derive_seed(o.common.seed, {stream, 101, static_cast<std::uint64_t>(r)}));
-    const double theta = rng.uniform(options.ga.bounds.theta_min, options.ga.bounds.theta_max);
-    starts.push_back({theta, rng.uniform(options.ga.bounds.rho_gene_min, options.ga.bounds.rho_gene_max)});
+    const std::vector<double> x = ga::start_point(o.common.seed, r, box);
+    starts.push_back({x[0], x[1]});
   }
 
   // ---- training runs, side by side --------------------------------------------------------
@@ -172,15 +174,15 @@ void run_compare(const CompareOptions& o) {
         for (std::size_t k = next++; k < jobs.size(); k = next++) {
           Job& job = jobs[k];
           try {
-            const auto r = static_cast<std::uint64_t>(job.repeat);
+            const ga::RepeatSeeds seeds = ga::repeat_seeds(o.common.seed, job.repeat);
             fitness::EvaluatorOptions eo = base;
-            eo.seed = sim::derive_seed(o.common.seed, {stream, 100, r});
+            eo.seed = seeds.training;
             eo.threads = 1;
             fitness::Evaluator training(engine, protocol, eo);
             ga::OptimiseRequest request;
             request.budget = o.budget;
             request.simulations_per_evaluation = cost;
-            request.seed = sim::derive_seed(o.common.seed, {stream, 102, r});
+            request.seed = seeds.optimiser;
             request.start = starts[static_cast<std::size_t>(job.repeat)];
             const std::size_t which = static_cast<std::size_t>(
                 std::find(names.begin(), names.end(), job.optimiser) - names.begin());

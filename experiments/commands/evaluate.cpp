@@ -43,13 +43,7 @@ void run_evaluate(const EvaluateOptions& o) {
   const int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
 
   if (o.json) {
-    nlohmann::json out = to_json(e, protocol);
-    out["protocol"] = protocol.name;
-    out["seed"] = options.seed;
-    out["engine"] = o.protocol.engine;
-    out["threads"] = threads;
-    out["wall_s"] = wall;
-    std::cout << out.dump() << "\n";
+    std::cout << evaluate_report(e, protocol, options, wall).dump() << "\n";
   } else {
     std::cout << fmt::format(
         "protocol {}, theta = {}, rho = {}, seed {}, engine {}, {} threads\n"
