@@ -3,7 +3,10 @@
 each optimiser's best-so-far against the simulations used, and where the runs ended in
 (theta, log10 rho) next to the paper's (1, 600).
 
-Usage: /usr/bin/python3 experiments/plot_compare.py DIR [--out DIR/compare.png]
+Usage: /usr/bin/python3 experiments/plot_compare.py DIR [MORE_DIR ...] [--out DIR/compare.png]
+
+More directories (another compare run, experiments/optuna/compare.py's) are drawn on the same
+axes; the titles, region and landscape come from the first.
 """
 import argparse
 import csv
@@ -20,12 +23,15 @@ import matplotlib.pyplot as plt  # noqa: E402
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("dir")
+    parser.add_argument("more", nargs="*", help="more directories drawn on the same axes")
     parser.add_argument("--out", default=None)
     args = parser.parse_args()
-    with open(os.path.join(args.dir, "curve.csv")) as f:
-        curve = list(csv.DictReader(f))
-    with open(os.path.join(args.dir, "runs.csv")) as f:
-        runs = list(csv.DictReader(f))
+    curve, runs = [], []
+    for folder in [args.dir] + args.more:
+        with open(os.path.join(folder, "curve.csv")) as f:
+            curve += list(csv.DictReader(f))
+        with open(os.path.join(folder, "runs.csv")) as f:
+            runs += list(csv.DictReader(f))
     summary = {}
     path = os.path.join(args.dir, "compare.json")
     if os.path.exists(path):

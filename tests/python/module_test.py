@@ -1,0 +1,198 @@
+#!/usr/bin/python3
+"""The Python module against the command line: evaluate() gives `swarmtune evaluate --json`'s
+bytes, simulate() gives `swarmtune simulate --out trace.csv`'s trace, bad arguments raise an
+exception naming the argument, and the GIL is released while simulations run.
+
+Run by ctest with PYTHONPATH set to the module's folder and SWARMTUNE_BINARY to the binary.
+"""
+import json
+import os
+import re
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+import unittest
+
+import numpy as np
+
+import swarmtune
+
+BINARY = os.environ["SWARMTUNE_BINARY"]
+PROTOCOL = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support", "small_protocol.toml")
+WALL = re.compile(r'"wall_s":[-+0-9.eE]+')
+
+
+def cli(*args):
+    done = subprocess.run([BINARY, *args], capture_output=True, text=True)
+    if done.returncode != 0:
+        raise AssertionError(f"swarmtune {' '.join(args)} failed: {done.stderr}")
+    return done.stdout
+
+
+def without_wall(text):
+    """The one field that differs between two runs: the wall-clock time."""
+    stripped, count = WALL.subn('"wall_s":0', text)
+    assert count == 1, f"expected one wall_s in {text!r}"
+    return stripped
+
+
+class Evaluate(unittest.TestCase):
+    def test_json_equals_the_command_lines_byte_for_byte(self):
+        for theta, rho, seed, threads in ((0.7, 300.0, 5, 1), (0.05, 2.5e6, 11, 2)):
+            text = cli("evaluate", PROTOCOL, "--theta", repr(theta), "--rho", repr(rho), "--seed",
+                       str(seed), "--threads", str(threads), "--json")
+            module = swarmtune.evaluate_json({"theta": theta, "rho": rho}, protocol=PROTOCOL,
+                                             seed=seed, threads=threads)
+            self.assertEqual(without_wall(module + "\n"), without_wall(text))
+            as_dict = swarmtune.evaluate({"theta": theta, "rho": rho}, protocol=PROTOCOL, seed=seed,
+                                         threads=threads)
+            expected = json.loads(text)
+            del expected["wall_s"], as_dict["wall_s"]
+            self.assertEqual(as_dict, expected)
+
+    def test_trials_and_protocol_text_as_the_cli_flags(self):
+        with open(PROTOCOL) as f:
+            toml = f.read()
+        text = cli("evaluate", PROTOCOL, "--theta", "0.3", "--rho", "40", "--trials", "3", "--seed",
+                   "2", "--threads", "1", "--json")
+        module = swarmtune.evaluate_json({"theta": 0.3, "log10_rho": 1.6020599913279623},
+                                         protocol_toml=toml, trials=3, seed=2, threads=1)
+        expected, got = json.loads(text), json.loads(module)
+        self.assertEqual(got["simulations"], 6)
+        self.assertAlmostEqual(got["rho"], 40.0, places=9)   # 10^log10(40) rounds
+        for key in ("fitness", "n", "s", "d", "c", "variants", "simulations"):
+            self.assertEqual(got[key], expected[key], key)
+
+    def test_same_seed_same_numbers_at_any_thread_count(self):
+        one = swarmtune.evaluate({"theta": 0.5, "rho": 1e4}, protocol=PROTOCOL, seed=9, threads=1)
+        two = swarmtune.evaluate({"theta": 0.5, "rho": 1e4}, protocol=PROTOCOL, seed=9, threads=2)
+        for d in (one, two):
+            del d["wall_s"], d["threads"]
+        self.assertEqual(one, two)
+        other = swarmtune.evaluate({"theta": 0.5, "rho": 1e4}, protocol=PROTOCOL, seed=10, threads=1)
+        self.assertNotEqual([v["s"] for v in other["variants"]] + [other["d"]],
+                            [v["s"] for v in one["variants"]] + [one["d"]])
+
+    def test_held_out_stream_uses_other_trials(self):
+        args = dict(protocol=PROTOCOL, seed=3, threads=1)
+        train = swarmtune.evaluate({"theta": 0.2, "rho": 1e5}, **args)
+        held = swarmtune.evaluate({"theta": 0.2, "rho": 1e5}, stream="held_out", **args)
+        again = swarmtune.evaluate({"theta": 0.2, "rho": 1e5}, stream="held_out", **args)
+        del train["wall_s"], held["wall_s"], again["wall_s"]
+        self.assertEqual(held, again)
+        self.assertNotEqual((train["s"], train["d"]), (held["s"], held["d"]))
+
+
+class Simulate(unittest.TestCase):
+    def test_trace_equals_the_command_lines_trace_csv(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            path = os.path.join(tmp, "trace.csv")
+            cli("simulate", "--theta", "0.4", "--rho", "900", "--seed", "7", "--duration", "200",
+                "--out", path)
+            with open(path) as f:
+                header = f.readline().strip().split(",")
+            expected = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+        trace = swarmtune.simulate({"theta": 0.4, "rho": 900.0}, seed=7, duration=200.0)
+        self.assertEqual(header[:2], ["t", "outside"])
+        self.assertEqual(trace.dtype, np.float64)
+        self.assertEqual(trace.shape, expected.shape)
+        self.assertEqual(trace.shape[1], len(header))
+        self.assertTrue(np.array_equal(trace, expected))
+        # Every robot is somewhere: outside plus on each resource is the group size.
+        self.assertTrue(np.all(trace[:, 1:].sum(axis=1) == trace[0, 1:].sum()))
+
+    def test_seed_and_robots_change_the_run(self):
+        a = swarmtune.simulate(seed=1, duration=100.0)
+        b = swarmtune.simulate(seed=2, duration=100.0)
+        self.assertFalse(np.array_equal(a, b))
+        self.assertEqual(swarmtune.simulate(robots=4, duration=50.0)[0, 1:].sum(), 4)
+
+
+class BadInput(unittest.TestCase):
+    def check(self, error, needles, function, *args, **kwargs):
+        with self.assertRaises(error) as raised:
+            function(*args, **kwargs)
+        for needle in needles:
+            self.assertIn(needle, str(raised.exception))
+
+    def test_each_bad_argument_is_named(self):
+        ok = {"theta": 0.5, "rho": 10.0}
+        e = swarmtune.evaluate
+        self.check(ValueError, ["params['theta']", "1.5", "[0, 1]"], e, {"theta": 1.5, "rho": 1.0})
+        self.check(ValueError, ["params['rho']", "-2", ">= 0"], e, {"theta": 0.5, "rho": -2})
+        self.check(ValueError, ["'gamma'", "theta", "rho"], e, {"theta": 0.5, "rho": 1.0, "gamma": 2})
+        self.check(ValueError, ["'rho'", "missing"], e, {"theta": 0.5})
+        self.check(ValueError, ["'theta'", "missing"], e, {"rho": 5.0})
+        self.check(ValueError, ["rho or log10_rho"], e, {"theta": 0.5, "rho": 1.0, "log10_rho": 0.0})
+        self.check(ValueError, ["params['theta']", "finite"], e, {"theta": float("nan"), "rho": 1.0})
+        self.check(TypeError, ["params", "dict"], e, [0.5, 10.0])
+        self.check(TypeError, ["params['theta']", "number"], e, {"theta": "0.5", "rho": 1.0})
+        self.check(ValueError, ["trials = 0", "[1, 1000000]"], e, ok, protocol=PROTOCOL, trials=0)
+        self.check(TypeError, ["trials = 2.5"], e, ok, protocol=PROTOCOL, trials=2.5)
+        self.check(ValueError, ["seed = -1", "18446744073709551615"], e, ok, protocol=PROTOCOL, seed=-1)
+        self.check(ValueError, ["seed = 18446744073709551616"], e, ok, protocol=PROTOCOL, seed=2**64)
+        self.check(ValueError, ["threads = 5000", "[0, 4096]"], e, ok, protocol=PROTOCOL, threads=5000)
+        self.check(TypeError, ["threads = True"], e, ok, protocol=PROTOCOL, threads=True)
+        self.check(FileNotFoundError, ["protocol = '/nonexistent.toml'", "no such file"], e, ok,
+                   protocol="/nonexistent.toml")
+        with open(PROTOCOL) as f:
+            bad = f.read().replace("robots = 6", "robots = 'x'")
+        self.check(ValueError, ["protocol_toml", "robots"], e, ok, protocol_toml=bad)
+        self.check(ValueError, ["protocol and protocol_toml"], e, ok, protocol=PROTOCOL, protocol_toml="")
+        self.check(ValueError, ["engine = 'warp'", "robot", "ssa"], e, ok, protocol=PROTOCOL, engine="warp")
+        self.check(ValueError, ["stream = 'test'", "held_out"], e, ok, protocol=PROTOCOL, stream="test")
+        s = swarmtune.simulate
+        self.check(ValueError, ["duration = 0", "[0.001, 1e9]"], s, duration=0)
+        self.check(ValueError, ["robots = 0"], s, robots=0)
+        self.check(FileNotFoundError, ["scenario = '/nope.toml'"], s, scenario="/nope.toml")
+        self.check(ValueError, ["params['theta']"], s, {"theta": 2.0})
+
+
+class Gil(unittest.TestCase):
+    def test_python_runs_while_a_simulation_runs(self):
+        # While the worker is inside simulate(), this thread must get to run Python: it records
+        # when; with the GIL held throughout, no record could fall inside the call.
+        span = {}
+
+        def work():
+            span["start"] = time.monotonic()
+            swarmtune.simulate(robots=40, duration=1200.0)
+            span["end"] = time.monotonic()
+
+        worker = threading.Thread(target=work)
+        ticks = []
+        worker.start()
+        while worker.is_alive():
+            ticks.append(time.monotonic())
+            time.sleep(0.001)
+        worker.join()
+        length = span["end"] - span["start"]
+        inside = [t for t in ticks if span["start"] + 0.25 * length < t < span["end"] - 0.25 * length]
+        self.assertGreater(length, 0.02, "the simulation is too short to tell")
+        self.assertGreater(len(inside), 0, f"no Python ran during a {length:.3f} s simulation")
+
+
+class Helpers(unittest.TestCase):
+    def test_protocol_info_and_statistics(self):
+        info = swarmtune.protocol_info(PROTOCOL, trials=5)
+        self.assertEqual(info["total_trials"], 10)
+        self.assertEqual([v["name"] for v in info["variants"]], ["larger", "smaller"])
+        self.assertEqual(swarmtune.protocol_info()["total_trials"], 100)   # the paper's 50 + 50
+        self.assertEqual(swarmtune.quantile([1.0, 2.0, 3.0, 4.0], 0.5), 2.5)
+        self.assertTrue(np.allclose(swarmtune.holm([0.01, 0.04, 0.03]), [0.03, 0.06, 0.06]))
+        w = swarmtune.wilcoxon([1, 2, 3, 4, 5, 6], [0, 0, 0, 0, 0, 0])
+        self.assertEqual((w["n"], w["w_minus"]), (6, 0.0))
+        self.assertAlmostEqual(w["p"], 2 / 64)
+        seeds = swarmtune.repeat_seeds(1, 0)
+        self.assertEqual(len({seeds["training"], seeds["start"], seeds["optimiser"]}), 3)
+        self.assertNotEqual(swarmtune.repeat_seeds(1, 1), seeds)
+        box = [(0.0, 1.0), (0.0, 9.0)]
+        x = swarmtune.start_point(1, 0, box)
+        self.assertTrue(0.0 <= x[0] < 1.0 and 0.0 <= x[1] < 9.0)
+        self.assertEqual(x, swarmtune.start_point(1, 0, box))
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)
