@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Installs swarmtune's build and plotting dependencies from Debian's packages (Debian 12), and
-# clang with its sanitizer and libFuzzer runtimes for the checks in .ci/run.
+# Installs swarmtune's build and plotting dependencies from Debian's packages (Debian 12), the
+# tuners it plugs into (Optuna for Python, irace for R), and clang with its sanitizer and
+# libFuzzer runtimes for the checks in .ci/run.
 # Does nothing when they are all present. Runs apt-get as root, or through sudo.
 set -euo pipefail
 
@@ -10,6 +11,9 @@ packages=(
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev
   libopenmpi-dev openmpi-bin
   python3 python3-matplotlib python3-numpy
+  python3-dev pybind11-dev python3-pybind11   # the Python module (experiments/python/)
+  python3-optuna                              # experiments/optuna/ (TPE, CMA-ES through the module)
+  r-cran-irace                                # experiments/irace/ (R and irace; about 20 s to install)
   chromium   # the HTML replay test renders the page in headless Chromium
   clang libclang-rt-14-dev    # .ci/run: the ASan/UBSan/TSan builds and the libFuzzer harnesses
 )

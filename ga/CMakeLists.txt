@@ -10,6 +10,7 @@ add_library(swarmtune_ga
   nlopt_optimiser.cpp
   statistics.cpp
   landscape.cpp
+  irace.cpp
 )
 add_library(swarmtune::ga ALIAS swarmtune_ga)
 target_link_libraries(swarmtune_ga PUBLIC swarmtune::fitness

@@ -116,3 +116,25 @@ set_tests_properties(install_test PROPERTIES TIMEOUT 120)
 swarmtune_test(hardening_cli_tests hardening_cli_test.cpp)
 add_dependencies(hardening_cli_tests swarmtune)
 target_link_libraries(hardening_cli_tests PRIVATE GTest::gmock)
+
+# Issue 16: irace's target-runner contract and irace-setup; a tiny irace run (skipped, saying why,
+# without R's irace); the Python module against the CLI, and the Optuna driver (skipped without
+# Optuna). The Python tests exist only where the module is built (not under the sanitizers).
+swarmtune_test(irace_cli_tests irace_cli_test.cpp)
+add_dependencies(irace_cli_tests swarmtune)
+target_link_libraries(irace_cli_tests PRIVATE GTest::gmock nlohmann_json::nlohmann_json)
+add_test(NAME irace_run_test
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/irace_run_test.sh $<TARGET_FILE:swarmtune>
+    ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/irace_run_test)
+set_tests_properties(irace_run_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+if(TARGET swarmtune_python)
+  set(_swarmtune_python_env "PYTHONPATH=$<TARGET_FILE_DIR:swarmtune_python>"
+    "SWARMTUNE_BINARY=$<TARGET_FILE:swarmtune>")
+  add_test(NAME python_module_test
+    COMMAND ${SWARMTUNE_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/module_test.py)
+  add_test(NAME optuna_test
+    COMMAND ${SWARMTUNE_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/optuna_test.py
+      $<TARGET_FILE:swarmtune> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/optuna_test)
+  set_tests_properties(python_module_test optuna_test PROPERTIES
+    ENVIRONMENT "${_swarmtune_python_env}" TIMEOUT 300 SKIP_RETURN_CODE 77)
+endif()

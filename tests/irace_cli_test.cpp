@@ -1,0 +1,149 @@
+// Issue 16 part 2 end to end (SWARMTUNE_BINARY): irace's target-runner contract — one cost on
+// stdout, −fitness of the instance's one trial (the very trial `evaluate --trials 1` scores as
+// that variant's first), the same with --rho or --log10-rho and through the generated
+// target-runner script — and every bad argument refused with one line naming it and exit 2.
+
+#include <sys/stat.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "tests/support/cli.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using swarmtune::test::Result;
+using swarmtune::test::lines;
+using swarmtune::test::run;
+using swarmtune::test::slurp;
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
+
+const std::string kProtocol = std::string(SWARMTUNE_SOURCE_DIR) + "/tests/support/small_protocol.toml";
+
+class IraceCli : public swarmtune::test::TempDirTest {
+ protected:
+  IraceCli() : TempDirTest("swarmtune_irace_") {}
+  void SetUp() override {
+    if (!swarmtune::test::have_binary()) GTEST_SKIP() << "swarmtune not built";
+    TempDirTest::SetUp();
+  }
+  static std::string runner(const std::string& args) {
+    return "irace-runner --protocol '" + kProtocol + "' --seed 4 " + args;
+  }
+};
+
+// The one number a successful runner call prints; fails the test otherwise.
+double cost_of(const Result& r) {
+  EXPECT_EQ(r.status, 0) << r.output;
+  const std::vector<std::string> out = lines(r.output);
+  EXPECT_EQ(out.size(), 1u) << r.output;
+  return out.empty() ? std::nan("") : std::stod(out.front());
+}
+
+TEST_F(IraceCli, RunnerPrintsMinusTheFitnessOfThatOneTrial) {
+  const Result json = run("evaluate '" + kProtocol + "' --trials 1 --seed 4 --theta 0.3 --rho 2000 --threads 1 --json");
+  ASSERT_EQ(json.status, 0) << json.output;
+  const nlohmann::json e = nlohmann::json::parse(json.output);
+  const double larger = cost_of(run(runner("7 1 123 larger/0 --theta=0.3 --rho=2000")));
+  const double smaller = cost_of(run(runner("7 2 123 smaller/0 --theta=0.3 --rho=2000")));
+  EXPECT_EQ(larger, -e["variants"][0]["fitness"].get<double>());
+  EXPECT_EQ(smaller, -e["variants"][1]["fitness"].get<double>());
+  EXPECT_LE(larger, 0.0);
+  EXPECT_GE(larger, -1.0);
+}
+
+TEST_F(IraceCli, RunnerIsDeterministicAndIgnoresIracesSeed) {
+  const std::string a = run(runner("1 1 5 larger/1 --theta=0.8 --log10-rho=3")).output;
+  EXPECT_EQ(run(runner("2 9 77 larger/1 --theta 0.8 --log10-rho 3")).output, a);
+  EXPECT_EQ(run(runner("1 1 5 larger/1 --theta=0.8 --rho=1000")).output, a);
+  const double other = cost_of(run(runner("1 1 5 smaller/1 --theta=0.8 --log10-rho=3")));
+  EXPECT_TRUE(std::isfinite(other));
+}
+
+TEST_F(IraceCli, RunnerRefusesEachBadArgumentWithOneLine) {
+  const struct {
+    std::string args, needle;
+  } cases[] = {
+      {"1 1 5 --theta=0.5 --log10-rho=2", "3 positional arguments given, expected 4: CONFIG_ID INSTANCE_ID SEED INSTANCE"},
+      {"1 1 5 larger/0 6 --theta=0.5 --log10-rho=2", "5 positional arguments given"},
+      {"x 1 5 larger/0 --theta=0.5 --log10-rho=2", "CONFIG_ID = 'x': must be a whole number >= 1"},
+      {"1 0 5 larger/0 --theta=0.5 --log10-rho=2", "INSTANCE_ID = '0': must be a whole number >= 1"},
+      {"1 1 -5 larger/0 --theta=0.5 --log10-rho=2", "SEED = '-5': must be a whole number >= 0"},
+      {"1 1 5 larger --theta=0.5 --log10-rho=2", "INSTANCE = 'larger': no '/'"},
+      {"1 1 5 medium/0 --theta=0.5 --log10-rho=2", "no variant 'medium'; an instance is VARIANT/TRIAL with protocol small's variants larger (trials 0 to 1), smaller (trials 0 to 1)"},
+      {"1 1 5 larger/2 --theta=0.5 --log10-rho=2", "INSTANCE = 'larger/2': trial 2 is out of range"},
+      {"1 1 5 larger/x --theta=0.5 --log10-rho=2", "trial 'x' is not a whole number"},
+      {"1 1 5 larger/0 --log10-rho=2", "--theta is missing"},
+      {"1 1 5 larger/0 --theta=1.5 --log10-rho=2", "--theta = 1.5: must be a finite number in [0, 1]"},
+      {"1 1 5 larger/0 --theta=0.5", "give exactly one of --log10-rho=G"},
+      {"1 1 5 larger/0 --theta=0.5 --rho=1 --log10-rho=0", "give exactly one of --log10-rho=G"},
+      {"1 1 5 larger/0 --theta=0.5 --rho=-3", "--rho = -3: must be a finite number >= 0"},
+  };
+  for (const auto& c : cases) {
+    const Result r = run(runner(c.args));
+    EXPECT_EQ(r.status, 2) << c.args << "\n" << r.output;
+    const std::vector<std::string> out = lines(r.output);
+    ASSERT_EQ(out.size(), 1u) << c.args << "\n" << r.output;
+    EXPECT_THAT(out.front(), StartsWith("swarmtune: error: ")) << c.args;
+    EXPECT_THAT(out.front(), HasSubstr(c.needle)) << c.args;
+  }
+  const Result missing = run("irace-runner --protocol /nonexistent.toml 1 1 5 larger/0 --theta=0.5 --rho=1");
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_THAT(missing.output, HasSubstr("/nonexistent.toml"));
+}
+
+TEST_F(IraceCli, SetupWritesAScenarioWhoseRunnerGivesTheSameCost) {
+  const fs::path out = dir_ / "irace";
+  const Result r = run("irace-setup '" + kProtocol + "' --seed 4 --budget 300 --out '" + out.string() + "'");
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* name : {"parameters.txt", "scenario.txt", "instances.txt", "protocol.toml", "target-runner"})
+    EXPECT_TRUE(fs::exists(out / name)) << name;
+  EXPECT_EQ(lines(slurp(out / "instances.txt")),
+            (std::vector<std::string>{"larger/0", "smaller/0", "larger/1", "smaller/1"}));
+  const std::string scenario = slurp(out / "scenario.txt");
+  EXPECT_THAT(scenario, HasSubstr("maxExperiments = 300\n"));
+  EXPECT_THAT(scenario, HasSubstr("deterministic = 1\n"));
+  const std::string parameters = slurp(out / "parameters.txt");
+  EXPECT_THAT(parameters, HasSubstr("theta       \"--theta=\"       r     (0, 1)"));
+  EXPECT_THAT(parameters, HasSubstr("log10_rho   \"--log10-rho=\"   r     (0, 9)"));
+  struct stat st {};
+  ASSERT_EQ(stat((out / "target-runner").c_str(), &st), 0);
+  EXPECT_TRUE(st.st_mode & S_IXUSR);
+  // irace's call of the script, and the same call of the binary directly.
+  Result script;
+  {
+    const std::string command = "'" + (out / "target-runner").string() + "' 3 2 99 smaller/1 --theta=0.25 --log10-rho=5.5 2>&1";
+    FILE* pipe = popen(command.c_str(), "r");
+    ASSERT_NE(pipe, nullptr);
+    char buffer[256];
+    for (std::size_t n; (n = fread(buffer, 1, sizeof buffer, pipe)) > 0;) script.output.append(buffer, n);
+    script.status = WEXITSTATUS(pclose(pipe));
+  }
+  EXPECT_EQ(cost_of(script), cost_of(run(runner("3 2 99 smaller/1 --theta=0.25 --log10-rho=5.5"))));
+}
+
+TEST_F(IraceCli, SetupRefusesATooSmallBudgetAndBadVariantNames) {
+  const Result small = run("irace-setup '" + kProtocol + "' --budget 50 --out '" + (dir_ / "x").string() + "'");
+  EXPECT_EQ(small.status, 2);
+  EXPECT_THAT(small.output, HasSubstr("--budget = 50: irace needs at least 96 experiments"));
+  const fs::path bad = dir_ / "bad.toml";
+  std::string text = slurp(kProtocol);
+  text.replace(text.find("name = \"larger\""), 15, "name = \"big one\"");
+  {
+    std::ofstream(bad) << text;
+  }
+  const Result r = run("irace-setup '" + bad.string() + "' --out '" + (dir_ / "y").string() + "'");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.output, HasSubstr("variant name 'big one' cannot be an irace instance name"));
+}
+
+}  // namespace
