@@ -247,7 +247,8 @@ TEST(Usage, AMisspeltCommandIsNamedWithTheNearestOne) {
   const Result r = run("simulat --seed 3");
   EXPECT_EQ(r.status, 2);
   EXPECT_EQ(r.output, "swarmtune: error: unknown command 'simulat' (did you mean simulate?); commands: simulate, "
-                      "calibrate, capacity, evaluate, model, evolve, refine, landscape, compare, experiment, help\n");
+                      "calibrate, capacity, evaluate, model, evolve, refine, landscape, compare, experiment, "
+                      "irace-runner, irace-setup, help\n");
   const Result nested = run("model odee");
   EXPECT_EQ(nested.status, 2);
   EXPECT_THAT(nested.output, HasSubstr("unknown model command 'odee' (did you mean ode?)"));

@@ -85,7 +85,11 @@ std::optional<std::string> unknown_word(CLI::App& app, const std::vector<std::st
     const std::string& word = args[i];
     if (word == "--") break;
     CLI::App* here = chain.back();
-    if (word.size() > 1 && word[0] == '-') {
+    // A negative number ("-5", "-0.5") is a value, not an option: CLI11 judges it in place.
+    const bool negative_number = word.size() > 1 && word[0] == '-' &&
+                                 word.find_first_not_of("0123456789.eE+-", 1) == std::string::npos &&
+                                 (word[1] >= '0' && word[1] <= '9');
+    if (word.size() > 1 && word[0] == '-' && !negative_number) {
       const std::string name = word.substr(0, word.find('='));
       bool known = false;
       for (CLI::App* a : chain) known = known || a->get_option_no_throw(name) != nullptr;
