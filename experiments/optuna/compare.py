@@ -37,10 +37,15 @@ except ImportError:
     sys.exit(2)
 try:
     import swarmtune
-except ImportError:
-    print("optuna/compare.py: error: the swarmtune module is not importable: build it "
-          "(cmake --build build) and set PYTHONPATH=build/experiments/python", file=sys.stderr)
-    sys.exit(2)
+except ImportError:   # not on PYTHONPATH: the module of this checkout's build/, if built
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "build",
+                                    "experiments", "python"))
+    try:
+        import swarmtune
+    except ImportError:
+        print("optuna/compare.py: error: the swarmtune module is not importable: build it "
+              "(cmake --build build) or set PYTHONPATH to its folder", file=sys.stderr)
+        sys.exit(2)
 
 PAPER_THETA = 1.0
 PAPER_LOG_RHO = math.log10(600.0)
