@@ -28,7 +28,6 @@ add_executable(swarmtune
   commands/experiment.cpp
   commands/experiment_figures.cpp
   commands/experiment_target_size.cpp
-  commands/irace.cpp
 )
 target_link_libraries(swarmtune PRIVATE swarmtune::sim swarmtune::fitness swarmtune::ga
   CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt TBB::tbb)
@@ -46,4 +45,6 @@ install(FILES plot_compare.py plot_evolution.py plot_experiments.py plot_fig1.py
 target_link_libraries(swarmtune PRIVATE swarmtune::model)
 target_link_libraries(swarmtune PRIVATE swarmtune::analysis tomlplusplus::tomlplusplus)
 target_compile_definitions(swarmtune PRIVATE TOML_HEADER_ONLY=0)
+# irace's target runner and scenario writer (issue 16).
+target_sources(swarmtune PRIVATE commands/irace.cpp)
 add_subdirectory(python)
