@@ -56,3 +56,6 @@ install(FILES plot_compare.py plot_evolution.py plot_experiments.py plot_fig1.py
 target_link_libraries(swarmtune PRIVATE swarmtune::model)
 target_link_libraries(swarmtune PRIVATE swarmtune::analysis swarmtune::paper tomlplusplus::tomlplusplus)
 target_compile_definitions(swarmtune PRIVATE TOML_HEADER_ONLY=0)
+# irace's target runner and scenario writer (issue 16).
+target_sources(swarmtune PRIVATE commands/irace.cpp)
+add_subdirectory(python)
