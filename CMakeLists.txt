@@ -28,6 +28,7 @@ option(SWARMTUNE_MPI "Build the MPI evaluator backend when MPI is found (fitness
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)
 find_package(NLopt REQUIRED)
+find_package(Pagmo REQUIRED)   # Debian libpagmo-dev 2.18: CMA-ES and xNES (ga/optimisers/pagmo.cpp)
 find_package(GTest REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)

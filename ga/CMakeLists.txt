@@ -1,4 +1,5 @@
-# The generational GA (issue 4) and, later, the optimisers behind ga/objective.h (issue 5).
+# The generational GA (issue 4) and the optimisers behind ga/optimiser.h, one family per file in
+# optimisers/ (issues 5 and 16).
 add_library(swarmtune_ga
   genotype.cpp
   config.cpp
@@ -7,12 +8,16 @@ add_library(swarmtune_ga
   run.cpp
   progress.cpp
   optimiser.cpp
-  nlopt_optimiser.cpp
+  optimisers/families.cpp
+  optimisers/ga.cpp
+  optimisers/nlopt.cpp
+  optimisers/pagmo.cpp
+  optimisers/chain.cpp
   statistics.cpp
   landscape.cpp
 )
 add_library(swarmtune::ga ALIAS swarmtune_ga)
 target_link_libraries(swarmtune_ga PUBLIC swarmtune::fitness
-  PRIVATE tomlplusplus::tomlplusplus fmt::fmt nlohmann_json::nlohmann_json NLopt::nlopt)
+  PRIVATE tomlplusplus::tomlplusplus fmt::fmt nlohmann_json::nlohmann_json NLopt::nlopt Pagmo::pagmo)
 target_compile_definitions(swarmtune_ga PRIVATE TOML_HEADER_ONLY=0)
 swarmtune_defaults(swarmtune_ga)

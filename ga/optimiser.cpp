@@ -1,69 +1,16 @@
 #include "ga/optimiser.h"
 
-#include <bit>
 #include <cmath>
 #include <limits>
-#include <map>
 #include <stdexcept>
 #include <utility>
 
 #include <fmt/format.h>
 
-#include "ga/generational.h"
-#include "ga/nlopt_optimiser.h"
-#include "sim/rng.h"
+#include "ga/optimisers/family.h"
 
 namespace swarmtune::ga {
 namespace {
-
-constexpr std::string_view kChainPrefix = "ga+";
-
-// The GA until the ledger's limit. The GA needs a whole evaluated generation to breed the next,
-// so the last generation that does not fit is TRUNCATED: its first affordable distinct
-// genotypes (population order: the elites first, then children) are evaluated and logged, and
-// the run ends there — the budget is used to the last evaluation that fits. Returns the rounds
-// used (generations begun).
-std::uint64_t ga_phase(const OptimiserOptions& options, Ledger& ledger, OptimiserRun& run,
-                       std::uint64_t seed, std::uint64_t round_base) {
-  const GaConfig& config = options.ga;
-  GaState state = start(config, seed);
-  const Objective checked = ledger.checked("ga");
-  for (;;) {
-    const std::uint64_t round = round_base + state.generation;
-    const std::vector<fitness::Candidate> candidates = ask(config, state);
-    std::vector<fitness::Candidate> distinct;
-    if (options.deduplicate) {
-      std::map<std::pair<std::uint64_t, std::uint64_t>, bool> seen;
-      for (const fitness::Candidate& c : candidates)
-        if (seen.emplace(std::pair{std::bit_cast<std::uint64_t>(c.theta),
-                                   std::bit_cast<std::uint64_t>(c.rho)}, true).second)
-          distinct.push_back(c);
-    } else {
-      distinct = candidates;
-    }
-    const long affordable = ledger.affordable();
-    if (static_cast<long>(distinct.size()) > affordable) {
-      if (affordable > 0) {
-        distinct.resize(static_cast<std::size_t>(affordable));
-        ledger.evaluate(distinct, round, "ga");
-      }
-      run.stops.push_back(fmt::format(
-          "ga: budget spent; generation {} truncated to {} of {} distinct genotypes",
-          state.generation, affordable > 0 ? affordable : 0, candidates.size()));
-      return state.generation + 1;
-    }
-    const std::vector<fitness::Evaluation> evaluations =
-        evaluate_population(checked, candidates, round, options.deduplicate);
-    const GenerationStats stats = summarise(state, evaluations);
-    tell(config, seed, state, stats);
-  }
-}
-
-Genotype centre(const GeneBounds& b) {
-  return {0.5 * (b.theta_min + b.theta_max), 0.5 * (b.rho_gene_min + b.rho_gene_max)};
-}
-
-Genotype genotype_of(const LogEntry& entry) { return {entry.theta, entry.log10_rho}; }
 
 std::string valid_names_text() {
   std::string text;
@@ -110,6 +57,13 @@ void validate(const OptimiserOptions& o) {
   };
   non_negative("xtol_theta", o.xtol_theta);
   non_negative("xtol_log_rho", o.xtol_log_rho);
+  if (o.es_population != 0 && (o.es_population < 5 || o.es_population > 100'000))
+    throw std::invalid_argument(fmt::format(
+        "es_population = {}: must be 0 (4 + 3 ln n, at least 5) or in [5, 100000] (pagmo's cmaes "
+        "needs 5)", o.es_population));
+  if (!std::isfinite(o.es_sigma0) || o.es_sigma0 <= 0.0 || o.es_sigma0 > 1.0)
+    throw std::invalid_argument(fmt::format(
+        "es_sigma0 = {}: must be in (0, 1] (a fraction of each gene's range)", o.es_sigma0));
   if (!std::isfinite(o.ga_fraction) || o.ga_fraction <= 0.0 || o.ga_fraction >= 1.0)
     throw std::invalid_argument(
         fmt::format("ga_fraction = {}: must be in (0, 1)", o.ga_fraction));
@@ -182,52 +136,17 @@ std::optional<std::size_t> best_at(std::span<const LogEntry> log, long simulatio
 }
 
 std::vector<std::string> optimiser_names() {
-  std::vector<std::string> names{"ga"};
-  for (const std::string& a : nlopt_algorithm_names()) names.push_back(a);
-  for (const std::string& a : nlopt_algorithm_names()) names.push_back(std::string(kChainPrefix) + a);
+  std::vector<std::string> names;
+  for (const OptimiserFamily& family : optimiser_families())
+    for (std::string& name : family.names()) names.push_back(std::move(name));
   return names;
 }
 
 Optimiser make_optimiser(std::string_view name, const OptimiserOptions& options) {
   validate(options);
-  const std::string label(name);
-  if (name == "ga") {
-    return {label, [options](const Objective& objective, const OptimiseRequest& request) {
-              OptimiserRun run;
-              Ledger ledger(objective, request, run);
-              ga_phase(options, ledger, run, request.seed, request.round_base);
-              return run;
-            }};
-  }
-  if (is_nlopt_algorithm(name)) {
-    return {label, [options, label](const Objective& objective, const OptimiseRequest& request) {
-              OptimiserRun run;
-              Ledger ledger(objective, request, run);
-              nlopt_phase(label, options, ledger, run,
-                          request.start.value_or(centre(options.ga.bounds)), request.seed,
-                          request.round_base);
-              return run;
-            }};
-  }
-  if (name.starts_with(kChainPrefix) && is_nlopt_algorithm(name.substr(kChainPrefix.size()))) {
-    const std::string algorithm(name.substr(kChainPrefix.size()));
-    return {label, [options, algorithm](const Objective& objective, const OptimiseRequest& request) {
-              OptimiserRun run;
-              Ledger ledger(objective, request, run);
-              // The GA's share, then NLopt from the GA's best-so-far on rounds the GA never used.
-              ledger.limit(static_cast<long>(std::floor(options.ga_fraction *
-                                                        static_cast<double>(request.budget))));
-              const std::uint64_t rounds =
-                  ga_phase(options, ledger, run, request.seed, request.round_base);
-              ledger.limit(request.budget);
-              const Genotype from = run.best ? genotype_of(run.log[*run.best])
-                                             : request.start.value_or(centre(options.ga.bounds));
-              nlopt_phase(algorithm, options, ledger, run, from,
-                          sim::derive_seed(request.seed, {sim::stream_id(sim::Stream::optimiser), 3}),
-                          request.round_base + rounds);
-              return run;
-            }};
-  }
+  for (const OptimiserFamily& family : optimiser_families())
+    for (const std::string& known : family.names())
+      if (known == name) return family.make(name, options);
   throw std::invalid_argument(
       fmt::format("unknown optimiser \"{}\"; valid: {}", name, valid_names_text()));
 }

@@ -1,5 +1,7 @@
 #pragma once
-// One optimiser interface for the GA, every NLopt algorithm and "GA then NLopt" (issue 5).
+// One optimiser interface for the GA, every NLopt algorithm, pagmo2's CMA-ES and xNES and
+// "GA then NLopt" (issues 5 and 16). Each family lives in a file of its own in ga/optimisers/
+// (family.h says how to add one).
 //
 // An optimiser is a value: a name and one function run(objective, request) → OptimiserRun
 // (STYLE.md item 9: one small interface, no class tree). Every optimiser searches the genotype
@@ -59,6 +61,10 @@ struct OptimiserOptions {
   // limit), restart it from a uniform random point drawn from the seed, until the budget is
   // spent. Without restarts the rest of the budget is left unused.
   bool restart = true;
+  // pagmo2's cmaes and xnes: λ, the population per generation (0: 4 + ⌊3 ln n⌋, at least 5),
+  // and the initial step as a fraction of each gene's range (the search runs on the unit box).
+  int es_population = 0;
+  double es_sigma0 = 0.3;
   // "ga+NAME": the GA's share of the budget; NAME then refines the GA's best-so-far.
   double ga_fraction = 0.5;
   // The GA evaluates equal genotypes of one generation once (needs common random numbers).
@@ -100,8 +106,9 @@ struct Optimiser {
   std::function<OptimiserRun(const Objective&, const OptimiseRequest&)> run;
 };
 
-// "ga", the NLopt names (nlopt_algorithm_names()) and "ga+NAME" for each. An unknown name throws
-// std::invalid_argument listing every valid one.
+// "ga", the NLopt names (LN_SBPLX, ...), the pagmo2 names (cmaes, xnes) and "ga+NAME" for each
+// NLopt name: every family's in ga/optimisers/. An unknown name throws std::invalid_argument
+// listing every valid one.
 Optimiser make_optimiser(std::string_view name, const OptimiserOptions& options = {});
 std::vector<std::string> optimiser_names();
 

@@ -416,7 +416,7 @@ void add_compare(CLI::App& app) {
   add_protocol_flags(*cmd, options->common);
   add_optimiser_flags(*cmd, options->optimiser);
   cmd->add_option("--optimisers", options->optimisers, "comma-separated names (ga, LN_SBPLX, "
-                  "ga+LN_BOBYQA, ...)");
+                  "cmaes, xnes, ga+LN_BOBYQA, ...)");
   cmd->add_option("--budget", options->budget, "training simulations per run")->required();
   cmd->add_option("--repeats", options->repeats, "runs per optimiser (default 10)");
   cmd->add_option("--held-out-trials", options->held_out_trials,

@@ -19,9 +19,13 @@ void add_optimiser_flags(CLI::App& command, OptimiserFlags& flags) {
                      "(default 1e-3)");
   command.add_option("--xtol-log-rho", flags.xtol_log_rho,
                      "NLopt x-resolution in log10 rho (default 1e-2)");
+  command.add_option("--es-population", flags.es_population,
+                     "cmaes/xnes: genotypes per generation (default 0 = 4 + 3 ln n, 6 here)");
+  command.add_option("--es-sigma0", flags.es_sigma0,
+                     "cmaes/xnes: initial step as a fraction of each gene's range (default 0.3)");
   command.add_option("--noise", flags.noise,
-                     "NLopt rounds: crn (one round for every call, default) or fresh (new trials "
-                     "each call)");
+                     "NLopt and cmaes/xnes rounds: crn (one round for every evaluation, default) "
+                     "or fresh (new trials each NLopt call, each cmaes/xnes generation)");
   command.add_flag("--no-restart", flags.no_restart,
                    "do not restart an NLopt algorithm that stops before the budget is spent");
 }
@@ -40,6 +44,8 @@ ga::OptimiserOptions optimiser_options(const OptimiserFlags& flags, const fitnes
   o.step_log_rho = flags.step_log_rho;
   o.xtol_theta = flags.xtol_theta;
   o.xtol_log_rho = flags.xtol_log_rho;
+  o.es_population = flags.es_population;
+  o.es_sigma0 = flags.es_sigma0;
   o.rounds = ga::parse_round_policy(flags.noise, "--noise");
   o.restart = !flags.no_restart;
   o.deduplicate = protocol.common_random_numbers;

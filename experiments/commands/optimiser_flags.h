@@ -17,6 +17,8 @@ struct OptimiserFlags {
   double step_log_rho = 2.0;
   double xtol_theta = 1e-3;
   double xtol_log_rho = 1e-2;
+  int es_population = 0;           // pagmo's cmaes/xnes: 0 = 4 + 3 ln n (6 for two genes)
+  double es_sigma0 = 0.3;
   std::string noise = "crn";
   bool no_restart = false;
 };

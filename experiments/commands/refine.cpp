@@ -1,6 +1,6 @@
-// swarmtune refine: one optimiser (an NLopt algorithm, "ga" or "ga+NAME") under a budget of
-// simulations, from a GA run's best.json or a given point; the best-so-far re-evaluated on
-// held-out trials.
+// swarmtune refine: one optimiser (an NLopt algorithm, pagmo2's cmaes or xnes, "ga" or
+// "ga+NAME") under a budget of simulations, from a GA run's best.json or a given point; the
+// best-so-far re-evaluated on held-out trials.
 
 #include <chrono>
 #include <cmath>

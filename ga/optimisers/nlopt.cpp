@@ -1,4 +1,4 @@
-#include "ga/nlopt_optimiser.h"
+#include "ga/optimisers/nlopt.h"
 
 #include <array>
 #include <cmath>
@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <nlopt.hpp>
 
+#include "ga/optimisers/family.h"
 #include "sim/rng.h"
 
 namespace swarmtune::ga {
@@ -172,6 +173,18 @@ void nlopt_phase(std::string_view algorithm, const OptimiserOptions& options, Le
     x0 = {restart_rng.uniform(b.theta_min, b.theta_max),
           restart_rng.uniform(b.rho_gene_min, b.rho_gene_max)};
   }
+}
+
+OptimiserFamily nlopt_family() {
+  return {"NLopt", nlopt_algorithm_names, [](std::string_view name, const OptimiserOptions& options) {
+            return ledgered(std::string(name), [options, algorithm = std::string(name)](
+                                                   Ledger& ledger, OptimiserRun& run,
+                                                   const OptimiseRequest& request) {
+              nlopt_phase(algorithm, options, ledger, run,
+                          request.start.value_or(box_centre(options.ga.bounds)), request.seed,
+                          request.round_base);
+            });
+          }};
 }
 
 }  // namespace swarmtune::ga

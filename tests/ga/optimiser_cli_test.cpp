@@ -112,4 +112,49 @@ TEST(CompareCli, SameBytesOnOneAndTwoThreads) {
   EXPECT_THAT(one.output, HasSubstr("paired Wilcoxon signed-rank tests, Holm-corrected"));
 }
 
+TEST(CompareCli, PagmoCmaesAndXnesRunSideBySideWithinTheBudgetAndRepeatOnAnyThreadCount) {
+  if (!have_binary()) GTEST_SKIP() << "swarmtune not built";
+  const fs::path dir = scratch("compare_pagmo");
+  const std::string common = "compare --engine model --trials 1 --optimisers cmaes,xnes,LN_SBPLX "
+                             "--budget 42 --repeats 2 --held-out-trials 1 ";
+  const Result one = run(common + "--threads 1 --out " + (dir / "one").string());
+  ASSERT_EQ(one.status, 0) << one.output;
+  const Result two = run(common + "--threads 2 --out " + (dir / "two").string());
+  ASSERT_EQ(two.status, 0) << two.output;
+  for (const char* file : {"runs.csv", "evaluations.csv", "curve.csv", "table.csv", "tests.csv"})
+    EXPECT_EQ(slurp(dir / "one" / file), slurp(dir / "two" / file)) << file;
+  // Logged like the others: one row per evaluation under its own phase; 21 evaluations of 2
+  // simulations (2 variants × 1 trial) fit in 42.
+  const std::string log = slurp(dir / "one" / "evaluations.csv");
+  for (const char* name : {"cmaes", "xnes"}) {
+    long rows = 0;
+    std::string last;
+    for (const std::string& line : swarmtune::test::lines(log))
+      if (line.starts_with(std::string(name) + ",0,")) {
+        ++rows;
+        last = line;
+        EXPECT_THAT(line, HasSubstr(std::string(",") + name + ","));
+      }
+    EXPECT_EQ(rows, 21) << name;
+    EXPECT_TRUE(last.ends_with(",2,42")) << last;
+  }
+}
+
+TEST(RefineCli, CmaesFromAPointWritesItsAnswerAndStopsAtTheBudget) {
+  if (!have_binary()) GTEST_SKIP() << "swarmtune not built";
+  const fs::path dir = scratch("refine_cmaes");
+  const Result r = run("refine --engine model --trials 2 --threads 1 --theta 0.5 --rho 1000 "
+                       "--algorithm cmaes --es-population 5 --budget 42 --held-out-trials 0 --out " +
+                       dir.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string best = slurp(dir / "best.json");
+  EXPECT_THAT(best, HasSubstr("\"simulations\": 40"));
+  EXPECT_THAT(best, HasSubstr("cmaes run 1: budget spent after 10 evaluations"));
+  // The first evaluation is the start point.
+  EXPECT_THAT(slurp(dir / "evaluations.csv"), HasSubstr("\n0,cmaes,0,0.5,3,1000,"));
+  const Result bad = run("refine --engine model --theta 0.5 --rho 10 --algorithm xnes --es-sigma0 0 --budget 100");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_THAT(bad.output, HasSubstr("es_sigma0 = 0"));
+}
+
 }  // namespace

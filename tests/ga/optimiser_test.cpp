@@ -11,7 +11,9 @@
 #include <gtest/gtest.h>
 
 #include "ga/landscape.h"
-#include "ga/nlopt_optimiser.h"
+#include "ga/optimisers/nlopt.h"
+#include "ga/optimisers/pagmo.h"
+#include "tests/ga/fake_objective.h"
 #include "ga/optimiser.h"
 
 namespace swarmtune::ga {
@@ -158,7 +160,7 @@ TEST(Optimiser, SameSeedRepeatsTheSameLog) {
 }
 
 TEST(Optimiser, StochasticAlgorithmsDependOnTheSeed) {
-  for (const std::string name : {"ga", "GN_CRS2_LM", "GN_ESCH", "GN_ISRES"}) {
+  for (const std::string name : {"ga", "GN_CRS2_LM", "GN_ESCH", "GN_ISRES", "cmaes", "xnes"}) {
     OptimiseRequest request;
     request.budget = 100;
     request.seed = 1;
@@ -258,6 +260,101 @@ TEST(Optimiser, FreshRoundsDifferPerCallAndCrnRoundsDoNot) {
   o.rounds = RoundPolicy::fixed;
   const OptimiserRun crn = make_optimiser("LN_NELDERMEAD", o).run(test_objective(), request);
   for (const LogEntry& e : crn.log) EXPECT_EQ(e.round, 5u);
+}
+
+TEST(PagmoOptimiser, CmaesAndXnesFindTheQuadraticsMaximumFromAFarStart) {
+  for (const std::string& name : pagmo_algorithm_names()) {
+    OptimiseRequest request;
+    request.budget = 600;
+    request.seed = 4;
+    request.start = Genotype{0.1, 8.0};
+    const OptimiserRun run = make_optimiser(name).run(test_objective(), request);
+    ASSERT_TRUE(run.best) << name;
+    const LogEntry& best = run.log[*run.best];
+    EXPECT_NEAR(best.theta, kThetaStar, 0.02) << name;
+    EXPECT_NEAR(best.log10_rho, kGeneStar, 0.1) << name;
+    // The first evaluation is the start; the best is far better than it.
+    EXPECT_DOUBLE_EQ(run.log.front().theta, 0.1) << name;
+    EXPECT_DOUBLE_EQ(run.log.front().log10_rho, 8.0) << name;
+    EXPECT_GT(best.fitness, quadratic(0.1, 8.0) + 0.9) << name;
+  }
+}
+
+TEST(PagmoOptimiser, SpendsTheWholeBudgetOnANoisyObjectiveWithoutRestarting) {
+  // With pagmo 2.18's default tolerances (ftol = xtol = 1e-6) cmaes stops at once on a noisy
+  // objective (issue 16); the adapter sets both to 0, so one run, never restarted, spends the
+  // whole budget and still climbs the noisy peak.
+  OptimiserOptions o;
+  o.restart = false;
+  o.rounds = RoundPolicy::fresh;
+  for (const std::string& name : pagmo_algorithm_names()) {
+    OptimiseRequest request;
+    request.budget = 20 * 300;
+    request.simulations_per_evaluation = 20;
+    const OptimiserRun run = make_optimiser(name, o).run(testing::fake_objective(20), request);
+    EXPECT_EQ(run.simulations, request.budget) << name;
+    ASSERT_EQ(run.stops.size(), 1u) << name;
+    EXPECT_THAT(run.stops.front(), HasSubstr("budget spent")) << name;
+    ASSERT_TRUE(run.best) << name;
+    EXPECT_GT(testing::fake_quality(run.log[*run.best].theta, run.log[*run.best].rho), 0.8) << name;
+  }
+}
+
+TEST(PagmoOptimiser, FreshRoundsFollowTheGenerationAndCrnRoundsDoNot) {
+  OptimiserOptions o;
+  o.es_population = 6;
+  OptimiseRequest request;
+  request.budget = 30;   // the initial population (generation 0) and four generations
+  request.round_base = 7;
+  for (const std::string& name : pagmo_algorithm_names()) {
+    o.rounds = RoundPolicy::fresh;
+    const OptimiserRun fresh = make_optimiser(name, o).run(test_objective(), request);
+    ASSERT_EQ(fresh.log.size(), 30u) << name;
+    for (std::size_t i = 0; i < fresh.log.size(); ++i) EXPECT_EQ(fresh.log[i].round, 7 + i / 6) << name << " " << i;
+    o.rounds = RoundPolicy::fixed;
+    const OptimiserRun crn = make_optimiser(name, o).run(test_objective(), request);
+    for (const LogEntry& e : crn.log) EXPECT_EQ(e.round, 7u) << name;
+  }
+}
+
+TEST(PagmoOptimiser, InvalidEvaluationsRankBelowEveryValidOne) {
+  // Invalid (NaN) wherever θ < 0.5; the quadratic's maximum (θ = 0.7) lies in the valid half.
+  const Objective inner = test_objective();
+  const Objective half = [&inner](std::span<const fitness::Candidate> c, std::uint64_t round) {
+    std::vector<fitness::Evaluation> out = inner(c, round);
+    for (fitness::Evaluation& e : out)
+      if (e.candidate.theta < 0.5) {
+        e.valid = false;
+        e.overall.fitness = std::nan("");
+      }
+    return out;
+  };
+  for (const std::string& name : pagmo_algorithm_names()) {
+    OptimiseRequest request;
+    request.budget = 300;
+    request.start = Genotype{0.2, 3.0};
+    const OptimiserRun run = make_optimiser(name).run(half, request);
+    ASSERT_TRUE(run.best) << name;
+    EXPECT_GE(run.log[*run.best].theta, 0.5) << name;
+    EXPECT_NEAR(run.log[*run.best].theta, kThetaStar, 0.05) << name;
+  }
+}
+
+TEST(PagmoOptimiser, BadPopulationOrStepIsRejectedNamingTheField) {
+  const auto error_of = [](const OptimiserOptions& o) -> std::string {
+    try {
+      make_optimiser("cmaes", o);
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "no exception";
+  };
+  OptimiserOptions o;
+  o.es_population = 3;
+  EXPECT_THAT(error_of(o), HasSubstr("es_population = 3"));
+  o.es_population = 0;
+  o.es_sigma0 = 1.5;
+  EXPECT_THAT(error_of(o), HasSubstr("es_sigma0 = 1.5"));
 }
 
 TEST(Landscape, AxisParsesAndRejectsWithTheFlag) {

@@ -1,0 +1,48 @@
+#pragma once
+// The optimisers, one family per file in ga/optimisers/ (issue 16): the GA (ga.cpp), NLopt
+// (nlopt.cpp), pagmo2 (pagmo.cpp) and "ga+NAME" chains (chain.cpp). A family names the
+// optimisers it makes and makes them; make_optimiser() and optimiser_names() (ga/optimiser.h)
+// ask every family in optimiser_families() (families.cpp). Adding a tuner is adding a file
+// here with its family, and one line to families.cpp and ga/CMakeLists.txt.
+
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "ga/optimiser.h"
+
+namespace swarmtune::ga {
+
+struct OptimiserFamily {
+  std::string_view label;                                   // "NLopt", for messages
+  std::vector<std::string> (*names)();                      // what make() accepts
+  Optimiser (*make)(std::string_view name, const OptimiserOptions& options);   // name ∈ names()
+};
+
+OptimiserFamily ga_family();
+OptimiserFamily nlopt_family();
+OptimiserFamily pagmo_family();
+OptimiserFamily chain_family();
+
+// The centre of the box: where a local algorithm starts when the request names no start.
+inline Genotype box_centre(const GeneBounds& b) {
+  return {0.5 * (b.theta_min + b.theta_max), 0.5 * (b.rho_gene_min + b.rho_gene_max)};
+}
+
+// Every family, in the order optimiser_names() lists their names.
+std::vector<OptimiserFamily> optimiser_families();
+
+// An optimiser whose run is `phase(ledger, run, request)` on a fresh Ledger: the one place a
+// run's budget is set up, for every family.
+template <typename Phase>
+Optimiser ledgered(std::string name, Phase phase) {
+  return {std::move(name), [phase](const Objective& objective, const OptimiseRequest& request) {
+            OptimiserRun run;
+            Ledger ledger(objective, request, run);
+            phase(ledger, run, request);
+            return run;
+          }};
+}
+
+}  // namespace swarmtune::ga
