@@ -1,5 +1,6 @@
 #include "fitness/protocol.h"
 
+#include <charconv>
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -201,13 +202,26 @@ void validate(const Protocol& protocol) {
   }
 }
 
-Protocol parse_protocol(std::string_view toml_text, const std::string& source) {
+namespace {
+
+Protocol parse_protocol_tables(std::string_view toml_text, const std::string& source,
+                               bool run_tables) {
   toml::table root;
   try {
     root = toml::parse(toml_text, source);
   } catch (const toml::parse_error& e) {
     throw std::invalid_argument(fmt::format("{}:{}: {}", source, e.source().begin.line,
                                             sim::one_line(e.description())));
+  }
+  if (run_tables) {
+    root.erase("ga");    // an evolve run's own tables, read by ga::parse_run_config
+    root.erase("run");
+  } else {
+    for (const char* key : {"ga", "run"})
+      if (const auto* node = root.get(key))
+        fail(source, node,
+             fmt::format("[{}] is an evolve run's setting (its config.toml), not a protocol key: "
+                         "give this file to swarmtune evolve, or remove [ga] and [run]", key));
   }
   check_keys(root, {"name", "common_random_numbers", "choice", "scenario", "variants"}, "", source);
 
@@ -289,6 +303,16 @@ Protocol parse_protocol(std::string_view toml_text, const std::string& source) {
   return protocol;
 }
 
+}  // namespace
+
+Protocol parse_protocol(std::string_view toml_text, const std::string& source) {
+  return parse_protocol_tables(toml_text, source, false);
+}
+
+Protocol parse_run_protocol(std::string_view toml_text, const std::string& source) {
+  return parse_protocol_tables(toml_text, source, true);
+}
+
 Protocol load_protocol(const std::string& path) { return parse_protocol(sim::read_file(path), path); }
 
 Protocol paper_protocol() { return parse_protocol(kPaperProtocol, "built-in paper protocol"); }
@@ -318,6 +342,76 @@ std::string protocol_to_toml(const Protocol& protocol) {
   }
   root.insert("variants", std::move(variants));
   return to_toml_text(root);
+}
+
+namespace {
+
+bool number_char(char c) {
+  return (c >= '0' && c <= '9') || c == '.' || c == 'e' || c == 'E' || c == '+' || c == '-' || c == '_';
+}
+
+// A float literal of toml++'s (17 significant digits) in its shortest round-trip form; anything
+// else (integers, and what does not parse whole) unchanged.
+std::string shortest_float(std::string_view token) {
+  if (token.find_first_of(".eE") == std::string_view::npos || token.find('_') != std::string_view::npos)
+    return std::string(token);
+  double value = 0.0;
+  const char* first = token.data() + (token.front() == '+' ? 1 : 0);
+  const auto [end, error] = std::from_chars(first, token.data() + token.size(), value);
+  if (error != std::errc() || end != token.data() + token.size() || !std::isfinite(value))
+    return std::string(token);
+  std::string text = fmt::format("{}", value);   // shortest round-trip
+  if (text.find_first_of(".e") == std::string::npos) text += ".0";   // stays a float
+  return text;
+}
+
+}  // namespace
+
+std::string readable_numbers(std::string_view toml_text) {
+  std::string out;
+  out.reserve(toml_text.size());
+  std::size_t i = 0;
+  while (i < toml_text.size()) {
+    // One line: copied up to its '=', then its value scanned for number literals outside
+    // strings and comments. Table headers have no '=' outside strings.
+    std::size_t eol = toml_text.find('\n', i);
+    if (eol == std::string_view::npos) eol = toml_text.size();
+    const std::string_view line = toml_text.substr(i, eol - i);
+    char quote = 0;
+    bool value = false;
+    for (std::size_t k = 0; k < line.size();) {
+      const char c = line[k];
+      if (quote) {
+        out += c;
+        if (c == '\\' && quote == '"' && k + 1 < line.size()) out += line[++k];
+        else if (c == quote) quote = 0;
+        ++k;
+      } else if (c == '"' || c == '\'') {
+        quote = c;
+        out += c;
+        ++k;
+      } else if (c == '#') {
+        out += line.substr(k);
+        break;
+      } else if (c == '=') {
+        value = true;
+        out += c;
+        ++k;
+      } else if (value && number_char(c) && (k == 0 || std::string_view(" [,={").find(line[k - 1]) != std::string_view::npos)) {
+        std::size_t e = k;
+        while (e < line.size() && number_char(line[e])) ++e;
+        const bool delimited = e == line.size() || std::string_view(" ,]}").find(line[e]) != std::string_view::npos;
+        out += delimited ? shortest_float(line.substr(k, e - k)) : std::string(line.substr(k, e - k));
+        k = e;
+      } else {
+        out += c;
+        ++k;
+      }
+    }
+    if (eol < toml_text.size()) out += '\n';
+    i = eol + 1;
+  }
+  return out;
 }
 
 void override_trials(Protocol& protocol, int trials) {

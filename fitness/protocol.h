@@ -33,8 +33,16 @@ std::string_view paper_protocol_toml();
 // table goes through sim::parse_scenario, so scenario checks live in one place. Unknown keys are
 // rejected naming the key; `source` names the file in error messages.
 Protocol parse_protocol(std::string_view toml_text, const std::string& source);
+// The same, also accepting (and ignoring) the [ga] and [run] tables of an evolve run's
+// config.toml, which ga::parse_run_config reads. parse_protocol refuses them with a message
+// that says where they belong.
+Protocol parse_run_protocol(std::string_view toml_text, const std::string& source);
 Protocol load_protocol(const std::string& path);
 std::string protocol_to_toml(const Protocol& protocol);
+// protocol_to_toml's text for people (config.toml): every number written shortest round-trip
+// (0.1, not 0.10000000000000001), the same values. protocol_to_toml itself keeps toml++'s
+// 17-digit form, which checkpoints and landscape metadata store and compare.
+std::string readable_numbers(std::string_view toml_text);
 void validate(const Protocol& protocol);
 // Every variant's trial count set to `trials` (> 0).
 void override_trials(Protocol& protocol, int trials);

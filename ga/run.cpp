@@ -1,6 +1,7 @@
 #include "ga/run.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cerrno>
 #include <chrono>
 #include <cstring>
@@ -9,6 +10,7 @@
 #include <fstream>
 #include <span>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 #include <string_view>
 
@@ -18,6 +20,7 @@
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
+#include <toml++/toml.h>
 
 #include "ga/breed.h"
 #include "sim/checksum.h"
@@ -323,6 +326,26 @@ Json hall_json(const HallOfFameEntry& h) {
   return j;
 }
 
+[[noreturn]] void reject_run_field(const std::string& source, const std::string& field, const toml::node& value,
+                                   std::string_view allowed) {
+  std::ostringstream shown;
+  if (value.is_table()) shown << "(a table)";
+  else if (value.is_array()) shown << "(an array)";
+  else value.visit([&shown](const auto& v) { shown << v; });
+  throw std::invalid_argument(fmt::format("{}: {} = {}: {}", source, field, shown.str(), allowed));
+}
+
+// The stored protocol text against the resolved one, by value: a checkpoint written by another
+// version of protocol_to_toml (other number formatting, another key order) still matches.
+bool same_protocol(const std::string& stored, const std::string& resolved) {
+  if (stored == resolved) return true;
+  try {
+    return fitness::protocol_to_toml(fitness::parse_protocol(stored, "the checkpoint's protocol")) == resolved;
+  } catch (const std::invalid_argument&) {
+    return false;
+  }
+}
+
 void check_same_run(const RunSpec& spec, const Checkpoint& c, const std::string& dir) {
   if (c.seed != spec.seed)
     throw std::runtime_error(fmt::format("{} was run with --seed {}, not {}; resume with the same seed",
@@ -338,7 +361,7 @@ void check_same_run(const RunSpec& spec, const Checkpoint& c, const std::string&
     throw std::runtime_error(fmt::format(
         "{} was run with a different GA configuration (population or another [ga] setting); "
         "resume with the stored one:\n{}", dir, c.ga_toml));
-  if (c.protocol_toml != spec.protocol_toml)
+  if (!same_protocol(c.protocol_toml, spec.protocol_toml))
     throw std::runtime_error(fmt::format(
         "{} was run with a different protocol or --trials; resume with the same ones", dir));
   if (c.engine != spec.engine)
@@ -375,16 +398,65 @@ class DirLock {
 
 std::string config_toml(const RunSpec& spec) {
   std::string out = "# swarmtune evolve: the resolved configuration of this run\n";
-  out += spec.protocol_toml;
+  out += fitness::readable_numbers(spec.protocol_toml);
   if (!out.empty() && out.back() != '\n') out += '\n';
   out += "\n";
   out += to_toml(spec.ga);
   out += "\n[run]\n";
-  out += fmt::format("seed = {}\n", spec.seed);
+  // TOML integers are signed 64-bit: a larger seed is written as a decimal string.
+  out += spec.seed > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())
+             ? fmt::format("seed = \"{}\"\n", spec.seed)
+             : fmt::format("seed = {}\n", spec.seed);
   out += fmt::format("engine = \"{}\"\n", spec.engine);
   out += fmt::format("deduplicate = {}                # equal genotypes evaluated once per generation\n",
                      spec.deduplicate ? "true" : "false");
   return out;
+}
+
+RunConfigFile parse_run_config(std::string_view toml_text, const std::string& source) {
+  RunConfigFile file;
+  file.protocol = fitness::parse_run_protocol(toml_text, source);
+  file.ga = parse_ga_config(toml_text, source);
+  const toml::table root = toml::parse(toml_text, source);   // parse_run_protocol parsed it already
+  const toml::node* node = root.get("run");
+  if (node == nullptr) return file;
+  const toml::table* run = node->as_table();
+  if (run == nullptr) reject_run_field(source, "run", *node, "must be a table ([run])");
+  for (const auto& [key, value] : *run)
+    if (key.str() != "seed" && key.str() != "engine" && key.str() != "deduplicate")
+      reject_run_field(source, "run." + std::string(key.str()), value,
+                       "unknown key (allowed in [run]: seed, engine, deduplicate)");
+  if (const toml::node* seed = run->get("seed")) {
+    std::uint64_t value = 0;
+    bool ok = false;
+    if (const auto* i = seed->as_integer()) {
+      ok = i->get() >= 0;
+      value = static_cast<std::uint64_t>(i->get());
+    } else if (const auto* text = seed->as_string()) {
+      const std::string& t = text->get();
+      const auto [end, error] = std::from_chars(t.data(), t.data() + t.size(), value);
+      ok = !t.empty() && error == std::errc() && end == t.data() + t.size();
+    }
+    if (!ok)
+      reject_run_field(source, "run.seed", *seed,
+                       "must be a whole number in [0, 18446744073709551615] (a decimal string "
+                       "above 9223372036854775807)");
+    file.seed = value;
+  }
+  if (const toml::node* engine = run->get("engine")) {
+    if (!engine->is_string()) reject_run_field(source, "run.engine", *engine, "must be a string (robot, model, ssa)");
+    file.engine = engine->as_string()->get();
+  }
+  if (const toml::node* dedup = run->get("deduplicate")) {
+    if (!dedup->is_boolean()) reject_run_field(source, "run.deduplicate", *dedup, "must be true or false");
+    file.deduplicate = dedup->as_boolean()->get();
+    if (*file.deduplicate != file.protocol.common_random_numbers)
+      reject_run_field(source, "run.deduplicate", *dedup,
+                       fmt::format("disagrees with common_random_numbers = {}: equal genotypes are "
+                                   "evaluated once exactly when every genotype sees the same trials",
+                                   file.protocol.common_random_numbers));
+  }
+  return file;
 }
 
 bool has_checkpoint(const std::string& out_dir) { return fs::exists(path_in(out_dir, "checkpoint.json")); }

@@ -17,10 +17,12 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "fitness/protocol.h"
 #include "ga/config.h"
 #include "ga/generational.h"
 #include "ga/objective.h"
@@ -107,7 +109,23 @@ StoredRun parse_stored_run(std::string_view checkpoint_text, const std::string& 
 // `path` for anything that is not a JSON object with finite numbers theta and rho.
 fitness::Candidate parse_best_json(std::string_view text, const std::string& path);
 
-// The resolved configuration file: protocol first (its top-level keys), then [ga] and [run].
+// The resolved configuration file: protocol first (its top-level keys, numbers written
+// shortest round-trip), then [ga] and [run]. `swarmtune evolve` reads it back
+// (parse_run_config): the same file repeats the same run.
 std::string config_toml(const RunSpec& spec);
+
+// An evolve run's configuration file: config_toml's output, or any protocol file with optional
+// [ga] and [run] tables. The protocol (fitness::parse_run_protocol), the [ga] table
+// (parse_ga_config: unknown keys refused, missing ones at their defaults) and what [run] gives:
+// seed (an integer >= 0, or a decimal string above 2^63 − 1), engine, deduplicate. Throws
+// std::invalid_argument naming `source`, the field, the value and what is allowed.
+struct RunConfigFile {
+  fitness::Protocol protocol;
+  GaConfig ga;
+  std::optional<std::uint64_t> seed;
+  std::optional<std::string> engine;
+  std::optional<bool> deduplicate;
+};
+RunConfigFile parse_run_config(std::string_view toml_text, const std::string& source);
 
 }  // namespace swarmtune::ga

@@ -115,13 +115,58 @@ ga::BestSoFar best_in_generations_csv(const std::string& out_dir) {
 }
 
 struct EvolveOptions {
-  ProtocolFlags common;           // PROTOCOL.toml, --trials, --seed, --threads, --engine
+  ProtocolFlags common;           // PROTOCOL.toml (or a run's config.toml), --trials, --seed, ...
   std::string out;
-  std::optional<int> generations, population, held_out_trials;
+  std::optional<int> generations, population, held_out_trials, reevaluate_top, hall_of_fame;
+  std::optional<double> elite_fraction, parent_fraction, mutation_probability,
+      reinit_probability, sigma_theta, sigma_rho_gene;
   std::string rho_encoding;       // empty: default (log10) or the stored run's
   bool resume = false;
   bool quiet = false;
 };
+
+// A flag that sets one [ga] field: given, it overrides the defaults, a config file's [ga] or
+// the stored run's.
+template <typename T>
+struct GaFlag {
+  const char* flag;
+  std::optional<T> EvolveOptions::*option;
+  T ga::GaConfig::*field;
+  const char* help;
+};
+
+constexpr GaFlag<int> kGaIntFlags[] = {
+    {"--generations", &EvolveOptions::generations, &ga::GaConfig::generations,
+     "generations (default 1000; on --resume, more extends the run)"},
+    {"--held-out-trials", &EvolveOptions::held_out_trials, &ga::GaConfig::held_out_trials,
+     "held-out trials per variant for the final re-evaluation (default 1000)"},
+    {"--reevaluate-top", &EvolveOptions::reevaluate_top, &ga::GaConfig::reevaluate_top,
+     "distinct best of the last generation re-evaluated on held-out trials (default 10)"},
+    {"--hall-of-fame", &EvolveOptions::hall_of_fame, &ga::GaConfig::hall_of_fame,
+     "re-evaluated genotypes reported in best.json (default 5)"},
+};
+
+constexpr GaFlag<double> kGaRealFlags[] = {
+    {"--elite-fraction", &EvolveOptions::elite_fraction, &ga::GaConfig::elite_fraction,
+     "best fraction cloned into the next generation (default 0.05: 3 of 64)"},
+    {"--parent-fraction", &EvolveOptions::parent_fraction, &ga::GaConfig::parent_fraction,
+     "children's parents drawn from this best fraction (default 0.7: 45 of 64)"},
+    {"--mutation-probability", &EvolveOptions::mutation_probability,
+     &ga::GaConfig::mutation_probability, "per gene: Gaussian mutation (default 0.2)"},
+    {"--reinit-probability", &EvolveOptions::reinit_probability, &ga::GaConfig::reinit_probability,
+     "per gene: re-drawn uniformly, exclusive with mutation (default 0.07)"},
+    {"--sigma-theta", &EvolveOptions::sigma_theta, &ga::GaConfig::sigma_theta,
+     "mutation sigma on theta (default 0.1)"},
+    {"--sigma-rho-gene", &EvolveOptions::sigma_rho_gene, &ga::GaConfig::sigma_rho_gene,
+     "mutation sigma on the rho gene, decades under log10 (default 1.1)"},
+};
+
+void apply_ga_flags(const EvolveOptions& o, ga::GaConfig& config) {
+  for (const auto& f : kGaIntFlags)
+    if (o.*f.option) config.*f.field = *(o.*f.option);
+  for (const auto& f : kGaRealFlags)
+    if (o.*f.option) config.*f.field = *(o.*f.option);
+}
 
 void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
   validate(o.common);
@@ -132,30 +177,44 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
   spec.resume = o.resume;
   spec.seed = o.common.seed;
   spec.engine = o.common.engine;
+  const bool engine_given = cmd.count("--engine") > 0;
   fitness::Protocol protocol;
+  // A PROTOCOL file may be a run's config.toml: its [ga] and [run] are the settings (flags
+  // given override them), so the file a run writes repeats the run.
+  std::optional<ga::RunConfigFile> file;
+  if (!o.common.protocol_path.empty()) {
+    validate(o.common);
+    file = ga::parse_run_config(sim::read_file(o.common.protocol_path), o.common.protocol_path);
+    if (o.common.trials) fitness::override_trials(file->protocol, *o.common.trials);
+    fitness::validate(file->protocol);
+  }
   if (o.resume) {
     // The stored run is the configuration. Flags given again must agree with it (the run loop
     // checks), except --generations, which may extend the run, and --threads.
     const ga::StoredRun stored = ga::read_stored_run(o.out);
-    spec.ga = stored.ga;
-    if (!seed_given) spec.seed = stored.seed;
-    if (cmd.count("--engine") == 0) spec.engine = stored.engine;
-    protocol = protocol_given
-                   ? resolve_protocol(o.common)
-                   : fitness::parse_protocol(stored.protocol_toml, o.out + "/checkpoint.json");
+    spec.ga = file ? file->ga : stored.ga;
+    if (!seed_given) spec.seed = file && file->seed ? *file->seed : stored.seed;
+    if (!engine_given) spec.engine = file && file->engine ? *file->engine : stored.engine;
+    protocol = file ? file->protocol
+               : protocol_given ? resolve_protocol(o.common)
+                                : fitness::parse_protocol(stored.protocol_toml, o.out + "/checkpoint.json");
+  } else if (file) {
+    protocol = file->protocol;
+    spec.ga = file->ga;
+    if (!seed_given && file->seed) spec.seed = *file->seed;
+    if (!engine_given && file->engine) spec.engine = *file->engine;
   } else {
     protocol = resolve_protocol(o.common);
   }
-  if (o.generations) spec.ga.generations = *o.generations;
+  apply_ga_flags(o, spec.ga);
   if (o.population) {
     spec.ga.population = *o.population;
     // The default finalist counts (10 re-evaluated, 5 kept) shrink with a small population.
-    if (!o.resume && spec.ga.population >= 1) {
+    if (!o.resume && spec.ga.population >= 1 && !o.reevaluate_top && !o.hall_of_fame) {
       spec.ga.reevaluate_top = std::min(spec.ga.reevaluate_top, spec.ga.population);
       spec.ga.hall_of_fame = std::min(spec.ga.hall_of_fame, spec.ga.reevaluate_top);
     }
   }
-  if (o.held_out_trials) spec.ga.held_out_trials = *o.held_out_trials;
   if (!o.rho_encoding.empty()) {
     spec.ga.rho_encoding = ga::parse_rho_encoding(o.rho_encoding, "--rho-encoding");
     if (spec.ga.rho_encoding == ga::RhoEncoding::linear && !o.resume)
@@ -223,7 +282,7 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
                              spec.ga.population, spec.ga.generations, spec.ga.generations - 1,
                              fitness::total_trials(protocol), spec.engine, spec.seed, spec.out_dir,
                              o.resume ? " (resuming)" : "");
-    if (!o.generations && !o.resume)
+    if (!o.generations && !o.resume && spec.ga.generations == ga::GaConfig{}.generations)
       std::cerr << fmt::format("evolve: no --generations given: the paper's {} (about 17 h on 2 cores with "
                                "the paper's protocol); Ctrl-C stops after a generation, --resume continues\n",
                                spec.ga.generations);
@@ -287,12 +346,10 @@ void add_evolve(CLI::App& app) {
   add_protocol_flags(*cmd, options->common);
   cmd->add_option("--out", options->out, "run directory (config.toml, generations.csv, "
                   "evaluations.jsonl, best.json, checkpoint.json)")->required();
-  cmd->add_option("--generations", options->generations, "generations (default 1000; on "
-                  "--resume, more extends the run)");
   cmd->add_option("--population", options->population, "genotypes per generation (default 64)");
-  cmd->add_option("--held-out-trials", options->held_out_trials,
-                  "held-out trials per variant for the final re-evaluation (default 1000)");
   cmd->add_option("--rho-encoding", options->rho_encoding, "log10 (default) or linear");
+  for (const auto& f : kGaIntFlags) cmd->add_option(f.flag, (*options).*f.option, f.help);
+  for (const auto& f : kGaRealFlags) cmd->add_option(f.flag, (*options).*f.option, f.help);
   cmd->add_flag("--resume", options->resume, "continue the run in --out from its checkpoint");
   cmd->add_flag("--quiet", options->quiet, "no progress output");
   cmd->callback([options, cmd] { run_evolve(*options, *cmd); });

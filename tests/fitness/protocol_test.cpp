@@ -22,6 +22,8 @@ std::string error_of(const std::string& text) {
 
 #define EXPECT_CONTAINS(haystack, needle) \
   EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << (haystack)
+#define ASSERT_CONTAINS(haystack, needle) \
+  ASSERT_NE(std::string(haystack).find(needle), std::string::npos) << (haystack)
 
 constexpr const char* kMinimal = R"(
 name = "mini"
@@ -147,6 +149,40 @@ TEST(ProtocolValidation, UnknownTopLevelKeyIsNamed) {
   const std::string e = error_of(std::string(kMinimal) + "\n[extra]\nx = 1\n");
   EXPECT_CONTAINS(e, "test.toml");
   EXPECT_CONTAINS(e, "unknown key 'extra'");
+}
+
+TEST(ProtocolValidation, AnEvolveRunsTablesAreRefusedSayingWhereTheyBelong) {
+  const std::string e = error_of(std::string(kMinimal) + "\n[ga]\npopulation = 8\n");
+  EXPECT_CONTAINS(e, "test.toml");
+  EXPECT_CONTAINS(e, "[ga]");
+  EXPECT_CONTAINS(e, "swarmtune evolve");
+  // The run-config reader takes the same text and leaves [ga] and [run] to ga/.
+  const Protocol p = parse_run_protocol(std::string(kMinimal) + "\n[ga]\npopulation = 8\n[run]\nseed = 3\n", "c.toml");
+  EXPECT_EQ(protocol_to_toml(p), protocol_to_toml(parse_protocol(kMinimal, "mini.toml")));
+}
+
+TEST(ReadableNumbers, WritesEveryFloatShortestAndKeepsEveryValue) {
+  const std::string exact = protocol_to_toml(paper_protocol());
+  ASSERT_CONTAINS(exact, "0.10000000000000001");   // toml++'s 17 digits, what this is for
+  const std::string readable = readable_numbers(exact);
+  EXPECT_EQ(readable.find("0.10000000000000001"), std::string::npos) << readable;
+  EXPECT_CONTAINS(readable, "control_step = 0.1\n");
+  EXPECT_CONTAINS(readable, "c_ref = 22.4\n");
+  EXPECT_CONTAINS(readable, "ir_distance = [ 0, 0.005, 0.01, 0.015,");
+  // The same protocol, value for value.
+  EXPECT_EQ(protocol_to_toml(parse_protocol(readable, "readable")), exact);
+  EXPECT_EQ(readable_numbers(readable), readable);
+}
+
+TEST(ReadableNumbers, LeavesStringsCommentsIntegersAndKeysAlone) {
+  const std::string text =
+      "name = '0.10000000000000001'\nx2 = 3\nnote = \"a \\\" 0.20000000000000001\"\n"
+      "y = 0.30000000000000004 # 0.10000000000000001\nz = [ 1e-05, -2.5000000000000000e+22 ]\n"
+      "w = 1.0\n[t.0]\n";
+  EXPECT_EQ(readable_numbers(text),
+            "name = '0.10000000000000001'\nx2 = 3\nnote = \"a \\\" 0.20000000000000001\"\n"
+            "y = 0.30000000000000004 # 0.10000000000000001\nz = [ 1e-05, -2.5e+22 ]\n"
+            "w = 1.0\n[t.0]\n");
 }
 
 TEST(ProtocolValidation, UnknownChoiceKeyIsNamed) {

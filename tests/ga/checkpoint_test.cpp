@@ -179,6 +179,36 @@ TEST_F(Checkpoint, OlderFormatWithoutChecksumStillResumesExactly) {
   EXPECT_EQ(file(d, "best.json"), file(dir("straight"), "best.json"));
 }
 
+TEST_F(Checkpoint, StoredProtocolIsComparedByValueNotByText) {
+  // A checkpoint whose protocol text is another form of the same protocol (here the readable
+  // numbers of config.toml instead of toml++'s 17 digits) resumes; a different value does not.
+  const auto spec_with = [](const std::string& d, const fitness::Protocol& p) {
+    RunSpec spec = spec_for(d, 4);
+    spec.protocol_toml = fitness::protocol_to_toml(p);
+    return spec;
+  };
+  const fitness::Protocol paper = fitness::paper_protocol();
+  run(spec_with(dir("straight"), paper));
+  const std::string d = dir("reworded");
+  int generations = 0;
+  RunHooks hooks;
+  hooks.on_generation = [&](const GenerationReport&) { ++generations; };
+  hooks.stop_requested = [&] { return generations >= 2; };
+  run(spec_with(d, paper), hooks);
+  Json j = load(d);
+  const std::string exact = j["protocol_toml"];
+  j["protocol_toml"] = fitness::readable_numbers(exact);
+  ASSERT_NE(j["protocol_toml"], exact);
+  store(d, j);
+  EXPECT_TRUE(run(resumed(spec_with(d, paper))).finished);
+  EXPECT_EQ(file(d, "evaluations.jsonl"), file(dir("straight"), "evaluations.jsonl"));
+  EXPECT_EQ(file(d, "best.json"), file(dir("straight"), "best.json"));
+
+  fitness::Protocol other = paper;
+  other.variants[0].scenario.controller.decision_period = 31.0;
+  EXPECT_THAT(refusal(resumed(spec_with(d, other))), HasSubstr("different protocol"));
+}
+
 TEST_F(Checkpoint, InterruptedExtensionKeepsThePreviousAnswer) {
   const std::string d = dir("a");
   run(spec_for(d, 4));

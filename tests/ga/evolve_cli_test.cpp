@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -169,6 +170,62 @@ TEST_F(EvolveCli, CtrlCDuringTheHeldOutStageStopsAfterOneGenotypeAndResumeFinish
   const Result resumed = run("evolve --resume --held-out-trials 1 --out '" + d.string() + "'");
   ASSERT_EQ(resumed.status, 0) << resumed.output;
   EXPECT_TRUE(fs::exists(d / "best.json"));
+}
+
+TEST_F(EvolveCli, TheConfigTomlARunWroteRepeatsTheRunAndFlagsOverrideIt) {
+  const fs::path a = dir_ / "a";
+  const Result first = run("evolve " + kTiny + "--generations 2 --seed 7 --elite-fraction 0.25 "
+                           "--parent-fraction 0.5 --mutation-probability 0.4 --reinit-probability 0.1 "
+                           "--sigma-theta 0.3 --sigma-rho-gene 2 --reevaluate-top 3 --hall-of-fame 2 "
+                           "--quiet --out '" + a.string() + "'");
+  ASSERT_EQ(first.status, 0) << first.output;
+  const std::string config = slurp(a / "config.toml");
+  for (const char* line : {"elite_fraction = 0.25", "parent_fraction = 0.5", "mutation_probability = 0.4",
+                           "reinit_probability = 0.1", "sigma_theta = 0.3", "sigma_rho_gene = 2.0",
+                           "reevaluate_top = 3", "hall_of_fame = 2", "seed = 7", "generations = 2"})
+    EXPECT_NE(config.find(line), std::string::npos) << line << "\n" << config;
+  // 0.25 × 4 = 1 clone (the default 0.05 would give none): one clone line, in generation 1.
+  long clones = 0;
+  for (const std::string& line : swarmtune::test::lines(slurp(a / "evaluations.jsonl")))
+    if (line.find("\"clone\":true") != std::string::npos) {
+      ++clones;
+      EXPECT_NE(line.find("\"generation\":1,\"index\":0,"), std::string::npos) << line;
+    }
+  EXPECT_EQ(clones, 1);
+
+  // The file alone (no flags but --out and --threads) repeats the run byte for byte.
+  const fs::path b = dir_ / "b";
+  const Result again = run("evolve '" + (a / "config.toml").string() + "' --threads 1 --quiet --out '" + b.string() + "'");
+  ASSERT_EQ(again.status, 0) << again.output;
+  for (const char* f : {"evaluations.jsonl", "best.json", "config.toml"})
+    EXPECT_EQ(slurp(a / f), slurp(b / f)) << f;
+
+  // A flag given with the file wins over the file's value.
+  const fs::path c = dir_ / "c";
+  const Result changed = run("evolve '" + (a / "config.toml").string() + "' --sigma-theta 0.05 --seed 8 "
+                             "--generations 1 --quiet --out '" + c.string() + "'");
+  ASSERT_EQ(changed.status, 0) << changed.output;
+  const std::string changed_config = slurp(c / "config.toml");
+  EXPECT_NE(changed_config.find("sigma_theta = 0.05"), std::string::npos) << changed_config;
+  EXPECT_NE(changed_config.find("elite_fraction = 0.25"), std::string::npos) << changed_config;
+  EXPECT_NE(changed_config.find("seed = 8"), std::string::npos) << changed_config;
+  EXPECT_NE(changed_config.find("generations = 1"), std::string::npos) << changed_config;
+
+  // Other commands refuse a run's config.toml, saying where it belongs.
+  const Result evaluate = run("evaluate '" + (a / "config.toml").string() + "' --theta 1 --rho 600 --trials 1");
+  EXPECT_NE(evaluate.status, 0);
+  EXPECT_NE(evaluate.output.find("give this file to swarmtune evolve"), std::string::npos) << evaluate.output;
+}
+
+TEST_F(EvolveCli, ABadValueInAConfigFileIsOneLineNamingFileFieldAndValue) {
+  const fs::path file = dir_ / "bad.toml";
+  std::ofstream(file) << "[[variants]]\nname = \"v\"\ntrials = 1\n[[variants.resources]]\nradius = 0.25\n"
+                         "target = true\n[ga]\nmutation_probability = 0.95\n";
+  const Result r = run("evolve '" + file.string() + "' --generations 1 --out '" + (dir_ / "x").string() + "'");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("ga.reinit_probability"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("must be <= 1"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "x" / "checkpoint.json"));
 }
 
 }  // namespace

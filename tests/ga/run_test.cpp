@@ -275,6 +275,74 @@ TEST_F(RunDir, FindsTheFakePeakNearThetaOneRhoSixHundred) {
               outcome.hall_of_fame[i].held_out.overall.fitness);
 }
 
+// The message parse_run_config throws for `text`, or "" if it parses.
+std::string run_config_error(const std::string& text) {
+  try {
+    parse_run_config(text, "config.toml");
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(RunConfig, TheConfigTomlARunWritesReadsBackToTheSameRun) {
+  RunSpec spec;
+  spec.ga.population = 12;
+  spec.ga.generations = 7;
+  spec.ga.elite_fraction = 0.25;
+  spec.ga.parent_fraction = 0.5;
+  spec.ga.mutation_probability = 0.3;
+  spec.ga.reinit_probability = 0.1;
+  spec.ga.sigma_theta = 0.05;
+  spec.ga.sigma_rho_gene = 0.7;
+  spec.ga.held_out_trials = 9;
+  spec.ga.reevaluate_top = 4;
+  spec.ga.hall_of_fame = 2;
+  spec.ga.bounds.rho_gene_max = 6.0;
+  spec.seed = 18446744073709551615ULL;   // above TOML's int64: written as a string
+  spec.engine = "model";
+  spec.protocol_toml = fitness::protocol_to_toml(fitness::paper_protocol());
+  const std::string text = config_toml(spec);
+  const RunConfigFile file = parse_run_config(text, "config.toml");
+  EXPECT_EQ(to_toml(file.ga), to_toml(spec.ga));
+  EXPECT_EQ(file.seed, spec.seed);
+  EXPECT_EQ(file.engine, "model");
+  EXPECT_EQ(file.deduplicate, true);
+  EXPECT_EQ(fitness::protocol_to_toml(file.protocol), spec.protocol_toml);
+  // Shortest round-trip numbers in the file, the exact values read back.
+  EXPECT_EQ(text.find("0.10000000000000001"), std::string::npos);
+  EXPECT_NE(text.find("elite_fraction = 0.25"), std::string::npos);
+  spec.seed = 42;
+  EXPECT_EQ(parse_run_config(config_toml(spec), "config.toml").seed, 42u);
+}
+
+TEST(RunConfig, APlainProtocolFileHasTheDefaultGaAndNoRunSettings) {
+  const RunConfigFile file = parse_run_config(std::string(fitness::paper_protocol_toml()), "paper.toml");
+  EXPECT_EQ(to_toml(file.ga), to_toml(GaConfig{}));
+  EXPECT_FALSE(file.seed);
+  EXPECT_FALSE(file.engine);
+  EXPECT_FALSE(file.deduplicate);
+}
+
+TEST(RunConfig, EveryBadRunOrGaFieldIsNamedWithItsValue) {
+  const std::string protocol(fitness::paper_protocol_toml());
+  const auto error = [&](const std::string& tables) { return run_config_error(protocol + "\n" + tables); };
+  std::string e = error("[run]\nseed = -3\n");
+  EXPECT_NE(e.find("config.toml: run.seed = -3: must be a whole number"), std::string::npos) << e;
+  e = error("[run]\nseed = \"12x\"\n");
+  EXPECT_NE(e.find("run.seed = '12x'"), std::string::npos) << e;
+  e = error("[run]\nengine = 3\n");
+  EXPECT_NE(e.find("run.engine = 3: must be a string"), std::string::npos) << e;
+  e = error("[run]\nthreads = 3\n");
+  EXPECT_NE(e.find("run.threads = 3: unknown key"), std::string::npos) << e;
+  e = error("[run]\ndeduplicate = false\n");
+  EXPECT_NE(e.find("run.deduplicate = false: disagrees with common_random_numbers = true"), std::string::npos) << e;
+  e = error("[ga]\nelite_fraction = 1.5\n");
+  EXPECT_NE(e.find("ga.elite_fraction = 1.5"), std::string::npos) << e;
+  e = error("[ga]\npopulaton = 8\n");
+  EXPECT_NE(e.find("unknown key ga.populaton"), std::string::npos) << e;
+}
+
 TEST(Progress, BarAndLineShowGenerationBestRateAndEta) {
   ProgressView v;
   v.done = 25;
