@@ -50,6 +50,10 @@ swarmtune_test(optimiser_tests
   ga/statistics_test.cpp
 )
 target_link_libraries(optimiser_tests PRIVATE GTest::gmock)
+# Issue 16: today's files for a fixed seed, against tests/fixtures/golden/ (main's bytes).
+swarmtune_test(golden_tests golden_test.cpp)
+add_dependencies(golden_tests swarmtune)
+target_link_libraries(golden_tests PRIVATE nlohmann_json::nlohmann_json)
 swarmtune_test(optimiser_cli_tests ga/optimiser_cli_test.cpp)
 add_dependencies(optimiser_cli_tests swarmtune)
 target_link_libraries(optimiser_cli_tests PRIVATE GTest::gmock)

@@ -16,17 +16,20 @@
 // the run keeps its log — the budget is used to the last evaluation that fits.
 //
 // Stopping: pagmo 2.18's cmaes and xnes stop on their own once the population's spread in x or
-// in f falls below xtol / ftol — on a noisy fitness that happens at once. Both are set to 0, so
-// only the budget stops a run. A run that still stops (no evaluation in a generation) is
-// restarted from a fresh population unless OptimiserOptions::restart is off.
+// in f falls below xtol / ftol. Under common random numbers the fitness of a finite trial set is
+// piecewise constant, and on such a plateau cmaes with the defaults (1e-6) stops within a few
+// generations (measured: after 24 evaluations at λ = 6). Both are set to 0, so only the budget stops a run. A run that still
+// stops (no evaluation in a generation) is restarted from a fresh population unless
+// OptimiserOptions::restart is off.
 //
 // Seeding: the initial population is drawn from our own stream (sim::Rng, derived from the
 // request's seed and the restart index), not from pagmo's generator; pagmo's own seed (32 bits)
 // is derived from the same seed. pagmo samples through std::normal_distribution, so the same
 // seed repeats the same log with the same standard library, not across standard libraries.
 //
-// Not offered: pagmo's sade, de and pso refuse a stochastic problem, and under common random
-// numbers they would keep each parent's lucky score for ever (they never re-evaluate a parent).
+// Not offered: pagmo's sade, de and pso refuse a stochastic problem ("The problem appears to be
+// stochastic ... cannot deal with it", pagmo 2.18), and a problem that hid its noise would have
+// them keep each parent's lucky score for ever (they never re-evaluate a parent).
 
 #include <cstdint>
 #include <optional>

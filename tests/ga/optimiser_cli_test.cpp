@@ -97,17 +97,25 @@ TEST(LandscapeCli, BadAxisIsOneLineNamingTheFlag) {
   EXPECT_THAT(r.output, HasSubstr("--theta = \"0:1\""));
 }
 
+// Runs `compare` with `args` on 1 and on 2 threads into dir/one and dir/two, expects the same
+// files from both, and returns the one-thread run.
+Result compare_on_one_and_two_threads(const std::string& args, const fs::path& dir) {
+  const Result one = run("compare " + args + "--threads 1 --out " + (dir / "one").string());
+  EXPECT_EQ(one.status, 0) << one.output;
+  const Result two = run("compare " + args + "--threads 2 --out " + (dir / "two").string());
+  EXPECT_EQ(two.status, 0) << two.output;
+  for (const char* file : {"runs.csv", "evaluations.csv", "curve.csv", "table.csv", "tests.csv"})
+    EXPECT_EQ(slurp(dir / "one" / file), slurp(dir / "two" / file)) << file;
+  return one;
+}
+
 TEST(CompareCli, SameBytesOnOneAndTwoThreads) {
   if (!have_binary()) GTEST_SKIP() << "swarmtune not built";
   const fs::path dir = scratch("compare");
-  const std::string common = "compare --engine model --trials 1 --optimisers ga,LN_BOBYQA,ga+LN_SBPLX "
-                             "--budget 40 --repeats 3 --held-out-trials 1 --ga-population 4 ";
-  const Result one = run(common + "--threads 1 --out " + (dir / "one").string());
-  ASSERT_EQ(one.status, 0) << one.output;
-  const Result two = run(common + "--threads 2 --out " + (dir / "two").string());
-  ASSERT_EQ(two.status, 0) << two.output;
-  for (const char* file : {"runs.csv", "evaluations.csv", "curve.csv", "table.csv", "tests.csv"})
-    EXPECT_EQ(slurp(dir / "one" / file), slurp(dir / "two" / file)) << file;
+  const Result one = compare_on_one_and_two_threads(
+      "--engine model --trials 1 --optimisers ga,LN_BOBYQA,ga+LN_SBPLX --budget 40 --repeats 3 "
+      "--held-out-trials 1 --ga-population 4 ", dir);
+  ASSERT_EQ(one.status, 0);
   EXPECT_THAT(slurp(dir / "one" / "tests.csv"), HasSubstr("ga,LN_BOBYQA,"));
   EXPECT_THAT(one.output, HasSubstr("paired Wilcoxon signed-rank tests, Holm-corrected"));
 }
@@ -115,14 +123,10 @@ TEST(CompareCli, SameBytesOnOneAndTwoThreads) {
 TEST(CompareCli, PagmoCmaesAndXnesRunSideBySideWithinTheBudgetAndRepeatOnAnyThreadCount) {
   if (!have_binary()) GTEST_SKIP() << "swarmtune not built";
   const fs::path dir = scratch("compare_pagmo");
-  const std::string common = "compare --engine model --trials 1 --optimisers cmaes,xnes,LN_SBPLX "
-                             "--budget 42 --repeats 2 --held-out-trials 1 ";
-  const Result one = run(common + "--threads 1 --out " + (dir / "one").string());
-  ASSERT_EQ(one.status, 0) << one.output;
-  const Result two = run(common + "--threads 2 --out " + (dir / "two").string());
-  ASSERT_EQ(two.status, 0) << two.output;
-  for (const char* file : {"runs.csv", "evaluations.csv", "curve.csv", "table.csv", "tests.csv"})
-    EXPECT_EQ(slurp(dir / "one" / file), slurp(dir / "two" / file)) << file;
+  const Result one = compare_on_one_and_two_threads(
+      "--engine model --trials 1 --optimisers cmaes,xnes,LN_SBPLX --budget 42 --repeats 2 "
+      "--held-out-trials 1 ", dir);
+  ASSERT_EQ(one.status, 0);
   // Logged like the others: one row per evaluation under its own phase; 21 evaluations of 2
   // simulations (2 variants × 1 trial) fit in 42.
   const std::string log = slurp(dir / "one" / "evaluations.csv");

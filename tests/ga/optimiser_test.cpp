@@ -47,6 +47,20 @@ Objective test_objective(long* calls = nullptr, long simulations = 1) {
   };
 }
 
+// Two plateaus, 0.5 for θ > 0.3 and 0.2 below: flat almost everywhere, like the fitness of a
+// finite trial set. One simulation per candidate.
+Objective plateau_objective() {
+  return [](std::span<const fitness::Candidate> candidates, std::uint64_t) {
+    std::vector<fitness::Evaluation> out(candidates.size());
+    for (std::size_t i = 0; i < candidates.size(); ++i) {
+      out[i].candidate = candidates[i];
+      out[i].overall.fitness = candidates[i].theta > 0.3 ? 0.5 : 0.2;
+      out[i].simulations = 1;
+    }
+    return out;
+  };
+}
+
 OptimiserOptions small_ga() {
   OptimiserOptions o;
   o.ga.population = 12;
@@ -74,15 +88,7 @@ TEST(Optimiser, EveryLocalAlgorithmConvergesOnAQuadratic) {
 TEST(Optimiser, LocalAlgorithmRestartsOnceItsXResolutionIsReached) {
   // On a flat function every local method collapses onto its start's plateau; with the default
   // x-resolution it stops there and restarts elsewhere instead of evaluating one point for ever.
-  const Objective flat = [](std::span<const fitness::Candidate> candidates, std::uint64_t) {
-    std::vector<fitness::Evaluation> out(candidates.size());
-    for (std::size_t i = 0; i < candidates.size(); ++i) {
-      out[i].candidate = candidates[i];
-      out[i].overall.fitness = candidates[i].theta > 0.3 ? 0.5 : 0.2;
-      out[i].simulations = 1;
-    }
-    return out;
-  };
+  const Objective flat = plateau_objective();
   OptimiseRequest request;
   request.budget = 300;
   for (const std::string& name : nlopt_algorithm_names()) {
@@ -280,23 +286,34 @@ TEST(PagmoOptimiser, CmaesAndXnesFindTheQuadraticsMaximumFromAFarStart) {
   }
 }
 
-TEST(PagmoOptimiser, SpendsTheWholeBudgetOnANoisyObjectiveWithoutRestarting) {
-  // With pagmo 2.18's default tolerances (ftol = xtol = 1e-6) cmaes stops at once on a noisy
-  // objective (issue 16); the adapter sets both to 0, so one run, never restarted, spends the
-  // whole budget and still climbs the noisy peak.
+TEST(PagmoOptimiser, OneRunSpendsTheWholeBudgetOnAPlateauAndOnNoise) {
+  // The surface of a finite trial set under common random numbers is piecewise constant. On such
+  // a plateau pagmo 2.18's cmaes with its default tolerances (ftol = xtol = 1e-6) stops within a
+  // few generations (measured: this test fails with them, 24 of 200 simulations spent); the
+  // adapter sets both to 0, so one run, never
+  // restarted, spends the whole budget — there, and on a noisy objective with fresh rounds,
+  // where it still climbs the noisy peak.
+  const Objective plateau = plateau_objective();
   OptimiserOptions o;
   o.restart = false;
-  o.rounds = RoundPolicy::fresh;
   for (const std::string& name : pagmo_algorithm_names()) {
     OptimiseRequest request;
+    request.budget = 200;
+    const OptimiserRun flat = make_optimiser(name, o).run(plateau, request);
+    EXPECT_EQ(flat.simulations, 200) << name;
+    ASSERT_EQ(flat.stops.size(), 1u) << name;
+    EXPECT_THAT(flat.stops.front(), HasSubstr("budget spent")) << name;
+
+    o.rounds = RoundPolicy::fresh;
     request.budget = 20 * 300;
     request.simulations_per_evaluation = 20;
-    const OptimiserRun run = make_optimiser(name, o).run(testing::fake_objective(20), request);
-    EXPECT_EQ(run.simulations, request.budget) << name;
-    ASSERT_EQ(run.stops.size(), 1u) << name;
-    EXPECT_THAT(run.stops.front(), HasSubstr("budget spent")) << name;
-    ASSERT_TRUE(run.best) << name;
-    EXPECT_GT(testing::fake_quality(run.log[*run.best].theta, run.log[*run.best].rho), 0.8) << name;
+    const OptimiserRun noisy = make_optimiser(name, o).run(testing::fake_objective(20), request);
+    o.rounds = RoundPolicy::fixed;
+    EXPECT_EQ(noisy.simulations, request.budget) << name;
+    ASSERT_EQ(noisy.stops.size(), 1u) << name;
+    EXPECT_THAT(noisy.stops.front(), HasSubstr("budget spent")) << name;
+    ASSERT_TRUE(noisy.best) << name;
+    EXPECT_GT(testing::fake_quality(noisy.log[*noisy.best].theta, noisy.log[*noisy.best].rho), 0.8) << name;
   }
 }
 
