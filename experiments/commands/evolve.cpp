@@ -344,6 +344,9 @@ void add_evolve(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "evolve", "tune (theta, rho) with the paper's generational GA; resumable run directory");
   add_protocol_flags(*cmd, options->common);
+  cmd->get_option("protocol")->description(
+      "PROTOCOL.toml, or a run's config.toml (its [ga] and [run] as the settings; flags override "
+      "them) (default: the paper's protocol, built in)");
   cmd->add_option("--out", options->out, "run directory (config.toml, generations.csv, "
                   "evaluations.jsonl, best.json, checkpoint.json)")->required();
   cmd->add_option("--population", options->population, "genotypes per generation (default 64)");

@@ -211,6 +211,8 @@ TEST_F(EvolveCli, TheConfigTomlARunWroteRepeatsTheRunAndFlagsOverrideIt) {
   EXPECT_NE(changed_config.find("seed = 8"), std::string::npos) << changed_config;
   EXPECT_NE(changed_config.find("generations = 1"), std::string::npos) << changed_config;
 
+  EXPECT_NE(run("evolve --help").output.find("or a run's config.toml"), std::string::npos);
+
   // Other commands refuse a run's config.toml, saying where it belongs.
   const Result evaluate = run("evaluate '" + (a / "config.toml").string() + "' --theta 1 --rho 600 --trials 1");
   EXPECT_NE(evaluate.status, 0);
