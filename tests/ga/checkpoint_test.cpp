@@ -17,7 +17,7 @@
 #include "sim/checksum.h"
 #include "sim/io.h"
 #include "tests/ga/fake_objective.h"
-#include "tests/support/temp_dir.h"
+#include "tests/support/cli.h"
 
 namespace swarmtune::ga {
 namespace {

@@ -12,7 +12,7 @@
 #include "ga/progress.h"
 #include "sim/io.h"
 #include "tests/ga/fake_objective.h"
-#include "tests/support/temp_dir.h"
+#include "tests/support/cli.h"
 
 namespace swarmtune::ga {
 namespace {
