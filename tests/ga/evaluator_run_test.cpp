@@ -16,6 +16,7 @@
 #include "sim/io.h"
 #include "sim/rng.h"
 #include "tests/ga/fake_objective.h"
+#include "tests/support/cli.h"
 
 namespace swarmtune::ga {
 namespace {
@@ -62,16 +63,9 @@ struct Stack {
   fitness::Evaluator training, held_out;
 };
 
-class EvaluatorRun : public ::testing::Test {
+class EvaluatorRun : public swarmtune::test::TempDirTest {
  protected:
-  void SetUp() override {
-    root_ = fs::temp_directory_path() /
-            ("swarmtune_ga_eval_" +
-             std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
-             std::to_string(::getpid()));
-    fs::remove_all(root_);
-  }
-  void TearDown() override { fs::remove_all(root_); }
+  EvaluatorRun() : TempDirTest("swarmtune_ga_eval_") {}
   RunSpec spec(const std::string& name) const {
     RunSpec s;
     s.ga.population = 16;
@@ -80,7 +74,7 @@ class EvaluatorRun : public ::testing::Test {
     s.ga.reevaluate_top = 4;
     s.ga.hall_of_fame = 2;
     s.seed = 99;
-    s.out_dir = (root_ / name).string();
+    s.out_dir = dir(name);
     s.protocol_toml = fitness::protocol_to_toml(small_protocol());
     s.engine = "fake";
     return s;
@@ -91,7 +85,7 @@ class EvaluatorRun : public ::testing::Test {
                          evaluator_objective(stack.held_out, sim::Stream::held_out), hooks);
   }
   std::string file(const std::string& name, const char* f) const {
-    return sim::read_file((root_ / name / f).string());
+    return sim::read_file((dir_ / name / f).string());
   }
   static std::string without_wall(const std::string& csv) {
     std::string out;
@@ -104,7 +98,6 @@ class EvaluatorRun : public ::testing::Test {
     }
     return out;
   }
-  fs::path root_;
 };
 
 TEST_F(EvaluatorRun, SameBytesOnOneAndFourThreads) {
