@@ -141,6 +141,9 @@ if(TARGET swarmtune_python)
   add_test(NAME optuna_test
     COMMAND ${SWARMTUNE_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/optuna_test.py
       $<TARGET_FILE:swarmtune> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/optuna_test)
-  set_tests_properties(python_module_test optuna_test PROPERTIES
+  add_test(NAME compare_join_test
+    COMMAND ${SWARMTUNE_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/compare_join_test.py
+      $<TARGET_FILE:swarmtune> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/compare_join_test)
+  set_tests_properties(python_module_test optuna_test compare_join_test PROPERTIES
     ENVIRONMENT "${_swarmtune_python_env}" TIMEOUT 300 SKIP_RETURN_CODE 77)
 endif()
