@@ -12,6 +12,7 @@ add_library(swarmtune_ga
   optimisers/ga.cpp
   optimisers/nlopt.cpp
   optimisers/pagmo.cpp
+  optimisers/irace.cpp
   optimisers/chain.cpp
   statistics.cpp
   landscape.cpp

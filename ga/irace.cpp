@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <stdexcept>
 #include <vector>
 
@@ -78,6 +79,53 @@ IraceCost instance_cost(const sim::Engine& engine, const fitness::Protocol& prot
   return {0.0 - fitness::paper_fitness(records).fitness, true, {}};   // 0 for fitness 0, not -0
 }
 
+std::vector<IraceInstance> irace_instances(const fitness::Protocol& protocol) {
+  std::vector<IraceInstance> out;
+  int most = 0;
+  for (const fitness::Variant& v : protocol.variants) most = std::max(most, v.trials);
+  for (int t = 0; t < most; ++t)
+    for (std::size_t v = 0; v < protocol.variants.size(); ++v)
+      if (t < protocol.variants[v].trials) out.push_back({v, t});
+  return out;
+}
+
+InstanceObjective instance_objective(sim::Engine engine, fitness::Protocol protocol,
+                                     std::uint64_t seed) {
+  const std::vector<IraceInstance> instances = irace_instances(protocol);
+  // job_of[k]: instance k's job within one candidate's batch (first[v] + t, round 0).
+  std::vector<std::size_t> job_of;
+  for (const IraceInstance& instance : instances) {
+    std::size_t job = 0;
+    for (std::size_t v = 0; v < instance.variant; ++v)
+      job += static_cast<std::size_t>(protocol.variants[v].trials);
+    job_of.push_back(job + static_cast<std::size_t>(instance.trial));
+  }
+  return [engine = std::move(engine), protocol = std::move(protocol), seed,
+          job_of = std::move(job_of)](std::span<const fitness::Candidate> candidates,
+                                      std::size_t instance) {
+    if (instance >= job_of.size())
+      throw std::out_of_range(fmt::format("irace instance {}: the protocol has {} (0 to {})",
+                                          instance, job_of.size(), job_of.size() - 1));
+    const fitness::BatchPlan plan(protocol, candidates, seed, 0, sim::Stream::trial);
+    std::vector<fitness::Evaluation> out(candidates.size());
+    for (std::size_t c = 0; c < candidates.size(); ++c) {
+      fitness::Evaluation& e = out[c];
+      e.candidate = candidates[c];
+      e.simulations = 1;
+      fitness::JobResult result = plan.run(engine, c * plan.per_candidate() + job_of[instance]);
+      if (!result.error.empty()) {
+        e.valid = false;
+        e.error = std::move(result.error);
+        continue;
+      }
+      e.trials = {std::move(result.record)};
+      e.overall = fitness::paper_fitness(e.trials);
+      e.valid = std::isfinite(e.overall.fitness);
+    }
+    return out;
+  };
+}
+
 std::map<std::string, std::string> irace_setup_files(const fitness::Protocol& protocol,
                                                      const IraceSetupOptions& o) {
   if (o.max_experiments < kIraceMinExperiments)
@@ -105,11 +153,7 @@ std::map<std::string, std::string> irace_setup_files(const fitness::Protocol& pr
       b.rho_gene_min, b.rho_gene_max);
 
   std::string instances;
-  int most = 0;
-  for (const fitness::Variant& v : p.variants) most = std::max(most, v.trials);
-  for (int t = 0; t < most; ++t)   // interleaved, so any prefix is balanced over the variants
-    for (std::size_t v = 0; v < p.variants.size(); ++v)
-      if (t < p.variants[v].trials) instances += instance_name(p, {v, t}) + "\n";
+  for (const IraceInstance& instance : irace_instances(p)) instances += instance_name(p, instance) + "\n";
   files["instances.txt"] = instances;
   const long instance_count = std::count(instances.begin(), instances.end(), '\n');
   files["protocol.toml"] = fitness::protocol_to_toml(p);

@@ -16,9 +16,11 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "fitness/evaluator.h"
 #include "fitness/protocol.h"
+#include "ga/objective.h"
 #include "sim/engine.h"
 
 namespace swarmtune::ga {
@@ -62,6 +64,16 @@ struct IraceSetupOptions {
 // name (letters, digits, '_', '-', '.' only) or an option is out of range.
 std::map<std::string, std::string> irace_setup_files(const fitness::Protocol& protocol,
                                                      const IraceSetupOptions& options);
+
+// Every instance of the protocol, variants interleaved (larger/0, smaller/0, larger/1, ...) so
+// that any prefix is balanced over the variants: the order of irace-setup's instances.txt.
+std::vector<IraceInstance> irace_instances(const fitness::Protocol& protocol);
+
+// instance_cost as an InstanceObjective on irace_instances(protocol): instance k of a batch is
+// one simulation per candidate, scored by that trial's fitness (not the cost). The engine and
+// protocol are copied; the simulations run on the calling thread.
+InstanceObjective instance_objective(sim::Engine engine, fitness::Protocol protocol,
+                                     std::uint64_t seed);
 
 // The fewest experiments irace 3.5 accepts for two real parameters with its default racing
 // settings ("Insufficient budget: ... at least '96'"): refused here, before irace is started.

@@ -67,6 +67,8 @@ void validate(const OptimiserOptions& o) {
   if (!std::isfinite(o.ga_fraction) || o.ga_fraction <= 0.0 || o.ga_fraction >= 1.0)
     throw std::invalid_argument(
         fmt::format("ga_fraction = {}: must be in (0, 1)", o.ga_fraction));
+  if (o.rscript.empty())
+    throw std::invalid_argument("rscript = \"\": must name the R interpreter irace runs in (e.g. Rscript)");
 }
 
 Ledger::Ledger(const Objective& objective, const OptimiseRequest& request, OptimiserRun& run,
@@ -133,6 +135,17 @@ std::optional<std::size_t> best_at(std::span<const LogEntry> log, long simulatio
   std::size_t count = 0;
   while (count < log.size() && log[count].cumulative <= simulations) ++count;
   return best_in_prefix(log, count);
+}
+
+const LogEntry* answer_at(const OptimiserRun& run, long simulations) {
+  if (!run.answers.empty()) {
+    const LogEntry* answer = nullptr;
+    for (const LogEntry& a : run.answers)
+      if (a.cumulative <= simulations) answer = &a;
+    return answer;
+  }
+  const std::optional<std::size_t> best = best_at(run.log, simulations);
+  return best ? &run.log[*best] : nullptr;
 }
 
 std::vector<std::string> optimiser_names() {

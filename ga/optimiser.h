@@ -69,6 +69,8 @@ struct OptimiserOptions {
   double ga_fraction = 0.5;
   // The GA evaluates equal genotypes of one generation once (needs common random numbers).
   bool deduplicate = true;
+  // irace: the R interpreter it runs in (a name looked up on PATH, or a path).
+  std::string rscript = "Rscript";
 };
 
 // Throws std::invalid_argument naming the field.
@@ -80,6 +82,10 @@ struct OptimiseRequest {
   std::uint64_t seed = 1;
   std::optional<Genotype> start;          // local NLopt algorithms start here; default: centre
   std::uint64_t round_base = 0;           // first round the optimiser uses
+  // For an optimiser that races over single trials (irace): one simulation per candidate on
+  // instance k in [0, instances). Empty for the others; irace refuses a request without it.
+  InstanceObjective per_instance;
+  std::size_t instances = 0;
 };
 
 struct LogEntry {
@@ -99,6 +105,11 @@ struct OptimiserRun {
   long simulations = 0;                   // = log.back().cumulative; never above the budget
   std::optional<std::size_t> best;        // index of the best valid entry (first of equals)
   std::vector<std::string> stops;         // why each phase / restart ended, for the record
+  // The optimiser's own answer as the run went, for one whose answer is not its best logged
+  // evaluation (irace: a log entry is one trial, its answer the elite of the last finished
+  // iteration). Each entry's `cumulative` is the simulations spent when it became the answer;
+  // empty for the others. answer_at() reads it.
+  std::vector<LogEntry> answers;
 };
 
 struct Optimiser {
@@ -106,8 +117,8 @@ struct Optimiser {
   std::function<OptimiserRun(const Objective&, const OptimiseRequest&)> run;
 };
 
-// "ga", the NLopt names (LN_SBPLX, ...), the pagmo2 names (cmaes, xnes) and "ga+NAME" for each
-// NLopt name: every family's in ga/optimisers/. An unknown name throws std::invalid_argument
+// "ga", the NLopt names (LN_SBPLX, ...), the pagmo2 names (cmaes, xnes), "irace" and "ga+NAME"
+// for each NLopt name: every family's in ga/optimisers/. An unknown name throws std::invalid_argument
 // listing every valid one.
 Optimiser make_optimiser(std::string_view name, const OptimiserOptions& options = {});
 std::vector<std::string> optimiser_names();
@@ -116,6 +127,11 @@ std::vector<std::string> optimiser_names();
 std::optional<std::size_t> best_in_prefix(std::span<const LogEntry> log, std::size_t count);
 // The best valid entry among those with cumulative ≤ simulations (best-so-far at a checkpoint).
 std::optional<std::size_t> best_at(std::span<const LogEntry> log, long simulations);
+
+// What a run answers after `simulations`: the last of run.answers given by then when the
+// optimiser gives its own answers, else the best valid log entry by then (best_at); nullptr when
+// there is none yet.
+const LogEntry* answer_at(const OptimiserRun& run, long simulations);
 
 // The one place budgets are counted. Wraps an objective; evaluate() logs every evaluation and
 // throws BudgetExhausted, evaluating nothing, when the batch's declared cost would exceed the

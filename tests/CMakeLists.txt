@@ -45,9 +45,11 @@ swarmtune_test(ga_tests
 target_link_libraries(ga_tests PRIVATE GTest::gmock)
 swarmtune_test(evolve_cli_tests ga/evolve_cli_test.cpp)
 add_dependencies(evolve_cli_tests swarmtune)
-# Issue 5: the optimiser interface, NLopt, landscape grid and statistics on test functions.
+# Issue 5: the optimiser interface, NLopt, landscape grid and statistics on test functions;
+# issue 16: irace behind it (skipped, saying why, without R's irace).
 swarmtune_test(optimiser_tests
   ga/optimiser_test.cpp
+  ga/irace_optimiser_test.cpp
   ga/statistics_test.cpp
 )
 target_link_libraries(optimiser_tests PRIVATE GTest::gmock)

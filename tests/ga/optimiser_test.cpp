@@ -61,6 +61,16 @@ Objective plateau_objective() {
   };
 }
 
+// Every optimiser that runs on a plain Objective: all but irace, which races over single trials
+// through OptimiseRequest::per_instance, needs R and at least 96 experiments
+// (tests/ga/irace_optimiser_test.cpp).
+std::vector<std::string> plain_optimisers() {
+  std::vector<std::string> names;
+  for (const std::string& name : optimiser_names())
+    if (name != "irace") names.push_back(name);
+  return names;
+}
+
 OptimiserOptions small_ga() {
   OptimiserOptions o;
   o.ga.population = 12;
@@ -100,7 +110,7 @@ TEST(Optimiser, LocalAlgorithmRestartsOnceItsXResolutionIsReached) {
 }
 
 TEST(Optimiser, GlobalAlgorithmsAndTheGaGetCloseOnAQuadratic) {
-  for (const std::string& name : optimiser_names()) {
+  for (const std::string& name : plain_optimisers()) {
     if (is_local_algorithm(name)) continue;
     OptimiseRequest request;
     request.budget = 1500;
@@ -113,7 +123,7 @@ TEST(Optimiser, GlobalAlgorithmsAndTheGaGetCloseOnAQuadratic) {
 
 TEST(Optimiser, NeverExceedsTheBudgetInSimulations) {
   // Budgets that are not multiples of the cost, and one smaller than a GA generation.
-  for (const std::string& name : optimiser_names()) {
+  for (const std::string& name : plain_optimisers()) {
     for (const long budget : {7L, 37L, 101L}) {
       for (const long cost : {1L, 3L}) {
         long calls = 0;
@@ -149,7 +159,7 @@ TEST(Optimiser, LogsEveryEvaluationWithCumulativeSimulations) {
 }
 
 TEST(Optimiser, SameSeedRepeatsTheSameLog) {
-  for (const std::string& name : optimiser_names()) {
+  for (const std::string& name : plain_optimisers()) {
     OptimiseRequest request;
     request.budget = 120;
     request.seed = 11;
@@ -193,7 +203,7 @@ TEST(Optimiser, UnknownNameListsTheValidOnes) {
 }
 
 TEST(Optimiser, ObjectiveExceptionReachesTheCallerWithItsOwnMessage) {
-  for (const std::string& name : optimiser_names()) {
+  for (const std::string& name : plain_optimisers()) {
     long calls = 0;
     const Objective inner = test_objective();
     const Objective throwing = [&](std::span<const fitness::Candidate> c, std::uint64_t round) {

@@ -1,0 +1,478 @@
+// irace (R's iterated racing, Debian's r-cran-irace 3.5) behind the optimiser interface
+// (ga/optimiser.h), as "irace" (issue 16 §2).
+//
+// How it runs: a temporary folder gets parameters.txt (θ and log10 ρ over the GA's gene box),
+// instances.txt (0 .. n−1: the request's per-instance objective, one training trial each, the
+// order of ga/irace.h's irace_instances) and driver.R; then `RSCRIPT --vanilla driver.R DIR
+// BUDGET SEED FIRST_TEST` is started with an argv (posix_spawnp, no shell). driver.R calls
+// irace::irace() with a targetRunnerParallel function: each batch of experiments irace wants
+// run is written to fd 3 (a pipe to us) as
+//     E COUNT
+//     CONFIG_ID INSTANCE THETA LOG10_RHO        (COUNT lines, %.17g)
+// and the costs, one line each, are read back from its stdin (a socketpair, so that our writes
+// never raise SIGPIPE if R dies). irace's own output goes to DIR/irace.log, whose tail is the
+// error message when R fails. When irace is done, driver.R loads irace.Rdata and writes
+//     ITER I EXPERIMENTS ELITE_ID               (per iteration: experiments spent by its end)
+//     FINAL ELITE_ID
+//     END
+//
+// Budget: one experiment = one simulation, counted by the Ledger (declared cost 1), and
+// maxExperiments = the budget, so irace can never spend more; an experiment the Ledger refused
+// would be a bug and ends the run with an error. Below kIraceMinExperiments (irace's own minimum
+// for two real parameters) the request is refused before R starts.
+//
+// Cost: −fitness of that one trial (0, the worst, when the simulation was invalid), as
+// swarmtune irace-runner prints it; deterministic = 1, since an instance is a fixed trial.
+//
+// Answers: irace's answer is its elite, not its best single-trial experiment, so the run gives
+// run.answers: after iteration i, the elite irace names for it (iterationElites[i]), at the
+// simulations spent by the end of that iteration (experimentLog rows with iteration ≤ i), with
+// fitness = the mean trial fitness of that elite over its experiments so far (what irace ranks
+// it by) and `simulations` = how many experiments that mean is over. Before the first
+// iteration ends there is no answer. The last answer is irace's final elite.
+//
+// Determinism: irace's seed is derived from the request's seed; costs are deterministic; R runs
+// with --vanilla (no profile); the batches are evaluated here in the order given, so irace's
+// own `parallel` setting (ignored with targetRunnerParallel) plays no part.
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/socket.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "ga/irace.h"
+#include "ga/optimisers/family.h"
+#include "sim/rng.h"
+
+extern char** environ;
+
+namespace swarmtune::ga {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr std::string_view kDriver = R"R(# swarmtune's irace driver (ga/optimisers/irace.cpp wrote it; it runs in a temporary folder).
+# Arguments: DIR MAX_EXPERIMENTS SEED FIRST_TEST. Batches of experiments go to swarmtune on fd 3,
+# their costs come back on stdin.
+args <- commandArgs(trailingOnly = TRUE)
+dir <- args[1]
+suppressPackageStartupMessages(library(irace))
+to_parent <- file("/dev/fd/3", open = "w", raw = TRUE)
+from_parent <- file("stdin", open = "r")
+send <- function(lines) {
+  writeLines(lines, to_parent)
+  flush(to_parent)
+}
+runner <- function(experiments, exec.target.runner, scenario, target.runner) {
+  send(c(sprintf("E %d", length(experiments)),
+         vapply(experiments, function(e)
+           sprintf("%d %s %.17g %.17g", as.integer(e$id.configuration), e$instance,
+                   e$configuration[["theta"]], e$configuration[["log10_rho"]]), "")))
+  costs <- readLines(from_parent, n = length(experiments))
+  if (length(costs) != length(experiments))
+    stop("swarmtune sent ", length(costs), " costs for ", length(experiments), " experiments")
+  lapply(as.numeric(costs), function(cost) list(cost = cost, time = NA))
+}
+parameters <- readParameters(file = file.path(dir, "parameters.txt"))
+scenario <- list(targetRunnerParallel = runner,
+                 instances = readLines(file.path(dir, "instances.txt")),
+                 maxExperiments = as.integer(args[2]), seed = as.integer(args[3]),
+                 firstTest = as.integer(args[4]), deterministic = 1, execDir = dir,
+                 logFile = file.path(dir, "irace.Rdata"), quiet = TRUE)
+scenario <- checkScenario(defaultScenario(scenario))
+elites <- irace(scenario, parameters)
+load(file.path(dir, "irace.Rdata"))
+used <- iraceResults$experimentLog[, "iteration"]
+its <- iraceResults$iterationElites
+for (i in seq_along(its)) send(sprintf("ITER %d %d %d", i, sum(used <= i), as.integer(its[i])))
+send(sprintf("FINAL %d", as.integer(elites$.ID.[1])))
+send("END")
+)R";
+
+// A temporary folder, removed with everything in it when this goes.
+class TempDir {
+ public:
+  TempDir() {
+    std::string pattern = (fs::temp_directory_path() / "swarmtune-irace-XXXXXX").string();
+    if (::mkdtemp(pattern.data()) == nullptr)
+      throw std::runtime_error(fmt::format("irace: cannot create a temporary folder {}: {}",
+                                           pattern, std::strerror(errno)));
+    path_ = pattern;
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+class Fd {
+ public:
+  explicit Fd(int fd = -1) : fd_(fd) {}
+  Fd(const Fd&) = delete;
+  Fd& operator=(const Fd&) = delete;
+  ~Fd() { reset(); }
+  int get() const { return fd_; }
+  void reset() {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = -1;
+  }
+
+ private:
+  int fd_;
+};
+
+// Moves `fd` to a number ≥ 10 (close-on-exec), so that the child's dup2 onto 0 and 3 never finds
+// its source already sitting on a target.
+Fd high_fd(int fd) {
+  const int moved = ::fcntl(fd, F_DUPFD_CLOEXEC, 10);
+  const int saved = errno;
+  ::close(fd);
+  if (moved < 0) throw std::runtime_error(fmt::format("irace: fcntl: {}", std::strerror(saved)));
+  return Fd(moved);
+}
+
+// The R process: killed and reaped if still running when this goes (an error on our side).
+class Child {
+ public:
+  explicit Child(pid_t pid) : pid_(pid) {}
+  Child(const Child&) = delete;
+  Child& operator=(const Child&) = delete;
+  ~Child() {
+    if (pid_ > 0) {
+      ::kill(pid_, SIGKILL);
+      wait();
+    }
+  }
+  int wait() {   // the raw waitpid status
+    int status = 0;
+    while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+    }
+    pid_ = -1;
+    return status;
+  }
+
+ private:
+  pid_t pid_;
+};
+
+// Lines from a file descriptor; false at end of file.
+class LineReader {
+ public:
+  explicit LineReader(int fd) : fd_(fd) {}
+  bool next(std::string& line) {
+    for (;;) {
+      const std::size_t newline = buffer_.find('\n');
+      if (newline != std::string::npos) {
+        line = buffer_.substr(0, newline);
+        buffer_.erase(0, newline + 1);
+        return true;
+      }
+      char chunk[4096];
+      const ssize_t n = ::read(fd_, chunk, sizeof chunk);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) return false;
+      buffer_.append(chunk, static_cast<std::size_t>(n));
+    }
+  }
+
+ private:
+  int fd_;
+  std::string buffer_;
+};
+
+void send_all(int fd, std::string_view text) {
+  while (!text.empty()) {
+    const ssize_t n = ::send(fd, text.data(), text.size(), MSG_NOSIGNAL);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0)
+      throw std::runtime_error(fmt::format("irace: cannot send costs to R: {}", std::strerror(errno)));
+    text.remove_prefix(static_cast<std::size_t>(n));
+  }
+}
+
+std::vector<std::string_view> words(std::string_view line) {
+  std::vector<std::string_view> out;
+  while (!line.empty()) {
+    const std::size_t start = line.find_first_not_of(' ');
+    if (start == std::string_view::npos) break;
+    line.remove_prefix(start);
+    const std::size_t end = std::min(line.find(' '), line.size());
+    out.push_back(line.substr(0, end));
+    line.remove_prefix(end);
+  }
+  return out;
+}
+
+template <typename T>
+T number(std::string_view text, std::string_view line) {
+  T value{};
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (text.empty() || ec != std::errc{} || end != text.data() + text.size())
+    throw std::runtime_error(fmt::format("irace: driver.R sent an unreadable line '{}'", line));
+  return value;
+}
+
+// The last `count` lines of a file, joined by " | " (one error line).
+std::string tail(const fs::path& path, std::size_t count) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty()) lines.push_back(line);
+  std::string out;
+  for (std::size_t i = lines.size() > count ? lines.size() - count : 0; i < lines.size(); ++i)
+    out += (out.empty() ? "" : " | ") + lines[i];
+  return out.empty() ? "(no output)" : out;
+}
+
+void write_text(const fs::path& path, std::string_view text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  if (!out.flush())
+    throw std::runtime_error(fmt::format("irace: cannot write {}", path.string()));
+}
+
+struct Iteration {
+  long experiments = 0;
+  long elite = 0;
+};
+
+void irace_phase(const OptimiserOptions& options, Ledger& ledger, OptimiserRun& run,
+                 const OptimiseRequest& request) {
+  if (!request.per_instance || request.instances == 0)
+    throw std::invalid_argument("irace: the request has no per-instance objective (irace races "
+                                "over single training trials; swarmtune compare supplies them)");
+  if (request.budget < kIraceMinExperiments)
+    throw std::invalid_argument(fmt::format(
+        "irace: budget = {} simulations is below irace's minimum of {} experiments (one "
+        "simulation each) for two real parameters", request.budget, kIraceMinExperiments));
+  const GeneBounds& b = options.ga.bounds;
+  TempDir dir;
+  write_text(dir.path() / "driver.R", kDriver);
+  write_text(dir.path() / "parameters.txt",
+             fmt::format("theta     \"\" r ({}, {})\nlog10_rho \"\" r ({}, {})\n", b.theta_min,
+                         b.theta_max, b.rho_gene_min, b.rho_gene_max));
+  std::string instances;
+  for (std::size_t k = 0; k < request.instances; ++k) instances += fmt::format("{}\n", k);
+  write_text(dir.path() / "instances.txt", instances);
+
+  // R's set.seed takes a 32-bit integer; irace wants it positive.
+  const std::uint64_t derived =
+      sim::derive_seed(request.seed, {sim::stream_id(sim::Stream::optimiser), 7});
+  const long irace_seed = static_cast<long>(derived % 2'147'483'646ULL) + 1;
+  // A deterministic race cannot start on more instances than there are (irace's firstTest, 5).
+  const std::size_t first_test = std::min<std::size_t>(5, request.instances);
+  const std::string dir_text = dir.path().string();
+  const std::vector<std::string> argv_text = {
+      options.rscript, "--vanilla", (dir.path() / "driver.R").string(), dir_text,
+      fmt::format("{}", request.budget), fmt::format("{}", irace_seed),
+      fmt::format("{}", first_test)};
+  std::string command;
+  for (const std::string& a : argv_text) command += (command.empty() ? "" : " ") + a;
+
+  int to_r[2], from_r[2];
+  if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, to_r) != 0 ||
+      ::pipe2(from_r, O_CLOEXEC) != 0)
+    throw std::runtime_error(fmt::format("irace: cannot make pipes: {}", std::strerror(errno)));
+  Fd ours_out = high_fd(to_r[0]), theirs_in = high_fd(to_r[1]);
+  Fd ours_in = high_fd(from_r[0]), theirs_out = high_fd(from_r[1]);
+  const std::string log_path = (dir.path() / "irace.log").string();
+
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, theirs_in.get(), 0);
+  posix_spawn_file_actions_adddup2(&actions, theirs_out.get(), 3);
+  posix_spawn_file_actions_addopen(&actions, 1, log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+  posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  std::vector<char*> argv;
+  for (const std::string& a : argv_text) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  const int spawned = ::posix_spawnp(&pid, options.rscript.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (spawned != 0)
+    throw std::runtime_error(fmt::format("irace: cannot start '{}': {} (irace needs R: Debian's "
+                                         "r-base-core and r-cran-irace)", command,
+                                         std::strerror(spawned)));
+  Child child(pid);
+  theirs_in.reset();
+  theirs_out.reset();
+
+  // configuration ID → its point and its experiments (log indices)
+  struct Configuration {
+    Genotype genotype;
+    std::vector<std::size_t> experiments;
+  };
+  std::map<long, Configuration> configurations;
+  std::vector<Iteration> iterations;
+  long final_elite = -1;
+  bool ended = false;
+  LineReader reader(ours_in.get());
+  std::string line;
+  std::vector<fitness::Candidate> batch;
+  std::vector<std::size_t> batch_instance;
+  std::vector<long> batch_configuration;
+  while (reader.next(line)) {
+    const std::vector<std::string_view> w = words(line);
+    if (w.size() == 2 && w[0] == "E") {
+      const auto count = number<std::size_t>(w[1], line);
+      batch.clear();
+      batch_instance.clear();
+      batch_configuration.clear();
+      for (std::size_t i = 0; i < count; ++i) {
+        if (!reader.next(line)) break;
+        const std::vector<std::string_view> x = words(line);
+        if (x.size() != 4)
+          throw std::runtime_error(fmt::format("irace: driver.R sent an unreadable line '{}'", line));
+        const auto id = number<long>(x[0], line);
+        const auto instance = number<std::size_t>(x[1], line);
+        if (instance >= request.instances)
+          throw std::runtime_error(fmt::format("irace: driver.R asked for instance {} of {}",
+                                               instance, request.instances));
+        const Genotype g = clip({number<double>(x[2], line), number<double>(x[3], line)}, b);
+        configurations[id].genotype = g;
+        batch.push_back(decode(g, RhoEncoding::log10));
+        batch_instance.push_back(instance);
+        batch_configuration.push_back(id);
+      }
+      if (batch.size() != count) break;   // R died mid-batch: its status says why
+      // One Ledger call per instance, in the batch's order of first appearance.
+      std::vector<double> costs(count, 0.0);
+      std::vector<bool> done(count, false);
+      for (std::size_t i = 0; i < count; ++i) {
+        if (done[i]) continue;
+        std::vector<std::size_t> members;
+        for (std::size_t j = i; j < count; ++j)
+          if (!done[j] && batch_instance[j] == batch_instance[i]) members.push_back(j);
+        std::vector<fitness::Candidate> group;
+        for (std::size_t j : members) group.push_back(batch[j]);
+        const std::size_t instance = batch_instance[i];
+        const std::size_t first_entry = run.log.size();
+        try {
+          ledger.evaluate(group, instance, "irace");
+        } catch (const BudgetExhausted&) {
+          throw std::logic_error(fmt::format(
+              "irace asked for more than its maxExperiments = {} ({} spent)", request.budget,
+              run.simulations));
+        }
+        for (std::size_t m = 0; m < members.size(); ++m) {
+          const std::size_t j = members[m];
+          const LogEntry& e = run.log[first_entry + m];
+          costs[j] = e.valid ? 0.0 - e.fitness : 0.0;   // 0 for fitness 0, not −0
+          configurations[batch_configuration[j]].experiments.push_back(first_entry + m);
+          done[j] = true;
+        }
+      }
+      std::string reply;
+      for (double c : costs) reply += fmt::format("{}\n", c);
+      send_all(ours_out.get(), reply);
+    } else if (w.size() == 4 && w[0] == "ITER") {
+      iterations.push_back({number<long>(w[2], line), number<long>(w[3], line)});
+    } else if (w.size() == 2 && w[0] == "FINAL") {
+      final_elite = number<long>(w[1], line);
+    } else if (w.size() == 1 && w[0] == "END") {
+      ended = true;
+    } else {
+      throw std::runtime_error(fmt::format("irace: driver.R sent an unreadable line '{}'", line));
+    }
+  }
+  ours_out.reset();
+  const int status = child.wait();
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || !ended) {
+    const std::string how = WIFEXITED(status)   ? fmt::format("exited with status {}", WEXITSTATUS(status))
+                            : WIFSIGNALED(status) ? fmt::format("was killed by signal {}", WTERMSIG(status))
+                                                  : std::string("stopped");
+    std::string why = tail(log_path, 4);
+    if (why.find("no package called") != std::string::npos)
+      why += " (install R's irace: Debian's r-cran-irace)";
+    throw std::runtime_error(fmt::format("irace: '{}' {}{}: {}", command, how,
+                                         ended ? "" : " before finishing", why));
+  }
+  if (iterations.empty() || !configurations.contains(final_elite))
+    throw std::runtime_error(fmt::format("irace: '{}' named no elite ({} iterations)", command,
+                                         iterations.size()));
+  if (iterations.back().experiments != static_cast<long>(run.log.size()))
+    throw std::runtime_error(fmt::format("irace: its log counts {} experiments, swarmtune ran {}",
+                                         iterations.back().experiments, run.log.size()));
+
+  for (std::size_t i = 0; i < iterations.size(); ++i) {
+    const Iteration& it = iterations[i];
+    const long elite = i + 1 == iterations.size() ? final_elite : it.elite;
+    const auto c = configurations.find(elite);
+    if (c == configurations.end() || it.experiments <= 0)
+      throw std::runtime_error(fmt::format("irace: iteration {} names configuration {}, never run",
+                                           i + 1, elite));
+    double sum = 0.0;
+    long count = 0;
+    for (std::size_t k : c->second.experiments)
+      if (static_cast<long>(k) < it.experiments) {
+        const LogEntry& e = run.log[k];
+        sum += e.valid ? e.fitness : 0.0;   // irace saw cost 0 for an invalid one
+        ++count;
+      }
+    LogEntry answer;
+    answer.phase = "irace elite";
+    answer.round = i + 1;   // the iteration
+    answer.theta = c->second.genotype.theta;
+    answer.log10_rho = c->second.genotype.rho_gene;
+    answer.rho = decode(c->second.genotype, RhoEncoding::log10).rho;
+    answer.fitness = count > 0 ? sum / static_cast<double>(count) : 0.0;
+    answer.valid = count > 0;
+    answer.simulations = count;
+    answer.cumulative = run.log[static_cast<std::size_t>(it.experiments) - 1].cumulative;
+    run.answers.push_back(answer);
+  }
+  run.stops.push_back(fmt::format("irace: {} iterations, {} experiments, elite {} (θ = {}, log10 ρ = {})",
+                                  iterations.size(), run.log.size(), final_elite,
+                                  run.answers.back().theta, run.answers.back().log10_rho));
+}
+
+}  // namespace
+
+OptimiserFamily irace_family() {
+  return {"irace", [] { return std::vector<std::string>{"irace"}; },
+          [](std::string_view, const OptimiserOptions& options) {
+            return Optimiser{"irace", [options](const Objective&, const OptimiseRequest& request) {
+                               // The Ledger counts single trials: declared cost 1 per experiment.
+                               OptimiseRequest per_trial = request;
+                               per_trial.simulations_per_evaluation = 1;
+                               const Objective by_instance =
+                                   [&request](std::span<const fitness::Candidate> candidates,
+                                              std::uint64_t instance) {
+                                     return request.per_instance(candidates,
+                                                                 static_cast<std::size_t>(instance));
+                                   };
+                               OptimiserRun run;
+                               Ledger ledger(by_instance, per_trial, run);
+                               irace_phase(options, ledger, run, per_trial);
+                               return run;
+                             }};
+          }};
+}
+
+}  // namespace swarmtune::ga
