@@ -1,13 +1,17 @@
 // Issue 16 part 2 end to end (SWARMTUNE_BINARY): irace's target-runner contract — one cost on
 // stdout, −fitness of the instance's one trial (the very trial `evaluate --trials 1` scores as
 // that variant's first), the same with --rho or --log10-rho and through the generated
-// target-runner script — and every bad argument refused with one line naming it and exit 2.
+// target-runner script — and every bad argument refused with one line naming it and exit 2; and
+// `compare --optimisers irace` within its budget, repeatable, answering inside the box (skipped,
+// saying why, without R's irace).
 
 #include <sys/stat.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -144,6 +148,81 @@ TEST_F(IraceCli, SetupRefusesATooSmallBudgetAndBadVariantNames) {
   const Result r = run("irace-setup '" + bad.string() + "' --out '" + (dir_ / "y").string() + "'");
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.output, HasSubstr("variant name 'big one' cannot be an irace instance name"));
+}
+
+bool have_irace() {
+  return std::system("Rscript --vanilla -e 'suppressPackageStartupMessages(library(irace))' "
+                     ">/dev/null 2>&1") == 0;
+}
+
+// The rows of a CSV whose first cell is `first`, split into cells.
+std::vector<std::vector<std::string>> rows_of(const std::string& csv, const std::string& first) {
+  std::vector<std::vector<std::string>> out;
+  for (const std::string& line : lines(csv)) {
+    std::vector<std::string> cells;
+    std::stringstream in(line);
+    for (std::string cell; std::getline(in, cell, ',');) cells.push_back(cell);
+    if (!cells.empty() && cells.front() == first) out.push_back(cells);
+  }
+  return out;
+}
+
+TEST_F(IraceCli, CompareRunsIraceWithinTheBudgetRepeatablyAndAnswersInTheBox) {
+  if (!have_irace()) GTEST_SKIP() << "Rscript with R's irace is not installed (Debian's r-cran-irace)";
+  // Twice, on 1 and on 2 threads: the files must be the same bytes.
+  const std::string base = "compare '" + kProtocol + "' --optimisers irace,LN_SBPLX --budget 120 "
+                           "--repeats 2 --held-out-trials 2 --seed 3 ";
+  const Result a = run(base + "--threads 1 --out '" + dir("a") + "'");
+  ASSERT_EQ(a.status, 0) << a.output;
+  const Result b = run(base + "--threads 2 --out '" + dir("b") + "'");
+  ASSERT_EQ(b.status, 0) << b.output;
+  EXPECT_EQ(slurp(dir_ / "a" / "runs.csv"), slurp(dir_ / "b" / "runs.csv"));
+  EXPECT_EQ(slurp(dir_ / "a" / "evaluations.csv"), slurp(dir_ / "b" / "evaluations.csv"));
+
+  // evaluations.csv: optimiser,repeat,index,phase,round,theta,log10_rho,fitness,valid,simulations,cumulative
+  const auto experiments = rows_of(slurp(dir_ / "a" / "evaluations.csv"), "irace");
+  for (const char* repeat : {"0", "1"}) {
+    long count = 0, last = 0;
+    for (const auto& e : experiments) {
+      if (e[1] != repeat) continue;
+      ++count;
+      EXPECT_EQ(e[3], "irace");
+      EXPECT_EQ(e[9], "1");                         // one simulation per experiment
+      EXPECT_LT(std::stol(e[4]), 4);                // the instance: 4 trials in the protocol
+      last = std::stol(e[10]);
+      EXPECT_EQ(last, count);
+    }
+    EXPECT_GE(count, 96) << "repeat " << repeat;    // irace's minimum, all of it logged
+    EXPECT_LE(last, 120) << "repeat " << repeat;    // never over the budget
+  }
+  // runs.csv: optimiser,repeat,start_theta,start_log10_rho,checkpoint,simulations,theta,log10_rho,...
+  const auto answers = rows_of(slurp(dir_ / "a" / "runs.csv"), "irace");
+  ASSERT_FALSE(answers.empty());
+  bool final_seen = false;
+  for (const auto& r : answers) {
+    const double theta = std::stod(r[6]), gene = std::stod(r[7]);
+    EXPECT_GE(theta, 0.0);
+    EXPECT_LE(theta, 1.0);
+    EXPECT_GE(gene, 0.0);
+    EXPECT_LE(gene, 9.0);
+    final_seen = final_seen || r[4] == "4";
+  }
+  EXPECT_TRUE(final_seen) << "no answer at the end of the budget";
+  const nlohmann::json summary = nlohmann::json::parse(slurp(dir_ / "a" / "compare.json"));
+  EXPECT_LE(summary["training_simulations"].get<long>(), 2 * 2 * 120);
+}
+
+TEST_F(IraceCli, CompareRefusesABudgetBelowIracesMinimumAndAMissingRscript) {
+  const Result small = run("compare '" + kProtocol + "' --optimisers irace --budget 95 --out '" + dir("s") + "'");
+  EXPECT_NE(small.status, 0);
+  ASSERT_EQ(lines(small.output).size(), 1u) << small.output;
+  EXPECT_THAT(small.output, HasSubstr("--budget = 95: irace needs at least 96 experiments"));
+  const Result missing = run("compare '" + kProtocol + "' --optimisers irace --budget 100 --repeats 1 "
+                             "--rscript /nonexistent/Rscript --out '" + dir("m") + "'");
+  EXPECT_NE(missing.status, 0);
+  const std::vector<std::string> out = lines(missing.output);
+  ASSERT_FALSE(out.empty());
+  EXPECT_THAT(out.back(), StartsWith("swarmtune: error: irace: cannot start '/nonexistent/Rscript --vanilla"));
 }
 
 }  // namespace

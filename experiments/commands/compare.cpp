@@ -8,7 +8,9 @@
 // depend on the thread count.
 //
 // Each run's best-so-far by TRAINING fitness is taken at a few checkpoints (25/50/75/100% of the
-// budget by default) and re-evaluated on held-out trials (Stream::held_out, round 0, one master
+// budget by default) — for irace, whose experiments are single trials, its elite after the last
+// iteration finished by then (ga::answer_at; none before its first iteration ends) — and
+// re-evaluated on held-out trials (Stream::held_out, round 0, one master
 // seed for all): every optimiser's answer is judged on the same fresh trials, and a point chosen
 // by several runs is simulated once. Held-out simulations are not charged to any budget.
 
@@ -37,6 +39,7 @@
 #include "experiments/commands/common.h"
 #include "experiments/commands/optimiser_flags.h"
 #include "fitness/evaluator.h"
+#include "ga/irace.h"
 #include "ga/optimiser.h"
 #include "ga/repeat_seeds.h"
 #include "ga/statistics.h"
@@ -130,6 +133,11 @@ void run_compare(const CompareOptions& o) {
   const long cost = fitness::total_trials(protocol);
   check_int_flag("--budget", o.budget, cost, 1'000'000'000'000LL,
                  fmt::format("simulations; at least one evaluation = {}", cost));
+  if (std::find(names.begin(), names.end(), "irace") != names.end() &&
+      o.budget < ga::kIraceMinExperiments)
+    throw std::invalid_argument(fmt::format(
+        "--budget = {}: irace needs at least {} experiments (one simulation each) for two "
+        "parameters", o.budget, ga::kIraceMinExperiments));
   std::optional<LandscapeBest> landscape;
   if (!o.landscape.empty()) landscape = read_landscape_best(o.landscape);
   // Refuse an --out that cannot be written now, not after every optimiser has run.
@@ -184,6 +192,9 @@ void run_compare(const CompareOptions& o) {
             request.simulations_per_evaluation = cost;
             request.seed = seeds.optimiser;
             request.start = starts[static_cast<std::size_t>(job.repeat)];
+            // irace races over single training trials: the same trials, one at a time.
+            request.per_instance = ga::instance_objective(engine, protocol, seeds.training);
+            request.instances = ga::irace_instances(protocol).size();
             const std::size_t which = static_cast<std::size_t>(
                 std::find(names.begin(), names.end(), job.optimiser) - names.begin());
             const auto t0 = std::chrono::steady_clock::now();
@@ -211,14 +222,14 @@ void run_compare(const CompareOptions& o) {
     checkpoints.push_back(static_cast<long>(std::llround(static_cast<double>(o.budget) * c / o.checkpoints)));
   std::map<Key, std::size_t> point_index;
   std::vector<fitness::Candidate> points;
-  // best[job][checkpoint]: log index or none
-  std::vector<std::vector<std::optional<std::size_t>>> best(jobs.size());
+  // best[job][checkpoint]: the run's answer then (a log entry, or irace's elite) or none
+  std::vector<std::vector<const ga::LogEntry*>> best(jobs.size());
   for (std::size_t k = 0; k < jobs.size(); ++k) {
     for (long c : checkpoints) {
-      const auto b = ga::best_at(jobs[k].run.log, c);
+      const ga::LogEntry* b = ga::answer_at(jobs[k].run, c);
       best[k].push_back(b);
       if (!b) continue;
-      const ga::LogEntry& e = jobs[k].run.log[*b];
+      const ga::LogEntry& e = *b;
       if (point_index.emplace(key_of(e.theta, e.rho), points.size()).second)
         points.push_back({e.theta, e.rho});
     }
@@ -260,7 +271,7 @@ void run_compare(const CompareOptions& o) {
     const ga::Genotype& s = starts[static_cast<std::size_t>(job.repeat)];
     for (std::size_t c = 0; c < checkpoints.size(); ++c) {
       if (!best[k][c]) continue;
-      const ga::LogEntry& e = job.run.log[*best[k][c]];
+      const ga::LogEntry& e = *best[k][c];
       const double h = held_fitness[point_index.at(key_of(e.theta, e.rho))];
       value[opt][c][static_cast<std::size_t>(job.repeat)] = h;
       runs_csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", job.optimiser, job.repeat,
@@ -272,7 +283,8 @@ void run_compare(const CompareOptions& o) {
         final_log_rho[opt].push_back(e.log10_rho);
       }
     }
-    // First simulation count at which the best-so-far (training) lies in the region.
+    // First simulation count at which the best-so-far (training) lies in the region; for
+    // irace, its first elite there. (irace's log rows are single trials, round = the instance.)
     double reached = std::numeric_limits<double>::infinity();
     std::optional<std::size_t> b;
     for (std::size_t i = 0; i < job.run.log.size(); ++i) {
@@ -281,10 +293,13 @@ void run_compare(const CompareOptions& o) {
                              e.phase, e.round, e.theta, e.log10_rho, e.fitness, e.valid ? 1 : 0,
                              e.simulations, e.cumulative);
       if (e.valid && (!b || e.fitness > job.run.log[*b].fitness)) b = i;
-      if (b && std::isinf(reached) &&
+      if (job.run.answers.empty() && b && std::isinf(reached) &&
           in_region(job.run.log[*b].theta, job.run.log[*b].log10_rho))
         reached = static_cast<double>(e.cumulative);
     }
+    for (const ga::LogEntry& a : job.run.answers)
+      if (std::isinf(reached) && in_region(a.theta, a.log10_rho))
+        reached = static_cast<double>(a.cumulative);
     to_region[opt].push_back(reached);
   }
 
@@ -418,7 +433,9 @@ void add_compare(CLI::App& app) {
   add_protocol_flags(*cmd, options->common);
   add_optimiser_flags(*cmd, options->optimiser);
   cmd->add_option("--optimisers", options->optimisers, "comma-separated names (ga, LN_SBPLX, "
-                  "cmaes, xnes, ga+LN_BOBYQA, ...)");
+                  "cmaes, xnes, irace, ga+LN_BOBYQA, ...); irace runs R's irace (Rscript) with "
+                  "maxExperiments = --budget, one simulation per experiment, and answers its "
+                  "elite after each finished iteration");
   cmd->add_option("--budget", options->budget, "training simulations per run")->required();
   cmd->add_option("--repeats", options->repeats, "runs per optimiser (default 10)");
   cmd->add_option("--held-out-trials", options->held_out_trials,

@@ -26,6 +26,8 @@ void add_optimiser_flags(CLI::App& command, OptimiserFlags& flags) {
   command.add_option("--noise", flags.noise,
                      "NLopt and cmaes/xnes rounds: crn (one round for every evaluation, default) "
                      "or fresh (new trials each NLopt call, each cmaes/xnes generation)");
+  command.add_option("--rscript", flags.rscript,
+                     "irace: the R interpreter it runs in, a name on PATH or a path (default Rscript)");
   command.add_flag("--no-restart", flags.no_restart,
                    "do not restart an NLopt algorithm that stops before the budget is spent");
 }
@@ -49,6 +51,7 @@ ga::OptimiserOptions optimiser_options(const OptimiserFlags& flags, const fitnes
   o.rounds = ga::parse_round_policy(flags.noise, "--noise");
   o.restart = !flags.no_restart;
   o.deduplicate = protocol.common_random_numbers;
+  o.rscript = flags.rscript;
   ga::validate(o);
   return o;
 }

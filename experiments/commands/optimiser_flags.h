@@ -21,6 +21,7 @@ struct OptimiserFlags {
   double es_sigma0 = 0.3;
   std::string noise = "crn";
   bool no_restart = false;
+  std::string rscript = "Rscript"; // irace: the R interpreter
 };
 
 void add_optimiser_flags(CLI::App& command, OptimiserFlags& flags);
