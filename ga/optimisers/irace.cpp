@@ -71,6 +71,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
+constexpr long kMaxExperiments = 2'147'483'647;   // R's .Machine$integer.max
+
 constexpr std::string_view kDriver = R"R(# swarmtune's irace driver (ga/optimisers/irace.cpp wrote it; it runs in a temporary folder).
 # Arguments: DIR MAX_EXPERIMENTS SEED FIRST_TEST. Batches of experiments go to swarmtune on fd 3,
 # their costs come back on stdin.
@@ -271,6 +273,10 @@ void irace_phase(const OptimiserOptions& options, Ledger& ledger, OptimiserRun& 
     throw std::invalid_argument(fmt::format(
         "irace: budget = {} simulations is below irace's minimum of {} experiments (one "
         "simulation each) for two real parameters", request.budget, kIraceMinExperiments));
+  if (request.budget > kMaxExperiments)
+    throw std::invalid_argument(fmt::format(
+        "irace: budget = {} simulations is above {}, the most R's integers (irace's "
+        "maxExperiments) hold", request.budget, kMaxExperiments));
   const GeneBounds& b = options.ga.bounds;
   TempDir dir;
   write_text(dir.path() / "driver.R", kDriver);
@@ -296,10 +302,11 @@ void irace_phase(const OptimiserOptions& options, Ledger& ledger, OptimiserRun& 
   for (const std::string& a : argv_text) command += (command.empty() ? "" : " ") + a;
 
   int to_r[2], from_r[2];
-  if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, to_r) != 0 ||
-      ::pipe2(from_r, O_CLOEXEC) != 0)
-    throw std::runtime_error(fmt::format("irace: cannot make pipes: {}", std::strerror(errno)));
+  if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, to_r) != 0)
+    throw std::runtime_error(fmt::format("irace: cannot make a socket pair: {}", std::strerror(errno)));
   Fd ours_out = high_fd(to_r[0]), theirs_in = high_fd(to_r[1]);
+  if (::pipe2(from_r, O_CLOEXEC) != 0)
+    throw std::runtime_error(fmt::format("irace: cannot make a pipe: {}", std::strerror(errno)));
   Fd ours_in = high_fd(from_r[0]), theirs_out = high_fd(from_r[1]);
   const std::string log_path = (dir.path() / "irace.log").string();
 
