@@ -267,8 +267,9 @@ struct Iteration {
 void irace_phase(const OptimiserOptions& options, Ledger& ledger, OptimiserRun& run,
                  const OptimiseRequest& request) {
   if (!request.per_instance || request.instances == 0)
-    throw std::invalid_argument("irace: the request has no per-instance objective (irace races "
-                                "over single training trials; swarmtune compare supplies them)");
+    throw std::invalid_argument("irace: this command gives it no per-instance objective (irace "
+                                "races over single training trials); run it with swarmtune "
+                                "compare --optimisers irace");
   if (request.budget < kIraceMinExperiments)
     throw std::invalid_argument(fmt::format(
         "irace: budget = {} simulations is below irace's minimum of {} experiments (one "

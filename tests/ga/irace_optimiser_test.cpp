@@ -179,7 +179,12 @@ TEST(IraceOptimiser, BudgetBelowIracesMinimumIsRefusedNamingBoth) {
 TEST(IraceOptimiser, RequestWithoutPerInstanceObjectiveIsRefused) {
   OptimiseRequest r = request(200, 1);
   r.per_instance = nullptr;
-  EXPECT_THROW(make_optimiser("irace").run(kUnused, r), std::invalid_argument);
+  try {
+    make_optimiser("irace").run(kUnused, r);
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("run it with swarmtune compare --optimisers irace"));
+  }
 }
 
 TEST(IraceOptimiser, MissingRscriptIsOneLineNamingTheCommand) {
