@@ -39,6 +39,9 @@ except ImportError:   # not on PYTHONPATH: the module of this checkout's build/,
               "(cmake --build build) or set PYTHONPATH to its folder", file=sys.stderr)
         sys.exit(2)
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from compare_files import paired_tests  # noqa: E402  (experiments/compare_files.py)
+
 # Fields of compare.json that define the experiment: they must agree for the runs to pair.
 SHARED = ("budget", "repeats", "simulations_per_evaluation", "held_out_trials_per_variant",
           "checkpoints", "seed", "engine", "noise", "region", "delta")
@@ -47,22 +50,6 @@ TABLES = ("runs.csv", "evaluations.csv", "curve.csv", "table.csv")
 
 class JoinError(Exception):
     pass
-
-
-def num(x):
-    """A float as swarmtune's CSVs print it (shortest round trip, 1 not 1.0)."""
-    if isinstance(x, float):
-        if math.isnan(x):
-            return "nan"
-        if math.isinf(x):
-            return "inf" if x > 0 else "-inf"
-        text = repr(x)
-        return text[:-2] if text.endswith(".0") else text
-    return str(x)
-
-
-def row(*cells):
-    return ",".join(num(c) for c in cells) + "\n"
 
 
 def read_text(folder, name):
@@ -149,26 +136,6 @@ def final_values(folders, names, summary):
     return value
 
 
-def paired_tests(names, value):
-    q = swarmtune.quantile
-    tests, ps = [], []
-    for a in range(len(names)):
-        for b in range(a + 1, len(names)):
-            va, vb = value[names[a]], value[names[b]]
-            w = swarmtune.wilcoxon(va, vb)
-            tests.append((a, b, w, q([x - y for x, y in zip(va, vb)], 0.5)))
-            ps.append(w["p"])
-    adjusted = swarmtune.holm(ps) if ps else []
-    csv_text = "optimiser_a,optimiser_b,median_difference,n,zeros,w_plus,w_minus,w,p,p_holm,method\n"
-    text = f"{'a':<18} {'b':<18} {'med(a−b)':>9} {'n':>3} {'W':>6} {'p':>8} {'p_holm':>8}\n"
-    for (a, b, w, md), p_holm in zip(tests, adjusted):
-        csv_text += row(names[a], names[b], md, w["n"], w["zeros"], w["w_plus"], w["w_minus"],
-                        w["w"], w["p"], p_holm, w["method"])
-        text += (f"{names[a]:<18} {names[b]:<18} {md:>9.4f} {w['n']:>3} {w['w']:>6.1f} "
-                 f"{w['p']:>8.4f} {p_holm:>8.4f}\n")
-    return csv_text, text
-
-
 def table_text(table_csv, summary):
     repeats = summary["repeats"]
     text = (f"{'optimiser':<18} {'median':>7} {'IQR':>15} {'within δ':>8} {'region':>8} "
@@ -195,7 +162,7 @@ def join(folders, out):
     names = [n for s in summaries for n in s["optimisers"]]
     files = {name: join_tables(folders, name) for name in TABLES}
     value = final_values(folders, names, summaries[0])
-    tests_csv, tests_text = paired_tests(names, value)
+    tests_csv, tests_text = paired_tests(swarmtune, names, [value[n] for n in names])
     joined = {k: v for k, v in summaries[0].items() if k in SHARED or k == "landscape"}
     joined.update({
         "optimisers": names,

@@ -47,6 +47,9 @@ except ImportError:   # not on PYTHONPATH: the module of this checkout's build/,
               "(cmake --build build) or set PYTHONPATH to its folder", file=sys.stderr)
         sys.exit(2)
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from compare_files import paired_tests, row  # noqa: E402  (experiments/compare_files.py)
+
 PAPER_THETA = 1.0
 PAPER_LOG_RHO = math.log10(600.0)
 SAMPLERS = ("tpe", "cmaes")
@@ -55,22 +58,6 @@ SAMPLERS = ("tpe", "cmaes")
 def fail(message):
     print(f"optuna/compare.py: error: {message}", file=sys.stderr)
     sys.exit(2)
-
-
-def num(x):
-    """A float as swarmtune's CSVs print it (fmt's shortest round-trip form: 1 not 1.0)."""
-    if isinstance(x, float):
-        if math.isnan(x):
-            return "nan"
-        if math.isinf(x):
-            return "inf" if x > 0 else "-inf"
-        text = repr(x)
-        return text[:-2] if text.endswith(".0") else text
-    return str(x)
-
-
-def row(*cells):
-    return ",".join(num(c) for c in cells) + "\n"
 
 
 def make_sampler(name, seed, start):
@@ -303,21 +290,7 @@ def main(argv):
                            "share_in_region_final": region_share, "reached_region": reached,
                            "median_sims_to_region": "never" if math.isinf(med_sims) else med_sims})
 
-    tests, ps = [], []
-    for a in range(len(names)):
-        for b in range(a + 1, len(names)):
-            diff = [value[a][-1][r] - value[b][-1][r] for r in range(args.repeats)]
-            w = swarmtune.wilcoxon(value[a][-1], value[b][-1])
-            tests.append((a, b, w, q(diff, 0.5)))
-            ps.append(w["p"])
-    adjusted = swarmtune.holm(ps)
-    tests_csv = "optimiser_a,optimiser_b,median_difference,n,zeros,w_plus,w_minus,w,p,p_holm,method\n"
-    tests_text = f"{'a':<18} {'b':<18} {'med(a−b)':>9} {'n':>3} {'W':>6} {'p':>8} {'p_holm':>8}\n"
-    for (a, b, w, md), p_holm in zip(tests, adjusted):
-        tests_csv += row(names[a], names[b], md, w["n"], w["zeros"], w["w_plus"], w["w_minus"],
-                         w["w"], w["p"], p_holm, w["method"])
-        tests_text += (f"{names[a]:<18} {names[b]:<18} {md:>9.4f} {w['n']:>3} {w['w']:>6.1f} "
-                       f"{w['p']:>8.4f} {p_holm:>8.4f}\n")
+    tests_csv, tests_text = paired_tests(swarmtune, names, [v[-1] for v in value])
 
     training_sims = sum(log[-1]["cumulative"] if log else 0 for _, _, log in jobs)
     held_sims = len(held) * held_info["total_trials"]
