@@ -129,10 +129,23 @@ BatchPlan::BatchPlan(const Protocol& protocol, std::span<const Candidate> candid
   for (const Candidate& candidate : candidates) {
     for (const Variant& variant : protocol.variants) {
       scenarios_.push_back(variant.scenario);
-      scenarios_.back().controller.theta = candidate.theta;
-      scenarios_.back().controller.rho = candidate.rho;
+      sim::Scenario& scenario = scenarios_.back();
+      scenario.controller.theta = candidate.theta;
+      scenario.controller.rho = candidate.rho;
+      if (candidate.extra.empty()) continue;
+      // Other parameters can make a scenario invalid (a decision period that is not a whole
+      // number of control steps, an avoidance longer than the decision period): checked here
+      // once, reported as an invalid evaluation.
+      scenario_errors_.resize(scenarios_.size());
+      try {
+        for (const Setting& setting : candidate.extra) sim::apply_setting(scenario, setting.key, setting.value);
+        sim::validate(scenario);
+      } catch (const std::exception& e) {
+        scenario_errors_.back() = fmt::format("the candidate's settings make an invalid scenario: {}", e.what());
+      }
     }
   }
+  scenario_errors_.resize(scenarios_.size());
   // Seeds depend only on indices, so the trial a slot holds never depends on the thread or rank.
   seeds_.resize(jobs);
   variant_of_.resize(per_candidate);
@@ -152,6 +165,7 @@ JobResult BatchPlan::run(const sim::Engine& engine, std::size_t j) const {
   const sim::Scenario& scenario = scenarios_[c * n_variants + v];
   JobResult job;
   try {
+    if (!scenario_errors_[c * n_variants + v].empty()) throw std::invalid_argument(scenario_errors_[c * n_variants + v]);
     const sim::OccupancyTrace trace = engine(scenario, seeds_[j]);
     job.error = check_trace(trace, scenario);
     if (job.error.empty()) job.record = detect_choice(trace, protocol_->choice);
@@ -228,6 +242,11 @@ std::vector<Evaluation> Evaluator::evaluate(std::span<const Candidate> candidate
   const BatchPlan plan(protocol_, candidates, options_.seed, round, purpose);
   std::vector<JobResult> results;
   if (options_.distributor && plan.jobs() > 0) {
+    for (const Candidate& c : candidates)
+      if (!c.extra.empty())
+        throw std::invalid_argument(fmt::format(
+            "the MPI backend carries θ and ρ only; a parameter space with '{}' runs in one process",
+            c.extra.front().key));
     if (protocol_toml_.empty()) protocol_toml_ = protocol_to_toml(protocol_);
     const Distributor::Batch batch{options_.engine, protocol_toml_, candidates, options_.seed,
                                    round, purpose, options_.threads};

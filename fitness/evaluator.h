@@ -17,9 +17,19 @@
 
 namespace swarmtune::fitness {
 
+// A scenario key (sim::setting_keys()) and the value a candidate gives it.
+struct Setting {
+  std::string key;
+  double value = 0.0;
+  friend bool operator==(const Setting&, const Setting&) = default;
+};
+
 struct Candidate {
   double theta = 1.0;
   double rho = 600.0;
+  // The other parameters of an N-dimensional space (ga/space.h), in the space's order, applied
+  // to every variant's scenario after θ and ρ. Empty for the paper's (θ, ρ).
+  std::vector<Setting> extra{};
 };
 
 struct Evaluation {
@@ -85,6 +95,9 @@ class BatchPlan {
   std::vector<std::size_t> variant_of_;      // per trial index within a candidate
   std::vector<sim::Scenario> scenarios_;     // per (candidate, variant)
   std::vector<std::uint64_t> seeds_;         // per job
+  // Per (candidate, variant): why the candidate's settings make the scenario invalid ("" = fine);
+  // such a job is not simulated and the evaluation is invalid, naming the reason.
+  std::vector<std::string> scenario_errors_;
 };
 
 // Where a batch runs when it leaves this process: rank 0's side of the MPI backend

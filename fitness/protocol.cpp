@@ -213,6 +213,7 @@ Protocol parse_protocol_tables(std::string_view toml_text, const std::string& so
     throw std::invalid_argument(fmt::format("{}:{}: {}", source, e.source().begin.line,
                                             sim::one_line(e.description())));
   }
+  root.erase("parameters");   // a parameter space ([[parameters]]), read by ga::parse_ga_config
   if (run_tables) {
     root.erase("ga");    // an evolve run's own tables, read by ga::parse_run_config
     root.erase("run");

@@ -513,4 +513,69 @@ Scenario figure4a_scenario() {
   return s;
 }
 
+namespace {
+
+// One row per searchable key: where it lives in the scenario.
+struct SettingSlot {
+  std::string_view key;
+  double ControllerParams::*controller;   // exactly one of the three is set
+  double SensorParams::*sensors;
+  double RobotParams::*robot;
+};
+
+const std::vector<SettingSlot>& setting_slots() {
+  static const std::vector<SettingSlot> slots = {
+      {"theta", &ControllerParams::theta, nullptr, nullptr},
+      {"rho", &ControllerParams::rho, nullptr, nullptr},
+      {"decision_period", &ControllerParams::decision_period, nullptr, nullptr},
+      {"mean_run_duration", &ControllerParams::mean_run_duration, nullptr, nullptr},
+      {"avoid_duration", &ControllerParams::avoid_duration, nullptr, nullptr},
+      {"back_timeout", &ControllerParams::back_timeout, nullptr, nullptr},
+      {"c_ref", &ControllerParams::c_ref, nullptr, nullptr},
+      {"ir_threshold", nullptr, &SensorParams::ir_threshold, nullptr},
+      {"ir_noise", nullptr, &SensorParams::ir_noise, nullptr},
+      {"ir_aperture_deg", nullptr, &SensorParams::ir_aperture_deg, nullptr},
+      {"cruise_speed", nullptr, nullptr, &RobotParams::cruise_speed},
+  };
+  return slots;
+}
+
+const SettingSlot* find_slot(std::string_view key) {
+  for (const SettingSlot& slot : setting_slots())
+    if (slot.key == key) return &slot;
+  return nullptr;
+}
+
+template <typename S>   // Scenario or const Scenario
+auto& slot_ref(S& s, const SettingSlot& slot) {
+  if (slot.controller) return s.controller.*slot.controller;
+  if (slot.sensors) return s.sensors.*slot.sensors;
+  return s.robot.*slot.robot;
+}
+
+}  // namespace
+
+const std::vector<std::string_view>& setting_keys() {
+  static const std::vector<std::string_view> keys = [] {
+    std::vector<std::string_view> out;
+    for (const SettingSlot& slot : setting_slots()) out.push_back(slot.key);
+    return out;
+  }();
+  return keys;
+}
+
+bool is_setting_key(std::string_view key) { return find_slot(key) != nullptr; }
+
+void apply_setting(Scenario& scenario, std::string_view key, double value) {
+  const SettingSlot* slot = find_slot(key);
+  if (!slot) throw std::invalid_argument(fmt::format("'{}' is not a scenario setting", key));
+  slot_ref(scenario, *slot) = value;
+}
+
+double setting_value(const Scenario& scenario, std::string_view key) {
+  const SettingSlot* slot = find_slot(key);
+  if (!slot) throw std::invalid_argument(fmt::format("'{}' is not a scenario setting", key));
+  return slot_ref(scenario, *slot);
+}
+
 }  // namespace swarmtune::sim

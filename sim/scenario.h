@@ -98,6 +98,18 @@ Scenario load_scenario(const std::string& path);
 // The resolved scenario with every default written out, as TOML.
 std::string scenario_to_toml(const Scenario& scenario);
 
+// The scalar keys a parameter space may search (ga/space.h), each a number of the scenario:
+// theta, rho, decision_period, mean_run_duration, avoid_duration, back_timeout, c_ref (the
+// [controller] table), ir_threshold, ir_noise, ir_aperture_deg (the [sensors] table),
+// cruise_speed (the [robot] table). In this order.
+const std::vector<std::string_view>& setting_keys();
+bool is_setting_key(std::string_view key);
+// Sets one of setting_keys() to `value` (no check: validate() the scenario after every change);
+// throws std::invalid_argument for an unknown key.
+void apply_setting(Scenario& scenario, std::string_view key, double value);
+// The scenario's value of a setting key (the default a parameter keeps when not searched).
+double setting_value(const Scenario& scenario, std::string_view key);
+
 // Figure 4A: target 0.25 m + large 0.45 m, 10 robots, 1 m arena, 3600 s, θ = 1, ρ = 600.
 Scenario figure4a_scenario();
 
