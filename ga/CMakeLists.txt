@@ -2,6 +2,7 @@
 # optimisers/ (issues 5 and 16).
 add_library(swarmtune_ga
   genotype.cpp
+  space.cpp
   config.cpp
   breed.cpp
   generational.cpp

@@ -43,6 +43,14 @@ Genotype vary(const GaConfig& config, Genotype genotype, sim::Rng& rng, GeneOp* 
     ops[0] = op_theta;
     ops[1] = op_rho;
   }
+  // Then every further gene with its own parameter's bounds and σ (after θ and ρ, so the paper's
+  // two genes draw exactly what they drew before).
+  for (std::size_t i = 0; i < genotype.extra.size(); ++i) {
+    const Parameter& p = config.extra_parameters[i];
+    const GeneOp op = vary_gene(genotype.extra[i], p.gene_lo(), p.gene_hi(), p.sigma,
+                                config.mutation_probability, config.reinit_probability, rng);
+    if (ops) ops[2 + i] = op;
+  }
   return genotype;
 }
 
@@ -52,6 +60,8 @@ std::vector<Genotype> initial_population(const GaConfig& config, sim::Rng& rng) 
   for (Genotype& g : population) {
     g.theta = b.theta_min + (b.theta_max - b.theta_min) * rng.uniform();
     g.rho_gene = b.rho_gene_min + (b.rho_gene_max - b.rho_gene_min) * rng.uniform();
+    for (const Parameter& p : config.extra_parameters)
+      g.extra.push_back(p.gene_lo() + (p.gene_hi() - p.gene_lo()) * rng.uniform());
   }
   return population;
 }

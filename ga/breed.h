@@ -25,10 +25,11 @@ enum class GeneOp { kept, mutated, reinitialised };
 GeneOp vary_gene(double& gene, double lo, double hi, double sigma, double p_mutate,
                  double p_reinit, sim::Rng& rng);
 
-// Both genes varied (θ first, then the ρ gene); `ops`, if given, receives the two outcomes.
+// Every gene varied: θ first, then the ρ gene, then each extra gene with its parameter's bounds
+// and σ; `ops`, if given, receives dimension(config) outcomes in that order.
 Genotype vary(const GaConfig& config, Genotype genotype, sim::Rng& rng, GeneOp* ops = nullptr);
 
-// Generation 0: every gene uniform within bounds.
+// Generation 0: every gene uniform within bounds (θ, ρ gene, then the extras, per genotype).
 std::vector<Genotype> initial_population(const GaConfig& config, sim::Rng& rng);
 
 // The next generation from the current one and its ranking (rank_by_fitness order).

@@ -2,13 +2,17 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
+#include <optional>
+#include <sstream>
 #include <set>
 #include <stdexcept>
 
 #include <fmt/format.h>
 #include <toml++/toml.h>
 #include "sim/io.h"
+#include "sim/scenario.h"
 
 namespace swarmtune::ga {
 namespace {
@@ -87,6 +91,17 @@ void validate(const GaConfig& c) {
   check_int("held_out_trials", c.held_out_trials, 1, 100'000'000);
   check_int("reevaluate_top", c.reevaluate_top, 1, c.population);
   check_int("hall_of_fame", c.hall_of_fame, 1, c.reevaluate_top);
+  if (dimension(c) > kMaxParameters)
+    throw std::invalid_argument(fmt::format("parameters: {} parameters (theta and rho included): at most {}",
+                                            dimension(c), kMaxParameters));
+  for (std::size_t i = 0; i < c.extra_parameters.size(); ++i) {
+    const Parameter& p = c.extra_parameters[i];
+    validate(p, fmt::format("parameters[{}] ({})", i, p.name));
+    for (std::size_t j = 0; j < i; ++j)
+      if (c.extra_parameters[j].name == p.name)
+        throw std::invalid_argument(fmt::format("parameters[{}].name = \"{}\": declared twice (also parameters[{}])",
+                                                i, p.name, j));
+  }
 }
 
 std::string to_toml(const GaConfig& c) {
@@ -122,6 +137,16 @@ std::string to_toml(const GaConfig& c) {
   line(fmt::format("theta_max = {}", toml_real(c.bounds.theta_max)));
   line(fmt::format("rho_gene_min = {}", toml_real(c.bounds.rho_gene_min)));
   line(fmt::format("rho_gene_max = {}", toml_real(c.bounds.rho_gene_max)));
+  for (const Parameter& p : c.extra_parameters) {
+    out += "\n[[parameters]]\n";
+    line(fmt::format("name = \"{}\"", p.name));
+    line(fmt::format("type = \"{}\"", to_string(p.type)));
+    line(fmt::format("range = [{}, {}]", toml_real(p.lo), toml_real(p.hi)), "value units");
+    line(fmt::format("scale = \"{}\"", to_string(p.scale)),
+         p.scale == Scale::log10 ? "gene = log10 value" : "gene = value");
+    line(fmt::format("default = {}", toml_real(p.default_value)));
+    line(fmt::format("sigma = {}", toml_real(p.sigma)), "in gene units");
+  }
   return out;
 }
 
@@ -147,7 +172,156 @@ void reject_unknown(const toml::table& table, std::string_view prefix,
   }
 }
 
+[[noreturn]] void reject_parameter(const std::string& source, const std::string& field, const toml::node& value,
+                                   std::string_view allowed) {
+  std::ostringstream shown;
+  if (value.is_table()) shown << "(a table)";
+  else if (value.is_array()) shown << "(an array)";
+  else value.visit([&shown](const auto& v) { shown << v; });
+  throw std::invalid_argument(fmt::format("{}: {} = {}: {}", source, field, shown.str(), allowed));
+}
+
+std::optional<double> as_number(const toml::node& node) {
+  if (const auto* f = node.as_floating_point()) return f->get();
+  if (const auto* i = node.as_integer()) return static_cast<double>(i->get());
+  return std::nullopt;
+}
+
+// One [[parameters]] entry: θ and ρ re-declare the paper's genes in `c`, any other name adds one.
+void read_parameter(const toml::node& node, std::size_t index, GaConfig& c, const std::string& source) {
+  const std::string at = fmt::format("parameters[{}]", index);
+  const toml::table* t = node.as_table();
+  if (!t) reject_parameter(source, at, node, "must be a table ([[parameters]] with name, type, range, scale, default, sigma)");
+  for (const auto& [key, value] : *t)
+    if (key.str() != "name" && key.str() != "type" && key.str() != "range" && key.str() != "scale" &&
+        key.str() != "default" && key.str() != "sigma")
+      reject_parameter(source, at + "." + std::string(key.str()), value,
+                       "unknown key (allowed: name, type, range, scale, default, sigma)");
+  const toml::node* name_node = t->get("name");
+  if (!name_node) throw std::invalid_argument(fmt::format("{}: {}.name is missing: every parameter needs a name", source, at));
+  if (!name_node->is_string()) reject_parameter(source, at + ".name", *name_node, "must be a string");
+  Parameter p;
+  p.name = name_node->as_string()->get();
+  const std::string field = fmt::format("{} ({})", at, p.name);
+  if (!sim::is_setting_key(p.name)) {
+    std::string allowed;
+    for (std::string_view key : sim::setting_keys()) allowed += (allowed.empty() ? "" : ", ") + std::string(key);
+    reject_parameter(source, at + ".name", *name_node, fmt::format("not a scenario setting (allowed: {})", allowed));
+  }
+  if (p.name != "theta" && p.name != "rho")
+    for (const Parameter& q : c.extra_parameters)
+      if (q.name == p.name) reject_parameter(source, at + ".name", *name_node, "declared twice; names must be unique");
+  if (const toml::node* n = t->get("type")) {
+    const auto* text = n->as_string();
+    if (!text || (text->get() != "real" && text->get() != "integer"))
+      reject_parameter(source, field + ".type", *n, "must be \"real\" or \"integer\"");
+    p.type = text->get() == "integer" ? ParameterType::integer : ParameterType::real;
+  }
+  if (const toml::node* n = t->get("scale")) {
+    const auto* text = n->as_string();
+    if (!text || (text->get() != "linear" && text->get() != "log" && text->get() != "log10"))
+      reject_parameter(source, field + ".scale", *n, "must be \"linear\" or \"log\"");
+    p.scale = text->get() == "linear" ? Scale::linear : Scale::log10;
+  }
+  const toml::node* range = t->get("range");
+  if (!range) throw std::invalid_argument(fmt::format("{}: {}.range is missing: give [lo, hi]", source, field));
+  const toml::array* r = range->as_array();
+  if (!r || r->size() != 2 || !as_number(*r->get(0)) || !as_number(*r->get(1)))
+    reject_parameter(source, field + ".range", *range, "must be [lo, hi], two numbers");
+  p.lo = *as_number(*r->get(0));
+  p.hi = *as_number(*r->get(1));
+  if (!std::isfinite(p.lo) || !std::isfinite(p.hi) || !(p.lo < p.hi))
+    throw std::invalid_argument(fmt::format("{}: {}.range = [{}, {}]: must be two finite numbers with lo < hi",
+                                            source, field, p.lo, p.hi));
+  if (p.scale == Scale::log10 && !(p.lo > 0.0))
+    throw std::invalid_argument(fmt::format("{}: {}.range = [{}, {}]: a log scale needs lo > 0 (the gene is "
+                                            "log10 of the value)", source, field, p.lo, p.hi));
+  p.sigma = 0.1 * (p.gene_hi() - p.gene_lo());   // the paper's σ on θ: a tenth of the gene range
+  if (const toml::node* n = t->get("sigma")) {
+    const auto v = as_number(*n);
+    if (!v || !std::isfinite(*v) || *v < 0.0)
+      reject_parameter(source, field + ".sigma", *n, "must be a finite number >= 0 (gene units)");
+    p.sigma = *v;
+  }
+  const toml::node* def = t->get("default");
+  if (p.name == "theta" || p.name == "rho") {
+    if (def)
+      reject_parameter(source, field + ".default", *def,
+                       fmt::format("{} is always searched; its default is the paper's ({})", p.name,
+                                   p.name == "theta" ? "1" : "600"));
+    if (p.type != ParameterType::real)
+      reject_parameter(source, field + ".type", *t->get("type"), fmt::format("{} is real", p.name));
+    if (p.name == "theta") {
+      if (p.scale != Scale::linear) reject_parameter(source, field + ".scale", *t->get("scale"), "theta's scale is linear");
+      if (p.lo < 0.0 || p.hi > 1.0) reject_parameter(source, field + ".range", *range, "theta's range must lie in [0, 1]");
+      c.bounds.theta_min = p.lo;
+      c.bounds.theta_max = p.hi;
+      c.sigma_theta = t->get("sigma") ? p.sigma : c.sigma_theta;
+    } else {
+      if (p.lo < 0.0) reject_parameter(source, field + ".range", *range, "rho must be >= 0");
+      c.rho_encoding = p.scale == Scale::log10 ? RhoEncoding::log10 : RhoEncoding::linear;
+      c.bounds.rho_gene_min = p.gene_lo();
+      c.bounds.rho_gene_max = p.gene_hi();
+      c.sigma_rho_gene = t->get("sigma") ? p.sigma : c.sigma_rho_gene;
+    }
+    return;
+  }
+  if (!def) throw std::invalid_argument(fmt::format("{}: {}.default is missing: give the value the parameter keeps "
+                                                    "when it is not searched (a landscape slice)", source, field));
+  const auto v = as_number(*def);
+  if (!v || !std::isfinite(*v) || *v < p.lo || *v > p.hi)
+    reject_parameter(source, field + ".default", *def, fmt::format("must be a number in the range [{}, {}]", p.lo, p.hi));
+  p.default_value = *v;
+  if (c.extra_parameters.size() + 2 >= kMaxParameters)
+    throw std::invalid_argument(fmt::format("{}: {}: more than {} parameters (theta and rho included)", source, at,
+                                            kMaxParameters));
+  c.extra_parameters.push_back(std::move(p));
+}
+
 }  // namespace
+
+namespace {
+void read_ga_table(const toml::table& ga, GaConfig& c, const std::string& source);
+}  // namespace
+
+void apply_sigmas(GaConfig& c, std::string_view list, std::string_view field) {
+  std::string_view rest = list;
+  while (!rest.empty()) {
+    const std::size_t comma = rest.find(',');
+    const std::string_view item = rest.substr(0, comma);
+    rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
+    const std::size_t eq = item.find('=');
+    const auto names = [&] {
+      std::string all;
+      for (const std::string& n : parameter_names(c)) all += (all.empty() ? "" : ", ") + n;
+      return all;
+    };
+    double sigma = 0.0;
+    const std::string value(eq == std::string_view::npos ? std::string_view{} : item.substr(eq + 1));
+    char* end = nullptr;
+    if (eq != std::string_view::npos) sigma = std::strtod(value.c_str(), &end);
+    if (eq == std::string_view::npos || value.empty() || end != value.c_str() + value.size() || !std::isfinite(sigma) ||
+        sigma < 0.0)
+      throw std::invalid_argument(fmt::format("{} {}: must be NAME=SIGMA (SIGMA >= 0, gene units; names: {})",
+                                              field, item, names()));
+    const std::string_view name = item.substr(0, eq);
+    if (name == "theta") {
+      c.sigma_theta = sigma;
+    } else if (name == "rho") {
+      c.sigma_rho_gene = sigma;
+    } else {
+      bool found = false;
+      for (Parameter& p : c.extra_parameters)
+        if (p.name == name) {
+          p.sigma = sigma;
+          found = true;
+        }
+      if (!found)
+        throw std::invalid_argument(fmt::format("{} {}: no parameter '{}' in the space (names: {})", field, item,
+                                                name, names()));
+    }
+  }
+}
 
 GaConfig parse_ga_config(std::string_view toml_text, const std::string& source) {
   toml::table root;
@@ -158,7 +332,22 @@ GaConfig parse_ga_config(std::string_view toml_text, const std::string& source) 
   }
   GaConfig c;
   const toml::table* ga = root["ga"].as_table();
-  if (!ga) return c;
+  if (ga) read_ga_table(*ga, c, source);
+  if (const toml::node* params = root.get("parameters")) {
+    const toml::array* list = params->as_array();
+    if (!list)
+      reject_parameter(source, "parameters", *params,
+                       "must be an array of tables: one [[parameters]] entry per parameter");
+    for (std::size_t i = 0; i < list->size(); ++i) read_parameter(*list->get(i), i, c, source);
+  }
+  validate(c);   // its messages name the [ga] field (the parameters were checked above, naming `source`)
+  return c;
+}
+
+namespace {
+
+void read_ga_table(const toml::table& ga_table, GaConfig& c, const std::string& source) {
+  const toml::table* ga = &ga_table;
   reject_unknown(*ga, "ga.",
                  {"population", "generations", "elite_fraction", "parent_fraction",
                   "mutation_probability", "reinit_probability", "sigma_theta", "sigma_rho_gene",
@@ -186,8 +375,8 @@ GaConfig parse_ga_config(std::string_view toml_text, const std::string& source) 
     read(*b, "ga.bounds.", "rho_gene_min", c.bounds.rho_gene_min, source);
     read(*b, "ga.bounds.", "rho_gene_max", c.bounds.rho_gene_max, source);
   }
-  validate(c);
-  return c;
 }
+
+}  // namespace
 
 }  // namespace swarmtune::ga

@@ -9,6 +9,7 @@
 #include <string_view>
 
 #include "ga/genotype.h"
+#include "ga/space.h"
 
 namespace swarmtune::ga {
 
@@ -31,6 +32,9 @@ struct GaConfig {
   int held_out_trials = 1000;
   int reevaluate_top = 10;
   int hall_of_fame = 5;
+  // Parameters searched after θ and ρ (ga/space.h), genes 2, 3, ... in this order; each with its
+  // own range, scale, default and σ. Empty: the paper's 2-dimensional space.
+  std::vector<Parameter> extra_parameters{};
 };
 
 // Throws std::invalid_argument: "ga.<field> = <value>: <what is allowed>".
@@ -39,9 +43,16 @@ void validate(const GaConfig& config);
 int elite_count(const GaConfig& config);    // round(elite_fraction × population)
 int parent_count(const GaConfig& config);   // round(parent_fraction × population)
 
-// [ga] table with every field written out, and its inverse (unknown keys rejected, missing
-// keys keep their defaults). `source` names the text in error messages.
+// [ga] table with every field written out — followed, when the space has more than θ and ρ, by
+// one [[parameters]] entry per extra parameter — and its inverse (unknown keys rejected, missing
+// keys keep their defaults; a [[parameters]] array, see ga/space.h, declares the space).
+// `source` names the text in error messages.
 std::string to_toml(const GaConfig& config);
 GaConfig parse_ga_config(std::string_view toml_text, const std::string& source);
+
+// Sets the mutation σ of the named parameters from "NAME=SIGMA[,NAME=SIGMA...]" (theta and rho
+// included; gene units), as given to --sigma. Throws std::invalid_argument naming `field`, the
+// item and the parameters there are.
+void apply_sigmas(GaConfig& config, std::string_view list, std::string_view field);
 
 }  // namespace swarmtune::ga

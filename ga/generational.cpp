@@ -6,8 +6,10 @@
 #include <limits>
 #include <map>
 #include <utility>
+#include <vector>
 
 #include "ga/breed.h"
+#include "ga/space.h"
 #include "sim/rng.h"
 
 namespace swarmtune::ga {
@@ -18,8 +20,16 @@ sim::Rng generation_rng(std::uint64_t seed, std::uint64_t generation) {
 }
 
 // Bit patterns, so that equality is exact and -0.0 / 0.0 never matter for a map key.
-std::pair<std::uint64_t, std::uint64_t> key(const fitness::Candidate& c) {
-  return {std::bit_cast<std::uint64_t>(c.theta), std::bit_cast<std::uint64_t>(c.rho)};
+using Key = std::vector<std::uint64_t>;
+Key key(const fitness::Candidate& c) {
+  Key k = {std::bit_cast<std::uint64_t>(c.theta), std::bit_cast<std::uint64_t>(c.rho)};
+  for (const fitness::Setting& s : c.extra) k.push_back(std::bit_cast<std::uint64_t>(s.value));
+  return k;
+}
+Key key(const Genotype& g) {
+  Key k;
+  for (double gene : genes(g)) k.push_back(std::bit_cast<std::uint64_t>(gene));
+  return k;
 }
 
 }  // namespace
@@ -38,7 +48,7 @@ GaState start(const GaConfig& config, std::uint64_t seed) {
 std::vector<fitness::Candidate> ask(const GaConfig& config, const GaState& state) {
   std::vector<fitness::Candidate> candidates;
   candidates.reserve(state.population.size());
-  for (const Genotype& g : state.population) candidates.push_back(decode(g, config.rho_encoding));
+  for (const Genotype& g : state.population) candidates.push_back(decode(g, config));
   return candidates;
 }
 
@@ -46,7 +56,7 @@ std::vector<fitness::Evaluation> evaluate_population(const Objective& objective,
                                                      std::span<const fitness::Candidate> candidates,
                                                      std::uint64_t round, bool deduplicate) {
   if (!deduplicate) return objective(candidates, round);
-  std::map<std::pair<std::uint64_t, std::uint64_t>, std::size_t> first;   // key → unique index
+  std::map<Key, std::size_t> first;   // key → unique index
   std::vector<std::size_t> source(candidates.size());
   std::vector<fitness::Candidate> unique;
   for (std::size_t i = 0; i < candidates.size(); ++i) {
@@ -94,10 +104,8 @@ GenerationStats summarise(const GaState& state, std::span<const fitness::Evaluat
       if (std::isfinite(s)) squares += (s - stats.mean_fitness) * (s - stats.mean_fitness);
     stats.std_fitness = std::sqrt(squares / (valid - 1));
   }
-  std::map<std::pair<std::uint64_t, std::uint64_t>, int> seen;
-  for (const Genotype& g : state.population)
-    seen.emplace(std::pair{std::bit_cast<std::uint64_t>(g.theta),
-                           std::bit_cast<std::uint64_t>(g.rho_gene)}, 0);
+  std::map<Key, int> seen;
+  for (const Genotype& g : state.population) seen.emplace(key(g), 0);
   stats.distinct = static_cast<int>(seen.size());
   return stats;
 }

@@ -33,7 +33,7 @@ double clip(double value, double lo, double hi) { return std::clamp(value, lo, h
 
 Genotype clip(const Genotype& genotype, const GeneBounds& bounds) {
   return {clip(genotype.theta, bounds.theta_min, bounds.theta_max),
-          clip(genotype.rho_gene, bounds.rho_gene_min, bounds.rho_gene_max)};
+          clip(genotype.rho_gene, bounds.rho_gene_min, bounds.rho_gene_max), genotype.extra};
 }
 
 bool within(const Genotype& genotype, const GeneBounds& bounds) {

@@ -7,6 +7,7 @@
 
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "fitness/evaluator.h"
 
@@ -21,6 +22,9 @@ RhoEncoding parse_rho_encoding(std::string_view text, std::string_view field);
 struct Genotype {
   double theta = 1.0;      // Q's maximum, a per-decision probability
   double rho_gene = 0.0;   // log10 ρ (log encoding) or ρ (linear)
+  // The genes of an N-dimensional space's further parameters (ga/space.h), in its order; empty
+  // for the paper's (θ, ρ).
+  std::vector<double> extra{};
 
   friend bool operator==(const Genotype&, const Genotype&) = default;
 };
@@ -33,11 +37,13 @@ struct GeneBounds {
   double rho_gene_max = 9.0;
 };
 
+// θ and ρ only (extra genes are ignored: ga/space.h's decode(genotype, config) handles them).
 fitness::Candidate decode(const Genotype& genotype, RhoEncoding encoding);
 // Inverse of decode; ρ must be > 0 under log encoding.
 Genotype encode(const fitness::Candidate& candidate, RhoEncoding encoding);
 
 double clip(double value, double lo, double hi);
+// θ and the ρ gene; extra genes are passed through (clip) or not looked at (within).
 Genotype clip(const Genotype& genotype, const GeneBounds& bounds);
 bool within(const Genotype& genotype, const GeneBounds& bounds);
 

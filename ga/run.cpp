@@ -36,9 +36,19 @@ using Json = nlohmann::ordered_json;
 // /1 files (no checksum) are still read, with the same field checks.
 constexpr const char* kFormat = "swarmtune-evolve-checkpoint/2";
 constexpr const char* kFormatV1 = "swarmtune-evolve-checkpoint/1";
+// The paper's columns; an N-dimensional space adds best_NAME after best_rho for each further
+// parameter (csv_header), so a (θ, ρ) run's file is what it always was.
 constexpr const char* kCsvHeader =
     "generation,best_theta,best_rho,best_fitness,mean_fitness,std_fitness,best_n,best_s,best_d,"
     "best_c,distinct,invalid,simulations,wall_seconds\n";
+
+std::string csv_header(const GaConfig& config) {
+  std::string header = kCsvHeader;
+  std::string extra;
+  for (const Parameter& p : config.extra_parameters) extra += ",best_" + p.name;
+  header.insert(header.find(",best_fitness"), extra);
+  return header;
+}
 
 std::string path_in(const std::string& dir, const char* name) { return (fs::path(dir) / name).string(); }
 
@@ -55,7 +65,12 @@ struct Checkpoint {
   std::uintmax_t jsonl_bytes = 0;
 };
 
-Json genotype_json(const Genotype& g) { return Json::array({g.theta, g.rho_gene}); }
+// [θ, ρ gene, extra genes...]
+Json genotype_json(const Genotype& g) {
+  Json j = Json::array({g.theta, g.rho_gene});
+  for (double gene : g.extra) j.push_back(gene);
+  return j;
+}
 
 // The checkpoint's own fields, checked one by one before anything is trusted: a damaged file is
 // refused naming the file, the field, the value and what is allowed.
@@ -90,13 +105,21 @@ class CheckpointReader {
     if (!v.is_string() || v.get_ref<const std::string&>().empty()) fail(key, &v, "must be a non-empty string");
     return v.get<std::string>();
   }
-  Genotype genotype(const std::string& field, const Json& v, const GeneBounds& bounds) const {
-    if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number())
-      fail(field, &v, "must be [theta, rho_gene], two numbers");
-    const Genotype g{v[0].get<double>(), v[1].get<double>()};
-    if (!within(g, bounds))
-      fail(field, &v, fmt::format("genes must lie in the run's bounds: theta in [{}, {}], rho_gene in [{}, {}]",
-                                  bounds.theta_min, bounds.theta_max, bounds.rho_gene_min, bounds.rho_gene_max));
+  Genotype genotype(const std::string& field, const Json& v, const GaConfig& config) const {
+    const std::size_t n = dimension(config);
+    bool numbers = v.is_array() && v.size() == n;
+    for (std::size_t i = 0; numbers && i < n; ++i) numbers = v[i].is_number();
+    if (!numbers)
+      fail(field, &v, n == 2 ? std::string("must be [theta, rho_gene], two numbers")
+                             : fmt::format("must be [theta, rho_gene, ...], {} numbers (one per parameter)", n));
+    std::vector<double> gene_values;
+    for (std::size_t i = 0; i < n; ++i) gene_values.push_back(v[i].get<double>());
+    const Genotype g = from_genes(gene_values);
+    const GeneBounds& bounds = config.bounds;
+    if (!within(g, config))
+      fail(field, &v, fmt::format("genes must lie in the run's bounds: theta in [{}, {}], rho_gene in [{}, {}]{}",
+                                  bounds.theta_min, bounds.theta_max, bounds.rho_gene_min, bounds.rho_gene_max,
+                                  config.extra_parameters.empty() ? "" : ", the others in their parameters' ranges"));
     return g;
   }
 
@@ -184,7 +207,7 @@ Checkpoint parse_checkpoint(std::string_view text, const std::string& path) {
     r.fail("population", &population,
            fmt::format("must be an array of population = {} genotypes (ga_toml)", config.population));
   for (std::size_t i = 0; i < population.size(); ++i)
-    c.state.population.push_back(r.genotype(fmt::format("population[{}]", i), population[i], config.bounds));
+    c.state.population.push_back(r.genotype(fmt::format("population[{}]", i), population[i], config));
 
   const Json& top = r.at("last_top");
   // Generation 0 has no previous generation; every later one ranked at least one genotype.
@@ -201,7 +224,7 @@ Checkpoint parse_checkpoint(std::string_view text, const std::string& path) {
     const Json& f = top[i]["fitness"];
     if (!f.is_null() && !(f.is_number() && std::isfinite(f.get<double>())))
       r.fail(field + ".fitness", &f, "must be a finite number or null (an invalid evaluation)");
-    c.last_top.push_back({r.genotype(field + ".genotype", top[i]["genotype"], config.bounds),
+    c.last_top.push_back({r.genotype(field + ".genotype", top[i]["genotype"], config),
                           f.is_null() ? std::nan("") : f.get<double>()});
   }
   return c;
@@ -274,6 +297,7 @@ Json evaluation_line(const char* phase, std::uint64_t generation, std::size_t in
   j["theta"] = e.candidate.theta;
   j["rho"] = e.candidate.rho;
   j["rho_gene"] = genotype.rho_gene;
+  for (const fitness::Setting& setting : e.candidate.extra) j[setting.key] = setting.value;
   j["fitness"] = score(e);
   j["n"] = e.overall.n;
   j["s"] = e.overall.s;
@@ -303,8 +327,10 @@ std::string generation_lines(const GaConfig& config, const GaState& state,
 
 std::string csv_row(const GenerationStats& stats, const fitness::Evaluation& best,
                     long simulations, double wall_seconds) {
-  return fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{:.3f}\n", stats.generation,
-                     real(best.candidate.theta), real(best.candidate.rho), real(stats.best_fitness),
+  std::string extra;   // best_NAME columns of an N-dimensional space
+  for (const fitness::Setting& setting : best.candidate.extra) extra += "," + real(setting.value);
+  return fmt::format("{},{},{}{},{},{},{},{},{},{},{},{},{},{},{:.3f}\n", stats.generation,
+                     real(best.candidate.theta), real(best.candidate.rho), extra, real(stats.best_fitness),
                      real(stats.mean_fitness), real(stats.std_fitness), real(best.overall.n),
                      real(best.overall.s), real(best.overall.d), real(best.overall.c),
                      stats.distinct, stats.invalid, simulations, wall_seconds);
@@ -315,6 +341,7 @@ Json hall_json(const HallOfFameEntry& h) {
   j["theta"] = h.candidate.theta;
   j["rho"] = h.candidate.rho;
   j["rho_gene"] = h.genotype.rho_gene;
+  for (const fitness::Setting& setting : h.candidate.extra) j[setting.key] = setting.value;
   j["fitness"] = score(h.held_out);
   j["ci"] = Json::array({h.held_out.overall.ci_low, h.held_out.overall.ci_high});
   j["n"] = h.held_out.overall.n;
@@ -474,7 +501,7 @@ StoredRun parse_stored_run(std::string_view checkpoint_text, const std::string& 
   return {parse_ga_config(c.ga_toml, path), c.seed, c.protocol_toml, c.engine, c.state.generation};
 }
 
-fitness::Candidate parse_best_json(std::string_view text, const std::string& path) {
+fitness::Candidate parse_best_json(std::string_view text, const std::string& path, const GaConfig& space) {
   Json best;
   try {
     best = Json::parse(text);
@@ -489,7 +516,9 @@ fitness::Candidate parse_best_json(std::string_view text, const std::string& pat
       throw std::invalid_argument(fmt::format("{}: {} = {}: must be a finite number", path, key, it->dump()));
     return it->get<double>();
   };
-  return {number("theta"), number("rho")};
+  fitness::Candidate candidate{number("theta"), number("rho")};
+  for (const Parameter& p : space.extra_parameters) candidate.extra.push_back({p.name, number(p.name.c_str())});
+  return candidate;
 }
 
 RunOutcome run_evolution(const RunSpec& spec, const Objective& training, const Objective& held_out,
@@ -510,7 +539,7 @@ RunOutcome run_evolution(const RunSpec& spec, const Objective& training, const O
     check_same_run(spec, c, dir);
     const std::uint64_t done = c.state.generation;
     const std::string csv = fs::exists(csv_path) ? sim::read_file(csv_path) : std::string();
-    if (!csv.starts_with(kCsvHeader))
+    if (!csv.starts_with(csv_header(config)))
       throw std::runtime_error(fmt::format("{}: does not start with the generations header; cannot resume", csv_path));
     verify_cut(csv_path, csv, c.csv_bytes, done + 1, "a header and one row per generation",
                [done](std::string_view line) { return line.starts_with(fmt::format("{},", done)); });
@@ -545,7 +574,7 @@ RunOutcome run_evolution(const RunSpec& spec, const Objective& training, const O
     c.protocol_toml = spec.protocol_toml;
     c.engine = spec.engine;
     c.state = start(config, spec.seed);
-    sim::write_file_atomic(csv_path, kCsvHeader);
+    sim::write_file_atomic(csv_path, csv_header(config));
     sim::write_file_atomic(jsonl_path, "");
     c.csv_bytes = fs::file_size(csv_path);
     c.jsonl_bytes = 0;
@@ -606,7 +635,7 @@ RunOutcome run_evolution(const RunSpec& spec, const Objective& training, const O
 
   // The answer: the last generation's best distinct genotypes on trials never used in training.
   std::vector<fitness::Candidate> finalists;
-  for (const Ranked& r : c.last_top) finalists.push_back(decode(r.genotype, config.rho_encoding));
+  for (const Ranked& r : c.last_top) finalists.push_back(decode(r.genotype, config));
   if (hooks.on_held_out) hooks.on_held_out(static_cast<int>(finalists.size()));
   std::vector<fitness::Evaluation> scored;
   const int n_finalists = static_cast<int>(finalists.size());

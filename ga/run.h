@@ -2,7 +2,9 @@
 // A GA run on disk (../shared/DESIGN.md, "What a run leaves behind"). DIR holds
 //   config.toml        the resolved configuration: protocol, [ga], [run], every default written
 //   generations.csv    one row per generation (wall_seconds, the last column, is the only one
-//                      that differs between repeats of a run)
+//                      that differs between repeats of a run); an N-dimensional space adds a
+//                      best_NAME column per further parameter after best_rho
+//   (evaluations.jsonl and best.json likewise add one key per further parameter, its value)
 //   evaluations.jsonl  every genotype evaluated: phase "train" per generation, then "held_out"
 //   best.json          the answer: the re-evaluated best with its 95% CI and the hall of fame
 //   checkpoint.json    after every generation, written atomically
@@ -105,9 +107,11 @@ StoredRun read_stored_run(const std::string& out_dir);
 // throws std::runtime_error naming the file and the field.
 StoredRun parse_stored_run(std::string_view checkpoint_text, const std::string& path);
 
-// theta and rho from a best.json (an evolve or refine answer): one std::invalid_argument naming
-// `path` for anything that is not a JSON object with finite numbers theta and rho.
-fitness::Candidate parse_best_json(std::string_view text, const std::string& path);
+// theta and rho from a best.json (an evolve or refine answer), and the value of each of `space`'s
+// extra parameters, by name: one std::invalid_argument naming `path` for anything that is not a
+// JSON object with those finite numbers.
+fitness::Candidate parse_best_json(std::string_view text, const std::string& path,
+                                   const GaConfig& space = {});
 
 // The resolved configuration file: protocol first (its top-level keys, numbers written
 // shortest round-trip), then [ga] and [run]. `swarmtune evolve` reads it back
