@@ -101,6 +101,7 @@ std::vector<fitness::Evaluation> Ledger::evaluate(std::span<const fitness::Candi
     entry.theta = candidates[i].theta;
     entry.rho = candidates[i].rho;
     entry.log10_rho = encode(candidates[i], encoding_).rho_gene;
+    for (const fitness::Setting& setting : candidates[i].extra) entry.extra.push_back(setting.value);
     entry.fitness = score(e);
     entry.valid = std::isfinite(entry.fitness);
     entry.simulations = e.simulations;
@@ -120,6 +121,20 @@ Objective Ledger::checked(std::string_view phase) {
                                            std::uint64_t round) {
     return evaluate(candidates, round, name);
   };
+}
+
+Genotype genotype_of(const LogEntry& entry, const GaConfig& config) {
+  Genotype g{entry.theta, entry.log10_rho};
+  for (std::size_t i = 0; i < entry.extra.size() && i < config.extra_parameters.size(); ++i)
+    g.extra.push_back(config.extra_parameters[i].gene(entry.extra[i]));
+  return g;
+}
+
+fitness::Candidate candidate_of(const LogEntry& entry, const GaConfig& config) {
+  fitness::Candidate c{entry.theta, entry.rho};
+  for (std::size_t i = 0; i < entry.extra.size() && i < config.extra_parameters.size(); ++i)
+    c.extra.push_back({config.extra_parameters[i].name, entry.extra[i]});
+  return c;
 }
 
 std::optional<std::size_t> best_in_prefix(std::span<const LogEntry> log, std::size_t count) {

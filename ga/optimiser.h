@@ -11,6 +11,8 @@
 //     enforced by counting in one place, the Ledger below: an evaluation is refused (the
 //     optimiser stops) when the simulations used plus its declared cost would exceed the budget,
 //     so the budget is never exceeded whatever the algorithm does;
+//   (an N-dimensional space, GaConfig::extra_parameters, adds one gene per further parameter;
+//   every optimiser searches them all, in gene units)
 //   - a seed, from which all of the optimiser's own randomness derives (GA breeding, NLopt's
 //     stochastic algorithms, restart points), so the same request repeats the same log.
 // Every evaluation is logged: the point (θ, log10 ρ, ρ), its training fitness, the
@@ -88,6 +90,8 @@ struct LogEntry {
   double theta = 0.0;
   double log10_rho = 0.0;
   double rho = 0.0;
+  // The values of an N-dimensional space's further parameters (ga/space.h), in its order.
+  std::vector<double> extra{};
   double fitness = 0.0;                   // training fitness; NaN when invalid
   bool valid = true;
   long simulations = 0;                   // this evaluation (0 for a GA duplicate)
@@ -111,6 +115,11 @@ struct Optimiser {
 // listing every valid one.
 Optimiser make_optimiser(std::string_view name, const OptimiserOptions& options = {});
 std::vector<std::string> optimiser_names();
+
+// An entry's point in gene space (θ, log10 ρ, then each extra parameter's gene).
+Genotype genotype_of(const LogEntry& entry, const GaConfig& config);
+// The candidate an entry evaluated: θ, ρ and each extra parameter's value, by name.
+fitness::Candidate candidate_of(const LogEntry& entry, const GaConfig& config);
 
 // The best valid entry among the first `count` entries of `log` (first of equals), if any.
 std::optional<std::size_t> best_in_prefix(std::span<const LogEntry> log, std::size_t count);

@@ -27,8 +27,8 @@ Optimiser make_chain(std::string_view name, const OptimiserOptions& options) {
     ledger.limit(static_cast<long>(std::floor(options.ga_fraction * static_cast<double>(request.budget))));
     const std::uint64_t rounds = ga_phase(options, ledger, run, request.seed, request.round_base);
     ledger.limit(request.budget);
-    const Genotype from = run.best ? Genotype{run.log[*run.best].theta, run.log[*run.best].log10_rho}
-                                   : request.start.value_or(box_centre(options.ga.bounds));
+    const Genotype from = run.best ? genotype_of(run.log[*run.best], options.ga)
+                                   : request.start.value_or(box_centre(options.ga));
     nlopt_phase(algorithm, options, ledger, run, from,
                 sim::derive_seed(request.seed, {sim::stream_id(sim::Stream::optimiser), 3}),
                 request.round_base + rounds);

@@ -29,6 +29,12 @@ OptimiserFamily chain_family();
 inline Genotype box_centre(const GeneBounds& b) {
   return {0.5 * (b.theta_min + b.theta_max), 0.5 * (b.rho_gene_min + b.rho_gene_max)};
 }
+// The same in N dimensions: every gene at the middle of its range.
+inline Genotype box_centre(const GaConfig& config) {
+  Genotype g = box_centre(config.bounds);
+  for (const Parameter& p : config.extra_parameters) g.extra.push_back(0.5 * (p.gene_lo() + p.gene_hi()));
+  return g;
+}
 
 // Every family, in the order optimiser_names() lists their names.
 std::vector<OptimiserFamily> optimiser_families();

@@ -3,6 +3,7 @@
 #include <bit>
 #include <map>
 #include <utility>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -21,11 +22,12 @@ std::uint64_t ga_phase(const OptimiserOptions& options, Ledger& ledger, Optimise
     const std::vector<fitness::Candidate> candidates = ask(config, state);
     std::vector<fitness::Candidate> distinct;
     if (options.deduplicate) {
-      std::map<std::pair<std::uint64_t, std::uint64_t>, bool> seen;
-      for (const fitness::Candidate& c : candidates)
-        if (seen.emplace(std::pair{std::bit_cast<std::uint64_t>(c.theta),
-                                   std::bit_cast<std::uint64_t>(c.rho)}, true).second)
-          distinct.push_back(c);
+      std::map<std::vector<std::uint64_t>, bool> seen;
+      for (const fitness::Candidate& c : candidates) {
+        std::vector<std::uint64_t> key = {std::bit_cast<std::uint64_t>(c.theta), std::bit_cast<std::uint64_t>(c.rho)};
+        for (const fitness::Setting& s : c.extra) key.push_back(std::bit_cast<std::uint64_t>(s.value));
+        if (seen.emplace(std::move(key), true).second) distinct.push_back(c);
+      }
     } else {
       distinct = candidates;
     }

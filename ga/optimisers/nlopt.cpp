@@ -40,6 +40,7 @@ const AlgorithmEntry* find(std::string_view name) {
 // What the callback shares with the phase loop. NLopt only sees a void*.
 struct CallbackState {
   Ledger* ledger = nullptr;
+  const GaConfig* space = nullptr;      // decodes x (θ, log10 ρ, extra genes)
   std::string_view phase;
   RoundPolicy rounds = RoundPolicy::fixed;
   std::uint64_t round_base = 0;
@@ -50,7 +51,6 @@ struct CallbackState {
 };
 
 double callback(unsigned n, const double* x, double* gradient, void* data) {
-  (void)n;
   (void)gradient;   // derivative-free algorithms only: NLopt passes no gradient
   auto& state = *static_cast<CallbackState*>(data);
   try {
@@ -58,7 +58,7 @@ double callback(unsigned n, const double* x, double* gradient, void* data) {
       state.budget_spent = true;
       throw nlopt::forced_stop();
     }
-    const fitness::Candidate candidate{x[0], std::pow(10.0, x[1])};
+    const fitness::Candidate candidate = decode(from_genes(std::span(x, n)), *state.space);
     const std::uint64_t round =
         state.rounds == RoundPolicy::fixed ? state.round_base : state.round_base + *state.calls;
     ++*state.calls;
@@ -114,23 +114,37 @@ void nlopt_phase(std::string_view algorithm, const OptimiserOptions& options, Le
     throw std::invalid_argument(
         fmt::format("unknown NLopt algorithm \"{}\"; valid: {}", algorithm, valid));
   }
-  const GeneBounds& b = options.ga.bounds;
-  const std::vector<double> lower{b.theta_min, b.rho_gene_min};
-  const std::vector<double> upper{b.theta_max, b.rho_gene_max};
+  const std::vector<Parameter> space = parameters(options.ga);
+  const unsigned n = static_cast<unsigned>(space.size());
+  std::vector<double> lower, upper, step, xtol;
+  for (const Parameter& p : space) {
+    lower.push_back(p.gene_lo());
+    upper.push_back(p.gene_hi());
+  }
+  // θ and the ρ gene: the configured steps and tolerances; a further gene: the same fractions
+  // of its range as θ's (0.2 and 1e-3).
+  step = {options.step_theta, options.step_log_rho};
+  xtol = {options.xtol_theta, options.xtol_log_rho};
+  for (std::size_t i = 2; i < space.size(); ++i) {
+    step.push_back(0.2 * (upper[i] - lower[i]));
+    xtol.push_back(1e-3 * (upper[i] - lower[i]));
+  }
   // Restart points come from their own stream, so they do not depend on what NLopt drew.
   sim::Rng restart_rng(sim::derive_seed(seed, {sim::stream_id(sim::Stream::optimiser), 1}));
-  Genotype x0 = clip(start, b);
+  Genotype x0 = clip(start, options.ga);
+  if (x0.extra.size() != options.ga.extra_parameters.size()) x0.extra = box_centre(options.ga).extra;
   std::uint64_t calls = 0;
   for (std::uint64_t attempt = 0;; ++attempt) {
     if (ledger.affordable() <= 0) {
       run.stops.push_back(fmt::format("{}: budget spent", algorithm));
       return;
     }
-    nlopt::opt opt(entry->algorithm, 2);
+    nlopt::opt opt(entry->algorithm, n);
     opt.set_lower_bounds(lower);
     opt.set_upper_bounds(upper);
     CallbackState state;
     state.ledger = &ledger;
+    state.space = &options.ga;
     state.phase = entry->name;
     state.rounds = options.rounds;
     state.round_base = round_base;
@@ -139,11 +153,11 @@ void nlopt_phase(std::string_view algorithm, const OptimiserOptions& options, Le
     // 0 disables a criterion (NLopt's convention): no f-tolerance, so noise in the fitness
     // cannot make a run look converged; only the x-resolution (OptimiserOptions) and the budget.
     opt.set_xtol_rel(0.0);
-    opt.set_xtol_abs({options.xtol_theta, options.xtol_log_rho});
+    opt.set_xtol_abs(xtol);
     opt.set_ftol_rel(0.0);
     opt.set_ftol_abs(0.0);
-    if (entry->local) opt.set_initial_step({options.step_theta, options.step_log_rho});
-    std::vector<double> x{x0.theta, x0.rho_gene};
+    if (entry->local) opt.set_initial_step(step);
+    std::vector<double> x = genes(x0);
     double best = 0.0;
     std::string stop;
     // NLopt's generator is thread-local: seed it here, in the thread that runs optimize().
@@ -170,8 +184,9 @@ void nlopt_phase(std::string_view algorithm, const OptimiserOptions& options, Le
       run.stops.push_back(fmt::format("{}: stopped without evaluating; not restarted", algorithm));
       return;
     }
-    x0 = {restart_rng.uniform(b.theta_min, b.theta_max),
-          restart_rng.uniform(b.rho_gene_min, b.rho_gene_max)};
+    std::vector<double> restart;
+    for (unsigned i = 0; i < n; ++i) restart.push_back(restart_rng.uniform(lower[i], upper[i]));
+    x0 = from_genes(restart);
   }
 }
 
@@ -181,7 +196,7 @@ OptimiserFamily nlopt_family() {
                                                    Ledger& ledger, OptimiserRun& run,
                                                    const OptimiseRequest& request) {
               nlopt_phase(algorithm, options, ledger, run,
-                          request.start.value_or(box_centre(options.ga.bounds)), request.seed,
+                          request.start.value_or(box_centre(options.ga)), request.seed,
                           request.round_base);
             });
           }};

@@ -28,15 +28,16 @@ constexpr std::array<const char*, 2> kAlgorithms{"cmaes", "xnes"};
 struct Context {
   Ledger* ledger = nullptr;
   std::string phase;
-  GeneBounds bounds;
+  const GaConfig* space = nullptr;     // the genes' bounds and decoding
+  std::vector<double> lower, upper;    // gene units, per gene
   std::uint64_t round = 0;
   long evaluations = 0;   // this generation
 };
 
-Genotype from_unit(const pagmo::vector_double& u, const GeneBounds& b) {
-  return clip(Genotype{b.theta_min + u[0] * (b.theta_max - b.theta_min),
-                       b.rho_gene_min + u[1] * (b.rho_gene_max - b.rho_gene_min)},
-              b);
+Genotype from_unit(const pagmo::vector_double& u, const Context& c) {
+  std::vector<double> g;
+  for (std::size_t i = 0; i < u.size(); ++i) g.push_back(c.lower[i] + u[i] * (c.upper[i] - c.lower[i]));
+  return clip(from_genes(g), *c.space);
 }
 
 double to_unit(double gene, double lo, double hi) { return hi > lo ? (gene - lo) / (hi - lo) : 0.5; }
@@ -47,7 +48,7 @@ struct UnitBoxProblem {
   Context* context = nullptr;
 
   pagmo::vector_double fitness(const pagmo::vector_double& u) const {
-    const fitness::Candidate candidate = decode(from_unit(u, context->bounds), RhoEncoding::log10);
+    const fitness::Candidate candidate = decode(from_unit(u, *context), *context->space);
     const std::vector<fitness::Evaluation> e =
         context->ledger->evaluate(std::span(&candidate, 1), context->round, context->phase);
     ++context->evaluations;
@@ -55,7 +56,7 @@ struct UnitBoxProblem {
     return {std::isfinite(f) ? -f : 1.0};
   }
   std::pair<pagmo::vector_double, pagmo::vector_double> get_bounds() const {
-    return {{0.0, 0.0}, {1.0, 1.0}};
+    return {pagmo::vector_double(context->lower.size(), 0.0), pagmo::vector_double(context->lower.size(), 1.0)};
   }
   std::string get_name() const { return "swarmtune training fitness on the unit box"; }
 };
@@ -90,14 +91,18 @@ void pagmo_phase(std::string_view algorithm, const OptimiserOptions& options, Le
                  std::uint64_t round_base) {
   if (!is_pagmo_algorithm(algorithm))
     throw std::invalid_argument(fmt::format("unknown pagmo algorithm \"{}\"; valid: cmaes, xnes", algorithm));
-  const GeneBounds& b = options.ga.bounds;
   const auto stream = sim::stream_id(sim::Stream::optimiser);
   Context context;
   context.ledger = &ledger;
   context.phase = std::string(algorithm);
-  context.bounds = b;
+  context.space = &options.ga;
+  for (const Parameter& p : parameters(options.ga)) {
+    context.lower.push_back(p.gene_lo());
+    context.upper.push_back(p.gene_hi());
+  }
+  const std::size_t n = context.lower.size();
   const pagmo::problem problem{UnitBoxProblem{&context}};
-  const std::size_t lambda = population_size(options, 2);
+  const std::size_t lambda = population_size(options, n);
   std::uint64_t generation = 0;   // across restarts, so fresh rounds never repeat
   const auto round_of = [&](std::uint64_t g) {
     return options.rounds == RoundPolicy::fixed ? round_base : round_base + g;
@@ -117,10 +122,11 @@ void pagmo_phase(std::string_view algorithm, const OptimiserOptions& options, Le
       context.evaluations = 0;
       pagmo::population population{problem, 0u, pagmo_seed};
       for (std::size_t i = 0; i < lambda; ++i) {
-        pagmo::vector_double u{rng.uniform(), rng.uniform()};
-        if (i == 0 && attempt == 0 && start) {
-          const Genotype s = clip(*start, b);
-          u = {to_unit(s.theta, b.theta_min, b.theta_max), to_unit(s.rho_gene, b.rho_gene_min, b.rho_gene_max)};
+        pagmo::vector_double u(n);
+        for (double& ui : u) ui = rng.uniform();
+        if (i == 0 && attempt == 0 && start && start->extra.size() + 2 == n) {
+          const std::vector<double> s = genes(clip(*start, options.ga));
+          for (std::size_t k = 0; k < n; ++k) u[k] = to_unit(s[k], context.lower[k], context.upper[k]);
         }
         population.push_back(u);
       }
