@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 #include <tbb/task_arena.h>
 
+#include "sim/io.h"
 #include "sim/model/engine.h"
 
 namespace swarmtune::cli {
@@ -106,6 +107,11 @@ fitness::Protocol resolve_protocol(const ProtocolFlags& flags) {
   return protocol;
 }
 
+ga::GaConfig resolve_space(const ProtocolFlags& flags) {
+  if (flags.protocol_path.empty()) return {};
+  return ga::parse_ga_config(sim::read_file(flags.protocol_path), flags.protocol_path);
+}
+
 fitness::EvaluatorOptions evaluator_options(const ProtocolFlags& flags) {
   validate(flags);
   fitness::EvaluatorOptions options;
@@ -141,6 +147,7 @@ nlohmann::json to_json(const fitness::FitnessSummary& f) {
 
 nlohmann::json to_json(const fitness::Evaluation& e, const fitness::Protocol& protocol) {
   nlohmann::json out = {{"theta", e.candidate.theta}, {"rho", e.candidate.rho}};
+  for (const fitness::Setting& setting : e.candidate.extra) out[setting.key] = setting.value;   // N-dim spaces
   out.update(to_json(e.overall));
   out["simulations"] = e.simulations;
   out["valid"] = e.valid;

@@ -14,6 +14,7 @@
 
 #include "fitness/evaluator.h"
 #include "fitness/protocol.h"
+#include "ga/config.h"
 #include "sim/engine.h"
 
 namespace swarmtune::cli {
@@ -35,6 +36,9 @@ void validate(const ProtocolFlags& flags);
 
 // The protocol file or the built-in paper protocol, with --trials applied, validated.
 fitness::Protocol resolve_protocol(const ProtocolFlags& flags);
+// The parameter space of the protocol file (its [[parameters]], ga/space.h) on GaConfig's
+// defaults: the paper's (θ, log10 ρ) without a file or without the table.
+ga::GaConfig resolve_space(const ProtocolFlags& flags);
 // Seed, threads and engine from the flags; under mpirun, rank 0's distributor (use_distributor).
 fitness::EvaluatorOptions evaluator_options(const ProtocolFlags& flags);
 // Called once by main(): the MPI job's distributor on rank 0, or nullptr (one process).

@@ -109,14 +109,27 @@ struct Job {
   double wall = 0.0;
 };
 
-using Key = std::pair<std::uint64_t, std::uint64_t>;
-Key key_of(double theta, double rho) {
-  return {std::bit_cast<std::uint64_t>(theta), std::bit_cast<std::uint64_t>(rho)};
+// A point's bits: θ, ρ and the values of an N-dimensional space's further parameters.
+using Key = std::vector<std::uint64_t>;
+Key key_of(const ga::LogEntry& e) {
+  Key key = {std::bit_cast<std::uint64_t>(e.theta), std::bit_cast<std::uint64_t>(e.rho)};
+  for (double v : e.extra) key.push_back(std::bit_cast<std::uint64_t>(v));
+  return key;
+}
+std::string extra_names(const ga::GaConfig& space) {   // ",NAME..." columns after the paper's
+  std::string names;
+  for (const ga::Parameter& p : space.extra_parameters) names += "," + p.name;
+  return names;
+}
+std::string extra_values(const ga::LogEntry& e) {
+  std::string values;
+  for (double v : e.extra) values += fmt::format(",{}", v);
+  return values;
 }
 
 void run_compare(const CompareOptions& o) {
   const fitness::Protocol protocol = resolve_protocol(o.common);
-  const ga::OptimiserOptions options = optimiser_options(o.optimiser, protocol);
+  const ga::OptimiserOptions options = optimiser_options(o.optimiser, protocol, resolve_space(o.common));
   const std::vector<std::string> names = split(o.optimisers);
   if (names.empty()) throw std::invalid_argument("--optimisers: give at least one name");
   std::vector<ga::Optimiser> optimisers;
@@ -142,13 +155,9 @@ void run_compare(const CompareOptions& o) {
            std::abs(log10_rho - kPaperLogRho) <= o.region_log_rho;
   };
   std::vector<ga::Genotype> starts;
-  const std::pair<double, double> box[] = {
-      {options.ga.bounds.theta_min, options.ga.bounds.theta_max},
-      {options.ga.bounds.rho_gene_min, options.ga.bounds.rho_gene_max}};
-  for (int r = 0; r < o.repeats; ++r) {
-    const std::vector<double> x = ga::start_point(o.common.seed, r, box);
-    starts.push_back({x[0], x[1]});
-  }
+  std::vector<std::pair<double, double>> box;   // gene units, every parameter of the space
+  for (const ga::Parameter& p : ga::parameters(options.ga)) box.emplace_back(p.gene_lo(), p.gene_hi());
+  for (int r = 0; r < o.repeats; ++r) starts.push_back(ga::from_genes(ga::start_point(o.common.seed, r, box)));
 
   // ---- training runs, side by side --------------------------------------------------------
   std::vector<Job> jobs;
@@ -219,8 +228,8 @@ void run_compare(const CompareOptions& o) {
       best[k].push_back(b);
       if (!b) continue;
       const ga::LogEntry& e = jobs[k].run.log[*b];
-      if (point_index.emplace(key_of(e.theta, e.rho), points.size()).second)
-        points.push_back({e.theta, e.rho});
+      if (point_index.emplace(key_of(e), points.size()).second)
+        points.push_back(ga::candidate_of(e, options.ga));
     }
   }
   fitness::Protocol held = protocol;
@@ -243,9 +252,10 @@ void run_compare(const CompareOptions& o) {
 
   // ---- tables -------------------------------------------------------------------------------
   std::string runs_csv = "optimiser,repeat,start_theta,start_log10_rho,checkpoint,simulations,"
-                         "theta,log10_rho,rho,training_fitness,held_out_fitness,in_region\n";
-  std::string log_csv = "optimiser,repeat,index,phase,round,theta,log10_rho,fitness,valid,"
-                        "simulations,cumulative\n";
+                         "theta,log10_rho,rho" + extra_names(options.ga) +
+                         ",training_fitness,held_out_fitness,in_region\n";
+  std::string log_csv = "optimiser,repeat,index,phase,round,theta,log10_rho" + extra_names(options.ga) +
+                        ",fitness,valid,simulations,cumulative\n";
   // value[optimiser][checkpoint][repeat]: held-out fitness of the best-so-far (0 if none yet).
   std::vector<std::vector<std::vector<double>>> value(
       names.size(), std::vector<std::vector<double>>(checkpoints.size(),
@@ -261,11 +271,11 @@ void run_compare(const CompareOptions& o) {
     for (std::size_t c = 0; c < checkpoints.size(); ++c) {
       if (!best[k][c]) continue;
       const ga::LogEntry& e = job.run.log[*best[k][c]];
-      const double h = held_fitness[point_index.at(key_of(e.theta, e.rho))];
+      const double h = held_fitness[point_index.at(key_of(e))];
       value[opt][c][static_cast<std::size_t>(job.repeat)] = h;
-      runs_csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", job.optimiser, job.repeat,
+      runs_csv += fmt::format("{},{},{},{},{},{},{},{},{}{},{},{},{}\n", job.optimiser, job.repeat,
                               s.theta, s.rho_gene, c + 1, checkpoints[c], e.theta, e.log10_rho,
-                              e.rho, e.fitness, h, in_region(e.theta, e.log10_rho) ? 1 : 0);
+                              e.rho, extra_values(e), e.fitness, h, in_region(e.theta, e.log10_rho) ? 1 : 0);
       if (c + 1 == checkpoints.size()) {
         final_region[opt].push_back(in_region(e.theta, e.log10_rho));
         final_theta[opt].push_back(e.theta);
@@ -277,8 +287,8 @@ void run_compare(const CompareOptions& o) {
     std::optional<std::size_t> b;
     for (std::size_t i = 0; i < job.run.log.size(); ++i) {
       const ga::LogEntry& e = job.run.log[i];
-      log_csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", job.optimiser, job.repeat, i,
-                             e.phase, e.round, e.theta, e.log10_rho, e.fitness, e.valid ? 1 : 0,
+      log_csv += fmt::format("{},{},{},{},{},{},{}{},{},{},{},{}\n", job.optimiser, job.repeat, i,
+                             e.phase, e.round, e.theta, e.log10_rho, extra_values(e), e.fitness, e.valid ? 1 : 0,
                              e.simulations, e.cumulative);
       if (e.valid && (!b || e.fitness > job.run.log[*b].fitness)) b = i;
       if (b && std::isinf(reached) &&

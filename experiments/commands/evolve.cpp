@@ -104,12 +104,20 @@ ga::BestSoFar best_in_generations_csv(const std::string& out_dir) {
   ga::BestSoFar best;
   std::istringstream in(sim::read_file(out_dir + "/generations.csv"));
   std::string line;
-  std::getline(in, line);   // generation,best_theta,best_rho,best_fitness,...
+  std::getline(in, line);   // generation,best_theta,best_rho[,best_NAME...],best_fitness,...
+  std::size_t fitness_column = 3;
+  {
+    std::istringstream names(line);
+    std::size_t i = 0;
+    for (std::string name; std::getline(names, name, ','); ++i)
+      if (name == "best_fitness") fitness_column = i;
+  }
   while (std::getline(in, line)) {
     std::vector<double> v;
     std::istringstream fields(line);
-    for (std::string f; v.size() < 4 && std::getline(fields, f, ',');) v.push_back(std::strtod(f.c_str(), nullptr));
-    if (v.size() == 4) best.offer(v[3], v[1], v[2], static_cast<std::uint64_t>(v[0]));
+    for (std::string f; v.size() <= fitness_column && std::getline(fields, f, ',');)
+      v.push_back(std::strtod(f.c_str(), nullptr));
+    if (v.size() == fitness_column + 1) best.offer(v[fitness_column], v[1], v[2], static_cast<std::uint64_t>(v[0]));
   }
   return best;
 }
@@ -121,6 +129,7 @@ struct EvolveOptions {
   std::optional<double> elite_fraction, parent_fraction, mutation_probability,
       reinit_probability, sigma_theta, sigma_rho_gene;
   std::string rho_encoding;       // empty: default (log10) or the stored run's
+  std::string sigmas;             // --sigma NAME=SIGMA,...: per-gene mutation σ
   bool resume = false;
   bool quiet = false;
 };
@@ -220,6 +229,7 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
     if (spec.ga.rho_encoding == ga::RhoEncoding::linear && !o.resume)
       spec.ga.bounds.rho_gene_max = 1e9;   // ρ itself, in the paper's [0, 1e9]
   }
+  if (!o.sigmas.empty()) ga::apply_sigmas(spec.ga, o.sigmas, "--sigma");
   ga::validate(spec.ga);
   spec.protocol_toml = fitness::protocol_to_toml(protocol);
   spec.deduplicate = protocol.common_random_numbers;
@@ -328,11 +338,13 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
     throw CLI::RuntimeError(128 + (g_interrupted != 0 ? static_cast<int>(g_interrupted) : SIGINT));
   }
   const ga::HallOfFameEntry& best = outcome.hall_of_fame.front();
+  std::string extra;   // the further parameters of an N-dimensional space
+  for (const fitness::Setting& setting : best.candidate.extra) extra += fmt::format(", {} = {:.5g}", setting.key, setting.value);
   std::cout << fmt::format(
-      "best: theta = {:.4f}, rho = {:.5g} (log10 rho = {:.3f}); held-out fitness {:.4f}, 95% CI "
+      "best: theta = {:.4f}, rho = {:.5g} (log10 rho = {:.3f}){}; held-out fitness {:.4f}, 95% CI "
       "[{:.4f}, {:.4f}] over {} trials (training fitness {:.4f}); {} training simulations; "
       "{}/best.json\n",
-      best.candidate.theta, best.candidate.rho, std::log10(best.candidate.rho),
+      best.candidate.theta, best.candidate.rho, std::log10(best.candidate.rho), extra,
       best.held_out.overall.fitness, best.held_out.overall.ci_low, best.held_out.overall.ci_high,
       best.held_out.overall.trials, best.training_fitness, outcome.simulations, spec.out_dir);
 }
@@ -351,6 +363,9 @@ void add_evolve(CLI::App& app) {
                   "evaluations.jsonl, best.json, checkpoint.json)")->required();
   cmd->add_option("--population", options->population, "genotypes per generation (default 64)");
   cmd->add_option("--rho-encoding", options->rho_encoding, "log10 (default) or linear");
+  cmd->add_option("--sigma", options->sigmas,
+                  "per-gene mutation sigma, NAME=SIGMA[,NAME=SIGMA...] in gene units (theta, rho and "
+                  "the [[parameters]] of the file)");
   for (const auto& f : kGaIntFlags) cmd->add_option(f.flag, (*options).*f.option, f.help);
   for (const auto& f : kGaRealFlags) cmd->add_option(f.flag, (*options).*f.option, f.help);
   cmd->add_flag("--resume", options->resume, "continue the run in --out from its checkpoint");

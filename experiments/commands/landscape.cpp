@@ -63,6 +63,11 @@ void merge_landscape(const LandscapeOptions& o, const nlohmann::json& meta, cons
 
 void run_landscape(const LandscapeOptions& o) {
   const fitness::Protocol protocol = resolve_protocol(o.common);
+  // An N-dimensional space (the protocol's [[parameters]]): the grid is its (θ, log10 ρ) slice,
+  // every further parameter held at its default.
+  const ga::GaConfig space = resolve_space(o.common);
+  std::vector<fitness::Setting> fixed;
+  for (const ga::Parameter& p : space.extra_parameters) fixed.push_back({p.name, p.value(p.gene(p.default_value))});
   const ga::GridAxis theta = ga::parse_axis(o.theta, "--theta");
   const ga::GridAxis log_rho = ga::parse_axis(o.log_rho, "--log-rho");
   check_flag("--theta", theta.from, 0.0, 1.0, "θ range");
@@ -84,6 +89,11 @@ void run_landscape(const LandscapeOptions& o) {
                          {"log_rho", o.log_rho},
                          {"round", 0},
                          {"stream", "trial"}};
+  if (!fixed.empty()) {   // only then, so a (θ, ρ) landscape's meta file keeps its bytes
+    nlohmann::json held = nlohmann::json::object();
+    for (const fitness::Setting& s : fixed) held[s.key] = s.value;
+    meta["fixed"] = held;
+  }
   const std::string meta_path = o.out + ".meta.json";
   const std::string header = ga::landscape_header(protocol);
   // Two processes never append to one landscape.
@@ -142,7 +152,7 @@ void run_landscape(const LandscapeOptions& o) {
     const std::size_t last = std::min(todo.size(), first + static_cast<std::size_t>(o.batch));
     std::vector<fitness::Candidate> candidates;
     for (std::size_t k = first; k < last; ++k)
-      candidates.push_back({theta.value(todo[k].i), std::pow(10.0, todo[k].log10_rho)});
+      candidates.push_back({theta.value(todo[k].i), std::pow(10.0, todo[k].log10_rho), fixed});
     // Round 0 for every point: common random numbers across the grid.
     const std::vector<fitness::Evaluation> results = evaluator.evaluate(candidates, 0);
     for (std::size_t k = first; k < last; ++k) {

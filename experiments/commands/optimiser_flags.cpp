@@ -30,12 +30,18 @@ void add_optimiser_flags(CLI::App& command, OptimiserFlags& flags) {
                    "do not restart an NLopt algorithm that stops before the budget is spent");
 }
 
-ga::OptimiserOptions optimiser_options(const OptimiserFlags& flags, const fitness::Protocol& protocol) {
+ga::OptimiserOptions optimiser_options(const OptimiserFlags& flags, const fitness::Protocol& protocol,
+                                       const ga::GaConfig& space) {
   check_int_flag("--ga-population", flags.ga_population, 2, 1'000'000);
   check_flag("--ga-fraction", flags.ga_fraction, 0.0, 1.0);
   check_flag_at_least("--step-theta", flags.step_theta, 0.0);
   check_flag_at_least("--step-log-rho", flags.step_log_rho, 0.0);
   ga::OptimiserOptions o;
+  o.ga.bounds = space.bounds;
+  o.ga.sigma_theta = space.sigma_theta;
+  o.ga.sigma_rho_gene = space.sigma_rho_gene;
+  o.ga.rho_encoding = space.rho_encoding;
+  o.ga.extra_parameters = space.extra_parameters;
   o.ga.population = flags.ga_population;
   o.ga.reevaluate_top = std::min(o.ga.reevaluate_top, o.ga.population);
   o.ga.hall_of_fame = std::min(o.ga.hall_of_fame, o.ga.reevaluate_top);

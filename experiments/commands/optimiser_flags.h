@@ -25,6 +25,9 @@ struct OptimiserFlags {
 
 void add_optimiser_flags(CLI::App& command, OptimiserFlags& flags);
 // The options, with deduplication following the protocol's common random numbers; validated.
-ga::OptimiserOptions optimiser_options(const OptimiserFlags& flags, const fitness::Protocol& protocol);
+// `space` gives the parameter space (ga/space.h: θ's and ρ's ranges and σ, the further
+// parameters), e.g. resolve_space()'s; by default the paper's (θ, log10 ρ).
+ga::OptimiserOptions optimiser_options(const OptimiserFlags& flags, const fitness::Protocol& protocol,
+                                       const ga::GaConfig& space = {});
 
 }  // namespace swarmtune::cli

@@ -35,19 +35,24 @@ struct RefineOptions {
   std::string out;
 };
 
-std::string log_csv(const ga::OptimiserRun& run) {
-  std::string text = "index,phase,round,theta,log10_rho,rho,fitness,valid,simulations,cumulative\n";
+// An N-dimensional space adds one column per further parameter (its value) after rho.
+std::string log_csv(const ga::OptimiserRun& run, const ga::GaConfig& space) {
+  std::string names;
+  for (const ga::Parameter& p : space.extra_parameters) names += "," + p.name;
+  std::string text = "index,phase,round,theta,log10_rho,rho" + names + ",fitness,valid,simulations,cumulative\n";
   for (std::size_t i = 0; i < run.log.size(); ++i) {
     const ga::LogEntry& e = run.log[i];
-    text += fmt::format("{},{},{},{},{},{},{},{},{},{}\n", i, e.phase, e.round, e.theta,
-                        e.log10_rho, e.rho, e.fitness, e.valid ? 1 : 0, e.simulations, e.cumulative);
+    std::string extra;
+    for (double v : e.extra) extra += fmt::format(",{}", v);
+    text += fmt::format("{},{},{},{},{},{}{},{},{},{},{}\n", i, e.phase, e.round, e.theta,
+                        e.log10_rho, e.rho, extra, e.fitness, e.valid ? 1 : 0, e.simulations, e.cumulative);
   }
   return text;
 }
 
-fitness::Candidate read_best_json(const std::string& path) {
+fitness::Candidate read_best_json(const std::string& path, const ga::GaConfig& space) {
   try {
-    return ga::parse_best_json(sim::read_file(path), "--from " + path);
+    return ga::parse_best_json(sim::read_file(path), "--from " + path, space);
   } catch (const std::runtime_error& e) {   // cannot be read
     throw std::invalid_argument(fmt::format("--from {}: {}", path, e.what()));
   }
@@ -55,7 +60,8 @@ fitness::Candidate read_best_json(const std::string& path) {
 
 void run_refine(const RefineOptions& o) {
   const fitness::Protocol protocol = resolve_protocol(o.common);
-  const ga::OptimiserOptions options = optimiser_options(o.optimiser, protocol);
+  const ga::GaConfig space = resolve_space(o.common);
+  const ga::OptimiserOptions options = optimiser_options(o.optimiser, protocol, space);
   const ga::Optimiser optimiser = ga::make_optimiser(o.algorithm, options);
   check_int_flag("--budget", o.budget, 1, 1'000'000'000'000LL, "simulations");
   check_int_flag("--held-out-trials", o.held_out_trials, 0, 1'000'000, "per variant; 0 = none");
@@ -63,9 +69,10 @@ void run_refine(const RefineOptions& o) {
   fitness::Candidate start;
   if (!o.from.empty()) {
     if (o.theta || o.rho) throw std::invalid_argument("give --from or --theta/--rho, not both");
-    start = read_best_json(o.from);
+    start = read_best_json(o.from, space);
   } else if (o.theta && o.rho) {
     start = {*o.theta, *o.rho};
+    for (const ga::Parameter& p : space.extra_parameters) start.extra.push_back({p.name, p.default_value});
   } else {
     throw std::invalid_argument("give a start point: --from DIR/best.json or --theta T --rho R");
   }
@@ -86,7 +93,7 @@ void run_refine(const RefineOptions& o) {
   request.budget = o.budget;
   request.simulations_per_evaluation = cost;
   request.seed = o.common.seed;
-  request.start = ga::encode(start, ga::RhoEncoding::log10);
+  request.start = ga::encode(start, options.ga);
 
   std::cerr << fmt::format("refine: {} from theta = {}, rho = {} with {} simulations ({} per "
                            "evaluation), noise {}, seed {}\n",
@@ -97,6 +104,7 @@ void run_refine(const RefineOptions& o) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   if (!run.best) throw std::runtime_error("no valid evaluation within the budget");
   const ga::LogEntry& best = run.log[*run.best];
+  const fitness::Candidate best_candidate = ga::candidate_of(best, options.ga);
 
   nlohmann::json out = {{"algorithm", o.algorithm},    {"theta", best.theta},
                         {"rho", best.rho},             {"log10_rho", best.log10_rho},
@@ -106,26 +114,31 @@ void run_refine(const RefineOptions& o) {
                         {"engine", o.common.engine},   {"noise", ga::to_string(options.rounds)},
                         {"start", {{"theta", start.theta}, {"rho", start.rho}}},
                         {"stops", run.stops},          {"wall_s", wall}};
+  // An N-dimensional space: each further parameter's value, in the answer and its start.
+  for (const fitness::Setting& setting : best_candidate.extra) out[setting.key] = setting.value;
+  for (const fitness::Setting& setting : start.extra) out["start"][setting.key] = setting.value;
   std::string held_text;
   if (o.held_out_trials > 0) {
     fitness::Protocol held = protocol;
     fitness::override_trials(held, o.held_out_trials);
     fitness::Evaluator held_out(engine, held, eval_options);
     const fitness::Evaluation e =
-        held_out.evaluate_one({best.theta, best.rho}, 0, sim::Stream::held_out);
+        held_out.evaluate_one(best_candidate, 0, sim::Stream::held_out);
     out["held_out"] = to_json(e, held);
     out["fitness"] = e.overall.fitness;   // the answer's fitness is the held-out one
     held_text = fmt::format("; held-out fitness {:.4f} [{:.4f}, {:.4f}] over {} trials",
                             e.overall.fitness, e.overall.ci_low, e.overall.ci_high, e.overall.trials);
   }
-  std::cout << fmt::format("best: theta = {:.4f}, rho = {:.5g} (log10 rho = {:.3f}); training "
+  std::string extra;
+  for (const fitness::Setting& setting : best_candidate.extra) extra += fmt::format(", {} = {:.5g}", setting.key, setting.value);
+  std::cout << fmt::format("best: theta = {:.4f}, rho = {:.5g} (log10 rho = {:.3f}){}; training "
                            "fitness {:.4f}{}; {} evaluations, {} simulations in {:.1f} s{}\n",
-                           best.theta, best.rho, best.log10_rho, best.fitness, held_text,
+                           best.theta, best.rho, best.log10_rho, extra, best.fitness, held_text,
                            run.log.size(), run.simulations, wall,
                            o.out.empty() ? "" : "; " + o.out + "/best.json");
   std::cout << std::flush;   // the answer is on screen before anything can fail writing it
   if (!o.out.empty()) {
-    sim::write_file_atomic(o.out + "/evaluations.csv", log_csv(run));
+    sim::write_file_atomic(o.out + "/evaluations.csv", log_csv(run, options.ga));
     sim::write_file_atomic(o.out + "/best.json", out.dump(2) + "\n");
     sim::write_file_atomic(o.out + "/protocol.toml", fitness::protocol_to_toml(protocol));
   }
