@@ -41,10 +41,15 @@ swarmtune_test(ga_tests
   ga/run_test.cpp
   ga/evaluator_run_test.cpp
   ga/checkpoint_test.cpp
+  ga/space_test.cpp
 )
 target_link_libraries(ga_tests PRIVATE GTest::gmock)
 swarmtune_test(evolve_cli_tests ga/evolve_cli_test.cpp)
 add_dependencies(evolve_cli_tests swarmtune)
+# Issue 16 §1: a declared 3-parameter space through evolve, refine, compare and landscape.
+swarmtune_test(space_cli_tests ga/space_cli_test.cpp)
+add_dependencies(space_cli_tests swarmtune)
+target_link_libraries(space_cli_tests PRIVATE GTest::gmock nlohmann_json::nlohmann_json)
 # Issue 5: the optimiser interface, NLopt, landscape grid and statistics on test functions.
 swarmtune_test(optimiser_tests
   ga/optimiser_test.cpp

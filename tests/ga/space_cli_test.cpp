@@ -1,0 +1,149 @@
+// End to end (SWARMTUNE_BINARY, robot engine, tests/support/small_protocol.toml): a protocol
+// with a [[parameters]] table declaring a third parameter (mean_run_duration) runs evolve, refine,
+// compare and landscape, and every file they write carries the extra parameter; a bad table is one
+// line naming the file and the field, exit 2.
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "tests/support/cli.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using swarmtune::test::lines;
+using swarmtune::test::Result;
+using swarmtune::test::run;
+using swarmtune::test::slurp;
+using ::testing::HasSubstr;
+
+const char* kParameters = R"(
+[[parameters]]
+name = "mean_run_duration"
+type = "real"
+range = [1.0, 20.0]
+scale = "linear"
+default = 5.0
+sigma = 1.9
+)";
+
+std::string without_wall(const std::string& csv) {
+  std::string out;
+  for (const std::string& line : lines(csv)) out += line.substr(0, line.rfind(',')) + "\n";
+  return out;
+}
+
+class SpaceCli : public swarmtune::test::TempDirTest {
+ protected:
+  SpaceCli() : TempDirTest("swarmtune_space_cli_") {}
+  void SetUp() override {
+    if (!swarmtune::test::have_binary()) GTEST_SKIP() << "swarmtune not built";
+    TempDirTest::SetUp();
+  }
+  // The small protocol plus `extra` (a [[parameters]] table), written to dir_/name.
+  std::string protocol(const std::string& name, const std::string& extra) {
+    const std::string path = dir(name);
+    std::ofstream(path) << slurp(std::string(SWARMTUNE_SOURCE_DIR) + "/tests/support/small_protocol.toml") << extra;
+    return "'" + path + "'";
+  }
+};
+
+TEST_F(SpaceCli, EvolveOnAThreeParameterSpaceWritesTheExtraColumnAndItsConfigRepeatsTheRun) {
+  const std::string p = protocol("three.toml", kParameters);
+  const Result r = run("evolve " + p + " --population 4 --generations 2 --trials 1 --held-out-trials 1 "
+                       "--threads 2 --quiet --out '" + dir("a") + "'");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr(", mean_run_duration = "));
+  const std::vector<std::string> rows = lines(slurp(dir_ / "a" / "generations.csv"));
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[0], "generation,best_theta,best_rho,best_mean_run_duration,best_fitness,mean_fitness,"
+                     "std_fitness,best_n,best_s,best_d,best_c,distinct,invalid,simulations,wall_seconds");
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    EXPECT_EQ(std::count(rows[i].begin(), rows[i].end(), ','), 14) << rows[i];
+    const std::string value = rows[i].substr(0, rows[i].find(',', rows[i].find(',', rows[i].find(',') + 1) + 1));
+    const double duration = std::stod(rows[i].substr(value.size() + 1));
+    EXPECT_GE(duration, 1.0);
+    EXPECT_LE(duration, 20.0);
+  }
+  const nlohmann::json best = nlohmann::json::parse(slurp(dir_ / "a" / "best.json"));
+  ASSERT_TRUE(best.contains("mean_run_duration")) << best.dump();
+  for (const nlohmann::json& h : best["hall_of_fame"]) EXPECT_TRUE(h.contains("mean_run_duration"));
+  for (const std::string& line : lines(slurp(dir_ / "a" / "evaluations.jsonl")))
+    EXPECT_TRUE(nlohmann::json::parse(line).contains("mean_run_duration")) << line;
+  const std::string config = slurp(dir_ / "a" / "config.toml");
+  EXPECT_THAT(config, HasSubstr("[[parameters]]\nname = \"mean_run_duration\""));
+
+  // The config.toml it wrote is accepted and repeats the run.
+  const Result again = run("evolve '" + dir("a") + "/config.toml' --threads 1 --quiet --out '" + dir("b") + "'");
+  ASSERT_EQ(again.status, 0) << again.output;
+  EXPECT_EQ(without_wall(slurp(dir_ / "b" / "generations.csv")), without_wall(slurp(dir_ / "a" / "generations.csv")));
+  EXPECT_EQ(slurp(dir_ / "b" / "evaluations.jsonl"), slurp(dir_ / "a" / "evaluations.jsonl"));
+}
+
+TEST_F(SpaceCli, SigmaFlagSetsOneGenesSigmaAndAnUnknownNameIsRefused) {
+  const std::string p = protocol("three.toml", kParameters);
+  const Result r = run("evolve " + p + " --population 2 --generations 1 --trials 1 --held-out-trials 1 "
+                       "--sigma mean_run_duration=3.25,theta=0.2 --threads 2 --quiet --out '" + dir("s") + "'");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string config = slurp(dir_ / "s" / "config.toml");
+  EXPECT_THAT(config, HasSubstr("sigma = 3.25"));
+  EXPECT_THAT(config, HasSubstr("sigma_theta = 0.2"));
+  const Result bad = run("evolve " + p + " --sigma ir_threshold=1 --out '" + dir("t") + "'");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_THAT(bad.output, HasSubstr("--sigma ir_threshold=1: no parameter 'ir_threshold'"));
+}
+
+TEST_F(SpaceCli, BadParametersTableIsOneLineNamingTheFileAndTheField) {
+  const std::string p = protocol("bad.toml", "[[parameters]]\nname = \"mean_run_duration\"\nrange = [5.0, 1.0]\n"
+                                             "default = 2.0\n");
+  for (const std::string& command : {"evolve " + p + " --out '" + dir("x") + "'",
+                                    "refine " + p + " --theta 1 --rho 600 --algorithm LN_SBPLX --budget 10",
+                                    "landscape " + p + " --out '" + dir("l.csv") + "'"}) {
+    const Result r = run(command);
+    EXPECT_EQ(r.status, 2) << command << "\n" << r.output;
+    EXPECT_EQ(lines(r.output).size(), 1u) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("bad.toml: parameters[0] (mean_run_duration).range = [5, 1]: must be two "
+                                    "finite numbers with lo < hi")) << command;
+  }
+}
+
+TEST_F(SpaceCli, RefineCompareAndLandscapeWorkOnTheThreeParameterSpace) {
+  const std::string p = protocol("three.toml", kParameters);
+  const Result refine = run("refine " + p + " --trials 1 --threads 2 --theta 0.5 --rho 1000 --algorithm LN_NELDERMEAD "
+                            "--budget 10 --held-out-trials 1 --out '" + dir("r") + "'");
+  ASSERT_EQ(refine.status, 0) << refine.output;
+  EXPECT_THAT(slurp(dir_ / "r" / "evaluations.csv"),
+              HasSubstr("index,phase,round,theta,log10_rho,rho,mean_run_duration,fitness,"));
+  const nlohmann::json best = nlohmann::json::parse(slurp(dir_ / "r" / "best.json"));
+  ASSERT_TRUE(best.contains("mean_run_duration"));
+  EXPECT_EQ(best["start"]["mean_run_duration"], 5.0);   // --theta/--rho: the others at their defaults
+  // The third gene is searched too: some of the initial simplex's evaluations leave the default duration.
+  bool moved = false;
+  for (const std::string& line : lines(slurp(dir_ / "r" / "evaluations.csv"))) {
+    if (line.rfind("index", 0) == 0) continue;
+    std::size_t at = 0;
+    for (int field = 0; field < 6; ++field) at = line.find(',', at) + 1;   // column 6: mean_run_duration
+    moved = moved || std::stod(line.substr(at)) != 5.0;
+  }
+  EXPECT_TRUE(moved) << slurp(dir_ / "r" / "evaluations.csv");
+
+  const Result compare = run("compare " + p + " --optimisers LN_SBPLX,cmaes --budget 8 --repeats 1 "
+                             "--held-out-trials 1 --checkpoints 1 --trials 1 --threads 2 --out '" + dir("c") + "'");
+  ASSERT_EQ(compare.status, 0) << compare.output;
+  EXPECT_THAT(slurp(dir_ / "c" / "runs.csv"), HasSubstr(",theta,log10_rho,rho,mean_run_duration,training_fitness,"));
+  EXPECT_THAT(slurp(dir_ / "c" / "evaluations.csv"), HasSubstr(",theta,log10_rho,mean_run_duration,fitness,"));
+
+  const Result landscape = run("landscape " + p + " --theta 0.5:1:2 --log-rho 2:3:2 --trials 1 --threads 2 "
+                               "--out '" + dir("l.csv") + "'");
+  ASSERT_EQ(landscape.status, 0) << landscape.output;
+  const nlohmann::json meta = nlohmann::json::parse(slurp(dir_ / "l.csv.meta.json"));
+  EXPECT_EQ(meta["fixed"]["mean_run_duration"], 5.0);
+}
+
+}  // namespace
