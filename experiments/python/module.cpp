@@ -89,10 +89,13 @@ double real(const py::handle& value, std::string_view field) {
 }
 
 constexpr std::string_view kParamsHelp =
-    "the parameters are theta in [0, 1] and rho >= 0 (or log10_rho, the gene: rho = 10^log10_rho)";
+    "the parameters are theta in [0, 1] and rho >= 0 (or log10_rho, the gene: rho = 10^log10_rho), and "
+    "optionally any other scenario setting of an N-dimensional space (decision_period, mean_run_duration, "
+    "avoid_duration, back_timeout, c_ref, ir_threshold, ir_noise, ir_aperture_deg, cruise_speed)";
 
 struct Params {
   std::optional<double> theta, rho;
+  std::vector<fitness::Setting> extra;   // further scenario settings (sim::setting_keys()), as given
 };
 
 // {"theta": .., "rho": ..} or {"theta": .., "log10_rho": ..}; every key known, none twice.
@@ -121,6 +124,8 @@ Params params_of(const py::handle& params) {
       p.rho = name == "rho" ? x : std::pow(10.0, x);
       if (!std::isfinite(*p.rho))
         raise(PyExc_ValueError, fmt::format("{} = {}: 10^{} is not finite", field, text_of(value), x));
+    } else if (sim::is_setting_key(name)) {
+      p.extra.push_back({name, real(value, field)});   // the scenario's own checks follow
     } else {
       raise(PyExc_ValueError, fmt::format("params: unknown key {}; {}", text_of(key), kParamsHelp));
     }
@@ -132,7 +137,7 @@ fitness::Candidate candidate_of(const py::handle& params) {
   const Params p = params_of(params);
   if (!p.theta) raise(PyExc_ValueError, fmt::format("params: 'theta' is missing; {}", kParamsHelp));
   if (!p.rho) raise(PyExc_ValueError, fmt::format("params: 'rho' (or 'log10_rho') is missing; {}", kParamsHelp));
-  return {*p.theta, *p.rho};
+  return {*p.theta, *p.rho, p.extra};
 }
 
 std::string path_of(const py::handle& value, std::string_view field) {
@@ -206,6 +211,7 @@ py::array_t<double> simulate(const py::handle& params, const py::handle& scenari
       scenario_path.is_none() ? sim::figure4a_scenario() : sim::load_scenario(path_of(scenario_path, "scenario"));
   if (p.theta) scenario.controller.theta = *p.theta;
   if (p.rho) scenario.controller.rho = *p.rho;
+  for (const fitness::Setting& setting : p.extra) sim::apply_setting(scenario, setting.key, setting.value);
   if (!robots.is_none()) scenario.robots = static_cast<int>(whole(robots, "robots", 1, 100000));
   if (!duration.is_none()) {
     const double d = real(duration, "duration");

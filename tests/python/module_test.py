@@ -65,6 +65,19 @@ class Evaluate(unittest.TestCase):
         for key in ("fitness", "n", "s", "d", "c", "variants", "simulations"):
             self.assertEqual(got[key], expected[key], key)
 
+    def test_other_scenario_settings_reach_the_simulation(self):
+        # An N-dimensional space's parameter (ga/space.h) by its key: same seed, other numbers,
+        # and the key echoed in the JSON; an unknown key is named.
+        paper = swarmtune.evaluate({"theta": 1.0, "rho": 600.0}, protocol=PROTOCOL, seed=3)
+        short = swarmtune.evaluate({"theta": 1.0, "rho": 600.0, "mean_run_duration": 0.5},
+                                   protocol=PROTOCOL, seed=3)
+        self.assertNotIn("mean_run_duration", paper)
+        self.assertEqual(short["mean_run_duration"], 0.5)
+        self.assertNotEqual([v["s"] for v in paper["variants"]] + [paper["n"]],
+                            [v["s"] for v in short["variants"]] + [short["n"]])
+        with self.assertRaisesRegex(ValueError, "unknown key 'wheel'.*mean_run_duration"):
+            swarmtune.evaluate({"theta": 1.0, "rho": 600.0, "wheel": 1.0}, protocol=PROTOCOL)
+
     def test_same_seed_same_numbers_at_any_thread_count(self):
         one = swarmtune.evaluate({"theta": 0.5, "rho": 1e4}, protocol=PROTOCOL, seed=9, threads=1)
         two = swarmtune.evaluate({"theta": 0.5, "rho": 1e4}, protocol=PROTOCOL, seed=9, threads=2)
