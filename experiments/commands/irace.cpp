@@ -20,6 +20,7 @@
 #include "experiments/commands/common.h"
 #include "ga/irace.h"
 #include "sim/io.h"
+#include "sim/scenario.h"
 
 namespace swarmtune::cli {
 namespace {
@@ -30,6 +31,8 @@ struct RunnerOptions {
   std::string engine = "robot";
   std::vector<std::string> positional;   // CONFIG_ID INSTANCE_ID SEED INSTANCE
   std::optional<double> theta, rho, log10_rho;
+  // --NAME=VALUE for an N-dimensional space's further parameters (sim::setting_keys() but θ, ρ).
+  std::map<std::string, std::optional<double>> settings;
 };
 
 // irace's IDs: whole numbers ≥ 1 (irace counts from 1); its seed: a whole number ≥ 0.
@@ -70,8 +73,15 @@ void run_runner(const RunnerOptions& o) {
                                                              : fitness::load_protocol(o.protocol_path);
   fitness::validate(protocol);
   const ga::IraceInstance instance = ga::parse_instance(protocol, o.positional[3]);
-  const ga::IraceCost cost = ga::instance_cost(make_engine(o.engine), protocol, o.seed, {*o.theta, rho},
-                                               instance);
+  fitness::Candidate candidate{*o.theta, rho};
+  for (std::string_view key : sim::setting_keys()) {
+    const auto it = o.settings.find(std::string(key));
+    if (it == o.settings.end() || !it->second) continue;
+    if (!std::isfinite(*it->second))
+      throw std::invalid_argument(fmt::format("irace-runner --{} = {}: must be a finite number", key, *it->second));
+    candidate.extra.push_back({std::string(key), *it->second});   // the scenario's checks follow
+  }
+  const ga::IraceCost cost = ga::instance_cost(make_engine(o.engine), protocol, o.seed, candidate, instance);
   if (!cost.valid)
     std::cerr << fmt::format("swarmtune: warning: invalid evaluation ({}); cost 0, fitness 0, the worst\n",
                              cost.error);
@@ -87,6 +97,7 @@ struct SetupOptions {
 void run_setup(SetupOptions o) {
   const fitness::Protocol protocol = resolve_protocol(o.common);
   o.setup.seed = o.common.seed;
+  o.setup.extra_parameters = resolve_space(o.common).extra_parameters;
   o.setup.engine = o.common.engine;
   make_engine(o.setup.engine);   // an unknown engine is refused now, not by the first runner call
   if (o.setup.binary.empty()) {
@@ -124,6 +135,10 @@ void add_irace(CLI::App& app) {
   cmd->add_option("--theta", runner->theta, "theta in [0, 1]");
   cmd->add_option("--log10-rho", runner->log10_rho, "log10 rho (the gene)");
   cmd->add_option("--rho", runner->rho, "rho >= 0 (instead of --log10-rho)");
+  for (std::string_view key : sim::setting_keys())
+    if (key != "theta" && key != "rho")
+      cmd->add_option("--" + std::string(key), runner->settings[std::string(key)],
+                      "a further parameter of the space (irace-setup's parameters.txt), in value units");
   cmd->callback([runner] { run_runner(*runner); });
 
   auto setup = std::make_shared<SetupOptions>();

@@ -146,4 +146,23 @@ TEST_F(SpaceCli, RefineCompareAndLandscapeWorkOnTheThreeParameterSpace) {
   EXPECT_EQ(meta["fixed"]["mean_run_duration"], 5.0);
 }
 
+TEST_F(SpaceCli, IraceSetupDeclaresTheExtraParameterAndTheRunnerAppliesIt) {
+  const std::string p = protocol("three.toml", kParameters);
+  const Result setup = run("irace-setup " + p + " --trials 2 --out '" + dir("irace") + "'");
+  ASSERT_EQ(setup.status, 0) << setup.output;
+  const std::string parameters = slurp(dir_ / "irace" / "parameters.txt");
+  EXPECT_THAT(parameters, HasSubstr("theta       \"--theta=\"       r     (0, 1)\n"));   // the paper's lines
+  EXPECT_THAT(parameters, HasSubstr("mean_run_duration \"--mean_run_duration=\" r     (1, 20)\n"));
+  const std::string runner = "irace-runner 1 1 0 larger/0 --protocol '" + dir("irace") +
+                             "/protocol.toml' --theta=1 --log10-rho=2.78";
+  const Result fine = run(runner + " --mean_run_duration=2.5");
+  ASSERT_EQ(fine.status, 0) << fine.output;
+  EXPECT_EQ(fine.output.find("invalid"), std::string::npos) << fine.output;
+  // A decision period that is not a whole number of control steps reaches the scenario's check.
+  const Result invalid = run(runner + " --decision_period=30.05");
+  ASSERT_EQ(invalid.status, 0) << invalid.output;
+  EXPECT_THAT(invalid.output, HasSubstr("invalid evaluation"));
+  EXPECT_THAT(invalid.output, HasSubstr("decision_period"));
+}
+
 }  // namespace
