@@ -54,16 +54,20 @@ GridAxis parse_axis(std::string_view text, std::string_view flag) {
   return axis;
 }
 
-std::string landscape_header(const fitness::Protocol& protocol) {
-  std::string header = "i,j,theta,log10_rho,rho,fitness,ci_low,ci_high,n,s,d,c,valid,simulations";
+std::string landscape_header(const fitness::Protocol& protocol, const std::vector<std::string>& extra) {
+  std::string header = "i,j,theta,log10_rho,rho";
+  for (const std::string& name : extra) header += "," + name;
+  header += ",fitness,ci_low,ci_high,n,s,d,c,valid,simulations";
   for (const fitness::Variant& v : protocol.variants) header += ",fitness_" + v.name;
   return header + "\n";
 }
 
 std::string landscape_row(int i, int j, double log10_rho, const fitness::Evaluation& e) {
   const fitness::FitnessSummary& f = e.overall;
-  std::string row = fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{}", i, j,
-                                e.candidate.theta, log10_rho, e.candidate.rho, f.fitness,
+  std::string extra;
+  for (const fitness::Setting& setting : e.candidate.extra) extra += fmt::format(",{}", setting.value);
+  std::string row = fmt::format("{},{},{},{},{}{},{},{},{},{},{},{},{},{},{}", i, j,
+                                e.candidate.theta, log10_rho, e.candidate.rho, extra, f.fitness,
                                 f.ci_low, f.ci_high, f.n, f.s, f.d, f.c, e.valid ? 1 : 0,
                                 e.simulations);
   for (const fitness::FitnessSummary& v : e.per_variant) row += fmt::format(",{}", v.fitness);
@@ -98,7 +102,7 @@ std::vector<std::string_view> split(std::string_view line) {
 }  // namespace
 
 LandscapeFile parse_landscape(std::string_view text, const std::string& path, const std::string& header,
-                              const GridAxis& theta, const GridAxis& log_rho) {
+                              const GridAxis& theta, const GridAxis& log_rho, const LandscapeColumns& columns) {
   if (!text.starts_with(header))
     throw std::runtime_error(fmt::format(
         "{}: its header is not this protocol's landscape header ({}); use another --out or "
@@ -125,14 +129,19 @@ LandscapeFile parse_landscape(std::string_view text, const std::string& path, co
       throw bad(fmt::format("i = {}: must be a whole number in [0, {}]", fields[0], theta.points - 1));
     if (!parse_whole(fields[1], j) || j < 0 || j >= log_rho.points)
       throw bad(fmt::format("j = {}: must be a whole number in [0, {}]", fields[1], log_rho.points - 1));
+    // The axes' columns hold the grid's values there; every other field is a number.
+    const double want_x = columns.x_value ? columns.x_value(theta.value(i)) : theta.value(i);
+    const double want_y = columns.y_value ? columns.y_value(log_rho.value(j)) : log_rho.value(j);
     double th = 0.0, lr = 0.0;
-    if (!parse_whole(fields[2], th) || th != theta.value(i))
-      throw bad(fmt::format("theta = {}: must be the grid's theta at i = {} ({})", fields[2], i, theta.value(i)));
-    if (!parse_whole(fields[3], lr) || lr != log_rho.value(j))
-      throw bad(fmt::format("log10_rho = {}: must be the grid's log10 rho at j = {} ({})", fields[3], j,
-                            log_rho.value(j)));
-    for (std::size_t k = 4; k < fields.size(); ++k)
-      if (!is_number(fields[k])) throw bad(fmt::format("{} = {}: must be a number", names[k], fields[k]));
+    if (!parse_whole(fields[columns.x], th) || th != want_x)
+      throw bad(fmt::format("{} = {}: must be the grid's {} at i = {} ({})", names[columns.x], fields[columns.x],
+                            names[columns.x], i, want_x));
+    if (!parse_whole(fields[columns.y], lr) || lr != want_y)
+      throw bad(fmt::format("{} = {}: must be the grid's {} at j = {} ({})", names[columns.y], fields[columns.y],
+                            names[columns.y] == "log10_rho" ? "log10 rho" : names[columns.y], j, want_y));
+    for (std::size_t k = 2; k < fields.size(); ++k)
+      if (k != columns.x && k != columns.y && !is_number(fields[k]))
+        throw bad(fmt::format("{} = {}: must be a number", names[k], fields[k]));
     if (!out.done.emplace(i, j).second) throw bad(fmt::format("(i, j) = ({}, {}) appears twice", i, j));
     out.rows.append(line).append("\n");
     pos = end + 1;
@@ -188,8 +197,8 @@ LandscapeMeta parse_landscape_meta(std::string_view text, const std::string& pat
 }
 
 LandscapeFile read_landscape(const std::string& path, const std::string& header, const GridAxis& theta,
-                             const GridAxis& log_rho) {
-  return parse_landscape(sim::read_file(path), path, header, theta, log_rho);
+                             const GridAxis& log_rho, const LandscapeColumns& columns) {
+  return parse_landscape(sim::read_file(path), path, header, theta, log_rho, columns);
 }
 
 }  // namespace swarmtune::ga

@@ -2,8 +2,11 @@
 // The fitness landscape on a (θ, log10 ρ) grid: the grid, and the CSV that `swarmtune landscape`
 // writes and resumes from. One row per grid point:
 //   i,j,theta,log10_rho,rho,fitness,ci_low,ci_high,n,s,d,c,valid,simulations,fitness_<variant>...
-// (i indexes θ, j indexes log10 ρ). Resuming skips the (i, j) already present.
+// (i indexes θ, j indexes log10 ρ). Resuming skips the (i, j) already present. An
+// N-dimensional space adds one column per further parameter after rho, and a 2-D slice of it may
+// put i and j on any two of its parameters (LandscapeColumns).
 
+#include <functional>
 #include <set>
 #include <string>
 #include <string_view>
@@ -28,8 +31,20 @@ struct GridAxis {
 // "A:B:N" → {A, B, N}; throws std::invalid_argument naming `flag`, the text and the form.
 GridAxis parse_axis(std::string_view text, std::string_view flag);
 
-std::string landscape_header(const fitness::Protocol& protocol);
+// `extra`: the names of an N-dimensional space's further parameters (ga/space.h), one column
+// each (the value) after rho; empty for the paper's (θ, ρ), whose header is unchanged. A row
+// writes e.candidate.extra's values there.
+std::string landscape_header(const fitness::Protocol& protocol, const std::vector<std::string>& extra = {});
 std::string landscape_row(int i, int j, double log10_rho, const fitness::Evaluation& e);
+
+// Which columns hold the grid's two axes (i's and j's), and how a grid value (gene units) reads
+// in that column: the default is θ (column 2) and log10 ρ (column 3), both as they are. A slice
+// along another parameter names its column (5 + k for the k-th further parameter) and its value
+// (Parameter::value: 10^gene under a log scale, rounded for an integer).
+struct LandscapeColumns {
+  std::size_t x = 2, y = 3;
+  std::function<double(double)> x_value, y_value;   // empty: the grid value itself
+};
 
 // Rows of an existing landscape CSV: the header must equal `header` (else std::runtime_error
 // naming the file), returns the (i, j) it holds and the text of its complete rows (a torn last
@@ -41,10 +56,11 @@ struct LandscapeFile {
   std::string rows;
 };
 LandscapeFile read_landscape(const std::string& path, const std::string& header, const GridAxis& theta,
-                             const GridAxis& log_rho);
+                             const GridAxis& log_rho, const LandscapeColumns& columns = {});
 // The same on text already read (`path` names it in messages); what the fuzzer drives.
 LandscapeFile parse_landscape(std::string_view text, const std::string& path, const std::string& header,
-                              const GridAxis& theta, const GridAxis& log_rho);
+                              const GridAxis& theta, const GridAxis& log_rho,
+                              const LandscapeColumns& columns = {});
 
 // The meta file beside a landscape (landscape.csv.meta.json): the run's identity (protocol,
 // seed, engine, grid, round, stream) plus wall_s and simulations so far, with a format and a

@@ -144,6 +144,35 @@ TEST_F(SpaceCli, RefineCompareAndLandscapeWorkOnTheThreeParameterSpace) {
   ASSERT_EQ(landscape.status, 0) << landscape.output;
   const nlohmann::json meta = nlohmann::json::parse(slurp(dir_ / "l.csv.meta.json"));
   EXPECT_EQ(meta["fixed"]["mean_run_duration"], 5.0);
+  EXPECT_EQ(lines(slurp(dir_ / "l.csv")).at(0).rfind("i,j,theta,log10_rho,rho,mean_run_duration,fitness,", 0), 0u);
+}
+
+TEST_F(SpaceCli, LandscapeSliceAlongTwoNamedParametersHoldsTheOthersAtTheirDefaultsAndResumes) {
+  const std::string p = protocol("three.toml", kParameters);
+  const std::string args = "landscape " + p + " --slice mean_run_duration=2:10:3,theta=0.5:1:2 --trials 1 "
+                           "--threads 2 --out '" + dir("s.csv") + "'";
+  const Result r = run(args);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::vector<std::string> rows = lines(slurp(dir_ / "s.csv"));
+  ASSERT_EQ(rows.size(), 7u);
+  // i indexes mean_run_duration (2, 6, 10), j indexes theta (0.5, 1); rho stays at 600.
+  EXPECT_EQ(rows[1].rfind("0,0,0.5,2.7781512503836434,600,2,", 0), 0u) << rows[1];
+  EXPECT_EQ(rows[6].rfind("2,1,1,2.7781512503836434,600,10,", 0), 0u) << rows[6];
+  const nlohmann::json meta = nlohmann::json::parse(slurp(dir_ / "s.csv.meta.json"));
+  EXPECT_EQ(meta["slice"], "mean_run_duration=2:10:3,theta=0.5:1:2");
+  EXPECT_EQ(meta["fixed"], nlohmann::json({{"rho", 600.0}}));
+  const Result again = run(args);
+  ASSERT_EQ(again.status, 0) << again.output;
+  EXPECT_THAT(again.output, HasSubstr("0 of 6 points to evaluate"));
+
+  const Result bad = run("landscape " + p + " --slice theta=0:1:2,ir_threshold=1:2:2 --out '" + dir("b.csv") + "'");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_THAT(bad.output, HasSubstr("--slice ir_threshold=1:2:2: 'ir_threshold' is not a parameter of the space "
+                                    "(theta, rho, mean_run_duration)"));
+  const Result outside = run("landscape " + p + " --slice theta=0:1:2,mean_run_duration=0:30:2 --out '" +
+                             dir("b.csv") + "'");
+  EXPECT_EQ(outside.status, 2);
+  EXPECT_THAT(outside.output, HasSubstr("must lie in mean_run_duration's gene range [1, 20]"));
 }
 
 TEST_F(SpaceCli, IraceSetupDeclaresTheExtraParameterAndTheRunnerAppliesIt) {
