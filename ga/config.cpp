@@ -176,9 +176,9 @@ void reject_unknown(const toml::table& table, std::string_view prefix,
                                    std::string_view allowed) {
   std::ostringstream shown;
   if (value.is_table()) shown << "(a table)";
-  else if (value.is_array()) shown << "(an array)";
+  else if (const toml::array* array = value.as_array()) shown << *array;   // [1.0, 2.0, 3.0]
   else value.visit([&shown](const auto& v) { shown << v; });
-  throw std::invalid_argument(fmt::format("{}: {} = {}: {}", source, field, shown.str(), allowed));
+  throw std::invalid_argument(fmt::format("{}: {} = {}: {}", source, field, sim::one_line(shown.str()), allowed));
 }
 
 std::optional<double> as_number(const toml::node& node) {
@@ -188,7 +188,9 @@ std::optional<double> as_number(const toml::node& node) {
 }
 
 // One [[parameters]] entry: θ and ρ re-declare the paper's genes in `c`, any other name adds one.
-void read_parameter(const toml::node& node, std::size_t index, GaConfig& c, const std::string& source) {
+// `seen`: the names of the entries before this one (θ and ρ included), so none comes twice.
+void read_parameter(const toml::node& node, std::size_t index, GaConfig& c, std::set<std::string>& seen,
+                    const std::string& source) {
   const std::string at = fmt::format("parameters[{}]", index);
   const toml::table* t = node.as_table();
   if (!t) reject_parameter(source, at, node, "must be a table ([[parameters]] with name, type, range, scale, default, sigma)");
@@ -208,9 +210,8 @@ void read_parameter(const toml::node& node, std::size_t index, GaConfig& c, cons
     for (std::string_view key : sim::setting_keys()) allowed += (allowed.empty() ? "" : ", ") + std::string(key);
     reject_parameter(source, at + ".name", *name_node, fmt::format("not a scenario setting (allowed: {})", allowed));
   }
-  if (p.name != "theta" && p.name != "rho")
-    for (const Parameter& q : c.extra_parameters)
-      if (q.name == p.name) reject_parameter(source, at + ".name", *name_node, "declared twice; names must be unique");
+  if (!seen.insert(p.name).second)
+    reject_parameter(source, at + ".name", *name_node, "declared twice; names must be unique");
   if (const toml::node* n = t->get("type")) {
     const auto* text = n->as_string();
     if (!text || (text->get() != "real" && text->get() != "integer"))
@@ -253,12 +254,15 @@ void read_parameter(const toml::node& node, std::size_t index, GaConfig& c, cons
       reject_parameter(source, field + ".type", *t->get("type"), fmt::format("{} is real", p.name));
     if (p.name == "theta") {
       if (p.scale != Scale::linear) reject_parameter(source, field + ".scale", *t->get("scale"), "theta's scale is linear");
-      if (p.lo < 0.0 || p.hi > 1.0) reject_parameter(source, field + ".range", *range, "theta's range must lie in [0, 1]");
+      if (p.lo < 0.0 || p.hi > 1.0)
+        throw std::invalid_argument(fmt::format("{}: {}.range = [{}, {}]: theta's range must lie in [0, 1]", source,
+                                                field, p.lo, p.hi));
       c.bounds.theta_min = p.lo;
       c.bounds.theta_max = p.hi;
       c.sigma_theta = t->get("sigma") ? p.sigma : c.sigma_theta;
     } else {
-      if (p.lo < 0.0) reject_parameter(source, field + ".range", *range, "rho must be >= 0");
+      if (p.lo < 0.0)
+        throw std::invalid_argument(fmt::format("{}: {}.range = [{}, {}]: rho must be >= 0", source, field, p.lo, p.hi));
       c.rho_encoding = p.scale == Scale::log10 ? RhoEncoding::log10 : RhoEncoding::linear;
       c.bounds.rho_gene_min = p.gene_lo();
       c.bounds.rho_gene_max = p.gene_hi();
@@ -338,7 +342,8 @@ GaConfig parse_ga_config(std::string_view toml_text, const std::string& source) 
     if (!list)
       reject_parameter(source, "parameters", *params,
                        "must be an array of tables: one [[parameters]] entry per parameter");
-    for (std::size_t i = 0; i < list->size(); ++i) read_parameter(*list->get(i), i, c, source);
+    std::set<std::string> seen;
+    for (std::size_t i = 0; i < list->size(); ++i) read_parameter(*list->get(i), i, c, seen, source);
   }
   validate(c);   // its messages name the [ga] field (the parameters were checked above, naming `source`)
   return c;

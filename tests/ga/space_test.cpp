@@ -172,7 +172,11 @@ TEST(ParameterSpace, BadTablesGiveOneErrorNamingTheFileTheFieldTheValueAndWhatIs
       {"bad scale", head + "range = [1.0, 2.0]\ndefault = 1.5\nscale = \"cubic\"\n",
        {"space.toml", ".scale = 'cubic'", "\"linear\" or \"log\""}},
       {"theta outside [0, 1]", "[[parameters]]\nname = \"theta\"\nrange = [0.0, 2.0]\n",
-       {"space.toml", "parameters[0] (theta).range", "[0, 1]"}},
+       {"space.toml", "parameters[0] (theta).range = [0, 2]", "must lie in [0, 1]"}},
+      {"theta twice", "[[parameters]]\nname = \"theta\"\nrange = [0.0, 1.0]\n[[parameters]]\nname = \"theta\"\nrange = [0.0, 0.5]\n",
+       {"space.toml", "parameters[1].name = 'theta'", "declared twice"}},
+      {"range of three", head + "range = [1.0, 2.0, 3.0]\ndefault = 1.5\n",
+       {"space.toml", ".range = [ 1.0, 2.0, 3.0 ]", "must be [lo, hi], two numbers"}},
       {"not an array", "[parameters]\nname = \"theta\"\n", {"space.toml", "parameters = (a table)", "[[parameters]]"}},
   };
   for (const BadTable& c : cases) {
