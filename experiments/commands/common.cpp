@@ -104,6 +104,9 @@ fitness::Protocol resolve_protocol(const ProtocolFlags& flags) {
                                    : fitness::load_protocol(flags.protocol_path);
   if (flags.trials) fitness::override_trials(protocol, *flags.trials);
   fitness::validate(protocol);
+  // A [[parameters]] table is checked by every command that takes the file, also those that do
+  // not search it (evaluate): a bad table is never silently ignored.
+  if (!flags.protocol_path.empty()) (void)resolve_space(flags);
   return protocol;
 }
 

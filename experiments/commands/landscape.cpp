@@ -164,6 +164,12 @@ void run_landscape(const LandscapeOptions& o, bool axis_flags_given) {
     if (slice->y == 1) return log_rho.value(j);
     return params[1].gene(params[1].default_value);
   };
+  check_int_flag("--batch", o.batch, 1, 1'000'000, "grid points per batch");
+
+  if (static_cast<long>(theta.points) * log_rho.points > ga::kMaxGridPoints)
+    throw std::invalid_argument(fmt::format("{}: a {} × {} grid has {} points: at most {}",
+                                            slice ? "--slice" : "--theta, --log-rho", theta.points, log_rho.points,
+                                            static_cast<long>(theta.points) * log_rho.points, ga::kMaxGridPoints));
 
   // The run's identity; a resumed file must have been made by the same one.
   nlohmann::json meta = {{"protocol", fitness::protocol_to_toml(protocol)},

@@ -104,7 +104,8 @@ TEST_F(SpaceCli, BadParametersTableIsOneLineNamingTheFileAndTheField) {
                                              "default = 2.0\n");
   for (const std::string& command : {"evolve " + p + " --out '" + dir("x") + "'",
                                     "refine " + p + " --theta 1 --rho 600 --algorithm LN_SBPLX --budget 10",
-                                    "landscape " + p + " --out '" + dir("l.csv") + "'"}) {
+                                    "landscape " + p + " --out '" + dir("l.csv") + "'",
+                                    "evaluate " + p + " --theta 1 --rho 600"}) {
     const Result r = run(command);
     EXPECT_EQ(r.status, 2) << command << "\n" << r.output;
     EXPECT_EQ(lines(r.output).size(), 1u) << r.output;
@@ -173,6 +174,9 @@ TEST_F(SpaceCli, LandscapeSliceAlongTwoNamedParametersHoldsTheOthersAtTheirDefau
                              dir("b.csv") + "'");
   EXPECT_EQ(outside.status, 2);
   EXPECT_THAT(outside.output, HasSubstr("must lie in mean_run_duration's gene range [1, 20]"));
+  const Result huge = run("landscape " + p + " --slice theta=0:1:100000,rho=0:9:100000 --out '" + dir("b.csv") + "'");
+  EXPECT_EQ(huge.status, 2);
+  EXPECT_THAT(huge.output, HasSubstr("--slice: a 100000 × 100000 grid has 10000000000 points: at most 1000000"));
 }
 
 TEST_F(SpaceCli, IraceSetupDeclaresTheExtraParameterAndTheRunnerAppliesIt) {
