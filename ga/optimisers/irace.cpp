@@ -85,11 +85,13 @@ send <- function(lines) {
   writeLines(lines, to_parent)
   flush(to_parent)
 }
+genes <- readLines(file.path(dir, "genes.txt"))
 runner <- function(experiments, exec.target.runner, scenario, target.runner) {
   send(c(sprintf("E %d", length(experiments)),
          vapply(experiments, function(e)
-           sprintf("%d %s %.17g %.17g", as.integer(e$id.configuration), e$instance,
-                   e$configuration[["theta"]], e$configuration[["log10_rho"]]), "")))
+           paste(sprintf("%d %s", as.integer(e$id.configuration), e$instance),
+                 paste(sprintf("%.17g", vapply(genes, function(g) as.numeric(e$configuration[[g]]), 0)),
+                       collapse = " ")), "")))
   costs <- readLines(from_parent, n = length(experiments))
   if (length(costs) != length(experiments))
     stop("swarmtune sent ", length(costs), " costs for ", length(experiments), " experiments")
@@ -278,12 +280,23 @@ void irace_phase(const OptimiserOptions& options, Ledger& ledger, OptimiserRun& 
     throw std::invalid_argument(fmt::format(
         "irace: budget = {} simulations is above {}, the most R's integers (irace's "
         "maxExperiments) hold", request.budget, kMaxExperiments));
-  const GeneBounds& b = options.ga.bounds;
+  // Every gene of the space in gene units (θ, log10 ρ, then each declared parameter's gene:
+  // log10 of its value under a log scale), as real parameters; integers are rounded where a
+  // gene becomes a setting (ga/space.h), so irace may propose equal settings twice.
+  const GaConfig& space = options.ga;
+  const GeneBounds& b = space.bounds;
   TempDir dir;
   write_text(dir.path() / "driver.R", kDriver);
-  write_text(dir.path() / "parameters.txt",
-             fmt::format("theta     \"\" r ({}, {})\nlog10_rho \"\" r ({}, {})\n", b.theta_min,
-                         b.theta_max, b.rho_gene_min, b.rho_gene_max));
+  std::string parameters = fmt::format("theta \"\" r ({}, {})\nlog10_rho \"\" r ({}, {})\n",
+                                       b.theta_min, b.theta_max, b.rho_gene_min, b.rho_gene_max);
+  std::string gene_names = "theta\nlog10_rho\n";
+  for (const Parameter& p : space.extra_parameters) {
+    parameters += fmt::format("{} \"\" r ({}, {})\n", p.name, p.gene_lo(), p.gene_hi());
+    gene_names += p.name + "\n";
+  }
+  const std::size_t dims = 2 + space.extra_parameters.size();
+  write_text(dir.path() / "parameters.txt", parameters);
+  write_text(dir.path() / "genes.txt", gene_names);
   std::string instances;
   for (std::size_t k = 0; k < request.instances; ++k) instances += fmt::format("{}\n", k);
   write_text(dir.path() / "instances.txt", instances);
@@ -355,16 +368,18 @@ void irace_phase(const OptimiserOptions& options, Ledger& ledger, OptimiserRun& 
       for (std::size_t i = 0; i < count; ++i) {
         if (!reader.next(line)) break;
         const std::vector<std::string_view> x = words(line);
-        if (x.size() != 4)
+        if (x.size() != 2 + dims)
           throw std::runtime_error(fmt::format("irace: driver.R sent an unreadable line '{}'", line));
         const auto id = number<long>(x[0], line);
         const auto instance = number<std::size_t>(x[1], line);
         if (instance >= request.instances)
           throw std::runtime_error(fmt::format("irace: driver.R asked for instance {} of {}",
                                                instance, request.instances));
-        const Genotype g = clip({number<double>(x[2], line), number<double>(x[3], line)}, b);
+        std::vector<double> point;
+        for (std::size_t d = 0; d < dims; ++d) point.push_back(number<double>(x[2 + d], line));
+        const Genotype g = clip(from_genes(point), space);
         configurations[id].genotype = g;
-        batch.push_back(decode(g, RhoEncoding::log10));
+        batch.push_back(decode(g, space));
         batch_instance.push_back(instance);
         batch_configuration.push_back(id);
       }
@@ -448,7 +463,9 @@ void irace_phase(const OptimiserOptions& options, Ledger& ledger, OptimiserRun& 
     answer.round = i + 1;   // the iteration
     answer.theta = c->second.genotype.theta;
     answer.log10_rho = c->second.genotype.rho_gene;
-    answer.rho = decode(c->second.genotype, RhoEncoding::log10).rho;
+    const fitness::Candidate point = decode(c->second.genotype, space);
+    answer.rho = point.rho;
+    for (const fitness::Setting& setting : point.extra) answer.extra.push_back(setting.value);
     answer.fitness = count > 0 ? sum / static_cast<double>(count) : 0.0;
     answer.valid = count > 0;
     answer.simulations = count;

@@ -6,6 +6,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdlib>
@@ -21,6 +22,7 @@
 #include "fitness/protocol.h"
 #include "ga/irace.h"
 #include "ga/optimiser.h"
+#include "ga/space.h"
 #include "sim/engine.h"
 
 namespace swarmtune::ga {
@@ -164,6 +166,51 @@ TEST(IraceOptimiser, SameSeedGivesTheSameAnswerBytesAndAnotherSeedAnotherSearch)
   EXPECT_EQ(std::bit_cast<std::uint64_t>(a.answers.back().rho), std::bit_cast<std::uint64_t>(b.answers.back().rho));
   const OptimiserRun c = irace.run(kUnused, request(120, 10));
   EXPECT_NE(a.log.front().theta, c.log.front().theta) << "irace's seed does not follow the request's";
+}
+
+TEST(IraceOptimiser, SearchesEveryGeneOfADeclaredSpace) {
+  SKIP_WITHOUT_IRACE();
+  // A third gene, decision_period on a log scale over [10, 100] s; the objective rewards
+  // periods near 30 s, so irace has a reason to move it.
+  OptimiserOptions o;
+  Parameter period;
+  period.name = "decision_period";
+  period.lo = 10.0;
+  period.hi = 100.0;
+  period.scale = Scale::log10;
+  period.default_value = 30.0;
+  o.ga.extra_parameters = {period};
+  OptimiseRequest r = request(300, 5);
+  std::vector<double> seen;
+  r.per_instance = [inner = quadratic_by_instance(), &seen](std::span<const fitness::Candidate> candidates,
+                                                            std::size_t instance) {
+    std::vector<fitness::Evaluation> out = inner(candidates, instance);
+    for (fitness::Evaluation& e : out) {
+      if (e.candidate.extra.size() != 1 || e.candidate.extra[0].key != "decision_period") {
+        ADD_FAILURE() << "a candidate without its decision_period setting";
+        continue;
+      }
+      const double v = e.candidate.extra[0].value;
+      seen.push_back(v);
+      e.overall.fitness -= std::pow(std::log10(v / 30.0), 2.0);
+    }
+    return out;
+  };
+  const OptimiserRun run = make_optimiser("irace", o).run(kUnused, r);
+  ASSERT_FALSE(seen.empty());
+  EXPECT_EQ(static_cast<long>(seen.size()), run.simulations);
+  const auto [lo, hi] = std::minmax_element(seen.begin(), seen.end());
+  EXPECT_GE(*lo, 10.0);
+  EXPECT_LE(*hi, 100.0);
+  EXPECT_GT(*hi / *lo, 2.0) << "irace did not vary the third gene";
+  for (const LogEntry& e : run.log) EXPECT_EQ(e.extra.size(), 1u);
+  ASSERT_FALSE(run.answers.empty());
+  ASSERT_EQ(run.answers.back().extra.size(), 1u);
+  const double answer = run.answers.back().extra[0];
+  EXPECT_GE(answer, 10.0);
+  EXPECT_LE(answer, 100.0);
+  // Its candidate is the one the elite was evaluated as.
+  EXPECT_EQ(candidate_of(run.answers.back(), o.ga).extra.at(0).value, answer);
 }
 
 TEST(IraceOptimiser, BudgetBelowIracesMinimumIsRefusedNamingBoth) {
