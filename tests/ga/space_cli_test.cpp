@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/ga/space_fixture.h"
 #include "tests/support/cli.h"
 
 namespace {
@@ -23,15 +24,7 @@ using swarmtune::test::run;
 using swarmtune::test::slurp;
 using ::testing::HasSubstr;
 
-const char* kParameters = R"(
-[[parameters]]
-name = "mean_run_duration"
-type = "real"
-range = [1.0, 20.0]
-scale = "linear"
-default = 5.0
-sigma = 1.9
-)";
+const char* const kParameters = swarmtune::test::kMeanRunDurationParameter;
 
 std::string without_wall(const std::string& csv) {
   std::string out;

@@ -23,6 +23,7 @@
 #include "sim/io.h"
 #include "sim/rng.h"
 #include "tests/ga/fake_objective.h"
+#include "tests/ga/space_fixture.h"
 #include "tests/support/cli.h"
 
 namespace swarmtune::ga {
@@ -30,15 +31,7 @@ namespace {
 
 using ::testing::HasSubstr;
 
-const char* kThreeParameters = R"(
-[[parameters]]
-name = "mean_run_duration"
-type = "real"
-range = [1.0, 20.0]
-scale = "linear"
-default = 5.0
-sigma = 1.9
-)";
+const char* const kThreeParameters = swarmtune::test::kMeanRunDurationParameter;
 
 std::string error_of(const std::string& toml) {
   try {
