@@ -43,6 +43,13 @@ void validate(const Parameter& p, const std::string& field) {
     fail("name", fmt::format("\"{}\"", p.name),
          fmt::format("not a scenario setting the space can search (allowed: theta, rho, {})", allowed));
   }
+  // A real range of a time the controller counts in control steps would make almost every
+  // value an invalid scenario (every evaluation invalid, the search blind); whole seconds are
+  // whole numbers of steps at the default 0.1 s step.
+  if (sim::is_step_time_key(p.name) && p.type == ParameterType::real)
+    fail("type", "\"real\"",
+         fmt::format("{} must be a whole number of control steps (0.1 s by default), which almost no "
+                     "value of a real range is; declare type = \"integer\" (whole seconds)", p.name));
   const std::string range = fmt::format("[{}, {}]", p.lo, p.hi);
   if (!std::isfinite(p.lo) || !std::isfinite(p.hi)) fail("range", range, "must be two finite numbers");
   if (!(p.lo < p.hi)) fail("range", range, "must have lo < hi");

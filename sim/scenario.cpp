@@ -566,6 +566,10 @@ const std::vector<std::string_view>& setting_keys() {
 
 bool is_setting_key(std::string_view key) { return find_slot(key) != nullptr; }
 
+bool is_step_time_key(std::string_view key) {
+  return key == "decision_period" || key == "avoid_duration" || key == "back_timeout";
+}
+
 void apply_setting(Scenario& scenario, std::string_view key, double value) {
   const SettingSlot* slot = find_slot(key);
   if (!slot) throw std::invalid_argument(fmt::format("'{}' is not a scenario setting", key));

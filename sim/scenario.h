@@ -104,6 +104,9 @@ std::string scenario_to_toml(const Scenario& scenario);
 // cruise_speed (the [robot] table). In this order.
 const std::vector<std::string_view>& setting_keys();
 bool is_setting_key(std::string_view key);
+// Whether a setting is a time the scenario counts in whole control steps (decision_period,
+// avoid_duration, back_timeout): validate() refuses any other value of it.
+bool is_step_time_key(std::string_view key);
 // Sets one of setting_keys() to `value` (no check: validate() the scenario after every change);
 // throws std::invalid_argument for an unknown key.
 void apply_setting(Scenario& scenario, std::string_view key, double value);

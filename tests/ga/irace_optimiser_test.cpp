@@ -170,15 +170,15 @@ TEST(IraceOptimiser, SameSeedGivesTheSameAnswerBytesAndAnotherSeedAnotherSearch)
 
 TEST(IraceOptimiser, SearchesEveryGeneOfADeclaredSpace) {
   SKIP_WITHOUT_IRACE();
-  // A third gene, decision_period on a log scale over [10, 100] s; the objective rewards
-  // periods near 30 s, so irace has a reason to move it.
+  // A third gene, mean_run_duration on a log scale over [1, 100] s; the objective rewards
+  // values near 10 s, so irace has a reason to move it.
   OptimiserOptions o;
   Parameter period;
-  period.name = "decision_period";
-  period.lo = 10.0;
+  period.name = "mean_run_duration";
+  period.lo = 1.0;
   period.hi = 100.0;
   period.scale = Scale::log10;
-  period.default_value = 30.0;
+  period.default_value = 10.0;
   o.ga.extra_parameters = {period};
   OptimiseRequest r = request(300, 5);
   std::vector<double> seen;
@@ -186,13 +186,13 @@ TEST(IraceOptimiser, SearchesEveryGeneOfADeclaredSpace) {
                                                             std::size_t instance) {
     std::vector<fitness::Evaluation> out = inner(candidates, instance);
     for (fitness::Evaluation& e : out) {
-      if (e.candidate.extra.size() != 1 || e.candidate.extra[0].key != "decision_period") {
-        ADD_FAILURE() << "a candidate without its decision_period setting";
+      if (e.candidate.extra.size() != 1 || e.candidate.extra[0].key != "mean_run_duration") {
+        ADD_FAILURE() << "a candidate without its mean_run_duration setting";
         continue;
       }
       const double v = e.candidate.extra[0].value;
       seen.push_back(v);
-      e.overall.fitness -= std::pow(std::log10(v / 30.0), 2.0);
+      e.overall.fitness -= std::pow(std::log10(v / 10.0), 2.0);
     }
     return out;
   };
@@ -200,14 +200,14 @@ TEST(IraceOptimiser, SearchesEveryGeneOfADeclaredSpace) {
   ASSERT_FALSE(seen.empty());
   EXPECT_EQ(static_cast<long>(seen.size()), run.simulations);
   const auto [lo, hi] = std::minmax_element(seen.begin(), seen.end());
-  EXPECT_GE(*lo, 10.0);
+  EXPECT_GE(*lo, 1.0);
   EXPECT_LE(*hi, 100.0);
   EXPECT_GT(*hi / *lo, 2.0) << "irace did not vary the third gene";
   for (const LogEntry& e : run.log) EXPECT_EQ(e.extra.size(), 1u);
   ASSERT_FALSE(run.answers.empty());
   ASSERT_EQ(run.answers.back().extra.size(), 1u);
   const double answer = run.answers.back().extra[0];
-  EXPECT_GE(answer, 10.0);
+  EXPECT_GE(answer, 1.0);
   EXPECT_LE(answer, 100.0);
   // Its candidate is the one the elite was evaluated as.
   EXPECT_EQ(candidate_of(run.answers.back(), o.ga).extra.at(0).value, answer);
