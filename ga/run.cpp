@@ -624,6 +624,11 @@ RunOutcome run_evolution(const RunSpec& spec, const Objective& training, const O
       report.session_seconds = session_seconds();
       report.session_simulations = c.simulations - simulations_before;
       report.session_generations = c.state.generation - generation_before;
+      for (const fitness::Evaluation& e : evaluations)
+        if (!e.valid) {
+          report.first_invalid = e.error.empty() ? "no reason given" : e.error;
+          break;
+        }
       hooks.on_generation(report);
     }
     if (c.state.generation < total && hooks.stop_requested && hooks.stop_requested()) {

@@ -51,6 +51,8 @@ struct GenerationReport {
   double session_seconds = 0.0;            // since this process started the run
   long session_simulations = 0;
   std::uint64_t session_generations = 0;
+  // Why this generation's first invalid evaluation is invalid ("" when every one is valid).
+  std::string first_invalid;
 };
 
 struct RunHooks {

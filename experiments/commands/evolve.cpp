@@ -253,6 +253,12 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
       static_cast<long>(spec.ga.reevaluate_top) * fitness::total_trials(held_protocol);
   double simulations_per_second = 0.0;
   hooks.on_generation = [&](const ga::GenerationReport& report) {
+    // Invalid evaluations score nothing; say why, or a search that sees only NaN looks fine.
+    if (report.stats && report.stats->invalid > 0)
+      std::cerr << fmt::format("evolve: warning: generation {}: {} of {} evaluations invalid ({})\n",
+                               report.generations_done - 1, report.stats->invalid,
+                               report.stats->ranked.size(), sim::one_line(report.first_invalid))
+                << std::flush;
     if (o.quiet) return;
     ga::ProgressView view = ga::progress_view(report, best_so_far);
     simulations_per_second = view.simulations_per_second;

@@ -79,6 +79,31 @@ TEST_F(SpaceCli, EvolveOnAThreeParameterSpaceWritesTheExtraColumnAndItsConfigRep
   EXPECT_EQ(slurp(dir_ / "b" / "evaluations.jsonl"), slurp(dir_ / "a" / "evaluations.jsonl"));
 }
 
+TEST_F(SpaceCli, EvolveSaysWhyAGenerationsEvaluationsAreInvalid) {
+  // An avoidance longer than the 30 s decision window is an invalid scenario: every genotype
+  // scores nothing, and evolve must say so and why (quiet or not), not only print NaN.
+  const std::string p = protocol("long_avoid.toml", R"(
+[[parameters]]
+name = "avoid_duration"
+type = "integer"
+range = [31, 40]
+default = 35
+)");
+  const Result r = run("evolve " + p + " --population 3 --generations 1 --trials 1 --held-out-trials 1 "
+                       "--threads 1 --quiet --out '" + dir("w") + "'");
+  EXPECT_THAT(r.output, HasSubstr("evolve: warning: generation 0: 3 of 3 evaluations invalid ("));
+  EXPECT_THAT(r.output, HasSubstr("avoid_duration"));
+  const std::vector<std::string> rows = lines(slurp(dir_ / "w" / "generations.csv"));
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_THAT(rows[1], HasSubstr(",3,3,"));   // distinct, invalid
+
+  // A valid space warns of nothing.
+  const Result fine = run("evolve " + protocol("three.toml", kParameters) + " --population 3 --generations 1 "
+                          "--trials 1 --held-out-trials 1 --threads 1 --quiet --out '" + dir("v") + "'");
+  ASSERT_EQ(fine.status, 0) << fine.output;
+  EXPECT_THAT(fine.output, ::testing::Not(HasSubstr("warning")));
+}
+
 TEST_F(SpaceCli, SigmaFlagSetsOneGenesSigmaAndAnUnknownNameIsRefused) {
   const std::string p = protocol("three.toml", kParameters);
   const Result r = run("evolve " + p + " --population 2 --generations 1 --trials 1 --held-out-trials 1 "
