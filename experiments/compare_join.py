@@ -14,6 +14,8 @@ point), budget, repeats, cost of one evaluation, held-out trials, checkpoints, e
 policy, region and delta, and the same landscape best. A field that differs is an error naming
 both files, the field and the two values. An optimiser may appear in one directory only.
 
+A directory's table may be committed compressed (evaluations.csv.gz); it is read as the CSV.
+
 Writes (atomically) runs.csv, evaluations.csv, curve.csv, table.csv (each directory's rows, in
 the order of the directories), tests.csv and table.txt (every pair, exact Wilcoxon signed-rank
 tests on the paired final held-out values, Holm over all pairs -- the same statistics as
@@ -22,6 +24,7 @@ the sources, and the summed simulations and wall time).
 """
 import argparse
 import csv
+import gzip
 import json
 import math
 import os
@@ -53,8 +56,12 @@ class JoinError(Exception):
 
 
 def read_text(folder, name):
+    """NAME, or NAME.gz where a large table was committed compressed."""
     path = os.path.join(folder, name)
     try:
+        if not os.path.exists(path) and os.path.exists(path + ".gz"):
+            with gzip.open(path + ".gz", "rt") as f:
+                return f.read()
         with open(path) as f:
             return f.read()
     except OSError as e:
