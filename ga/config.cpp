@@ -225,10 +225,8 @@ void read_parameter(const toml::node& node, std::size_t index, GaConfig& c, std:
     p.scale = text->get() == "linear" ? Scale::linear : Scale::log10;
   }
   if (sim::is_step_time_key(p.name) && p.type == ParameterType::real)
-    throw std::invalid_argument(fmt::format(
-        "{}: {}.type = \"real\"{}: {} must be a whole number of control steps (0.1 s by default), which "
-        "almost no value of a real range is; declare type = \"integer\" (whole seconds)",
-        source, field, t->get("type") ? "" : " (the default)", p.name));
+    throw std::invalid_argument(fmt::format("{}: {}.type = \"real\"{}: {}", source, field,
+                                            t->get("type") ? "" : " (the default)", real_step_time_refusal(p.name)));
   const toml::node* range = t->get("range");
   if (!range) throw std::invalid_argument(fmt::format("{}: {}.range is missing: give [lo, hi]", source, field));
   const toml::array* r = range->as_array();

@@ -32,6 +32,11 @@ double Parameter::value(double g) const {
 
 double Parameter::gene(double v) const { return scale == Scale::log10 ? std::log10(v) : v; }
 
+std::string real_step_time_refusal(const std::string& name) {
+  return fmt::format("{} must be a whole number of control steps (0.1 s by default), which almost no value "
+                     "of a real range is; declare type = \"integer\" (whole seconds)", name);
+}
+
 void validate(const Parameter& p, const std::string& field) {
   const auto fail = [&](std::string_view key, const std::string& value, const std::string& allowed) {
     throw std::invalid_argument(fmt::format("{}.{} = {}: {}", field, key, value, allowed));
@@ -47,9 +52,7 @@ void validate(const Parameter& p, const std::string& field) {
   // value an invalid scenario (every evaluation invalid, the search blind); whole seconds are
   // whole numbers of steps at the default 0.1 s step.
   if (sim::is_step_time_key(p.name) && p.type == ParameterType::real)
-    fail("type", "\"real\"",
-         fmt::format("{} must be a whole number of control steps (0.1 s by default), which almost no "
-                     "value of a real range is; declare type = \"integer\" (whole seconds)", p.name));
+    fail("type", "\"real\"", real_step_time_refusal(p.name));
   const std::string range = fmt::format("[{}, {}]", p.lo, p.hi);
   if (!std::isfinite(p.lo) || !std::isfinite(p.hi)) fail("range", range, "must be two finite numbers");
   if (!(p.lo < p.hi)) fail("range", range, "must have lo < hi");

@@ -60,6 +60,11 @@ struct Parameter {
 // θ and ρ included; the cap keeps files and NLopt's dimension sane.
 inline constexpr std::size_t kMaxParameters = 64;
 
+// Why a real range is refused for a time the scenario counts in whole control steps (decision_period,
+// avoid_duration, back_timeout): the "allowed" part of both refusals (the table parser's and
+// validate's).
+std::string real_step_time_refusal(const std::string& name);
+
 // Throws std::invalid_argument "<field>.<key> = <value>: <what is allowed>" for an extra
 // parameter (not theta or rho): unknown key, non-finite or empty range, log scale with lo <= 0,
 // default outside the range, negative σ.
