@@ -505,6 +505,13 @@ void step(const World& world, Swarm& w, Rng& rng) {
   std::int32_t* const quiet_left = w.quiet.data();
   std::int32_t* const ground_quiet = w.ground_quiet.data();
   std::int8_t* const ground_seen = w.ground.data();
+  std::int8_t* const home = w.home.data();
+  std::int8_t* const leaving = w.leaving.data();
+  std::int32_t* const decision_left = w.decision_left.data();
+  std::int32_t* const back_left = w.back_left.data();
+  std::int32_t* const events = w.events.data();
+  const double* const rot_c = w.rc.data();
+  const double* const rot_s = w.rs.data();
   const double* const nx = w.nx.data();
   const double* const ny = w.ny.data();
   const double* const nd2 = w.nd2.data();
@@ -525,33 +532,33 @@ void step(const World& world, Swarm& w, Rng& rng) {
     }
     switch (state[i]) {
       case State::explore:
-        if (w.leaving[i] >= 0 && g != w.leaving[i]) w.leaving[i] = -1;  // off the resource it left
-        if (w.leaving[i] < 0 && g >= 0) enter_stay(world, w, i, g);
+        if (leaving[i] >= 0 && g != leaving[i]) leaving[i] = -1;  // off the resource it left
+        if (leaving[i] < 0 && g >= 0) enter_stay(world, w, i, g);
         break;
       case State::stay:
         // The 30 s window runs on the clock while the robot is at its resource, Stay and
         // BackToResource alike; a decision that falls due during BackToResource is taken on
         // the first step back in Stay.
-        --w.decision_left[i];
-        if (g != w.home[i]) {
+        --decision_left[i];
+        if (g != home[i]) {
           state[i] = State::back_to_resource;
-          w.back_left[i] = world.back_steps;
+          back_left[i] = world.back_steps;
           start_u_turn(world, w, i, rng);
-        } else if (w.decision_left[i] <= 0) {
-          const double density = density_estimate(ctl, world.e_max, w.events[i]);
+        } else if (decision_left[i] <= 0) {
+          const double density = density_estimate(ctl, world.e_max, events[i]);
           const double q = leave_probability(ctl.theta, ctl.rho, density);
           ++w.decisions;
-          w.sum_events += w.events[i];
-          w.sum_events2 += static_cast<double>(w.events[i]) * w.events[i];
+          w.sum_events += events[i];
+          w.sum_events2 += static_cast<double>(events[i]) * events[i];
           w.sum_density += density;
           if (rng.uniform() < q) {
             ++w.leaves;
             state[i] = State::explore;
-            w.leaving[i] = w.home[i];
-            w.home[i] = -1;
+            leaving[i] = home[i];
+            home[i] = -1;
           } else {
-            w.decision_left[i] = world.decision_steps;
-            w.events[i] = 0;
+            decision_left[i] = world.decision_steps;
+            events[i] = 0;
           }
         }
         break;
@@ -560,13 +567,13 @@ void step(const World& world, Swarm& w, Rng& rng) {
         // resource again" (Materials and Methods): the ground sensor is read only once the
         // U-turn is complete, so a robot that stepped off the rim always ends up facing back
         // into the resource instead of driving off along the rim.
-        --w.decision_left[i];
-        if (g == w.home[i] && motion[i] != Motion::u_turn) {
+        --decision_left[i];
+        if (g == home[i] && motion[i] != Motion::u_turn) {
           state[i] = State::stay;
           start_run(world, w, i, rng);
-        } else if (--w.back_left[i] <= 0) {
+        } else if (--back_left[i] <= 0) {
           state[i] = State::explore;
-          w.home[i] = -1;
+          home[i] = -1;
           start_run(world, w, i, rng);
         }
         break;
@@ -605,7 +612,7 @@ void step(const World& world, Swarm& w, Rng& rng) {
           avoid = true;
           const auto b = static_cast<std::size_t>(best);
           if (prox.robots[b] >= prox.wall[b]) {
-            ++w.events[i];
+            ++events[i];
             ++w.robot_events;
           } else {
             ++w.wall_events;
@@ -628,8 +635,8 @@ void step(const World& world, Swarm& w, Rng& rng) {
       y[i] += t * ddy;
     } else {
       const double c0 = hc[i];
-      hc[i] = c0 * w.rc[i] - hs[i] * w.rs[i];
-      hs[i] = hs[i] * w.rc[i] + c0 * w.rs[i];
+      hc[i] = c0 * rot_c[i] - hs[i] * rot_s[i];
+      hs[i] = hs[i] * rot_c[i] + c0 * rot_s[i];
       if (motion[i] != Motion::spin && --motion_left[i] <= 0) {
         if (motion[i] == Motion::u_turn) {
           motion[i] = Motion::spin;  // keep turning the same way until the resource shows
