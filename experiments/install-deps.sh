@@ -8,7 +8,7 @@ set -euo pipefail
 packages=(
   g++ cmake ninja-build
   libeigen3-dev libtbb-dev libnlopt-cxx-dev libpagmo-dev libgtest-dev libgmock-dev libbenchmark-dev
-  libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev
+  libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev zlib1g-dev
   libopenmpi-dev openmpi-bin
   python3 python3-matplotlib python3-numpy
   python3-dev pybind11-dev python3-pybind11   # the Python module (experiments/python/)

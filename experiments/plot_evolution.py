@@ -7,10 +7,11 @@ writes DIR/fitness.png (best, best-so-far and mean training fitness per generati
 held-out re-evaluation of the answer with its 95% CI when best.json exists) and
 DIR/population.png (every genotype evaluated, in the (theta, log10 rho) plane coloured by
 generation, and each gene over the generations; the paper's theta = 1, rho = 600 marked).
-Reads generations.csv, evaluations.jsonl and best.json; needs matplotlib (python3-matplotlib).
+Reads generations.csv, evaluations.jsonl (or its .gz) and best.json; needs matplotlib (python3-matplotlib).
 """
 
 import csv
+import gzip
 import json
 import math
 import os
@@ -31,8 +32,12 @@ def read_generations(path):
 
 
 def read_evaluations(path):
+    """The run's evaluations; a run committed with `evolve --gzip-evaluations` may hold only
+    evaluations.jsonl.gz."""
     train, held = [], []
-    with open(path) as f:
+    if not os.path.exists(path) and os.path.exists(path + ".gz"):
+        path += ".gz"
+    with (gzip.open(path, "rt") if path.endswith(".gz") else open(path)) as f:
         for line in f:
             line = line.strip()
             if not line:

@@ -528,6 +528,14 @@ RunOutcome run_evolution(const RunSpec& spec, const Objective& training, const O
   const std::string& dir = spec.out_dir;
   const std::string csv_path = path_in(dir, "generations.csv");
   const std::string jsonl_path = path_in(dir, "evaluations.jsonl");
+  const std::string gz_path = jsonl_path + ".gz";
+  const bool keep_gz = spec.gzip_evaluations || fs::exists(gz_path);
+  // The copy is written before the checkpoint that counts what it holds, so it is never behind a
+  // checkpoint; a kill between the two leaves it one interrupted generation ahead, which a resume
+  // drops like any torn generation.
+  const auto refresh_gz = [&] {
+    if (keep_gz) sim::write_file_atomic(gz_path, sim::gzip(sim::read_file(jsonl_path)));
+  };
 
   Checkpoint c;
   if (spec.resume && !has_checkpoint(dir))
@@ -543,6 +551,21 @@ RunOutcome run_evolution(const RunSpec& spec, const Objective& training, const O
       throw std::runtime_error(fmt::format("{}: does not start with the generations header; cannot resume", csv_path));
     verify_cut(csv_path, csv, c.csv_bytes, done + 1, "a header and one row per generation",
                [done](std::string_view line) { return line.starts_with(fmt::format("{},", done)); });
+    // A committed run keeps only the gzip copy (the plain file is ignored by git): restore the
+    // plain file from it when it is missing or shorter than the checkpoint says (a clone, or an
+    // old untracked copy left behind by a checkout). The copy holds at most one interrupted
+    // generation beyond the checkpoint; anything 64 MiB larger is not this run's file.
+    const bool plain_short = !fs::exists(jsonl_path) || fs::file_size(jsonl_path) < c.jsonl_bytes;
+    if (plain_short && fs::exists(gz_path)) {
+      const std::size_t most = static_cast<std::size_t>(c.jsonl_bytes) + (std::size_t{1} << 26);
+      std::string restored = sim::gunzip(sim::read_file(gz_path), gz_path, most);
+      if (restored.size() < c.jsonl_bytes)
+        throw std::runtime_error(fmt::format(
+            "{}: holds {} bytes of evaluations but the checkpoint recorded {}: the copy is older than the "
+            "checkpoint (from another commit of the run?); refusing to resume from it", gz_path,
+            restored.size(), c.jsonl_bytes));
+      sim::write_file_atomic(jsonl_path, restored);
+    }
     const std::string jsonl = fs::exists(jsonl_path) ? sim::read_file(jsonl_path) : std::string();
     verify_cut(jsonl_path, jsonl, c.jsonl_bytes, done * static_cast<std::size_t>(config.population),
                "population lines per generation", [done](std::string_view line) {
@@ -562,6 +585,7 @@ RunOutcome run_evolution(const RunSpec& spec, const Objective& training, const O
     }
     truncate_to(csv_path, c.csv_bytes);
     truncate_to(jsonl_path, c.jsonl_bytes);
+    refresh_gz();
     // best.json stays until the new answer replaces it (atomically): an interrupted extension
     // leaves the run with its previous answer, which says how many generations it covers.
     c.ga_toml = to_toml(config);              // an extension is recorded from now on
@@ -578,6 +602,7 @@ RunOutcome run_evolution(const RunSpec& spec, const Objective& training, const O
     sim::write_file_atomic(jsonl_path, "");
     c.csv_bytes = fs::file_size(csv_path);
     c.jsonl_bytes = 0;
+    refresh_gz();
     fs::remove(path_in(dir, "best.json"));
     write_checkpoint(dir, c);
   }
@@ -611,6 +636,7 @@ RunOutcome run_evolution(const RunSpec& spec, const Objective& training, const O
     c.last_top = top_distinct(c.state, stats, evaluations, config.reevaluate_top);
     const fitness::Candidate best = evaluations[stats.best].candidate;
     tell(config, spec.seed, c.state, stats);
+    refresh_gz();
     write_checkpoint(dir, c);
 
     if (hooks.on_generation) {
@@ -684,6 +710,7 @@ RunOutcome run_evolution(const RunSpec& spec, const Objective& training, const O
     lines += j.dump() + "\n";
   }
   append(jsonl_path, lines);
+  refresh_gz();
 
   const std::vector<std::size_t> order = rank_by_fitness(scores);
   for (std::size_t k = 0; k < order.size() && static_cast<int>(k) < config.hall_of_fame; ++k) {

@@ -39,6 +39,10 @@ struct RunSpec {
   std::string protocol_toml;   // resolved protocol; written to config.toml, must match on resume
   bool deduplicate = true;     // evaluate equal genotypes once per generation (needs CRN)
   std::string engine = "robot";   // names what the objective simulates; must match on resume
+  // Also keep evaluations.jsonl.gz, a gzip copy of evaluations.jsonl rewritten (atomically) before
+  // every checkpoint, so that a long run can be committed compressed. Implied when the directory
+  // already holds one. A resume whose evaluations.jsonl is missing restores it from the copy.
+  bool gzip_evaluations = false;
 };
 
 struct GenerationReport {

@@ -5,12 +5,15 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
+#include <fmt/format.h>
 #include <fcntl.h>
 #include <sys/file.h>
 #include <unistd.h>
+#include <zlib.h>
 
 namespace swarmtune::sim {
 
@@ -86,6 +89,65 @@ std::string one_line(std::string_view text) {
   std::string out(text);
   for (char& ch : out)
     if (ch == '\n' || ch == '\r') ch = ' ';
+  return out;
+}
+
+std::string gzip(std::string_view data) {
+  if (data.size() > std::numeric_limits<uInt>::max()) throw std::runtime_error("gzip: input over 4 GiB");
+  z_stream z{};
+  // 15 window bits + 16: a gzip wrapper (header with mtime 0, CRC-32 and length trailer).
+  if (deflateInit2(&z, 6, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY) != Z_OK)
+    throw std::runtime_error("gzip: zlib could not start deflate");
+  std::string out(deflateBound(&z, static_cast<uLong>(data.size())), '\0');
+  z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(data.data()));
+  z.avail_in = static_cast<uInt>(data.size());
+  z.next_out = reinterpret_cast<Bytef*>(out.data());
+  z.avail_out = static_cast<uInt>(out.size());
+  const int status = deflate(&z, Z_FINISH);
+  const std::size_t written = out.size() - z.avail_out;
+  deflateEnd(&z);
+  if (status != Z_STREAM_END) throw std::runtime_error("gzip: deflate did not finish");
+  out.resize(written);
+  return out;
+}
+
+std::string gunzip(std::string_view data, const std::string& path, std::size_t max_bytes) {
+  const auto fail = [&](const std::string& why) {
+    throw std::runtime_error(fmt::format("{}: {}", path, why));
+  };
+  if (data.size() < 2 || static_cast<unsigned char>(data[0]) != 0x1f || static_cast<unsigned char>(data[1]) != 0x8b)
+    fail("not a gzip file (it does not start with the gzip magic bytes 1f 8b)");
+  if (data.size() > std::numeric_limits<uInt>::max()) fail("over 4 GiB, more than this reader takes");
+  z_stream z{};
+  if (inflateInit2(&z, 15 + 16) != Z_OK) fail("zlib could not start inflate");
+  std::string out;
+  char chunk[1 << 16];
+  z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(data.data()));
+  z.avail_in = static_cast<uInt>(data.size());
+  int status = Z_OK;
+  while (true) {
+    z.next_out = reinterpret_cast<Bytef*>(chunk);
+    z.avail_out = sizeof chunk;
+    status = inflate(&z, Z_NO_FLUSH);
+    const std::size_t got = sizeof chunk - z.avail_out;
+    if (status != Z_OK && status != Z_STREAM_END && !(status == Z_BUF_ERROR && got > 0)) break;
+    if (out.size() + got > max_bytes) {
+      inflateEnd(&z);
+      fail(fmt::format("inflates to more than {} bytes, the most this file can hold here", max_bytes));
+    }
+    out.append(chunk, got);
+    if (status == Z_STREAM_END) {
+      if (z.avail_in == 0) break;   // the last member
+      if (inflateReset(&z) != Z_OK) break;
+    } else if (z.avail_in == 0 && got == 0) {
+      status = Z_BUF_ERROR;
+      break;
+    }
+  }
+  inflateEnd(&z);
+  if (status == Z_STREAM_END) return out;
+  if (status == Z_DATA_ERROR) fail(fmt::format("damaged gzip data ({})", z.msg ? z.msg : "bad deflate stream or checksum"));
+  fail("cut short: the gzip data ends inside a member (a write that was interrupted)");
   return out;
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 // Small file helpers shared by every layer.
 
+#include <cstddef>
 #include <string>
 #include <string_view>
 
@@ -18,6 +19,15 @@ void require_writable_dir(const std::string& dir, const std::string& flag);
 // `text` with every line break replaced by a space: parser messages (toml++'s span lines) become
 // the one line the CLI prints per error.
 std::string one_line(std::string_view text);
+
+// `data` as one gzip member (zlib's deflate, level 6, no file name, mtime 0: the same input gives
+// the same bytes).
+std::string gzip(std::string_view data);
+// The concatenated contents of every gzip member in `data` (what `zcat` prints). Throws
+// std::runtime_error naming `path` if `data` is not gzip, is damaged or cut short, or would
+// inflate to more than `max_bytes` (checked as it inflates, so a hostile file allocates at most
+// that much).
+std::string gunzip(std::string_view data, const std::string& path, std::size_t max_bytes);
 
 // An exclusive advisory lock (flock) on `path`, created if missing, held for the object's
 // lifetime; the kernel drops it when the process dies, kill -9 included. Throws

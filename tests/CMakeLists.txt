@@ -18,6 +18,7 @@ swarmtune_test(sim_tests
   sim/scenario_test.cpp
   sim/capacity_test.cpp
   sim/limits_test.cpp
+  sim/io_test.cpp
   sim/golden_test.cpp
 )
 target_link_libraries(sim_tests PRIVATE GTest::gmock)  # HasSubstr on error messages

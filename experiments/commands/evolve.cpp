@@ -132,6 +132,7 @@ struct EvolveOptions {
   std::string sigmas;             // --sigma NAME=SIGMA,...: per-gene mutation σ
   bool resume = false;
   bool quiet = false;
+  bool gzip_evaluations = false;
 };
 
 // A flag that sets one [ga] field: given, it overrides the defaults, a config file's [ga] or
@@ -184,6 +185,7 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
   ga::RunSpec spec;
   spec.out_dir = o.out;
   spec.resume = o.resume;
+  spec.gzip_evaluations = o.gzip_evaluations;
   spec.seed = o.common.seed;
   spec.engine = o.common.engine;
   const bool engine_given = cmd.count("--engine") > 0;
@@ -376,6 +378,10 @@ void add_evolve(CLI::App& app) {
   for (const auto& f : kGaRealFlags) cmd->add_option(f.flag, (*options).*f.option, f.help);
   cmd->add_flag("--resume", options->resume, "continue the run in --out from its checkpoint");
   cmd->add_flag("--quiet", options->quiet, "no progress output");
+  cmd->add_flag("--gzip-evaluations", options->gzip_evaluations,
+                "also keep evaluations.jsonl.gz, rewritten before every checkpoint, to commit a long run "
+                "compressed; kept up to date whenever the run directory holds one, and a --resume restores "
+                "a missing evaluations.jsonl from it");
   cmd->callback([options, cmd] { run_evolve(*options, *cmd); });
 }
 

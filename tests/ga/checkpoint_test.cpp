@@ -235,5 +235,90 @@ TEST_F(Checkpoint, StopDuringTheHeldOutPhaseLeavesAResumableRunWithTheSameAnswer
   EXPECT_EQ(file(d, "best.json"), file(dir("straight"), "best.json"));
 }
 
+// A long run is committed with evaluations.jsonl.gz only (the plain file ignored by git): a clone
+// that resumes from it must continue the same run, byte for byte, and refuse a damaged or stale copy
+// before it writes anything.
+RunSpec gzipped(RunSpec spec) {
+  spec.gzip_evaluations = true;
+  return spec;
+}
+
+std::string inflated(const std::string& d) {
+  const std::string gz = (fs::path(d) / "evaluations.jsonl.gz").string();
+  return sim::gunzip(sim::read_file(gz), gz, std::size_t{1} << 30);
+}
+
+// Runs 6 generations stopped after 3, as Ctrl-C would, keeping the gzip copy.
+void stopped_after_three(const std::string& d) {
+  int generations = 0;
+  RunHooks hooks;
+  hooks.on_generation = [&](const GenerationReport&) { ++generations; };
+  hooks.stop_requested = [&] { return generations >= 3; };
+  ASSERT_FALSE(run(gzipped(spec_for(d)), hooks).finished);
+}
+
+TEST_F(Checkpoint, GzipCopyAloneResumesToTheUninterruptedRunsBytes) {
+  const std::string straight = dir("straight");
+  run(spec_for(straight));
+  const std::string d = dir("clone");
+  stopped_after_three(d);
+  EXPECT_EQ(inflated(d), file(d, "evaluations.jsonl"));   // the copy is current at the stop
+  fs::remove(fs::path(d) / "evaluations.jsonl");           // what a clean clone has
+  // Resumed without the flag: the copy in the directory keeps it on.
+  EXPECT_TRUE(run(resumed(spec_for(d))).finished);
+  EXPECT_EQ(file(d, "evaluations.jsonl"), file(straight, "evaluations.jsonl"));
+  EXPECT_EQ(file(d, "best.json"), file(straight, "best.json"));   // (generations.csv differs in wall_seconds)
+  EXPECT_EQ(inflated(d), file(straight, "evaluations.jsonl"));
+}
+
+TEST_F(Checkpoint, OldPlainFileBesideANewerCopyIsReplacedFromTheCopy) {
+  const std::string straight = dir("straight");
+  run(spec_for(straight));
+  const std::string d = dir("checkout");
+  stopped_after_three(d);
+  // An untracked plain file from an earlier checkout: one generation shorter than the checkpoint.
+  const std::string full = file(d, "evaluations.jsonl");
+  std::string shorter = full.substr(0, full.size() - 1);
+  shorter = shorter.substr(0, shorter.rfind('\n') + 1);
+  sim::write_file_atomic((fs::path(d) / "evaluations.jsonl").string(), shorter);
+  EXPECT_TRUE(run(resumed(spec_for(d))).finished);
+  EXPECT_EQ(file(d, "evaluations.jsonl"), file(straight, "evaluations.jsonl"));
+}
+
+TEST_F(Checkpoint, DamagedGzipCopyIsRefusedNamingItAndNothingIsWritten) {
+  const std::string d = dir("damaged");
+  stopped_after_three(d);
+  fs::remove(fs::path(d) / "evaluations.jsonl");
+  const fs::path gz = fs::path(d) / "evaluations.jsonl.gz";
+  std::string bytes = sim::read_file(gz.string());
+  const std::string checkpoint = file(d, "checkpoint.json");
+  for (std::size_t i = bytes.size() / 3; i < bytes.size() / 3 + 16; ++i) bytes[i] = static_cast<char>(bytes[i] ^ 0x5a);
+  sim::write_file_atomic(gz.string(), bytes);
+  EXPECT_THAT(refusal(resumed(spec_for(d))), AllOf(HasSubstr(gz.string()), HasSubstr("damaged")));
+  // Cut short, as an interrupted copy would be.
+  sim::write_file_atomic(gz.string(), bytes.substr(0, 20));
+  EXPECT_THAT(refusal(resumed(spec_for(d))), AllOf(HasSubstr(gz.string()), HasSubstr("cut short")));
+  sim::write_file_atomic(gz.string(), "{\"phase\": \"train\"}\n");
+  EXPECT_THAT(refusal(resumed(spec_for(d))), AllOf(HasSubstr(gz.string()), HasSubstr("not a gzip file")));
+  EXPECT_FALSE(fs::exists(fs::path(d) / "evaluations.jsonl"));
+  EXPECT_EQ(file(d, "checkpoint.json"), checkpoint);
+}
+
+TEST_F(Checkpoint, GzipCopyOlderThanTheCheckpointIsRefused) {
+  const std::string d = dir("stale");
+  int generations = 0;
+  RunHooks hooks;
+  hooks.on_generation = [&](const GenerationReport&) { ++generations; };
+  hooks.stop_requested = [&] { return generations >= 2; };
+  run(gzipped(spec_for(d)), hooks);
+  const std::string old_copy = file(d, "evaluations.jsonl.gz");
+  generations = 0;
+  hooks.stop_requested = [&] { return generations >= 1; };
+  run(resumed(spec_for(d)), hooks);
+  fs::remove(fs::path(d) / "evaluations.jsonl");
+  sim::write_file_atomic((fs::path(d) / "evaluations.jsonl.gz").string(), old_copy);
+  EXPECT_THAT(refusal(resumed(spec_for(d))), AllOf(HasSubstr("evaluations.jsonl.gz"), HasSubstr("older than the checkpoint")));
+}
+
 }  // namespace
 }  // namespace swarmtune::ga
