@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "sim/io.h"
+#include "tests/support/messages.h"
 
 namespace swarmtune::sim {
 namespace {
@@ -14,16 +15,7 @@ namespace {
 using ::testing::AllOf;
 using ::testing::HasSubstr;
 
-// The message of the std::runtime_error f throws, or "" if none.
-template <class F>
-std::string message_of(F&& f) {
-  try {
-    f();
-  } catch (const std::runtime_error& e) {
-    return e.what();
-  }
-  return "";
-}
+constexpr auto message_of = [](auto&& f) { return test::message_of<std::runtime_error>(f); };
 
 std::string lines(int n) {
   std::string out;

@@ -6,12 +6,12 @@
 
 namespace swarmtune::test {
 
-// The message of the std::invalid_argument thrown by f, or "" if none.
-template <class F>
+// The message of the std::invalid_argument (or the given exception type) thrown by f, or "" if none.
+template <class Error = std::invalid_argument, class F>
 std::string message_of(F&& f) {
   try {
     f();
-  } catch (const std::invalid_argument& e) {
+  } catch (const Error& e) {
     return e.what();
   }
   return "";
