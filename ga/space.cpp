@@ -32,6 +32,13 @@ double Parameter::value(double g) const {
 
 double Parameter::gene(double v) const { return scale == Scale::log10 ? std::log10(v) : v; }
 
+std::string extra_setting_keys() {
+  std::string all;
+  for (std::string_view key : sim::setting_keys())
+    if (key != "theta" && key != "rho") all += (all.empty() ? "" : ", ") + std::string(key);
+  return all;
+}
+
 std::string real_step_time_refusal(const std::string& name) {
   return fmt::format("{} must be a whole number of control steps (0.1 s by default), which almost no value "
                      "of a real range is; declare type = \"integer\" (whole seconds)", name);
@@ -41,13 +48,9 @@ void validate(const Parameter& p, const std::string& field) {
   const auto fail = [&](std::string_view key, const std::string& value, const std::string& allowed) {
     throw std::invalid_argument(fmt::format("{}.{} = {}: {}", field, key, value, allowed));
   };
-  if (!sim::is_setting_key(p.name) || p.name == "theta" || p.name == "rho") {
-    std::string allowed;
-    for (std::string_view key : sim::setting_keys())
-      if (key != "theta" && key != "rho") allowed += (allowed.empty() ? "" : ", ") + std::string(key);
+  if (!sim::is_setting_key(p.name) || p.name == "theta" || p.name == "rho")
     fail("name", fmt::format("\"{}\"", p.name),
-         fmt::format("not a scenario setting the space can search (allowed: theta, rho, {})", allowed));
-  }
+         fmt::format("not a scenario setting the space can search (allowed: theta, rho, {})", extra_setting_keys()));
   // A real range of a time the controller counts in control steps would make almost every
   // value an invalid scenario (every evaluation invalid, the search blind); whole seconds are
   // whole numbers of steps at the default 0.1 s step.

@@ -60,6 +60,10 @@ struct Parameter {
 // θ and ρ included; the cap keeps files and NLopt's dimension sane.
 inline constexpr std::size_t kMaxParameters = 64;
 
+// The scenario settings other than theta and rho that a parameter may name, comma-separated (for
+// messages and help texts).
+std::string extra_setting_keys();
+
 // Why a real range is refused for a time the scenario counts in whole control steps (decision_period,
 // avoid_duration, back_timeout): the "allowed" part of both refusals (the table parser's and
 // validate's).

@@ -15,6 +15,7 @@
 
 namespace {
 
+using ::testing::AllOf;
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 using swarmtune::test::lines;
@@ -231,6 +232,45 @@ TEST_F(Cli, EvaluateRejectsBadGenotypesInOneLine) {
   expect_one_line_error(run("evaluate --theta 1 --rho -3"), "--rho", "-3");
   expect_one_line_error(run("evaluate --theta 1 --rho inf"), "--rho", "inf");
   expect_one_line_error(run("evaluate --theta 1 --rho 600 --trials 0"), "--trials", "0");
+}
+
+// The further settings of an N-dimensional space (ga/space.h), as the Python module's params take
+// them: they reach every variant's scenario, are echoed in the JSON, and a bad one is named.
+TEST_F(Cli, EvaluateSetReachesTheSimulationAndIsEchoed) {
+  const std::string base = "evaluate --theta 1 --rho 600 --trials 2 --seed 5 --threads 1 --json";
+  const Result plain = run(base);
+  ASSERT_EQ(plain.status, 0) << plain.output;
+  // The default decision period, set explicitly: the same numbers, the key added.
+  const Result same = run(base + " --set decision_period=30");
+  ASSERT_EQ(same.status, 0) << same.output;
+  std::string echoed = without_run_fields(same.output);
+  const std::string key = "\"decision_period\":30.0,";
+  ASSERT_THAT(echoed, HasSubstr(key));
+  echoed.erase(echoed.find(key), key.size());
+  EXPECT_EQ(echoed, without_run_fields(plain.output));
+  // Shorter runs between turns: other numbers on the same trials; two keys, comma-separated.
+  const Result shorter = run(base + " --set mean_run_duration=0.5,ir_noise=0.1");
+  ASSERT_EQ(shorter.status, 0) << shorter.output;
+  EXPECT_THAT(shorter.output, AllOf(HasSubstr("\"mean_run_duration\":0.5"), HasSubstr("\"ir_noise\":0.1")));
+  EXPECT_NE(shorter.output.substr(shorter.output.find("\"n\":")), plain.output.substr(plain.output.find("\"n\":")));
+  const Result text = run("evaluate --theta 1 --rho 600 --trials 1 --threads 1 --set mean_run_duration=0.5");
+  ASSERT_EQ(text.status, 0) << text.output;
+  EXPECT_THAT(text.output, HasSubstr("settings for every variant: mean_run_duration = 0.5"));
+}
+
+TEST_F(Cli, EvaluateSetRefusesWhatItCannotApplyInOneLine) {
+  const std::string base = "evaluate --theta 1 --rho 600 --trials 1 --threads 1";
+  expect_one_line_error(run(base + " --set wheel=1"), "--set", "'wheel' is not a scenario setting");
+  EXPECT_THAT(run(base + " --set wheel=1").output, HasSubstr("mean_run_duration"));
+  expect_one_line_error(run(base + " --set rho=3"), "--set rho=3", "--rho");
+  expect_one_line_error(run(base + " --set decision_period"), "--set decision_period", "KEY=VALUE");
+  expect_one_line_error(run(base + " --set decision_period=abc"), "--set", "'abc' is not a finite number");
+  expect_one_line_error(run(base + " --set ir_noise=nan"), "--set", "'nan' is not a finite number");
+  expect_one_line_error(run(base + " --set ir_noise=0.1,ir_noise=0.2"), "ir_noise", "twice");
+  // A value the scenario refuses: the evaluation is invalid and says why, exit non-zero.
+  const Result fractional = run(base + " --set decision_period=10.05");
+  EXPECT_NE(fractional.status, 0);
+  EXPECT_THAT(fractional.output, AllOf(HasSubstr("invalid evaluation"), HasSubstr("decision_period")));
 }
 
 TEST_F(Cli, SimulateWritesNoFileUnlessAskedTo) {

@@ -5,7 +5,11 @@
 #include <iostream>
 #include <memory>
 #include <stdexcept>
+#include <cmath>
+#include <cstdlib>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include <fmt/format.h>
 #include <tbb/task_arena.h>
@@ -13,6 +17,8 @@
 #include "experiments/commands/commands.h"
 #include "experiments/commands/common.h"
 #include "fitness/evaluator.h"
+#include "ga/space.h"
+#include "sim/scenario.h"
 
 namespace swarmtune::cli {
 namespace {
@@ -21,8 +27,42 @@ struct EvaluateOptions {
   ProtocolFlags protocol;
   double theta = 0.0;
   double rho = 0.0;
+  std::vector<std::string> settings;   // --set KEY=VALUE, further scenario settings
   bool json = false;
 };
+
+// --set KEY=VALUE (repeatable, or comma-separated): the settings an N-dimensional space searches
+// (ga/space.h), as the Python module's params take them. Values are checked by the scenario's
+// validate() when the evaluator applies them.
+std::vector<fitness::Setting> parse_settings(const std::vector<std::string>& items) {
+  std::vector<fitness::Setting> out;
+  for (const std::string& group : items) {
+    std::string_view rest = group;
+    while (!rest.empty()) {
+      const std::size_t comma = rest.find(',');
+      const std::string item(rest.substr(0, comma));
+      rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
+      const std::size_t eq = item.find('=');
+      const std::string key = item.substr(0, eq);
+      if (eq == std::string::npos || key.empty())
+        throw std::invalid_argument(fmt::format("--set {}: must be KEY=VALUE (keys: {})", item, ga::extra_setting_keys()));
+      if (key == "theta" || key == "rho")
+        throw std::invalid_argument(fmt::format("--set {}: give {} with --{}", item, key, key));
+      if (!sim::is_setting_key(key))
+        throw std::invalid_argument(
+            fmt::format("--set {}: '{}' is not a scenario setting (keys: {})", item, key, ga::extra_setting_keys()));
+      const std::string text = item.substr(eq + 1);
+      char* end = nullptr;
+      const double value = text.empty() ? 0.0 : std::strtod(text.c_str(), &end);
+      if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(value))
+        throw std::invalid_argument(fmt::format("--set {}: '{}' is not a finite number", item, text));
+      for (const fitness::Setting& s : out)
+        if (s.key == key) throw std::invalid_argument(fmt::format("--set {}: {} is given twice", item, key));
+      out.push_back({key, value});
+    }
+  }
+  return out;
+}
 
 std::string summary_row(const std::string& name, const fitness::FitnessSummary& f) {
   return fmt::format("{:<12} {:>6}  {:>7.4f}  [{:.4f}, {:.4f}]  {:>5.3f}  {:>7.1f}  {:>7.1f}  {:>5.3f}\n",
@@ -37,7 +77,8 @@ void run_evaluate(const EvaluateOptions& o) {
   fitness::Evaluator evaluator(make_engine(o.protocol.engine), protocol, options);
 
   const auto started = std::chrono::steady_clock::now();
-  const fitness::Evaluation e = evaluator.evaluate_one({o.theta, o.rho}, 0);
+  const std::vector<fitness::Setting> settings = parse_settings(o.settings);
+  const fitness::Evaluation e = evaluator.evaluate_one({o.theta, o.rho, settings}, 0);
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   const int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
@@ -50,6 +91,11 @@ void run_evaluate(const EvaluateOptions& o) {
         "fitness = n · (1 − s/T) · (d/T) · c, quorum {} of {} robots, T = {} s\n\n",
         protocol.name, o.theta, o.rho, options.seed, o.protocol.engine, threads,
         protocol.choice.quorum, protocol.variants.front().scenario.robots, e.overall.T);
+    if (!settings.empty()) {
+      std::string list;
+      for (const fitness::Setting& s : settings) list += fmt::format("{}{} = {}", list.empty() ? "" : ", ", s.key, s.value);
+      std::cout << "settings for every variant: " << list << "\n\n";
+    }
     std::cout << fmt::format("{:<12} {:>6}  {:>7}  {:<16}  {:>5}  {:>7}  {:>7}  {:>5}\n", "variant",
                              "trials", "fitness", "95% CI", "n", "s (s)", "d (s)", "c");
     for (std::size_t v = 0; v < protocol.variants.size(); ++v)
@@ -74,6 +120,9 @@ void add_evaluate(CLI::App& app) {
   cmd->add_option("--theta", options->theta, "theta in [0, 1]: leave probability when alone")
       ->required();
   cmd->add_option("--rho", options->rho, "rho >= 0: weight of the density estimate")->required();
+  cmd->add_option("--set", options->settings,
+                  "KEY=VALUE[,KEY=VALUE...]: further scenario settings for every variant, the keys an "
+                  "N-dimensional space searches (" + ga::extra_setting_keys() + "); repeatable");
   cmd->add_flag("--json", options->json,
                 "one JSON object: fitness, n, s, d, c, ci, simulations, variants, ...");
   cmd->callback([options] { run_evaluate(*options); });

@@ -75,6 +75,12 @@ class Evaluate(unittest.TestCase):
         self.assertEqual(short["mean_run_duration"], 0.5)
         self.assertNotEqual([v["s"] for v in paper["variants"]] + [paper["n"]],
                             [v["s"] for v in short["variants"]] + [short["n"]])
+        # The same point through the command line's --set: the same bytes.
+        text = cli("evaluate", PROTOCOL, "--theta", "1", "--rho", "600", "--seed", "3",
+                   "--set", "mean_run_duration=0.5", "--json")
+        module = swarmtune.evaluate_json({"theta": 1.0, "rho": 600.0, "mean_run_duration": 0.5},
+                                         protocol=PROTOCOL, seed=3)
+        self.assertEqual(without_wall(module + "\n"), without_wall(text))
         with self.assertRaisesRegex(ValueError, "unknown key 'wheel'.*mean_run_duration"):
             swarmtune.evaluate({"theta": 1.0, "rho": 600.0, "wheel": 1.0}, protocol=PROTOCOL)
 
