@@ -242,11 +242,6 @@ std::vector<Evaluation> Evaluator::evaluate(std::span<const Candidate> candidate
   const BatchPlan plan(protocol_, candidates, options_.seed, round, purpose);
   std::vector<JobResult> results;
   if (options_.distributor && plan.jobs() > 0) {
-    for (const Candidate& c : candidates)
-      if (!c.extra.empty())
-        throw std::invalid_argument(fmt::format(
-            "the MPI backend carries θ and ρ only; a parameter space with '{}' runs in one process",
-            c.extra.front().key));
     if (protocol_toml_.empty()) protocol_toml_ = protocol_to_toml(protocol_);
     const Distributor::Batch batch{options_.engine, protocol_toml_, candidates, options_.seed,
                                    round, purpose, options_.threads};

@@ -12,7 +12,9 @@ namespace {
 
 // The fewest bytes one item takes on the wire: a length is accepted only if that many items
 // could fit in what is left of the message, so a corrupt length never becomes a huge allocation.
-constexpr std::size_t kCandidateBytes = 16, kJobBytes = 4 + 3 * 8 + 1 + 4 + 8 + 8, kCountBytes = 8;
+// A candidate: θ, ρ and the count of its further settings; a setting: its key's length and value.
+constexpr std::size_t kCandidateBytes = 8 + 8 + 8, kSettingBytes = 8 + 8, kJobBytes = 4 + 3 * 8 + 1 + 4 + 8 + 8,
+                      kCountBytes = 8;
 
 class Writer {
  public:
@@ -96,6 +98,11 @@ Bytes encode(const Batch& b) {
   for (const Candidate& c : b.candidates) {
     w.put(c.theta);
     w.put(c.rho);
+    w.put<std::uint64_t>(c.extra.size());   // an N-dimensional space's further settings
+    for (const Setting& setting : c.extra) {
+      w.text(setting.key);
+      w.put(setting.value);
+    }
   }
   return w.take();
 }
@@ -157,6 +164,11 @@ Batch decode_batch(std::span<const std::byte> bytes) {
   for (Candidate& c : b.candidates) {
     c.theta = r.get<double>();
     c.rho = r.get<double>();
+    c.extra.resize(r.count(kSettingBytes));
+    for (Setting& setting : c.extra) {
+      setting.key = r.text();
+      setting.value = r.get<double>();
+    }
   }
   r.end();
   return b;

@@ -130,6 +130,15 @@ TEST_F(MpiCli, EvaluateOnThreeRanksPrintsTheSingleProcessFitness) {
   const auto head = [](const std::string& s) { return s.substr(0, s.find("\"threads\"")); };
   EXPECT_EQ(head(one.output), head(three.output));
   EXPECT_THAT(one.output, ::testing::HasSubstr("\"simulations\":10"));
+  // An N-dimensional space's further settings travel to the workers too.
+  const std::string set = flags + "--set mean_run_duration=0.5,ir_noise=0.2 ";
+  const Result one_set = run(set + "--threads 1");
+  const Result three_set = mpirun(set + "--threads 1");
+  ASSERT_EQ(one_set.status, 0) << one_set.output;
+  ASSERT_EQ(three_set.status, 0) << three_set.output;
+  EXPECT_EQ(head(one_set.output), head(three_set.output));
+  EXPECT_THAT(three_set.output, ::testing::HasSubstr("\"mean_run_duration\":0.5"));
+  EXPECT_NE(head(one_set.output), head(one.output));
 }
 
 // refine (one genotype per batch) and compare (several optimisers' batches at once, taking

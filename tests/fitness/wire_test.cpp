@@ -85,6 +85,22 @@ TEST(Wire, ContextBatchWorkAndTextComeBack) {
   EXPECT_EQ(decode_text(encode_text("rank 2: bad")), "rank 2: bad");
 }
 
+TEST(Wire, AnNDimensionalCandidatesSettingsComeBack) {
+  Candidate c{0.5, 1e4, {{"mean_run_duration", 0.1 + 0.2}, {"decision_period", 20.0}}};
+  const Batch b = decode_batch(encode(Batch{1, 2, 3, 4, {c, {1.0, 600.0}}}));
+  ASSERT_EQ(b.candidates.size(), 2u);
+  ASSERT_EQ(b.candidates[0].extra.size(), 2u);
+  EXPECT_EQ(b.candidates[0].extra[0].key, "mean_run_duration");
+  EXPECT_TRUE(same_bits(b.candidates[0].extra[0].value, 0.1 + 0.2));
+  EXPECT_EQ(b.candidates[0].extra[1].key, "decision_period");
+  EXPECT_TRUE(b.candidates[1].extra.empty());
+  // A settings count larger than the bytes left is refused before it allocates.
+  Bytes bytes = encode(Batch{1, 2, 3, 4, {{0.5, 1e4}}});
+  const std::uint64_t huge = 1ULL << 59;
+  std::memcpy(bytes.data() + bytes.size() - 8, &huge, 8);
+  EXPECT_NE(message_of([&] { decode_batch(bytes); }).find("a length of 576460752303423488"), std::string::npos);
+}
+
 TEST(Wire, TruncatedMessagesAreErrorsNamingTheMessage) {
   Bytes bytes = encode(some_results());
   bytes.resize(bytes.size() - 3);
