@@ -291,41 +291,53 @@ namespace {
 void read_ga_table(const toml::table& ga, GaConfig& c, const std::string& source);
 }  // namespace
 
-void apply_sigmas(GaConfig& c, std::string_view list, std::string_view field) {
+std::vector<Assignment> split_assignments(std::string_view list) {
+  std::vector<Assignment> out;
   std::string_view rest = list;
   while (!rest.empty()) {
     const std::size_t comma = rest.find(',');
-    const std::string_view item = rest.substr(0, comma);
+    Assignment a;
+    a.item = std::string(rest.substr(0, comma));
     rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
-    const std::size_t eq = item.find('=');
-    const auto names = [&] {
-      std::string all;
-      for (const std::string& n : parameter_names(c)) all += (all.empty() ? "" : ", ") + n;
-      return all;
-    };
-    double sigma = 0.0;
-    const std::string value(eq == std::string_view::npos ? std::string_view{} : item.substr(eq + 1));
-    char* end = nullptr;
-    if (eq != std::string_view::npos) sigma = std::strtod(value.c_str(), &end);
-    if (eq == std::string_view::npos || value.empty() || end != value.c_str() + value.size() || !std::isfinite(sigma) ||
-        sigma < 0.0)
+    const std::size_t eq = a.item.find('=');
+    a.name = a.item.substr(0, eq);
+    a.has_value = eq != std::string::npos;
+    if (a.has_value) {
+      const std::string text = a.item.substr(eq + 1);
+      char* end = nullptr;
+      const double v = text.empty() ? 0.0 : std::strtod(text.c_str(), &end);
+      if (!text.empty() && end == text.c_str() + text.size() && std::isfinite(v)) a.value = v;
+    }
+    out.push_back(std::move(a));
+  }
+  return out;
+}
+
+void apply_sigmas(GaConfig& c, std::string_view list, std::string_view field) {
+  const auto names = [&] {
+    std::string all;
+    for (const std::string& n : parameter_names(c)) all += (all.empty() ? "" : ", ") + n;
+    return all;
+  };
+  for (const Assignment& a : split_assignments(list)) {
+    if (!a.value || *a.value < 0.0)
       throw std::invalid_argument(fmt::format("{} {}: must be NAME=SIGMA (SIGMA >= 0, gene units; names: {})",
-                                              field, item, names()));
-    const std::string_view name = item.substr(0, eq);
-    if (name == "theta") {
+                                              field, a.item, names()));
+    const double sigma = *a.value;
+    if (a.name == "theta") {
       c.sigma_theta = sigma;
-    } else if (name == "rho") {
+    } else if (a.name == "rho") {
       c.sigma_rho_gene = sigma;
     } else {
       bool found = false;
       for (Parameter& p : c.extra_parameters)
-        if (p.name == name) {
+        if (p.name == a.name) {
           p.sigma = sigma;
           found = true;
         }
       if (!found)
-        throw std::invalid_argument(fmt::format("{} {}: no parameter '{}' in the space (names: {})", field, item,
-                                                name, names()));
+        throw std::invalid_argument(fmt::format("{} {}: no parameter '{}' in the space (names: {})", field, a.item,
+                                                a.name, names()));
     }
   }
 }

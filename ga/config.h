@@ -5,8 +5,10 @@
 // Counts from fractions round to the nearest integer, halves up: with 64 genotypes the best
 // 5% is 3.2 → 3 clones and the best 70% is 44.8 → 45 parents, the paper's 3 and 45.
 
+#include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "ga/genotype.h"
 #include "ga/space.h"
@@ -49,6 +51,16 @@ int parent_count(const GaConfig& config);   // round(parent_fraction × populati
 // `source` names the text in error messages.
 std::string to_toml(const GaConfig& config);
 GaConfig parse_ga_config(std::string_view toml_text, const std::string& source);
+
+// One item of a comma-separated "NAME=VALUE[,NAME=VALUE...]" flag: the item as given (for
+// messages), the name before the first '=' (the whole item if there is none), and the value if
+// the rest is a finite number, consumed whole.
+struct Assignment {
+  std::string item, name;
+  bool has_value = false;               // there is an '='
+  std::optional<double> value;
+};
+std::vector<Assignment> split_assignments(std::string_view list);
 
 // Sets the mutation σ of the named parameters from "NAME=SIGMA[,NAME=SIGMA...]" (theta and rho
 // included; gene units), as given to --sigma. Throws std::invalid_argument naming `field`, the

@@ -5,8 +5,6 @@
 #include <iostream>
 #include <memory>
 #include <stdexcept>
-#include <cmath>
-#include <cstdlib>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -17,6 +15,7 @@
 #include "experiments/commands/commands.h"
 #include "experiments/commands/common.h"
 #include "fitness/evaluator.h"
+#include "ga/config.h"
 #include "ga/space.h"
 #include "sim/scenario.h"
 
@@ -36,31 +35,22 @@ struct EvaluateOptions {
 // validate() when the evaluator applies them.
 std::vector<fitness::Setting> parse_settings(const std::vector<std::string>& items) {
   std::vector<fitness::Setting> out;
-  for (const std::string& group : items) {
-    std::string_view rest = group;
-    while (!rest.empty()) {
-      const std::size_t comma = rest.find(',');
-      const std::string item(rest.substr(0, comma));
-      rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
-      const std::size_t eq = item.find('=');
-      const std::string key = item.substr(0, eq);
-      if (eq == std::string::npos || key.empty())
-        throw std::invalid_argument(fmt::format("--set {}: must be KEY=VALUE (keys: {})", item, ga::extra_setting_keys()));
-      if (key == "theta" || key == "rho")
-        throw std::invalid_argument(fmt::format("--set {}: give {} with --{}", item, key, key));
-      if (!sim::is_setting_key(key))
-        throw std::invalid_argument(
-            fmt::format("--set {}: '{}' is not a scenario setting (keys: {})", item, key, ga::extra_setting_keys()));
-      const std::string text = item.substr(eq + 1);
-      char* end = nullptr;
-      const double value = text.empty() ? 0.0 : std::strtod(text.c_str(), &end);
-      if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(value))
-        throw std::invalid_argument(fmt::format("--set {}: '{}' is not a finite number", item, text));
+  for (const std::string& group : items)
+    for (const ga::Assignment& a : ga::split_assignments(group)) {
+      if (!a.has_value || a.name.empty())
+        throw std::invalid_argument(fmt::format("--set {}: must be KEY=VALUE (keys: {})", a.item, ga::extra_setting_keys()));
+      if (a.name == "theta" || a.name == "rho")
+        throw std::invalid_argument(fmt::format("--set {}: give {} with --{}", a.item, a.name, a.name));
+      if (!sim::is_setting_key(a.name))
+        throw std::invalid_argument(fmt::format("--set {}: '{}' is not a scenario setting (keys: {})", a.item, a.name,
+                                                ga::extra_setting_keys()));
+      if (!a.value)
+        throw std::invalid_argument(fmt::format("--set {}: '{}' is not a finite number", a.item,
+                                                a.item.substr(a.name.size() + 1)));
       for (const fitness::Setting& s : out)
-        if (s.key == key) throw std::invalid_argument(fmt::format("--set {}: {} is given twice", item, key));
-      out.push_back({key, value});
+        if (s.key == a.name) throw std::invalid_argument(fmt::format("--set {}: {} is given twice", a.item, a.name));
+      out.push_back({a.name, *a.value});
     }
-  }
   return out;
 }
 
