@@ -177,7 +177,9 @@ class Gil(unittest.TestCase):
 
         def work():
             span["start"] = time.monotonic()
-            swarmtune.simulate(robots=40, duration=1200.0)
+            # ≈ 3.6 M robot-steps, 0.1–0.3 s: long enough on a quiet machine too (40 robots for
+            # 1200 s took 0.0196 s once, under the 0.02 s this test needs to tell).
+            swarmtune.simulate(robots=100, duration=3600.0)
             span["end"] = time.monotonic()
 
         worker = threading.Thread(target=work)
