@@ -62,12 +62,12 @@ std::string summary_row(const std::string& name, const fitness::FitnessSummary& 
 void run_evaluate(const EvaluateOptions& o) {
   check_flag("--theta", o.theta, 0.0, 1.0, "θ, the leave probability of a robot alone");
   check_flag_at_least("--rho", o.rho, 0.0, "ρ, the weight of the density estimate");
+  const std::vector<fitness::Setting> settings = parse_settings(o.settings);
   const fitness::Protocol protocol = resolve_protocol(o.protocol);
   const fitness::EvaluatorOptions options = evaluator_options(o.protocol);
   fitness::Evaluator evaluator(make_engine(o.protocol.engine), protocol, options);
 
   const auto started = std::chrono::steady_clock::now();
-  const std::vector<fitness::Setting> settings = parse_settings(o.settings);
   const fitness::Evaluation e = evaluator.evaluate_one({o.theta, o.rho, settings}, 0);
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
