@@ -1,6 +1,7 @@
 #include "fitness/evaluator.h"
 
 #include <bit>
+#include <cstdint>
 #include <cmath>
 #include <exception>
 #include <stdexcept>
@@ -132,6 +133,7 @@ BatchPlan::BatchPlan(const Protocol& protocol, std::span<const Candidate> candid
       sim::Scenario& scenario = scenarios_.back();
       scenario.controller.theta = candidate.theta;
       scenario.controller.rho = candidate.rho;
+      shares_.push_back(candidate.extra.empty());
       if (candidate.extra.empty()) continue;
       // Other parameters can make a scenario invalid (a decision period that is not a whole
       // number of control steps, an avoidance longer than the decision period): checked here
@@ -159,14 +161,16 @@ BatchPlan::BatchPlan(const Protocol& protocol, std::span<const Candidate> candid
   }
 }
 
-JobResult BatchPlan::run(const sim::Engine& engine, std::size_t j) const {
+JobResult BatchPlan::run(const sim::Engine& engine, std::size_t j) const { return result_of(j, &engine, nullptr); }
+
+JobResult BatchPlan::result_of(std::size_t j, const sim::Engine* engine, const sim::OccupancyTrace* given) const {
   const std::size_t n_variants = protocol_->variants.size();
   const std::size_t c = j / per_candidate(), t = j % per_candidate(), v = variant_of_[t];
   const sim::Scenario& scenario = scenarios_[c * n_variants + v];
   JobResult job;
   try {
     if (!scenario_errors_[c * n_variants + v].empty()) throw std::invalid_argument(scenario_errors_[c * n_variants + v]);
-    const sim::OccupancyTrace trace = engine(scenario, seeds_[j]);
+    const sim::OccupancyTrace trace = given ? *given : (*engine)(scenario, seeds_[j]);
     job.error = check_trace(trace, scenario);
     if (job.error.empty()) job.record = detect_choice(trace, protocol_->choice);
   } catch (const std::exception& e) {
@@ -183,19 +187,67 @@ JobResult BatchPlan::run(const sim::Engine& engine, std::size_t j) const {
   return job;
 }
 
+std::vector<std::vector<std::size_t>> BatchPlan::units(const sim::Engine& engine, std::size_t first,
+                                                       std::size_t count) const {
+  std::vector<std::vector<std::size_t>> out;
+  const std::size_t per = per_candidate(), n_variants = protocol_->variants.size();
+  // Under common random numbers trial t has one seed for every candidate, and candidates without
+  // further settings differ only in θ and ρ there: one unit per trial, in the order first met.
+  const bool share = engine.run_shared && protocol_->common_random_numbers && per > 0;
+  std::vector<std::size_t> unit_of_trial(share ? per : 0, SIZE_MAX);
+  for (std::size_t j = first; j < first + count; ++j) {
+    const std::size_t c = j / per, t = j % per, slot = c * n_variants + variant_of_[t];
+    if (!share || !shares_[slot] || !scenario_errors_[slot].empty()) {
+      out.push_back({j});
+    } else if (unit_of_trial[t] == SIZE_MAX) {
+      unit_of_trial[t] = out.size();
+      out.push_back({j});
+    } else {
+      out[unit_of_trial[t]].push_back(j);
+    }
+  }
+  return out;
+}
+
+void BatchPlan::run_unit(const sim::Engine& engine, std::span<const std::size_t> unit, std::size_t first,
+                         std::span<JobResult> out) const {
+  if (unit.size() > 1) {
+    const std::size_t n_variants = protocol_->variants.size(), per = per_candidate();
+    std::vector<sim::LeaveRule> rules;
+    rules.reserve(unit.size());
+    for (std::size_t j : unit) {
+      const sim::ControllerParams& ctl = scenarios_[(j / per) * n_variants + variant_of_[j % per]].controller;
+      rules.push_back({ctl.theta, ctl.rho});
+    }
+    const std::size_t j0 = unit.front();
+    std::vector<sim::OccupancyTrace> traces;
+    try {
+      traces = engine.run_shared(scenarios_[(j0 / per) * n_variants + variant_of_[j0 % per]], seeds_[j0], rules);
+    } catch (...) {
+      traces.clear();  // one rule the engine refuses: run them one by one, each with its own message
+    }
+    if (traces.size() == unit.size()) {
+      for (std::size_t k = 0; k < unit.size(); ++k) out[unit[k] - first] = result_of(unit[k], &engine, &traces[k]);
+      return;
+    }
+  }
+  for (std::size_t j : unit) out[j - first] = run(engine, j);
+}
+
 void BatchPlan::run_range(const sim::Engine& engine, std::size_t first, std::span<JobResult> out,
                           int threads) const {
-  // Grain 1: a simulation costs milliseconds or more, so scheduling one at a time is free and
-  // balances best.
+  const std::vector<std::vector<std::size_t>> work = units(engine, first, out.size());
+  // Grain 1: a unit costs milliseconds or more, so scheduling one at a time is free and balances
+  // best. Each unit writes only its own jobs' slots, so the results do not depend on the order.
   tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
   char spawned = 0, joined = 0;   // addresses for the TSan edges only
   happens_before(&spawned);
   arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, out.size(), 1),
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, work.size(), 1),
                       [&](const tbb::blocked_range<std::size_t>& range) {
                         happens_after(&spawned);
-                        for (std::size_t k = range.begin(); k != range.end(); ++k)
-                          out[k] = run(engine, first + k);
+                        for (std::size_t u = range.begin(); u != range.end(); ++u)
+                          run_unit(engine, work[u], first, out);
                         happens_before(&joined);
                       });
   });

@@ -83,6 +83,9 @@ class BatchPlan {
   // Runs job j on `engine`; never throws (a failure is the result's error).
   JobResult run(const sim::Engine& engine, std::size_t j) const;
   // Jobs [first, first + out.size()) on `threads` TBB threads (0 = all), result k into out[k].
+  // With an engine that has a shared form and common random numbers on, the range's jobs of one
+  // trial (every candidate without further settings) run as one call of it, which gives the same
+  // bytes as running them one by one.
   void run_range(const sim::Engine& engine, std::size_t first, std::span<JobResult> out,
                  int threads) const;
   // The evaluations, reduced in a fixed order from every job's result (results.size() == jobs()).
@@ -98,6 +101,15 @@ class BatchPlan {
   // Per (candidate, variant): why the candidate's settings make the scenario invalid ("" = fine);
   // such a job is not simulated and the evaluation is invalid, naming the reason.
   std::vector<std::string> scenario_errors_;
+  std::vector<bool> shares_;                 // per (candidate, variant): no further settings
+
+  // Jobs [first, first + count) grouped into units of work, each a single job or one trial's jobs.
+  std::vector<std::vector<std::size_t>> units(const sim::Engine& engine, std::size_t first,
+                                              std::size_t count) const;
+  void run_unit(const sim::Engine& engine, std::span<const std::size_t> unit, std::size_t first,
+                std::span<JobResult> out) const;
+  // Job j's result from `given` (already simulated) or else from running `engine`.
+  JobResult result_of(std::size_t j, const sim::Engine* engine, const sim::OccupancyTrace* given) const;
 };
 
 // Where a batch runs when it leaves this process: rank 0's side of the MPI backend

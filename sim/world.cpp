@@ -103,7 +103,8 @@ void build_grid(const World& world, Swarm& w) {
 // Robots within `world.interaction` of robot i (their current positions), into w.nx / w.ny, in
 // increasing index order (scan) or block order (cells): the order in which their readings are
 // summed. Also reports a lower bound on the distance to the nearest other robot anywhere.
-int gather_neighbours(const World& world, Swarm& w, std::size_t i, double& nearest) {
+// Inlined into both step loops (step and simulate_shared), as it was into the one before.
+[[gnu::always_inline]] inline int gather_neighbours(const World& world, Swarm& w, std::size_t i, double& nearest) {
   const double xi = w.x[i], yi = w.y[i];
   const double reach2 = world.interaction * world.interaction;
   double nearest2 = std::numeric_limits<double>::infinity();
@@ -201,7 +202,8 @@ int gather_neighbours(const World& world, Swarm& w, std::size_t i, double& neare
 // Largest t in [0, 1] such that the disc moving from p by t·d touches neither the discs at
 // (nx, ny) (centre distance ≥ 2r) nor the wall (|p + t·d| ≤ R − r). Each constraint is the
 // smaller root of a quadratic in t; a pair already moving apart (b ≥ 0) constrains nothing.
-double sweep(const World& world, const Swarm& w, int count, double px, double py, double dx, double dy) {
+// Inlined into both step loops (step and simulate_shared), as it was into the one before.
+[[gnu::always_inline]] inline double sweep(const World& world, const Swarm& w, int count, double px, double py, double dx, double dy) {
   const double a = dx * dx + dy * dy;
   if (a == 0.0) return 0.0;
   double t = 1.0;
@@ -352,7 +354,8 @@ int resource_at(const World& world, double px, double py, long step) {
 namespace {
 
 // resource_at, plus how many further steps the answer certainly holds.
-int ground_reading(const World& world, double px, double py, long step, std::int32_t& quiet_steps) {
+// Inlined into both step loops (step and simulate_shared), as it was into the one before.
+[[gnu::always_inline]] inline int ground_reading(const World& world, double px, double py, long step, std::int32_t& quiet_steps) {
   int found = -1;
   double clearance = std::numeric_limits<double>::infinity();
   long horizon = std::numeric_limits<long>::max();
@@ -476,7 +479,13 @@ Swarm make_swarm_on_resource(const World& world, int resource, int count, Rng& p
   return w;
 }
 
-void step(const World& world, Swarm& w, Rng& rng) {
+namespace {
+
+// One control step for every robot. `leaves(density, u)` answers a leave decision: whether a robot
+// whose density estimate is `density` leaves when its uniform draw is `u` (step: u < Q(θ, ρ, D)
+// of the scenario's controller; simulate_shared: the same for the rules still sharing the run).
+template <class Leaves>
+void step_with(const World& world, Swarm& w, Rng& rng, Leaves&& leaves) {
   const Scenario& sc = world.scenario;
   const ControllerParams& ctl = sc.controller;
   const double ground = sc.sensors.ground_offset;
@@ -546,12 +555,11 @@ void step(const World& world, Swarm& w, Rng& rng) {
           start_u_turn(world, w, i, rng);
         } else if (decision_left[i] <= 0) {
           const double density = density_estimate(ctl, world.e_max, events[i]);
-          const double q = leave_probability(ctl.theta, ctl.rho, density);
           ++w.decisions;
           w.sum_events += events[i];
           w.sum_events2 += static_cast<double>(events[i]) * events[i];
           w.sum_density += density;
-          if (rng.uniform() < q) {
+          if (leaves(density, rng.uniform())) {
             ++w.leaves;
             state[i] = State::explore;
             leaving[i] = home[i];
@@ -650,6 +658,13 @@ void step(const World& world, Swarm& w, Rng& rng) {
   ++w.step;
 }
 
+}  // namespace
+
+void step(const World& world, Swarm& w, Rng& rng) {
+  const double theta = world.scenario.controller.theta, rho = world.scenario.controller.rho;
+  step_with(world, w, rng, [theta, rho](double density, double u) { return u < leave_probability(theta, rho, density); });
+}
+
 namespace {
 
 void record_sample(const World& world, const Swarm& w, OccupancyTrace& trace) {
@@ -668,6 +683,29 @@ void record_poses(const World& world, const Swarm& w, std::vector<PoseSample>& p
     poses.push_back({t, static_cast<int>(i), w.x[i], w.y[i], std::atan2(w.s[i], w.c[i]), w.state[i]});
 }
 
+// An empty trace of `world`'s run, its storage reserved for every sample.
+OccupancyTrace empty_trace(const World& world) {
+  OccupancyTrace trace;
+  trace.robots = world.scenario.robots;
+  trace.resources = static_cast<int>(world.resources.size());
+  trace.target = world.scenario.target_index();
+  trace.duration = static_cast<double>(world.steps) * world.dt;
+  for (const PlacedResource& p : world.resources) trace.appears_at.push_back(p.appears_at);
+  const auto samples = static_cast<std::size_t>(world.steps / world.steps_per_sample) + 1;
+  trace.times.reserve(samples);
+  trace.counts.reserve(samples * trace.columns());
+  return trace;
+}
+
+// Whether a leave decision can fall in the next step: a robot decides when it is in Stay at the
+// start of a step with its window at most one step from running out (the state machine moves a
+// robot into Stay only with a fresh window, or from BackToResource, which decides a step later).
+bool decision_due(const Swarm& w) {
+  for (std::size_t i = 0; i < w.state.size(); ++i)
+    if (w.state[i] == State::stay && w.decision_left[i] <= 1) return true;
+  return false;
+}
+
 }  // namespace
 
 OccupancyTrace simulate(const Scenario& scenario, std::uint64_t seed, const RunOptions& options) {
@@ -676,16 +714,7 @@ OccupancyTrace simulate(const Scenario& scenario, std::uint64_t seed, const RunO
   Rng rng(derive_seed(seed, {stream_id(Stream::robot)}));
   const World world = make_world(scenario, placement);
   Swarm swarm = make_swarm(world, placement, rng);
-
-  OccupancyTrace trace;
-  trace.robots = scenario.robots;
-  trace.resources = static_cast<int>(world.resources.size());
-  trace.target = scenario.target_index();
-  trace.duration = static_cast<double>(world.steps) * world.dt;
-  for (const PlacedResource& p : world.resources) trace.appears_at.push_back(p.appears_at);
-  const auto samples = static_cast<std::size_t>(world.steps / world.steps_per_sample) + 1;
-  trace.times.reserve(samples);
-  trace.counts.reserve(samples * trace.columns());
+  OccupancyTrace trace = empty_trace(world);
 
   const long pose_every =
       options.pose_period > 0.0 ? std::max(1L, checked_steps("pose_period", options.pose_period, world.dt)) : 0;
@@ -701,6 +730,83 @@ OccupancyTrace simulate(const Scenario& scenario, std::uint64_t seed, const RunO
   return trace;
 }
 
+std::vector<OccupancyTrace> simulate_shared(const Scenario& scenario, std::uint64_t seed,
+                                            std::span<const LeaveRule> rules) {
+  std::vector<OccupancyTrace> out(rules.size());
+  if (rules.empty()) return out;
+  Scenario checked = scenario;
+  for (const LeaveRule& rule : rules) {  // what simulate() would refuse, it refuses here
+    checked.controller.theta = rule.theta;
+    checked.controller.rho = rule.rho;
+    validate(checked);
+  }
+  Rng placement(derive_seed(seed, {stream_id(Stream::placement)}));
+  Rng start_rng(derive_seed(seed, {stream_id(Stream::robot)}));
+  const World world = make_world(checked, placement);  // placement never reads θ or ρ
+
+  // A branch: one run standing in for the rules in `members`, all of which have answered every
+  // decision so far alike. Branches split where a decision's answers differ; the rules that
+  // answered otherwise replay that step from its start, taken before any step that can decide.
+  struct Branch {
+    Swarm swarm;
+    Rng rng;
+    OccupancyTrace trace;
+    std::vector<std::uint32_t> members;
+  };
+  std::vector<Branch> pending;
+  {
+    Branch first{make_swarm(world, placement, start_rng), start_rng, empty_trace(world), {}};
+    first.members.resize(rules.size());
+    for (std::uint32_t k = 0; k < first.members.size(); ++k) first.members[k] = k;
+    record_sample(world, first.swarm, first.trace);
+    pending.push_back(std::move(first));
+  }
+  Swarm before;                                     // the branch at the start of a deciding step
+  Rng before_rng;
+  std::vector<std::vector<std::uint32_t>> split_off;  // members that answered otherwise, this step
+  std::vector<std::uint32_t> kept;
+  while (!pending.empty()) {
+    Branch b = std::move(pending.back());
+    pending.pop_back();
+    while (b.swarm.step < world.steps) {
+      const bool due = decision_due(b.swarm);
+      std::size_t samples_before = 0;
+      if (due) {
+        before = b.swarm;
+        before_rng = b.rng;
+        samples_before = b.trace.times.size();
+      }
+      split_off.clear();
+      step_with(world, b.swarm, b.rng, [&](double density, double u) {
+        auto answer_of = [&](std::uint32_t m) { return u < leave_probability(rules[m].theta, rules[m].rho, density); };
+        const bool answer = answer_of(b.members.front());
+        std::size_t k = 1;
+        while (k < b.members.size() && answer_of(b.members[k]) == answer) ++k;
+        if (k == b.members.size()) return answer;  // unanimous: the usual case
+        kept.assign(b.members.begin(), b.members.begin() + static_cast<std::ptrdiff_t>(k));
+        std::vector<std::uint32_t> other;
+        for (; k < b.members.size(); ++k) (answer_of(b.members[k]) == answer ? kept : other).push_back(b.members[k]);
+        split_off.push_back(std::move(other));
+        b.members.swap(kept);
+        return answer;
+      });
+      for (std::vector<std::uint32_t>& members : split_off) {
+        if (!due) throw std::logic_error("simulate_shared: a decision fell in a step decision_due ruled out");
+        Branch replay{before, before_rng, empty_trace(world), std::move(members)};
+        const std::size_t columns = replay.trace.columns();
+        replay.trace.times.assign(b.trace.times.begin(), b.trace.times.begin() + static_cast<std::ptrdiff_t>(samples_before));
+        replay.trace.counts.assign(b.trace.counts.begin(),
+                                   b.trace.counts.begin() + static_cast<std::ptrdiff_t>(samples_before * columns));
+        pending.push_back(std::move(replay));
+      }
+      if (b.swarm.step % world.steps_per_sample == 0) record_sample(world, b.swarm, b.trace);
+    }
+    for (std::size_t k = 1; k < b.members.size(); ++k) out[b.members[k]] = b.trace;
+    out[b.members.front()] = std::move(b.trace);
+  }
+  return out;
+}
+
 std::string poses_to_csv(const std::vector<PoseSample>& poses) {
   std::string out = "t,robot,x,y,heading,state\n";
   for (const PoseSample& p : poses)
@@ -709,7 +815,10 @@ std::string poses_to_csv(const std::vector<PoseSample>& poses) {
 }
 
 Engine robot_engine() {
-  return [](const Scenario& scenario, std::uint64_t seed) { return simulate(scenario, seed); };
+  return Engine([](const Scenario& scenario, std::uint64_t seed) { return simulate(scenario, seed); },
+                [](const Scenario& scenario, std::uint64_t seed, std::span<const LeaveRule> rules) {
+                  return simulate_shared(scenario, seed, rules);
+                });
 }
 
 }  // namespace swarmtune::sim

@@ -6,8 +6,10 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <span>
 #include <vector>
 
+#include "sim/engine.h"
 #include "sim/rng.h"
 #include "sim/scenario.h"
 #include "sim/sensors.h"
@@ -139,6 +141,14 @@ struct RunOptions {
 
 // One full run: placement from Stream::placement, behaviour from Stream::robot of `seed`.
 OccupancyTrace simulate(const Scenario& scenario, std::uint64_t seed, const RunOptions& options = {});
+
+// The runs of simulate(scenario with θ, ρ of rules[k], seed) for every k, byte for byte, at the
+// cost of far fewer steps: θ and ρ enter a run only at leave decisions, so the runs of one seed
+// are one run until the first decision whose answer differs between rules, and split there
+// (the rules that answer otherwise replay that step). The scenario's own θ and ρ are not used;
+// each rule's is validated as simulate() would. Poses and the other RunOptions are not offered.
+std::vector<OccupancyTrace> simulate_shared(const Scenario& scenario, std::uint64_t seed,
+                                            std::span<const LeaveRule> rules);
 
 std::string poses_to_csv(const std::vector<PoseSample>& poses);
 

@@ -1,10 +1,12 @@
 #include "fitness/evaluator.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <map>
+#include <span>
 #include <mutex>
 #include <stdexcept>
 #include <string>
@@ -351,6 +353,60 @@ TEST(Evaluator, CandidateParametersReachTheEngineAndNothingElseChanges) {
     EXPECT_EQ(s.controller.decision_period, protocol.variants[0].scenario.controller.decision_period);
   }
   EXPECT_EQ(evaluator.protocol().variants[0].scenario.controller.rho, 600.0);  // untouched
+}
+
+// The robot engine's shared form (sim::simulate_shared) runs one trial for every candidate at
+// once. It must not change a single byte of any evaluation: compared against the same simulator
+// offered without it (one run per job), at 1 and 2 threads, with duplicates, a candidate with a
+// further setting (which cannot share), and common random numbers on and off.
+TEST(Evaluator, TheSharedFormGivesTheSameBytesAsOneRunPerJob) {
+  const sim::Engine plain = [](const sim::Scenario& s, std::uint64_t seed) { return sim::simulate(s, seed); };
+  std::vector<Candidate> candidates = {{1.0, 600.0}, {1.0, 10.0}, {0.1, 600.0}, {0.5, 1e6}, {1.0, 600.0},
+                                       {0.0, 0.0},   {0.9, 3.0},  {0.3, 1e9}};
+  candidates.push_back({0.4, 1e4, {{"mean_run_duration", 3.0}}});
+  for (bool crn : {true, false}) {
+    Evaluator reference(plain, test::small_protocol(crn, 4, 3), {.seed = 11, .threads = 1});
+    const std::string expected = serialize(reference.evaluate(candidates, 2));
+    for (int threads : {1, 2}) {
+      Evaluator shared(sim::robot_engine(), test::small_protocol(crn, 4, 3), {.seed = 11, .threads = threads});
+      EXPECT_EQ(serialize(shared.evaluate(candidates, 2)), expected) << "crn " << crn << ", threads " << threads;
+    }
+  }
+}
+
+// One call of the shared form per trial under common random numbers, none without them; and a
+// candidate the engine refuses (θ > 1) fails alone, with the message one run per job gives.
+TEST(Evaluator, TheSharedFormRunsOncePerTrialAndFallsBackWhenItRefuses) {
+  std::atomic<int> runs = 0, shared_runs = 0;
+  const sim::Engine counting(
+      [&](const sim::Scenario& s, std::uint64_t seed) {
+        ++runs;
+        return sim::simulate(s, seed);
+      },
+      [&](const sim::Scenario& s, std::uint64_t seed, std::span<const sim::LeaveRule> rules) {
+        ++shared_runs;
+        return sim::simulate_shared(s, seed, rules);
+      });
+  const std::vector<Candidate> four = {{1.0, 600.0}, {0.2, 10.0}, {0.7, 1e5}, {0.05, 1e7}};
+  Evaluator crn(counting, test::small_protocol(true, 4, 3), {.seed = 3, .threads = 2});
+  crn.evaluate(four, 0);
+  EXPECT_EQ(shared_runs.load(), 7);
+  EXPECT_EQ(runs.load(), 0);
+  Evaluator own(counting, test::small_protocol(false, 4, 3), {.seed = 3, .threads = 2});
+  own.evaluate(four, 0);
+  EXPECT_EQ(shared_runs.load(), 7);
+  EXPECT_EQ(runs.load(), 28);
+
+  const sim::Engine plain = [](const sim::Scenario& s, std::uint64_t seed) { return sim::simulate(s, seed); };
+  const std::vector<Candidate> with_bad = {{1.0, 600.0}, {1.5, 600.0}, {0.2, 10.0}};
+  Evaluator reference(plain, test::small_protocol(true, 4, 3), {.seed = 3, .threads = 1});
+  Evaluator shared(sim::robot_engine(), test::small_protocol(true, 4, 3), {.seed = 3, .threads = 2});
+  const std::vector<Evaluation> got = shared.evaluate(with_bad, 1);
+  EXPECT_EQ(serialize(got), serialize(reference.evaluate(with_bad, 1)));
+  EXPECT_TRUE(got[0].valid);
+  EXPECT_FALSE(got[1].valid);
+  EXPECT_NE(got[1].error.find("theta"), std::string::npos) << got[1].error;
+  EXPECT_TRUE(got[2].valid);
 }
 
 TEST(Evaluator, RejectsBadOptionsAndProtocolNamingTheField) {
