@@ -769,7 +769,7 @@ std::vector<OccupancyTrace> simulate_shared(const Scenario& scenario, std::uint6
     Branch b = std::move(pending.back());
     pending.pop_back();
     while (b.swarm.step < world.steps) {
-      const bool due = decision_due(b.swarm);
+      const bool due = b.members.size() > 1 && decision_due(b.swarm);  // one rule left: it cannot split
       std::size_t samples_before = 0;
       if (due) {
         before = b.swarm;

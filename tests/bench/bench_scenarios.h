@@ -2,8 +2,13 @@
 // The simulator's three benchmark set-ups, shared by sim_bench (CPU time) and sim_instructions
 // (callgrind instruction counts), so both measure the same runs.
 
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <vector>
 
+#include "sim/engine.h"
+#include "sim/rng.h"
 #include "sim/scenario.h"
 
 namespace swarmtune::bench {
@@ -33,6 +38,22 @@ inline Scenario swarm_1000() {
   s.resources[1].radius *= k;
   s.duration = 3600.0;
   return s;
+}
+
+// 64 leave rules as a GA generation holds them, for simulate_shared: `spread` draws them like a
+// first generation (θ uniform in [0, 1], log10 ρ uniform in [0, 9]); otherwise like a population
+// gathered on the fitness plateau (θ ~ N(0.3, 0.15), log10 ρ ~ N(7, 1.5), clipped to the same box;
+// synthetic, near the reproduction's populations at 100+ generations: results/README.md §0b).
+inline std::vector<swarmtune::sim::LeaveRule> generation_rules(bool spread, std::size_t count = 64) {
+  swarmtune::sim::Rng rng(spread ? 11 : 12);
+  std::vector<swarmtune::sim::LeaveRule> rules(count);
+  for (auto& r : rules) {
+    const double theta = spread ? rng.uniform() : 0.3 + 0.15 * rng.normal();
+    const double gene = spread ? 9.0 * rng.uniform() : 7.0 + 1.5 * rng.normal();
+    r.theta = std::clamp(theta, 0.0, 1.0);
+    r.rho = std::pow(10.0, std::clamp(gene, 0.0, 9.0));
+  }
+  return rules;
 }
 
 }  // namespace swarmtune::bench

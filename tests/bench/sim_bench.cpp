@@ -1,7 +1,8 @@
 // Robot-steps per second of the simulator, sensing and control included.
 //   ./build/tests/bench/sim_bench --benchmark_min_time=2
 // Each iteration is one whole run (placement, 3600 s or Table 1's duration, trace); the
-// counter robot_steps/s and ns_per_robot_step are what results/PERFORMANCE.md reports.
+// counter robot_steps/s and ns_per_robot_step are what results/PERFORMANCE.md reports. The
+// Shared64 ones run simulate_shared for 64 leave rules per iteration, as the evaluator does.
 
 #include <benchmark/benchmark.h>
 
@@ -28,13 +29,33 @@ void run(benchmark::State& state, const Scenario& scenario) {
       benchmark::Counter(robot_steps * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
+// One seed's runs for a generation's 64 leave rules at once (the evaluator's path): robot-steps
+// are counted for every rule, so ns_per_robot_step is per simulated robot-step, as for the others.
+void run_shared(benchmark::State& state, const Scenario& scenario, bool spread) {
+  const auto rules = generation_rules(spread);
+  std::uint64_t seed = 1;
+  double robot_steps = 0.0;
+  for (auto _ : state) {
+    auto traces = swarmtune::sim::simulate_shared(scenario, seed++, rules);
+    benchmark::DoNotOptimize(traces.data());
+    robot_steps += static_cast<double>(rules.size()) * scenario.robots * std::round(scenario.duration / scenario.control_step);
+  }
+  state.counters["robot_steps/s"] = benchmark::Counter(robot_steps, benchmark::Counter::kIsRate);
+  state.counters["ns_per_robot_step"] =
+      benchmark::Counter(robot_steps * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
 void BM_Fig4a_10robots_3600s(benchmark::State& state) { run(state, fig4a()); }
+void BM_Fig4a_Shared64_FirstGeneration(benchmark::State& state) { run_shared(state, fig4a(), true); }
+void BM_Fig4a_Shared64_Plateau(benchmark::State& state) { run_shared(state, fig4a(), false); }
 void BM_Table1_100robots_8323s(benchmark::State& state) { run(state, table1_100()); }
 void BM_Scaled_1000robots_3600s(benchmark::State& state) { run(state, swarm_1000()); }
 
 }  // namespace
 
 BENCHMARK(BM_Fig4a_10robots_3600s)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Fig4a_Shared64_FirstGeneration)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Fig4a_Shared64_Plateau)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Table1_100robots_8323s)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Scaled_1000robots_3600s)->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK_MAIN();

@@ -4,11 +4,13 @@
 // then Ir of the run ÷ the robot-steps this program prints. One untimed run first pays the
 // one-off start-up costs (the noise table), so only steady-state work is counted.
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <cmath>
 #include <cstdlib>
 #include <string>
+#include <vector>
 
 #include "sim/world.h"
 #include "tests/bench/bench_scenarios.h"
@@ -17,11 +19,17 @@ namespace {
 
 using swarmtune::sim::Scenario;
 
-[[gnu::noinline]] double measured_runs(const Scenario& scenario, int runs) {
+// rules empty: simulate(); otherwise simulate_shared() for all of them on each seed.
+[[gnu::noinline]] double measured_runs(const Scenario& scenario, int runs,
+                                       const std::vector<swarmtune::sim::LeaveRule>& rules) {
   double checksum = 0.0;
   for (int k = 0; k < runs; ++k) {
-    const auto trace = swarmtune::sim::simulate(scenario, static_cast<std::uint64_t>(k + 1));
-    checksum += trace.counts.back();
+    const auto seed = static_cast<std::uint64_t>(k + 1);
+    if (rules.empty()) {
+      checksum += swarmtune::sim::simulate(scenario, seed).counts.back();
+    } else {
+      for (const auto& trace : swarmtune::sim::simulate_shared(scenario, seed, rules)) checksum += trace.counts.back();
+    }
   }
   return checksum;
 }
@@ -32,11 +40,14 @@ int main(int argc, char** argv) {
   const std::string name = argc > 1 ? argv[1] : "fig4a";
   const int runs = argc > 2 ? std::atoi(argv[2]) : 1;
   Scenario scenario;
+  std::vector<swarmtune::sim::LeaveRule> rules;  // the shared set-ups: 64 rules a run
   if (name == "fig4a") scenario = swarmtune::bench::fig4a();
+  else if (name == "fig4a-shared-first") scenario = swarmtune::bench::fig4a(), rules = swarmtune::bench::generation_rules(true);
+  else if (name == "fig4a-shared-plateau") scenario = swarmtune::bench::fig4a(), rules = swarmtune::bench::generation_rules(false);
   else if (name == "table1") scenario = swarmtune::bench::table1_100();
   else if (name == "n1000") scenario = swarmtune::bench::swarm_1000();
   else {
-    std::fprintf(stderr, "sim_instructions: unknown set-up '%s' (allowed: fig4a, table1, n1000)\n", name.c_str());
+    std::fprintf(stderr, "sim_instructions: unknown set-up '%s' (allowed: fig4a, fig4a-shared-first, fig4a-shared-plateau, table1, n1000)\n", name.c_str());
     return 2;
   }
   if (runs < 1 || runs > 1000) {
@@ -46,8 +57,9 @@ int main(int argc, char** argv) {
   Scenario warm = scenario;
   warm.duration = 10.0;
   swarmtune::sim::simulate(warm, 1);  // outside measured_runs: not counted
-  const double checksum = measured_runs(scenario, runs);
-  const double robot_steps = static_cast<double>(runs) * scenario.robots * std::round(scenario.duration / scenario.control_step);
+  const double checksum = measured_runs(scenario, runs, rules);
+  const double robot_steps = static_cast<double>(runs) * static_cast<double>(std::max<std::size_t>(1, rules.size())) *
+                             scenario.robots * std::round(scenario.duration / scenario.control_step);
   std::printf("%s: %d runs, %.0f robot-steps (checksum %g)\n", name.c_str(), runs, robot_steps, checksum);
   return 0;
 }
