@@ -301,7 +301,7 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
                              fitness::total_trials(protocol), spec.engine, spec.seed, spec.out_dir,
                              o.resume ? " (resuming)" : "");
     if (!o.generations && !o.resume && spec.ga.generations == ga::GaConfig{}.generations)
-      std::cerr << fmt::format("evolve: no --generations given: the paper's {} (about 17 h on 2 cores with "
+      std::cerr << fmt::format("evolve: no --generations given: the paper's {} (about an hour on 2 cores with "
                                "the paper's protocol); Ctrl-C stops after a generation, --resume continues\n",
                                spec.ga.generations);
     const std::uint64_t first = o.resume ? ga::read_stored_run(o.out).generations_done : 0;
