@@ -670,26 +670,11 @@ RunOutcome run_evolution(const RunSpec& spec, const Objective& training, const O
   if (hooks.on_held_out) hooks.on_held_out(static_cast<int>(finalists.size()));
   std::vector<fitness::Evaluation> scored;
   const int n_finalists = static_cast<int>(finalists.size());
-  if (spec.deduplicate) {
-    // Common random numbers: a finalist's trials do not depend on the others in its batch, so
-    // one at a time gives the same bytes and lets a stop request (Ctrl-C, SIGTERM) end the phase
-    // between finalists; the checkpoint already holds everything, a resume redoes it.
-    for (std::size_t i = 0; i < finalists.size(); ++i) {
-      std::vector<fitness::Evaluation> one = held_out(std::span(&finalists[i], 1), 0);
-      if (one.size() != 1) throw std::runtime_error("the held-out objective returned the wrong number of evaluations");
-      scored.push_back(std::move(one.front()));
-      if (hooks.on_held_out_progress) hooks.on_held_out_progress(static_cast<int>(i + 1), n_finalists);
-      if (i + 1 < finalists.size() && hooks.stop_requested && hooks.stop_requested()) {
-        outcome.stopped_in_held_out = true;
-        outcome.generations_done = c.state.generation;
-        outcome.simulations = c.simulations;
-        return outcome;
-      }
-    }
-  } else {
-    scored = held_out(finalists, 0);
-    if (hooks.on_held_out_progress) hooks.on_held_out_progress(n_finalists, n_finalists);
-  }
+  // One batch, so that under common random numbers the robot engine runs each held-out trial once
+  // for all finalists (sim::simulate_shared). A stop request is honoured after it; the checkpoint
+  // already holds everything and a resume redoes the phase.
+  scored = held_out(finalists, 0);
+  if (hooks.on_held_out_progress) hooks.on_held_out_progress(n_finalists, n_finalists);
   if (scored.size() != finalists.size())
     throw std::runtime_error("the held-out objective returned the wrong number of evaluations");
   if (hooks.stop_requested && hooks.stop_requested()) {

@@ -127,10 +127,11 @@ TEST_F(EvolveCli, ResumingAFinishedRunSaysItIsCompleteAndRedoesNothing) {
   EXPECT_EQ(slurp(d / "evaluations.jsonl"), jsonl);
 }
 
-TEST_F(EvolveCli, CtrlCDuringTheHeldOutStageStopsAfterOneGenotypeAndResumeFinishesIt) {
+TEST_F(EvolveCli, CtrlCDuringTheHeldOutStageStopsItAndResumeFinishesIt) {
   const fs::path d = dir_ / "held";
   const std::string log = (dir_ / "held.log").string();
-  // 4 finalists × 2 × 200 held-out trials: seconds each, so the signal lands inside the stage.
+  // 4 finalists × 2 × 200 held-out trials, evaluated as one batch: the signal lands inside it, the
+  // batch finishes, and the stop is honoured before anything of the answer is written.
   const pid_t pid = spawn({"evolve", "--population", "4", "--trials", "1", "--held-out-trials", "200", "--threads", "2",
                            "--generations", "1", "--out", d.string()},
                           log);
@@ -141,7 +142,7 @@ TEST_F(EvolveCli, CtrlCDuringTheHeldOutStageStopsAfterOneGenotypeAndResumeFinish
   const std::string output = slurp(log);
   EXPECT_NE(output.find("interrupted in the held-out stage"), std::string::npos) << output;
   EXPECT_NE(output.find("swarmtune evolve --out " + d.string() + " --resume"), std::string::npos) << output;
-  EXPECT_EQ(output.find("held-out stage: 4/4"), std::string::npos) << "stopped before the last genotype\n" << output;
+  EXPECT_NE(output.find("held-out stage: 4/4 genotypes"), std::string::npos) << output;
   EXPECT_FALSE(fs::exists(d / "best.json"));
   // The resume re-runs the held-out stage (here on fewer trials) and writes the answer.
   const Result resumed = run("evolve --resume --held-out-trials 1 --out '" + d.string() + "'");
