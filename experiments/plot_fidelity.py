@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Pictures of the simulator-fidelity results (results/README.md, "Does the simulator behave like
 the paper's?"):
-  plot_fidelity.py ridge RIDGE.csv [OLD_LANDSCAPE.csv] OUT.png [--title=TEXT]   fitness along theta = 1
+  plot_fidelity.py ridge RIDGE.csv [OLD_LANDSCAPE.csv] OUT.png [--title=TEXT]   fitness along one theta (the CSV's)
   plot_fidelity.py capacity CAPACITY.csv OUT.png                 robots hosted per radius vs equation 2's S
   plot_fidelity.py target-size TARGET_SIZE_PAIRS.csv OUT.png     pairwise win shares per group size
 """
@@ -45,7 +45,8 @@ def ridge(new_csv, old_csv, out, title=None):
     ax.annotate("paper: ρ = 600", (math.log10(600), 0.02), color="tab:red", rotation=90, ha="right", va="bottom")
     ax.set_xlabel("log10 ρ")
     ax.set_ylabel("fitness n·(1 − s/T)·(d/T)·c  (95% CI)")
-    ax.set_title(title or "Paper protocol fitness along θ = 1 (50 + 50 trials per point)")
+    theta = float(new[0]["theta"])
+    ax.set_title(title or f"Paper protocol fitness along θ = {theta:g} ({new[0]['simulations']} trials per point)")
     ax.set_xlim(0, 9)
     ax.set_ylim(0, max(0.6, ax.get_ylim()[1]))
     ax.legend(loc="upper left", fontsize=8)
