@@ -128,12 +128,12 @@ BatchPlan::BatchPlan(const Protocol& protocol, std::span<const Candidate> candid
   // One scenario per (candidate, variant): the variant's, with the candidate's θ and ρ.
   scenarios_.reserve(candidates.size() * n_variants);
   for (const Candidate& candidate : candidates) {
+    shares_.push_back(candidate.extra.empty());
     for (const Variant& variant : protocol.variants) {
       scenarios_.push_back(variant.scenario);
       sim::Scenario& scenario = scenarios_.back();
       scenario.controller.theta = candidate.theta;
       scenario.controller.rho = candidate.rho;
-      shares_.push_back(candidate.extra.empty());
       if (candidate.extra.empty()) continue;
       // Other parameters can make a scenario invalid (a decision period that is not a whole
       // number of control steps, an avoidance longer than the decision period): checked here
@@ -164,12 +164,11 @@ BatchPlan::BatchPlan(const Protocol& protocol, std::span<const Candidate> candid
 JobResult BatchPlan::run(const sim::Engine& engine, std::size_t j) const { return result_of(j, &engine, nullptr); }
 
 JobResult BatchPlan::result_of(std::size_t j, const sim::Engine* engine, const sim::OccupancyTrace* given) const {
-  const std::size_t n_variants = protocol_->variants.size();
-  const std::size_t c = j / per_candidate(), t = j % per_candidate(), v = variant_of_[t];
-  const sim::Scenario& scenario = scenarios_[c * n_variants + v];
+  const std::size_t t = j % per_candidate(), v = variant_of_[t], s = slot(j);
+  const sim::Scenario& scenario = scenarios_[s];
   JobResult job;
   try {
-    if (!scenario_errors_[c * n_variants + v].empty()) throw std::invalid_argument(scenario_errors_[c * n_variants + v]);
+    if (!scenario_errors_[s].empty()) throw std::invalid_argument(scenario_errors_[s]);
     const sim::OccupancyTrace trace = given ? *given : (*engine)(scenario, seeds_[j]);
     job.error = check_trace(trace, scenario);
     if (job.error.empty()) job.record = detect_choice(trace, protocol_->choice);
@@ -190,14 +189,14 @@ JobResult BatchPlan::result_of(std::size_t j, const sim::Engine* engine, const s
 std::vector<std::vector<std::size_t>> BatchPlan::units(const sim::Engine& engine, std::size_t first,
                                                        std::size_t count) const {
   std::vector<std::vector<std::size_t>> out;
-  const std::size_t per = per_candidate(), n_variants = protocol_->variants.size();
+  const std::size_t per = per_candidate();
   // Under common random numbers trial t has one seed for every candidate, and candidates without
   // further settings differ only in θ and ρ there: one unit per trial, in the order first met.
   const bool share = engine.run_shared && protocol_->common_random_numbers && per > 0;
   std::vector<std::size_t> unit_of_trial(share ? per : 0, SIZE_MAX);
   for (std::size_t j = first; j < first + count; ++j) {
-    const std::size_t c = j / per, t = j % per, slot = c * n_variants + variant_of_[t];
-    if (!share || !shares_[slot] || !scenario_errors_[slot].empty()) {
+    const std::size_t t = j % per;
+    if (!share || !shares_[j / per] || !scenario_errors_[slot(j)].empty()) {
       out.push_back({j});
     } else if (unit_of_trial[t] == SIZE_MAX) {
       unit_of_trial[t] = out.size();
@@ -212,17 +211,16 @@ std::vector<std::vector<std::size_t>> BatchPlan::units(const sim::Engine& engine
 void BatchPlan::run_unit(const sim::Engine& engine, std::span<const std::size_t> unit, std::size_t first,
                          std::span<JobResult> out) const {
   if (unit.size() > 1) {
-    const std::size_t n_variants = protocol_->variants.size(), per = per_candidate();
     std::vector<sim::LeaveRule> rules;
     rules.reserve(unit.size());
     for (std::size_t j : unit) {
-      const sim::ControllerParams& ctl = scenarios_[(j / per) * n_variants + variant_of_[j % per]].controller;
+      const sim::ControllerParams& ctl = scenarios_[slot(j)].controller;
       rules.push_back({ctl.theta, ctl.rho});
     }
     const std::size_t j0 = unit.front();
     std::vector<sim::OccupancyTrace> traces;
     try {
-      traces = engine.run_shared(scenarios_[(j0 / per) * n_variants + variant_of_[j0 % per]], seeds_[j0], rules);
+      traces = engine.run_shared(scenarios_[slot(j0)], seeds_[j0], rules);
     } catch (...) {
       traces.clear();  // one rule the engine refuses: run them one by one, each with its own message
     }

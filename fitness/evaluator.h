@@ -101,7 +101,12 @@ class BatchPlan {
   // Per (candidate, variant): why the candidate's settings make the scenario invalid ("" = fine);
   // such a job is not simulated and the evaluation is invalid, naming the reason.
   std::vector<std::string> scenario_errors_;
-  std::vector<bool> shares_;                 // per (candidate, variant): no further settings
+  std::vector<bool> shares_;                 // per candidate: no further settings, so it may share
+
+  // Job j's (candidate, variant) index into scenarios_ and scenario_errors_.
+  std::size_t slot(std::size_t j) const {
+    return (j / per_candidate()) * (first_.size() - 1) + variant_of_[j % per_candidate()];
+  }
 
   // Jobs [first, first + count) grouped into units of work, each a single job or one trial's jobs.
   std::vector<std::vector<std::size_t>> units(const sim::Engine& engine, std::size_t first,

@@ -7,6 +7,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <span>
 
 #include "sim/world.h"
 #include "tests/bench/bench_scenarios.h"
@@ -16,29 +17,24 @@ namespace {
 using swarmtune::sim::Scenario;
 using namespace swarmtune::bench;
 
-void run(benchmark::State& state, const Scenario& scenario) {
+// One whole run per iteration; with leave rules, one seed's runs for all of them at once through
+// simulate_shared (the evaluator's path for a generation's 64 genotypes). Robot-steps are counted
+// for every rule, so ns_per_robot_step is per simulated robot-step either way.
+void run(benchmark::State& state, const Scenario& scenario,
+         std::span<const swarmtune::sim::LeaveRule> rules = {}) {
+  const double per_run = scenario.robots * std::round(scenario.duration / scenario.control_step);
   std::uint64_t seed = 1;
   double robot_steps = 0.0;
   for (auto _ : state) {
-    auto trace = swarmtune::sim::simulate(scenario, seed++);
-    benchmark::DoNotOptimize(trace.counts.data());
-    robot_steps += scenario.robots * std::round(scenario.duration / scenario.control_step);
-  }
-  state.counters["robot_steps/s"] = benchmark::Counter(robot_steps, benchmark::Counter::kIsRate);
-  state.counters["ns_per_robot_step"] =
-      benchmark::Counter(robot_steps * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-}
-
-// One seed's runs for a generation's 64 leave rules at once (the evaluator's path): robot-steps
-// are counted for every rule, so ns_per_robot_step is per simulated robot-step, as for the others.
-void run_shared(benchmark::State& state, const Scenario& scenario, bool spread) {
-  const auto rules = generation_rules(spread);
-  std::uint64_t seed = 1;
-  double robot_steps = 0.0;
-  for (auto _ : state) {
-    auto traces = swarmtune::sim::simulate_shared(scenario, seed++, rules);
-    benchmark::DoNotOptimize(traces.data());
-    robot_steps += static_cast<double>(rules.size()) * scenario.robots * std::round(scenario.duration / scenario.control_step);
+    if (rules.empty()) {
+      auto trace = swarmtune::sim::simulate(scenario, seed++);
+      benchmark::DoNotOptimize(trace.counts.data());
+      robot_steps += per_run;
+    } else {
+      auto traces = swarmtune::sim::simulate_shared(scenario, seed++, rules);
+      benchmark::DoNotOptimize(traces.data());
+      robot_steps += static_cast<double>(rules.size()) * per_run;
+    }
   }
   state.counters["robot_steps/s"] = benchmark::Counter(robot_steps, benchmark::Counter::kIsRate);
   state.counters["ns_per_robot_step"] =
@@ -46,8 +42,8 @@ void run_shared(benchmark::State& state, const Scenario& scenario, bool spread) 
 }
 
 void BM_Fig4a_10robots_3600s(benchmark::State& state) { run(state, fig4a()); }
-void BM_Fig4a_Shared64_FirstGeneration(benchmark::State& state) { run_shared(state, fig4a(), true); }
-void BM_Fig4a_Shared64_Plateau(benchmark::State& state) { run_shared(state, fig4a(), false); }
+void BM_Fig4a_Shared64_FirstGeneration(benchmark::State& state) { run(state, fig4a(), generation_rules(true)); }
+void BM_Fig4a_Shared64_Plateau(benchmark::State& state) { run(state, fig4a(), generation_rules(false)); }
 void BM_Table1_100robots_8323s(benchmark::State& state) { run(state, table1_100()); }
 void BM_Scaled_1000robots_3600s(benchmark::State& state) { run(state, swarm_1000()); }
 
