@@ -156,22 +156,33 @@ def fig4c(d):
 
 
 def timed(name, d):
+    """Figures 4D and 5C: left, the median time per group size (censored medians drawn at the
+    cap, open); right, the share of runs that reach the event before the cap, which is what is
+    left to compare where most runs never do."""
     data = rows(d / f"{name}.csv")
     summary = json.loads((d / "summary.json").read_text())
     adapt = name == "fig5c"
-    fig, ax = plt.subplots(figsize=(7, 4.2))
-    for s in sorted({r["set"] for r in data}, key=lambda x: x != "paper"):
+    fig, (ax, sh) = plt.subplots(1, 2, figsize=(12, 4.4), gridspec_kw={"width_ratios": [1.25, 1]})
+    sets = sorted({r["set"] for r in data}, key=lambda x: x != "paper")
+    for i, s in enumerate(sets):
         sel = sorted([r for r in data if r["set"] == s], key=lambda r: int(r["robots"]))
         colour = "k" if s == "paper" else "tab:purple"
+        dx = (i - (len(sets) - 1) / 2) * 1.2   # side by side, so neither set hides the other
+        label = set_label(sel[0])
+        drawn = False
         for r in sel:
-            n, m, lo, hi, cap = int(r["robots"]), num(r["median_s"]), num(r["ci_low_s"]), num(r["ci_high_s"]), num(r["cap_s"])
+            n, m, lo, hi, cap = int(r["robots"]) + dx, num(r["median_s"]), num(r["ci_low_s"]), num(r["ci_high_s"]), num(r["cap_s"])
             if math.isfinite(m):
                 top = hi if math.isfinite(hi) else cap
-                ax.errorbar([n], [m], yerr=[[m - lo], [top - m]], fmt="o", color=colour, capsize=3)
+                ax.errorbar([n], [m], yerr=[[m - lo], [top - m]], fmt="o", color=colour, capsize=3,
+                            label=None if drawn else f"{label}: median, 95% CI")
+                drawn = True
                 if not math.isfinite(hi):  # the CI's upper rank is censored: open above the cap
                     ax.plot([n], [cap], "^", color=colour, mfc="white", ms=6)
             else:
-                ax.plot([n], [cap], "^", color=colour, mfc="white", ms=8)
+                ax.plot([n], [cap], "^", color=colour, mfc="white", ms=8,
+                        label=f"{label}: median censored (drawn at the cap)" if not any(
+                            l.get_label().startswith(label) and "censored" in l.get_label() for l in ax.lines) else None)
         key = "fit_log_median_vs_robots" if adapt else "fit_median_vs_robots"
         fit = summary["results"][s][key]
         if fit["slope"] is not None:
@@ -180,41 +191,67 @@ def timed(name, d):
             f = (lambda v: math.exp(fit["intercept"] + fit["slope"] * v)) if adapt else (
                 lambda v: fit["intercept"] + fit["slope"] * v)
             ax.plot(xs, [f(v) for v in xs], STYLES.get(s, ":"), color=colour,
-                    label=f"{set_label(sel[0])}: fit r²={fit['r2']:.2f}")
+                    label=f"{label}: fit r²={fit['r2']:.2f}")
+        k = [int(r["reached"]) for r in sel]
+        n_runs = [int(r["reached"]) + int(r["censored"]) for r in sel]
+        share = [a / b for a, b in zip(k, n_runs)]
+        ci = [wilson(a, b) for a, b in zip(k, n_runs)]
+        sh.errorbar([int(r["robots"]) + dx for r in sel], share,
+                    yerr=[[p - c[0] for p, c in zip(share, ci)], [c[1] - p for p, c in zip(share, ci)]],
+                    fmt="o" + STYLES.get(s, ":"), color=colour, capsize=3, mfc="white" if s == "ga" else colour,
+                    label=label)
     if adapt:
         ax.set_yscale("log")
         ax.plot([10, 100], [720, 3.13e6], "x", color="tab:blue", ms=9, label="paper: 720 s (10, mean), 3.13e6 s (100)")
         ax.set_ylabel("median adaptation time after the target appears (s)")
+        sh.set_ylabel("share of runs that adapt before the cap (95% CI)")
     else:
         ax.set_ylabel("median decision time (s)")
+        sh.set_ylabel("share of runs that decide before the cap (95% CI)")
     ax.set_xlabel("group size")
-    ax.set_title(f"{summary['trials']} trials per size, cap {summary['cap']}; "
-                 "open triangle = median censored (at the cap)", fontsize=8)
-    ax.legend(fontsize=8)
+    sh.set_xlabel("group size")
+    sh.set_ylim(-0.02, 1.02)
+    sh.legend(fontsize=8)
+    ax.set_title(f"{summary['trials']} trials per size, cap {summary['cap']}", fontsize=8)
+    sh.set_title("runs that reach the event within the cap", fontsize=8)
+    ax.legend(fontsize=7)
+    fig.suptitle("Figure 5C in simulation: time to adapt to a target added after the start" if adapt else
+                 "Figure 4D in simulation: time until the target first holds most robots", fontsize=10)
     fig.tight_layout()
     return fig
 
 
 def table1(d):
+    """One robot alone in each Table 1 setup: its search share should not depend on the size."""
     data = rows(d / "table1.csv")
-    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4))
-    for setup, colour in (("both", "k"), ("target_only", "tab:red")):
-        sel = [r for r in data if r["setup"] == setup and r["set"] == "paper"]
-        x = [int(r["robots"]) for r in sel]
-        a.errorbar(x, [num(r["search_share_median"]) for r in sel],
-                   yerr=[[num(r["search_share_median"]) - num(r["search_share_ci_low"]) for r in sel],
-                         [num(r["search_share_ci_high"]) - num(r["search_share_median"]) for r in sel]],
-                   fmt="o-", color=colour, capsize=3, label=f"{setup}: median, 95% CI")
-        a.plot(x, [num(r["search_share_mean"]) for r in sel], "s:", color=colour, mfc="white", label=f"{setup}: mean")
-        b.plot(x, [num(r["first_find_over_T_median"]) for r in sel], "o-", color=colour, label=setup)
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.3))
+    sets = sorted({r["set"] for r in data}, key=lambda x: x != "paper")
+    for s in sets:
+        for setup, colour in (("both", "k"), ("target_only", "tab:red")):
+            sel = [r for r in data if r["setup"] == setup and r["set"] == s]
+            if not sel:
+                continue
+            x = [int(r["robots"]) for r in sel]
+            tag = "GA best" if s == "ga" else "θ = 1"
+            med = [num(r["search_share_median"]) for r in sel]
+            a.errorbar(x, med, yerr=[[m - num(r["search_share_ci_low"]) for m, r in zip(med, sel)],
+                                     [num(r["search_share_ci_high"]) - m for m, r in zip(med, sel)]],
+                       fmt="o" + STYLES.get(s, ":"), color=colour, capsize=3, mfc="white" if s == "ga" else colour,
+                       label=f"{setup}, {tag}: median, 95% CI")
+            b.plot(x, [num(r["first_find_over_T_median"]) for r in sel], "o" + STYLES.get(s, ":"), color=colour,
+                   mfc="white" if s == "ga" else colour, label=f"{setup}, {tag}")
+    thetas = ", ".join(f"{'GA best' if s == 'ga' else 'paper'} θ = {num(next(r for r in data if r['set'] == s)['theta']):.4g}"
+                       for s in sets)
+    fig.suptitle(f"Table 1 scaling, one robot alone ({thetas}; alone, it leaves with probability θ): "
+                 "the paper intends the same search share at every size", fontsize=9)
     a.set_ylim(0, 1)
     a.set_xlabel("group size (Table 1 setup; one robot alone)")
     a.set_ylabel("share of the run off every resource")
-    a.legend(fontsize=8)
+    a.legend(fontsize=7)
     b.set_xlabel("group size (Table 1 setup; one robot alone)")
     b.set_ylabel("first arrival on a resource / duration (median)")
     b.set_ylim(bottom=0)
-    b.legend(fontsize=8)
+    b.legend(fontsize=7)
     fig.tight_layout()
     return fig
 

@@ -3,11 +3,14 @@
 (theta = 1, rho = 600) and the grid's best marked.
 
 Usage: /usr/bin/python3 experiments/plot_landscape.py landscape.csv [--out landscape.png]
+           [--mark RUN/best.json ...]   (each GA run's answer, labelled with the run's folder)
 (Debian's python3 has matplotlib; the one first on PATH may not.)
 """
 import argparse
 import csv
+import json
 import math
+from pathlib import Path
 
 import matplotlib
 
@@ -21,7 +24,17 @@ def main():
     parser.add_argument("csv")
     parser.add_argument("--out", default=None, help="PNG (default: CSV name with .png)")
     parser.add_argument("--title", default=None)
+    parser.add_argument("--mark", action="append", default=[], metavar="BEST_JSON",
+                        help="a GA run's best.json: its answer is drawn and labelled (repeatable)")
     args = parser.parse_args()
+    marks = []
+    for path in args.mark:
+        try:
+            best = json.loads(Path(path).read_text())
+            marks.append((Path(path).parent.name, float(best["theta"]), float(best["rho"]),
+                          float(best["fitness"])))
+        except (OSError, ValueError, KeyError, TypeError) as e:
+            raise SystemExit(f"{path}: not a best.json with theta, rho and fitness ({e})")
     with open(args.csv) as f:
         rows = list(csv.DictReader(f))
     if not rows:
@@ -60,6 +73,10 @@ def main():
             markerfacecolor="none", markeredgecolor="white", markeredgewidth=2, linestyle="none",
             label=f"grid best: θ = {float(best['theta']):.2f}, log10 ρ = "
                   f"{float(best['log10_rho']):.2f}, fitness {float(best['fitness']):.3f}")
+    for k, (name, theta, rho, fitness) in enumerate(marks):
+        ax.plot([theta], [math.log10(rho)], marker="Dsv^"[k % 4], markersize=9, color="magenta",
+                markeredgecolor="white", linestyle="none", clip_on=False,
+                label=f"GA {name}: θ = {theta:.2f}, log10 ρ = {math.log10(rho):.2f}, held-out {fitness:.3f}")
     if tied:
         ax.plot([float(r["theta"]) for r in tied], [float(r["log10_rho"]) for r in tied], ".", color="white",
                 markersize=3, linestyle="none",
@@ -71,7 +88,7 @@ def main():
     sims = rows[0].get("simulations", "?")
     noise = f"; median 95% CI ±{half:.2f}" if have_ci else ""
     ax.set_title(args.title or f"fitness landscape, {sims} simulations per point{noise}")
-    ax.legend(loc="upper left", fontsize=8, framealpha=0.8)
+    ax.legend(loc="lower right" if marks else "upper left", fontsize=8, framealpha=0.85)
     fig.tight_layout()
     out = args.out or args.csv.rsplit(".", 1)[0] + ".png"
     fig.savefig(out, dpi=120)
