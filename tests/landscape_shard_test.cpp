@@ -1,7 +1,10 @@
 // `swarmtune landscape --shard I/N` and `--merge` (experiments/commands/landscape_shard.h): the
 // shards of a grid, merged, are byte for byte the landscape one process writes, computed in the
-// same test; an incomplete or foreign set of shards is refused naming what is wrong.
+// same test; an incomplete or foreign set of shards is refused naming what is wrong. Also the
+// landscape's picture (experiments/plot_landscape.py) with GA answers marked from best.json.
 
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -73,6 +76,37 @@ TEST_F(LandscapeShards, ShardsNeedCommonRandomNumbers) {
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.output, HasSubstr("--shard = \"0/2\": needs a protocol with common_random_numbers = true"));
   EXPECT_FALSE(fs::exists(dir_ / "a.csv"));
+}
+
+// `command 2>&1` through the shell: its exit code (-1 if it did not exit) and what it printed.
+Result shell(const std::string& command) {
+  Result r;
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  if (!pipe) return r;
+  char buffer[4096];
+  for (std::size_t n; (n = fread(buffer, 1, sizeof buffer, pipe)) > 0;) r.output.append(buffer, n);
+  const int raw = pclose(pipe);
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return r;
+}
+
+TEST_F(LandscapeShards, ThePlotMarksGaAnswersAndNamesABadBestJson) {
+  if (std::system("/usr/bin/python3 -c 'import matplotlib, numpy' > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "/usr/bin/python3 has no matplotlib";
+  ASSERT_EQ(run(grid_ + "--out " + path("l.csv")).status, 0);
+  fs::create_directory(dir_ / "seed7");
+  { std::ofstream(dir_ / "seed7/best.json") << R"({"theta": 0.4, "rho": 3.0e4, "fitness": 0.25})"; }
+  { std::ofstream(dir_ / "broken.json") << R"({"theta": 0.4})"; }
+  const std::string script = "/usr/bin/python3 '" + std::string(SWARMTUNE_SOURCE_DIR) + "/experiments/plot_landscape.py' " +
+                             path("l.csv") + " --out " + path("l.png");
+  const Result good = shell(script + " --mark " + path("seed7/best.json"));
+  ASSERT_EQ(good.status, 0) << good.output;
+  EXPECT_GT(fs::file_size(dir_ / "l.png"), 1000u);
+  fs::remove(dir_ / "l.png");
+  const Result bad = shell(script + " --mark " + path("broken.json"));
+  EXPECT_NE(bad.status, 0);
+  EXPECT_THAT(bad.output, HasSubstr((dir_ / "broken.json").string() + ": not a best.json with theta, rho and fitness"));
+  EXPECT_FALSE(fs::exists(dir_ / "l.png")) << "no picture from a bad --mark";
 }
 
 }  // namespace
