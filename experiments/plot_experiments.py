@@ -106,8 +106,9 @@ def wilson(k, n, z=1.96):
 def fig4c(d):
     inset = rows(d / "fig4c_inset.csv")
     main = rows(d / "fig4c_main_summary.csv")
+    points = rows(d / "fig4c_main.csv")
     summary = json.loads((d / "summary.json").read_text())
-    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2))
+    fig, (a, b, c) = plt.subplots(1, 3, figsize=(16, 4.4))
     for s in sorted({r["set"] for r in inset}, key=lambda x: x != "paper"):
         sel = sorted([r for r in inset if r["set"] == s], key=lambda r: num(r["ratio"]))
         x = [num(r["ratio"]) for r in sel]
@@ -121,7 +122,8 @@ def fig4c(d):
         for xi, yi, r in zip(x, y, sel):
             sig = r["discriminates"] == "1"
             a.plot(xi, yi, "o", color=colour if sig else "white", mec=colour, ms=6)
-        a.plot([], [], "o", color=colour, label=f"{set_label(sel[0])}: filled = discriminates (p<0.05)")
+        a.plot([], [], "o", color=colour, label="θ = 1, ρ = 600" if s == "paper" else
+               f"GA best (θ = {num(sel[0]['theta']):.2f}, ρ = {num(sel[0]['rho']):.2g})")
     a.axhline(0.5, color="0.6", lw=0.8)
     for v in (0.73, 1.73):
         a.axvline(v, color="tab:blue", ls=":", lw=1)
@@ -133,7 +135,7 @@ def fig4c(d):
     tr = summary["settings"]["inset_trials"]
     a.set_title(f"inset: 10 robots, {tr} trials per ratio, 95% CI bars\n"
                 "dotted: the paper's thresholds 0.73 and 1.73", fontsize=8)
-    a.legend(fontsize=8)
+    a.legend(fontsize=7, loc="lower left", title="filled: discriminates (p < 0.05)", title_fontsize=7)
     for s in sorted({r["set"] for r in main}, key=lambda x: x != "paper"):
         sel = [r for r in main if r["set"] == s]
         x = [int(r["robots"]) for r in sel]
@@ -147,10 +149,35 @@ def fig4c(d):
     b.plot([10, 100], [73, 31], "x", color="tab:blue", ms=9, label="paper: 73% (10), 31% (100)")
     b.set_xlabel("group size")
     b.set_ylabel("minimum area difference for discrimination (%)")
-    b.set_title(f"main: Table 1 scaling, {summary['settings']['main_trials']} trials per point, "
-                f"ratios {summary['settings']['main_ratios']}", fontsize=8)
+    ratios = summary["settings"]["main_ratios"]
+    b.set_title(f"main: Table 1 scaling, {summary['settings']['main_trials']} trials per point,\n"
+                f"ratios {', '.join(f'{v:g}' for v in ratios)}", fontsize=8)
     b.set_ylim(bottom=0)
+    missing = [s for s in sorted({r["set"] for r in main}) if not any(math.isfinite(num(r["min_difference"]))
+                                                                   for r in main if r["set"] == s)]
+    if missing:
+        b.text(0.5, 0.5, "no threshold for " + " or ".join("(1, 600)" if s == "paper" else "the GA's best" for s in missing) +
+               f":\nat no group size is the target chosen\nsignificantly more often at any ratio up to {max(ratios):g}",
+               transform=b.transAxes, ha="center", va="center", fontsize=8, color="0.3")
     b.legend(fontsize=8)
+    # What is left to see when no threshold exists: the target's share at each ratio and size.
+    shown = [v for v in ratios if v in (min(ratios), 1.73, max(ratios))] or ratios
+    for s in sorted({r["set"] for r in points}, key=lambda x: x != "paper"):
+        for k, v in enumerate(shown):
+            sel = sorted([r for r in points if r["set"] == s and abs(num(r["ratio"]) - v) < 1e-9],
+                         key=lambda r: int(r["robots"]))
+            if not sel:
+                continue
+            c.plot([int(r["robots"]) for r in sel], [num(r["share"]) for r in sel], "o" + STYLES.get(s, ":"),
+                   color=("k" if s == "paper" else "tab:purple"), alpha=1.0 - 0.3 * k, ms=4,
+                   mfc="white" if s == "ga" else None,
+                   label=f"{'θ = 1, ρ = 600' if s == 'paper' else 'GA best'}, ratio {v:g}")
+    c.axhline(0.5, color="0.6", lw=0.8)
+    c.set_ylim(-0.02, 1.02)
+    c.set_xlabel("group size")
+    c.set_ylabel("share of trials choosing the target")
+    c.set_title("main: the target's share against the larger resource", fontsize=8)
+    c.legend(fontsize=7)
     fig.tight_layout()
     return fig
 
