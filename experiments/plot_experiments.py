@@ -196,7 +196,7 @@ def timed(name, d):
         colour = "k" if s == "paper" else "tab:purple"
         dx = (i - (len(sets) - 1) / 2) * 1.2   # side by side, so neither set hides the other
         label = set_label(sel[0])
-        drawn = False
+        drawn = censored_drawn = False   # one legend entry each
         for r in sel:
             n, m, lo, hi, cap = int(r["robots"]) + dx, num(r["median_s"]), num(r["ci_low_s"]), num(r["ci_high_s"]), num(r["cap_s"])
             if math.isfinite(m):
@@ -208,8 +208,8 @@ def timed(name, d):
                     ax.plot([n], [cap], "^", color=colour, mfc="white", ms=6)
             else:
                 ax.plot([n], [cap], "^", color=colour, mfc="white", ms=8,
-                        label=f"{label}: median censored (drawn at the cap)" if not any(
-                            l.get_label().startswith(label) and "censored" in l.get_label() for l in ax.lines) else None)
+                        label=None if censored_drawn else f"{label}: median censored (drawn at the cap)")
+                censored_drawn = True
         key = "fit_log_median_vs_robots" if adapt else "fit_median_vs_robots"
         fit = summary["results"][s][key]
         if fit["slope"] is not None:
