@@ -14,8 +14,9 @@
 
 int main(int argc, char** argv) {
   namespace cli = swarmtune::cli;
-  CLI::App app{"swarmtune: genetic-algorithm tuning of a self-organised resource-discrimination swarm "
-               "(Campo et al., PLoS ONE 2011)"};
+  CLI::App app{
+      "swarmtune: genetic-algorithm tuning of a self-organised resource-discrimination swarm "
+      "(Campo et al., PLoS ONE 2011)"};
   app.require_subcommand(1);
   app.set_version_flag("-V,--version", "swarmtune 0.1");
   app.footer(cli::kExitCodesHelp);
@@ -51,10 +52,10 @@ int main(int argc, char** argv) {
     // Unknown words first: CLI11 would report a missing required flag before a misspelt one.
     if (const auto unknown = cli::unknown_word(app, args)) return error(*unknown);
     app.parse(argc, argv);
-  } catch (const CLI::RuntimeError& e) {   // a command's own exit code (130: interrupted)
+  } catch (const CLI::RuntimeError& e) {  // a command's own exit code (130: interrupted)
     return e.get_exit_code();
   } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);   // --help, --version
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
     std::string where;
     for (const CLI::App* sub = app.get_subcommands().empty() ? nullptr : app.get_subcommands().front(); sub;
          sub = sub->get_subcommands().empty() ? nullptr : sub->get_subcommands().front())

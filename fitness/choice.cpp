@@ -45,8 +45,7 @@ EpisodeRule parse_episode_rule(std::string_view text, const std::string& field) 
   if (text == "longest") return EpisodeRule::longest;
   if (text == "first") return EpisodeRule::first;
   if (text == "last") return EpisodeRule::last;
-  throw std::invalid_argument(
-      fmt::format("{} = \"{}\": must be \"longest\", \"first\" or \"last\"", field, text));
+  throw std::invalid_argument(fmt::format("{} = \"{}\": must be \"longest\", \"first\" or \"last\"", field, text));
 }
 
 void validate(const ChoiceRule& rule) {
@@ -60,8 +59,8 @@ void validate(const ChoiceRule& rule) {
     case EpisodeRule::first:
     case EpisodeRule::last: return;
   }
-  throw std::invalid_argument(fmt::format("choice.episode = {}: must be longest, first or last",
-                                          to_string(rule.episode)));
+  throw std::invalid_argument(
+      fmt::format("choice.episode = {}: must be longest, first or last", to_string(rule.episode)));
 }
 
 // An episode of resource i is a maximal run of consecutive samples a..b in which i holds more than
@@ -82,8 +81,7 @@ TrialRecord detect_choice(const sim::OccupancyTrace& trace, const ChoiceRule& ru
     record.final_counts.assign(columns, 0.0);
     return record;
   }
-  record.final_counts.assign(trace.counts.end() - static_cast<std::ptrdiff_t>(columns),
-                             trace.counts.end());
+  record.final_counts.assign(trace.counts.end() - static_cast<std::ptrdiff_t>(columns), trace.counts.end());
 
   const double threshold = rule.quorum * static_cast<double>(trace.robots);
   // The end of the run: T, or the last sample if a trace runs past its stated duration.
@@ -99,7 +97,7 @@ TrialRecord detect_choice(const sim::OccupancyTrace& trace, const ChoiceRule& ru
     while (row < samples && times[row] < appears) ++row;
     const double* counts = trace.counts.data();
     std::size_t at = row * columns + 1 + ri;  // index of (row, resource r) in counts
-    std::size_t begin = samples;  // start row of the open episode; samples = none open
+    std::size_t begin = samples;              // start row of the open episode; samples = none open
     bool open = false;
     // One compare and one well-predicted branch per sample: only transitions do any work.
     for (; row < samples; ++row, at += columns) {
@@ -139,8 +137,7 @@ double appears_at(const sim::OccupancyTrace& trace, int resource) {
 }
 }  // namespace
 
-std::optional<double> first_time_above(const sim::OccupancyTrace& trace, int resource,
-                                       double quorum) {
+std::optional<double> first_time_above(const sim::OccupancyTrace& trace, int resource, double quorum) {
   assert(resource >= 0 && resource < trace.resources);
   const double threshold = quorum * static_cast<double>(trace.robots);
   const double appears = appears_at(trace, resource);

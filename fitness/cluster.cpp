@@ -33,7 +33,7 @@ namespace {
 int launched_size() {
   for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMIX_SIZE", "PMI_SIZE"})
     if (const char* v = std::getenv(name)) return std::atoi(v);
-  if (std::getenv("PMIX_RANK") || std::getenv("PMI_RANK")) return 2;   // size unknown: ask MPI
+  if (std::getenv("PMIX_RANK") || std::getenv("PMI_RANK")) return 2;  // size unknown: ask MPI
   return 0;
 }
 
@@ -95,8 +95,7 @@ Message receive(int source) {
       int count = 0;
       MPI_Get_count(&status, MPI_BYTE, &count);
       Message m{status.MPI_SOURCE, status.MPI_TAG, wire::Bytes(static_cast<std::size_t>(count))};
-      MPI_Recv(m.bytes.data(), count, MPI_BYTE, status.MPI_SOURCE, status.MPI_TAG, MPI_COMM_WORLD,
-               MPI_STATUS_IGNORE);
+      MPI_Recv(m.bytes.data(), count, MPI_BYTE, status.MPI_SOURCE, status.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
       return m;
     }
     std::this_thread::sleep_for(pause);
@@ -111,11 +110,12 @@ int hardware_threads() { return tbb::this_task_arena::max_concurrency(); }
 class MpiDistributor final : public Distributor {
  public:
   MpiDistributor(int size, std::vector<int> hardware)
-      : size_(size), hardware_(std::move(hardware)), context_(static_cast<std::size_t>(size)),
+      : size_(size),
+        hardware_(std::move(hardware)),
+        context_(static_cast<std::size_t>(size)),
         batch_(static_cast<std::size_t>(size), 0) {}
 
-  std::vector<JobResult> run(const Batch& batch, const BatchPlan& plan,
-                             const sim::Engine& engine) override {
+  std::vector<JobResult> run(const Batch& batch, const BatchPlan& plan, const sim::Engine& engine) override {
     std::lock_guard lock(mutex_);
     const std::uint64_t id = ++last_batch_;
     const std::size_t jobs = plan.jobs();
@@ -123,9 +123,9 @@ class MpiDistributor final : public Distributor {
     const wire::Context context{batch.engine, batch.protocol_toml, batch.threads};
     const wire::Bytes context_bytes = wire::encode(context);
     const std::string context_key(reinterpret_cast<const char*>(context_bytes.data()), context_bytes.size());
-    const wire::Bytes batch_bytes = wire::encode(wire::Batch{
-        id, batch.seed, batch.round, sim::stream_id(batch.purpose),
-        std::vector<Candidate>(batch.candidates.begin(), batch.candidates.end())});
+    const wire::Bytes batch_bytes =
+        wire::encode(wire::Batch{id, batch.seed, batch.round, sim::stream_id(batch.purpose),
+                                 std::vector<Candidate>(batch.candidates.begin(), batch.candidates.end())});
 
     std::vector<std::size_t> threads(static_cast<std::size_t>(size_));
     std::size_t all_threads = 0;
@@ -155,8 +155,7 @@ class MpiDistributor final : public Distributor {
 
     std::exception_ptr local_error;
     std::optional<std::jthread> local;
-    std::vector<std::optional<std::pair<std::size_t, std::size_t>>> in_flight(
-        static_cast<std::size_t>(size_));
+    std::vector<std::optional<std::pair<std::size_t, std::size_t> > > in_flight(static_cast<std::size_t>(size_));
     int outstanding = 0;
     std::string failure;
     try {
@@ -200,8 +199,7 @@ class MpiDistributor final : public Distributor {
         const auto k = static_cast<std::size_t>(m.from);
         if (m.tag != kResults && m.tag != kFailed)
           throw std::runtime_error(fmt::format("rank {} sent an unexpected message (tag {})", m.from, m.tag));
-        if (!in_flight[k])
-          throw std::runtime_error(fmt::format("rank {} answered work it was not given", m.from));
+        if (!in_flight[k]) throw std::runtime_error(fmt::format("rank {} answered work it was not given", m.from));
         const auto [first, count] = *in_flight[k];
         in_flight[k].reset();
         --outstanding;
@@ -212,9 +210,9 @@ class MpiDistributor final : public Distributor {
         }
         wire::Results r = wire::decode_results(m.bytes);
         if (r.batch != id || r.first != first || r.jobs.size() != count)
-          throw std::runtime_error(fmt::format(
-              "rank {} sent results for jobs [{}, {}) of batch {}, not [{}, {}) of batch {}",
-              m.from, r.first, r.first + r.jobs.size(), r.batch, first, first + count, id));
+          throw std::runtime_error(
+              fmt::format("rank {} sent results for jobs [{}, {}) of batch {}, not [{}, {}) of batch {}", m.from,
+                          r.first, r.first + r.jobs.size(), r.batch, first, first + count, id));
         std::move(r.jobs.begin(), r.jobs.end(), results.begin() + static_cast<std::ptrdiff_t>(first));
         hand_out(m.from);
       }
@@ -245,9 +243,9 @@ class MpiDistributor final : public Distributor {
  private:
   std::mutex mutex_;
   int size_;
-  std::vector<int> hardware_;            // per rank: threads when a batch says 0
-  std::vector<std::string> context_;     // per rank: the context it holds (encoded)
-  std::vector<std::uint64_t> batch_;     // per rank: the batch it holds
+  std::vector<int> hardware_;         // per rank: threads when a batch says 0
+  std::vector<std::string> context_;  // per rank: the context it holds (encoded)
+  std::vector<std::uint64_t> batch_;  // per rank: the batch it holds
   std::uint64_t last_batch_ = 0;
   Cluster::Traffic traffic_;
 
@@ -262,7 +260,7 @@ struct WorkerState {
   wire::Context context;
   std::unique_ptr<Protocol> protocol;
   sim::Engine engine;
-  std::string context_error;             // why the context could not be used, or ""
+  std::string context_error;  // why the context could not be used, or ""
   std::uint64_t batch = 0;
   std::unique_ptr<BatchPlan> plan;
   std::string batch_error;
@@ -284,15 +282,15 @@ Cluster::Cluster(int& argc, char**& argv) {
   if (size_ > 1 && provided < MPI_THREAD_SERIALIZED) {
     if (rank_ == 0)
       std::cerr << "swarmtune: error: this MPI offers no MPI_THREAD_SERIALIZED (rank 0 talks to "
-                   "the workers from a thread of its own)" << std::endl;
+                   "the workers from a thread of its own)"
+                << std::endl;
     MPI_Abort(MPI_COMM_WORLD, 2);
   }
   // Every rank's thread count, for the chunk sizes of a batch that asks for all of them.
   int mine = hardware_threads();
   std::vector<int> hardware(static_cast<std::size_t>(size_));
   MPI_Gather(&mine, 1, MPI_INT, hardware.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
-  if (rank_ == 0 && size_ > 1)
-    state_->distributor = std::make_unique<MpiDistributor>(size_, std::move(hardware));
+  if (rank_ == 0 && size_ > 1) state_->distributor = std::make_unique<MpiDistributor>(size_, std::move(hardware));
 }
 
 Cluster::~Cluster() {
@@ -313,8 +311,7 @@ int Cluster::serve(const EngineFactory& make_engine) {
   for (;;) {
     const Message m = receive(0);
     switch (m.tag) {
-      case kStop:
-        return 0;
+      case kStop: return 0;
       case kContext:
         s.plan.reset();
         s.batch = 0;
@@ -364,8 +361,8 @@ int Cluster::serve(const EngineFactory& make_engine) {
         break;
       }
       default:
-        std::cerr << fmt::format("swarmtune: error: MPI rank {}: unexpected message (tag {}) from rank 0",
-                                 rank_, m.tag) << std::endl;
+        std::cerr << fmt::format("swarmtune: error: MPI rank {}: unexpected message (tag {}) from rank 0", rank_, m.tag)
+                  << std::endl;
         MPI_Abort(MPI_COMM_WORLD, 2);
     }
   }

@@ -36,7 +36,7 @@ class Cluster {
   // MPI_Init when started by an MPI launcher. Throws when launched with several ranks by a
   // binary built without MPI (each rank would run the whole command and write the same files).
   Cluster(int& argc, char**& argv);
-  ~Cluster();   // rank 0 tells the workers to stop; MPI_Finalize
+  ~Cluster();  // rank 0 tells the workers to stop; MPI_Finalize
   Cluster(const Cluster&) = delete;
   Cluster& operator=(const Cluster&) = delete;
 
@@ -60,7 +60,7 @@ class Cluster {
   };
   Traffic traffic() const;
 
-  struct State;   // MPI's part (fitness/cluster.cpp)
+  struct State;  // MPI's part (fitness/cluster.cpp)
 
  private:
   int rank_ = 0, size_ = 1;

@@ -69,17 +69,15 @@ bool all_finite(const std::vector<double>& values) {
 // A trace the fitness can trust: consistent shape, finite numbers. Returns what is wrong, or "".
 std::string check_trace(const sim::OccupancyTrace& trace, const sim::Scenario& scenario) {
   if (trace.resources != static_cast<int>(scenario.resources.size()))
-    return fmt::format("trace has {} resources, the scenario {}", trace.resources,
-                       scenario.resources.size());
+    return fmt::format("trace has {} resources, the scenario {}", trace.resources, scenario.resources.size());
   if (trace.counts.size() != trace.samples() * trace.columns())
-    return fmt::format("trace has {} counts for {} samples × {} columns", trace.counts.size(),
-                       trace.samples(), trace.columns());
+    return fmt::format("trace has {} counts for {} samples × {} columns", trace.counts.size(), trace.samples(),
+                       trace.columns());
   if (!std::isfinite(trace.duration)) return fmt::format("trace duration = {}", trace.duration);
   if (all_finite(trace.times) && all_finite(trace.counts)) return {};
   // Slow path, only for a bad trace: find the first offender for the message.
   for (std::size_t row = 0; row < trace.samples(); ++row) {
-    if (!std::isfinite(trace.times[row]))
-      return fmt::format("non-finite time {} at sample {}", trace.times[row], row);
+    if (!std::isfinite(trace.times[row])) return fmt::format("non-finite time {} at sample {}", trace.times[row], row);
     for (std::size_t col = 0; col < trace.columns(); ++col) {
       const double v = trace.counts[row * trace.columns() + col];
       if (!std::isfinite(v))
@@ -94,17 +92,16 @@ std::string check_trace(const sim::OccupancyTrace& trace, const sim::Scenario& s
 
 void validate(const EvaluatorOptions& options) {
   if (options.threads < 0 || options.threads > 4096)
-    throw std::invalid_argument(fmt::format(
-        "threads = {}: must be in [0, 4096] (0 = all hardware threads)", options.threads));
+    throw std::invalid_argument(
+        fmt::format("threads = {}: must be in [0, 4096] (0 = all hardware threads)", options.threads));
 }
 
-std::uint64_t trial_seed(std::uint64_t master, sim::Stream purpose, std::uint64_t round,
-                         std::size_t variant, int trial, std::optional<std::size_t> candidate) {
+std::uint64_t trial_seed(std::uint64_t master, sim::Stream purpose, std::uint64_t round, std::size_t variant, int trial,
+                         std::optional<std::size_t> candidate) {
   if (candidate)
-    return sim::derive_seed(master, {sim::stream_id(purpose), round, variant,
-                                     static_cast<std::uint64_t>(trial), *candidate});
-  return sim::derive_seed(master,
-                          {sim::stream_id(purpose), round, variant, static_cast<std::uint64_t>(trial)});
+    return sim::derive_seed(master,
+                            {sim::stream_id(purpose), round, variant, static_cast<std::uint64_t>(trial), *candidate});
+  return sim::derive_seed(master, {sim::stream_id(purpose), round, variant, static_cast<std::uint64_t>(trial)});
 }
 
 Evaluator::Evaluator(sim::Engine engine, Protocol protocol, EvaluatorOptions options)
@@ -114,8 +111,8 @@ Evaluator::Evaluator(sim::Engine engine, Protocol protocol, EvaluatorOptions opt
   validate(options_);
 }
 
-BatchPlan::BatchPlan(const Protocol& protocol, std::span<const Candidate> candidates,
-                     std::uint64_t seed, std::uint64_t round, sim::Stream purpose)
+BatchPlan::BatchPlan(const Protocol& protocol, std::span<const Candidate> candidates, std::uint64_t seed,
+                     std::uint64_t round, sim::Stream purpose)
     : protocol_(&protocol) {
   const std::size_t n_variants = protocol.variants.size();
   // first[v]: flat trial index of variant v's trial 0 within one candidate (variant-major).
@@ -178,8 +175,8 @@ JobResult BatchPlan::result_of(std::size_t j, const sim::Engine* engine, const s
     job.error = "unknown exception";
   }
   if (!job.error.empty()) {
-    job.error = fmt::format("variant {} trial {} (seed {:#018x}): {}", protocol_->variants[v].name,
-                            t - first_[v], seeds_[j], job.error);
+    job.error = fmt::format("variant {} trial {} (seed {:#018x}): {}", protocol_->variants[v].name, t - first_[v],
+                            seeds_[j], job.error);
     job.record = TrialRecord{};
     job.record.run_duration = scenario.duration;
   }
@@ -232,13 +229,13 @@ void BatchPlan::run_unit(const sim::Engine& engine, std::span<const std::size_t>
   for (std::size_t j : unit) out[j - first] = run(engine, j);
 }
 
-void BatchPlan::run_range(const sim::Engine& engine, std::size_t first, std::span<JobResult> out,
-                          int threads, const std::function<bool()>& stop) const {
+void BatchPlan::run_range(const sim::Engine& engine, std::size_t first, std::span<JobResult> out, int threads,
+                          const std::function<bool()>& stop) const {
   const std::vector<std::vector<std::size_t>> work = units(engine, first, out.size());
   // Grain 1: a unit costs milliseconds or more, so scheduling one at a time is free and balances
   // best. Each unit writes only its own jobs' slots, so the results do not depend on the order.
   tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
-  char spawned = 0, joined = 0;   // addresses for the TSan edges only
+  char spawned = 0, joined = 0;  // addresses for the TSan edges only
   happens_before(&spawned);
   arena.execute([&] {
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, work.size(), 1),
@@ -257,8 +254,7 @@ void BatchPlan::run_range(const sim::Engine& engine, std::size_t first, std::spa
   happens_after(&joined);
 }
 
-std::vector<Evaluation> BatchPlan::reduce(std::span<const Candidate> candidates,
-                                          std::vector<JobResult> results) const {
+std::vector<Evaluation> BatchPlan::reduce(std::span<const Candidate> candidates, std::vector<JobResult> results) const {
   // Reduction in a fixed order, on this thread.
   const std::size_t n_variants = protocol_->variants.size(), per = per_candidate();
   std::vector<Evaluation> out(candidates.size());
@@ -282,8 +278,7 @@ std::vector<Evaluation> BatchPlan::reduce(std::span<const Candidate> candidates,
     e.per_variant.reserve(n_variants);
     for (std::size_t v = 0; v < n_variants; ++v) {
       e.per_variant.push_back(paper_fitness(all.subspan(first_[v], first_[v + 1] - first_[v])));
-      if (failed[v]) e.per_variant.back().fitness = e.per_variant.back().ci_low =
-                         e.per_variant.back().ci_high = 0.0;
+      if (failed[v]) e.per_variant.back().fitness = e.per_variant.back().ci_low = e.per_variant.back().ci_high = 0.0;
     }
     // A failed simulation voids the genotype's score: a GA must not reward whatever made the
     // simulator fail, and a partial fitness over the trials that ran is not the protocol's.
@@ -292,14 +287,14 @@ std::vector<Evaluation> BatchPlan::reduce(std::span<const Candidate> candidates,
   return out;
 }
 
-std::vector<Evaluation> Evaluator::evaluate(std::span<const Candidate> candidates,
-                                            std::uint64_t round, sim::Stream purpose) {
+std::vector<Evaluation> Evaluator::evaluate(std::span<const Candidate> candidates, std::uint64_t round,
+                                            sim::Stream purpose) {
   const BatchPlan plan(protocol_, candidates, options_.seed, round, purpose);
   std::vector<JobResult> results;
   if (options_.distributor && plan.jobs() > 0) {
     if (protocol_toml_.empty()) protocol_toml_ = protocol_to_toml(protocol_);
-    const Distributor::Batch batch{options_.engine, protocol_toml_, candidates, options_.seed,
-                                   round, purpose, options_.threads};
+    const Distributor::Batch batch{options_.engine, protocol_toml_, candidates,      options_.seed,
+                                   round,           purpose,        options_.threads};
     results = options_.distributor->run(batch, plan, engine_);
   } else {
     results.resize(plan.jobs());
@@ -310,8 +305,7 @@ std::vector<Evaluation> Evaluator::evaluate(std::span<const Candidate> candidate
   return plan.reduce(candidates, std::move(results));
 }
 
-Evaluation Evaluator::evaluate_one(const Candidate& candidate, std::uint64_t round,
-                                   sim::Stream purpose) {
+Evaluation Evaluator::evaluate_one(const Candidate& candidate, std::uint64_t round, sim::Stream purpose) {
   return std::move(evaluate(std::span<const Candidate>(&candidate, 1), round, purpose).front());
 }
 

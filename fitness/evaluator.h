@@ -37,10 +37,10 @@ struct Candidate {
 struct Evaluation {
   Candidate candidate;
   FitnessSummary overall;
-  std::vector<FitnessSummary> per_variant;   // protocol order
-  std::vector<TrialRecord> trials;           // variant-major, protocol order
+  std::vector<FitnessSummary> per_variant;  // protocol order
+  std::vector<TrialRecord> trials;          // variant-major, protocol order
   long simulations = 0;
-  bool valid = true;                         // false if a simulation failed or was non-finite
+  bool valid = true;  // false if a simulation failed or was non-finite
   std::string error;
 };
 
@@ -48,11 +48,11 @@ class Distributor;
 
 struct EvaluatorOptions {
   std::uint64_t seed = 1;
-  int threads = 0;                           // 0 = all hardware threads (per rank under MPI)
+  int threads = 0;  // 0 = all hardware threads (per rank under MPI)
   // Set both to spread batches over an MPI job (fitness/cluster.h): the other ranks rebuild the
   // engine by this name, so it must name the engine the evaluator is given.
   std::string engine = "robot";
-  Distributor* distributor = nullptr;        // nullptr: every simulation in this process
+  Distributor* distributor = nullptr;  // nullptr: every simulation in this process
   // Asked between units of work (a simulation, or one trial's shared run) in this process; once it
   // answers true the rest of the batch is skipped and evaluate() throws Stopped. Empty: never.
   // Not asked of a distributor's batches (the other ranks finish theirs).
@@ -65,20 +65,19 @@ struct Stopped : std::runtime_error {
   Stopped() : std::runtime_error("the evaluation was stopped before it finished") {}
 };
 
-void validate(const EvaluatorOptions& options);   // threads in [0, 4096]
+void validate(const EvaluatorOptions& options);  // threads in [0, 4096]
 
 // The seed of one simulation: derive_seed(master, {purpose, round, variant, trial}), with the
 // candidate's index appended when common random numbers are off. The evaluator uses exactly this,
 // so anyone can replay one trial (e.g. to draw it) with the same engine.
-std::uint64_t trial_seed(std::uint64_t master, sim::Stream purpose, std::uint64_t round,
-                         std::size_t variant, int trial,
+std::uint64_t trial_seed(std::uint64_t master, sim::Stream purpose, std::uint64_t round, std::size_t variant, int trial,
                          std::optional<std::size_t> candidate = std::nullopt);
 
 // One simulation's outcome: the trial's record, or why it failed (then the record is empty but
 // for run_duration). What an MPI rank sends back, slot by slot.
 struct JobResult {
   TrialRecord record;
-  std::string error;                         // empty = fine
+  std::string error;  // empty = fine
 };
 
 // A batch laid out as jobs: candidate c's trial t of variant v is job
@@ -87,8 +86,8 @@ struct JobResult {
 // so any process holding those runs job j identically.
 class BatchPlan {
  public:
-  BatchPlan(const Protocol& protocol, std::span<const Candidate> candidates, std::uint64_t seed,
-            std::uint64_t round, sim::Stream purpose);
+  BatchPlan(const Protocol& protocol, std::span<const Candidate> candidates, std::uint64_t seed, std::uint64_t round,
+            sim::Stream purpose);
 
   std::size_t jobs() const { return seeds_.size(); }
   std::size_t per_candidate() const { return variant_of_.size(); }
@@ -100,22 +99,21 @@ class BatchPlan {
   // bytes as running them one by one.
   // `stop` (may be empty): asked before each unit; once true, the remaining units are skipped
   // and their results say so.
-  void run_range(const sim::Engine& engine, std::size_t first, std::span<JobResult> out,
-                 int threads, const std::function<bool()>& stop = {}) const;
+  void run_range(const sim::Engine& engine, std::size_t first, std::span<JobResult> out, int threads,
+                 const std::function<bool()>& stop = {}) const;
   // The evaluations, reduced in a fixed order from every job's result (results.size() == jobs()).
-  std::vector<Evaluation> reduce(std::span<const Candidate> candidates,
-                                 std::vector<JobResult> results) const;
+  std::vector<Evaluation> reduce(std::span<const Candidate> candidates, std::vector<JobResult> results) const;
 
  private:
   const Protocol* protocol_;
-  std::vector<std::size_t> first_;           // first[v], and first[n_variants] = per_candidate
-  std::vector<std::size_t> variant_of_;      // per trial index within a candidate
-  std::vector<sim::Scenario> scenarios_;     // per (candidate, variant)
-  std::vector<std::uint64_t> seeds_;         // per job
+  std::vector<std::size_t> first_;        // first[v], and first[n_variants] = per_candidate
+  std::vector<std::size_t> variant_of_;   // per trial index within a candidate
+  std::vector<sim::Scenario> scenarios_;  // per (candidate, variant)
+  std::vector<std::uint64_t> seeds_;      // per job
   // Per (candidate, variant): why the candidate's settings make the scenario invalid ("" = fine);
   // such a job is not simulated and the evaluation is invalid, naming the reason.
   std::vector<std::string> scenario_errors_;
-  std::vector<bool> shares_;                 // per candidate: no further settings, so it may share
+  std::vector<bool> shares_;  // per candidate: no further settings, so it may share
 
   // Job j's (candidate, variant) index into scenarios_ and scenario_errors_.
   std::size_t slot(std::size_t j) const {
@@ -123,8 +121,7 @@ class BatchPlan {
   }
 
   // Jobs [first, first + count) grouped into units of work, each a single job or one trial's jobs.
-  std::vector<std::vector<std::size_t>> units(const sim::Engine& engine, std::size_t first,
-                                              std::size_t count) const;
+  std::vector<std::vector<std::size_t>> units(const sim::Engine& engine, std::size_t first, std::size_t count) const;
   void run_unit(const sim::Engine& engine, std::span<const std::size_t> unit, std::size_t first,
                 std::span<JobResult> out) const;
   // Job j's result from `given` (already simulated) or else from running `engine`.
@@ -138,15 +135,14 @@ class Distributor {
  public:
   virtual ~Distributor() = default;
   struct Batch {
-    const std::string& engine;               // engine name, for the other ranks
-    const std::string& protocol_toml;        // protocol_to_toml of the plan's protocol
+    const std::string& engine;         // engine name, for the other ranks
+    const std::string& protocol_toml;  // protocol_to_toml of the plan's protocol
     std::span<const Candidate> candidates;
     std::uint64_t seed, round;
     sim::Stream purpose;
-    int threads;                             // per rank, 0 = all
+    int threads;  // per rank, 0 = all
   };
-  virtual std::vector<JobResult> run(const Batch& batch, const BatchPlan& plan,
-                                     const sim::Engine& engine) = 0;
+  virtual std::vector<JobResult> run(const Batch& batch, const BatchPlan& plan, const sim::Engine& engine) = 0;
 };
 
 class Evaluator {
@@ -157,17 +153,16 @@ class Evaluator {
   // GA's training trials (Stream::trial) from held-out re-evaluation (Stream::held_out).
   std::vector<Evaluation> evaluate(std::span<const Candidate> candidates, std::uint64_t round,
                                    sim::Stream purpose = sim::Stream::trial);
-  Evaluation evaluate_one(const Candidate& candidate, std::uint64_t round,
-                          sim::Stream purpose = sim::Stream::trial);
+  Evaluation evaluate_one(const Candidate& candidate, std::uint64_t round, sim::Stream purpose = sim::Stream::trial);
 
   const Protocol& protocol() const { return protocol_; }
-  long simulations_run() const { return simulations_; }   // total so far
+  long simulations_run() const { return simulations_; }  // total so far
 
  private:
   sim::Engine engine_;
   Protocol protocol_;
   EvaluatorOptions options_;
-  std::string protocol_toml_;                // for a distributor, made on first use
+  std::string protocol_toml_;  // for a distributor, made on first use
   long simulations_ = 0;
 };
 

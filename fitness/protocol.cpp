@@ -17,7 +17,8 @@ namespace {
 
 // The paper's protocol, word for word the same as experiments/protocols/paper.toml (a test holds
 // the two together). Resource placement is random per trial (no x, y): the paper does not say.
-constexpr std::string_view kPaperProtocol = R"(# The paper's GA evaluation protocol (Campo et al. 2011, "Parameters tuning"): 10 robots in a
+constexpr std::string_view kPaperProtocol =
+    R"(# The paper's GA evaluation protocol (Campo et al. 2011, "Parameters tuning"): 10 robots in a
 # 1 m arena for 3600 s with a 0.25 m target resource; 50 trials beside a larger 0.3 m resource and
 # 50 beside a smaller 0.2 m one. Resources are placed at random per trial (no x, y given).
 name = "paper"
@@ -63,7 +64,7 @@ radius = 0.2                   # m, smaller than the target
 )";
 
 constexpr int kMaxTrials = 1'000'000;
-constexpr long long kMaxTotalTrials = 10'000'000;   // simulations per evaluation, all variants
+constexpr long long kMaxTotalTrials = 10'000'000;  // simulations per evaluation, all variants
 
 [[noreturn]] void fail(const std::string& source, const toml::node* node, const std::string& what) {
   if (node != nullptr && node->source().begin.line > 0)
@@ -92,43 +93,40 @@ std::string text_of(const toml::node& node) {
   return os.str();
 }
 
-void check_keys(const toml::table& table, std::initializer_list<std::string_view> allowed,
-                const std::string& where, const std::string& source) {
+void check_keys(const toml::table& table, std::initializer_list<std::string_view> allowed, const std::string& where,
+                const std::string& source) {
   for (const auto& [key, value] : table) {
     bool known = false;
     for (std::string_view name : allowed) known = known || key.str() == name;
     if (known) continue;
     std::string list;
     for (std::string_view name : allowed) list += (list.empty() ? "" : ", ") + std::string(name);
-    fail(source, &value,
-         fmt::format("unknown key '{}{}' (allowed here: {})", where, key.str(), list));
+    fail(source, &value, fmt::format("unknown key '{}{}' (allowed here: {})", where, key.str(), list));
   }
 }
 
 std::string get_string(const toml::node& node, const std::string& field, const std::string& source) {
   if (const auto* s = node.as_string()) return s->get();
-  fail(source, &node, fmt::format("{} = {}: must be a string, not {}", field, text_of(node),
-                                  type_name(node)));
+  fail(source, &node, fmt::format("{} = {}: must be a string, not {}", field, text_of(node), type_name(node)));
 }
 
 double get_number(const toml::node& node, const std::string& field, const std::string& source) {
   if (const auto* f = node.as_floating_point()) return f->get();
   if (const auto* i = node.as_integer()) return static_cast<double>(i->get());
-  fail(source, &node, fmt::format("{} = {}: must be a number, not {}", field, text_of(node),
-                                  type_name(node)));
+  fail(source, &node, fmt::format("{} = {}: must be a number, not {}", field, text_of(node), type_name(node)));
 }
 
 bool get_bool(const toml::node& node, const std::string& field, const std::string& source) {
   if (const auto* b = node.as_boolean()) return b->get();
-  fail(source, &node, fmt::format("{} = {}: must be true or false, not {}", field, text_of(node),
-                                  type_name(node)));
+  fail(source, &node, fmt::format("{} = {}: must be true or false, not {}", field, text_of(node), type_name(node)));
 }
 
 int get_trials(const toml::node& node, const std::string& field, const std::string& source) {
   const auto* i = node.as_integer();
   if (i == nullptr)
-    fail(source, &node, fmt::format("{} = {}: must be an integer in [1, {}], not {}", field,
-                                    text_of(node), kMaxTrials, type_name(node)));
+    fail(source, &node,
+         fmt::format("{} = {}: must be an integer in [1, {}], not {}", field, text_of(node), kMaxTrials,
+                     type_name(node)));
   if (i->get() < 1 || i->get() > kMaxTrials)
     fail(source, &node, fmt::format("{} = {}: must be in [1, {}]", field, i->get(), kMaxTrials));
   return static_cast<int>(i->get());
@@ -149,88 +147,86 @@ void merge_into(toml::table& base, const toml::table& overrides) {
 
 std::string to_toml_text(const toml::table& table) {
   std::ostringstream os;
-  os << toml::toml_formatter(table, toml::toml_formatter::default_flags &
-                                        ~toml::format_flags::indentation);
+  os << toml::toml_formatter(table, toml::toml_formatter::default_flags & ~toml::format_flags::indentation);
   return os.str();
 }
 
-std::string scenario_name(const std::string& protocol, const std::string& variant) {
-  return protocol + "/" + variant;
-}
+std::string scenario_name(const std::string& protocol, const std::string& variant) { return protocol + "/" + variant; }
 
 }  // namespace
 
 void validate(const Protocol& protocol) {
-  if (protocol.name.empty())
-    throw std::invalid_argument("protocol name = \"\": must not be empty");
+  if (protocol.name.empty()) throw std::invalid_argument("protocol name = \"\": must not be empty");
   if (protocol.variants.empty())
-    throw std::invalid_argument(fmt::format(
-        "protocol {}: variants is empty: at least one scenario variant is needed", protocol.name));
+    throw std::invalid_argument(
+        fmt::format("protocol {}: variants is empty: at least one scenario variant is needed", protocol.name));
   validate(protocol.choice);
   std::set<std::string> names;
-  long long total = 0;   // simulations per evaluation; total_trials() returns an int
+  long long total = 0;  // simulations per evaluation; total_trials() returns an int
   for (std::size_t i = 0; i < protocol.variants.size(); ++i) {
     const Variant& v = protocol.variants[i];
     if (v.name.empty())
       throw std::invalid_argument(
           fmt::format("protocol {}: variants[{}].name = \"\": must not be empty", protocol.name, i));
     if (!names.insert(v.name).second)
-      throw std::invalid_argument(fmt::format(
-          "protocol {}: variants[{}].name = \"{}\": used twice; variant names must be unique",
-          protocol.name, i, v.name));
+      throw std::invalid_argument(
+          fmt::format("protocol {}: variants[{}].name = \"{}\": used twice; variant names must be unique",
+                      protocol.name, i, v.name));
     // A variant's name is a column of the landscape CSV (fitness_NAME), a key of every JSON
     // evaluation and the first half of an irace instance (NAME/TRIAL): a comma, a quote, a slash
     // or a line break would split or break those.
     if (v.name.size() > 64 ||
-        v.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.") != std::string::npos)
+        v.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.") !=
+            std::string::npos)
       throw std::invalid_argument(fmt::format(
           "protocol {}: variants[{}].name: variant name '{}' cannot be an irace instance name or a CSV column "
-          "(fitness_NAME): use 1 to 64 letters, digits, '_', '-' and '.'", protocol.name, i, sim::one_line(v.name)));
+          "(fitness_NAME): use 1 to 64 letters, digits, '_', '-' and '.'",
+          protocol.name, i, sim::one_line(v.name)));
     if (v.trials < 1 || v.trials > kMaxTrials)
-      throw std::invalid_argument(fmt::format("protocol {}: variant {}: trials = {}: must be in [1, {}]",
-                                              protocol.name, v.name, v.trials, kMaxTrials));
+      throw std::invalid_argument(fmt::format("protocol {}: variant {}: trials = {}: must be in [1, {}]", protocol.name,
+                                              v.name, v.trials, kMaxTrials));
     try {
       sim::validate(v.scenario);
     } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument(
-          fmt::format("protocol {}: variant {}: {}", protocol.name, v.name, e.what()));
+      throw std::invalid_argument(fmt::format("protocol {}: variant {}: {}", protocol.name, v.name, e.what()));
     }
     total += v.trials;
     if (total > kMaxTotalTrials)
-      throw std::invalid_argument(fmt::format(
-          "protocol {}: variants: {} variants with these trial counts need {} or more simulations per "
-          "evaluation: at most {}", protocol.name, protocol.variants.size(), total, kMaxTotalTrials));
+      throw std::invalid_argument(
+          fmt::format("protocol {}: variants: {} variants with these trial counts need {} or more simulations per "
+                      "evaluation: at most {}",
+                      protocol.name, protocol.variants.size(), total, kMaxTotalTrials));
     // c, the fraction of choices that are the target, needs a target; without one every
     // fitness would be 0.
     if (v.scenario.target_index() < 0)
-      throw std::invalid_argument(fmt::format(
-          "protocol {}: variant {}: resources: no resource has target = true; the fitness needs "
-          "exactly one target",
-          protocol.name, v.name));
+      throw std::invalid_argument(
+          fmt::format("protocol {}: variant {}: resources: no resource has target = true; the fitness needs "
+                      "exactly one target",
+                      protocol.name, v.name));
   }
 }
 
 namespace {
 
-Protocol parse_protocol_tables(std::string_view toml_text, const std::string& source,
-                               bool run_tables) {
+Protocol parse_protocol_tables(std::string_view toml_text, const std::string& source, bool run_tables) {
   toml::table root;
   try {
     root = toml::parse(toml_text, source);
   } catch (const toml::parse_error& e) {
-    throw std::invalid_argument(fmt::format("{}:{}: {}", source, e.source().begin.line,
-                                            sim::one_line(e.description())));
+    throw std::invalid_argument(
+        fmt::format("{}:{}: {}", source, e.source().begin.line, sim::one_line(e.description())));
   }
-  root.erase("parameters");   // a parameter space ([[parameters]]), read by ga::parse_ga_config
+  root.erase("parameters");  // a parameter space ([[parameters]]), read by ga::parse_ga_config
   if (run_tables) {
-    root.erase("ga");    // an evolve run's own tables, read by ga::parse_run_config
+    root.erase("ga");  // an evolve run's own tables, read by ga::parse_run_config
     root.erase("run");
   } else {
     for (const char* key : {"ga", "run"})
       if (const auto* node = root.get(key))
         fail(source, node,
              fmt::format("[{}] is an evolve run's setting (its config.toml), not a protocol key: "
-                         "give this file to swarmtune evolve, or remove [ga] and [run]", key));
+                         "give this file to swarmtune evolve, or remove [ga] and [run]",
+                         key));
   }
   check_keys(root, {"name", "common_random_numbers", "choice", "scenario", "variants"}, "", source);
 
@@ -242,15 +238,12 @@ Protocol parse_protocol_tables(std::string_view toml_text, const std::string& so
 
   if (const auto* node = root.get("choice")) {
     const auto* choice = node->as_table();
-    if (choice == nullptr)
-      fail(source, node, fmt::format("choice must be a table, not {}", type_name(*node)));
+    if (choice == nullptr) fail(source, node, fmt::format("choice must be a table, not {}", type_name(*node)));
     check_keys(*choice, {"quorum", "episode"}, "choice.", source);
-    if (const auto* q = choice->get("quorum"))
-      protocol.choice.quorum = get_number(*q, "choice.quorum", source);
+    if (const auto* q = choice->get("quorum")) protocol.choice.quorum = get_number(*q, "choice.quorum", source);
     if (const auto* e = choice->get("episode")) {
       try {
-        protocol.choice.episode =
-            parse_episode_rule(get_string(*e, "choice.episode", source), "choice.episode");
+        protocol.choice.episode = parse_episode_rule(get_string(*e, "choice.episode", source), "choice.episode");
       } catch (const std::invalid_argument& error) {
         fail(source, e, error.what());
       }
@@ -264,8 +257,7 @@ Protocol parse_protocol_tables(std::string_view toml_text, const std::string& so
 
   toml::table base;
   if (const auto* node = root.get("scenario")) {
-    if (!node->is_table())
-      fail(source, node, fmt::format("scenario must be a table, not {}", type_name(*node)));
+    if (!node->is_table()) fail(source, node, fmt::format("scenario must be a table, not {}", type_name(*node)));
     base = *node->as_table();
   }
 
@@ -287,8 +279,7 @@ Protocol parse_protocol_tables(std::string_view toml_text, const std::string& so
     if (variant.name.empty()) fail(source, name_node, where + ".name = \"\": must not be empty");
     if (!names.insert(variant.name).second)
       fail(source, name_node,
-           fmt::format("{}.name = \"{}\": used twice; variant names must be unique", where,
-                       variant.name));
+           fmt::format("{}.name = \"{}\": used twice; variant names must be unique", where, variant.name));
     if (const auto* trials = table.get("trials"))
       variant.trials = get_trials(*trials, fmt::format("variant {}: trials", variant.name), source);
 
@@ -322,7 +313,9 @@ Protocol parse_run_protocol(std::string_view toml_text, const std::string& sourc
   return parse_protocol_tables(toml_text, source, true);
 }
 
-Protocol load_protocol(const std::string& path) { return parse_protocol(sim::read_file(path, sim::kMaxSettingsBytes), path); }
+Protocol load_protocol(const std::string& path) {
+  return parse_protocol(sim::read_file(path, sim::kMaxSettingsBytes), path);
+}
 
 Protocol paper_protocol() { return parse_protocol(kPaperProtocol, "built-in paper protocol"); }
 
@@ -367,10 +360,9 @@ std::string shortest_float(std::string_view token) {
   double value = 0.0;
   const char* first = token.data() + (token.front() == '+' ? 1 : 0);
   const auto [end, error] = std::from_chars(first, token.data() + token.size(), value);
-  if (error != std::errc() || end != token.data() + token.size() || !std::isfinite(value))
-    return std::string(token);
-  std::string text = fmt::format("{}", value);   // shortest round-trip
-  if (text.find_first_of(".e") == std::string::npos) text += ".0";   // stays a float
+  if (error != std::errc() || end != token.data() + token.size() || !std::isfinite(value)) return std::string(token);
+  std::string text = fmt::format("{}", value);                      // shortest round-trip
+  if (text.find_first_of(".e") == std::string::npos) text += ".0";  // stays a float
   return text;
 }
 
@@ -406,7 +398,8 @@ std::string readable_numbers(std::string_view toml_text) {
         value = true;
         out += c;
         ++k;
-      } else if (value && number_char(c) && (k == 0 || std::string_view(" [,={").find(line[k - 1]) != std::string_view::npos)) {
+      } else if (value && number_char(c) &&
+                 (k == 0 || std::string_view(" [,={").find(line[k - 1]) != std::string_view::npos)) {
         std::size_t e = k;
         while (e < line.size() && number_char(line[e])) ++e;
         const bool delimited = e == line.size() || std::string_view(" ,]}").find(line[e]) != std::string_view::npos;

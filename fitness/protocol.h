@@ -20,7 +20,7 @@ struct Protocol {
   std::string name = "paper";
   std::vector<Variant> variants;
   ChoiceRule choice;
-  bool common_random_numbers = true;   // all genotypes of one generation see the same trials
+  bool common_random_numbers = true;  // all genotypes of one generation see the same trials
 };
 
 // The paper's: 10 robots, target 0.25 m; 50 trials with a 0.3 m resource, 50 with a 0.2 m one.

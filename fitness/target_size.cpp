@@ -19,7 +19,7 @@ sim::Scenario pair_scenario(const sim::Scenario& base, double a, double b) {
   sim::Scenario s = base;
   sim::Resource ra, rb;
   ra.radius = a;
-  ra.target = true;   // the trace's target is the first of the pair; which one wins is what counts
+  ra.target = true;  // the trace's target is the first of the pair; which one wins is what counts
   rb.radius = b;
   s.resources = {ra, rb};
   return s;
@@ -104,7 +104,8 @@ TargetSizeResult find_target_size(const sim::Scenario& base, const TargetSizeOpt
       continue;
     }
     const auto p = static_cast<std::size_t>(r.preferred);
-    if (r.worst_share[i] > r.worst_share[p] || (r.worst_share[i] == r.worst_share[p] && r.mean_share[i] > r.mean_share[p]))
+    if (r.worst_share[i] > r.worst_share[p] ||
+        (r.worst_share[i] == r.worst_share[p] && r.mean_share[i] > r.mean_share[p]))
       r.preferred = static_cast<int>(i);
   }
   const auto p = static_cast<std::size_t>(r.preferred);

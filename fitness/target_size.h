@@ -17,23 +17,23 @@
 namespace swarmtune::fitness {
 
 struct TargetSizeOptions {
-  std::vector<double> radii;             // m, at least 2, distinct
-  int trials = 20;                       // per pair
+  std::vector<double> radii;  // m, at least 2, distinct
+  int trials = 20;            // per pair
   std::uint64_t seed = 1;
-  int threads = 0;                       // 0 = all hardware threads
+  int threads = 0;  // 0 = all hardware threads
   ChoiceRule choice;
 };
 
 struct TargetSizeResult {
-  std::vector<double> radii;             // sorted ascending
+  std::vector<double> radii;  // sorted ascending
   // wins[i][j]: trials in which radius i was chosen when offered with radius j;
   // decided[i][j]: trials of that pair with a choice (symmetric).
   std::vector<std::vector<int>> wins, decided;
   int trials = 0;
-  std::vector<double> worst_share;       // per radius: min over j of wins[i][j] / trials
-  std::vector<double> mean_share;        // per radius: mean over j of wins[i][j] / trials
-  int preferred = -1;                    // index of the largest worst_share (ties: larger mean_share)
-  bool constant = false;                 // preferred wins > half of decided trials against every j
+  std::vector<double> worst_share;  // per radius: min over j of wins[i][j] / trials
+  std::vector<double> mean_share;   // per radius: mean over j of wins[i][j] / trials
+  int preferred = -1;               // index of the largest worst_share (ties: larger mean_share)
+  bool constant = false;            // preferred wins > half of decided trials against every j
   long simulations = 0;
 };
 

@@ -61,14 +61,12 @@ class Reader {
     return s;
   }
   void end() const {
-    if (pos_ != bytes_.size())
-      fail(fmt::format("{} bytes left over", bytes_.size() - pos_));
+    if (pos_ != bytes_.size()) fail(fmt::format("{} bytes left over", bytes_.size() - pos_));
   }
 
  private:
   void need(std::uint64_t n) const {
-    if (n > bytes_.size() - pos_)
-      fail(fmt::format("{} bytes needed at byte {} of {}", n, pos_, bytes_.size()));
+    if (n > bytes_.size() - pos_) fail(fmt::format("{} bytes needed at byte {} of {}", n, pos_, bytes_.size()));
   }
   [[noreturn]] void fail(const std::string& why) const {
     throw std::runtime_error(fmt::format("MPI message ({}) is malformed: {}", what_, why));
@@ -98,7 +96,7 @@ Bytes encode(const Batch& b) {
   for (const Candidate& c : b.candidates) {
     w.put(c.theta);
     w.put(c.rho);
-    w.put<std::uint64_t>(c.extra.size());   // an N-dimensional space's further settings
+    w.put<std::uint64_t>(c.extra.size());  // an N-dimensional space's further settings
     for (const Setting& setting : c.extra) {
       w.text(setting.key);
       w.put(setting.value);

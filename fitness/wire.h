@@ -27,7 +27,7 @@ struct Context {
 struct Batch {
   std::uint64_t id = 0;
   std::uint64_t seed = 0, round = 0;
-  std::uint64_t purpose = 0;               // sim::stream_id
+  std::uint64_t purpose = 0;  // sim::stream_id
   std::vector<Candidate> candidates;
 };
 // A chunk of jobs [first, first + count) of batch `batch`.
@@ -46,7 +46,7 @@ Bytes encode(const Context& context);
 Bytes encode(const Batch& batch);
 Bytes encode(const Work& work);
 Bytes encode(const Results& results);
-Bytes encode_text(const std::string& text);   // a worker's failure message
+Bytes encode_text(const std::string& text);  // a worker's failure message
 
 Context decode_context(std::span<const std::byte> bytes);
 Batch decode_batch(std::span<const std::byte> bytes);

@@ -14,8 +14,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const swarmtune::fitness::Protocol p = swarmtune::fitness::parse_protocol(text, "fuzz.toml");
     swarmtune::fitness::validate(p);
     const std::string resolved = swarmtune::fitness::protocol_to_toml(p);
-    if (swarmtune::fitness::protocol_to_toml(swarmtune::fitness::parse_protocol(resolved, "resolved.toml")) !=
-        resolved)
+    if (swarmtune::fitness::protocol_to_toml(swarmtune::fitness::parse_protocol(resolved, "resolved.toml")) != resolved)
       std::abort();
     if (swarmtune::fitness::total_trials(p) < 1) std::abort();
   } catch (const std::invalid_argument&) {

@@ -14,7 +14,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const swarmtune::sim::Scenario s = swarmtune::sim::parse_scenario(text, "fuzz.toml");
     const std::string resolved = swarmtune::sim::scenario_to_toml(s);
     if (swarmtune::sim::scenario_to_toml(swarmtune::sim::parse_scenario(resolved, "resolved.toml")) != resolved)
-      std::abort();   // the written form must read back as itself
+      std::abort();  // the written form must read back as itself
   } catch (const std::invalid_argument&) {
   }
   return 0;

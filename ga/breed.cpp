@@ -18,8 +18,7 @@ std::vector<std::size_t> rank_by_fitness(std::span<const double> fitness) {
   return order;
 }
 
-GeneOp vary_gene(double& gene, double lo, double hi, double sigma, double p_mutate,
-                 double p_reinit, sim::Rng& rng) {
+GeneOp vary_gene(double& gene, double lo, double hi, double sigma, double p_mutate, double p_reinit, sim::Rng& rng) {
   const double u = rng.uniform();
   if (u < p_reinit) {
     gene = lo + (hi - lo) * rng.uniform();
@@ -36,9 +35,8 @@ Genotype vary(const GaConfig& config, Genotype genotype, sim::Rng& rng, GeneOp* 
   const GeneBounds& b = config.bounds;
   const GeneOp op_theta = vary_gene(genotype.theta, b.theta_min, b.theta_max, config.sigma_theta,
                                     config.mutation_probability, config.reinit_probability, rng);
-  const GeneOp op_rho =
-      vary_gene(genotype.rho_gene, b.rho_gene_min, b.rho_gene_max, config.sigma_rho_gene,
-                config.mutation_probability, config.reinit_probability, rng);
+  const GeneOp op_rho = vary_gene(genotype.rho_gene, b.rho_gene_min, b.rho_gene_max, config.sigma_rho_gene,
+                                  config.mutation_probability, config.reinit_probability, rng);
   if (ops) {
     ops[0] = op_theta;
     ops[1] = op_rho;
@@ -47,8 +45,8 @@ Genotype vary(const GaConfig& config, Genotype genotype, sim::Rng& rng, GeneOp* 
   // two genes draw exactly what they drew before).
   for (std::size_t i = 0; i < genotype.extra.size(); ++i) {
     const Parameter& p = config.extra_parameters[i];
-    const GeneOp op = vary_gene(genotype.extra[i], p.gene_lo(), p.gene_hi(), p.sigma,
-                                config.mutation_probability, config.reinit_probability, rng);
+    const GeneOp op = vary_gene(genotype.extra[i], p.gene_lo(), p.gene_hi(), p.sigma, config.mutation_probability,
+                                config.reinit_probability, rng);
     if (ops) ops[2 + i] = op;
   }
   return genotype;
@@ -67,13 +65,12 @@ std::vector<Genotype> initial_population(const GaConfig& config, sim::Rng& rng) 
 }
 
 std::vector<Genotype> breed(const GaConfig& config, std::span<const Genotype> current,
-                            std::span<const std::size_t> ranked, sim::Rng& rng,
-                            std::vector<std::size_t>* parents) {
+                            std::span<const std::size_t> ranked, sim::Rng& rng, std::vector<std::size_t>* parents) {
   assert(current.size() == ranked.size());
   const auto size = static_cast<std::size_t>(config.population);
   const auto elite = static_cast<std::size_t>(elite_count(config));
-  const auto pool = std::min(static_cast<std::uint64_t>(parent_count(config)),
-                             static_cast<std::uint64_t>(ranked.size()));
+  const auto pool =
+      std::min(static_cast<std::uint64_t>(parent_count(config)), static_cast<std::uint64_t>(ranked.size()));
   std::vector<Genotype> next;
   next.reserve(size);
   if (parents) parents->clear();

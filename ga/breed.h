@@ -22,8 +22,7 @@ enum class GeneOp { kept, mutated, reinitialised };
 // One gene of one child: re-drawn uniformly in [lo, hi] with probability p_reinit, otherwise
 // moved by N(0, σ) and clipped with probability p_mutate, otherwise kept. One uniform draw
 // decides, so the two events are exclusive and their rates are exactly the configured ones.
-GeneOp vary_gene(double& gene, double lo, double hi, double sigma, double p_mutate,
-                 double p_reinit, sim::Rng& rng);
+GeneOp vary_gene(double& gene, double lo, double hi, double sigma, double p_mutate, double p_reinit, sim::Rng& rng);
 
 // Every gene varied: θ first, then the ρ gene, then each extra gene with its parameter's bounds
 // and σ; `ops`, if given, receives dimension(config) outcomes in that order.

@@ -47,13 +47,9 @@ std::string toml_real(double value) {
 
 }  // namespace
 
-int elite_count(const GaConfig& config) {
-  return rounded_count(config.elite_fraction, config.population);
-}
+int elite_count(const GaConfig& config) { return rounded_count(config.elite_fraction, config.population); }
 
-int parent_count(const GaConfig& config) {
-  return rounded_count(config.parent_fraction, config.population);
-}
+int parent_count(const GaConfig& config) { return rounded_count(config.parent_fraction, config.population); }
 
 void validate(const GaConfig& c) {
   check_int("population", c.population, 2, 1'000'000);
@@ -61,13 +57,11 @@ void validate(const GaConfig& c) {
   check_real("elite_fraction", c.elite_fraction, 0.0, 1.0, true);
   if (elite_count(c) >= c.population)
     reject("elite_fraction", fmt::format("{}", c.elite_fraction),
-           fmt::format("clones {} of {} genotypes; at least one child must be bred", elite_count(c),
-                       c.population));
+           fmt::format("clones {} of {} genotypes; at least one child must be bred", elite_count(c), c.population));
   check_real("parent_fraction", c.parent_fraction, 0.0, 1.0);
   if (parent_count(c) < 1)
     reject("parent_fraction", fmt::format("{}", c.parent_fraction),
-           fmt::format("selects no parent out of {} genotypes; need round(fraction × population) >= 1",
-                       c.population));
+           fmt::format("selects no parent out of {} genotypes; need round(fraction × population) >= 1", c.population));
   check_real("mutation_probability", c.mutation_probability, 0.0, 1.0);
   check_real("reinit_probability", c.reinit_probability, 0.0, 1.0);
   if (c.mutation_probability + c.reinit_probability > 1.0)
@@ -92,15 +86,15 @@ void validate(const GaConfig& c) {
   check_int("reevaluate_top", c.reevaluate_top, 1, c.population);
   check_int("hall_of_fame", c.hall_of_fame, 1, c.reevaluate_top);
   if (dimension(c) > kMaxParameters)
-    throw std::invalid_argument(fmt::format("parameters: {} parameters (theta and rho included): at most {}",
-                                            dimension(c), kMaxParameters));
+    throw std::invalid_argument(
+        fmt::format("parameters: {} parameters (theta and rho included): at most {}", dimension(c), kMaxParameters));
   for (std::size_t i = 0; i < c.extra_parameters.size(); ++i) {
     const Parameter& p = c.extra_parameters[i];
     validate(p, fmt::format("parameters[{}] ({})", i, p.name));
     for (std::size_t j = 0; j < i; ++j)
       if (c.extra_parameters[j].name == p.name)
-        throw std::invalid_argument(fmt::format("parameters[{}].name = \"{}\": declared twice (also parameters[{}])",
-                                                i, p.name, j));
+        throw std::invalid_argument(
+            fmt::format("parameters[{}].name = \"{}\": declared twice (also parameters[{}])", i, p.name, j));
   }
 }
 
@@ -122,15 +116,13 @@ std::string to_toml(const GaConfig& c) {
   line(fmt::format("parent_fraction = {}", toml_real(c.parent_fraction)),
        fmt::format("parents drawn uniformly from the best {}", parent_count(c)));
   line(fmt::format("mutation_probability = {}", toml_real(c.mutation_probability)), "per gene");
-  line(fmt::format("reinit_probability = {}", toml_real(c.reinit_probability)),
-       "per gene, exclusive with mutation");
+  line(fmt::format("reinit_probability = {}", toml_real(c.reinit_probability)), "per gene, exclusive with mutation");
   line(fmt::format("sigma_theta = {}", toml_real(c.sigma_theta)));
   line(fmt::format("sigma_rho_gene = {}", toml_real(c.sigma_rho_gene)), "in gene units");
   line(fmt::format("rho_encoding = \"{}\"", to_string(c.rho_encoding)),
        c.rho_encoding == RhoEncoding::log10 ? "gene = log10 rho" : "gene = rho");
   line(fmt::format("held_out_trials = {}", c.held_out_trials), "per protocol variant");
-  line(fmt::format("reevaluate_top = {}", c.reevaluate_top),
-       "distinct best of the last generation");
+  line(fmt::format("reevaluate_top = {}", c.reevaluate_top), "distinct best of the last generation");
   line(fmt::format("hall_of_fame = {}", c.hall_of_fame));
   out += "\n[ga.bounds]\n";
   line(fmt::format("theta_min = {}", toml_real(c.bounds.theta_min)));
@@ -153,18 +145,16 @@ std::string to_toml(const GaConfig& c) {
 namespace {
 
 template <typename T>
-void read(const toml::table& table, std::string_view prefix, std::string_view key, T& into,
-          const std::string& source) {
+void read(const toml::table& table, std::string_view prefix, std::string_view key, T& into, const std::string& source) {
   const toml::node* node = table.get(key);
   if (!node) return;
   const auto value = node->value<T>();
-  if (!value)
-    throw std::invalid_argument(fmt::format("{}: {}{} has the wrong type", source, prefix, key));
+  if (!value) throw std::invalid_argument(fmt::format("{}: {}{} has the wrong type", source, prefix, key));
   into = *value;
 }
 
-void reject_unknown(const toml::table& table, std::string_view prefix,
-                    const std::set<std::string_view>& known, const std::string& source) {
+void reject_unknown(const toml::table& table, std::string_view prefix, const std::set<std::string_view>& known,
+                    const std::string& source) {
   for (const auto& [key, node] : table) {
     (void)node;
     if (!known.contains(key.str()))
@@ -176,7 +166,7 @@ void reject_unknown(const toml::table& table, std::string_view prefix,
                                    std::string_view allowed) {
   std::ostringstream shown;
   if (value.is_table()) shown << "(a table)";
-  else if (const toml::array* array = value.as_array()) shown << *array;   // [1.0, 2.0, 3.0]
+  else if (const toml::array* array = value.as_array()) shown << *array;  // [1.0, 2.0, 3.0]
   else value.visit([&shown](const auto& v) { shown << v; });
   throw std::invalid_argument(fmt::format("{}: {} = {}: {}", source, field, sim::one_line(shown.str()), allowed));
 }
@@ -193,14 +183,17 @@ void read_parameter(const toml::node& node, std::size_t index, GaConfig& c, std:
                     const std::string& source) {
   const std::string at = fmt::format("parameters[{}]", index);
   const toml::table* t = node.as_table();
-  if (!t) reject_parameter(source, at, node, "must be a table ([[parameters]] with name, type, range, scale, default, sigma)");
+  if (!t)
+    reject_parameter(source, at, node,
+                     "must be a table ([[parameters]] with name, type, range, scale, default, sigma)");
   for (const auto& [key, value] : *t)
     if (key.str() != "name" && key.str() != "type" && key.str() != "range" && key.str() != "scale" &&
         key.str() != "default" && key.str() != "sigma")
       reject_parameter(source, at + "." + std::string(key.str()), value,
                        "unknown key (allowed: name, type, range, scale, default, sigma)");
   const toml::node* name_node = t->get("name");
-  if (!name_node) throw std::invalid_argument(fmt::format("{}: {}.name is missing: every parameter needs a name", source, at));
+  if (!name_node)
+    throw std::invalid_argument(fmt::format("{}: {}.name is missing: every parameter needs a name", source, at));
   if (!name_node->is_string()) reject_parameter(source, at + ".name", *name_node, "must be a string");
   Parameter p;
   p.name = name_node->as_string()->get();
@@ -235,18 +228,22 @@ void read_parameter(const toml::node& node, std::size_t index, GaConfig& c, std:
   p.lo = *as_number(*r->get(0));
   p.hi = *as_number(*r->get(1));
   if (!std::isfinite(p.lo) || !std::isfinite(p.hi) || !(p.lo < p.hi))
-    throw std::invalid_argument(fmt::format("{}: {}.range = [{}, {}]: must be two finite numbers with lo < hi",
-                                            source, field, p.lo, p.hi));
+    throw std::invalid_argument(
+        fmt::format("{}: {}.range = [{}, {}]: must be two finite numbers with lo < hi", source, field, p.lo, p.hi));
   if (p.scale == Scale::log10 && !(p.lo > 0.0))
-    throw std::invalid_argument(fmt::format("{}: {}.range = [{}, {}]: a log scale needs lo > 0 (the gene is "
-                                            "log10 of the value)", source, field, p.lo, p.hi));
+    throw std::invalid_argument(
+        fmt::format("{}: {}.range = [{}, {}]: a log scale needs lo > 0 (the gene is "
+                    "log10 of the value)",
+                    source, field, p.lo, p.hi));
   if (sim::is_switch_key(p.name) && (p.lo < 0.0 || p.hi > 1.0 || p.scale != Scale::linear))
     throw std::invalid_argument(fmt::format("{}: {}.range = [{}, {}]: {} is a switch: a linear range within [0, 1]",
                                             source, field, p.lo, p.hi, p.name));
   if (p.type == ParameterType::integer && std::ceil(p.lo) > std::floor(p.hi))
-    throw std::invalid_argument(fmt::format("{}: {}.range = [{}, {}]: an integer parameter's range must hold at least "
-                                            "one whole number (its values are rounded)", source, field, p.lo, p.hi));
-  p.sigma = 0.1 * (p.gene_hi() - p.gene_lo());   // the paper's σ on θ: a tenth of the gene range
+    throw std::invalid_argument(
+        fmt::format("{}: {}.range = [{}, {}]: an integer parameter's range must hold at least "
+                    "one whole number (its values are rounded)",
+                    source, field, p.lo, p.hi));
+  p.sigma = 0.1 * (p.gene_hi() - p.gene_lo());  // the paper's σ on θ: a tenth of the gene range
   if (const toml::node* n = t->get("sigma")) {
     const auto v = as_number(*n);
     if (!v || !std::isfinite(*v) || *v < 0.0)
@@ -262,16 +259,18 @@ void read_parameter(const toml::node& node, std::size_t index, GaConfig& c, std:
     if (p.type != ParameterType::real)
       reject_parameter(source, field + ".type", *t->get("type"), fmt::format("{} is real", p.name));
     if (p.name == "theta") {
-      if (p.scale != Scale::linear) reject_parameter(source, field + ".scale", *t->get("scale"), "theta's scale is linear");
+      if (p.scale != Scale::linear)
+        reject_parameter(source, field + ".scale", *t->get("scale"), "theta's scale is linear");
       if (p.lo < 0.0 || p.hi > 1.0)
-        throw std::invalid_argument(fmt::format("{}: {}.range = [{}, {}]: theta's range must lie in [0, 1]", source,
-                                                field, p.lo, p.hi));
+        throw std::invalid_argument(
+            fmt::format("{}: {}.range = [{}, {}]: theta's range must lie in [0, 1]", source, field, p.lo, p.hi));
       c.bounds.theta_min = p.lo;
       c.bounds.theta_max = p.hi;
       c.sigma_theta = t->get("sigma") ? p.sigma : c.sigma_theta;
     } else {
       if (p.lo < 0.0)
-        throw std::invalid_argument(fmt::format("{}: {}.range = [{}, {}]: rho must be >= 0", source, field, p.lo, p.hi));
+        throw std::invalid_argument(
+            fmt::format("{}: {}.range = [{}, {}]: rho must be >= 0", source, field, p.lo, p.hi));
       c.rho_encoding = p.scale == Scale::log10 ? RhoEncoding::log10 : RhoEncoding::linear;
       c.bounds.rho_gene_min = p.gene_lo();
       c.bounds.rho_gene_max = p.gene_hi();
@@ -279,15 +278,19 @@ void read_parameter(const toml::node& node, std::size_t index, GaConfig& c, std:
     }
     return;
   }
-  if (!def) throw std::invalid_argument(fmt::format("{}: {}.default is missing: give the value the parameter keeps "
-                                                    "when it is not searched (a landscape slice)", source, field));
+  if (!def)
+    throw std::invalid_argument(
+        fmt::format("{}: {}.default is missing: give the value the parameter keeps "
+                    "when it is not searched (a landscape slice)",
+                    source, field));
   const auto v = as_number(*def);
   if (!v || !std::isfinite(*v) || *v < p.lo || *v > p.hi)
-    reject_parameter(source, field + ".default", *def, fmt::format("must be a number in the range [{}, {}]", p.lo, p.hi));
+    reject_parameter(source, field + ".default", *def,
+                     fmt::format("must be a number in the range [{}, {}]", p.lo, p.hi));
   p.default_value = *v;
   if (c.extra_parameters.size() + 2 >= kMaxParameters)
-    throw std::invalid_argument(fmt::format("{}: {}: more than {} parameters (theta and rho included)", source, at,
-                                            kMaxParameters));
+    throw std::invalid_argument(
+        fmt::format("{}: {}: more than {} parameters (theta and rho included)", source, at, kMaxParameters));
   c.extra_parameters.push_back(std::move(p));
 }
 
@@ -328,11 +331,12 @@ void apply_sigmas(GaConfig& c, std::string_view list, std::string_view field) {
   std::vector<std::string> given;
   for (const Assignment& a : split_assignments(list)) {
     if (!a.value || *a.value < 0.0)
-      throw std::invalid_argument(fmt::format("{} {}: must be NAME=SIGMA (SIGMA >= 0, gene units; names: {})",
-                                              field, a.item, names()));
+      throw std::invalid_argument(
+          fmt::format("{} {}: must be NAME=SIGMA (SIGMA >= 0, gene units; names: {})", field, a.item, names()));
     // Two values for one gene: which was meant cannot be told.
     if (std::find(given.begin(), given.end(), a.name) != given.end())
-      throw std::invalid_argument(fmt::format("{} {}: {} is given twice; one sigma per parameter", field, a.item, a.name));
+      throw std::invalid_argument(
+          fmt::format("{} {}: {} is given twice; one sigma per parameter", field, a.item, a.name));
     given.push_back(a.name);
     const double sigma = *a.value;
     if (a.name == "theta") {
@@ -347,8 +351,8 @@ void apply_sigmas(GaConfig& c, std::string_view list, std::string_view field) {
           found = true;
         }
       if (!found)
-        throw std::invalid_argument(fmt::format("{} {}: no parameter '{}' in the space (names: {})", field, a.item,
-                                                a.name, names()));
+        throw std::invalid_argument(
+            fmt::format("{} {}: no parameter '{}' in the space (names: {})", field, a.item, a.name, names()));
     }
   }
 }
@@ -371,7 +375,7 @@ GaConfig parse_ga_config(std::string_view toml_text, const std::string& source) 
     std::set<std::string> seen;
     for (std::size_t i = 0; i < list->size(); ++i) read_parameter(*list->get(i), i, c, seen, source);
   }
-  validate(c);   // its messages name the [ga] field (the parameters were checked above, naming `source`)
+  validate(c);  // its messages name the [ga] field (the parameters were checked above, naming `source`)
   return c;
 }
 
@@ -379,11 +383,11 @@ namespace {
 
 void read_ga_table(const toml::table& ga_table, GaConfig& c, const std::string& source) {
   const toml::table* ga = &ga_table;
-  reject_unknown(*ga, "ga.",
-                 {"population", "generations", "elite_fraction", "parent_fraction",
-                  "mutation_probability", "reinit_probability", "sigma_theta", "sigma_rho_gene",
-                  "rho_encoding", "held_out_trials", "reevaluate_top", "hall_of_fame", "bounds"},
-                 source);
+  reject_unknown(
+      *ga, "ga.",
+      {"population", "generations", "elite_fraction", "parent_fraction", "mutation_probability", "reinit_probability",
+       "sigma_theta", "sigma_rho_gene", "rho_encoding", "held_out_trials", "reevaluate_top", "hall_of_fame", "bounds"},
+      source);
   read(*ga, "ga.", "population", c.population, source);
   read(*ga, "ga.", "generations", c.generations, source);
   read(*ga, "ga.", "elite_fraction", c.elite_fraction, source);
@@ -399,8 +403,7 @@ void read_ga_table(const toml::table& ga_table, GaConfig& c, const std::string& 
   read(*ga, "ga.", "reevaluate_top", c.reevaluate_top, source);
   read(*ga, "ga.", "hall_of_fame", c.hall_of_fame, source);
   if (const toml::table* b = (*ga)["bounds"].as_table()) {
-    reject_unknown(*b, "ga.bounds.", {"theta_min", "theta_max", "rho_gene_min", "rho_gene_max"},
-                   source);
+    reject_unknown(*b, "ga.bounds.", {"theta_min", "theta_max", "rho_gene_min", "rho_gene_max"}, source);
     read(*b, "ga.bounds.", "theta_min", c.bounds.theta_min, source);
     read(*b, "ga.bounds.", "theta_max", c.bounds.theta_max, source);
     read(*b, "ga.bounds.", "rho_gene_min", c.bounds.rho_gene_min, source);

@@ -17,17 +17,17 @@ namespace swarmtune::ga {
 
 struct GaConfig {
   int population = 64;
-  int generations = 1000;              // generations evaluated, numbered 0 .. generations-1
-  double elite_fraction = 0.05;        // best fraction cloned unchanged into the next generation
-  double parent_fraction = 0.70;       // children's parents drawn uniformly from this best share
+  int generations = 1000;         // generations evaluated, numbered 0 .. generations-1
+  double elite_fraction = 0.05;   // best fraction cloned unchanged into the next generation
+  double parent_fraction = 0.70;  // children's parents drawn uniformly from this best share
   // Per gene and per child, exclusive: re-drawn uniformly within bounds with reinit_probability,
   // otherwise Gaussian-mutated with mutation_probability, otherwise kept.
   double mutation_probability = 0.2;
   double reinit_probability = 0.07;
-  double sigma_theta = 0.1;            // Gaussian σ on θ
-  double sigma_rho_gene = 1.1;         // Gaussian σ on the ρ gene (decades under log10)
+  double sigma_theta = 0.1;     // Gaussian σ on θ
+  double sigma_rho_gene = 1.1;  // Gaussian σ on the ρ gene (decades under log10)
   RhoEncoding rho_encoding = RhoEncoding::log10;
-  GeneBounds bounds;                   // out-of-range genes are clipped to these
+  GeneBounds bounds;  // out-of-range genes are clipped to these
   // The run's answer: the best `reevaluate_top` distinct genotypes of the last generation are
   // re-evaluated on `held_out_trials` fresh trials per protocol variant, never used in training;
   // the best `hall_of_fame` of them by that re-evaluation are reported.
@@ -42,8 +42,8 @@ struct GaConfig {
 // Throws std::invalid_argument: "ga.<field> = <value>: <what is allowed>".
 void validate(const GaConfig& config);
 
-int elite_count(const GaConfig& config);    // round(elite_fraction × population)
-int parent_count(const GaConfig& config);   // round(parent_fraction × population)
+int elite_count(const GaConfig& config);   // round(elite_fraction × population)
+int parent_count(const GaConfig& config);  // round(parent_fraction × population)
 
 // [ga] table with every field written out — followed, when the space has more than θ and ρ, by
 // one [[parameters]] entry per extra parameter — and its inverse (unknown keys rejected, missing
@@ -57,7 +57,7 @@ GaConfig parse_ga_config(std::string_view toml_text, const std::string& source);
 // the rest is a finite number, consumed whole.
 struct Assignment {
   std::string item, name;
-  bool has_value = false;               // there is an '='
+  bool has_value = false;  // there is an '='
   std::optional<double> value;
 };
 std::vector<Assignment> split_assignments(std::string_view list);

@@ -35,8 +35,7 @@ Key key(const Genotype& g) {
 }  // namespace
 
 double score(const fitness::Evaluation& evaluation) {
-  if (!evaluation.valid || !std::isfinite(evaluation.overall.fitness))
-    return std::numeric_limits<double>::quiet_NaN();
+  if (!evaluation.valid || !std::isfinite(evaluation.overall.fitness)) return std::numeric_limits<double>::quiet_NaN();
   return evaluation.overall.fitness;
 }
 
@@ -56,7 +55,7 @@ std::vector<fitness::Evaluation> evaluate_population(const Objective& objective,
                                                      std::span<const fitness::Candidate> candidates,
                                                      std::uint64_t round, bool deduplicate) {
   if (!deduplicate) return objective(candidates, round);
-  std::map<Key, std::size_t> first;   // key → unique index
+  std::map<Key, std::size_t> first;  // key → unique index
   std::vector<std::size_t> source(candidates.size());
   std::vector<fitness::Candidate> unique;
   for (std::size_t i = 0; i < candidates.size(); ++i) {
@@ -71,7 +70,7 @@ std::vector<fitness::Evaluation> evaluate_population(const Objective& objective,
   for (std::size_t i = 0; i < candidates.size(); ++i) {
     const std::size_t u = source[i];
     results[i] = unique_results[u];
-    if (used[u]) results[i].simulations = 0;   // a copy: nothing was simulated for it
+    if (used[u]) results[i].simulations = 0;  // a copy: nothing was simulated for it
     used[u] = true;
   }
   return results;

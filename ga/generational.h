@@ -17,8 +17,8 @@
 namespace swarmtune::ga {
 
 struct GaState {
-  std::uint64_t generation = 0;       // the generation `population` is, i.e. the next evaluated
-  std::vector<Genotype> population;   // config.population genotypes
+  std::uint64_t generation = 0;      // the generation `population` is, i.e. the next evaluated
+  std::vector<Genotype> population;  // config.population genotypes
 };
 
 // Generation 0, uniform within bounds.
@@ -37,14 +37,14 @@ std::vector<fitness::Evaluation> evaluate_population(const Objective& objective,
 
 struct GenerationStats {
   std::uint64_t generation = 0;
-  std::vector<std::size_t> ranked;    // positions, best first
-  std::size_t best = 0;               // = ranked[0]
+  std::vector<std::size_t> ranked;  // positions, best first
+  std::size_t best = 0;             // = ranked[0]
   double best_fitness = 0.0;
-  double mean_fitness = 0.0;          // over valid evaluations
-  double std_fitness = 0.0;           // sample standard deviation, 0 with fewer than two
+  double mean_fitness = 0.0;  // over valid evaluations
+  double std_fitness = 0.0;   // sample standard deviation, 0 with fewer than two
   int invalid = 0;
-  int distinct = 0;                   // distinct genotypes
-  long simulations = 0;               // run by this generation
+  int distinct = 0;      // distinct genotypes
+  long simulations = 0;  // run by this generation
 };
 
 GenerationStats summarise(const GaState& state, std::span<const fitness::Evaluation> evaluations);

@@ -6,9 +6,7 @@
 
 namespace swarmtune::ga {
 
-std::string_view to_string(RhoEncoding encoding) {
-  return encoding == RhoEncoding::log10 ? "log10" : "linear";
-}
+std::string_view to_string(RhoEncoding encoding) { return encoding == RhoEncoding::log10 ? "log10" : "linear"; }
 
 RhoEncoding parse_rho_encoding(std::string_view text, std::string_view field) {
   if (text == "log10" || text == "log") return RhoEncoding::log10;
@@ -18,14 +16,12 @@ RhoEncoding parse_rho_encoding(std::string_view text, std::string_view field) {
 }
 
 fitness::Candidate decode(const Genotype& genotype, RhoEncoding encoding) {
-  const double rho =
-      encoding == RhoEncoding::log10 ? std::pow(10.0, genotype.rho_gene) : genotype.rho_gene;
+  const double rho = encoding == RhoEncoding::log10 ? std::pow(10.0, genotype.rho_gene) : genotype.rho_gene;
   return {genotype.theta, rho};
 }
 
 Genotype encode(const fitness::Candidate& candidate, RhoEncoding encoding) {
-  const double gene =
-      encoding == RhoEncoding::log10 ? std::log10(candidate.rho) : candidate.rho;
+  const double gene = encoding == RhoEncoding::log10 ? std::log10(candidate.rho) : candidate.rho;
   return {candidate.theta, gene};
 }
 

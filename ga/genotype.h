@@ -20,8 +20,8 @@ std::string_view to_string(RhoEncoding encoding);
 RhoEncoding parse_rho_encoding(std::string_view text, std::string_view field);
 
 struct Genotype {
-  double theta = 1.0;      // Q's maximum, a per-decision probability
-  double rho_gene = 0.0;   // log10 ρ (log encoding) or ρ (linear)
+  double theta = 1.0;     // Q's maximum, a per-decision probability
+  double rho_gene = 0.0;  // log10 ρ (log encoding) or ρ (linear)
   // The genes of an N-dimensional space's further parameters (ga/space.h), in its order; empty
   // for the paper's (θ, ρ).
   std::vector<double> extra{};
@@ -33,7 +33,7 @@ struct Genotype {
 struct GeneBounds {
   double theta_min = 0.0;
   double theta_max = 1.0;
-  double rho_gene_min = 0.0;   // gene units: decades under log10, ρ under linear
+  double rho_gene_min = 0.0;  // gene units: decades under log10, ρ under linear
   double rho_gene_max = 9.0;
 };
 

@@ -16,8 +16,8 @@ namespace {
 
 bool instance_safe(std::string_view name) {
   return !name.empty() && std::all_of(name.begin(), name.end(), [](char ch) {
-    return (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') ||
-           ch == '_' || ch == '-' || ch == '.';
+    return (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') || ch == '_' || ch == '-' ||
+           ch == '.';
   });
 }
 
@@ -41,12 +41,12 @@ std::string instance_name(const fitness::Protocol& protocol, const IraceInstance
   return fmt::format("{}/{}", protocol.variants.at(instance.variant).name, instance.trial);
 }
 
-IraceInstance parse_instance(const fitness::Protocol& protocol, std::string_view text,
-                             std::string_view field) {
+IraceInstance parse_instance(const fitness::Protocol& protocol, std::string_view text, std::string_view field) {
   const auto fail = [&](std::string_view why) {
-    return std::invalid_argument(fmt::format("{} = '{}': {}; an instance is VARIANT/TRIAL with "
-                                             "protocol {}'s variants {}",
-                                             field, text, why, protocol.name, variant_list(protocol)));
+    return std::invalid_argument(
+        fmt::format("{} = '{}': {}; an instance is VARIANT/TRIAL with "
+                    "protocol {}'s variants {}",
+                    field, text, why, protocol.name, variant_list(protocol)));
   };
   const std::size_t slash = text.rfind('/');
   if (slash == std::string_view::npos) throw fail("no '/'");
@@ -58,25 +58,22 @@ IraceInstance parse_instance(const fitness::Protocol& protocol, std::string_view
   const auto [end, ec] = std::from_chars(number.data(), number.data() + number.size(), trial);
   if (number.empty() || ec != std::errc{} || end != number.data() + number.size())
     throw fail(fmt::format("trial '{}' is not a whole number", number));
-  if (trial < 0 || trial >= it->trials)
-    throw fail(fmt::format("trial {} is out of range", trial));
+  if (trial < 0 || trial >= it->trials) throw fail(fmt::format("trial {} is out of range", trial));
   return {static_cast<std::size_t>(it - protocol.variants.begin()), trial};
 }
 
-IraceCost instance_cost(const sim::Engine& engine, const fitness::Protocol& protocol,
-                        std::uint64_t seed, const fitness::Candidate& candidate,
-                        const IraceInstance& instance) {
+IraceCost instance_cost(const sim::Engine& engine, const fitness::Protocol& protocol, std::uint64_t seed,
+                        const fitness::Candidate& candidate, const IraceInstance& instance) {
   // The evaluator's own layout and seeds: job first[v] + t of one candidate's batch, round 0.
   const fitness::Candidate candidates[] = {candidate};
   const fitness::BatchPlan plan(protocol, candidates, seed, 0, sim::Stream::trial);
   std::size_t job = 0;
-  for (std::size_t v = 0; v < instance.variant; ++v)
-    job += static_cast<std::size_t>(protocol.variants[v].trials);
+  for (std::size_t v = 0; v < instance.variant; ++v) job += static_cast<std::size_t>(protocol.variants[v].trials);
   job += static_cast<std::size_t>(instance.trial);
   const fitness::JobResult result = plan.run(engine, job);
   if (!result.error.empty()) return {0.0, false, result.error};
   const fitness::TrialRecord records[] = {result.record};
-  return {0.0 - fitness::paper_fitness(records).fitness, true, {}};   // 0 for fitness 0, not -0
+  return {0.0 - fitness::paper_fitness(records).fitness, true, {}};  // 0 for fitness 0, not -0
 }
 
 std::vector<IraceInstance> irace_instances(const fitness::Protocol& protocol) {
@@ -89,23 +86,20 @@ std::vector<IraceInstance> irace_instances(const fitness::Protocol& protocol) {
   return out;
 }
 
-InstanceObjective instance_objective(sim::Engine engine, fitness::Protocol protocol,
-                                     std::uint64_t seed) {
+InstanceObjective instance_objective(sim::Engine engine, fitness::Protocol protocol, std::uint64_t seed) {
   const std::vector<IraceInstance> instances = irace_instances(protocol);
   // job_of[k]: instance k's job within one candidate's batch (first[v] + t, round 0).
   std::vector<std::size_t> job_of;
   for (const IraceInstance& instance : instances) {
     std::size_t job = 0;
-    for (std::size_t v = 0; v < instance.variant; ++v)
-      job += static_cast<std::size_t>(protocol.variants[v].trials);
+    for (std::size_t v = 0; v < instance.variant; ++v) job += static_cast<std::size_t>(protocol.variants[v].trials);
     job_of.push_back(job + static_cast<std::size_t>(instance.trial));
   }
-  return [engine = std::move(engine), protocol = std::move(protocol), seed,
-          job_of = std::move(job_of)](std::span<const fitness::Candidate> candidates,
-                                      std::size_t instance) {
+  return [engine = std::move(engine), protocol = std::move(protocol), seed, job_of = std::move(job_of)](
+             std::span<const fitness::Candidate> candidates, std::size_t instance) {
     if (instance >= job_of.size())
-      throw std::out_of_range(fmt::format("irace instance {}: the protocol has {} (0 to {})",
-                                          instance, job_of.size(), job_of.size() - 1));
+      throw std::out_of_range(
+          fmt::format("irace instance {}: the protocol has {} (0 to {})", instance, job_of.size(), job_of.size() - 1));
     const fitness::BatchPlan plan(protocol, candidates, seed, 0, sim::Stream::trial);
     std::vector<fitness::Evaluation> out(candidates.size());
     for (std::size_t c = 0; c < candidates.size(); ++c) {
@@ -126,21 +120,22 @@ InstanceObjective instance_objective(sim::Engine engine, fitness::Protocol proto
   };
 }
 
-std::map<std::string, std::string> irace_setup_files(const fitness::Protocol& protocol,
-                                                     const IraceSetupOptions& o) {
+std::map<std::string, std::string> irace_setup_files(const fitness::Protocol& protocol, const IraceSetupOptions& o) {
   if (o.max_experiments < kIraceMinExperiments)
-    throw std::invalid_argument(fmt::format("--budget = {}: irace needs at least {} experiments "
-                                            "(one simulation each) for two parameters",
-                                            o.max_experiments, kIraceMinExperiments));
+    throw std::invalid_argument(
+        fmt::format("--budget = {}: irace needs at least {} experiments "
+                    "(one simulation each) for two parameters",
+                    o.max_experiments, kIraceMinExperiments));
   if (o.parallel < 1 || o.parallel > 4096)
     throw std::invalid_argument(fmt::format("--parallel = {}: must be in [1, 4096]", o.parallel));
   if (o.binary.empty()) throw std::invalid_argument("--binary: must name the swarmtune binary");
   const fitness::Protocol& p = protocol;
   for (const fitness::Variant& v : p.variants)
     if (!instance_safe(v.name))
-      throw std::invalid_argument(fmt::format(
-          "protocol {}: variant name '{}' cannot be an irace instance name: use letters, digits, "
-          "'_', '-' and '.' only", p.name, v.name));
+      throw std::invalid_argument(
+          fmt::format("protocol {}: variant name '{}' cannot be an irace instance name: use letters, digits, "
+                      "'_', '-' and '.' only",
+                      p.name, v.name));
 
   std::map<std::string, std::string> files;
   const GeneBounds b = GaConfig{}.bounds;
@@ -149,15 +144,15 @@ std::map<std::string, std::string> irace_setup_files(const fitness::Protocol& pr
       "# name      switch           type  range\n"
       "theta       \"--theta=\"       r     ({}, {})\n"
       "log10_rho   \"--log10-rho=\"   r     ({}, {})\n",
-      b.theta_min, b.theta_max, b.rho_gene_min, b.rho_gene_max, b.theta_min, b.theta_max,
-      b.rho_gene_min, b.rho_gene_max);
+      b.theta_min, b.theta_max, b.rho_gene_min, b.rho_gene_max, b.theta_min, b.theta_max, b.rho_gene_min,
+      b.rho_gene_max);
   if (!o.extra_parameters.empty())
     files["parameters.txt"] += "# the protocol's further [[parameters]], in value units (irace-runner --NAME=VALUE)\n";
   for (const Parameter& q : o.extra_parameters) {
-    const std::string type = fmt::format("{}{}", q.type == ParameterType::integer ? "i" : "r",
-                                         q.scale == Scale::log10 ? ",log" : "");
-    files["parameters.txt"] += fmt::format("{:<11} {:<16} {:<5} ({}, {})\n", q.name,
-                                           fmt::format("\"--{}=\"", q.name), type, q.lo, q.hi);
+    const std::string type =
+        fmt::format("{}{}", q.type == ParameterType::integer ? "i" : "r", q.scale == Scale::log10 ? ",log" : "");
+    files["parameters.txt"] +=
+        fmt::format("{:<11} {:<16} {:<5} ({}, {})\n", q.name, fmt::format("\"--{}=\"", q.name), type, q.lo, q.hi);
   }
 
   std::string instances;

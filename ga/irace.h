@@ -38,22 +38,21 @@ IraceInstance parse_instance(const fitness::Protocol& protocol, std::string_view
                              std::string_view field = "INSTANCE");
 
 struct IraceCost {
-  double cost = 0.0;       // −fitness of the trial; 0 (fitness 0, the worst) when invalid
+  double cost = 0.0;  // −fitness of the trial; 0 (fitness 0, the worst) when invalid
   bool valid = true;
-  std::string error;       // why the simulation failed, when it did
+  std::string error;  // why the simulation failed, when it did
 };
 
 // One simulation of `candidate` on `instance` (training trial seeds of master seed `seed`).
-IraceCost instance_cost(const sim::Engine& engine, const fitness::Protocol& protocol,
-                        std::uint64_t seed, const fitness::Candidate& candidate,
-                        const IraceInstance& instance);
+IraceCost instance_cost(const sim::Engine& engine, const fitness::Protocol& protocol, std::uint64_t seed,
+                        const fitness::Candidate& candidate, const IraceInstance& instance);
 
 struct IraceSetupOptions {
-  long max_experiments = 2000;          // irace's budget: runner calls, one simulation each
-  std::uint64_t seed = 1;               // the trials' master seed (the runner's --seed)
+  long max_experiments = 2000;  // irace's budget: runner calls, one simulation each
+  std::uint64_t seed = 1;       // the trials' master seed (the runner's --seed)
   std::string engine = "robot";
-  std::string binary;                   // the swarmtune the target-runner script runs
-  int parallel = 1;                     // runner processes irace keeps going at once
+  std::string binary;  // the swarmtune the target-runner script runs
+  int parallel = 1;    // runner processes irace keeps going at once
   // An N-dimensional space's parameters after θ and log10 ρ (ga/space.h), one parameters.txt line
   // each, in value units: irace type r or i (",log" under a log scale), switch "--NAME=".
   std::vector<Parameter> extra_parameters{};
@@ -76,8 +75,7 @@ std::vector<IraceInstance> irace_instances(const fitness::Protocol& protocol);
 // instance_cost as an InstanceObjective on irace_instances(protocol): instance k of a batch is
 // one simulation per candidate, scored by that trial's fitness (not the cost). The engine and
 // protocol are copied; the simulations run on the calling thread.
-InstanceObjective instance_objective(sim::Engine engine, fitness::Protocol protocol,
-                                     std::uint64_t seed);
+InstanceObjective instance_objective(sim::Engine engine, fitness::Protocol protocol, std::uint64_t seed);
 
 // The fewest experiments irace 3.5 accepts for two real parameters with its default racing
 // settings ("Insufficient budget: ... at least '96'"): refused here, before irace is started.

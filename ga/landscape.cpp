@@ -22,8 +22,7 @@ double GridAxis::value(int k) const {
 
 GridAxis parse_axis(std::string_view text, std::string_view flag) {
   const auto fail = [&](std::string_view why) {
-    return std::invalid_argument(
-        fmt::format("{} = \"{}\": {}; expected FROM:TO:POINTS, e.g. 0:1:21", flag, text, why));
+    return std::invalid_argument(fmt::format("{} = \"{}\": {}; expected FROM:TO:POINTS, e.g. 0:1:21", flag, text, why));
   };
   std::vector<std::string> parts;
   std::size_t start = 0;
@@ -66,10 +65,9 @@ std::string landscape_row(int i, int j, double log10_rho, const fitness::Evaluat
   const fitness::FitnessSummary& f = e.overall;
   std::string extra;
   for (const fitness::Setting& setting : e.candidate.extra) extra += fmt::format(",{}", setting.value);
-  std::string row = fmt::format("{},{},{},{},{}{},{},{},{},{},{},{},{},{},{}", i, j,
-                                e.candidate.theta, log10_rho, e.candidate.rho, extra, f.fitness,
-                                f.ci_low, f.ci_high, f.n, f.s, f.d, f.c, e.valid ? 1 : 0,
-                                e.simulations);
+  std::string row =
+      fmt::format("{},{},{},{},{}{},{},{},{},{},{},{},{},{},{}", i, j, e.candidate.theta, log10_rho, e.candidate.rho,
+                  extra, f.fitness, f.ci_low, f.ci_high, f.n, f.s, f.d, f.c, e.valid ? 1 : 0, e.simulations);
   for (const fitness::FitnessSummary& v : e.per_variant) row += fmt::format(",{}", v.fitness);
   return row + "\n";
 }
@@ -104,16 +102,17 @@ std::vector<std::string_view> split(std::string_view line) {
 LandscapeFile parse_landscape(std::string_view text, const std::string& path, const std::string& header,
                               const GridAxis& theta, const GridAxis& log_rho, const LandscapeColumns& columns) {
   if (!text.starts_with(header))
-    throw std::runtime_error(fmt::format(
-        "{}: its header is not this protocol's landscape header ({}); use another --out or "
-        "delete it", path, header.substr(0, header.size() - 1)));
+    throw std::runtime_error(
+        fmt::format("{}: its header is not this protocol's landscape header ({}); use another --out or "
+                    "delete it",
+                    path, header.substr(0, header.size() - 1)));
   const std::vector<std::string_view> names = split(std::string_view(header).substr(0, header.size() - 1));
   LandscapeFile out;
   std::size_t pos = header.size();
   int line_number = 1;
   while (pos < text.size()) {
     const std::size_t end = text.find('\n', pos);
-    if (end == std::string::npos) break;   // torn last line: recomputed
+    if (end == std::string::npos) break;  // torn last line: recomputed
     ++line_number;
     const std::string_view line(text.data() + pos, end - pos);
     const auto bad = [&](std::string_view what) {
@@ -178,8 +177,8 @@ bool same_landscape(const nlohmann::json& a, const nlohmann::json& b) {
 
 LandscapeMeta parse_landscape_meta(std::string_view text, const std::string& path) {
   const auto damaged = [&path](const std::string& why) {
-    return std::runtime_error(fmt::format("{} is damaged: {}; delete the landscape (and this file) to start again",
-                                          path, why));
+    return std::runtime_error(
+        fmt::format("{} is damaged: {}; delete the landscape (and this file) to start again", path, why));
   };
   using nlohmann::json;
   json stored;

@@ -23,9 +23,9 @@ namespace swarmtune::ga {
 struct GridAxis {
   double from = 0.0;
   double to = 1.0;
-  int points = 2;          // ≥ 1; with 1 the axis is just `from`
+  int points = 2;  // ≥ 1; with 1 the axis is just `from`
 
-  double value(int k) const;   // from + (to − from)·k/(points − 1)
+  double value(int k) const;  // from + (to − from)·k/(points − 1)
 };
 
 // "A:B:N" → {A, B, N}; throws std::invalid_argument naming `flag`, the text and the form.
@@ -43,7 +43,7 @@ std::string landscape_row(int i, int j, double log10_rho, const fitness::Evaluat
 // (Parameter::value: 10^gene under a log scale, rounded for an integer).
 struct LandscapeColumns {
   std::size_t x = 2, y = 3;
-  std::function<double(double)> x_value, y_value;   // empty: the grid value itself
+  std::function<double(double)> x_value, y_value;  // empty: the grid value itself
 };
 
 // Rows of an existing landscape CSV: the header must equal `header` (else std::runtime_error
@@ -59,14 +59,13 @@ LandscapeFile read_landscape(const std::string& path, const std::string& header,
                              const GridAxis& log_rho, const LandscapeColumns& columns = {});
 // The same on text already read (`path` names it in messages); what the fuzzer drives.
 LandscapeFile parse_landscape(std::string_view text, const std::string& path, const std::string& header,
-                              const GridAxis& theta, const GridAxis& log_rho,
-                              const LandscapeColumns& columns = {});
+                              const GridAxis& theta, const GridAxis& log_rho, const LandscapeColumns& columns = {});
 
 // The meta file beside a landscape (landscape.csv.meta.json): the run's identity (protocol,
 // seed, engine, grid, round, stream) plus wall_s and simulations so far, with a format and a
 // checksum over the rest. Files from before the checksum (no "format") are read without it.
 struct LandscapeMeta {
-  nlohmann::json identity;     // without wall_s, simulations, format, checksum
+  nlohmann::json identity;  // without wall_s, simulations, format, checksum
   double wall_s = 0.0;
   long simulations = 0;
 };

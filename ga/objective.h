@@ -14,22 +14,20 @@
 
 namespace swarmtune::ga {
 
-using Objective = std::function<std::vector<fitness::Evaluation>(
-    std::span<const fitness::Candidate> candidates, std::uint64_t round)>;
+using Objective = std::function<std::vector<fitness::Evaluation>(std::span<const fitness::Candidate> candidates,
+                                                                 std::uint64_t round)>;
 
 // One simulation of each candidate on ONE training trial, instance `instance` of a fixed list
 // (ga/irace.h: irace_instances()): what a racing optimiser (irace) spends its experiments on.
 // Each evaluation's `simulations` is 1 and its fitness that one trial's; deterministic in
 // (candidates, instance).
-using InstanceObjective = std::function<std::vector<fitness::Evaluation>(
-    std::span<const fitness::Candidate> candidates, std::size_t instance)>;
+using InstanceObjective = std::function<std::vector<fitness::Evaluation>(std::span<const fitness::Candidate> candidates,
+                                                                         std::size_t instance)>;
 
 // The parallel evaluator as an objective on one stream (training trials or held-out ones).
 // The evaluator must outlive the objective.
-inline Objective evaluator_objective(fitness::Evaluator& evaluator,
-                                     sim::Stream purpose = sim::Stream::trial) {
-  return [&evaluator, purpose](std::span<const fitness::Candidate> candidates,
-                               std::uint64_t round) {
+inline Objective evaluator_objective(fitness::Evaluator& evaluator, sim::Stream purpose = sim::Stream::trial) {
+  return [&evaluator, purpose](std::span<const fitness::Candidate> candidates, std::uint64_t round) {
     return evaluator.evaluate(candidates, round, purpose);
   };
 }

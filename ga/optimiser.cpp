@@ -19,32 +19,31 @@ std::string valid_names_text() {
 }
 
 void check_request(const OptimiseRequest& r) {
-  if (r.budget <= 0)
-    throw std::invalid_argument(fmt::format("budget = {}: must be > 0 simulations", r.budget));
+  if (r.budget <= 0) throw std::invalid_argument(fmt::format("budget = {}: must be > 0 simulations", r.budget));
   if (r.simulations_per_evaluation <= 0)
-    throw std::invalid_argument(fmt::format("simulations per evaluation = {}: must be > 0",
-                                            r.simulations_per_evaluation));
+    throw std::invalid_argument(
+        fmt::format("simulations per evaluation = {}: must be > 0", r.simulations_per_evaluation));
 }
 
 }  // namespace
 
-std::string_view to_string(RoundPolicy policy) {
-  return policy == RoundPolicy::fixed ? "crn" : "fresh";
-}
+std::string_view to_string(RoundPolicy policy) { return policy == RoundPolicy::fixed ? "crn" : "fresh"; }
 
 RoundPolicy parse_round_policy(std::string_view text, std::string_view field) {
   if (text == "crn" || text == "fixed") return RoundPolicy::fixed;
   if (text == "fresh") return RoundPolicy::fresh;
-  throw std::invalid_argument(fmt::format(
-      "{} = \"{}\": allowed: \"crn\" (one round for every call: common random numbers) or "
-      "\"fresh\" (a new round per call)", field, text));
+  throw std::invalid_argument(
+      fmt::format("{} = \"{}\": allowed: \"crn\" (one round for every call: common random numbers) or "
+                  "\"fresh\" (a new round per call)",
+                  field, text));
 }
 
 void validate(const OptimiserOptions& o) {
   validate(o.ga);
   if (o.ga.rho_encoding != RhoEncoding::log10)
-    throw std::invalid_argument("optimiser: ga.rho_encoding must be log10 (the optimisers search "
-                                "(θ, log10 ρ))");
+    throw std::invalid_argument(
+        "optimiser: ga.rho_encoding must be log10 (the optimisers search "
+        "(θ, log10 ρ))");
   const auto positive = [](std::string_view field, double v) {
     if (!std::isfinite(v) || v <= 0.0)
       throw std::invalid_argument(fmt::format("{} = {}: must be a finite number > 0", field, v));
@@ -58,21 +57,20 @@ void validate(const OptimiserOptions& o) {
   non_negative("xtol_theta", o.xtol_theta);
   non_negative("xtol_log_rho", o.xtol_log_rho);
   if (o.es_population != 0 && (o.es_population < 5 || o.es_population > 100'000))
-    throw std::invalid_argument(fmt::format(
-        "es_population = {}: must be 0 (4 + 3 ln n, at least 5) or in [5, 100000] (pagmo's cmaes "
-        "needs 5)", o.es_population));
-  if (!std::isfinite(o.es_sigma0) || o.es_sigma0 <= 0.0 || o.es_sigma0 > 1.0)
-    throw std::invalid_argument(fmt::format(
-        "es_sigma0 = {}: must be in (0, 1] (a fraction of each gene's range)", o.es_sigma0));
-  if (!std::isfinite(o.ga_fraction) || o.ga_fraction <= 0.0 || o.ga_fraction >= 1.0)
     throw std::invalid_argument(
-        fmt::format("ga_fraction = {}: must be in (0, 1)", o.ga_fraction));
+        fmt::format("es_population = {}: must be 0 (4 + 3 ln n, at least 5) or in [5, 100000] (pagmo's cmaes "
+                    "needs 5)",
+                    o.es_population));
+  if (!std::isfinite(o.es_sigma0) || o.es_sigma0 <= 0.0 || o.es_sigma0 > 1.0)
+    throw std::invalid_argument(
+        fmt::format("es_sigma0 = {}: must be in (0, 1] (a fraction of each gene's range)", o.es_sigma0));
+  if (!std::isfinite(o.ga_fraction) || o.ga_fraction <= 0.0 || o.ga_fraction >= 1.0)
+    throw std::invalid_argument(fmt::format("ga_fraction = {}: must be in (0, 1)", o.ga_fraction));
   if (o.rscript.empty())
     throw std::invalid_argument("rscript = \"\": must name the R interpreter irace runs in (e.g. Rscript)");
 }
 
-Ledger::Ledger(const Objective& objective, const OptimiseRequest& request, OptimiserRun& run,
-               RhoEncoding encoding)
+Ledger::Ledger(const Objective& objective, const OptimiseRequest& request, OptimiserRun& run, RhoEncoding encoding)
     : objective_(objective),
       budget_(request.budget),
       limit_(request.budget),
@@ -84,19 +82,20 @@ Ledger::Ledger(const Objective& objective, const OptimiseRequest& request, Optim
 
 void Ledger::limit(long simulations) { limit_ = std::min(simulations, budget_); }
 
-std::vector<fitness::Evaluation> Ledger::evaluate(std::span<const fitness::Candidate> candidates,
-                                                  std::uint64_t round, std::string_view phase) {
+std::vector<fitness::Evaluation> Ledger::evaluate(std::span<const fitness::Candidate> candidates, std::uint64_t round,
+                                                  std::string_view phase) {
   if (static_cast<long>(candidates.size()) > affordable()) throw BudgetExhausted{};
   std::vector<fitness::Evaluation> out = objective_(candidates, round);
   if (out.size() != candidates.size())
-    throw std::logic_error(fmt::format("objective returned {} evaluations for {} candidates",
-                                       out.size(), candidates.size()));
+    throw std::logic_error(
+        fmt::format("objective returned {} evaluations for {} candidates", out.size(), candidates.size()));
   for (std::size_t i = 0; i < out.size(); ++i) {
     const fitness::Evaluation& e = out[i];
     if (e.simulations > cost_ || e.simulations < 0)
-      throw std::logic_error(fmt::format(
-          "objective used {} simulations for one candidate, declared at most {}: the budget "
-          "cannot be guaranteed", e.simulations, cost_));
+      throw std::logic_error(
+          fmt::format("objective used {} simulations for one candidate, declared at most {}: the budget "
+                      "cannot be guaranteed",
+                      e.simulations, cost_));
     LogEntry entry;
     entry.phase = std::string(phase);
     entry.round = round;
@@ -111,16 +110,14 @@ std::vector<fitness::Evaluation> Ledger::evaluate(std::span<const fitness::Candi
     entry.cumulative = run_.simulations;
     run_.log.push_back(std::move(entry));
     const std::size_t index = run_.log.size() - 1;
-    if (run_.log.back().valid &&
-        (!run_.best || run_.log.back().fitness > run_.log[*run_.best].fitness))
+    if (run_.log.back().valid && (!run_.best || run_.log.back().fitness > run_.log[*run_.best].fitness))
       run_.best = index;
   }
   return out;
 }
 
 Objective Ledger::checked(std::string_view phase) {
-  return [this, name = std::string(phase)](std::span<const fitness::Candidate> candidates,
-                                           std::uint64_t round) {
+  return [this, name = std::string(phase)](std::span<const fitness::Candidate> candidates, std::uint64_t round) {
     return evaluate(candidates, round, name);
   };
 }
@@ -175,8 +172,7 @@ Optimiser make_optimiser(std::string_view name, const OptimiserOptions& options)
   for (const OptimiserFamily& family : optimiser_families())
     for (const std::string& known : family.names())
       if (known == name) return family.make(name, options);
-  throw std::invalid_argument(
-      fmt::format("unknown optimiser \"{}\"; valid: {}", name, valid_names_text()));
+  throw std::invalid_argument(fmt::format("unknown optimiser \"{}\"; valid: {}", name, valid_names_text()));
 }
 
 }  // namespace swarmtune::ga

@@ -40,14 +40,14 @@
 namespace swarmtune::ga {
 
 enum class RoundPolicy {
-  fixed,   // every NLopt call on round `round_base`: common random numbers across calls
-  fresh,   // call k on round `round_base + k`: noise sampled anew each call
+  fixed,  // every NLopt call on round `round_base`: common random numbers across calls
+  fresh,  // call k on round `round_base + k`: noise sampled anew each call
 };
 std::string_view to_string(RoundPolicy policy);
-RoundPolicy parse_round_policy(std::string_view text, std::string_view field);   // "crn" | "fresh"
+RoundPolicy parse_round_policy(std::string_view text, std::string_view field);  // "crn" | "fresh"
 
 struct OptimiserOptions {
-  GaConfig ga;                            // the GA's configuration (population, breeding, bounds)
+  GaConfig ga;  // the GA's configuration (population, breeding, bounds)
   // NLopt: initial steps in gene units (θ, decades of ρ), and the noise policy.
   double step_theta = 0.2;
   double step_log_rho = 2.0;
@@ -79,11 +79,11 @@ struct OptimiserOptions {
 void validate(const OptimiserOptions& options);
 
 struct OptimiseRequest {
-  long budget = 0;                        // simulations, > 0
-  long simulations_per_evaluation = 1;    // declared cost (upper bound) of one candidate, > 0
+  long budget = 0;                      // simulations, > 0
+  long simulations_per_evaluation = 1;  // declared cost (upper bound) of one candidate, > 0
   std::uint64_t seed = 1;
-  std::optional<Genotype> start;          // local NLopt algorithms start here; default: centre
-  std::uint64_t round_base = 0;           // first round the optimiser uses
+  std::optional<Genotype> start;  // local NLopt algorithms start here; default: centre
+  std::uint64_t round_base = 0;   // first round the optimiser uses
   // For an optimiser that races over single trials (irace): one simulation per candidate on
   // instance k in [0, instances). Empty for the others; irace refuses a request without it.
   InstanceObjective per_instance;
@@ -91,24 +91,24 @@ struct OptimiseRequest {
 };
 
 struct LogEntry {
-  std::string phase;                      // "ga" or the NLopt algorithm's name
+  std::string phase;  // "ga" or the NLopt algorithm's name
   std::uint64_t round = 0;
   double theta = 0.0;
   double log10_rho = 0.0;
   double rho = 0.0;
   // The values of an N-dimensional space's further parameters (ga/space.h), in its order.
   std::vector<double> extra{};
-  double fitness = 0.0;                   // training fitness; NaN when invalid
+  double fitness = 0.0;  // training fitness; NaN when invalid
   bool valid = true;
-  long simulations = 0;                   // this evaluation (0 for a GA duplicate)
-  long cumulative = 0;                    // all simulations so far, this one included
+  long simulations = 0;  // this evaluation (0 for a GA duplicate)
+  long cumulative = 0;   // all simulations so far, this one included
 };
 
 struct OptimiserRun {
-  std::vector<LogEntry> log;              // every evaluation, in order
-  long simulations = 0;                   // = log.back().cumulative; never above the budget
-  std::optional<std::size_t> best;        // index of the best valid entry (first of equals)
-  std::vector<std::string> stops;         // why each phase / restart ended, for the record
+  std::vector<LogEntry> log;        // every evaluation, in order
+  long simulations = 0;             // = log.back().cumulative; never above the budget
+  std::optional<std::size_t> best;  // index of the best valid entry (first of equals)
+  std::vector<std::string> stops;   // why each phase / restart ended, for the record
   // The optimiser's own answer as the run went, for one whose answer is not its best logged
   // evaluation (irace: a log entry is one trial, its answer the elite of the last finished
   // iteration). Each entry's `cumulative` is the simulations spent when it became the answer;
@@ -156,8 +156,8 @@ class Ledger {
   long remaining() const { return limit_ - run_.simulations; }
   // How many more candidates fit in the budget at the declared cost.
   long affordable() const { return remaining() / cost_; }
-  std::vector<fitness::Evaluation> evaluate(std::span<const fitness::Candidate> candidates,
-                                            std::uint64_t round, std::string_view phase);
+  std::vector<fitness::Evaluation> evaluate(std::span<const fitness::Candidate> candidates, std::uint64_t round,
+                                            std::string_view phase);
   // Lowers (or restores) the simulations this phase may reach, never above the budget: the GA
   // phase of "ga+NAME" stops at its share.
   void limit(long simulations);

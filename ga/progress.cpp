@@ -32,8 +32,7 @@ ProgressView progress_view(const GenerationReport& r, BestSoFar& best) {
   v.simulations_per_second =
       r.session_seconds > 0 ? static_cast<double>(r.session_simulations) / r.session_seconds : 0.0;
   const double per_generation =
-      r.session_generations > 0 ? r.session_seconds / static_cast<double>(r.session_generations)
-                                : std::nan("");
+      r.session_generations > 0 ? r.session_seconds / static_cast<double>(r.session_generations) : std::nan("");
   v.eta_seconds = per_generation * static_cast<double>(r.generations_total - r.generations_done);
   return v;
 }
@@ -56,19 +55,20 @@ std::string progress_bar(const ProgressView& v, int width) {
   const int filled = static_cast<int>(std::lround(fraction * width));
   std::string bar(static_cast<std::size_t>(filled), '#');
   bar.append(static_cast<std::size_t>(width - filled), '.');
-  return fmt::format("[{}] generation {} done ({}/{})  best so far {:.4f} (θ {:.3f}, ρ {:.4g}, generation {})  "
-                     "{:.0f} sim/s  ETA {}",
-                     bar, last_generation(v), v.done, v.total, v.best_so_far, v.best_so_far_theta,
-                     v.best_so_far_rho, v.best_so_far_generation, v.simulations_per_second,
-                     format_duration(v.eta_seconds));
+  return fmt::format(
+      "[{}] generation {} done ({}/{})  best so far {:.4f} (θ {:.3f}, ρ {:.4g}, generation {})  "
+      "{:.0f} sim/s  ETA {}",
+      bar, last_generation(v), v.done, v.total, v.best_so_far, v.best_so_far_theta, v.best_so_far_rho,
+      v.best_so_far_generation, v.simulations_per_second, format_duration(v.eta_seconds));
 }
 
 std::string progress_line(const ProgressView& v) {
-  return fmt::format("generation {} done ({}/{}): best so far {:.4f} (theta {:.4f}, rho {:.5g}, generation {}), "
-                     "this generation {:.4f}; simulations {} ({:.0f}/s), eta {}",
-                     last_generation(v), v.done, v.total, v.best_so_far, v.best_so_far_theta,
-                     v.best_so_far_rho, v.best_so_far_generation, v.best_fitness, v.simulations,
-                     v.simulations_per_second, format_duration(v.eta_seconds));
+  return fmt::format(
+      "generation {} done ({}/{}): best so far {:.4f} (theta {:.4f}, rho {:.5g}, generation {}), "
+      "this generation {:.4f}; simulations {} ({:.0f}/s), eta {}",
+      last_generation(v), v.done, v.total, v.best_so_far, v.best_so_far_theta, v.best_so_far_rho,
+      v.best_so_far_generation, v.best_fitness, v.simulations, v.simulations_per_second,
+      format_duration(v.eta_seconds));
 }
 
 }  // namespace swarmtune::ga

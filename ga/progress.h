@@ -11,14 +11,14 @@ namespace swarmtune::ga {
 // Generations are numbered from 0, as in generations.csv and the plots: after generation g,
 // done = g + 1 of total.
 struct ProgressView {
-  std::uint64_t done = 0, total = 0;       // generations finished, of total
-  double best_fitness = 0.0;               // latest generation's best (training)
-  double theta = 0.0, rho = 0.0;           // its genotype
-  double best_so_far = 0.0;                // the best training fitness of any generation yet
+  std::uint64_t done = 0, total = 0;  // generations finished, of total
+  double best_fitness = 0.0;          // latest generation's best (training)
+  double theta = 0.0, rho = 0.0;      // its genotype
+  double best_so_far = 0.0;           // the best training fitness of any generation yet
   double best_so_far_theta = 0.0, best_so_far_rho = 0.0;
   std::uint64_t best_so_far_generation = 0;
-  double simulations_per_second = 0.0;     // this session
-  double eta_seconds = 0.0;                // remaining generations at this session's pace
+  double simulations_per_second = 0.0;  // this session
+  double eta_seconds = 0.0;             // remaining generations at this session's pace
   long simulations = 0;
 };
 

@@ -14,9 +14,9 @@
 namespace swarmtune::ga {
 
 struct RepeatSeeds {
-  std::uint64_t training = 0;    // the training evaluator's master seed
-  std::uint64_t start = 0;       // the start point's stream (start_point below)
-  std::uint64_t optimiser = 0;   // the optimiser's own randomness (OptimiseRequest::seed)
+  std::uint64_t training = 0;   // the training evaluator's master seed
+  std::uint64_t start = 0;      // the start point's stream (start_point below)
+  std::uint64_t optimiser = 0;  // the optimiser's own randomness (OptimiseRequest::seed)
 };
 
 inline RepeatSeeds repeat_seeds(std::uint64_t master, int repeat) {

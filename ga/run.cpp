@@ -57,8 +57,8 @@ struct Checkpoint {
   std::uint64_t seed = 0;
   std::string protocol_toml;
   std::string engine;
-  GaState state;                          // the generation to evaluate next
-  std::vector<Ranked> last_top;           // best distinct genotypes of the generation before
+  GaState state;                 // the generation to evaluate next
+  std::vector<Ranked> last_top;  // best distinct genotypes of the generation before
   long simulations = 0;
   double wall_seconds = 0.0;
   std::uintmax_t csv_bytes = 0;
@@ -110,16 +110,18 @@ class CheckpointReader {
     bool numbers = v.is_array() && v.size() == n;
     for (std::size_t i = 0; numbers && i < n; ++i) numbers = v[i].is_number();
     if (!numbers)
-      fail(field, &v, n == 2 ? std::string("must be [theta, rho_gene], two numbers")
-                             : fmt::format("must be [theta, rho_gene, ...], {} numbers (one per parameter)", n));
+      fail(field, &v,
+           n == 2 ? std::string("must be [theta, rho_gene], two numbers")
+                  : fmt::format("must be [theta, rho_gene, ...], {} numbers (one per parameter)", n));
     std::vector<double> gene_values;
     for (std::size_t i = 0; i < n; ++i) gene_values.push_back(v[i].get<double>());
     const Genotype g = from_genes(gene_values);
     const GeneBounds& bounds = config.bounds;
     if (!within(g, config))
-      fail(field, &v, fmt::format("genes must lie in the run's bounds: theta in [{}, {}], rho_gene in [{}, {}]{}",
-                                  bounds.theta_min, bounds.theta_max, bounds.rho_gene_min, bounds.rho_gene_max,
-                                  config.extra_parameters.empty() ? "" : ", the others in their parameters' ranges"));
+      fail(field, &v,
+           fmt::format("genes must lie in the run's bounds: theta in [{}, {}], rho_gene in [{}, {}]{}",
+                       bounds.theta_min, bounds.theta_max, bounds.rho_gene_min, bounds.rho_gene_max,
+                       config.extra_parameters.empty() ? "" : ", the others in their parameters' ranges"));
     return g;
   }
 
@@ -139,7 +141,7 @@ Json checkpoint_json(const Checkpoint& c) {
   j["evaluations_jsonl_bytes"] = c.jsonl_bytes;
   Json population = Json::array();
   for (const Genotype& g : c.state.population) population.push_back(genotype_json(g));
-  j["population"] = std::move(population);   // [θ, ρ gene] per genotype, exact doubles
+  j["population"] = std::move(population);  // [θ, ρ gene] per genotype, exact doubles
   Json top = Json::array();
   for (const Ranked& r : c.last_top)
     top.push_back(Json{{"genotype", genotype_json(r.genotype)}, {"fitness", r.fitness}});
@@ -177,8 +179,8 @@ Checkpoint parse_checkpoint(std::string_view text, const std::string& path) {
     body.erase("checksum");
     const std::string expected = sim::checksum(body.dump(1));
     if (stored != expected)
-      r.fail("checksum", &stored, fmt::format("does not match the file's content ({}): the file was cut or edited",
-                                              expected));
+      r.fail("checksum", &stored,
+             fmt::format("does not match the file's content ({}): the file was cut or edited", expected));
   }
   Checkpoint c;
   c.ga_toml = r.text("ga_toml");
@@ -224,8 +226,8 @@ Checkpoint parse_checkpoint(std::string_view text, const std::string& path) {
     const Json& f = top[i]["fitness"];
     if (!f.is_null() && !(f.is_number() && std::isfinite(f.get<double>())))
       r.fail(field + ".fitness", &f, "must be a finite number or null (an invalid evaluation)");
-    c.last_top.push_back({r.genotype(field + ".genotype", top[i]["genotype"], config),
-                          f.is_null() ? std::nan("") : f.get<double>()});
+    c.last_top.push_back(
+        {r.genotype(field + ".genotype", top[i]["genotype"], config), f.is_null() ? std::nan("") : f.get<double>()});
   }
   return c;
 }
@@ -255,8 +257,10 @@ std::size_t count_lines(std::string_view text) { return static_cast<std::size_t>
 void verify_cut(const std::string& path, std::string_view text, std::uintmax_t keep, std::size_t expected_lines,
                 const char* unit, const std::function<bool(std::string_view)>& droppable) {
   const auto fail = [&](const std::string& why) {
-    throw std::runtime_error(fmt::format("{}: {}; the checkpoint and the file disagree, refusing to cut it (move "
-                                         "the run aside or resume from a copy)", path, why));
+    throw std::runtime_error(
+        fmt::format("{}: {}; the checkpoint and the file disagree, refusing to cut it (move "
+                    "the run aside or resume from a copy)",
+                    path, why));
   };
   if (text.size() < keep)
     fail(fmt::format("has {} bytes but the checkpoint recorded {}: the file was cut or replaced", text.size(), keep));
@@ -268,7 +272,7 @@ void verify_cut(const std::string& path, std::string_view text, std::uintmax_t k
   std::string_view rest = text.substr(keep);
   while (!rest.empty()) {
     const std::size_t end = rest.find('\n');
-    if (end == std::string_view::npos) break;   // a torn last line: the write a kill interrupted
+    if (end == std::string_view::npos) break;  // a torn last line: the write a kill interrupted
     const std::string_view line = rest.substr(0, end);
     if (!droppable(line))
       fail(fmt::format("beyond the checkpoint's {} bytes it holds \"{}\", which no interrupted generation wrote", keep,
@@ -280,16 +284,17 @@ void verify_cut(const std::string& path, std::string_view text, std::uintmax_t k
 void truncate_to(const std::string& path, std::uintmax_t bytes) {
   const std::uintmax_t have = fs::exists(path) ? fs::file_size(path) : 0;
   if (have < bytes)
-    throw std::runtime_error(fmt::format(
-        "{} has {} bytes but the checkpoint recorded {}: the file was cut or replaced; "
-        "the run cannot be resumed exactly", path, have, bytes));
+    throw std::runtime_error(
+        fmt::format("{} has {} bytes but the checkpoint recorded {}: the file was cut or replaced; "
+                    "the run cannot be resumed exactly",
+                    path, have, bytes));
   if (have > bytes) fs::resize_file(path, bytes);
 }
 
 std::string real(double value) { return fmt::format("{}", value); }
 
-Json evaluation_line(const char* phase, std::uint64_t generation, std::size_t index,
-                     const Genotype& genotype, const fitness::Evaluation& e) {
+Json evaluation_line(const char* phase, std::uint64_t generation, std::size_t index, const Genotype& genotype,
+                     const fitness::Evaluation& e) {
   Json j;
   j["phase"] = phase;
   j["generation"] = generation;
@@ -309,8 +314,7 @@ Json evaluation_line(const char* phase, std::uint64_t generation, std::size_t in
   return j;
 }
 
-std::string generation_lines(const GaConfig& config, const GaState& state,
-                             const GenerationStats& stats,
+std::string generation_lines(const GaConfig& config, const GaState& state, const GenerationStats& stats,
                              std::span<const fitness::Evaluation> evaluations) {
   std::vector<int> rank(evaluations.size());
   for (std::size_t r = 0; r < stats.ranked.size(); ++r) rank[stats.ranked[r]] = static_cast<int>(r);
@@ -319,21 +323,20 @@ std::string generation_lines(const GaConfig& config, const GaState& state,
   for (std::size_t i = 0; i < evaluations.size(); ++i) {
     Json j = evaluation_line("train", state.generation, i, state.population[i], evaluations[i]);
     j["rank"] = rank[i];
-    j["clone"] = state.generation > 0 && i < elite;   // positions [0, elite) are clones
+    j["clone"] = state.generation > 0 && i < elite;  // positions [0, elite) are clones
     out += j.dump() + "\n";
   }
   return out;
 }
 
-std::string csv_row(const GenerationStats& stats, const fitness::Evaluation& best,
-                    long simulations, double wall_seconds) {
-  std::string extra;   // best_NAME columns of an N-dimensional space
+std::string csv_row(const GenerationStats& stats, const fitness::Evaluation& best, long simulations,
+                    double wall_seconds) {
+  std::string extra;  // best_NAME columns of an N-dimensional space
   for (const fitness::Setting& setting : best.candidate.extra) extra += "," + real(setting.value);
-  return fmt::format("{},{},{}{},{},{},{},{},{},{},{},{},{},{},{:.3f}\n", stats.generation,
-                     real(best.candidate.theta), real(best.candidate.rho), extra, real(stats.best_fitness),
-                     real(stats.mean_fitness), real(stats.std_fitness), real(best.overall.n),
-                     real(best.overall.s), real(best.overall.d), real(best.overall.c),
-                     stats.distinct, stats.invalid, simulations, wall_seconds);
+  return fmt::format("{},{},{}{},{},{},{},{},{},{},{},{},{},{},{:.3f}\n", stats.generation, real(best.candidate.theta),
+                     real(best.candidate.rho), extra, real(stats.best_fitness), real(stats.mean_fitness),
+                     real(stats.std_fitness), real(best.overall.n), real(best.overall.s), real(best.overall.d),
+                     real(best.overall.c), stats.distinct, stats.invalid, simulations, wall_seconds);
 }
 
 Json hall_json(const HallOfFameEntry& h) {
@@ -375,8 +378,8 @@ bool same_protocol(const std::string& stored, const std::string& resolved) {
 
 void check_same_run(const RunSpec& spec, const Checkpoint& c, const std::string& dir) {
   if (c.seed != spec.seed)
-    throw std::runtime_error(fmt::format("{} was run with --seed {}, not {}; resume with the same seed",
-                                         dir, c.seed, spec.seed));
+    throw std::runtime_error(
+        fmt::format("{} was run with --seed {}, not {}; resume with the same seed", dir, c.seed, spec.seed));
   GaConfig stored = parse_ga_config(c.ga_toml, dir + "/checkpoint.json");
   // What a resume may change: how long the run goes on, and how its answer is chosen at the
   // end (nothing of these reaches the training generations).
@@ -385,18 +388,23 @@ void check_same_run(const RunSpec& spec, const Checkpoint& c, const std::string&
   stored.reevaluate_top = spec.ga.reevaluate_top;
   stored.hall_of_fame = spec.ga.hall_of_fame;
   if (to_toml(stored) != to_toml(spec.ga))
-    throw std::runtime_error(fmt::format(
-        "{} was run with a different GA configuration (population or another [ga] setting); "
-        "resume with the stored one:\n{}", dir, c.ga_toml));
+    throw std::runtime_error(
+        fmt::format("{} was run with a different GA configuration (population or another [ga] setting); "
+                    "resume with the stored one:\n{}",
+                    dir, c.ga_toml));
   if (!same_protocol(c.protocol_toml, spec.protocol_toml))
-    throw std::runtime_error(fmt::format(
-        "{} was run with a different protocol or --trials; resume with the same ones", dir));
+    throw std::runtime_error(
+        fmt::format("{} was run with a different protocol or --trials; resume with the same ones", dir));
   if (c.engine != spec.engine)
-    throw std::runtime_error(fmt::format("{} was run with --engine {}, not {}; resume with the same "
-                                         "engine", dir, c.engine, spec.engine));
+    throw std::runtime_error(
+        fmt::format("{} was run with --engine {}, not {}; resume with the same "
+                    "engine",
+                    dir, c.engine, spec.engine));
   if (spec.ga.generations < 0 || c.state.generation > static_cast<std::uint64_t>(spec.ga.generations))
-    throw std::runtime_error(fmt::format("{} already holds {} generations; --generations must be at "
-                                         "least that", dir, c.state.generation));
+    throw std::runtime_error(
+        fmt::format("{} already holds {} generations; --generations must be at "
+                    "least that",
+                    dir, c.state.generation));
 }
 
 // An exclusive advisory lock on DIR/lock for the run's lifetime, so two processes never append to
@@ -409,8 +417,7 @@ class DirLock {
     if (fd_ < 0) throw std::runtime_error("cannot open the run's lock " + path + ": " + std::strerror(errno));
     if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
       ::close(fd_);
-      throw std::runtime_error("another swarmtune evolve is running in " + dir + " (" + path +
-                               " is locked)");
+      throw std::runtime_error("another swarmtune evolve is running in " + dir + " (" + path + " is locked)");
     }
   }
   ~DirLock() { ::close(fd_); }
@@ -444,7 +451,7 @@ RunConfigFile parse_run_config(std::string_view toml_text, const std::string& so
   RunConfigFile file;
   file.protocol = fitness::parse_run_protocol(toml_text, source);
   file.ga = parse_ga_config(toml_text, source);
-  const toml::table root = toml::parse(toml_text, source);   // parse_run_protocol parsed it already
+  const toml::table root = toml::parse(toml_text, source);  // parse_run_protocol parsed it already
   const toml::node* node = root.get("run");
   if (node == nullptr) return file;
   const toml::table* run = node->as_table();
@@ -507,7 +514,7 @@ std::vector<std::string> run_files_in(const std::string& out_dir) {
   if (holds("evaluations.jsonl.gz")) {
     const std::string gz = path_in(out_dir, "evaluations.jsonl.gz");
     try {
-      (void)sim::gunzip(sim::read_file(gz), gz, 0);   // a gzip of nothing
+      (void)sim::gunzip(sim::read_file(gz), gz, 0);  // a gzip of nothing
     } catch (const std::runtime_error&) {
       found.emplace_back("evaluations.jsonl.gz");
     }
@@ -519,8 +526,8 @@ StoredRun read_stored_run(const std::string& out_dir) {
   if (!has_checkpoint(out_dir))
     throw std::runtime_error("no checkpoint.json in " + out_dir + " to resume; run without --resume");
   const Checkpoint c = read_checkpoint(out_dir);
-  return {parse_ga_config(c.ga_toml, out_dir + "/checkpoint.json"), c.seed, c.protocol_toml,
-          c.engine, c.state.generation};
+  return {parse_ga_config(c.ga_toml, out_dir + "/checkpoint.json"), c.seed, c.protocol_toml, c.engine,
+          c.state.generation};
 }
 
 StoredRun parse_stored_run(std::string_view checkpoint_text, const std::string& path) {
@@ -587,10 +594,10 @@ RunOutcome run_evolution(const RunSpec& spec, const Objective& training, const O
       const std::size_t most = static_cast<std::size_t>(c.jsonl_bytes) + (std::size_t{1} << 26);
       std::string restored = sim::gunzip(sim::read_file(gz_path), gz_path, most);
       if (restored.size() < c.jsonl_bytes)
-        throw std::runtime_error(fmt::format(
-            "{}: holds {} bytes of evaluations but the checkpoint recorded {}: the copy is older than the "
-            "checkpoint (from another commit of the run?); refusing to resume from it", gz_path,
-            restored.size(), c.jsonl_bytes));
+        throw std::runtime_error(
+            fmt::format("{}: holds {} bytes of evaluations but the checkpoint recorded {}: the copy is older than the "
+                        "checkpoint (from another commit of the run?); refusing to resume from it",
+                        gz_path, restored.size(), c.jsonl_bytes));
       sim::write_file_atomic(jsonl_path, restored);
     }
     const std::string jsonl = fs::exists(jsonl_path) ? sim::read_file(jsonl_path) : std::string();
@@ -615,19 +622,21 @@ RunOutcome run_evolution(const RunSpec& spec, const Objective& training, const O
     refresh_gz();
     // best.json stays until the new answer replaces it (atomically): an interrupted extension
     // leaves the run with its previous answer, which says how many generations it covers.
-    c.ga_toml = to_toml(config);              // an extension is recorded from now on
+    c.ga_toml = to_toml(config);  // an extension is recorded from now on
   } else {
     if (has_checkpoint(dir) && !spec.replace)
-      throw std::runtime_error(dir + " already holds a run (checkpoint.json); pass --resume to "
+      throw std::runtime_error(dir +
+                               " already holds a run (checkpoint.json); pass --resume to "
                                "continue it, --replace to start afresh over it, or choose another --out");
     // Files of a run with no checkpoint cannot be resumed, but they are results (a copied or
     // committed run, a run whose checkpoint was removed): never overwritten unasked.
     if (const std::vector<std::string> files = run_files_in(dir); !files.empty() && !spec.replace) {
       std::string names;
       for (const std::string& f : files) names += (names.empty() ? "" : ", ") + f;
-      throw std::runtime_error(fmt::format("{} already holds a run's files ({}) and no checkpoint.json to resume "
-                                           "from; pass --replace to overwrite them or choose another --out",
-                                           dir, names));
+      throw std::runtime_error(
+          fmt::format("{} already holds a run's files ({}) and no checkpoint.json to resume "
+                      "from; pass --replace to overwrite them or choose another --out",
+                      dir, names));
     }
     c.ga_toml = to_toml(config);
     c.seed = spec.seed;
@@ -650,9 +659,7 @@ RunOutcome run_evolution(const RunSpec& spec, const Objective& training, const O
   const long simulations_before = c.simulations;
   const std::uint64_t generation_before = c.state.generation;
   const auto total = static_cast<std::uint64_t>(config.generations);
-  auto session_seconds = [&] {
-    return std::chrono::duration<double>(Clock::now() - session_start).count();
-  };
+  auto session_seconds = [&] { return std::chrono::duration<double>(Clock::now() - session_start).count(); };
 
   RunOutcome outcome;
   while (c.state.generation < total) {
@@ -667,8 +674,7 @@ RunOutcome run_evolution(const RunSpec& spec, const Objective& training, const O
     c.wall_seconds = wall_before + session_seconds();
 
     c.jsonl_bytes = append(jsonl_path, generation_lines(config, c.state, stats, evaluations));
-    c.csv_bytes = append(csv_path, csv_row(stats, evaluations[stats.best], c.simulations,
-                                           c.wall_seconds));
+    c.csv_bytes = append(csv_path, csv_row(stats, evaluations[stats.best], c.simulations, c.wall_seconds));
     c.last_top = top_distinct(c.state, stats, evaluations, config.reevaluate_top);
     const fitness::Candidate best = evaluations[stats.best].candidate;
     tell(config, spec.seed, c.state, stats);
@@ -712,7 +718,7 @@ RunOutcome run_evolution(const RunSpec& spec, const Objective& training, const O
   // checkpoint already holds everything and a resume redoes the phase.
   try {
     scored = held_out(finalists, 0);
-  } catch (const fitness::Stopped&) {   // a held-out objective that honours stop requests itself
+  } catch (const fitness::Stopped&) {  // a held-out objective that honours stop requests itself
     outcome.stopped_in_held_out = true;
     outcome.generations_done = c.state.generation;
     outcome.simulations = c.simulations;
@@ -744,8 +750,7 @@ RunOutcome run_evolution(const RunSpec& spec, const Objective& training, const O
   const std::vector<std::size_t> order = rank_by_fitness(scores);
   for (std::size_t k = 0; k < order.size() && static_cast<int>(k) < config.hall_of_fame; ++k) {
     const std::size_t i = order[k];
-    outcome.hall_of_fame.push_back({c.last_top[i].genotype, finalists[i], c.last_top[i].fitness,
-                                    scored[i]});
+    outcome.hall_of_fame.push_back({c.last_top[i].genotype, finalists[i], c.last_top[i].fitness, scored[i]});
   }
   Json best = hall_json(outcome.hall_of_fame.front());
   best["generations"] = c.state.generation;

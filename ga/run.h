@@ -36,9 +36,9 @@ struct RunSpec {
   std::uint64_t seed = 1;
   std::string out_dir;
   bool resume = false;
-  std::string protocol_toml;   // resolved protocol; written to config.toml, must match on resume
-  bool deduplicate = true;     // evaluate equal genotypes once per generation (needs CRN)
-  std::string engine = "robot";   // names what the objective simulates; must match on resume
+  std::string protocol_toml;     // resolved protocol; written to config.toml, must match on resume
+  bool deduplicate = true;       // evaluate equal genotypes once per generation (needs CRN)
+  std::string engine = "robot";  // names what the objective simulates; must match on resume
   // Also keep evaluations.jsonl.gz, a gzip copy of evaluations.jsonl rewritten (atomically) before
   // every checkpoint, so that a long run can be committed compressed. Implied when the directory
   // already holds one. A resume whose evaluations.jsonl is missing restores it from the copy.
@@ -51,12 +51,12 @@ struct RunSpec {
 
 struct GenerationReport {
   const GenerationStats* stats = nullptr;
-  fitness::Candidate best;                 // this generation's best by training fitness
-  std::uint64_t generations_done = 0;      // including this one
+  fitness::Candidate best;             // this generation's best by training fitness
+  std::uint64_t generations_done = 0;  // including this one
   std::uint64_t generations_total = 0;
-  long simulations = 0;                    // whole run so far, training only
-  double wall_seconds = 0.0;               // whole run so far, across resumes
-  double session_seconds = 0.0;            // since this process started the run
+  long simulations = 0;          // whole run so far, training only
+  double wall_seconds = 0.0;     // whole run so far, across resumes
+  double session_seconds = 0.0;  // since this process started the run
   long session_simulations = 0;
   std::uint64_t session_generations = 0;
   // Why this generation's first invalid evaluation is invalid ("" when every one is valid).
@@ -77,19 +77,19 @@ struct RunHooks {
 struct HallOfFameEntry {
   Genotype genotype;
   fitness::Candidate candidate;
-  double training_fitness = 0.0;           // in the last generation
+  double training_fitness = 0.0;  // in the last generation
   fitness::Evaluation held_out;
 };
 
 struct RunOutcome {
-  bool finished = false;                   // false: stopped early, resumable
-  bool stopped_in_held_out = false;        // stopped during the final held-out re-evaluation
-  bool was_complete = false;               // --resume of a finished run: nothing was redone;
-                                           // the answer is the run's best.json
+  bool finished = false;             // false: stopped early, resumable
+  bool stopped_in_held_out = false;  // stopped during the final held-out re-evaluation
+  bool was_complete = false;         // --resume of a finished run: nothing was redone;
+                                     // the answer is the run's best.json
   std::uint64_t generations_done = 0;
-  long simulations = 0;                    // training
+  long simulations = 0;  // training
   long held_out_simulations = 0;
-  std::vector<HallOfFameEntry> hall_of_fame;   // best first, by held-out fitness
+  std::vector<HallOfFameEntry> hall_of_fame;  // best first, by held-out fitness
 };
 
 // Runs (or, with spec.resume, continues) the GA in spec.out_dir. A resume must match the stored
@@ -124,8 +124,7 @@ StoredRun parse_stored_run(std::string_view checkpoint_text, const std::string& 
 // theta and rho from a best.json (an evolve or refine answer), and the value of each of `space`'s
 // extra parameters, by name: one std::invalid_argument naming `path` for anything that is not a
 // JSON object with those finite numbers.
-fitness::Candidate parse_best_json(std::string_view text, const std::string& path,
-                                   const GaConfig& space = {});
+fitness::Candidate parse_best_json(std::string_view text, const std::string& path, const GaConfig& space = {});
 
 // The resolved configuration file: protocol first (its top-level keys, numbers written
 // shortest round-trip), then [ga] and [run]. `swarmtune evolve` reads it back

@@ -41,10 +41,14 @@ std::string extra_setting_keys() {
 
 std::string real_step_time_refusal(const std::string& name) {
   if (sim::is_switch_key(name))
-    return fmt::format("{} is a switch (0 or 1), which no other value of a real range is; declare type = "
-                       "\"integer\" with range = [0, 1]", name);
-  return fmt::format("{} must be a whole number of control steps (0.1 s by default), which almost no value "
-                     "of a real range is; declare type = \"integer\" (whole seconds)", name);
+    return fmt::format(
+        "{} is a switch (0 or 1), which no other value of a real range is; declare type = "
+        "\"integer\" with range = [0, 1]",
+        name);
+  return fmt::format(
+      "{} must be a whole number of control steps (0.1 s by default), which almost no value "
+      "of a real range is; declare type = \"integer\" (whole seconds)",
+      name);
 }
 
 void validate(const Parameter& p, const std::string& field) {

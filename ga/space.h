@@ -41,19 +41,19 @@ std::string_view to_string(Scale scale);
 std::string_view to_string(ParameterType type);
 
 struct Parameter {
-  std::string name;                      // a sim::setting_keys() key
+  std::string name;  // a sim::setting_keys() key
   ParameterType type = ParameterType::real;
-  double lo = 0.0, hi = 1.0;             // value units, as declared
+  double lo = 0.0, hi = 1.0;  // value units, as declared
   Scale scale = Scale::linear;
-  double default_value = 0.0;            // value units
-  double sigma = 0.1;                    // GA mutation σ, gene units
+  double default_value = 0.0;  // value units
+  double sigma = 0.1;          // GA mutation σ, gene units
   // Set for the ρ of parameters(config): its configured gene bounds exactly, which a round trip
   // through 10^g and log10 could move by an ulp.
   std::optional<double> gene_min{}, gene_max{};
   // Gene units: lo, hi under linear; log10 lo, log10 hi under log.
   double gene_lo() const;
   double gene_hi() const;
-  double value(double gene) const;       // the scenario value of a gene (integer: rounded)
+  double value(double gene) const;  // the scenario value of a gene (integer: rounded)
   double gene(double value) const;
 };
 

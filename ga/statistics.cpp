@@ -24,8 +24,7 @@ double quantile(std::span<const double> values, double q) {
   return x[lo] + fraction * (x[hi] - x[lo]);
 }
 
-Wilcoxon wilcoxon_signed_rank(std::span<const double> a, std::span<const double> b,
-                              int exact_limit) {
+Wilcoxon wilcoxon_signed_rank(std::span<const double> a, std::span<const double> b, int exact_limit) {
   if (a.size() != b.size())
     throw std::invalid_argument(
         fmt::format("wilcoxon: {} values against {}; the samples must be paired", a.size(), b.size()));
@@ -33,10 +32,8 @@ Wilcoxon wilcoxon_signed_rank(std::span<const double> a, std::span<const double>
   std::vector<double> d;
   for (std::size_t i = 0; i < a.size(); ++i) {
     const double diff = a[i] - b[i];
-    if (diff == 0.0)
-      ++out.zeros;
-    else
-      d.push_back(diff);
+    if (diff == 0.0) ++out.zeros;
+    else d.push_back(diff);
   }
   const std::size_t n = d.size();
   out.n = static_cast<int>(n);
@@ -48,10 +45,9 @@ Wilcoxon wilcoxon_signed_rank(std::span<const double> a, std::span<const double>
   // 2r + t + 1 each.
   std::vector<std::size_t> order(n);
   std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(),
-            [&](std::size_t i, std::size_t j) { return std::abs(d[i]) < std::abs(d[j]); });
+  std::sort(order.begin(), order.end(), [&](std::size_t i, std::size_t j) { return std::abs(d[i]) < std::abs(d[j]); });
   std::vector<long> rank2(n);
-  double tie_term = 0.0;   // Σ (t³ − t)
+  double tie_term = 0.0;  // Σ (t³ − t)
   for (std::size_t r = 0; r < n;) {
     std::size_t end = r + 1;
     while (end < n && std::abs(d[order[end]]) == std::abs(d[order[r]])) ++end;

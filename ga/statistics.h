@@ -13,15 +13,15 @@ namespace swarmtune::ga {
 double quantile(std::span<const double> values, double q);
 
 struct Wilcoxon {
-  int n = 0;                // pairs with a non-zero difference (zeros are dropped, Wilcoxon's way)
-  int zeros = 0;            // pairs dropped
-  double w_plus = 0.0;      // sum of the (mid)ranks of |d| over positive d = a − b
+  int n = 0;            // pairs with a non-zero difference (zeros are dropped, Wilcoxon's way)
+  int zeros = 0;        // pairs dropped
+  double w_plus = 0.0;  // sum of the (mid)ranks of |d| over positive d = a − b
   double w_minus = 0.0;
-  double w = 0.0;           // min(W+, W−)
-  double z = 0.0;           // normal approximation's z (0 when exact), signed like W+ − mean
-  double p = 1.0;           // two-sided
+  double w = 0.0;  // min(W+, W−)
+  double z = 0.0;  // normal approximation's z (0 when exact), signed like W+ − mean
+  double p = 1.0;  // two-sided
   bool exact = false;
-  std::string method;       // "exact" or "normal, continuity- and tie-corrected"
+  std::string method;  // "exact" or "normal, continuity- and tie-corrected"
 };
 
 // Two-sided Wilcoxon signed-rank test of a − b (paired, same length). Exact when n ≤
@@ -31,8 +31,7 @@ struct Wilcoxon {
 // mean n(n+1)/4, variance n(n+1)(2n+1)/24 − Σ(t³ − t)/48 over tie groups of size t, and a
 // continuity correction of 0.5: z = (|W+ − mean| − 0.5) / sd, p = erfc(z / √2).
 // With n = 0, p = 1. Throws std::invalid_argument if the lengths differ.
-Wilcoxon wilcoxon_signed_rank(std::span<const double> a, std::span<const double> b,
-                              int exact_limit = 50);
+Wilcoxon wilcoxon_signed_rank(std::span<const double> a, std::span<const double> b, int exact_limit = 50);
 
 // Holm's step-down adjustment: with p sorted ascending p(1) ≤ … ≤ p(m),
 // adj(i) = max_{j ≤ i} min(1, (m − j + 1) p(j)); returned in the input's order.

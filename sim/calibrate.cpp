@@ -30,7 +30,8 @@ std::vector<CalibrationRow> calibrate(const Scenario& scenario, const Calibratio
       double sum_e = 0.0, sum_e2 = 0.0, sum_d = 0.0;
       long windows = 0;
       for (int run = 0; run < options.runs; ++run) {
-        const std::uint64_t seed = derive_seed(options.seed, {res, static_cast<std::uint64_t>(k), static_cast<std::uint64_t>(run)});
+        const std::uint64_t seed =
+            derive_seed(options.seed, {res, static_cast<std::uint64_t>(k), static_cast<std::uint64_t>(run)});
         Rng placement(derive_seed(seed, {stream_id(Stream::placement)}));
         Rng rng(derive_seed(seed, {stream_id(Stream::robot)}));
         const World world = make_world(alone, placement);
@@ -72,8 +73,8 @@ std::vector<CalibrationRow> calibrate(const Scenario& scenario, const Calibratio
 std::string calibration_to_csv(const std::vector<CalibrationRow>& rows) {
   std::string out = "resource,radius,robots,robots_per_m2,windows,mean_events,sd_events,mean_D,Q_at_mean_D\n";
   for (const CalibrationRow& r : rows)
-    out += fmt::format("{},{},{},{:.2f},{},{:.3f},{:.3f},{:.4f},{:.5g}\n", r.resource, r.radius, r.robots, r.robots_per_m2,
-                       r.windows, r.mean_events, r.sd_events, r.mean_density, r.leave_q);
+    out += fmt::format("{},{},{},{:.2f},{},{:.3f},{:.3f},{:.4f},{:.5g}\n", r.resource, r.radius, r.robots,
+                       r.robots_per_m2, r.windows, r.mean_events, r.sd_events, r.mean_density, r.leave_q);
   return out;
 }
 

@@ -11,11 +11,11 @@
 namespace swarmtune::sim {
 
 struct CalibrationRow {
-  int resource = 0;            // index in the scenario
-  double radius = 0.0;         // m
-  int robots = 0;              // k
-  long windows = 0;            // decision windows measured
-  double mean_events = 0.0;    // collision events per window
+  int resource = 0;          // index in the scenario
+  double radius = 0.0;       // m
+  int robots = 0;            // k
+  long windows = 0;          // decision windows measured
+  double mean_events = 0.0;  // collision events per window
   double sd_events = 0.0;
   double mean_density = 0.0;   // D per window
   double leave_q = 0.0;        // θ/(1+ρ·D̄²) with the scenario's θ, ρ at the mean D
@@ -23,8 +23,8 @@ struct CalibrationRow {
 };
 
 struct CalibrationOptions {
-  int windows = 20;            // decision windows per run (after a one-window warm-up)
-  int runs = 3;                // independent runs per (resource, k)
+  int windows = 20;  // decision windows per run (after a one-window warm-up)
+  int runs = 3;      // independent runs per (resource, k)
   std::uint64_t seed = 1;
 };
 

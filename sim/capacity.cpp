@@ -28,7 +28,7 @@ Scenario lone_resource(const Scenario& scenario, double radius) {
   res.y = 0.0;
   res.target = true;
   alone.resources = {res};
-  alone.controller.theta = 0.0;   // nobody decides to leave
+  alone.controller.theta = 0.0;  // nobody decides to leave
   try {
     validate(alone);
   } catch (const std::invalid_argument& e) {
@@ -71,7 +71,8 @@ std::vector<CapacityRow> measure_capacity(const Scenario& scenario, const Capaci
     row.robots = scenario.robots;
     row.runs = options.runs;
     row.model_s = target_radius > 0.0 ? scenario.robots * (radii[k] / target_radius) * (radii[k] / target_radius) : 0.0;
-    row.placed = std::min(scenario.robots, robots_that_fit(radii[k] - scenario.robot.body_radius, scenario.robot.body_radius));
+    row.placed =
+        std::min(scenario.robots, robots_that_fit(radii[k] - scenario.robot.body_radius, scenario.robot.body_radius));
     double sum = 0.0, sum2 = 0.0, kept = 0.0, events = 0.0, density = 0.0;
     long windows = 0;
     row.filled_min = scenario.robots;
@@ -114,7 +115,8 @@ std::vector<CapacityRow> measure_capacity(const Scenario& scenario, const Capaci
 }
 
 std::string capacity_to_csv(const std::vector<CapacityRow>& rows) {
-  std::string out = "radius,robots,runs,filled,filled_sd,filled_min,filled_max,placed,kept,mean_events,mean_D,model_S\n";
+  std::string out =
+      "radius,robots,runs,filled,filled_sd,filled_min,filled_max,placed,kept,mean_events,mean_D,model_S\n";
   for (const CapacityRow& r : rows)
     out += fmt::format("{},{},{},{:.3f},{:.3f},{},{},{},{:.3f},{:.3f},{:.4f},{:.3f}\n", r.radius, r.robots, r.runs,
                        r.filled, r.filled_sd, r.filled_min, r.filled_max, r.placed, r.kept, r.mean_events,
@@ -143,21 +145,22 @@ std::vector<std::pair<double, double>> parse_capacity_csv(std::string_view text,
     }
     return cells;
   };
-  if (lines.empty()) throw std::invalid_argument(fmt::format("{}: empty; expected a table from swarmtune capacity --csv", source));
+  if (lines.empty())
+    throw std::invalid_argument(fmt::format("{}: empty; expected a table from swarmtune capacity --csv", source));
   const std::vector<std::string> header = split(lines[0]);
   const auto column = [&](const std::string& name) {
     for (std::size_t i = 0; i < header.size(); ++i)
       if (header[i] == name) return i;
-    throw std::invalid_argument(fmt::format("{}: line 1: no column '{}' (expected a table from swarmtune capacity --csv)",
-                                            source, name));
+    throw std::invalid_argument(
+        fmt::format("{}: line 1: no column '{}' (expected a table from swarmtune capacity --csv)", source, name));
   };
   const std::size_t rc = column("radius"), fc = column("filled");
   std::vector<std::pair<double, double>> curve;
   for (std::size_t l = 1; l < lines.size(); ++l) {
     const std::vector<std::string> cells = split(lines[l]);
     if (cells.size() != header.size())
-      throw std::invalid_argument(fmt::format("{}: line {}: {} fields, the header has {}", source, l + 1, cells.size(),
-                                              header.size()));
+      throw std::invalid_argument(
+          fmt::format("{}: line {}: {} fields, the header has {}", source, l + 1, cells.size(), header.size()));
     const auto number = [&](std::size_t c, const char* field) {
       std::size_t used = 0;
       double v = 0.0;
@@ -167,8 +170,8 @@ std::vector<std::pair<double, double>> parse_capacity_csv(std::string_view text,
         used = 0;
       }
       if (used == 0 || used != cells[c].size() || !std::isfinite(v) || v < 0.0)
-        throw std::invalid_argument(fmt::format("{}: line {}: {} = '{}': must be a finite number >= 0", source, l + 1,
-                                                field, cells[c]));
+        throw std::invalid_argument(
+            fmt::format("{}: line {}: {} = '{}': must be a finite number >= 0", source, l + 1, field, cells[c]));
       return v;
     };
     const double r = number(rc, "radius"), f = number(fc, "filled");
@@ -185,17 +188,17 @@ std::vector<std::pair<double, double>> parse_capacity_csv(std::string_view text,
 
 double capacity_at(const std::vector<std::pair<double, double>>& curve, double radius, const std::string& source) {
   if (curve.empty() || radius < curve.front().first || radius > curve.back().first)
-    throw std::invalid_argument(fmt::format("{}: radius {} m is outside the measured radii [{}, {}] m; measure it with "
-                                            "swarmtune capacity --radii",
-                                            source, radius, curve.empty() ? 0.0 : curve.front().first,
-                                            curve.empty() ? 0.0 : curve.back().first));
+    throw std::invalid_argument(fmt::format(
+        "{}: radius {} m is outside the measured radii [{}, {}] m; measure it with "
+        "swarmtune capacity --radii",
+        source, radius, curve.empty() ? 0.0 : curve.front().first, curve.empty() ? 0.0 : curve.back().first));
   for (std::size_t i = 1; i < curve.size(); ++i) {
     if (radius <= curve[i].first) {
       const double f = (radius - curve[i - 1].first) / (curve[i].first - curve[i - 1].first);
       return curve[i - 1].second + f * (curve[i].second - curve[i - 1].second);
     }
   }
-  return curve.back().second;   // radius == the only measured one
+  return curve.back().second;  // radius == the only measured one
 }
 
 }  // namespace swarmtune::sim

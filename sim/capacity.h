@@ -20,23 +20,23 @@
 namespace swarmtune::sim {
 
 struct CapacityOptions {
-  std::vector<double> radii;   // m; empty = the scenario's resources' radii
-  int runs = 10;               // independent runs per radius and start
+  std::vector<double> radii;  // m; empty = the scenario's resources' radii
+  int runs = 10;              // independent runs per radius and start
   std::uint64_t seed = 1;
 };
 
 struct CapacityRow {
-  double radius = 0.0;         // m
-  int robots = 0;              // the group, N
+  double radius = 0.0;  // m
+  int robots = 0;       // the group, N
   int runs = 0;
-  double filled = 0.0;         // mean robots on it at the end, group released outside
+  double filled = 0.0;  // mean robots on it at the end, group released outside
   double filled_sd = 0.0;
   int filled_min = 0, filled_max = 0;
-  int placed = 0;              // robots released on it for `kept` (N, or fewer if N do not fit)
-  double kept = 0.0;           // mean robots still on it at the end, group released on it
-  double mean_events = 0.0;    // collision events per 30 s window while filled (second half of the run)
-  double mean_density = 0.0;   // D of those windows, in the scenario's density convention
-  double model_s = 0.0;        // equation 2's S: N · (r / r_target)², r_target the scenario's target
+  int placed = 0;             // robots released on it for `kept` (N, or fewer if N do not fit)
+  double kept = 0.0;          // mean robots still on it at the end, group released on it
+  double mean_events = 0.0;   // collision events per 30 s window while filled (second half of the run)
+  double mean_density = 0.0;  // D of those windows, in the scenario's density convention
+  double model_s = 0.0;       // equation 2's S: N · (r / r_target)², r_target the scenario's target
 };
 
 std::vector<CapacityRow> measure_capacity(const Scenario& scenario, const CapacityOptions& options);
@@ -51,7 +51,7 @@ struct FillRun {
   int on = 0;
   long windows = 0;
   double events = 0.0;
-  double density = 0.0;        // D summed over those windows
+  double density = 0.0;  // D summed over those windows
 };
 FillRun fill_run(const Scenario& alone, std::uint64_t seed);
 std::string capacity_to_csv(const std::vector<CapacityRow>& rows);

@@ -37,9 +37,9 @@ struct Engine {
   Engine() = default;
   // Any callable with run's signature is an engine without the shared form.
   template <class F>
-    requires(!std::same_as<std::remove_cvref_t<F>, Engine> &&
-             std::is_invocable_r_v<OccupancyTrace, const F&, const Scenario&, std::uint64_t>)
-  Engine(F f) : run(std::move(f)) {}  // NOLINT(google-explicit-constructor): a lambda is an engine
+  requires(!std::same_as<std::remove_cvref_t<F>, Engine> &&
+           std::is_invocable_r_v<OccupancyTrace, const F&, const Scenario&, std::uint64_t>) Engine(F f)
+      : run(std::move(f)) {}  // NOLINT(google-explicit-constructor): a lambda is an engine
   Engine(Run r, RunShared shared) : run(std::move(r)), run_shared(std::move(shared)) {}
 
   OccupancyTrace operator()(const Scenario& scenario, std::uint64_t seed) const { return run(scenario, seed); }

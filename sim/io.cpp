@@ -94,7 +94,7 @@ std::string read_file(const std::string& path, std::size_t max_bytes) {
   std::string out(static_cast<std::size_t>(info.st_size), '\0');
   std::size_t got = 0;
   char extra = 0;
-  while (true) {   // to the end, which may come before or after st_size if the file changes
+  while (true) {  // to the end, which may come before or after st_size if the file changes
     char* into = got < out.size() ? out.data() + got : &extra;
     const std::size_t room = got < out.size() ? out.size() - got : 1;
     const ssize_t n = ::read(fd, into, room);
@@ -105,7 +105,7 @@ std::string read_file(const std::string& path, std::size_t max_bytes) {
       fail(reason);
     }
     if (n == 0) break;
-    if (got >= out.size()) {   // grew while read: take what comes, up to the cap
+    if (got >= out.size()) {  // grew while read: take what comes, up to the cap
       if (out.size() >= max_bytes) too_big();
       out.push_back(extra);
     }
@@ -125,7 +125,8 @@ void require_output_file(const std::string& path, const std::string& flag) {
   if (path.back() == '/') refuse("names a directory; it must name a file");
   struct stat info {};
   if (::stat(path.c_str(), &info) == 0) {
-    if (!S_ISREG(info.st_mode)) refuse("it is " + kind_of(info.st_mode) + "; it must name a regular file (or a new one)");
+    if (!S_ISREG(info.st_mode))
+      refuse("it is " + kind_of(info.st_mode) + "; it must name a regular file (or a new one)");
     return;
   }
   // Missing: the nearest existing folder above it must be a folder (write_file_atomic creates the rest).
@@ -141,8 +142,8 @@ void require_output_file(const std::string& path, const std::string& flag) {
 void require_writable_dir(const std::string& dir, const std::string& flag) {
   struct stat info {};
   if (::stat(dir.c_str(), &info) == 0 && !S_ISDIR(info.st_mode))
-    throw std::invalid_argument(fmt::format("{} {}: it is {}; it must name a directory", flag, dir,
-                                            kind_of(info.st_mode)));
+    throw std::invalid_argument(
+        fmt::format("{} {}: it is {}; it must name a directory", flag, dir, kind_of(info.st_mode)));
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw std::runtime_error(flag + " " + dir + ": cannot create the directory: " + ec.message());
@@ -193,9 +194,7 @@ std::string gzip(std::string_view data) {
 }
 
 std::string gunzip(std::string_view data, const std::string& path, std::size_t max_bytes) {
-  const auto fail = [&](const std::string& why) {
-    throw std::runtime_error(fmt::format("{}: {}", path, why));
-  };
+  const auto fail = [&](const std::string& why) { throw std::runtime_error(fmt::format("{}: {}", path, why)); };
   if (data.size() < 2 || static_cast<unsigned char>(data[0]) != 0x1f || static_cast<unsigned char>(data[1]) != 0x8b)
     fail("not a gzip file (it does not start with the gzip magic bytes 1f 8b)");
   if (data.size() > std::numeric_limits<uInt>::max()) fail("over 4 GiB, more than this reader takes");
@@ -218,7 +217,7 @@ std::string gunzip(std::string_view data, const std::string& path, std::size_t m
     }
     out.append(chunk, got);
     if (status == Z_STREAM_END) {
-      if (z.avail_in == 0) break;   // the last member
+      if (z.avail_in == 0) break;  // the last member
       if (inflateReset(&z) != Z_OK) break;
     } else if (z.avail_in == 0 && got == 0) {
       status = Z_BUF_ERROR;
@@ -227,7 +226,8 @@ std::string gunzip(std::string_view data, const std::string& path, std::size_t m
   }
   inflateEnd(&z);
   if (status == Z_STREAM_END) return out;
-  if (status == Z_DATA_ERROR) fail(fmt::format("damaged gzip data ({})", z.msg ? z.msg : "bad deflate stream or checksum"));
+  if (status == Z_DATA_ERROR)
+    fail(fmt::format("damaged gzip data ({})", z.msg ? z.msg : "bad deflate stream or checksum"));
   fail("cut short: the gzip data ends inside a member (a write that was interrupted)");
   return out;
 }

@@ -9,9 +9,9 @@ namespace swarmtune::sim {
 
 // The most any reader takes by default: the largest data file a run writes (a landscape of a
 // million points, the evaluations of a long GA run) is well under it.
-inline constexpr std::size_t kMaxReadBytes = std::size_t{1} << 30;   // 1 GiB
+inline constexpr std::size_t kMaxReadBytes = std::size_t{1} << 30;  // 1 GiB
 // The most a settings file (scenario, protocol, run file, best.json, capacity table) may hold.
-inline constexpr std::size_t kMaxSettingsBytes = std::size_t{64} << 20;   // 64 MiB
+inline constexpr std::size_t kMaxSettingsBytes = std::size_t{64} << 20;  // 64 MiB
 
 // Writes `content` to `path` atomically: a temporary file beside it, flushed, then renamed over
 // the target, so a reader sees the old file or the new one, never a half-written one. A target

@@ -8,13 +8,13 @@
 namespace swarmtune::sim {
 
 struct Pose {
-  double x = 0.0, y = 0.0;   // m
-  double c = 1.0, s = 0.0;   // heading unit vector
+  double x = 0.0, y = 0.0;  // m
+  double c = 1.0, s = 0.0;  // heading unit vector
 };
 
 struct Twist {
-  double v = 0.0;            // m/s, forward speed = (v_left + v_right) / 2
-  double omega = 0.0;        // rad/s, = (v_right - v_left) / wheel_base
+  double v = 0.0;      // m/s, forward speed = (v_left + v_right) / 2
+  double omega = 0.0;  // rad/s, = (v_right - v_left) / wheel_base
 };
 
 inline Twist wheel_twist(double v_left, double v_right, double wheel_base) {

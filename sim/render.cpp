@@ -9,7 +9,7 @@ namespace swarmtune::sim {
 namespace {
 
 constexpr const char* kStateColour[] = {"#1f77b4", "#d62728", "#ff7f0e"};  // explore, stay, back
-constexpr int kCanvas = 640;  // px
+constexpr int kCanvas = 640;                                               // px
 
 // Arena coordinates (m, y up) to SVG pixels (y down).
 struct Frame {
@@ -32,12 +32,13 @@ std::string render_svg(const RunPicture& pic) {
       kCanvas, kCanvas + 40);
   out += fmt::format("<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n");
   out += fmt::format("<text x=\"10\" y=\"{}\">{}</text>\n", kCanvas + 25, pic.title);
-  out += fmt::format("<circle cx=\"{0}\" cy=\"{0}\" r=\"{1:.2f}\" fill=\"#f4f4f4\" stroke=\"black\" stroke-width=\"2\"/>\n",
-                     f.half, pic.arena_radius * f.scale);
+  out += fmt::format(
+      "<circle cx=\"{0}\" cy=\"{0}\" r=\"{1:.2f}\" fill=\"#f4f4f4\" stroke=\"black\" stroke-width=\"2\"/>\n", f.half,
+      pic.arena_radius * f.scale);
   for (std::size_t i = 0; i < pic.resources.size(); ++i) {
     const PlacedResource& r = pic.resources[i];
-    out += fmt::format("<circle cx=\"{:.2f}\" cy=\"{:.2f}\" r=\"{:.2f}\" fill=\"{}\" fill-opacity=\"0.5\"/>\n", f.px(r.x),
-                       f.py(r.y), r.radius * f.scale, r.target ? "#2ca02c" : "#8c8c8c");
+    out += fmt::format("<circle cx=\"{:.2f}\" cy=\"{:.2f}\" r=\"{:.2f}\" fill=\"{}\" fill-opacity=\"0.5\"/>\n",
+                       f.px(r.x), f.py(r.y), r.radius * f.scale, r.target ? "#2ca02c" : "#8c8c8c");
   }
   // Trails: one polyline per robot through its sampled poses.
   std::vector<std::string> trails(static_cast<std::size_t>(pic.robots));
@@ -45,9 +46,10 @@ std::string render_svg(const RunPicture& pic) {
     trails[static_cast<std::size_t>(p.robot)] += fmt::format("{:.1f},{:.1f} ", f.px(p.x), f.py(p.y));
   for (std::size_t i = 0; i < trails.size(); ++i) {
     const double hue = 360.0 * static_cast<double>(i) / static_cast<double>(std::max<std::size_t>(1, trails.size()));
-    out += fmt::format("<polyline points=\"{}\" fill=\"none\" stroke=\"hsl({:.0f},70%,45%)\" stroke-opacity=\"0.25\" "
-                       "stroke-width=\"1\"/>\n",
-                       trails[i], hue);
+    out += fmt::format(
+        "<polyline points=\"{}\" fill=\"none\" stroke=\"hsl({:.0f},70%,45%)\" stroke-opacity=\"0.25\" "
+        "stroke-width=\"1\"/>\n",
+        trails[i], hue);
   }
   // Final positions, coloured by state, with a heading tick.
   if (!pic.poses.empty()) {
@@ -57,20 +59,22 @@ std::string render_svg(const RunPicture& pic) {
       const double br = pic.body_radius * f.scale;
       out += fmt::format("<circle cx=\"{:.2f}\" cy=\"{:.2f}\" r=\"{:.2f}\" fill=\"{}\" stroke=\"black\"/>\n", f.px(p.x),
                          f.py(p.y), br, kStateColour[static_cast<int>(p.state)]);
-      out += fmt::format("<line x1=\"{:.2f}\" y1=\"{:.2f}\" x2=\"{:.2f}\" y2=\"{:.2f}\" stroke=\"black\"/>\n", f.px(p.x),
-                         f.py(p.y), f.px(p.x + pic.body_radius * std::cos(p.heading)),
+      out += fmt::format("<line x1=\"{:.2f}\" y1=\"{:.2f}\" x2=\"{:.2f}\" y2=\"{:.2f}\" stroke=\"black\"/>\n",
+                         f.px(p.x), f.py(p.y), f.px(p.x + pic.body_radius * std::cos(p.heading)),
                          f.py(p.y + pic.body_radius * std::sin(p.heading)));
     }
-    out += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"end\">t = {:g} s · robots: "
-                       "<tspan fill=\"{}\">explore</tspan> <tspan fill=\"{}\">stay</tspan> "
-                       "<tspan fill=\"{}\">back</tspan></text>\n",
-                       kCanvas - 10, kCanvas + 25, t_end, kStateColour[0], kStateColour[1], kStateColour[2]);
+    out += fmt::format(
+        "<text x=\"{}\" y=\"{}\" text-anchor=\"end\">t = {:g} s · robots: "
+        "<tspan fill=\"{}\">explore</tspan> <tspan fill=\"{}\">stay</tspan> "
+        "<tspan fill=\"{}\">back</tspan></text>\n",
+        kCanvas - 10, kCanvas + 25, t_end, kStateColour[0], kStateColour[1], kStateColour[2]);
   }
   // Resource labels last, with a white halo, so that an hour of trails cannot bury them.
   for (std::size_t i = 0; i < pic.resources.size(); ++i)
-    out += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"middle\" font-weight=\"bold\" "
-                       "stroke=\"white\" stroke-width=\"4\" paint-order=\"stroke\">{}</text>\n",
-                       f.px(pic.resources[i].x), f.py(pic.resources[i].y), resource_label(pic.resources[i], i));
+    out += fmt::format(
+        "<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"middle\" font-weight=\"bold\" "
+        "stroke=\"white\" stroke-width=\"4\" paint-order=\"stroke\">{}</text>\n",
+        f.px(pic.resources[i].x), f.py(pic.resources[i].y), resource_label(pic.resources[i], i));
   out += "</svg>\n";
   return out;
 }
@@ -105,15 +109,16 @@ std::string render_replay_html(const RunPicture& pic, const OccupancyTrace& trac
   std::string res = "[";
   for (std::size_t k = 0; k < pic.resources.size(); ++k) {
     const PlacedResource& r = pic.resources[k];
-    res += fmt::format("{}{{\"x\":{},\"y\":{},\"r\":{},\"target\":{},\"appears\":{}}}", k ? "," : "", r.x, r.y, r.radius,
-                       r.target, r.appears_at);
+    res += fmt::format("{}{{\"x\":{},\"y\":{},\"r\":{},\"target\":{},\"appears\":{}}}", k ? "," : "", r.x, r.y,
+                       r.radius, r.target, r.appears_at);
   }
   res += "]";
   std::string occ = "[";
   for (std::size_t row = 0; row < trace.samples(); ++row) {
     occ += row ? ",[" : "[";
     occ += fmt::format("{:g}", trace.times[row]);
-    for (std::size_t c = 0; c < trace.columns(); ++c) occ += fmt::format(",{:g}", trace.counts[row * trace.columns() + c]);
+    for (std::size_t c = 0; c < trace.columns(); ++c)
+      occ += fmt::format(",{:g}", trace.counts[row * trace.columns() + c]);
     occ += "]";
   }
   occ += "]";

@@ -12,10 +12,10 @@ namespace swarmtune::sim {
 
 struct RunPicture {
   std::string title;
-  double arena_radius = 1.0;          // m
-  double body_radius = 0.035;         // m
+  double arena_radius = 1.0;   // m
+  double body_radius = 0.035;  // m
   std::vector<PlacedResource> resources;
-  std::vector<PoseSample> poses;      // sorted by time, then robot
+  std::vector<PoseSample> poses;  // sorted by time, then robot
   int robots = 0;
 };
 

@@ -28,13 +28,13 @@ constexpr std::uint64_t derive_seed(std::uint64_t master, std::initializer_list<
 
 // Named purposes for derive_seed, so two uses of one seed never share a stream.
 enum class Stream : std::uint64_t {
-  trial = 1,        // a simulation: (seed, generation, trial)
-  placement = 2,    // resource and robot placement inside one simulation
-  robot = 3,        // a robot's own behaviour stream
-  ga = 4,           // GA breeding: (seed, generation)
-  held_out = 5,     // held-out re-evaluation trials
-  optimiser = 6,    // an optimiser's own stream (NLopt seeds, restarts)
-  model = 7,        // mean-field / stochastic model runs
+  trial = 1,      // a simulation: (seed, generation, trial)
+  placement = 2,  // resource and robot placement inside one simulation
+  robot = 3,      // a robot's own behaviour stream
+  ga = 4,         // GA breeding: (seed, generation)
+  held_out = 5,   // held-out re-evaluation trials
+  optimiser = 6,  // an optimiser's own stream (NLopt seeds, restarts)
+  model = 7,      // mean-field / stochastic model runs
 };
 
 constexpr std::uint64_t stream_id(Stream s) { return static_cast<std::uint64_t>(s); }

@@ -23,7 +23,7 @@ namespace {
 std::string num(double v) { return fmt::format("{}", v); }
 
 constexpr double kMaxArenaInBodies = 1000.0;
-constexpr std::size_t kMaxTraceBytes = std::size_t{1} << 30;   // 1 GiB
+constexpr std::size_t kMaxTraceBytes = std::size_t{1} << 30;  // 1 GiB
 
 void require_finite(const std::string& field, double v) {
   if (!std::isfinite(v)) fail(field, num(v), "must be a finite number");
@@ -58,14 +58,9 @@ std::string toml_string(const std::string& text) {
   return out + "\"";
 }
 
-
-const char* to_string(DensityMode mode) {
-  return mode == DensityMode::events_max ? "events_max" : "fixed_reference";
-}
+const char* to_string(DensityMode mode) { return mode == DensityMode::events_max ? "events_max" : "fixed_reference"; }
 const char* to_string(LeaveUnit unit) { return unit == LeaveUnit::per_second ? "second" : "decision"; }
-const char* to_string(Placement p) {
-  return p == Placement::outside_resources ? "outside_resources" : "anywhere";
-}
+const char* to_string(Placement p) { return p == Placement::outside_resources ? "outside_resources" : "anywhere"; }
 
 // ---- TOML reading: every key consumed is checked off; any left over is unknown. ----
 
@@ -156,8 +151,7 @@ class TableReader {
 
   void reject_unknown() const {
     for (const auto& [key, node] : table_) {
-      if (!seen_.contains(std::string(key.str())))
-        fail(field(key.str()), describe(node), "unknown key");
+      if (!seen_.contains(std::string(key.str()))) fail(field(key.str()), describe(node), "unknown key");
     }
   }
 
@@ -166,12 +160,9 @@ class TableReader {
     if (node.is_array()) return "(an array)";
     std::ostringstream os;
     node.visit([&os](const auto& v) {
-      if constexpr (toml::is_string<decltype(v)>)
-        os << '"' << v.get() << '"';
-      else if constexpr (toml::is_boolean<decltype(v)>)
-        os << (v.get() ? "true" : "false");
-      else if constexpr (toml::is_value<decltype(v)>)
-        os << v.get();
+      if constexpr (toml::is_string<decltype(v)>) os << '"' << v.get() << '"';
+      else if constexpr (toml::is_boolean<decltype(v)>) os << (v.get() ? "true" : "false");
+      else if constexpr (toml::is_value<decltype(v)>) os << v.get();
     });
     return os.str();
   }
@@ -200,12 +191,9 @@ Scenario from_table(const toml::table& root) {
   top.number("placement_gap", s.placement_gap);
   std::string placement = to_string(s.initial_placement);
   top.string("initial_placement", placement);
-  if (placement == "outside_resources")
-    s.initial_placement = Placement::outside_resources;
-  else if (placement == "anywhere")
-    s.initial_placement = Placement::anywhere;
-  else
-    fail("initial_placement", "\"" + placement + "\"", "must be \"outside_resources\" or \"anywhere\"");
+  if (placement == "outside_resources") s.initial_placement = Placement::outside_resources;
+  else if (placement == "anywhere") s.initial_placement = Placement::anywhere;
+  else fail("initial_placement", "\"" + placement + "\"", "must be \"outside_resources\" or \"anywhere\"");
 
   if (const toml::node* node = top.take("resources")) {
     const toml::array* array = node->as_array();
@@ -236,21 +224,17 @@ Scenario from_table(const toml::table& root) {
     c.number("back_timeout", s.controller.back_timeout);
     std::string density = to_string(s.controller.density);
     c.string("density", density);
-    if (density == "events_max")
-      s.controller.density = DensityMode::events_max;
-    else if (density == "fixed_reference")
-      s.controller.density = DensityMode::fixed_reference;
-    else
-      fail("controller.density", "\"" + density + "\"", "must be \"events_max\" or \"fixed_reference\"");
+    if (density == "events_max") s.controller.density = DensityMode::events_max;
+    else if (density == "fixed_reference") s.controller.density = DensityMode::fixed_reference;
+    else fail("controller.density", "\"" + density + "\"", "must be \"events_max\" or \"fixed_reference\"");
     c.number("c_ref", s.controller.c_ref);
     std::string unit = to_string(s.controller.leave_unit);
     c.string("leave_unit", unit);
-    if (unit == "decision")
-      s.controller.leave_unit = LeaveUnit::per_decision;
-    else if (unit == "second")
-      s.controller.leave_unit = LeaveUnit::per_second;
+    if (unit == "decision") s.controller.leave_unit = LeaveUnit::per_decision;
+    else if (unit == "second") s.controller.leave_unit = LeaveUnit::per_second;
     else
-      fail("controller.leave_unit", "\"" + unit + "\"", "must be \"decision\" (Q per decision) or \"second\" (Q per second)");
+      fail("controller.leave_unit", "\"" + unit + "\"",
+           "must be \"decision\" (Q per decision) or \"second\" (Q per second)");
     c.number("count_range", s.controller.count_range);
     c.boolean("count_walls", s.controller.count_walls);
     c.number("avoid_angle_min_deg", s.controller.avoid_angle_min_deg);
@@ -289,7 +273,7 @@ int robots_that_fit(double reach, double body_radius) {
   if (!(reach > 0.0) || !(body_radius > 0.0)) return 0;
   const double fit = std::floor(kMaxCoverage * reach * reach / (body_radius * body_radius));
   return fit >= static_cast<double>(std::numeric_limits<int>::max()) ? std::numeric_limits<int>::max()
-                                                                      : static_cast<int>(fit);
+                                                                     : static_cast<int>(fit);
 }
 
 void validate(const Scenario& s) {
@@ -334,18 +318,21 @@ void validate(const Scenario& s) {
   require_positive("robot.body_radius", rb.body_radius);
   require_positive("robot.wheel_base", rb.wheel_base);
   if (rb.wheel_base > 2.0 * rb.body_radius)
-    fail("robot.wheel_base", num(rb.wheel_base), fmt::format("must be <= the body diameter ({})", 2.0 * rb.body_radius));
+    fail("robot.wheel_base", num(rb.wheel_base),
+         fmt::format("must be <= the body diameter ({})", 2.0 * rb.body_radius));
   require_positive("robot.max_wheel_speed", rb.max_wheel_speed);
   require_positive("robot.cruise_speed", rb.cruise_speed);
   if (rb.cruise_speed > rb.max_wheel_speed)
-    fail("robot.cruise_speed", num(rb.cruise_speed), fmt::format("must be <= robot.max_wheel_speed ({})", rb.max_wheel_speed));
+    fail("robot.cruise_speed", num(rb.cruise_speed),
+         fmt::format("must be <= robot.max_wheel_speed ({})", rb.max_wheel_speed));
   if (rb.body_radius >= s.arena_radius)
     fail("robot.body_radius", num(rb.body_radius), fmt::format("must be < arena_radius ({})", s.arena_radius));
   // The neighbour grid has about (arena_radius / body_radius)² cells and the robot counts below
   // are ints: an arena of at most 1000 body radii keeps both small.
   if (s.arena_radius > kMaxArenaInBodies * rb.body_radius)
-    fail("arena_radius", num(s.arena_radius),
-         fmt::format("must be <= {} × robot.body_radius ({} m)", kMaxArenaInBodies, kMaxArenaInBodies * rb.body_radius));
+    fail(
+        "arena_radius", num(s.arena_radius),
+        fmt::format("must be <= {} × robot.body_radius ({} m)", kMaxArenaInBodies, kMaxArenaInBodies * rb.body_radius));
   // The swept-disc contact test and the sensing skip assume a step moves a robot less than its
   // own radius (and keeps every product of speeds finite).
   if (rb.cruise_speed * s.control_step > rb.body_radius)
@@ -387,7 +374,8 @@ void validate(const Scenario& s) {
     whole_steps(p + ".appears_at", r.appears_at);
     if (r.target) ++targets;
   }
-  if (targets > 1) fail("resources.target", std::to_string(targets) + " targets", "at most one resource may be the target");
+  if (targets > 1)
+    fail("resources.target", std::to_string(targets) + " targets", "at most one resource may be the target");
   // Random placement must be possible at all: the resources' discs (with the gap) must fit.
   double area = 0.0;
   for (const Resource& r : s.resources) area += (r.radius + s.placement_gap) * (r.radius + s.placement_gap);
@@ -400,7 +388,8 @@ void validate(const Scenario& s) {
   require_non_negative("controller.rho", c.rho);
   require_positive("controller.decision_period", c.decision_period);
   if (c.decision_period < s.control_step)
-    fail("controller.decision_period", num(c.decision_period), fmt::format("must be >= control_step ({})", s.control_step));
+    fail("controller.decision_period", num(c.decision_period),
+         fmt::format("must be >= control_step ({})", s.control_step));
   require_positive("controller.mean_run_duration", c.mean_run_duration);
   checked_steps("controller.mean_run_duration", c.mean_run_duration, s.control_step);
   require_positive("controller.avoid_duration", c.avoid_duration);
@@ -440,8 +429,7 @@ void validate(const Scenario& s) {
   if (sn.ir_reading.back() != 0.0)
     fail(fmt::format("sensors.ir_reading[{}]", sn.ir_reading.size() - 1), num(sn.ir_reading.back()),
          "the last reading must be 0 (the response fades out)");
-  if (sn.ir_distance.front() != 0.0)
-    fail("sensors.ir_distance[0]", num(sn.ir_distance.front()), "must be 0 (contact)");
+  if (sn.ir_distance.front() != 0.0) fail("sensors.ir_distance[0]", num(sn.ir_distance.front()), "must be 0 (contact)");
   // The response is tabulated every 0.5 mm up to the last distance (sim::IrResponse): a range
   // within the arena's own bound (1000 body radii) keeps that table under a megabyte.
   if (!(sn.ir_distance.back() <= kMaxArenaInBodies * rb.body_radius))
@@ -473,8 +461,8 @@ toml::table parse_root(std::string_view toml_text, const std::string& source) {
   } catch (const toml::parse_error& e) {
     const auto& where = e.source().begin;
     const std::string what = one_line(e.description());
-    throw std::invalid_argument(fmt::format("scenario '{}': line {}, column {}: {}", source, where.line, where.column,
-                                            what));
+    throw std::invalid_argument(
+        fmt::format("scenario '{}': line {}, column {}: {}", source, where.line, where.column, what));
   }
 }
 
@@ -505,8 +493,8 @@ Scenario load_scenario(const std::string& path) {
   // the defaults with no resources.
   const toml::table root = parse_root(text, path);
   if (root.empty())
-    throw std::invalid_argument(fmt::format(
-        "scenario '{}': the file holds no keys; a scenario needs at least its [[resources]]", path));
+    throw std::invalid_argument(
+        fmt::format("scenario '{}': the file holds no keys; a scenario needs at least its [[resources]]", path));
   return scenario_from(root, path);
 }
 
@@ -541,10 +529,10 @@ std::string scenario_to_toml(const Scenario& s) {
   if (c.leave_unit != present.leave_unit || c.count_range != present.count_range ||
       c.count_walls != present.count_walls || c.avoid_angle_min_deg != present.avoid_angle_min_deg ||
       c.avoid_angle_max_deg != present.avoid_angle_max_deg)
-    out += fmt::format("leave_unit = \"{}\"\ncount_range = {}\ncount_walls = {}\navoid_angle_min_deg = {}\n"
-                       "avoid_angle_max_deg = {}\n",
-                       to_string(c.leave_unit), c.count_range, c.count_walls, c.avoid_angle_min_deg,
-                       c.avoid_angle_max_deg);
+    out += fmt::format(
+        "leave_unit = \"{}\"\ncount_range = {}\ncount_walls = {}\navoid_angle_min_deg = {}\n"
+        "avoid_angle_max_deg = {}\n",
+        to_string(c.leave_unit), c.count_range, c.count_walls, c.avoid_angle_min_deg, c.avoid_angle_max_deg);
   const RobotParams& r = s.robot;
   out += "\n[robot]\n";
   out += fmt::format("body_radius = {}\nwheel_base = {}\nmax_wheel_speed = {}\ncruise_speed = {}\n", r.body_radius,
@@ -576,7 +564,7 @@ namespace {
 // the three tables; a switch (an enum or a bool in the scenario) is read and written as 0 or 1.
 struct SettingSlot {
   std::string_view key;
-  double ControllerParams::*controller = nullptr;   // at most one of the three is set
+  double ControllerParams::*controller = nullptr;  // at most one of the three is set
   double SensorParams::*sensors = nullptr;
   double RobotParams::*robot = nullptr;
   double (*get)(const ControllerParams&) = nullptr;  // a switch: none of the three is set
@@ -602,8 +590,7 @@ const std::vector<SettingSlot>& setting_slots() {
       {"leave_per_second", nullptr, nullptr, nullptr,
        [](const ControllerParams& c) { return c.leave_unit == LeaveUnit::per_second ? 1.0 : 0.0; },
        [](ControllerParams& c, bool on) { c.leave_unit = on ? LeaveUnit::per_second : LeaveUnit::per_decision; }},
-      {"count_walls", nullptr, nullptr, nullptr,
-       [](const ControllerParams& c) { return c.count_walls ? 1.0 : 0.0; },
+      {"count_walls", nullptr, nullptr, nullptr, [](const ControllerParams& c) { return c.count_walls ? 1.0 : 0.0; },
        [](ControllerParams& c, bool on) { c.count_walls = on; }},
   };
   return slots;

@@ -12,17 +12,17 @@
 namespace swarmtune::sim {
 
 struct Resource {
-  double radius = 0.25;                  // m
-  std::optional<double> x, y;            // m, arena frame; both absent = seeded random placement
+  double radius = 0.25;        // m
+  std::optional<double> x, y;  // m, arena frame; both absent = seeded random placement
   bool target = false;
-  double appears_at = 0.0;               // s; Figure 5 adds the target at 300 s
+  double appears_at = 0.0;  // s; Figure 5 adds the target at 300 s
 };
 
-struct RobotParams {                     // the e-puck
-  double body_radius = 0.035;            // m
-  double wheel_base = 0.053;             // m, distance between the wheels
-  double max_wheel_speed = 0.129;        // m/s
-  double cruise_speed = 0.1;             // m/s, forward and on-the-spot wheel speed
+struct RobotParams {               // the e-puck
+  double body_radius = 0.035;      // m
+  double wheel_base = 0.053;       // m, distance between the wheels
+  double max_wheel_speed = 0.129;  // m/s
+  double cruise_speed = 0.1;       // m/s, forward and on-the-spot wheel speed
 };
 
 struct SensorParams {
@@ -33,15 +33,15 @@ struct SensorParams {
   // c = 0.7 cm², saturating at m below x0), sampled here at the points below. The paper bounds
   // the range: the sensors "detect obstacles such as arena borders or other robots in a range of
   // 10 cm or less", so the response is cut to 0 just past 10 cm (README: the simulator's choices).
-  std::vector<double> ir_distance = {0.0,  0.005, 0.01, 0.015, 0.02, 0.025, 0.03, 0.04,
+  std::vector<double> ir_distance = {0.0,  0.005, 0.01, 0.015, 0.02, 0.025, 0.03,  0.04,
                                      0.05, 0.06,  0.07, 0.08,  0.09, 0.1,   0.1005};
   std::vector<double> ir_reading = {3731, 3501, 2069, 1110, 650, 418, 288, 159, 100, 69, 50, 38, 30, 24, 0};
-  double ir_noise = 0.1;                 // relative Gaussian noise (σ as a fraction of the reading)
-  double ir_aperture_deg = 60.0;         // half-angle of a sensor's cone, degrees
+  double ir_noise = 0.1;          // relative Gaussian noise (σ as a fraction of the reading)
+  double ir_aperture_deg = 60.0;  // half-angle of a sensor's cone, degrees
   // Reading that triggers avoidance: the reading of an obstacle 10 cm away on the sensor's axis,
   // so that a robot reacts to what it can detect ("in a range of 10 cm or less", the paper).
   double ir_threshold = 24.0;
-  double ground_offset = 0.03;           // m ahead of the centre: the ground sensor
+  double ground_offset = 0.03;  // m ahead of the centre: the ground sensor
 };
 
 enum class DensityMode { events_max, fixed_reference };
@@ -51,27 +51,27 @@ enum class DensityMode { events_max, fixed_reference };
 enum class LeaveUnit { per_decision, per_second };
 
 struct ControllerParams {
-  double theta = 1.0;                    // Q = θ / (1 + ρ D²), per decision (leave_unit)
+  double theta = 1.0;  // Q = θ / (1 + ρ D²), per decision (leave_unit)
   double rho = 600.0;
   LeaveUnit leave_unit = LeaveUnit::per_decision;
-  double decision_period = 30.0;         // s, also the collision-count window
-  double mean_run_duration = 5.0;        // s, random walk straight runs (exponential)
-  double avoid_duration = 1.0;           // s, one obstacle-avoidance manoeuvre
-  double back_timeout = 5.0;             // s, BackToResource gives up after this
+  double decision_period = 30.0;   // s, also the collision-count window
+  double mean_run_duration = 5.0;  // s, random walk straight runs (exponential)
+  double avoid_duration = 1.0;     // s, one obstacle-avoidance manoeuvre
+  double back_timeout = 5.0;       // s, BackToResource gives up after this
   // D = min(1, events / c_ref). The paper: "If the resource is crowded, D ≈ 1", so the default
   // reference is the crowded target: 22.4 events per 30 s window is the mean that `swarmtune
   // calibrate` measures with the group of 10 on the 0.25 m target (tests/sim check it still
   // does). events_max (events / e_max, e_max = window / manoeuvre) is the other convention; a ρ
   // in one converts to the other by the factor (e_max / c_ref)².
   DensityMode density = DensityMode::fixed_reference;
-  double c_ref = 22.4;                   // events per window giving D = 1 in fixed_reference mode
+  double c_ref = 22.4;  // events per window giving D = 1 in fixed_reference mode
   // What counts as a collision for D, apart from what triggers avoidance (docs/simulator.md).
   // count_range = 0: a collision is the start of an avoidance manoeuvre that another robot
   // triggered (the present reading). count_range > 0 (m, at most the IR range): a collision is
   // another robot coming within count_range of the body's surface, anywhere around it, counted
   // once per approach: again only after it has been out of that range.
   double count_range = 0.0;
-  bool count_walls = false;              // the arena wall counts as a collision too
+  bool count_walls = false;  // the arena wall counts as a collision too
   // The avoidance turn's angle, uniform in [min, max] degrees, away from the obstacle.
   double avoid_angle_min_deg = 90.0;
   double avoid_angle_max_deg = 180.0;
@@ -82,18 +82,18 @@ enum class Placement { outside_resources, anywhere };
 struct Scenario {
   std::string name = "scenario";
   int robots = 10;
-  double arena_radius = 1.0;             // m
-  double duration = 3600.0;              // s
-  double control_step = 0.1;             // s, 10 Hz control and integration
-  double sample_period = 1.0;            // s, occupancy trace
-  double placement_gap = 0.07;           // m, least free gap between randomly placed resources
+  double arena_radius = 1.0;    // m
+  double duration = 3600.0;     // s
+  double control_step = 0.1;    // s, 10 Hz control and integration
+  double sample_period = 1.0;   // s, occupancy trace
+  double placement_gap = 0.07;  // m, least free gap between randomly placed resources
   Placement initial_placement = Placement::outside_resources;
   std::vector<Resource> resources;
   RobotParams robot;
   SensorParams sensors;
   ControllerParams controller;
 
-  int target_index() const {             // -1 if none is flagged
+  int target_index() const {  // -1 if none is flagged
     for (std::size_t i = 0; i < resources.size(); ++i)
       if (resources[i].target) return static_cast<int>(i);
     return -1;

@@ -57,7 +57,8 @@ struct NormalTable {
       double lo = -10.0, hi = 10.0;
       for (int it = 0; it < 80; ++it) {
         const double mid = 0.5 * (lo + hi);
-        if (0.5 * std::erfc(-mid / std::numbers::sqrt2) < p) lo = mid; else hi = mid;
+        if (0.5 * std::erfc(-mid / std::numbers::sqrt2) < p) lo = mid;
+        else hi = mid;
       }
       z[static_cast<std::size_t>(i)] = 0.5 * (lo + hi);
     }
@@ -75,7 +76,7 @@ const NormalTable& normal_table() {
 double bounded_normal(Rng& rng) {
   const NormalTable& t = normal_table();
   const std::uint64_t bits = rng.next();
-  const auto i = static_cast<std::size_t>(bits >> 52);                       // 12 bits: the cell
+  const auto i = static_cast<std::size_t>(bits >> 52);                                  // 12 bits: the cell
   const double f = static_cast<double>((bits >> 11) & ((1ULL << 41) - 1)) * 0x1.0p-41;  // within it
   return t.z[i] + f * (t.z[i + 1] - t.z[i]);
 }
@@ -116,8 +117,8 @@ void read_proximity(const SensorGeometry& g, const IrResponse& response, double 
       const double far = reach + r;
       if (dist2 >= far * far) continue;
       const double dist = std::sqrt(dist2);
-      const double along = wx * ux + wy * uy;          // = dist · cos α
-      if (along <= dist * g.cos_aperture) continue;      // outside the cone
+      const double along = wx * ux + wy * uy;        // = dist · cos α
+      if (along <= dist * g.cos_aperture) continue;  // outside the cone
       from_robots += response(dist - r) * aperture_factor(along / dist, g.cos_aperture);
     }
 

@@ -28,7 +28,7 @@ class IrResponse {
     const double f = u - static_cast<double>(i);
     return table_[i] + f * (table_[i + 1] - table_[i]);
   }
-  double range() const { return range_; }   // m, reading is 0 from here on
+  double range() const { return range_; }  // m, reading is 0 from here on
 
  private:
   std::vector<double> table_;
@@ -64,11 +64,11 @@ inline constexpr double kNoiseBound = 3.67;
 double bounded_normal(Rng& rng);
 
 struct SensorGeometry {
-  std::array<double, kProximitySensors> cb{}, sb{};   // cos, sin of each bearing
+  std::array<double, kProximitySensors> cb{}, sb{};  // cos, sin of each bearing
   double body_radius = 0.035;
   double arena_radius = 1.0;
   double cos_aperture = 0.5;
-  double aperture = 1.0;                              // rad
+  double aperture = 1.0;  // rad
   double noise = 0.0;
   // A centre closer to the arena's middle than this (squared) cannot see the wall on any
   // sensor: every axis reaches the wall beyond the IR range (1 nm margin for rounding).
@@ -77,12 +77,11 @@ struct SensorGeometry {
 };
 
 // `sensors` lists which of the eight to compute (the others are left untouched).
-void read_proximity(const SensorGeometry& geometry, const IrResponse& response, double x, double y, double c,
-                    double s, const double* ox, const double* oy, int count, Rng* noise_rng,
-                    ProximityReadings& out, std::span<const int> sensors);
-void read_proximity(const SensorGeometry& geometry, const IrResponse& response, double x, double y, double c,
-                    double s, const double* ox, const double* oy, int count, Rng* noise_rng,
-                    ProximityReadings& out);
+void read_proximity(const SensorGeometry& geometry, const IrResponse& response, double x, double y, double c, double s,
+                    const double* ox, const double* oy, int count, Rng* noise_rng, ProximityReadings& out,
+                    std::span<const int> sensors);
+void read_proximity(const SensorGeometry& geometry, const IrResponse& response, double x, double y, double c, double s,
+                    const double* ox, const double* oy, int count, Rng* noise_rng, ProximityReadings& out);
 
 // Largest obstacle distance (m from the sensor) at which a reading can still exceed the
 // threshold, noise included; beyond it sensing cannot trigger avoidance.

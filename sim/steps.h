@@ -28,9 +28,9 @@ inline long checked_steps(std::string_view field, double seconds, double dt, lon
   const double largest = static_cast<double>(max_steps) * dt;
   const double steps = seconds / dt;
   if (!std::isfinite(seconds) || seconds < 0.0 || !(steps < static_cast<double>(max_steps) + 0.5))
-    throw std::invalid_argument(fmt::format(
-        "{} = {}: must be a finite number of seconds in [0, {}] (at most {} control steps of {} s)", field,
-        seconds, largest, max_steps, dt));
+    throw std::invalid_argument(
+        fmt::format("{} = {}: must be a finite number of seconds in [0, {}] (at most {} control steps of {} s)", field,
+                    seconds, largest, max_steps, dt));
   return std::lround(steps);
 }
 

@@ -15,10 +15,8 @@ std::string trace_to_csv(const OccupancyTrace& trace) {
     out += fmt::format("{}", trace.times[row]);  // shortest text that reads back exactly
     for (std::size_t c = 0; c < columns; ++c) {
       const double v = trace.counts[row * columns + c];
-      if (v == std::floor(v) && std::fabs(v) < 1e15)
-        out += fmt::format(",{}", static_cast<long long>(v));
-      else
-        out += fmt::format(",{:.6g}", v);
+      if (v == std::floor(v) && std::fabs(v) < 1e15) out += fmt::format(",{}", static_cast<long long>(v));
+      else out += fmt::format(",{:.6g}", v);
     }
     out += '\n';
   }

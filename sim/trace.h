@@ -11,14 +11,14 @@
 namespace swarmtune::sim {
 
 struct OccupancyTrace {
-  int robots = 0;                   // group size N
-  int resources = 0;                // number of resources k
-  int target = -1;                  // index of the target resource, -1 if none
-  double duration = 0.0;            // s, the run's length T
-  std::vector<double> appears_at;   // s, per resource: before this the resource does not exist
-  std::vector<double> times;        // s, one per sample
-  std::vector<double> counts;       // row-major: times.size() rows × (1 + resources) columns,
-                                    // column 0 = outside, column 1 + i = on resource i
+  int robots = 0;                  // group size N
+  int resources = 0;               // number of resources k
+  int target = -1;                 // index of the target resource, -1 if none
+  double duration = 0.0;           // s, the run's length T
+  std::vector<double> appears_at;  // s, per resource: before this the resource does not exist
+  std::vector<double> times;       // s, one per sample
+  std::vector<double> counts;      // row-major: times.size() rows × (1 + resources) columns,
+                                   // column 0 = outside, column 1 + i = on resource i
 
   std::size_t samples() const { return times.size(); }
   std::size_t columns() const { return static_cast<std::size_t>(resources) + 1; }

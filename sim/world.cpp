@@ -96,9 +96,9 @@ void build_grid(const World& world, Swarm& w) {
     sum += start[c + 1];
     start[c + 1] = sum;
   }
-  for (std::size_t i = 0; i < n; ++i) items[cursor[static_cast<std::size_t>(robot_cell[i])]++] = static_cast<std::int32_t>(i);
+  for (std::size_t i = 0; i < n; ++i)
+    items[cursor[static_cast<std::size_t>(robot_cell[i])]++] = static_cast<std::int32_t>(i);
 }
-
 
 // Robots within `world.interaction` of robot i (their current positions), into w.nx / w.ny, in
 // increasing index order (scan) or block order (cells): the order in which their readings are
@@ -203,7 +203,8 @@ void build_grid(const World& world, Swarm& w) {
 // (nx, ny) (centre distance ≥ 2r) nor the wall (|p + t·d| ≤ R − r). Each constraint is the
 // smaller root of a quadratic in t; a pair already moving apart (b ≥ 0) constrains nothing.
 // Inlined into both step loops (step and simulate_shared), as it was into the one before.
-[[gnu::always_inline]] inline double sweep(const World& world, const Swarm& w, int count, double px, double py, double dx, double dy) {
+[[gnu::always_inline]] inline double sweep(const World& world, const Swarm& w, int count, double px, double py,
+                                           double dx, double dy) {
   const double a = dx * dx + dy * dy;
   if (a == 0.0) return 0.0;
   double t = 1.0;
@@ -247,8 +248,10 @@ World::World(const Scenario& sc, std::vector<PlacedResource> placed)
   dt = sc.control_step;
   steps = checked_steps("duration", sc.duration, dt);
   steps_per_sample = std::max(1L, checked_steps("sample_period", sc.sample_period, dt));
-  decision_steps = static_cast<int>(std::max(1L, checked_steps("controller.decision_period", sc.controller.decision_period, dt)));
-  avoid_steps = static_cast<int>(std::max(1L, checked_steps("controller.avoid_duration", sc.controller.avoid_duration, dt)));
+  decision_steps =
+      static_cast<int>(std::max(1L, checked_steps("controller.decision_period", sc.controller.decision_period, dt)));
+  avoid_steps =
+      static_cast<int>(std::max(1L, checked_steps("controller.avoid_duration", sc.controller.avoid_duration, dt)));
   back_steps = static_cast<int>(std::max(1L, checked_steps("controller.back_timeout", sc.controller.back_timeout, dt)));
   speed = sc.robot.cruise_speed;
   spin_rate = 2.0 * sc.robot.cruise_speed / sc.robot.wheel_base;
@@ -344,9 +347,10 @@ World make_world(const Scenario& scenario, Rng& rng) {
       }
     }
     if (!ok)
-      throw std::runtime_error(fmt::format("could not place the resources without overlap in arena_radius {} m "
-                                           "with placement_gap {} m",
-                                           scenario.arena_radius, gap));
+      throw std::runtime_error(
+          fmt::format("could not place the resources without overlap in arena_radius {} m "
+                      "with placement_gap {} m",
+                      scenario.arena_radius, gap));
   }
   return World(scenario, std::move(placed));
 }
@@ -366,7 +370,8 @@ namespace {
 
 // resource_at, plus how many further steps the answer certainly holds.
 // Inlined into both step loops (step and simulate_shared), as it was into the one before.
-[[gnu::always_inline]] inline int ground_reading(const World& world, double px, double py, long step, std::int32_t& quiet_steps) {
+[[gnu::always_inline]] inline int ground_reading(const World& world, double px, double py, long step,
+                                                 std::int32_t& quiet_steps) {
   int found = -1;
   double clearance = std::numeric_limits<double>::infinity();
   long horizon = std::numeric_limits<long>::max();
@@ -512,7 +517,8 @@ void count_contacts(const World& world, Swarm& w, std::size_t i) {
   const auto consider = [&](std::size_t j) {
     const double dx = w.x[j] - xi, dy = w.y[j] - yi;
     const double d2 = dx * dx + dy * dy;
-    if (j != i && d2 < world.count_reach2 && count < static_cast<int>(slots)) now[static_cast<std::size_t>(count++)] = static_cast<std::int32_t>(j);
+    if (j != i && d2 < world.count_reach2 && count < static_cast<int>(slots))
+      now[static_cast<std::size_t>(count++)] = static_cast<std::int32_t>(j);
   };
   if (!world.use_grid) {
     for (std::size_t j = 0; j < n; ++j) consider(j);
@@ -531,7 +537,8 @@ void count_contacts(const World& world, Swarm& w, std::size_t i) {
       count < static_cast<int>(slots))
     now[static_cast<std::size_t>(count++)] = static_cast<std::int32_t>(n);
   int fresh = 0;
-  for (int k = 0; k < count; ++k) fresh += std::find(before, before + had, now[static_cast<std::size_t>(k)]) == before + had;
+  for (int k = 0; k < count; ++k)
+    fresh += std::find(before, before + had, now[static_cast<std::size_t>(k)]) == before + had;
   w.events[i] += fresh;
   std::copy(now.begin(), now.begin() + count, before);
   w.contact_count[i] = static_cast<std::uint8_t>(count);
@@ -554,7 +561,7 @@ void step_with(const World& world, Swarm& w, Rng& rng, Leaves&& leaves) {
   const double noise_gain = world.noise_gain;
   const std::size_t n = w.x.size();
   const long now = w.step;
-  const bool count_by_proximity = world.contact_slots > 0;   // else avoidance starts are the collisions
+  const bool count_by_proximity = world.contact_slots > 0;  // else avoidance starts are the collisions
   const bool count_walls = ctl.count_walls;
   ProximityReadings prox;
 
@@ -587,10 +594,8 @@ void step_with(const World& world, Swarm& w, Rng& rng, Leaves&& leaves) {
   // for every robot at its resource at the start of the step, before anyone moves.
   if (count_by_proximity)
     for (std::size_t i = 0; i < n; ++i) {
-      if (state[i] != State::explore)
-        count_contacts(world, w, i);
-      else
-        w.contact_count[i] = 0;
+      if (state[i] != State::explore) count_contacts(world, w, i);
+      else w.contact_count[i] = 0;
     }
 
   for (std::size_t i = 0; i < n; ++i) {
@@ -688,7 +693,8 @@ void step_with(const World& world, Swarm& w, Rng& rng, Leaves&& leaves) {
           avoid = true;
           const auto b = static_cast<std::size_t>(best);
           const bool by_robot = prox.robots[b] >= prox.wall[b];
-          if (by_robot) ++w.robot_events; else ++w.wall_events;
+          if (by_robot) ++w.robot_events;
+          else ++w.wall_events;
           // A collision for D, unless collisions are counted by proximity (count_contacts).
           if (!count_by_proximity && (by_robot || count_walls)) ++events[i];
           const double left = prox.total(kFrontLeft0) + prox.total(kFrontLeft1);
@@ -833,7 +839,7 @@ std::vector<OccupancyTrace> simulate_shared(const Scenario& scenario, std::uint6
     record_sample(world, first.swarm, first.trace);
     pending.push_back(std::move(first));
   }
-  Swarm before;                                     // the branch at the start of a deciding step
+  Swarm before;  // the branch at the start of a deciding step
   Rng before_rng;
   std::vector<std::vector<std::uint32_t>> split_off;  // members that answered otherwise, this step
   std::vector<std::uint32_t> kept;
@@ -868,7 +874,8 @@ std::vector<OccupancyTrace> simulate_shared(const Scenario& scenario, std::uint6
         if (!due) throw std::logic_error("simulate_shared: a decision fell in a step decision_due ruled out");
         Branch replay{before, before_rng, empty_trace(world), std::move(members)};
         const std::size_t columns = replay.trace.columns();
-        replay.trace.times.assign(b.trace.times.begin(), b.trace.times.begin() + static_cast<std::ptrdiff_t>(samples_before));
+        replay.trace.times.assign(b.trace.times.begin(),
+                                  b.trace.times.begin() + static_cast<std::ptrdiff_t>(samples_before));
         replay.trace.counts.assign(b.trace.counts.begin(),
                                    b.trace.counts.begin() + static_cast<std::ptrdiff_t>(samples_before * columns));
         pending.push_back(std::move(replay));

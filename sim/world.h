@@ -26,9 +26,9 @@ enum class Motion : std::uint8_t { forward = 0, turn = 1, avoid = 2, u_turn = 3,
 const char* to_string(State state);
 
 struct PlacedResource {
-  double x = 0.0, y = 0.0;     // m
-  double radius = 0.0;         // m
-  double appears_at = 0.0;     // s
+  double x = 0.0, y = 0.0;  // m
+  double radius = 0.0;      // m
+  double appears_at = 0.0;  // s
   bool target = false;
 };
 
@@ -37,15 +37,15 @@ struct World {
   std::vector<PlacedResource> resources;
 
   // Derived once (all times in control steps).
-  double dt = 0.1;             // s
-  long steps = 0;              // control steps in the run
+  double dt = 0.1;  // s
+  long steps = 0;   // control steps in the run
   long steps_per_sample = 10;
-  int decision_steps = 300;    // 30 s window
-  int avoid_steps = 10;        // one avoidance manoeuvre
-  int back_steps = 50;         // BackToResource timeout
-  double speed = 0.1;          // m/s forward
-  double spin_rate = 3.77;     // rad/s on the spot at cruise wheel speed: 2·v/wheel_base
-  double e_max = 30.0;         // most collision events in one window
+  int decision_steps = 300;        // 30 s window
+  int avoid_steps = 10;            // one avoidance manoeuvre
+  int back_steps = 50;             // BackToResource timeout
+  double speed = 0.1;              // m/s forward
+  double spin_rate = 3.77;         // rad/s on the spot at cruise wheel speed: 2·v/wheel_base
+  double e_max = 30.0;             // most collision events in one window
   double decision_seconds = 30.0;  // the window in s (decision_steps · dt), for Q per second
   // Collisions counted by proximity (controller.count_range > 0): the squared centre distance
   // below which another robot is in range, and how many robots can be in range at once.
@@ -54,22 +54,22 @@ struct World {
   double count_wall_reach = 0.0;  // m: centre radius beyond which the wall is in range
   // The avoidance turn: angle = π · (avoid_lo + avoid_span · u), u uniform in [0, 1).
   double avoid_lo = 0.5, avoid_span = 0.5;
-  double arena_reach2 = 0.0;   // (R − r)²: squared distance the centre may reach
-  double contact2 = 0.0;       // (2r)²
-  double max_move = 0.0;       // m, the most a robot moves in one step (cruise speed · dt)
-  double inv_ground_step = 0.0;  // 1 / the most the ground point moves in one step
-  double inv_close_in = 0.0;   // 1 / (2·max_move): steps per metre two robots can close in
-  double interaction = 0.0;    // m, centre distance below which another robot can matter
-  double sweep_reach2 = 0.0;   // squared centre distance beyond which a move cannot touch a disc
-  double noise_gain = 1.0;     // the most sensor noise can multiply a reading by
-  double wall_watch2 = 0.0;    // squared centre radius beyond which the wall can be sensed
-  bool use_grid = true;        // cell lists pay off only for larger swarms
+  double arena_reach2 = 0.0;      // (R − r)²: squared distance the centre may reach
+  double contact2 = 0.0;          // (2r)²
+  double max_move = 0.0;          // m, the most a robot moves in one step (cruise speed · dt)
+  double inv_ground_step = 0.0;   // 1 / the most the ground point moves in one step
+  double inv_close_in = 0.0;      // 1 / (2·max_move): steps per metre two robots can close in
+  double interaction = 0.0;       // m, centre distance below which another robot can matter
+  double sweep_reach2 = 0.0;      // squared centre distance beyond which a move cannot touch a disc
+  double noise_gain = 1.0;        // the most sensor noise can multiply a reading by
+  double wall_watch2 = 0.0;       // squared centre radius beyond which the wall can be sensed
+  bool use_grid = true;           // cell lists pay off only for larger swarms
   std::vector<long> appear_step;  // per resource, first step at which it exists
 
   // Uniform grid over the arena's bounding square (cell lists).
-  int grid_n = 1;              // cells per side
-  double cell = 1.0;           // m
-  double grid_origin = -1.0;   // m
+  int grid_n = 1;             // cells per side
+  double cell = 1.0;          // m
+  double grid_origin = -1.0;  // m
 
   IrResponse ir;
   SensorGeometry geometry;
@@ -84,20 +84,20 @@ World make_world(const Scenario& scenario, Rng& placement_rng);
 
 struct Swarm {
   // Hot state, one entry per robot.
-  std::vector<double> x, y;            // m
-  std::vector<double> c, s;            // heading unit vector
-  std::vector<double> rc, rs;          // per-step rotation of the current motion (cos, sin)
+  std::vector<double> x, y;    // m
+  std::vector<double> c, s;    // heading unit vector
+  std::vector<double> rc, rs;  // per-step rotation of the current motion (cos, sin)
   std::vector<State> state;
   std::vector<Motion> motion;
-  std::vector<std::int32_t> motion_left;     // steps left in the current motion (-1: open-ended)
-  std::vector<std::int32_t> decision_left;   // steps to the next leave decision (Stay)
-  std::vector<std::int32_t> back_left;       // steps before BackToResource gives up
-  std::vector<std::int32_t> events;          // collision events in the current window
-  std::vector<std::int32_t> quiet;           // steps during which nobody can be within reach
-  std::vector<std::int32_t> ground_quiet;    // steps during which the ground reading holds
-  std::vector<std::int8_t> ground;           // last ground reading: resource index or -1
-  std::vector<std::int8_t> home;             // resource of Stay / BackToResource, -1 none
-  std::vector<std::int8_t> leaving;          // resource just left and ignored, -1 none
+  std::vector<std::int32_t> motion_left;    // steps left in the current motion (-1: open-ended)
+  std::vector<std::int32_t> decision_left;  // steps to the next leave decision (Stay)
+  std::vector<std::int32_t> back_left;      // steps before BackToResource gives up
+  std::vector<std::int32_t> events;         // collision events in the current window
+  std::vector<std::int32_t> quiet;          // steps during which nobody can be within reach
+  std::vector<std::int32_t> ground_quiet;   // steps during which the ground reading holds
+  std::vector<std::int8_t> ground;          // last ground reading: resource index or -1
+  std::vector<std::int8_t> home;            // resource of Stay / BackToResource, -1 none
+  std::vector<std::int8_t> leaving;         // resource just left and ignored, -1 none
   // Proximity collisions only: who was in count range at the last step, contact_slots entries
   // per robot (robot indices; the robot count itself stands for the wall), and how many.
   std::vector<std::int32_t> contacts;
@@ -148,15 +148,15 @@ int resource_at(const World& world, double px, double py, long step);
 struct PoseSample {
   double t;
   int robot;
-  double x, y, heading;   // heading in radians, (−π, π]
+  double x, y, heading;  // heading in radians, (−π, π]
   State state;
 };
 
 struct RunOptions {
-  double pose_period = 0.0;                  // s; 0 = no poses
-  std::vector<PoseSample>* poses = nullptr;  // filled when pose_period > 0
+  double pose_period = 0.0;                       // s; 0 = no poses
+  std::vector<PoseSample>* poses = nullptr;       // filled when pose_period > 0
   std::vector<PlacedResource>* placed = nullptr;  // where the resources went
-  Swarm* final_swarm = nullptr;              // the state at the end
+  Swarm* final_swarm = nullptr;                   // the state at the end
 };
 
 // One full run: placement from Stream::placement, behaviour from Stream::robot of `seed`.

@@ -15,13 +15,13 @@
 
 namespace {
 
-using ::testing::AllOf;
-using ::testing::HasSubstr;
-using ::testing::StartsWith;
 using swarmtune::test::lines;
 using swarmtune::test::Result;
 using swarmtune::test::run;
 using swarmtune::test::slurp;
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
 
 class Cli : public swarmtune::test::TempDirTest {
  protected:
@@ -32,8 +32,9 @@ class Cli : public swarmtune::test::TempDirTest {
 const std::string kFig4ab = std::string(SWARMTUNE_SOURCE_DIR) + "/experiments/scenarios/fig4ab.toml";
 
 TEST_F(Cli, SimulateWritesTracePosesSvgAndHtml) {
-  const Result r = run("simulate '" + kFig4ab + "' --duration 200 --seed 3 --out '" + path("trace.csv") + "' --poses '" +
-                       path("poses.csv") + "' --svg '" + path("run.svg") + "' --html '" + path("run.html") + "'");
+  const Result r =
+      run("simulate '" + kFig4ab + "' --duration 200 --seed 3 --out '" + path("trace.csv") + "' --poses '" +
+          path("poses.csv") + "' --svg '" + path("run.svg") + "' --html '" + path("run.html") + "'");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("wrote"));
 
@@ -286,9 +287,10 @@ TEST_F(Cli, SimulateWritesNoFileUnlessAskedTo) {
 TEST(Usage, AMisspeltCommandIsNamedWithTheNearestOne) {
   const Result r = run("simulat --seed 3");
   EXPECT_EQ(r.status, 2);
-  EXPECT_EQ(r.output, "swarmtune: error: unknown command 'simulat' (did you mean simulate?); commands: simulate, "
-                      "calibrate, capacity, evaluate, model, evolve, refine, landscape, compare, experiment, "
-                      "fit-sim, irace-runner, irace-setup, help\n");
+  EXPECT_EQ(r.output,
+            "swarmtune: error: unknown command 'simulat' (did you mean simulate?); commands: simulate, "
+            "calibrate, capacity, evaluate, model, evolve, refine, landscape, compare, experiment, "
+            "fit-sim, irace-runner, irace-setup, help\n");
   const Result nested = run("model odee");
   EXPECT_EQ(nested.status, 2);
   EXPECT_THAT(nested.output, HasSubstr("unknown model command 'odee' (did you mean ode?)"));

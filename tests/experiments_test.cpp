@@ -70,7 +70,8 @@ TEST_F(Experiment, Fig4abWritesMedianAndCiPerSeriesOverTime) {
   const Result r = quick("fig4ab", "a");
   ASSERT_EQ(r.status, 0) << r.output;
   const Csv csv = read_csv(dir_ / "a/fig4ab.csv");
-  EXPECT_EQ(csv.header, (std::vector<std::string>{"set", "theta", "rho", "t", "series", "median", "ci_low", "ci_high", "mean"}));
+  EXPECT_EQ(csv.header,
+            (std::vector<std::string>{"set", "theta", "rho", "t", "series", "median", "ci_low", "ci_high", "mean"}));
   ASSERT_EQ(csv.rows.size(), 3u * 11u) << "t = 0, 30, ..., 300 s for outside, target, large";
   for (const auto& row : csv.rows) {
     EXPECT_EQ(row.at("set"), "paper");
@@ -219,8 +220,7 @@ TEST_F(Experiment, TargetSizeOffersEveryPairAndNamesOnePreferredRadius) {
   EXPECT_EQ(csv.rows[2].at("radius"), "0.45");
   const Csv pairs = read_csv(dir_ / "t/target_size_pairs.csv");
   ASSERT_EQ(pairs.rows.size(), 3u);
-  for (const auto& row : pairs.rows)
-    EXPECT_EQ(num(row.at("wins_a")) + num(row.at("wins_b")), num(row.at("decided")));
+  for (const auto& row : pairs.rows) EXPECT_EQ(num(row.at("wins_a")) + num(row.at("wins_b")), num(row.at("decided")));
   const auto s = summary(dir_ / "t");
   const auto& n10 = s["results"]["paper"][0];
   EXPECT_EQ(n10["robots"].get<int>(), 10);
@@ -242,8 +242,9 @@ TEST_F(Experiment, TargetsDerivedScalesEveryRadiusAndNamesAMissingGroup) {
   EXPECT_NE(slurp(dir_ / "paper/fig4ab_trials.csv"), slurp(dir_ / "derived/fig4ab_trials.csv"))
       << "radii × 1.4 change the runs";
   // Without --targets-from: the committed results/target-size/summary.json, from any folder.
-  const Result shipped = swarmtune::test::shell("cd '" + dir_.string() + "' && '" + SWARMTUNE_BINARY +
-                                                "' experiment fig4ab --quick --threads 1 --targets derived --out elsewhere");
+  const Result shipped =
+      swarmtune::test::shell("cd '" + dir_.string() + "' && '" + SWARMTUNE_BINARY +
+                             "' experiment fig4ab --quick --threads 1 --targets derived --out elsewhere");
   ASSERT_EQ(shipped.status, 0) << shipped.output;
   EXPECT_THAT(summary(dir_ / "elsewhere")["command"].get<std::string>(), HasSubstr("results/target-size/summary.json"));
   // table1 --quick runs N = 10 and 100; the file has only 10.
@@ -385,7 +386,8 @@ TEST_F(FitSim, QuickRunConfirmsItsAnswerOnFreshSeedsAndResumesToTheSameBytes) {
   EXPECT_THAT(again.output, HasSubstr("the calibration is complete"));
   // The picture: drawn from points.jsonl; a damaged file is named and draws nothing. (The split
   // run holds 16 lines: each of its two runs trained a generation and confirmed its finalists.)
-  const std::string plot = "/usr/bin/python3 '" + std::string(SWARMTUNE_SOURCE_DIR) + "/experiments/plot_calibration.py' ";
+  const std::string plot =
+      "/usr/bin/python3 '" + std::string(SWARMTUNE_SOURCE_DIR) + "/experiments/plot_calibration.py' ";
   const Result drawn = swarmtune::test::shell(plot + "'" + dir("fit") + "'");
   ASSERT_EQ(drawn.status, 0) << drawn.output;
   EXPECT_GT(fs::file_size(dir_ / "fit" / "calibration.png"), 1000u);

@@ -57,8 +57,10 @@ class Golden : public swarmtune::test::TempDirTest {
 };
 
 TEST_F(Golden, EvolveWritesTheSameFilesAsBeforeOnOneThread) {
-  const Result r = run("evolve " + kProtocol + "--generations 3 --population 8 --held-out-trials 2 --seed 5 "
-                       "--threads 1 --quiet --out " + out("evolve"));
+  const Result r = run("evolve " + kProtocol +
+                       "--generations 3 --population 8 --held-out-trials 2 --seed 5 "
+                       "--threads 1 --quiet --out " +
+                       out("evolve"));
   ASSERT_EQ(r.status, 0) << r.output;
   expect_evolve_files(dir_ / "evolve", kGolden / "evolve");
   // The readable config.toml really is shorter where toml++ wrote 17 digits.
@@ -77,8 +79,10 @@ TEST_F(Golden, ARunWrittenByTheOldBinaryResumesToTheStraightRunsBytes) {
 }
 
 TEST_F(Golden, RefineWritesTheSameFilesAsBefore) {
-  const Result r = run("refine " + kProtocol + "--theta 0.8 --rho 300 --algorithm LN_SBPLX --budget 40 "
-                       "--held-out-trials 2 --seed 5 --threads 2 --out " + out("refine"));
+  const Result r = run("refine " + kProtocol +
+                       "--theta 0.8 --rho 300 --algorithm LN_SBPLX --budget 40 "
+                       "--held-out-trials 2 --seed 5 --threads 2 --out " +
+                       out("refine"));
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_EQ(slurp(dir_ / "refine" / "evaluations.csv"), slurp(kGolden / "refine" / "evaluations.csv"));
   EXPECT_EQ(slurp(dir_ / "refine" / "protocol.toml"), slurp(kGolden / "refine" / "protocol.toml"));
@@ -88,8 +92,10 @@ TEST_F(Golden, RefineWritesTheSameFilesAsBefore) {
 
 TEST_F(Golden, LandscapeWritesTheSameFilesAsBefore) {
   fs::create_directories(dir_ / "landscape");
-  const Result r = run("landscape " + kProtocol + "--theta 0:1:3 --log-rho 0:9:4 --trials 2 --seed 5 --threads 1 "
-                       "--out " + out("landscape/landscape.csv"));
+  const Result r = run("landscape " + kProtocol +
+                       "--theta 0:1:3 --log-rho 0:9:4 --trials 2 --seed 5 --threads 1 "
+                       "--out " +
+                       out("landscape/landscape.csv"));
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_EQ(slurp(dir_ / "landscape" / "landscape.csv"), slurp(kGolden / "landscape" / "landscape.csv"));
   // Its checksum covers wall_s, so it goes too.
@@ -98,14 +104,18 @@ TEST_F(Golden, LandscapeWritesTheSameFilesAsBefore) {
 }
 
 TEST_F(Golden, CompareWritesTheSameFilesAsBefore) {
-  const Result r = run("compare " + kProtocol + "--optimisers ga,LN_SBPLX,GN_CRS2_LM --ga-population 4 "
-                       "--budget 48 --repeats 2 --held-out-trials 2 --seed 5 --threads 1 --out " + out("compare"));
+  const Result r = run("compare " + kProtocol +
+                       "--optimisers ga,LN_SBPLX,GN_CRS2_LM --ga-population 4 "
+                       "--budget 48 --repeats 2 --held-out-trials 2 --seed 5 --threads 1 --out " +
+                       out("compare"));
   ASSERT_EQ(r.status, 0) << r.output;
   for (const char* f : {"runs.csv", "evaluations.csv", "curve.csv", "table.csv", "tests.csv", "table.txt"})
     EXPECT_EQ(slurp(dir_ / "compare" / f), slurp(kGolden / "compare" / f)) << f;
   // Run on 1 thread against fixtures made on 2: compare.json records the thread count.
-  EXPECT_EQ(without(slurp(dir_ / "compare" / "compare.json"), {"held_out_wall_s", "training_wall_s", "wall_s", "threads"}),
-            without(slurp(kGolden / "compare" / "compare.json"), {"held_out_wall_s", "training_wall_s", "wall_s", "threads"}));
+  EXPECT_EQ(
+      without(slurp(dir_ / "compare" / "compare.json"), {"held_out_wall_s", "training_wall_s", "wall_s", "threads"}),
+      without(slurp(kGolden / "compare" / "compare.json"),
+              {"held_out_wall_s", "training_wall_s", "wall_s", "threads"}));
 }
 
 }  // namespace

@@ -65,8 +65,9 @@ class Hardening2Cli : public swarmtune::test::TempDirTest {
   }
 };
 
-const std::string kEvolve = "evolve --engine model --population 4 --generations 1 --trials 1 --held-out-trials 1 "
-                            "--threads 1 --quiet --out ";
+const std::string kEvolve =
+    "evolve --engine model --population 4 --generations 1 --trials 1 --held-out-trials 1 "
+    "--threads 1 --quiet --out ";
 
 // ---- lost results ------------------------------------------------------------------------------
 
@@ -74,12 +75,12 @@ TEST_F(Hardening2Cli, EvolveIntoAFolderHoldingARunWithoutCheckpointIsRefusedUnle
   const fs::path run_dir = dir_ / "run";
   fs::create_directories(run_dir);
   std::ofstream(run_dir / "best.json") << "{\"theta\": 0.5}\n";
-  const std::string rows = "generation,best_theta\n0,0.5\n";   // a header and a row: a result
+  const std::string rows = "generation,best_theta\n0,0.5\n";  // a header and a row: a result
   std::ofstream(run_dir / "generations.csv") << rows;
   const Result r = run(kEvolve + path("run"));
   expect_refused(r, {run_dir.string(), "best.json", "generations.csv", "no checkpoint.json", "--replace"},
                  "evolve over a run");
-  EXPECT_EQ(slurp(run_dir / "best.json"), "{\"theta\": 0.5}\n");   // untouched
+  EXPECT_EQ(slurp(run_dir / "best.json"), "{\"theta\": 0.5}\n");  // untouched
   EXPECT_EQ(slurp(run_dir / "generations.csv"), rows);
   EXPECT_FALSE(fs::exists(run_dir / "checkpoint.json"));
 
@@ -102,8 +103,10 @@ TEST_F(Hardening2Cli, EvolveIntoAFolderHoldingARunWithoutCheckpointIsRefusedUnle
 TEST_F(Hardening2Cli, RefineAndCompareRefuseAnOutHoldingEarlierResultsUnlessReplaced) {
   fs::create_directories(dir_ / "r");
   std::ofstream(dir_ / "r" / "best.json") << "{}\n";
-  const std::string refine = "refine --engine model --trials 1 --threads 1 --held-out-trials 1 --theta 0.9 "
-                             "--rho 600 --algorithm LN_SBPLX --budget 4 --out " + path("r");
+  const std::string refine =
+      "refine --engine model --trials 1 --threads 1 --held-out-trials 1 --theta 0.9 "
+      "--rho 600 --algorithm LN_SBPLX --budget 4 --out " +
+      path("r");
   expect_refused(run(refine), {"--out " + (dir_ / "r").string(), "refine run", "best.json", "--replace"}, "refine");
   EXPECT_EQ(slurp(dir_ / "r" / "best.json"), "{}\n");
   const Result again = run(refine + " --replace");
@@ -113,7 +116,8 @@ TEST_F(Hardening2Cli, RefineAndCompareRefuseAnOutHoldingEarlierResultsUnlessRepl
   fs::create_directories(dir_ / "c");
   std::ofstream(dir_ / "c" / "compare.json") << "{}\n";
   expect_refused(run("compare --engine model --trials 1 --optimisers LN_SBPLX --budget 4 --repeats 1 "
-                     "--held-out-trials 1 --out " + path("c")),
+                     "--held-out-trials 1 --out " +
+                     path("c")),
                  {"--out " + (dir_ / "c").string(), "compare run", "compare.json", "--replace"}, "compare");
   EXPECT_EQ(slurp(dir_ / "c" / "compare.json"), "{}\n");
 }
@@ -144,7 +148,7 @@ TEST_F(Hardening2Cli, OutputThatIsNotARegularFileIsRefusedBeforeAnyWork) {
   EXPECT_EQ(slurp(dir_ / "plain"), "x\n");
   struct stat info {};
   ASSERT_EQ(::stat(pipe.c_str(), &info), 0);
-  EXPECT_TRUE(S_ISFIFO(info.st_mode));   // never replaced by a regular file
+  EXPECT_TRUE(S_ISFIFO(info.st_mode));  // never replaced by a regular file
   // A device node, where this process may make one (as root): never replaced either.
   const std::string device = (dir_ / "null").string();
   if (::mknod(device.c_str(), S_IFCHR | 0666, makedev(1, 3)) == 0) {
@@ -175,7 +179,8 @@ TEST_F(Hardening2Cli, ModelRunsThatCannotFinishAreRefusedUpFront) {
   expect_refused(run("model ssa --radii 0.2,0.3 --duration 1e12 --sample-period 1e6"),
                  {"duration = 1000000000000 s with N = 10", "at most 1e+10 per run"}, "ssa duration");
   expect_refused(run("model ssa --radii 0.2,0.3 --robots 2000000000"), {"N = 2000000000", "at most 1e+10"}, "ssa N");
-  expect_refused(run("model fig1 --durations 1e12 --out " + path("f")), {"duration = 1000000000000 s", "at most"}, "fig1 T");
+  expect_refused(run("model fig1 --durations 1e12 --out " + path("f")), {"duration = 1000000000000 s", "at most"},
+                 "fig1 T");
   expect_refused(run("model fig1 --trials 100000000 --points 100000 --out " + path("f")),
                  {"trials = 100000000", "at most 1e+11 per curve"}, "fig1 work");
   expect_refused(run("model ode --radii 0.2,0.3 --duration 10 --sample-period 100"),
@@ -192,9 +197,10 @@ TEST_F(Hardening2Cli, SigtermDuringTheHeldOutStageExits143AtOnce) {
                           log);
   ASSERT_GE(pid, 0);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (std::chrono::steady_clock::now() < deadline && slurp(log).find("held-out stage: re-evaluating") == std::string::npos)
+  while (std::chrono::steady_clock::now() < deadline &&
+         slurp(log).find("held-out stage: re-evaluating") == std::string::npos)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));   // well inside the stage
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // well inside the stage
   const auto signalled = std::chrono::steady_clock::now();
   ::kill(pid, SIGTERM);
   int raw = 0;
@@ -219,9 +225,11 @@ TEST_F(Hardening2Cli, RepeatedOrEmptyListItemsAreRefusedNamingTheFlag) {
                  "sigma twice");
   expect_refused(run("capacity --radii 0.1,0.2,0.1"), {"--radii: 0.1 is given twice (items 1 and 3)"}, "radii");
   expect_refused(run("model fig1 --robots 10,10 --out " + path("f")), {"--robots: 10 is given twice"}, "robots");
-  expect_refused(run("model fig1 --durations 60,60 --out " + path("f")), {"--durations: 60 is given twice"}, "durations");
-  expect_refused(run("landscape --engine model --out " + path("m.csv") + " --merge " + path("a.csv") + " " + path("a.csv")),
-                 {"--merge: " + (dir_ / "a.csv").string() + " is given twice"}, "merge");
+  expect_refused(run("model fig1 --durations 60,60 --out " + path("f")), {"--durations: 60 is given twice"},
+                 "durations");
+  expect_refused(
+      run("landscape --engine model --out " + path("m.csv") + " --merge " + path("a.csv") + " " + path("a.csv")),
+      {"--merge: " + (dir_ / "a.csv").string() + " is given twice"}, "merge");
   EXPECT_FALSE(fs::exists(dir_ / "c"));
   EXPECT_FALSE(fs::exists(dir_ / "f"));
 }
@@ -241,18 +249,20 @@ TEST_F(Hardening2Cli, ALandscapeGridWrittenDifferentlyIsTheSameGrid) {
 }
 
 TEST_F(Hardening2Cli, AGarbageLandscapeCellForCompareIsNamedByLineAndColumn) {
-  ASSERT_EQ(run("landscape --engine model --trials 1 --threads 1 --theta 0:1:2 --log-rho 0:9:2 --out " +
-                path("l.csv")).status, 0);
+  ASSERT_EQ(run("landscape --engine model --trials 1 --threads 1 --theta 0:1:2 --log-rho 0:9:2 --out " + path("l.csv"))
+                .status,
+            0);
   std::string csv = slurp(dir_ / "l.csv");
-  const std::size_t row3 = csv.find('\n', csv.find('\n', csv.find('\n') + 1) + 1) + 1;   // line 4
-  csv.replace(row3, csv.find(',', csv.find(',', row3) + 1) - row3, "1,0");                 // keep i, j
+  const std::size_t row3 = csv.find('\n', csv.find('\n', csv.find('\n') + 1) + 1) + 1;  // line 4
+  csv.replace(row3, csv.find(',', csv.find(',', row3) + 1) - row3, "1,0");              // keep i, j
   const std::size_t theta = csv.find(',', csv.find(',', row3) + 1) + 1;
   csv.replace(theta, csv.find(',', theta) - theta, "0.5x");
   std::ofstream(dir_ / "l.csv", std::ios::trunc) << csv;
-  expect_refused(run("compare --engine model --trials 1 --optimisers LN_SBPLX --budget 4 --landscape " + path("l.csv") +
-                     " --out " + path("c")),
-                 {"--landscape " + (dir_ / "l.csv").string() + ": line 4, column 3 (theta) = '0.5x': must be a finite number"},
-                 "garbage cell");
+  expect_refused(
+      run("compare --engine model --trials 1 --optimisers LN_SBPLX --budget 4 --landscape " + path("l.csv") +
+          " --out " + path("c")),
+      {"--landscape " + (dir_ / "l.csv").string() + ": line 4, column 3 (theta) = '0.5x': must be a finite number"},
+      "garbage cell");
 }
 
 }  // namespace

@@ -58,8 +58,8 @@ TEST_F(HardeningCli, SeedThatIsNotAnUnsigned64BitIntegerIsRefused) {
 TEST_F(HardeningCli, SigtermCheckpointsAndExits143) {
   const fs::path out = dir_ / "run";
   const std::string log = (dir_ / "run.log").string();
-  const pid_t pid = spawn({"evolve", "--engine", "model", "--population", "4", "--trials", "1", "--held-out-trials", "1",
-                           "--threads", "1", "--generations", "100000000", "--out", out.string()},
+  const pid_t pid = spawn({"evolve", "--engine", "model", "--population", "4", "--trials", "1", "--held-out-trials",
+                           "1", "--threads", "1", "--generations", "100000000", "--out", out.string()},
                           log);
   ASSERT_GE(pid, 0);
   // Signal once a generation is on disk (the handler is installed by then).
@@ -71,8 +71,10 @@ TEST_F(HardeningCli, SigtermCheckpointsAndExits143) {
 }
 
 TEST_F(HardeningCli, LinearRhoEncodingPrintsTheLog10OfRho) {
-  const Result r = run("evolve --engine model --population 4 --generations 2 --trials 1 --held-out-trials 1 "
-                       "--threads 1 --rho-encoding linear --out " + path("linear"));
+  const Result r =
+      run("evolve --engine model --population 4 --generations 2 --trials 1 --held-out-trials 1 "
+          "--threads 1 --rho-encoding linear --out " +
+          path("linear"));
   ASSERT_EQ(r.status, 0) << r.output;
   std::smatch m;
   ASSERT_TRUE(std::regex_search(r.output, m, std::regex(R"(rho = ([0-9.e+-]+) \(log10 rho = ([0-9.e+-]+)\))")))
@@ -142,7 +144,7 @@ TEST_F(HardeningCli, SecondLandscapeOnOneFileIsRefused) {
   const std::string lock = (dir_ / "l.csv.lock").string();
   const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT, 0644);
   ASSERT_GE(fd, 0);
-  ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);   // what a running landscape holds
+  ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);  // what a running landscape holds
   const Result r = run(kLandscape + path("l.csv"));
   ::close(fd);
   EXPECT_EQ(r.status, 2);
@@ -159,7 +161,10 @@ TEST_F(HardeningCli, HugeGridIsRefusedUpFront) {
 TEST_F(HardeningCli, RefineFromABadFileIsOneLineNamingIt) {
   std::ofstream(dir_ / "empty.json") << "";
   std::ofstream(dir_ / "cut.json") << "{\"theta\": 0.9, \"rho\"";
-  std::ofstream(dir_ / "binary.json") << std::string("\x7f" "ELF\x02\x01\x01\0\0", 9);
+  std::ofstream(dir_ / "binary.json") << std::string(
+      "\x7f"
+      "ELF\x02\x01\x01\0\0",
+      9);
   std::ofstream(dir_ / "string.json") << "{\"theta\": \"high\", \"rho\": 600}";
   fs::create_directories(dir_ / "adir");
   for (const char* name : {"empty.json", "cut.json", "binary.json", "string.json", "adir"}) {
@@ -173,12 +178,16 @@ TEST_F(HardeningCli, RefineFromABadFileIsOneLineNamingIt) {
 
 TEST_F(HardeningCli, UnwritableOutIsRefusedBeforeOptimising) {
   std::ofstream(dir_ / "plain") << "a file, not a directory\n";
-  const Result refine = run("refine --engine model --trials 1 --theta 0.9 --rho 600 --algorithm LN_SBPLX "
-                            "--budget 20 --out " + path("plain/sub"));
+  const Result refine =
+      run("refine --engine model --trials 1 --theta 0.9 --rho 600 --algorithm LN_SBPLX "
+          "--budget 20 --out " +
+          path("plain/sub"));
   EXPECT_EQ(refine.status, 2);
   EXPECT_THAT(refine.output, AllOf(HasSubstr("--out"), HasSubstr("plain/sub"), Not(HasSubstr("refine: "))));
-  const Result compare = run("compare --engine model --trials 1 --optimisers LN_SBPLX --budget 20 --repeats 1 "
-                             "--out " + path("plain/sub"));
+  const Result compare =
+      run("compare --engine model --trials 1 --optimisers LN_SBPLX --budget 20 --repeats 1 "
+          "--out " +
+          path("plain/sub"));
   EXPECT_EQ(compare.status, 2);
   EXPECT_THAT(compare.output, AllOf(HasSubstr("--out"), HasSubstr("plain/sub")));
 }

@@ -24,8 +24,8 @@
 namespace {
 
 namespace fs = std::filesystem;
-using swarmtune::test::Result;
 using swarmtune::test::lines;
+using swarmtune::test::Result;
 using swarmtune::test::run;
 using swarmtune::test::slurp;
 using ::testing::HasSubstr;
@@ -77,13 +77,16 @@ TEST_F(IraceCli, RunnerRefusesEachBadArgumentWithOneLine) {
   const struct {
     std::string args, needle;
   } cases[] = {
-      {"1 1 5 --theta=0.5 --log10-rho=2", "3 positional arguments given, expected 4: CONFIG_ID INSTANCE_ID SEED INSTANCE"},
+      {"1 1 5 --theta=0.5 --log10-rho=2",
+       "3 positional arguments given, expected 4: CONFIG_ID INSTANCE_ID SEED INSTANCE"},
       {"1 1 5 larger/0 6 --theta=0.5 --log10-rho=2", "5 positional arguments given"},
       {"x 1 5 larger/0 --theta=0.5 --log10-rho=2", "CONFIG_ID = 'x': must be a whole number >= 1"},
       {"1 0 5 larger/0 --theta=0.5 --log10-rho=2", "INSTANCE_ID = '0': must be a whole number >= 1"},
       {"1 1 -5 larger/0 --theta=0.5 --log10-rho=2", "SEED = '-5': must be a whole number >= 0"},
       {"1 1 5 larger --theta=0.5 --log10-rho=2", "INSTANCE = 'larger': no '/'"},
-      {"1 1 5 medium/0 --theta=0.5 --log10-rho=2", "no variant 'medium'; an instance is VARIANT/TRIAL with protocol small's variants larger (trials 0 to 1), smaller (trials 0 to 1)"},
+      {"1 1 5 medium/0 --theta=0.5 --log10-rho=2",
+       "no variant 'medium'; an instance is VARIANT/TRIAL with protocol small's variants larger (trials 0 to 1), "
+       "smaller (trials 0 to 1)"},
       {"1 1 5 larger/2 --theta=0.5 --log10-rho=2", "INSTANCE = 'larger/2': trial 2 is out of range"},
       {"1 1 5 larger/x --theta=0.5 --log10-rho=2", "trial 'x' is not a whole number"},
       {"1 1 5 larger/0 --log10-rho=2", "--theta is missing"},
@@ -125,7 +128,8 @@ TEST_F(IraceCli, SetupWritesAScenarioWhoseRunnerGivesTheSameCost) {
   // irace's call of the script, and the same call of the binary directly.
   Result script;
   {
-    const std::string command = "'" + (out / "target-runner").string() + "' 3 2 99 smaller/1 --theta=0.25 --log10-rho=5.5 2>&1";
+    const std::string command =
+        "'" + (out / "target-runner").string() + "' 3 2 99 smaller/1 --theta=0.25 --log10-rho=5.5 2>&1";
     FILE* pipe = popen(command.c_str(), "r");
     ASSERT_NE(pipe, nullptr);
     char buffer[256];
@@ -142,17 +146,16 @@ TEST_F(IraceCli, SetupRefusesATooSmallBudgetAndBadVariantNames) {
   const fs::path bad = dir_ / "bad.toml";
   std::string text = slurp(kProtocol);
   text.replace(text.find("name = \"larger\""), 15, "name = \"big one\"");
-  {
-    std::ofstream(bad) << text;
-  }
+  { std::ofstream(bad) << text; }
   const Result r = run("irace-setup '" + bad.string() + "' --out '" + (dir_ / "y").string() + "'");
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.output, HasSubstr("variant name 'big one' cannot be an irace instance name"));
 }
 
 bool have_irace() {
-  return std::system("Rscript --vanilla -e 'suppressPackageStartupMessages(library(irace))' "
-                     ">/dev/null 2>&1") == 0;
+  return std::system(
+             "Rscript --vanilla -e 'suppressPackageStartupMessages(library(irace))' "
+             ">/dev/null 2>&1") == 0;
 }
 
 // The rows of a CSV whose first cell is `first`, split into cells.
@@ -170,7 +173,8 @@ std::vector<std::vector<std::string>> rows_of(const std::string& csv, const std:
 TEST_F(IraceCli, CompareRunsIraceWithinTheBudgetRepeatablyAndAnswersInTheBox) {
   if (!have_irace()) GTEST_SKIP() << "Rscript with R's irace is not installed (Debian's r-cran-irace)";
   // Twice, on 1 and on 2 threads: the files must be the same bytes.
-  const std::string base = "compare '" + kProtocol + "' --optimisers irace,LN_SBPLX --budget 120 "
+  const std::string base = "compare '" + kProtocol +
+                           "' --optimisers irace,LN_SBPLX --budget 120 "
                            "--repeats 2 --held-out-trials 2 --seed 3 ";
   const Result a = run(base + "--threads 1 --out '" + dir("a") + "'");
   ASSERT_EQ(a.status, 0) << a.output;
@@ -187,13 +191,13 @@ TEST_F(IraceCli, CompareRunsIraceWithinTheBudgetRepeatablyAndAnswersInTheBox) {
       if (e[1] != repeat) continue;
       ++count;
       EXPECT_EQ(e[3], "irace");
-      EXPECT_EQ(e[9], "1");                         // one simulation per experiment
-      EXPECT_LT(std::stol(e[4]), 4);                // the instance: 4 trials in the protocol
+      EXPECT_EQ(e[9], "1");           // one simulation per experiment
+      EXPECT_LT(std::stol(e[4]), 4);  // the instance: 4 trials in the protocol
       last = std::stol(e[10]);
       EXPECT_EQ(last, count);
     }
-    EXPECT_GE(count, 96) << "repeat " << repeat;    // irace's minimum, all of it logged
-    EXPECT_LE(last, 120) << "repeat " << repeat;    // never over the budget
+    EXPECT_GE(count, 96) << "repeat " << repeat;  // irace's minimum, all of it logged
+    EXPECT_LE(last, 120) << "repeat " << repeat;  // never over the budget
   }
   // runs.csv: optimiser,repeat,start_theta,start_log10_rho,checkpoint,simulations,theta,log10_rho,...
   const auto answers = rows_of(slurp(dir_ / "a" / "runs.csv"), "irace");
@@ -217,8 +221,10 @@ TEST_F(IraceCli, CompareRefusesABudgetBelowIracesMinimumAndAMissingRscript) {
   EXPECT_NE(small.status, 0);
   ASSERT_EQ(lines(small.output).size(), 1u) << small.output;
   EXPECT_THAT(small.output, HasSubstr("--budget = 95: irace needs at least 96 experiments"));
-  const Result missing = run("compare '" + kProtocol + "' --optimisers irace --budget 100 --repeats 1 "
-                             "--rscript /nonexistent/Rscript --out '" + dir("m") + "'");
+  const Result missing = run("compare '" + kProtocol +
+                             "' --optimisers irace --budget 100 --repeats 1 "
+                             "--rscript /nonexistent/Rscript --out '" +
+                             dir("m") + "'");
   EXPECT_NE(missing.status, 0);
   const std::vector<std::string> out = lines(missing.output);
   ASSERT_FALSE(out.empty());

@@ -43,8 +43,8 @@ TEST_F(LandscapeShards, MergedShardsAreTheUnshardedFile) {
   }
   // Shard 0 of 4 holds points 0, 4, 8, 12 of the 15: four rows under the header.
   EXPECT_EQ(swarmtune::test::lines(slurp(dir_ / "part0.csv")).size(), 5u);
-  const Result merged = run(grid_ + "--merge " + path("part2.csv") + " " + path("part0.csv") + " " +
-                            path("part3.csv") + " " + path("part1.csv") + " --out " + path("merged.csv"));
+  const Result merged = run(grid_ + "--merge " + path("part2.csv") + " " + path("part0.csv") + " " + path("part3.csv") +
+                            " " + path("part1.csv") + " --out " + path("merged.csv"));
   ASSERT_EQ(merged.status, 0) << merged.output;
   EXPECT_EQ(slurp(dir_ / "merged.csv"), slurp(dir_ / "whole.csv"));
   EXPECT_EQ(swarmtune::test::lines(slurp(dir_ / "merged.csv")).size(), 16u);
@@ -56,8 +56,10 @@ TEST_F(LandscapeShards, AnIncompleteOrForeignSetIsRefused) {
   EXPECT_EQ(half.status, 2);
   EXPECT_THAT(half.output, HasSubstr("--merge: 7 of 15 grid points are in none of the 1 files, first (i = 0, j = 1)"));
   EXPECT_FALSE(fs::exists(dir_ / "m.csv"));
-  const Result other_seed = run("landscape --engine model --theta 0:1:3 --log-rho 0:6:5 --trials 2 "
-                                "--seed 5 --merge " + path("a.csv") + " --out " + path("m.csv"));
+  const Result other_seed =
+      run("landscape --engine model --theta 0:1:3 --log-rho 0:6:5 --trials 2 "
+          "--seed 5 --merge " +
+          path("a.csv") + " --out " + path("m.csv"));
   EXPECT_EQ(other_seed.status, 2);
   EXPECT_THAT(other_seed.output, HasSubstr("was made with another protocol, seed, engine or grid"));
   const Result bad = run(grid_ + "--shard 2/2 --out " + path("b.csv"));
@@ -71,8 +73,10 @@ TEST_F(LandscapeShards, ShardsNeedCommonRandomNumbers) {
   ASSERT_NE(protocol.find(on), std::string::npos);
   protocol.replace(protocol.find(on), on.size(), "common_random_numbers = false");
   { std::ofstream(dir_ / "own_trials.toml") << protocol; }
-  const Result r = run("landscape " + path("own_trials.toml") + " --engine model --theta 0:1:2 "
-                       "--log-rho 0:6:2 --trials 1 --shard 0/2 --out " + path("a.csv"));
+  const Result r = run("landscape " + path("own_trials.toml") +
+                       " --engine model --theta 0:1:2 "
+                       "--log-rho 0:6:2 --trials 1 --shard 0/2 --out " +
+                       path("a.csv"));
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.output, HasSubstr("--shard = \"0/2\": needs a protocol with common_random_numbers = true"));
   EXPECT_FALSE(fs::exists(dir_ / "a.csv"));
@@ -87,8 +91,8 @@ TEST_F(LandscapeShards, ThePlotMarksGaAnswersAndNamesABadBestJson) {
   fs::create_directory(dir_ / "seed7");
   { std::ofstream(dir_ / "seed7/best.json") << R"({"theta": 0.4, "rho": 3.0e4, "fitness": 0.25})"; }
   { std::ofstream(dir_ / "broken.json") << R"({"theta": 0.4})"; }
-  const std::string script = "/usr/bin/python3 '" + std::string(SWARMTUNE_SOURCE_DIR) + "/experiments/plot_landscape.py' " +
-                             path("l.csv") + " --out " + path("l.png");
+  const std::string script = "/usr/bin/python3 '" + std::string(SWARMTUNE_SOURCE_DIR) +
+                             "/experiments/plot_landscape.py' " + path("l.csv") + " --out " + path("l.png");
   const Result good = shell(script + " --mark " + path("seed7/best.json"));
   ASSERT_EQ(good.status, 0) << good.output;
   EXPECT_GT(fs::file_size(dir_ / "l.png"), 1000u);

@@ -35,9 +35,18 @@ using swarmtune::test::Result;
 using swarmtune::test::run;
 using swarmtune::test::slurp;
 
-const std::vector<std::string> kMpiFlags = {
-    "--allow-run-as-root", "--oversubscribe", "--mca", "btl", "self,vader",
-    "--mca", "btl_vader_single_copy_mechanism", "none", "--bind-to", "none", "-np", "3"};
+const std::vector<std::string> kMpiFlags = {"--allow-run-as-root",
+                                            "--oversubscribe",
+                                            "--mca",
+                                            "btl",
+                                            "self,vader",
+                                            "--mca",
+                                            "btl_vader_single_copy_mechanism",
+                                            "none",
+                                            "--bind-to",
+                                            "none",
+                                            "-np",
+                                            "3"};
 
 // `mpirun FLAGS swarmtune args 2>&1`.
 Result mpirun(const std::string& args) {
@@ -72,8 +81,7 @@ std::string short_protocol() {
 }
 
 void expect_same_run(const fs::path& a, const fs::path& b) {
-  for (const char* f : {"config.toml", "evaluations.jsonl", "best.json"})
-    EXPECT_EQ(slurp(a / f), slurp(b / f)) << f;
+  for (const char* f : {"config.toml", "evaluations.jsonl", "best.json"}) EXPECT_EQ(slurp(a / f), slurp(b / f)) << f;
   EXPECT_EQ(without_wall(slurp(a / "generations.csv")), without_wall(slurp(b / "generations.csv")));
   EXPECT_GT(count_lines(a / "evaluations.jsonl"), 0);
 }
@@ -91,7 +99,8 @@ class MpiCli : public swarmtune::test::TempDirTest {
 };
 
 TEST_F(MpiCli, EvolveOnThreeRanksWritesTheSingleProcessBytes) {
-  const std::string run_flags = "evolve '" + protocol_ + "' --generations 3 --population 8 "
+  const std::string run_flags = "evolve '" + protocol_ +
+                                "' --generations 3 --population 8 "
                                 "--trials 2 --held-out-trials 3 --seed 5 --quiet ";
   const Result one = run(run_flags + "--threads 1 --out '" + (dir_ / "one").string() + "'");
   ASSERT_EQ(one.status, 0) << one.output;
@@ -102,7 +111,8 @@ TEST_F(MpiCli, EvolveOnThreeRanksWritesTheSingleProcessBytes) {
 }
 
 TEST_F(MpiCli, LandscapeOnThreeRanksWritesTheSingleProcessBytes) {
-  const std::string flags = "landscape '" + protocol_ + "' --theta 0:1:3 --log-rho 0:6:4 --trials 2 "
+  const std::string flags = "landscape '" + protocol_ +
+                            "' --theta 0:1:3 --log-rho 0:6:4 --trials 2 "
                             "--batch 5 --seed 9 ";
   const Result one = run(flags + "--threads 2 --out '" + (dir_ / "one.csv").string() + "'");
   ASSERT_EQ(one.status, 0) << one.output;
@@ -136,14 +146,16 @@ TEST_F(MpiCli, EvaluateOnThreeRanksPrintsTheSingleProcessFitness) {
 // refine (one genotype per batch) and compare (several optimisers' batches at once, taking
 // turns on the job): every file but the wall times.
 TEST_F(MpiCli, RefineAndCompareOnThreeRanksWriteTheSingleProcessFiles) {
-  const std::string refine = "refine '" + protocol_ + "' --theta 0.7 --rho 1000 --algorithm LN_SBPLX "
+  const std::string refine = "refine '" + protocol_ +
+                             "' --theta 0.7 --rho 1000 --algorithm LN_SBPLX "
                              "--budget 60 --trials 3 --threads 1 --out ";
   ASSERT_EQ(run(refine + "'" + (dir_ / "r1").string() + "'").status, 0);
   const Result r = mpirun(refine + "'" + (dir_ / "r3").string() + "'");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_EQ(slurp(dir_ / "r1" / "evaluations.csv"), slurp(dir_ / "r3" / "evaluations.csv"));
   EXPECT_GT(count_lines(dir_ / "r3" / "evaluations.csv"), 2);
-  const std::string compare = "compare '" + protocol_ + "' --optimisers ga,LN_SBPLX --budget 48 "
+  const std::string compare = "compare '" + protocol_ +
+                              "' --optimisers ga,LN_SBPLX --budget 48 "
                               "--repeats 2 --trials 2 --held-out-trials 3 --checkpoints 2 --threads 2 --out ";
   ASSERT_EQ(run(compare + "'" + (dir_ / "c1").string() + "'").status, 0);
   const Result c = mpirun(compare + "'" + (dir_ / "c3").string() + "'");
@@ -157,10 +169,11 @@ TEST_F(MpiCli, RefineAndCompareOnThreeRanksWriteTheSingleProcessFiles) {
 // code, as in one process; and the job ends instead of hanging.
 TEST_F(MpiCli, AFailingSimulationOnAWorkerGivesTheSingleProcessError) {
   const fs::path bad = dir_ / "unplaceable.toml";
-  write(bad, "name = \"unplaceable\"\n[scenario]\nrobots = 4\narena_radius = 0.64\nduration = 60.0\n"
-             "[[variants]]\nname = \"tight\"\ntrials = 6\n"
-             "[[variants.resources]]\nradius = 0.3\nx = 0.0\ny = 0.0\n"
-             "[[variants.resources]]\nradius = 0.25\ntarget = true\n");
+  write(bad,
+        "name = \"unplaceable\"\n[scenario]\nrobots = 4\narena_radius = 0.64\nduration = 60.0\n"
+        "[[variants]]\nname = \"tight\"\ntrials = 6\n"
+        "[[variants.resources]]\nradius = 0.3\nx = 0.0\ny = 0.0\n"
+        "[[variants.resources]]\nradius = 0.25\ntarget = true\n");
   const std::string flags = "evaluate '" + bad.string() + "' --theta 1 --rho 600 --threads 1";
   const Result one = run(flags);
   const Result three = mpirun(flags);
@@ -212,9 +225,8 @@ TEST_F(MpiCli, AKilledWorkerEndsTheJobAndResumeFinishesWithTheSameBytes) {
   const std::string log = (dir_ / "killed.log").string();
   std::vector<std::string> args = {SWARMTUNE_MPIRUN};
   args.insert(args.end(), kMpiFlags.begin(), kMpiFlags.end());
-  for (const char* a : {SWARMTUNE_BINARY, "evolve", "--generations", "4", "--population", "16",
-                        "--trials", "2", "--held-out-trials", "2", "--seed", "3", "--threads", "1",
-                        "--quiet", "--out"})
+  for (const char* a : {SWARMTUNE_BINARY, "evolve", "--generations", "4", "--population", "16", "--trials", "2",
+                        "--held-out-trials", "2", "--seed", "3", "--threads", "1", "--quiet", "--out"})
     args.emplace_back(a);
   args.push_back(killed.string());
   const pid_t pid = fork();
@@ -254,8 +266,10 @@ TEST_F(MpiCli, AKilledWorkerEndsTheJobAndResumeFinishesWithTheSameBytes) {
   // Resumed under mpirun again (one-process resume is evolve_cli_tests'), on another thread count.
   const Result resumed = mpirun("evolve --resume --quiet --threads 2 --out '" + killed.string() + "'");
   ASSERT_EQ(resumed.status, 0) << resumed.output;
-  const Result straight = run("evolve --generations 4 --population 16 --trials 2 --held-out-trials 2 "
-                              "--seed 3 --threads 2 --quiet --out '" + (dir_ / "straight").string() + "'");
+  const Result straight =
+      run("evolve --generations 4 --population 16 --trials 2 --held-out-trials 2 "
+          "--seed 3 --threads 2 --quiet --out '" +
+          (dir_ / "straight").string() + "'");
   ASSERT_EQ(straight.status, 0) << straight.output;
   expect_same_run(killed, dir_ / "straight");
 }

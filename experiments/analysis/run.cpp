@@ -11,7 +11,8 @@ void record(const sim::World& world, const sim::Swarm& swarm, sim::OccupancyTrac
   const std::size_t base = trace.counts.size();
   trace.counts.resize(base + cols, 0.0);
   for (std::size_t i = 0; i < swarm.x.size(); ++i)
-    trace.counts[base + static_cast<std::size_t>(sim::resource_at(world, swarm.x[i], swarm.y[i], swarm.step) + 1)] += 1.0;
+    trace.counts[base + static_cast<std::size_t>(sim::resource_at(world, swarm.x[i], swarm.y[i], swarm.step) + 1)] +=
+        1.0;
   trace.times.push_back(static_cast<double>(swarm.step) * world.dt);
 }
 }  // namespace
@@ -31,9 +32,7 @@ sim::OccupancyTrace simulate_until(const sim::Scenario& scenario, std::uint64_t 
   trace.duration = static_cast<double>(world.steps) * world.dt;
   for (const sim::PlacedResource& p : world.resources) trace.appears_at.push_back(p.appears_at);
   const std::size_t cols = trace.columns();
-  const auto last_row = [&] {
-    return std::span<const double>(trace.counts.data() + trace.counts.size() - cols, cols);
-  };
+  const auto last_row = [&] { return std::span<const double>(trace.counts.data() + trace.counts.size() - cols, cols); };
   record(world, swarm, trace);
   if (stop && stop(last_row(), trace.times.back())) return trace;
   while (swarm.step < world.steps) {

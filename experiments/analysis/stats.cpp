@@ -13,8 +13,8 @@ double log_pmf(int k, int n, double p) {
   if (p <= 0.0) return k == 0 ? 0.0 : -std::numeric_limits<double>::infinity();
   if (p >= 1.0) return k == n ? 0.0 : -std::numeric_limits<double>::infinity();
   const double kk = k, nn = n;
-  return std::lgamma(nn + 1.0) - std::lgamma(kk + 1.0) - std::lgamma(nn - kk + 1.0) +
-         kk * std::log(p) + (nn - kk) * std::log1p(-p);
+  return std::lgamma(nn + 1.0) - std::lgamma(kk + 1.0) - std::lgamma(nn - kk + 1.0) + kk * std::log(p) +
+         (nn - kk) * std::log1p(-p);
 }
 }  // namespace
 
@@ -154,8 +154,8 @@ double beta_fraction(double a, double b, double x) {
 double incomplete_beta(double a, double b, double x) {
   if (x <= 0.0) return 0.0;
   if (x >= 1.0) return 1.0;
-  const double front = std::exp(std::lgamma(a + b) - std::lgamma(a) - std::lgamma(b) +
-                                a * std::log(x) + b * std::log1p(-x));
+  const double front =
+      std::exp(std::lgamma(a + b) - std::lgamma(a) - std::lgamma(b) + a * std::log(x) + b * std::log1p(-x));
   if (x < (a + 1.0) / (a + b + 2.0)) return front * beta_fraction(a, b, x) / a;
   return 1.0 - front * beta_fraction(b, a, 1.0 - x) / b;
 }
@@ -171,8 +171,7 @@ std::vector<double> log_spaced(double lo, double hi, int n) {
   if (n <= 0) return out;
   if (n == 1) return {lo};
   const double a = std::log(lo), b = std::log(hi);
-  for (int i = 0; i < n; ++i)
-    out.push_back(i == n - 1 ? hi : std::exp(a + (b - a) * static_cast<double>(i) / (n - 1)));
+  for (int i = 0; i < n; ++i) out.push_back(i == n - 1 ? hi : std::exp(a + (b - a) * static_cast<double>(i) / (n - 1)));
   return out;
 }
 

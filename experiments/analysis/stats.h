@@ -24,10 +24,10 @@ double median(std::vector<double> values);
 
 struct MedianCi {
   double median = 0.0;
-  double low = 0.0, high = 0.0;   // the order statistics x_(l) and x_(n+1−l)
+  double low = 0.0, high = 0.0;     // the order statistics x_(l) and x_(n+1−l)
   int low_rank = 0, high_rank = 0;  // l and n+1−l, 1-based
-  double coverage = 0.0;          // 1 − 2 P(B ≤ l − 1), B ~ Bin(n, 1/2): the exact level, ≥ `level`
-                                  // unless n is too small to reach it (then l = 1: min and max)
+  double coverage = 0.0;            // 1 − 2 P(B ≤ l − 1), B ~ Bin(n, 1/2): the exact level, ≥ `level`
+                                    // unless n is too small to reach it (then l = 1: min and max)
   int n = 0;
 };
 

@@ -27,11 +27,12 @@ void run_calibrate(const CalibrateArgs& a) {
   const auto& c = scenario.controller;
   fmt::print("calibrate: {} · k = 1..{} robots confined to each resource (θ = 0 while measuring)\n", scenario.name,
              scenario.robots);
-  fmt::print("  window {} s · avoidance manoeuvre {} s · e_max = {:g} events · density mode {} · "
-             "{} windows × {} runs per row · Q uses θ = {}, ρ = {}\n",
-             c.decision_period, c.avoid_duration, c.decision_period / c.avoid_duration,
-             c.density == sim::DensityMode::events_max ? "events_max" : "fixed_reference", a.options.windows,
-             a.options.runs, c.theta, c.rho);
+  fmt::print(
+      "  window {} s · avoidance manoeuvre {} s · e_max = {:g} events · density mode {} · "
+      "{} windows × {} runs per row · Q uses θ = {}, ρ = {}\n",
+      c.decision_period, c.avoid_duration, c.decision_period / c.avoid_duration,
+      c.density == sim::DensityMode::events_max ? "events_max" : "fixed_reference", a.options.windows, a.options.runs,
+      c.theta, c.rho);
   const auto rows = sim::calibrate(scenario, a.options);
   int last_resource = -1;
   for (const auto& r : rows) {
@@ -54,7 +55,8 @@ void run_calibrate(const CalibrateArgs& a) {
 
 void add_calibrate(CLI::App& app) {
   auto args = std::make_shared<CalibrateArgs>();
-  CLI::App* cmd = app.add_subcommand("calibrate", "mean collision events and D per window for k = 1..N robots on each resource");
+  CLI::App* cmd =
+      app.add_subcommand("calibrate", "mean collision events and D per window for k = 1..N robots on each resource");
   add_scenario_flags(cmd, args->scenario);
   cmd->add_option("--windows", args->options.windows, "decision windows measured per run")->capture_default_str();
   cmd->add_option("--runs", args->options.runs, "independent runs per row")->capture_default_str();

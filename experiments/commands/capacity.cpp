@@ -34,16 +34,18 @@ void run_capacity(const CapacityArgs& a) {
       throw std::invalid_argument(
           fmt::format("--radii {}: each radius must be in (0, arena_radius = {}) m", r, scenario.arena_radius));
     for (std::size_t m = 0; m < k; ++m)
-      if (a.options.radii[m] == r)   // the CSV would hold two rows for one radius
-        throw std::invalid_argument(fmt::format("--radii: {} is given twice (items {} and {}); each radius once", r,
-                                                m + 1, k + 1));
+      if (a.options.radii[m] == r)  // the CSV would hold two rows for one radius
+        throw std::invalid_argument(
+            fmt::format("--radii: {} is given twice (items {} and {}); each radius once", r, m + 1, k + 1));
   }
-  fmt::print("capacity: {} · {} robots · arena radius {} m · {} s · θ = 0 (nobody decides to leave) · {} runs per "
-             "radius and start · seed {}\n",
-             scenario.name, scenario.robots, scenario.arena_radius, scenario.duration, a.options.runs, a.options.seed);
-  fmt::print("  filled: robots on the resource at the end when the group starts off it (joining a crowd);\n"
-             "  kept: robots still on it at the end when the group starts on it; S: equation 2's capacity, "
-             "N·(r/r_target)²\n\n");
+  fmt::print(
+      "capacity: {} · {} robots · arena radius {} m · {} s · θ = 0 (nobody decides to leave) · {} runs per "
+      "radius and start · seed {}\n",
+      scenario.name, scenario.robots, scenario.arena_radius, scenario.duration, a.options.runs, a.options.seed);
+  fmt::print(
+      "  filled: robots on the resource at the end when the group starts off it (joining a crowd);\n"
+      "  kept: robots still on it at the end when the group starts on it; S: equation 2's capacity, "
+      "N·(r/r_target)²\n\n");
   std::fflush(stdout);
   const auto rows = sim::measure_capacity(scenario, a.options);
   fmt::print("{:>8} {:>8} {:>7} {:>9} {:>8} {:>8} {:>8} {:>7}\n", "radius", "filled", "sd", "min–max", "kept", "events",

@@ -46,9 +46,7 @@ std::vector<EngineEntry> engine_table() {
   };
 }
 
-std::string suffix(std::string_view what) {
-  return what.empty() ? std::string() : fmt::format(" ({})", what);
-}
+std::string suffix(std::string_view what) { return what.empty() ? std::string() : fmt::format(" ({})", what); }
 
 }  // namespace
 
@@ -73,32 +71,30 @@ void check_flag(std::string_view flag, double value, double lo, double hi, std::
 
 void check_flag_at_least(std::string_view flag, double value, double lo, std::string_view what) {
   if (!std::isfinite(value) || value < lo)
-    throw std::invalid_argument(
-        fmt::format("{} = {}: must be a finite number >= {}{}", flag, value, lo, suffix(what)));
+    throw std::invalid_argument(fmt::format("{} = {}: must be a finite number >= {}{}", flag, value, lo, suffix(what)));
 }
 
-void check_int_flag(std::string_view flag, long long value, long long lo, long long hi,
-                std::string_view what) {
+void check_int_flag(std::string_view flag, long long value, long long lo, long long hi, std::string_view what) {
   if (value < lo || value > hi)
-    throw std::invalid_argument(
-        fmt::format("{} = {}: must be in [{}, {}]{}", flag, value, lo, hi, suffix(what)));
+    throw std::invalid_argument(fmt::format("{} = {}: must be in [{}, {}]{}", flag, value, lo, hi, suffix(what)));
 }
 
 std::unique_ptr<sim::FileLock> claim_out_dir(const std::string& dir, std::initializer_list<const char*> files,
                                              bool replace, std::string_view command) {
   sim::require_writable_dir(dir, "--out");
-  auto lock = std::make_unique<sim::FileLock>(
-      (std::filesystem::path(dir) / "lock").string(),
-      fmt::format("another swarmtune {} is writing into {}", command, dir));
+  auto lock = std::make_unique<sim::FileLock>((std::filesystem::path(dir) / "lock").string(),
+                                              fmt::format("another swarmtune {} is writing into {}", command, dir));
   std::string found;
   for (const char* name : files) {
     std::error_code ec;
-    if (std::filesystem::exists(std::filesystem::path(dir) / name, ec)) found += (found.empty() ? "" : ", ") + std::string(name);
+    if (std::filesystem::exists(std::filesystem::path(dir) / name, ec))
+      found += (found.empty() ? "" : ", ") + std::string(name);
   }
   if (!found.empty() && !replace)
-    throw std::invalid_argument(fmt::format("--out {}: already holds the results of a {} run ({}); pass --replace "
-                                            "to overwrite them or choose another --out",
-                                            dir, command, found));
+    throw std::invalid_argument(
+        fmt::format("--out {}: already holds the results of a {} run ({}); pass --replace "
+                    "to overwrite them or choose another --out",
+                    dir, command, found));
   return lock;
 }
 
@@ -109,11 +105,13 @@ std::vector<std::string> split_list_flag(std::string_view flag, const std::strin
     const std::size_t end = text.find(',', start);
     std::string item = text.substr(start, end == std::string::npos ? std::string::npos : end - start);
     if (item.empty())
-      throw std::invalid_argument(fmt::format("{} = '{}': item {} is empty; give a comma-separated list of names "
-                                              "with no empty item", flag, text, place));
+      throw std::invalid_argument(
+          fmt::format("{} = '{}': item {} is empty; give a comma-separated list of names "
+                      "with no empty item",
+                      flag, text, place));
     if (std::find(items.begin(), items.end(), item) != items.end())
-      throw std::invalid_argument(fmt::format("{} = '{}': {} is given twice (item {}); each may appear once",
-                                              flag, text, item, place));
+      throw std::invalid_argument(
+          fmt::format("{} = '{}': {} is given twice (item {}); each may appear once", flag, text, item, place));
     items.push_back(std::move(item));
     if (end == std::string::npos) break;
     start = end + 1;
@@ -122,16 +120,14 @@ std::vector<std::string> split_list_flag(std::string_view flag, const std::strin
 }
 
 void add_protocol_flags(CLI::App& command, ProtocolFlags& flags) {
-  command.add_option("protocol", flags.protocol_path,
-                     "PROTOCOL.toml (default: the paper's protocol, built in)");
+  command.add_option("protocol", flags.protocol_path, "PROTOCOL.toml (default: the paper's protocol, built in)");
   command.add_option("--trials", flags.trials,
                      "trials per protocol variant (default: the protocol's; 50 + 50 for the paper)");
   command.add_option("--seed", flags.seed, "master seed (default 1)")->check(seed_validator());
   command.add_option("--threads", flags.threads, "worker threads (default 0 = all)");
   std::string engines;
   for (const std::string& name : engine_names()) engines += (engines.empty() ? "" : ", ") + name;
-  command.add_option("--engine", flags.engine,
-                     fmt::format("simulation engine: {} (default robot)", engines));
+  command.add_option("--engine", flags.engine, fmt::format("simulation engine: {} (default robot)", engines));
 }
 
 void validate(const ProtocolFlags& flags) {
@@ -141,9 +137,8 @@ void validate(const ProtocolFlags& flags) {
 
 fitness::Protocol resolve_protocol(const ProtocolFlags& flags) {
   validate(flags);
-  fitness::Protocol protocol = flags.protocol_path.empty()
-                                   ? fitness::paper_protocol()
-                                   : fitness::load_protocol(flags.protocol_path);
+  fitness::Protocol protocol =
+      flags.protocol_path.empty() ? fitness::paper_protocol() : fitness::load_protocol(flags.protocol_path);
   if (flags.trials) fitness::override_trials(protocol, *flags.trials);
   fitness::validate(protocol);
   // A [[parameters]] table is checked by every command that takes the file, also those that do
@@ -185,14 +180,20 @@ sim::Engine make_engine(const std::string& name) {
 }
 
 nlohmann::json to_json(const fitness::FitnessSummary& f) {
-  return {{"fitness", f.fitness}, {"n", f.n},         {"s", f.s},
-          {"d", f.d},             {"c", f.c},         {"T", f.T},
-          {"trials", f.trials},   {"choices", f.choices}, {"ci", {f.ci_low, f.ci_high}}};
+  return {{"fitness", f.fitness},
+          {"n", f.n},
+          {"s", f.s},
+          {"d", f.d},
+          {"c", f.c},
+          {"T", f.T},
+          {"trials", f.trials},
+          {"choices", f.choices},
+          {"ci", {f.ci_low, f.ci_high}}};
 }
 
 nlohmann::json to_json(const fitness::Evaluation& e, const fitness::Protocol& protocol) {
   nlohmann::json out = {{"theta", e.candidate.theta}, {"rho", e.candidate.rho}};
-  for (const fitness::Setting& setting : e.candidate.extra) out[setting.key] = setting.value;   // N-dim spaces
+  for (const fitness::Setting& setting : e.candidate.extra) out[setting.key] = setting.value;  // N-dim spaces
   out.update(to_json(e.overall));
   out["simulations"] = e.simulations;
   out["valid"] = e.valid;
@@ -226,15 +227,16 @@ std::vector<fitness::Setting> parse_settings(const std::vector<std::string>& ite
   for (const std::string& group : items)
     for (const ga::Assignment& a : ga::split_assignments(group)) {
       if (!a.has_value || a.name.empty())
-        throw std::invalid_argument(fmt::format("--set {}: must be KEY=VALUE (keys: {})", a.item, ga::extra_setting_keys()));
+        throw std::invalid_argument(
+            fmt::format("--set {}: must be KEY=VALUE (keys: {})", a.item, ga::extra_setting_keys()));
       if (a.name == "theta" || a.name == "rho")
         throw std::invalid_argument(fmt::format("--set {}: give {} with --{}", a.item, a.name, a.name));
       if (!sim::is_setting_key(a.name))
         throw std::invalid_argument(fmt::format("--set {}: '{}' is not a scenario setting (keys: {})", a.item, a.name,
                                                 ga::extra_setting_keys()));
       if (!a.value)
-        throw std::invalid_argument(fmt::format("--set {}: '{}' is not a finite number", a.item,
-                                                a.item.substr(a.name.size() + 1)));
+        throw std::invalid_argument(
+            fmt::format("--set {}: '{}' is not a finite number", a.item, a.item.substr(a.name.size() + 1)));
       for (const fitness::Setting& s : out)
         if (s.key == a.name) throw std::invalid_argument(fmt::format("--set {}: {} is given twice", a.item, a.name));
       out.push_back({a.name, *a.value});

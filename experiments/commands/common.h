@@ -23,10 +23,10 @@
 namespace swarmtune::cli {
 
 struct ProtocolFlags {
-  std::string protocol_path;     // empty: the paper's protocol, built in
-  std::optional<int> trials;     // per variant; absent: the protocol's own
-  std::uint64_t seed = 1;        // master seed
-  int threads = 0;               // 0 = all hardware threads
+  std::string protocol_path;  // empty: the paper's protocol, built in
+  std::optional<int> trials;  // per variant; absent: the protocol's own
+  std::uint64_t seed = 1;     // master seed
+  int threads = 0;            // 0 = all hardware threads
   std::string engine = "robot";
 };
 
@@ -60,8 +60,7 @@ CLI::Validator seed_validator();
 void check_flag(std::string_view flag, double value, double lo, double hi, std::string_view what = {});
 // Finite and ≥ lo: "--rho = -1: must be a finite number >= 0".
 void check_flag_at_least(std::string_view flag, double value, double lo, std::string_view what = {});
-void check_int_flag(std::string_view flag, long long value, long long lo, long long hi,
-                    std::string_view what = {});
+void check_int_flag(std::string_view flag, long long value, long long lo, long long hi, std::string_view what = {});
 
 // For a command whose --out is a directory of results it writes at its end (refine, compare):
 // refuses `dir` when it is not a directory or already holds one of `files`, unless `replace`
@@ -93,6 +92,6 @@ std::vector<fitness::Setting> parse_settings(const std::vector<std::string>& ite
 // the run loop asks after each checkpoint. SA_RESETHAND restores the default action, so a second
 // Ctrl-C kills at once (losing at most the generation in progress, like kill -9).
 void install_interrupt_handler();
-int interrupted_signal();   // 0, or the signal received (SIGINT 2, SIGTERM 15)
+int interrupted_signal();  // 0, or the signal received (SIGINT 2, SIGTERM 15)
 
 }  // namespace swarmtune::cli

@@ -113,8 +113,9 @@ LandscapeBest read_landscape_best(const std::string& path) {
       const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
       if (text.empty() || ec != std::errc{} || end != text.data() + text.size() || std::isinf(value) ||
           (std::isnan(value) && !nan_allowed))
-        throw std::runtime_error(fmt::format("--landscape {}: line {}, column {} ({}) = '{}': must be a finite number{}",
-                                             path, number, c + 1, header[c], text, nan_allowed ? " or nan" : ""));
+        throw std::runtime_error(
+            fmt::format("--landscape {}: line {}, column {} ({}) = '{}': must be a finite number{}", path, number,
+                        c + 1, header[c], text, nan_allowed ? " or nan" : ""));
       return value;
     };
     const double f = number_in(cf, true), theta = number_in(ct, false), log10_rho = number_in(cg, false);
@@ -138,7 +139,7 @@ Key key_of(const ga::LogEntry& e) {
   for (double v : e.extra) key.push_back(std::bit_cast<std::uint64_t>(v));
   return key;
 }
-std::string extra_names(const ga::GaConfig& space) {   // ",NAME..." columns after the paper's
+std::string extra_names(const ga::GaConfig& space) {  // ",NAME..." columns after the paper's
   std::string names;
   for (const ga::Parameter& p : space.extra_parameters) names += "," + p.name;
   return names;
@@ -164,27 +165,26 @@ void run_compare(const CompareOptions& o) {
   const long cost = fitness::total_trials(protocol);
   check_int_flag("--budget", o.budget, cost, 1'000'000'000'000LL,
                  fmt::format("simulations; at least one evaluation = {}", cost));
-  if (std::find(names.begin(), names.end(), "irace") != names.end() &&
-      o.budget < ga::kIraceMinExperiments)
-    throw std::invalid_argument(fmt::format(
-        "--budget = {}: irace needs at least {} experiments (one simulation each) for two "
-        "parameters", o.budget, ga::kIraceMinExperiments));
+  if (std::find(names.begin(), names.end(), "irace") != names.end() && o.budget < ga::kIraceMinExperiments)
+    throw std::invalid_argument(
+        fmt::format("--budget = {}: irace needs at least {} experiments (one simulation each) for two "
+                    "parameters",
+                    o.budget, ga::kIraceMinExperiments));
   std::optional<LandscapeBest> landscape;
   if (!o.landscape.empty()) landscape = read_landscape_best(o.landscape);
   // Refuse an --out that cannot be written now, or holds an earlier comparison, not after every
   // optimiser has run; the lock keeps a second compare out of it meanwhile.
-  const std::unique_ptr<sim::FileLock> lock =
-      claim_out_dir(o.out, {"compare.json", "runs.csv", "evaluations.csv", "curve.csv", "table.csv", "tests.csv", "table.txt"},
-                    o.replace, "compare");
+  const std::unique_ptr<sim::FileLock> lock = claim_out_dir(
+      o.out, {"compare.json", "runs.csv", "evaluations.csv", "curve.csv", "table.csv", "tests.csv", "table.txt"},
+      o.replace, "compare");
 
   const fitness::EvaluatorOptions base = evaluator_options(o.common);
   const sim::Engine engine = make_engine(o.common.engine);
   const auto in_region = [&](double theta, double log10_rho) {
-    return std::abs(theta - kPaperTheta) <= o.region_theta &&
-           std::abs(log10_rho - kPaperLogRho) <= o.region_log_rho;
+    return std::abs(theta - kPaperTheta) <= o.region_theta && std::abs(log10_rho - kPaperLogRho) <= o.region_log_rho;
   };
   std::vector<ga::Genotype> starts;
-  std::vector<std::pair<double, double>> box;   // gene units, every parameter of the space
+  std::vector<std::pair<double, double>> box;  // gene units, every parameter of the space
   for (const ga::Parameter& p : ga::parameters(options.ga)) box.emplace_back(p.gene_lo(), p.gene_hi());
   for (int r = 0; r < o.repeats; ++r) starts.push_back(ga::from_genes(ga::start_point(o.common.seed, r, box)));
 
@@ -193,14 +193,13 @@ void run_compare(const CompareOptions& o) {
   for (int r = 0; r < o.repeats; ++r)
     for (const std::string& name : names) jobs.push_back({name, r, {}, 0.0});
   const unsigned hardware = std::max(1u, std::thread::hardware_concurrency());
-  const unsigned workers = std::min<unsigned>(
-      o.common.threads > 0 ? static_cast<unsigned>(o.common.threads) : hardware,
-      static_cast<unsigned>(jobs.size()));
-  std::cerr << fmt::format("compare: {} optimisers × {} repeats, budget {} simulations ({} per "
-                           "evaluation), {} runs side by side; held-out {} trials per variant at "
-                           "{} checkpoints\n",
-                           names.size(), o.repeats, o.budget, cost, workers, o.held_out_trials,
-                           o.checkpoints);
+  const unsigned workers = std::min<unsigned>(o.common.threads > 0 ? static_cast<unsigned>(o.common.threads) : hardware,
+                                              static_cast<unsigned>(jobs.size()));
+  std::cerr << fmt::format(
+      "compare: {} optimisers × {} repeats, budget {} simulations ({} per "
+      "evaluation), {} runs side by side; held-out {} trials per variant at "
+      "{} checkpoints\n",
+      names.size(), o.repeats, o.budget, cost, workers, o.held_out_trials, o.checkpoints);
   const auto started = std::chrono::steady_clock::now();
   std::atomic<std::size_t> next{0};
   std::atomic<int> finished{0};
@@ -225,15 +224,14 @@ void run_compare(const CompareOptions& o) {
             // irace races over single training trials: the same trials, one at a time.
             request.per_instance = ga::instance_objective(engine, protocol, seeds.training);
             request.instances = ga::irace_instances(protocol).size();
-            const std::size_t which = static_cast<std::size_t>(
-                std::find(names.begin(), names.end(), job.optimiser) - names.begin());
+            const std::size_t which =
+                static_cast<std::size_t>(std::find(names.begin(), names.end(), job.optimiser) - names.begin());
             const auto t0 = std::chrono::steady_clock::now();
             job.run = optimisers[which].run(ga::evaluator_objective(training), request);
             job.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
             const int done = ++finished;
-            std::cerr << fmt::format("  [{}/{}] {} repeat {}: {} evaluations, {:.0f} s\n", done,
-                                     jobs.size(), job.optimiser, job.repeat, job.run.log.size(),
-                                     job.wall);
+            std::cerr << fmt::format("  [{}/{}] {} repeat {}: {} evaluations, {:.0f} s\n", done, jobs.size(),
+                                     job.optimiser, job.repeat, job.run.log.size(), job.wall);
           } catch (...) {
             errors[k] = std::current_exception();
           }
@@ -243,8 +241,7 @@ void run_compare(const CompareOptions& o) {
   }
   for (const std::exception_ptr& e : errors)
     if (e) std::rethrow_exception(e);
-  const double training_wall =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  const double training_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
 
   // ---- held-out re-evaluation of the best-so-far at the checkpoints -------------------------
   std::vector<long> checkpoints;
@@ -260,15 +257,16 @@ void run_compare(const CompareOptions& o) {
       best[k].push_back(b);
       if (!b) continue;
       const ga::LogEntry& e = *b;
-      if (point_index.emplace(key_of(e), points.size()).second)
-        points.push_back(ga::candidate_of(e, options.ga));
+      if (point_index.emplace(key_of(e), points.size()).second) points.push_back(ga::candidate_of(e, options.ga));
     }
   }
   fitness::Protocol held = protocol;
   fitness::override_trials(held, o.held_out_trials);
   fitness::Evaluator held_out(engine, held, base);
-  std::cerr << fmt::format("re-evaluating {} distinct best-so-far points on {} held-out "
-                           "simulations each\n", points.size(), fitness::total_trials(held));
+  std::cerr << fmt::format(
+      "re-evaluating {} distinct best-so-far points on {} held-out "
+      "simulations each\n",
+      points.size(), fitness::total_trials(held));
   const auto held_started = std::chrono::steady_clock::now();
   std::vector<double> held_fitness;
   std::size_t invalid = 0;
@@ -276,8 +274,8 @@ void run_compare(const CompareOptions& o) {
   constexpr std::size_t kChunk = 16;
   for (std::size_t first = 0; first < points.size(); first += kChunk) {
     const std::size_t last = std::min(points.size(), first + kChunk);
-    const std::vector<fitness::Evaluation> scored = held_out.evaluate(
-        std::span(points).subspan(first, last - first), 0, sim::Stream::held_out);
+    const std::vector<fitness::Evaluation> scored =
+        held_out.evaluate(std::span(points).subspan(first, last - first), 0, sim::Stream::held_out);
     for (const fitness::Evaluation& e : scored) {
       held_fitness.push_back(e.overall.fitness);
       if (!e.valid && invalid++ == 0) first_invalid = e.error;
@@ -286,37 +284,39 @@ void run_compare(const CompareOptions& o) {
   }
   // An invalid point scores 0 in the tables below: say so, or a median of 0 looks like a result.
   if (invalid > 0)
-    std::cerr << fmt::format("compare: warning: {} of {} held-out points are invalid evaluations, counted as fitness "
-                             "0 ({})\n", invalid, points.size(), sim::one_line(first_invalid));
-  const double held_wall =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - held_started).count();
+    std::cerr << fmt::format(
+        "compare: warning: {} of {} held-out points are invalid evaluations, counted as fitness "
+        "0 ({})\n",
+        invalid, points.size(), sim::one_line(first_invalid));
+  const double held_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - held_started).count();
 
   // ---- tables -------------------------------------------------------------------------------
-  std::string runs_csv = "optimiser,repeat,start_theta,start_log10_rho,checkpoint,simulations,"
-                         "theta,log10_rho,rho" + extra_names(options.ga) +
-                         ",training_fitness,held_out_fitness,in_region\n";
+  std::string runs_csv =
+      "optimiser,repeat,start_theta,start_log10_rho,checkpoint,simulations,"
+      "theta,log10_rho,rho" +
+      extra_names(options.ga) + ",training_fitness,held_out_fitness,in_region\n";
   std::string log_csv = "optimiser,repeat,index,phase,round,theta,log10_rho" + extra_names(options.ga) +
                         ",fitness,valid,simulations,cumulative\n";
   // value[optimiser][checkpoint][repeat]: held-out fitness of the best-so-far (0 if none yet).
   std::vector<std::vector<std::vector<double>>> value(
       names.size(), std::vector<std::vector<double>>(checkpoints.size(),
                                                      std::vector<double>(static_cast<std::size_t>(o.repeats), 0.0)));
-  std::vector<std::vector<double>> to_region(names.size());   // sims; ∞ when never reached
+  std::vector<std::vector<double>> to_region(names.size());  // sims; ∞ when never reached
   std::vector<std::vector<bool>> final_region(names.size());
   std::vector<std::vector<double>> final_theta(names.size()), final_log_rho(names.size());
   for (std::size_t k = 0; k < jobs.size(); ++k) {
     const Job& job = jobs[k];
-    const std::size_t opt = static_cast<std::size_t>(
-        std::find(names.begin(), names.end(), job.optimiser) - names.begin());
+    const std::size_t opt =
+        static_cast<std::size_t>(std::find(names.begin(), names.end(), job.optimiser) - names.begin());
     const ga::Genotype& s = starts[static_cast<std::size_t>(job.repeat)];
     for (std::size_t c = 0; c < checkpoints.size(); ++c) {
       if (!best[k][c]) continue;
       const ga::LogEntry& e = *best[k][c];
       const double h = held_fitness[point_index.at(key_of(e))];
       value[opt][c][static_cast<std::size_t>(job.repeat)] = h;
-      runs_csv += fmt::format("{},{},{},{},{},{},{},{},{}{},{},{},{}\n", job.optimiser, job.repeat,
-                              s.theta, s.rho_gene, c + 1, checkpoints[c], e.theta, e.log10_rho,
-                              e.rho, extra_values(e), e.fitness, h, in_region(e.theta, e.log10_rho) ? 1 : 0);
+      runs_csv += fmt::format("{},{},{},{},{},{},{},{},{}{},{},{},{}\n", job.optimiser, job.repeat, s.theta, s.rho_gene,
+                              c + 1, checkpoints[c], e.theta, e.log10_rho, e.rho, extra_values(e), e.fitness, h,
+                              in_region(e.theta, e.log10_rho) ? 1 : 0);
       if (c + 1 == checkpoints.size()) {
         final_region[opt].push_back(in_region(e.theta, e.log10_rho));
         final_theta[opt].push_back(e.theta);
@@ -329,33 +329,32 @@ void run_compare(const CompareOptions& o) {
     std::optional<std::size_t> b;
     for (std::size_t i = 0; i < job.run.log.size(); ++i) {
       const ga::LogEntry& e = job.run.log[i];
-      log_csv += fmt::format("{},{},{},{},{},{},{}{},{},{},{},{}\n", job.optimiser, job.repeat, i,
-                             e.phase, e.round, e.theta, e.log10_rho, extra_values(e), e.fitness, e.valid ? 1 : 0,
-                             e.simulations, e.cumulative);
+      log_csv +=
+          fmt::format("{},{},{},{},{},{},{}{},{},{},{},{}\n", job.optimiser, job.repeat, i, e.phase, e.round, e.theta,
+                      e.log10_rho, extra_values(e), e.fitness, e.valid ? 1 : 0, e.simulations, e.cumulative);
       if (e.valid && (!b || e.fitness > job.run.log[*b].fitness)) b = i;
       if (job.run.answers.empty() && b && std::isinf(reached) &&
           in_region(job.run.log[*b].theta, job.run.log[*b].log10_rho))
         reached = static_cast<double>(e.cumulative);
     }
     for (const ga::LogEntry& a : job.run.answers)
-      if (std::isinf(reached) && in_region(a.theta, a.log10_rho))
-        reached = static_cast<double>(a.cumulative);
+      if (std::isinf(reached) && in_region(a.theta, a.log10_rho)) reached = static_cast<double>(a.cumulative);
     to_region[opt].push_back(reached);
   }
 
   std::string curve_csv = "optimiser,simulations,median,q1,q3,runs\n";
   for (std::size_t opt = 0; opt < names.size(); ++opt)
     for (std::size_t c = 0; c < checkpoints.size(); ++c)
-      curve_csv += fmt::format("{},{},{},{},{},{}\n", names[opt], checkpoints[c],
-                               ga::quantile(value[opt][c], 0.5), ga::quantile(value[opt][c], 0.25),
-                               ga::quantile(value[opt][c], 0.75), value[opt][c].size());
+      curve_csv +=
+          fmt::format("{},{},{},{},{},{}\n", names[opt], checkpoints[c], ga::quantile(value[opt][c], 0.5),
+                      ga::quantile(value[opt][c], 0.25), ga::quantile(value[opt][c], 0.75), value[opt][c].size());
 
   const double threshold = landscape ? landscape->fitness - o.delta : std::numeric_limits<double>::quiet_NaN();
-  std::string table_csv = "optimiser,runs,median,q1,q3,iqr,share_within_delta,share_in_region_final,"
-                          "reached_region,median_sims_to_region,median_theta,median_log10_rho\n";
-  std::string table_text = fmt::format(
-      "{:<18} {:>7} {:>15} {:>8} {:>8} {:>8} {:>10} {:>7} {:>7}\n", "optimiser", "median",
-      "IQR", "within δ", "region", "reached", "sims→reg", "θ̃", "log ρ̃");
+  std::string table_csv =
+      "optimiser,runs,median,q1,q3,iqr,share_within_delta,share_in_region_final,"
+      "reached_region,median_sims_to_region,median_theta,median_log10_rho\n";
+  std::string table_text = fmt::format("{:<18} {:>7} {:>15} {:>8} {:>8} {:>8} {:>10} {:>7} {:>7}\n", "optimiser",
+                                       "median", "IQR", "within δ", "region", "reached", "sims→reg", "θ̃", "log ρ̃");
   nlohmann::json table_json = nlohmann::json::array();
   const std::size_t last_c = checkpoints.size() - 1;
   for (std::size_t opt = 0; opt < names.size(); ++opt) {
@@ -372,88 +371,94 @@ void run_compare(const CompareOptions& o) {
     const double med_sims = ga::quantile(to_region[opt], 0.5);
     const double region_share = static_cast<double>(region) / static_cast<double>(o.repeats);
     const double mt = ga::quantile(final_theta[opt], 0.5), mg = ga::quantile(final_log_rho[opt], 0.5);
-    table_csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", names[opt], v.size(), med, q1,
-                             q3, q3 - q1, share, region_share, reached, med_sims, mt, mg);
+    table_csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", names[opt], v.size(), med, q1, q3, q3 - q1, share,
+                             region_share, reached, med_sims, mt, mg);
     table_text += fmt::format("{:<18} {:>7.4f} [{:.4f},{:.4f}] {:>8} {:>8} {:>8} {:>10} {:>7.3f} {:>7.3f}\n",
-                              names[opt], med, q1, q3,
-                              landscape ? fmt::format("{}/{}", within, v.size()) : "-",
-                              fmt::format("{}/{}", region, o.repeats),
-                              fmt::format("{}/{}", reached, o.repeats),
-                              std::isinf(med_sims) ? std::string("never") : fmt::format("{:.0f}", med_sims),
-                              mt, mg);
-    table_json.push_back({{"optimiser", names[opt]}, {"median", med}, {"q1", q1}, {"q3", q3},
-                          {"share_within_delta", landscape ? nlohmann::json(share) : nlohmann::json()},
-                          {"share_in_region_final", region_share}, {"reached_region", reached},
-                          {"median_sims_to_region", std::isinf(med_sims) ? nlohmann::json("never")
-                                                                         : nlohmann::json(med_sims)}});
+                              names[opt], med, q1, q3, landscape ? fmt::format("{}/{}", within, v.size()) : "-",
+                              fmt::format("{}/{}", region, o.repeats), fmt::format("{}/{}", reached, o.repeats),
+                              std::isinf(med_sims) ? std::string("never") : fmt::format("{:.0f}", med_sims), mt, mg);
+    table_json.push_back(
+        {{"optimiser", names[opt]},
+         {"median", med},
+         {"q1", q1},
+         {"q3", q3},
+         {"share_within_delta", landscape ? nlohmann::json(share) : nlohmann::json()},
+         {"share_in_region_final", region_share},
+         {"reached_region", reached},
+         {"median_sims_to_region", std::isinf(med_sims) ? nlohmann::json("never") : nlohmann::json(med_sims)}});
   }
 
   // Paired tests on the final held-out best-so-far, every pair, Holm-corrected together.
-  struct Test { std::size_t a, b; ga::Wilcoxon w; double median_difference; };
+  struct Test {
+    std::size_t a, b;
+    ga::Wilcoxon w;
+    double median_difference;
+  };
   std::vector<Test> tests;
   std::vector<double> ps;
   for (std::size_t a = 0; a < names.size(); ++a)
     for (std::size_t b = a + 1; b < names.size(); ++b) {
       std::vector<double> diff;
       for (int r = 0; r < o.repeats; ++r)
-        diff.push_back(value[a][last_c][static_cast<std::size_t>(r)] -
-                       value[b][last_c][static_cast<std::size_t>(r)]);
-      tests.push_back({a, b, ga::wilcoxon_signed_rank(value[a][last_c], value[b][last_c]),
-                       ga::quantile(diff, 0.5)});
+        diff.push_back(value[a][last_c][static_cast<std::size_t>(r)] - value[b][last_c][static_cast<std::size_t>(r)]);
+      tests.push_back({a, b, ga::wilcoxon_signed_rank(value[a][last_c], value[b][last_c]), ga::quantile(diff, 0.5)});
       ps.push_back(tests.back().w.p);
     }
   const std::vector<double> adjusted = ga::holm(ps);
   std::string tests_csv = "optimiser_a,optimiser_b,median_difference,n,zeros,w_plus,w_minus,w,p,p_holm,method\n";
-  std::string tests_text = fmt::format("{:<18} {:<18} {:>9} {:>3} {:>6} {:>8} {:>8}\n", "a", "b",
-                                       "med(a−b)", "n", "W", "p", "p_holm");
+  std::string tests_text =
+      fmt::format("{:<18} {:<18} {:>9} {:>3} {:>6} {:>8} {:>8}\n", "a", "b", "med(a−b)", "n", "W", "p", "p_holm");
   for (std::size_t t = 0; t < tests.size(); ++t) {
     const Test& x = tests[t];
-    tests_csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", names[x.a], names[x.b],
-                             x.median_difference, x.w.n, x.w.zeros, x.w.w_plus, x.w.w_minus,
-                             x.w.w, x.w.p, adjusted[t], x.w.method);
-    tests_text += fmt::format("{:<18} {:<18} {:>9.4f} {:>3} {:>6.1f} {:>8.4f} {:>8.4f}\n",
-                              names[x.a], names[x.b], x.median_difference, x.w.n, x.w.w, x.w.p,
-                              adjusted[t]);
+    tests_csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", names[x.a], names[x.b], x.median_difference, x.w.n,
+                             x.w.zeros, x.w.w_plus, x.w.w_minus, x.w.w, x.w.p, adjusted[t], x.w.method);
+    tests_text += fmt::format("{:<18} {:<18} {:>9.4f} {:>3} {:>6.1f} {:>8.4f} {:>8.4f}\n", names[x.a], names[x.b],
+                              x.median_difference, x.w.n, x.w.w, x.w.p, adjusted[t]);
   }
 
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   long training_sims = 0;
   for (const Job& j : jobs) training_sims += j.run.simulations;
-  nlohmann::json summary = {
-      {"optimisers", names},
-      {"budget", o.budget},
-      {"repeats", o.repeats},
-      {"simulations_per_evaluation", cost},
-      {"held_out_trials_per_variant", o.held_out_trials},
-      {"checkpoints", checkpoints},
-      {"seed", o.common.seed},
-      {"engine", o.common.engine},
-      {"threads", workers},
-      {"noise", ga::to_string(options.rounds)},
-      {"restart", options.restart},
-      {"ga_population", options.ga.population},
-      {"ga_fraction", options.ga_fraction},
-      {"region", {{"theta", kPaperTheta}, {"log10_rho", kPaperLogRho},
-                  {"half_width_theta", o.region_theta}, {"half_width_log10_rho", o.region_log_rho}}},
-      {"delta", o.delta},
-      {"training_simulations", training_sims},
-      {"held_out_simulations", static_cast<long>(points.size()) * fitness::total_trials(held)},
-      {"wall_s", wall},
-      {"training_wall_s", training_wall},
-      {"held_out_wall_s", held_wall},
-      {"table", table_json}};
+  nlohmann::json summary = {{"optimisers", names},
+                            {"budget", o.budget},
+                            {"repeats", o.repeats},
+                            {"simulations_per_evaluation", cost},
+                            {"held_out_trials_per_variant", o.held_out_trials},
+                            {"checkpoints", checkpoints},
+                            {"seed", o.common.seed},
+                            {"engine", o.common.engine},
+                            {"threads", workers},
+                            {"noise", ga::to_string(options.rounds)},
+                            {"restart", options.restart},
+                            {"ga_population", options.ga.population},
+                            {"ga_fraction", options.ga_fraction},
+                            {"region",
+                             {{"theta", kPaperTheta},
+                              {"log10_rho", kPaperLogRho},
+                              {"half_width_theta", o.region_theta},
+                              {"half_width_log10_rho", o.region_log_rho}}},
+                            {"delta", o.delta},
+                            {"training_simulations", training_sims},
+                            {"held_out_simulations", static_cast<long>(points.size()) * fitness::total_trials(held)},
+                            {"wall_s", wall},
+                            {"training_wall_s", training_wall},
+                            {"held_out_wall_s", held_wall},
+                            {"table", table_json}};
   if (landscape)
-    summary["landscape"] = {{"file", o.landscape}, {"best_fitness", landscape->fitness},
-                            {"best_theta", landscape->theta}, {"best_log10_rho", landscape->log10_rho}};
-  std::cout << fmt::format("final held-out best-so-far at {} simulations ({} runs each){}:\n",
-                           o.budget, o.repeats,
+    summary["landscape"] = {{"file", o.landscape},
+                            {"best_fitness", landscape->fitness},
+                            {"best_theta", landscape->theta},
+                            {"best_log10_rho", landscape->log10_rho}};
+  std::cout << fmt::format("final held-out best-so-far at {} simulations ({} runs each){}:\n", o.budget, o.repeats,
                            landscape ? fmt::format("; within δ = fitness ≥ {:.4f} (landscape best "
-                                                   "{:.4f} − {})", threshold, landscape->fitness, o.delta)
+                                                   "{:.4f} − {})",
+                                                   threshold, landscape->fitness, o.delta)
                                      : "")
-            << table_text << "\npaired Wilcoxon signed-rank tests, Holm-corrected:\n" << tests_text
+            << table_text << "\npaired Wilcoxon signed-rank tests, Holm-corrected:\n"
+            << tests_text
             << fmt::format("\n{} training + {} held-out simulations in {:.0f} s; {}/\n", training_sims,
                            static_cast<long>(points.size()) * fitness::total_trials(held), wall, o.out);
-  std::cout << std::flush;   // the answer is on screen before anything can fail writing it
+  std::cout << std::flush;  // the answer is on screen before anything can fail writing it
   sim::write_file_atomic(o.out + "/runs.csv", runs_csv);
   sim::write_file_atomic(o.out + "/evaluations.csv", log_csv);
   sim::write_file_atomic(o.out + "/curve.csv", curve_csv);
@@ -467,12 +472,13 @@ void run_compare(const CompareOptions& o) {
 
 void add_compare(CLI::App& app) {
   auto options = std::make_shared<CompareOptions>();
-  CLI::App* cmd = app.add_subcommand(
-      "compare", "optimisers side by side under one budget of simulations, repeated, with "
-                 "held-out re-evaluation and paired tests");
+  CLI::App* cmd = app.add_subcommand("compare",
+                                     "optimisers side by side under one budget of simulations, repeated, with "
+                                     "held-out re-evaluation and paired tests");
   add_protocol_flags(*cmd, options->common);
   add_optimiser_flags(*cmd, options->optimiser);
-  cmd->add_option("--optimisers", options->optimisers, "comma-separated names (ga, LN_SBPLX, "
+  cmd->add_option("--optimisers", options->optimisers,
+                  "comma-separated names (ga, LN_SBPLX, "
                   "cmaes, xnes, irace, ga+LN_BOBYQA, ...); irace runs R's irace (Rscript) with "
                   "maxExperiments = --budget, one simulation per experiment, and answers its "
                   "elite after each finished iteration");
@@ -486,10 +492,8 @@ void add_compare(CLI::App& app) {
   cmd->add_option("--delta", options->delta, "δ in fitness units (default 0.05)");
   cmd->add_option("--region-theta", options->region_theta,
                   "half-width in theta of the region around the paper's (1, 600) (default 0.15)");
-  cmd->add_option("--region-log-rho", options->region_log_rho,
-                  "half-width in log10 rho of that region (default 0.5)");
-  cmd->add_option("--out", options->out, "directory for the CSVs, compare.json and table.txt")
-      ->required();
+  cmd->add_option("--region-log-rho", options->region_log_rho, "half-width in log10 rho of that region (default 0.5)");
+  cmd->add_option("--out", options->out, "directory for the CSVs, compare.json and table.txt")->required();
   cmd->add_flag("--replace", options->replace,
                 "overwrite the results of an earlier comparison in --out (refused without it)");
   cmd->callback([options] { run_compare(*options); });

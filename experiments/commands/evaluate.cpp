@@ -26,13 +26,13 @@ struct EvaluateOptions {
   ProtocolFlags protocol;
   double theta = 0.0;
   double rho = 0.0;
-  std::vector<std::string> settings;   // --set KEY=VALUE, further scenario settings
+  std::vector<std::string> settings;  // --set KEY=VALUE, further scenario settings
   bool json = false;
 };
 
 std::string summary_row(const std::string& name, const fitness::FitnessSummary& f) {
-  return fmt::format("{:<12} {:>6}  {:>7.4f}  [{:.4f}, {:.4f}]  {:>5.3f}  {:>7.1f}  {:>7.1f}  {:>5.3f}\n",
-                     name, f.trials, f.fitness, f.ci_low, f.ci_high, f.n, f.s, f.d, f.c);
+  return fmt::format("{:<12} {:>6}  {:>7.4f}  [{:.4f}, {:.4f}]  {:>5.3f}  {:>7.1f}  {:>7.1f}  {:>5.3f}\n", name,
+                     f.trials, f.fitness, f.ci_low, f.ci_high, f.n, f.s, f.d, f.c);
 }
 
 void run_evaluate(const EvaluateOptions& o) {
@@ -45,8 +45,7 @@ void run_evaluate(const EvaluateOptions& o) {
 
   const auto started = std::chrono::steady_clock::now();
   const fitness::Evaluation e = evaluator.evaluate_one({o.theta, o.rho, settings}, 0);
-  const double wall =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   const int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
 
   if (o.json) {
@@ -55,15 +54,16 @@ void run_evaluate(const EvaluateOptions& o) {
     std::cout << fmt::format(
         "protocol {}, theta = {}, rho = {}, seed {}, engine {}, {} threads\n"
         "fitness = n · (1 − s/T) · (d/T) · c, quorum {} of {} robots, T = {} s\n\n",
-        protocol.name, o.theta, o.rho, options.seed, o.protocol.engine, threads,
-        protocol.choice.quorum, protocol.variants.front().scenario.robots, e.overall.T);
+        protocol.name, o.theta, o.rho, options.seed, o.protocol.engine, threads, protocol.choice.quorum,
+        protocol.variants.front().scenario.robots, e.overall.T);
     if (!settings.empty()) {
       std::string list;
-      for (const fitness::Setting& s : settings) list += fmt::format("{}{} = {}", list.empty() ? "" : ", ", s.key, s.value);
+      for (const fitness::Setting& s : settings)
+        list += fmt::format("{}{} = {}", list.empty() ? "" : ", ", s.key, s.value);
       std::cout << "settings for every variant: " << list << "\n\n";
     }
-    std::cout << fmt::format("{:<12} {:>6}  {:>7}  {:<16}  {:>5}  {:>7}  {:>7}  {:>5}\n", "variant",
-                             "trials", "fitness", "95% CI", "n", "s (s)", "d (s)", "c");
+    std::cout << fmt::format("{:<12} {:>6}  {:>7}  {:<16}  {:>5}  {:>7}  {:>7}  {:>5}\n", "variant", "trials",
+                             "fitness", "95% CI", "n", "s (s)", "d (s)", "c");
     for (std::size_t v = 0; v < protocol.variants.size(); ++v)
       std::cout << summary_row(protocol.variants[v].name, e.per_variant[v]);
     std::cout << summary_row("overall", e.overall);
@@ -80,17 +80,16 @@ void run_evaluate(const EvaluateOptions& o) {
 
 void add_evaluate(CLI::App& app) {
   auto options = std::make_shared<EvaluateOptions>();
-  CLI::App* cmd = app.add_subcommand(
-      "evaluate", "the paper's fitness of one genotype (theta, rho), with n, s, d, c and a 95% CI");
+  CLI::App* cmd =
+      app.add_subcommand("evaluate", "the paper's fitness of one genotype (theta, rho), with n, s, d, c and a 95% CI");
   add_protocol_flags(*cmd, options->protocol);
-  cmd->add_option("--theta", options->theta, "theta in [0, 1]: leave probability when alone")
-      ->required();
+  cmd->add_option("--theta", options->theta, "theta in [0, 1]: leave probability when alone")->required();
   cmd->add_option("--rho", options->rho, "rho >= 0: weight of the density estimate")->required();
   cmd->add_option("--set", options->settings,
                   "KEY=VALUE[,KEY=VALUE...]: further scenario settings for every variant, the keys an "
-                  "N-dimensional space searches (" + ga::extra_setting_keys() + "); repeatable");
-  cmd->add_flag("--json", options->json,
-                "one JSON object: fitness, n, s, d, c, ci, simulations, variants, ...");
+                  "N-dimensional space searches (" +
+                      ga::extra_setting_keys() + "); repeatable");
+  cmd->add_flag("--json", options->json, "one JSON object: fitness, n, s, d, c, ci, simulations, variants, ...");
   cmd->callback([options] { run_evaluate(*options); });
 }
 

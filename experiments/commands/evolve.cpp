@@ -67,12 +67,11 @@ class LiveBar {
       if (!stop.stop_requested()) draw();
     }
   }
-  void draw() {   // mutex_ held
+  void draw() {  // mutex_ held
     const double running = std::chrono::duration<double>(Clock::now() - generation_start_).count();
     std::string text = have_view_ ? ga::progress_bar(view_) : std::string("[starting]");
     if (!have_view_ || view_.done < view_.total)
-      text += fmt::format("  | generation {} running {}", have_view_ ? view_.done : 0,
-                          ga::format_duration(running));
+      text += fmt::format("  | generation {} running {}", have_view_ ? view_.done : 0, ga::format_duration(running));
     if (interrupted_signal()) text += "  stopping after this generation…";
     std::cerr << "\r" << text << "\x1b[K" << std::flush;
   }
@@ -81,7 +80,7 @@ class LiveBar {
   ga::ProgressView view_;
   bool have_view_ = false;
   Clock::time_point generation_start_ = Clock::now();
-  std::jthread ticker_;   // last: starts after the members it reads exist
+  std::jthread ticker_;  // last: starts after the members it reads exist
 };
 
 // On --resume, the best training fitness of the generations already in generations.csv.
@@ -89,7 +88,7 @@ ga::BestSoFar best_in_generations_csv(const std::string& out_dir) {
   ga::BestSoFar best;
   std::istringstream in(sim::read_file(out_dir + "/generations.csv"));
   std::string line;
-  std::getline(in, line);   // generation,best_theta,best_rho[,best_NAME...],best_fitness,...
+  std::getline(in, line);  // generation,best_theta,best_rho[,best_NAME...],best_fitness,...
   std::size_t fitness_column = 3;
   {
     std::istringstream names(line);
@@ -108,13 +107,13 @@ ga::BestSoFar best_in_generations_csv(const std::string& out_dir) {
 }
 
 struct EvolveOptions {
-  ProtocolFlags common;           // PROTOCOL.toml (or a run's config.toml), --trials, --seed, ...
+  ProtocolFlags common;  // PROTOCOL.toml (or a run's config.toml), --trials, --seed, ...
   std::string out;
   std::optional<int> generations, population, held_out_trials, reevaluate_top, hall_of_fame;
-  std::optional<double> elite_fraction, parent_fraction, mutation_probability,
-      reinit_probability, sigma_theta, sigma_rho_gene;
-  std::string rho_encoding;       // empty: default (log10) or the stored run's
-  std::string sigmas;             // --sigma NAME=SIGMA,...: per-gene mutation σ
+  std::optional<double> elite_fraction, parent_fraction, mutation_probability, reinit_probability, sigma_theta,
+      sigma_rho_gene;
+  std::string rho_encoding;  // empty: default (log10) or the stored run's
+  std::string sigmas;        // --sigma NAME=SIGMA,...: per-gene mutation σ
   bool resume = false;
   bool replace = false;
   bool quiet = false;
@@ -147,12 +146,11 @@ constexpr GaFlag<double> kGaRealFlags[] = {
      "best fraction cloned into the next generation (default 0.05: 3 of 64)"},
     {"--parent-fraction", &EvolveOptions::parent_fraction, &ga::GaConfig::parent_fraction,
      "children's parents drawn from this best fraction (default 0.7: 45 of 64)"},
-    {"--mutation-probability", &EvolveOptions::mutation_probability,
-     &ga::GaConfig::mutation_probability, "per gene: Gaussian mutation (default 0.2)"},
+    {"--mutation-probability", &EvolveOptions::mutation_probability, &ga::GaConfig::mutation_probability,
+     "per gene: Gaussian mutation (default 0.2)"},
     {"--reinit-probability", &EvolveOptions::reinit_probability, &ga::GaConfig::reinit_probability,
      "per gene: re-drawn uniformly, exclusive with mutation (default 0.07)"},
-    {"--sigma-theta", &EvolveOptions::sigma_theta, &ga::GaConfig::sigma_theta,
-     "mutation sigma on theta (default 0.1)"},
+    {"--sigma-theta", &EvolveOptions::sigma_theta, &ga::GaConfig::sigma_theta, "mutation sigma on theta (default 0.1)"},
     {"--sigma-rho-gene", &EvolveOptions::sigma_rho_gene, &ga::GaConfig::sigma_rho_gene,
      "mutation sigma on the rho gene, decades under log10 (default 1.1)"},
 };
@@ -196,7 +194,7 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
     spec.ga = file ? file->ga : stored.ga;
     if (!seed_given) spec.seed = file && file->seed ? *file->seed : stored.seed;
     if (!engine_given) spec.engine = file && file->engine ? *file->engine : stored.engine;
-    protocol = file ? file->protocol
+    protocol = file             ? file->protocol
                : protocol_given ? resolve_protocol(o.common)
                                 : fitness::parse_protocol(stored.protocol_toml, o.out + "/checkpoint.json");
   } else if (file) {
@@ -219,7 +217,7 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
   if (!o.rho_encoding.empty()) {
     spec.ga.rho_encoding = ga::parse_rho_encoding(o.rho_encoding, "--rho-encoding");
     if (spec.ga.rho_encoding == ga::RhoEncoding::linear && !o.resume)
-      spec.ga.bounds.rho_gene_max = 1e9;   // ρ itself, in the paper's [0, 1e9]
+      spec.ga.bounds.rho_gene_max = 1e9;  // ρ itself, in the paper's [0, 1e9]
   }
   if (!o.sigmas.empty()) ga::apply_sigmas(spec.ga, o.sigmas, "--sigma");
   ga::validate(spec.ga);
@@ -228,12 +226,12 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
 
   fitness::Protocol held_protocol = protocol;
   // Named as given: the flag, or the [ga] key of the file it came from.
-  check_int_flag(o.held_out_trials ? "--held-out-trials" : "ga.held_out_trials", spec.ga.held_out_trials, 1,
-                 1'000'000, "held-out trials per variant");
+  check_int_flag(o.held_out_trials ? "--held-out-trials" : "ga.held_out_trials", spec.ga.held_out_trials, 1, 1'000'000,
+                 "held-out trials per variant");
   fitness::override_trials(held_protocol, spec.ga.held_out_trials);
   fitness::EvaluatorOptions options = evaluator_options(o.common);
   options.seed = spec.seed;
-  options.engine = spec.engine;   // the stored run's on --resume
+  options.engine = spec.engine;  // the stored run's on --resume
   const sim::Engine engine = make_engine(spec.engine);
   fitness::Evaluator training(engine, protocol, options);
   // The held-out stage is one long batch. SIGTERM (what a scheduler sends before it kills) stops
@@ -248,25 +246,22 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
   hooks.stop_requested = [] { return interrupted_signal() != 0; };
   ga::BestSoFar best_so_far = o.resume ? best_in_generations_csv(o.out) : ga::BestSoFar{};
   // The final stage's cost, so that the ETA covers it too: the finalists on the held-out trials.
-  const long held_out_simulations =
-      static_cast<long>(spec.ga.reevaluate_top) * fitness::total_trials(held_protocol);
+  const long held_out_simulations = static_cast<long>(spec.ga.reevaluate_top) * fitness::total_trials(held_protocol);
   double simulations_per_second = 0.0;
   hooks.on_generation = [&](const ga::GenerationReport& report) {
     // Invalid evaluations score nothing; say why, or a search that sees only NaN looks fine.
     if (report.stats && report.stats->invalid > 0)
       std::cerr << fmt::format("evolve: warning: generation {}: {} of {} evaluations invalid ({})\n",
-                               report.generations_done - 1, report.stats->invalid,
-                               report.stats->ranked.size(), sim::one_line(report.first_invalid))
+                               report.generations_done - 1, report.stats->invalid, report.stats->ranked.size(),
+                               sim::one_line(report.first_invalid))
                 << std::flush;
     if (o.quiet) return;
     ga::ProgressView view = ga::progress_view(report, best_so_far);
     simulations_per_second = view.simulations_per_second;
     if (view.simulations_per_second > 0)
       view.eta_seconds += static_cast<double>(held_out_simulations) / view.simulations_per_second;
-    if (bar)
-      bar->update(view);
-    else
-      std::cerr << ga::progress_line(view) << "\n" << std::flush;
+    if (bar) bar->update(view);
+    else std::cerr << ga::progress_line(view) << "\n" << std::flush;
   };
   std::chrono::steady_clock::time_point held_out_start;
   hooks.on_held_out = [&](int candidates) {
@@ -274,17 +269,17 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
     held_out_start = std::chrono::steady_clock::now();
     if (o.quiet) return;
     const long sims = static_cast<long>(candidates) * fitness::total_trials(held_protocol);
-    std::cerr << fmt::format("held-out stage: re-evaluating the best {} genotypes on {} held-out trials per "
-                             "variant ({} simulations{})\n",
-                             candidates, spec.ga.held_out_trials, sims,
-                             simulations_per_second > 0
-                                 ? ", about " + ga::format_duration(static_cast<double>(sims) / simulations_per_second)
-                                 : std::string());
+    std::cerr << fmt::format(
+        "held-out stage: re-evaluating the best {} genotypes on {} held-out trials per "
+        "variant ({} simulations{})\n",
+        candidates, spec.ga.held_out_trials, sims,
+        simulations_per_second > 0
+            ? ", about " + ga::format_duration(static_cast<double>(sims) / simulations_per_second)
+            : std::string());
   };
   hooks.on_held_out_progress = [&](int done, int total) {
     if (o.quiet) return;
-    const double elapsed =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - held_out_start).count();
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - held_out_start).count();
     std::cerr << fmt::format("held-out stage: {}/{} genotypes, {}, eta {}{}\n", done, total,
                              ga::format_duration(elapsed), ga::format_duration(elapsed / done * (total - done)),
                              interrupted_signal() && done < total ? " (stopping: Ctrl-C)" : "")
@@ -292,15 +287,16 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
   };
 
   if (!o.quiet) {
-    std::cerr << fmt::format("evolve: {} genotypes × {} generations (numbered 0 to {}), {} simulations per "
-                             "evaluation, engine {}, seed {}, into {}{}\n",
-                             spec.ga.population, spec.ga.generations, spec.ga.generations - 1,
-                             fitness::total_trials(protocol), spec.engine, spec.seed, spec.out_dir,
-                             o.resume ? " (resuming)" : "");
+    std::cerr << fmt::format(
+        "evolve: {} genotypes × {} generations (numbered 0 to {}), {} simulations per "
+        "evaluation, engine {}, seed {}, into {}{}\n",
+        spec.ga.population, spec.ga.generations, spec.ga.generations - 1, fitness::total_trials(protocol), spec.engine,
+        spec.seed, spec.out_dir, o.resume ? " (resuming)" : "");
     if (!o.generations && !o.resume && spec.ga.generations == ga::GaConfig{}.generations)
-      std::cerr << fmt::format("evolve: no --generations given: the paper's {} (about an hour on 2 cores with "
-                               "the paper's protocol); Ctrl-C stops after a generation, --resume continues\n",
-                               spec.ga.generations);
+      std::cerr << fmt::format(
+          "evolve: no --generations given: the paper's {} (about an hour on 2 cores with "
+          "the paper's protocol); Ctrl-C stops after a generation, --resume continues\n",
+          spec.ga.generations);
     const std::uint64_t first = o.resume ? ga::read_stored_run(o.out).generations_done : 0;
     if (!terminal && first < static_cast<std::uint64_t>(spec.ga.generations))
       std::cerr << fmt::format("evolve: generation {} running ({} genotypes × {} simulations)\n", first,
@@ -310,46 +306,49 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
   install_interrupt_handler();
   if (terminal && !o.quiet) bar = std::make_unique<LiveBar>();
   const ga::RunOutcome outcome = ga::run_evolution(spec, ga::evaluator_objective(training),
-                                                   ga::evaluator_objective(held_out,
-                                                                           sim::Stream::held_out),
-                                                   hooks);
+                                                   ga::evaluator_objective(held_out, sim::Stream::held_out), hooks);
   if (bar) bar->finish();
   if (outcome.was_complete) {
     const nlohmann::json best = nlohmann::json::parse(sim::read_file(spec.out_dir + "/best.json"), nullptr, false);
     const auto number = [&best](const char* key) {
-      return best.is_object() && best.contains(key) && best[key].is_number() ? fmt::format("{:.5g}", best[key].get<double>())
-                                                                             : std::string("?");
+      return best.is_object() && best.contains(key) && best[key].is_number()
+                 ? fmt::format("{:.5g}", best[key].get<double>())
+                 : std::string("?");
     };
-    std::cout << fmt::format("{}: the run is complete ({} generations, best.json written): theta = {}, rho = {}, "
-                             "held-out fitness {}; nothing to do. To extend it: swarmtune evolve --out {} --resume "
-                             "--generations N (N > {})\n",
-                             spec.out_dir, outcome.generations_done, number("theta"), number("rho"),
-                             number("fitness"), spec.out_dir, outcome.generations_done);
+    std::cout << fmt::format(
+        "{}: the run is complete ({} generations, best.json written): theta = {}, rho = {}, "
+        "held-out fitness {}; nothing to do. To extend it: swarmtune evolve --out {} --resume "
+        "--generations N (N > {})\n",
+        spec.out_dir, outcome.generations_done, number("theta"), number("rho"), number("fitness"), spec.out_dir,
+        outcome.generations_done);
     return;
   }
   if (outcome.stopped_in_held_out) {
-    std::cerr << fmt::format("interrupted in the held-out stage: all {} generations are checkpointed in {}; "
-                             "resume (which re-runs the held-out stage) with\n"
-                             "  swarmtune evolve --out {} --resume\n",
-                             outcome.generations_done, spec.out_dir, spec.out_dir);
+    std::cerr << fmt::format(
+        "interrupted in the held-out stage: all {} generations are checkpointed in {}; "
+        "resume (which re-runs the held-out stage) with\n"
+        "  swarmtune evolve --out {} --resume\n",
+        outcome.generations_done, spec.out_dir, spec.out_dir);
     throw CLI::RuntimeError(128 + (interrupted_signal() != 0 ? interrupted_signal() : SIGINT));
   }
   if (!outcome.finished) {
-    std::cerr << fmt::format("interrupted: generation {} of {} is checkpointed in {}; resume with\n"
-                             "  swarmtune evolve --out {} --resume\n",
-                             outcome.generations_done, spec.ga.generations, spec.out_dir,
-                             spec.out_dir);
+    std::cerr << fmt::format(
+        "interrupted: generation {} of {} is checkpointed in {}; resume with\n"
+        "  swarmtune evolve --out {} --resume\n",
+        outcome.generations_done, spec.ga.generations, spec.out_dir, spec.out_dir);
     // The shell's convention for death by a signal: 128 + its number (130 SIGINT, 143 SIGTERM).
     throw CLI::RuntimeError(128 + (interrupted_signal() != 0 ? interrupted_signal() : SIGINT));
   }
   const ga::HallOfFameEntry& best = outcome.hall_of_fame.front();
-  std::string extra;   // the further parameters of an N-dimensional space
-  for (const fitness::Setting& setting : best.candidate.extra) extra += fmt::format(", {} = {:.5g}", setting.key, setting.value);
+  std::string extra;  // the further parameters of an N-dimensional space
+  for (const fitness::Setting& setting : best.candidate.extra)
+    extra += fmt::format(", {} = {:.5g}", setting.key, setting.value);
   // An invalid held-out evaluation has no fitness (best.json says null): say so, not 0.0000.
   const std::string held = best.held_out.valid
-      ? fmt::format("held-out fitness {:.4f}, 95% CI [{:.4f}, {:.4f}] over {} trials", best.held_out.overall.fitness,
-                    best.held_out.overall.ci_low, best.held_out.overall.ci_high, best.held_out.overall.trials)
-      : fmt::format("held-out evaluation invalid ({})", sim::one_line(best.held_out.error));
+                               ? fmt::format("held-out fitness {:.4f}, 95% CI [{:.4f}, {:.4f}] over {} trials",
+                                             best.held_out.overall.fitness, best.held_out.overall.ci_low,
+                                             best.held_out.overall.ci_high, best.held_out.overall.trials)
+                               : fmt::format("held-out evaluation invalid ({})", sim::one_line(best.held_out.error));
   std::cout << fmt::format(
       "best: theta = {:.4f}, rho = {:.5g} (log10 rho = {:.3f}){}; {} (training fitness {:.4f}); {} training "
       "simulations; {}/best.json\n",
@@ -361,14 +360,17 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
 
 void add_evolve(CLI::App& app) {
   auto options = std::make_shared<EvolveOptions>();
-  CLI::App* cmd = app.add_subcommand(
-      "evolve", "tune (theta, rho) with the paper's generational GA; resumable run directory");
+  CLI::App* cmd =
+      app.add_subcommand("evolve", "tune (theta, rho) with the paper's generational GA; resumable run directory");
   add_protocol_flags(*cmd, options->common);
-  cmd->get_option("protocol")->description(
-      "PROTOCOL.toml, or a run's config.toml (its [ga] and [run] as the settings; flags override "
-      "them) (default: the paper's protocol, built in)");
-  cmd->add_option("--out", options->out, "run directory (config.toml, generations.csv, "
-                  "evaluations.jsonl, best.json, checkpoint.json)")->required();
+  cmd->get_option("protocol")
+      ->description(
+          "PROTOCOL.toml, or a run's config.toml (its [ga] and [run] as the settings; flags override "
+          "them) (default: the paper's protocol, built in)");
+  cmd->add_option("--out", options->out,
+                  "run directory (config.toml, generations.csv, "
+                  "evaluations.jsonl, best.json, checkpoint.json)")
+      ->required();
   cmd->add_option("--population", options->population, "genotypes per generation (default 64)");
   cmd->add_option("--rho-encoding", options->rho_encoding, "log10 (default) or linear");
   cmd->add_option("--sigma", options->sigmas,

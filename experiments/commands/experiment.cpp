@@ -42,7 +42,7 @@ struct ExperimentFlags {
   std::string config;
   bool plot = false;
   std::string targets = "paper";
-  std::string targets_from;   // empty: the shipped results/target-size/summary.json
+  std::string targets_from;  // empty: the shipped results/target-size/summary.json
 };
 
 std::string quote(const std::string& s) {
@@ -58,9 +58,10 @@ std::filesystem::path shipped_target_size() {
   if (std::filesystem::exists(installed)) return installed;
   const std::filesystem::path source = data_dir().parent_path() / "results" / "target-size" / "summary.json";
   if (std::filesystem::exists(source)) return source;
-  throw std::invalid_argument(fmt::format("--targets derived: no target-size summary at {} or {}; run `swarmtune "
-                                          "experiment target-size` and give its summary.json with --targets-from",
-                                          installed.string(), source.string()));
+  throw std::invalid_argument(
+      fmt::format("--targets derived: no target-size summary at {} or {}; run `swarmtune "
+                  "experiment target-size` and give its summary.json with --targets-from",
+                  installed.string(), source.string()));
 }
 
 void run_experiment(const ExperimentFlags& f) {
@@ -79,20 +80,22 @@ void run_experiment(const ExperimentFlags& f) {
   const std::filesystem::path config =
       f.config.empty() ? data_dir() / "runs" / (f.name + ".toml") : std::filesystem::path(f.config);
   paper::Context context{.name = f.name,
-                              .quick = f.quick,
-                              .out = f.out.empty() ? std::filesystem::path("out") / f.name : std::filesystem::path(f.out),
-                              .threads = f.threads,
-                              .seed = f.seed,
-                              .sets = {},
-                              .params_from = f.params_from,
-                              .command = {},
-                              .settings = paper::Settings(config, f.quick)};
+                         .quick = f.quick,
+                         .out = f.out.empty() ? std::filesystem::path("out") / f.name : std::filesystem::path(f.out),
+                         .threads = f.threads,
+                         .seed = f.seed,
+                         .sets = {},
+                         .params_from = f.params_from,
+                         .command = {},
+                         .settings = paper::Settings(config, f.quick)};
   context.sets.push_back({"paper", f.theta.value_or(1.0), f.rho.value_or(600.0), {}, {}});
   if (!f.params_from.empty()) {
-    const nlohmann::json best = nlohmann::json::parse(sim::read_file(f.params_from, sim::kMaxSettingsBytes), nullptr, false);
+    const nlohmann::json best =
+        nlohmann::json::parse(sim::read_file(f.params_from, sim::kMaxSettingsBytes), nullptr, false);
     if (best.is_discarded() || !best.contains("theta") || !best.contains("rho") || !best["theta"].is_number() ||
         !best["rho"].is_number())
-      throw std::invalid_argument(fmt::format("--params-from = {}: needs a JSON object with numbers theta and rho", f.params_from));
+      throw std::invalid_argument(
+          fmt::format("--params-from = {}: needs a JSON object with numbers theta and rho", f.params_from));
     const double theta = best["theta"].get<double>(), rho = best["rho"].get<double>();
     check_flag("--params-from theta", theta, 0.0, 1.0);
     check_flag("--params-from rho", rho, 0.0, 1e9);
@@ -114,12 +117,13 @@ void run_experiment(const ExperimentFlags& f) {
                                 f.targets == "derived" ? " --targets derived --targets-from " + targets_from : "");
   fmt::print(stderr, "{}: settings from {}{}, writing into {}\n", f.name, config.string(), f.quick ? " [quick]" : "",
              context.out.string());
-  sim::require_writable_dir(context.out.string(), "--out");   // a file or a device there: refused before any run
+  sim::require_writable_dir(context.out.string(), "--out");  // a file or a device there: refused before any run
   experiment->run(context);
   fmt::print("{}: wrote {}\n", f.name, context.out.string());
   if (f.plot) {
     const std::string script = (data_dir() / "plot_experiments.py").string();
-    const std::string cmd = fmt::format("/usr/bin/python3 {} {} {}", quote(script), quote(f.name), quote(context.out.string()));
+    const std::string cmd =
+        fmt::format("/usr/bin/python3 {} {} {}", quote(script), quote(f.name), quote(context.out.string()));
     if (std::system(cmd.c_str()) != 0) throw std::runtime_error(fmt::format("plot failed: {}", cmd));
   }
 }
@@ -128,24 +132,28 @@ void run_experiment(const ExperimentFlags& f) {
 
 void add_experiment(CLI::App& app) {
   auto f = std::make_shared<ExperimentFlags>();
-  CLI::App* cmd = app.add_subcommand(
-      "experiment", "the paper's Results: fig4ab, fig4c, fig4d, fig5ab, fig5c, table1, fig1, target-size (settings in experiments/runs/NAME.toml)");
+  CLI::App* cmd = app.add_subcommand("experiment",
+                                     "the paper's Results: fig4ab, fig4c, fig4d, fig5ab, fig5c, table1, fig1, "
+                                     "target-size (settings in experiments/runs/NAME.toml)");
   cmd->add_option("name", f->name, "fig4ab | fig4c | fig4d | fig5ab | fig5c | table1 | fig1 | target-size")->required();
   cmd->add_flag("--quick", f->quick, "the small version in the run file's [quick] table (the test suite runs it)");
-  cmd->add_option("--out", f->out, "output folder (default out/NAME; results/NAME holds the committed runs, so "
+  cmd->add_option("--out", f->out,
+                  "output folder (default out/NAME; results/NAME holds the committed runs, so "
                   "only an explicit --out writes there)");
   cmd->add_option("--threads", f->threads, "worker threads (default 0 = all; results do not depend on it)");
   cmd->add_option("--seed", f->seed, "master seed (default 1)")->check(seed_validator());
   cmd->add_option("--theta", f->theta, "θ of the baseline set (default 1)");
   cmd->add_option("--rho", f->rho, "ρ of the baseline set (default 600)");
   cmd->add_option("--params-from", f->params_from, "best.json of a GA run: its θ, ρ run side by side as set 'ga'");
-  cmd->add_option("--config", f->config, "run file (default runs/NAME.toml of the shipped files: share/swarmtune/ "
+  cmd->add_option("--config", f->config,
+                  "run file (default runs/NAME.toml of the shipped files: share/swarmtune/ "
                   "next to an installed binary, else experiments/ of the source tree)");
   cmd->add_option("--targets", f->targets,
                   "paper (the paper's radii, default) or derived (every radius, the arena and the duration scaled "
                   "as Table 1 scales them, so the target is the size this simulator prefers, from --targets-from)")
       ->capture_default_str();
-  cmd->add_option("--targets-from", f->targets_from, "summary.json of experiment target-size, for --targets derived "
+  cmd->add_option("--targets-from", f->targets_from,
+                  "summary.json of experiment target-size, for --targets derived "
                   "(default: the committed results/target-size/summary.json, wherever the command is run from)");
   cmd->add_flag("--plot", f->plot, "then draw NAME.png with experiments/plot_experiments.py (/usr/bin/python3)");
   cmd->callback([f] { run_experiment(*f); });

@@ -180,9 +180,9 @@ void score_points(const FitSimFlags& f, const paper::CalibrationSetup& setup, co
     check_flag("--rho", rho, 0.0, 1e9, "ρ, the density weight");
     candidates.push_back({1.0, rho, extra});
   }
-  const auto points =
-      paper::score_candidates(setup, confirm, candidates, f.seed, sim::Stream::held_out, 0, f.threads);
-  for (std::size_t i = 0; i < points.size(); ++i) std::cout << paper::point_json(candidates[i], points[i]).dump() << "\n";
+  const auto points = paper::score_candidates(setup, confirm, candidates, f.seed, sim::Stream::held_out, 0, f.threads);
+  for (std::size_t i = 0; i < points.size(); ++i)
+    std::cout << paper::point_json(candidates[i], points[i]).dump() << "\n";
 }
 
 void run_fit_sim(const FitSimFlags& f, const CLI::App& cmd) {
@@ -254,29 +254,31 @@ void run_fit_sim(const FitSimFlags& f, const CLI::App& cmd) {
     const double per = r.session_generations ? r.session_seconds / static_cast<double>(r.session_generations) : 0.0;
     std::string readings;
     for (const fitness::Setting& s : r.best.extra) readings += fmt::format(", {} {:.4g}", s.key, s.value);
-    std::cerr << fmt::format("fit-sim: generation {}/{}: best loss {:.3f} (rho {:.4g}{}), mean {:.3f}; {} simulations, "
-                             "{}, eta {}\n",
-                             r.generations_done, r.generations_total, -r.stats->best_fitness, r.best.rho, readings,
-                             -r.stats->mean_fitness, r.simulations, ga::format_duration(r.wall_seconds),
-                             ga::format_duration(per * static_cast<double>(r.generations_total - r.generations_done)))
+    std::cerr << fmt::format(
+                     "fit-sim: generation {}/{}: best loss {:.3f} (rho {:.4g}{}), mean {:.3f}; {} simulations, "
+                     "{}, eta {}\n",
+                     r.generations_done, r.generations_total, -r.stats->best_fitness, r.best.rho, readings,
+                     -r.stats->mean_fitness, r.simulations, ga::format_duration(r.wall_seconds),
+                     ga::format_duration(per * static_cast<double>(r.generations_total - r.generations_done)))
               << std::flush;
   };
   hooks.on_held_out = [&](int candidates) {
     if (!f.quiet)
-      std::cerr << fmt::format("fit-sim: confirming the best {} on fresh seeds at the confirmation counts\n", candidates);
+      std::cerr << fmt::format("fit-sim: confirming the best {} on fresh seeds at the confirmation counts\n",
+                               candidates);
   };
 
   if (!f.quiet)
-    std::cerr << fmt::format("fit-sim: {} candidates × {} generations, the loss of docs/calibration.md ({} targets), "
-                             "settings from {}{}, seed {}, into {}{}\n",
-                             spec.ga.population, spec.ga.generations,
-                             5 + setup.discriminated_ratios.size() + setup.random_ratios.size(), config.string(),
-                             f.quick ? " [quick]" : "", spec.seed, f.out, f.resume ? " (resuming)" : "");
+    std::cerr << fmt::format(
+        "fit-sim: {} candidates × {} generations, the loss of docs/calibration.md ({} targets), "
+        "settings from {}{}, seed {}, into {}{}\n",
+        spec.ga.population, spec.ga.generations, 5 + setup.discriminated_ratios.size() + setup.random_ratios.size(),
+        config.string(), f.quick ? " [quick]" : "", spec.seed, f.out, f.resume ? " (resuming)" : "");
   install_interrupt_handler();
   const ga::RunOutcome outcome = ga::run_evolution(spec, training, held_out, hooks);
   if (outcome.was_complete) {
-    std::cout << fmt::format("{}: the calibration is complete ({} generations); {}/summary.json holds its answer\n", f.out,
-                             outcome.generations_done, f.out);
+    std::cout << fmt::format("{}: the calibration is complete ({} generations); {}/summary.json holds its answer\n",
+                             f.out, outcome.generations_done, f.out);
     return;
   }
   if (!outcome.finished) {
@@ -290,11 +292,11 @@ void run_fit_sim(const FitSimFlags& f, const CLI::App& cmd) {
     std::string readings;
     for (const auto& [k, v] : summary["readings"].items())
       if (k != "theta" && k != "rho") readings += fmt::format(" {}={}", k, v.dump());
-    std::cout << fmt::format("best: theta = {}, rho* = {:.5g}; confirmed loss {:.3f}, {} of {} targets met on fresh "
-                             "seeds; c_ref {:.3f}; readings:{}\n",
-                             summary["theta"].get<double>(), summary["rho"].get<double>(),
-                             c.value("loss", std::nan("")), c.value("met", 0), c["terms"].size(),
-                             summary["c_ref"].get<double>(), readings);
+    std::cout << fmt::format(
+        "best: theta = {}, rho* = {:.5g}; confirmed loss {:.3f}, {} of {} targets met on fresh "
+        "seeds; c_ref {:.3f}; readings:{}\n",
+        summary["theta"].get<double>(), summary["rho"].get<double>(), c.value("loss", std::nan("")), c.value("met", 0),
+        c["terms"].size(), summary["c_ref"].get<double>(), readings);
   }
   paper::write_json(fs::path(f.out) / "summary.json", summary);
   std::cout << fmt::format("{}/summary.json written\n", f.out);
@@ -305,21 +307,26 @@ void run_fit_sim(const FitSimFlags& f, const CLI::App& cmd) {
 void add_fit_sim(CLI::App& app) {
   auto f = std::make_shared<FitSimFlags>();
   CLI::App* cmd = app.add_subcommand(
-      "fit-sim", "calibrate the simulator's readings to the paper's published behaviour (docs/calibration.md) with "
-                 "the GA; resumable run folder");
-  cmd->add_option("--config", f->config, "run file (default runs/fit-sim.toml of the shipped files): the targets' "
+      "fit-sim",
+      "calibrate the simulator's readings to the paper's published behaviour (docs/calibration.md) with "
+      "the GA; resumable run folder");
+  cmd->add_option("--config", f->config,
+                  "run file (default runs/fit-sim.toml of the shipped files): the targets' "
                   "scenarios and counts, [ga] and the [[parameters]] searched");
-  cmd->add_option("--out", f->out, "run folder (config.toml, generations.csv, evaluations.jsonl, points.jsonl, "
+  cmd->add_option("--out", f->out,
+                  "run folder (config.toml, generations.csv, evaluations.jsonl, points.jsonl, "
                   "checkpoint.json, best.json, summary.json)");
   cmd->add_flag("--resume", f->resume, "continue the run in --out from its checkpoint");
   cmd->add_flag("--replace", f->replace, "start afresh over a run already in --out (its files are replaced)");
   cmd->add_flag("--quick", f->quick, "the small version in the run file's [quick] table (the test suite runs it)");
-  cmd->add_option("--generations", f->generations, "generations (default the run file's [ga]; on --resume, more extends it)");
+  cmd->add_option("--generations", f->generations,
+                  "generations (default the run file's [ga]; on --resume, more extends it)");
   cmd->add_option("--population", f->population, "candidates per generation (default the run file's [ga])");
   cmd->add_option("--threads", f->threads, "worker threads (default 0 = all; results do not depend on it)");
   cmd->add_option("--seed", f->seed, "master seed (default 1)")->check(seed_validator());
   cmd->add_flag("--quiet", f->quiet, "no progress output");
-  cmd->add_flag("--score", f->score, "print the loss and every target's measure of theta = 1 with each --rho and the "
+  cmd->add_flag("--score", f->score,
+                "print the loss and every target's measure of theta = 1 with each --rho and the "
                 "--set readings, at the confirmation counts (one JSON line each); searches nothing, writes no folder");
   cmd->add_option("--rho", f->rhos, "with --score: rho values, comma-separated")->delimiter(',');
   cmd->add_option("--set", f->settings, "with --score: KEY=VALUE,... readings (default: the present simulator's)");

@@ -35,16 +35,16 @@ struct LandscapeOptions {
   std::string theta = "0:1:21";
   std::string log_rho = "0:9:37";
   std::string out;
-  int batch = 37;   // grid points per batch: one θ row of the paper grid
-  std::string shard;                 // "I/N": only this share of the grid (landscape_shard.h)
-  std::vector<std::string> merge;    // shard files to join into --out instead of evaluating
-  std::string slice;                 // "X=A:B:N,Y=A:B:N": a 2-D slice along two named parameters
+  int batch = 37;                  // grid points per batch: one θ row of the paper grid
+  std::string shard;               // "I/N": only this share of the grid (landscape_shard.h)
+  std::vector<std::string> merge;  // shard files to join into --out instead of evaluating
+  std::string slice;               // "X=A:B:N,Y=A:B:N": a 2-D slice along two named parameters
 };
 
 // --slice X=A:B:N,Y=A:B:N over two parameters of the space (gene units: log10 under a log
 // scale; rho's gene is log10 rho), each within its range.
 struct Slice {
-  std::size_t x = 0, y = 1;          // gene indices
+  std::size_t x = 0, y = 1;  // gene indices
   ga::GridAxis x_axis, y_axis;
 };
 
@@ -55,8 +55,10 @@ Slice parse_slice(const std::string& text, const ga::GaConfig& space) {
   for (const std::string& n : names) all += (all.empty() ? "" : ", ") + n;
   const std::size_t comma = text.find(',');
   if (comma == std::string::npos || text.find(',', comma + 1) != std::string::npos)
-    throw std::invalid_argument(fmt::format("--slice = \"{}\": expected two axes X=FROM:TO:POINTS,Y=FROM:TO:POINTS "
-                                            "over the space's parameters ({})", text, all));
+    throw std::invalid_argument(
+        fmt::format("--slice = \"{}\": expected two axes X=FROM:TO:POINTS,Y=FROM:TO:POINTS "
+                    "over the space's parameters ({})",
+                    text, all));
   Slice slice;
   for (int k = 0; k < 2; ++k) {
     const std::string item = k == 0 ? text.substr(0, comma) : text.substr(comma + 1);
@@ -64,7 +66,8 @@ Slice parse_slice(const std::string& text, const ga::GaConfig& space) {
     const std::string name = item.substr(0, eq);
     const auto at = std::find(names.begin(), names.end(), name);
     if (eq == std::string::npos || at == names.end())
-      throw std::invalid_argument(fmt::format("--slice {}: '{}' is not a parameter of the space ({})", item, name, all));
+      throw std::invalid_argument(
+          fmt::format("--slice {}: '{}' is not a parameter of the space ({})", item, name, all));
     const auto index = static_cast<std::size_t>(at - names.begin());
     const ga::GridAxis axis = ga::parse_axis(item.substr(eq + 1), "--slice " + name);
     const ga::Parameter& p = parameters[index];
@@ -103,27 +106,28 @@ void merge_landscape(const LandscapeOptions& o, const nlohmann::json& meta, cons
       else if (missing++ == 0) first_missing = fmt::format("(i = {}, j = {})", i, j);
     }
   if (missing > 0)
-    throw std::runtime_error(fmt::format("--merge: {} of {} grid points are in none of the {} files, "
-                                         "first {}; finish their shards first", missing,
-                                         theta_points * log_rho_points, o.merge.size(), first_missing));
+    throw std::runtime_error(
+        fmt::format("--merge: {} of {} grid points are in none of the {} files, "
+                    "first {}; finish their shards first",
+                    missing, theta_points * log_rho_points, o.merge.size(), first_missing));
   nlohmann::json state = meta;
   state["wall_s"] = merged.wall_s;
   state["simulations"] = merged.simulations;
   sim::write_file_atomic(o.out + ".meta.json", state.dump(2) + "\n");
   sim::write_file_atomic(o.out, header + rows);
-  std::cout << fmt::format("{} points from {} files in {}\n", theta_points * log_rho_points,
-                           o.merge.size(), o.out);
+  std::cout << fmt::format("{} points from {} files in {}\n", theta_points * log_rho_points, o.merge.size(), o.out);
 }
 
 void run_landscape(const LandscapeOptions& o, bool axis_flags_given) {
   sim::require_output_file(o.out, "--out");
   for (std::size_t k = 0; k < o.merge.size(); ++k) {
     if (o.merge[k] == o.out)
-      throw std::invalid_argument(fmt::format("--merge {}: is also --out; the merged file must be another", o.merge[k]));
+      throw std::invalid_argument(
+          fmt::format("--merge {}: is also --out; the merged file must be another", o.merge[k]));
     for (std::size_t m = 0; m < k; ++m)
       if (o.merge[m] == o.merge[k])
-        throw std::invalid_argument(fmt::format("--merge: {} is given twice (items {} and {}); each shard once",
-                                                o.merge[k], m + 1, k + 1));
+        throw std::invalid_argument(
+            fmt::format("--merge: {} is given twice (items {} and {}); each shard once", o.merge[k], m + 1, k + 1));
   }
   const fitness::Protocol protocol = resolve_protocol(o.common);
   // An N-dimensional space (the protocol's [[parameters]]): by default the grid is its (θ, log10 ρ)
@@ -188,11 +192,11 @@ void run_landscape(const LandscapeOptions& o, bool axis_flags_given) {
                          {"log_rho", o.log_rho},
                          {"round", 0},
                          {"stream", "trial"}};
-  if (!fixed.empty() || slice) {   // only then, so a (θ, ρ) landscape's meta file keeps its bytes
+  if (!fixed.empty() || slice) {  // only then, so a (θ, ρ) landscape's meta file keeps its bytes
     nlohmann::json held = nlohmann::json::object();
     if (slice) {
       meta["slice"] = o.slice;
-      meta.erase("theta");      // the unused flags' defaults are no part of a slice's identity
+      meta.erase("theta");  // the unused flags' defaults are no part of a slice's identity
       meta.erase("log_rho");
       if (slice->x != 0 && slice->y != 0) held["theta"] = params[0].default_value;
       if (slice->x != 1 && slice->y != 1) held["rho"] = params[1].default_value;
@@ -215,40 +219,46 @@ void run_landscape(const LandscapeOptions& o, bool axis_flags_given) {
   }
   const Shard shard = o.shard.empty() ? Shard{} : parse_shard(o.shard);
   if (shard.count > 1 && !protocol.common_random_numbers)
-    throw std::invalid_argument(fmt::format(
-        "--shard = \"{}\": needs a protocol with common_random_numbers = true; without it a "
-        "point's trials depend on its place in a batch, so shards would not merge into the "
-        "unsharded landscape", o.shard));
+    throw std::invalid_argument(
+        fmt::format("--shard = \"{}\": needs a protocol with common_random_numbers = true; without it a "
+                    "point's trials depend on its place in a batch, so shards would not merge into the "
+                    "unsharded landscape",
+                    o.shard));
   if (shard.count > 1) meta["shard"] = shard.text();
   ga::LandscapeFile existing;
-  double previous_wall = 0.0;         // s, earlier sessions of this landscape
+  double previous_wall = 0.0;  // s, earlier sessions of this landscape
   long previous_simulations = 0;
   if (std::filesystem::exists(o.out)) {
     if (!std::filesystem::exists(meta_path))
       throw std::runtime_error(fmt::format("{} exists without {}; cannot tell how it was made", o.out, meta_path));
     const ga::LandscapeMeta stored = ga::parse_landscape_meta(sim::read_file(meta_path), meta_path);
     if (!ga::same_landscape(stored.identity, meta))
-      throw std::runtime_error(fmt::format(
-          "{} was made with another protocol, seed, engine or grid ({}); use another --out or "
-          "delete it", o.out, meta_path));
+      throw std::runtime_error(
+          fmt::format("{} was made with another protocol, seed, engine or grid ({}); use another --out or "
+                      "delete it",
+                      o.out, meta_path));
     existing = ga::read_landscape(o.out, header, theta, log_rho, columns);
     previous_wall = stored.wall_s;
     previous_simulations = stored.simulations;
   }
 
-  struct Point { int i, j; double log10_rho; };
+  struct Point {
+    int i, j;
+    double log10_rho;
+  };
   std::vector<Point> todo;
   for (int i = 0; i < theta.points; ++i)
     for (int j = 0; j < log_rho.points; ++j)
       if (shard.holds(i, j, log_rho.points) && !existing.done.contains({i, j}))
         todo.push_back({i, j, rho_gene_at(i, j)});
-  int total = 0;   // points of this shard (the whole grid unsharded)
+  int total = 0;  // points of this shard (the whole grid unsharded)
   for (int i = 0; i < theta.points; ++i)
     for (int j = 0; j < log_rho.points; ++j) total += shard.holds(i, j, log_rho.points) ? 1 : 0;
-  std::cerr << fmt::format("landscape: {} × {} grid, {} simulations per point, {} of {} points to "
-                           "evaluate, engine {}, seed {}, into {}\n",
-                           theta.points, log_rho.points, fitness::total_trials(protocol),
-                           todo.size(), total, o.common.engine, o.common.seed, o.out);
+  std::cerr << fmt::format(
+      "landscape: {} × {} grid, {} simulations per point, {} of {} points to "
+      "evaluate, engine {}, seed {}, into {}\n",
+      theta.points, log_rho.points, fitness::total_trials(protocol), todo.size(), total, o.common.engine, o.common.seed,
+      o.out);
 
   fitness::Evaluator evaluator(make_engine(o.common.engine), protocol, evaluator_options(o.common));
   std::string rows = existing.rows;
@@ -261,8 +271,9 @@ void run_landscape(const LandscapeOptions& o, bool axis_flags_given) {
     const std::size_t last = std::min(todo.size(), first + static_cast<std::size_t>(o.batch));
     std::vector<fitness::Candidate> candidates;
     for (std::size_t k = first; k < last; ++k)
-      candidates.push_back(slice ? candidate_at(todo[k].i, todo[k].j)
-                                 : fitness::Candidate{theta.value(todo[k].i), std::pow(10.0, todo[k].log10_rho), fixed});
+      candidates.push_back(slice
+                               ? candidate_at(todo[k].i, todo[k].j)
+                               : fitness::Candidate{theta.value(todo[k].i), std::pow(10.0, todo[k].log10_rho), fixed});
     // Round 0 for every point: common random numbers across the grid.
     const std::vector<fitness::Evaluation> results = evaluator.evaluate(candidates, 0);
     for (std::size_t k = first; k < last; ++k) {
@@ -275,38 +286,37 @@ void run_landscape(const LandscapeOptions& o, bool axis_flags_given) {
     // Meta first, then the rows: a crash between them leaves a meta that still matches.
     sim::write_file_atomic(meta_path, ga::landscape_meta_text(state));
     sim::write_file_atomic(o.out, header + rows);
-    std::cerr << fmt::format("  {}/{} points, {:.0f} s\n", total - static_cast<long>(todo.size()) +
-                                                               static_cast<long>(last),
-                             total, session);
+    std::cerr << fmt::format("  {}/{} points, {:.0f} s\n",
+                             total - static_cast<long>(todo.size()) + static_cast<long>(last), total, session);
   }
-  std::cout << fmt::format("{} points in {}; {} simulations this session in {:.1f} s\n", total,
-                           o.out, static_cast<long>(todo.size()) * fitness::total_trials(protocol),
-                           session);
+  std::cout << fmt::format("{} points in {}; {} simulations this session in {:.1f} s\n", total, o.out,
+                           static_cast<long>(todo.size()) * fitness::total_trials(protocol), session);
 }
 
 }  // namespace
 
 void add_landscape(CLI::App& app) {
   auto options = std::make_shared<LandscapeOptions>();
-  CLI::App* cmd = app.add_subcommand(
-      "landscape", "the fitness on a (theta, log10 rho) grid; CSV, resumable");
+  CLI::App* cmd = app.add_subcommand("landscape", "the fitness on a (theta, log10 rho) grid; CSV, resumable");
   add_protocol_flags(*cmd, options->common);
   cmd->add_option("--theta", options->theta, "FROM:TO:POINTS over theta (default 0:1:21)");
   cmd->add_option("--log-rho", options->log_rho, "FROM:TO:POINTS over log10 rho (default 0:9:37)");
-  cmd->add_option("--out", options->out, "landscape.csv (plus landscape.csv.meta.json); an "
-                  "existing file is resumed")->required();
+  cmd->add_option("--out", options->out,
+                  "landscape.csv (plus landscape.csv.meta.json); an "
+                  "existing file is resumed")
+      ->required();
   cmd->add_option("--batch", options->batch, "grid points per parallel batch and write (default 37)");
-  cmd->add_option("--shard", options->shard, "I/N: evaluate only shard I of N (every N-th point), "
+  cmd->add_option("--shard", options->shard,
+                  "I/N: evaluate only shard I of N (every N-th point), "
                   "e.g. one task of a job array; join the shards with --merge");
-  cmd->add_option("--merge", options->merge, "shard files (from --shard) to join into --out, in "
+  cmd->add_option("--merge", options->merge,
+                  "shard files (from --shard) to join into --out, in "
                   "the unsharded run's order; same protocol, seed, engine and grid flags");
   cmd->add_option("--slice", options->slice,
                   "X=FROM:TO:POINTS,Y=FROM:TO:POINTS: a 2-D slice along two parameters of the protocol's "
                   "space (gene units: log10 under a log scale), the others at their defaults; instead of "
                   "--theta and --log-rho");
-  cmd->callback([options, cmd] {
-    run_landscape(*options, cmd->count("--theta") > 0 || cmd->count("--log-rho") > 0);
-  });
+  cmd->callback([options, cmd] { run_landscape(*options, cmd->count("--theta") > 0 || cmd->count("--log-rho") > 0); });
 }
 
 }  // namespace swarmtune::cli

@@ -19,12 +19,12 @@
 namespace swarmtune::cli {
 
 struct Shard {
-  int index = 0;   // I in [0, N)
-  int count = 1;   // N ≥ 1; 1 = the whole grid
+  int index = 0;  // I in [0, N)
+  int count = 1;  // N ≥ 1; 1 = the whole grid
   bool holds(int i, int j, int log_rho_points) const {
     return (static_cast<long long>(i) * log_rho_points + j) % count == index;
   }
-  std::string text() const;   // "I/N"
+  std::string text() const;  // "I/N"
 };
 
 // "I/N" with 0 <= I < N <= 100000; throws std::invalid_argument naming --shard and the text.
@@ -34,8 +34,8 @@ Shard parse_shard(std::string_view text);
 // shard, must equal `identity`; each header must be `header`), by (i, j). Throws naming the file
 // for a foreign file and the point for two files that disagree on it.
 struct MergedRows {
-  std::map<std::pair<int, int>, std::string> rows;   // each with its newline
-  double wall_s = 0.0;                               // summed over the shards
+  std::map<std::pair<int, int>, std::string> rows;  // each with its newline
+  double wall_s = 0.0;                              // summed over the shards
   long simulations = 0;
 };
 // Each shard's rows are checked against the grid (ga::read_landscape) as a resumed file's are.

@@ -39,23 +39,21 @@ struct ModelFlags {
   double theta = 0.01;
   double rho = 1667.0;
   double mu = 0.001;
-  int capacity_of = 0;                     // r0 first, as every output names the resources
+  int capacity_of = 0;  // r0 first, as every output names the resources
   std::string entry = "perimeter";
   std::string capacity_rule = "relative";
   double packing_fraction = 0.5;
   double body_radius = 0.035;
   std::vector<double> appears_at;
-  std::string capacity_from;               // capacity.csv of `swarmtune capacity`: S_i measured
+  std::string capacity_from;  // capacity.csv of `swarmtune capacity`: S_i measured
   double duration = 3600.0;
   double sample_period = 1.0;
-  std::string out;                         // "" or "-" = stdout
+  std::string out;  // "" or "-" = stdout
 };
 
 void add_model_flags(CLI::App& cmd, ModelFlags& f, bool with_time) {
   cmd.add_option("--robots", f.robots, "group size N")->capture_default_str();
-  cmd.add_option("--radii", f.radii, "resource radii in m, comma-separated (r0 first)")
-      ->delimiter(',')
-      ->required();
+  cmd.add_option("--radii", f.radii, "resource radii in m, comma-separated (r0 first)")->delimiter(',')->required();
   // A rate here (s^-1), where the robots' --theta is a probability per 30 s decision: another name.
   cmd.add_option("--theta-rate", f.theta, "θ, leaving rate of a lone individual, s^-1 (Amé et al.: 0.01)")
       ->capture_default_str();
@@ -73,8 +71,7 @@ void add_model_flags(CLI::App& cmd, ModelFlags& f, bool with_time) {
                  "radius), interpolated at each --radii; replaces --capacity-rule");
   cmd.add_option("--packing-fraction", f.packing_fraction, "φ for --capacity-rule packing")->capture_default_str();
   cmd.add_option("--body-radius", f.body_radius, "b in m for --capacity-rule packing")->capture_default_str();
-  cmd.add_option("--appears-at", f.appears_at, "per resource, s: when it appears (comma-separated)")
-      ->delimiter(',');
+  cmd.add_option("--appears-at", f.appears_at, "per resource, s: when it appears (comma-separated)")->delimiter(',');
   if (with_time) {
     cmd.add_option("--duration", f.duration, "s")->capture_default_str();
     cmd.add_option("--sample-period", f.sample_period, "s between trace rows")->capture_default_str();
@@ -86,9 +83,9 @@ model::Model build_model(const ModelFlags& f) {
   if (f.out != "-") sim::require_output_file(f.out, "--out");
   const int k = static_cast<int>(f.radii.size());
   if (k > 0 && (f.capacity_of < 0 || f.capacity_of >= k))
-    throw std::invalid_argument(fmt::format(
-        "--capacity-of = {}: must be 0..{} (the resource, r0 first, whose capacity equals the group size)",
-        f.capacity_of, k - 1));
+    throw std::invalid_argument(
+        fmt::format("--capacity-of = {}: must be 0..{} (the resource, r0 first, whose capacity equals the group size)",
+                    f.capacity_of, k - 1));
   model::ModelConfig c;
   c.robots = f.robots;
   c.radii = f.radii;
@@ -103,7 +100,8 @@ model::Model build_model(const ModelFlags& f) {
   c.appears_at = f.appears_at;
   model::Model m = model::make_model(c);
   if (!f.capacity_from.empty()) {
-    const auto curve = sim::parse_capacity_csv(sim::read_file(f.capacity_from, sim::kMaxSettingsBytes), f.capacity_from);
+    const auto curve =
+        sim::parse_capacity_csv(sim::read_file(f.capacity_from, sim::kMaxSettingsBytes), f.capacity_from);
     for (std::size_t i = 0; i < f.radii.size(); ++i) {
       m.capacity[i] = sim::capacity_at(curve, f.radii[i], f.capacity_from);
       if (!(m.capacity[i] > 0.0))
@@ -119,7 +117,8 @@ model::Model build_model(const ModelFlags& f) {
 void print_settings(const std::string& command, const ModelFlags& f, bool with_time) {
   std::string radii;
   for (std::size_t i = 0; i < f.radii.size(); ++i) radii += fmt::format("{}r{} = {} m", i ? ", " : "", i, f.radii[i]);
-  fmt::print(stderr, "model {}: N = {}, {}; θ = {} s^-1, ρ = {}, μ = {} s^-1, entry {}, capacity rule {} (S = N on r{}){}\n",
+  fmt::print(stderr,
+             "model {}: N = {}, {}; θ = {} s^-1, ρ = {}, μ = {} s^-1, entry {}, capacity rule {} (S = N on r{}){}\n",
              command, f.robots, radii, f.theta, f.rho, f.mu, f.entry, f.capacity_rule, f.capacity_of,
              with_time ? fmt::format(", {} s sampled every {} s", f.duration, f.sample_period) : std::string());
 }
@@ -174,7 +173,9 @@ void add_ssa(CLI::App& parent) {
   auto seed = std::make_shared<std::uint64_t>(1);
   CLI::App* cmd = parent.add_subcommand("ssa", "one exact stochastic (Gillespie) run of equation 2 with N individuals");
   add_model_flags(*cmd, *flags, true);
-  cmd->add_option("--seed", *seed, "master seed (stream derive_seed(seed, {model}))")->capture_default_str()->check(seed_validator());
+  cmd->add_option("--seed", *seed, "master seed (stream derive_seed(seed, {model}))")
+      ->capture_default_str()
+      ->check(seed_validator());
   cmd->callback([flags, seed] {
     const model::Model m = build_model(*flags);
     print_settings(fmt::format("ssa (seed {})", *seed), *flags, true);
@@ -187,7 +188,8 @@ void add_ssa(CLI::App& parent) {
 
 void add_fixed_points(CLI::App& parent) {
   auto flags = std::make_shared<ModelFlags>();
-  CLI::App* cmd = parent.add_subcommand("fixed-points", "fixed points of equation 2 with Jacobian eigenvalues and stability");
+  CLI::App* cmd =
+      parent.add_subcommand("fixed-points", "fixed points of equation 2 with Jacobian eigenvalues and stability");
   add_model_flags(*cmd, *flags, false);
   cmd->callback([flags] {
     const model::Model m = build_model(*flags);
@@ -203,7 +205,7 @@ void add_fig1(CLI::App& parent) {
     std::vector<double> durations = {36000.0};
     std::string entry = "perimeter";
     int bifurcation_points = 201;
-    std::string out = "out/fig1";   // results/ holds the committed figures: only an explicit --out writes there
+    std::string out = "out/fig1";  // results/ holds the committed figures: only an explicit --out writes there
   };
   auto f = std::make_shared<Flags>();
   CLI::App* cmd = parent.add_subcommand(
@@ -238,8 +240,8 @@ void add_fig1(CLI::App& parent) {
     for (std::size_t k = 0; k < f->durations.size(); ++k)
       for (std::size_t m = 0; m < k; ++m)
         if (f->durations[m] == f->durations[k])
-          throw std::invalid_argument(fmt::format("--durations: {} is given twice (items {} and {}); each duration once",
-                                                  f->durations[k], m + 1, k + 1));
+          throw std::invalid_argument(fmt::format(
+              "--durations: {} is given twice (items {} and {}); each duration once", f->durations[k], m + 1, k + 1));
     if (f->bifurcation_points < 2)
       throw std::invalid_argument(fmt::format("--bifurcation-points = {}: must be >= 2", f->bifurcation_points));
     model::Figure1Config base = f->config;
@@ -302,7 +304,8 @@ void add_fig1(CLI::App& parent) {
 }  // namespace
 
 void add_model(CLI::App& app) {
-  CLI::App* cmd = app.add_subcommand("model", "the mean-field model of equation 2: ODE, Gillespie SSA, fixed points, Figure 1");
+  CLI::App* cmd =
+      app.add_subcommand("model", "the mean-field model of equation 2: ODE, Gillespie SSA, fixed points, Figure 1");
   cmd->require_subcommand(1);
   add_ode(*cmd);
   add_ssa(*cmd);

@@ -11,17 +11,17 @@
 namespace swarmtune::cli {
 
 struct OptimiserFlags {
-  int ga_population = 16;          // small: a budget of hundreds of evaluations, not 64 000
+  int ga_population = 16;  // small: a budget of hundreds of evaluations, not 64 000
   double ga_fraction = 0.5;
   double step_theta = 0.2;
   double step_log_rho = 2.0;
   double xtol_theta = 1e-3;
   double xtol_log_rho = 1e-2;
-  int es_population = 0;           // pagmo's cmaes/xnes: 0 = 4 + 3 ln n (6 for two genes)
+  int es_population = 0;  // pagmo's cmaes/xnes: 0 = 4 + 3 ln n (6 for two genes)
   double es_sigma0 = 0.3;
   std::string noise = "crn";
   bool no_restart = false;
-  std::string rscript = "Rscript"; // irace: the R interpreter
+  std::string rscript = "Rscript";  // irace: the R interpreter
 };
 
 void add_optimiser_flags(CLI::App& command, OptimiserFlags& flags);

@@ -45,8 +45,8 @@ std::string log_csv(const ga::OptimiserRun& run, const ga::GaConfig& space) {
     const ga::LogEntry& e = run.log[i];
     std::string extra;
     for (double v : e.extra) extra += fmt::format(",{}", v);
-    text += fmt::format("{},{},{},{},{},{}{},{},{},{},{}\n", i, e.phase, e.round, e.theta,
-                        e.log10_rho, e.rho, extra, e.fitness, e.valid ? 1 : 0, e.simulations, e.cumulative);
+    text += fmt::format("{},{},{},{},{},{}{},{},{},{},{}\n", i, e.phase, e.round, e.theta, e.log10_rho, e.rho, extra,
+                        e.fitness, e.valid ? 1 : 0, e.simulations, e.cumulative);
   }
   return text;
 }
@@ -54,7 +54,7 @@ std::string log_csv(const ga::OptimiserRun& run, const ga::GaConfig& space) {
 fitness::Candidate read_best_json(const std::string& path, const ga::GaConfig& space) {
   try {
     return ga::parse_best_json(sim::read_file(path, sim::kMaxSettingsBytes), "--from " + path, space);
-  } catch (const std::runtime_error& e) {   // cannot be read
+  } catch (const std::runtime_error& e) {  // cannot be read
     throw std::invalid_argument(fmt::format("--from {}: {}", path, e.what()));
   }
 }
@@ -83,11 +83,12 @@ void run_refine(const RefineOptions& o) {
   // Refuse an --out that cannot be written now, or holds an earlier run's answer, not after the
   // whole optimisation.
   std::unique_ptr<sim::FileLock> lock;
-  if (!o.out.empty()) lock = claim_out_dir(o.out, {"best.json", "evaluations.csv", "protocol.toml"}, o.replace, "refine");
+  if (!o.out.empty())
+    lock = claim_out_dir(o.out, {"best.json", "evaluations.csv", "protocol.toml"}, o.replace, "refine");
   const long cost = fitness::total_trials(protocol);
   if (o.budget < cost)
-    throw std::invalid_argument(fmt::format(
-        "--budget = {}: less than one evaluation ({} simulations with this protocol)", o.budget, cost));
+    throw std::invalid_argument(
+        fmt::format("--budget = {}: less than one evaluation ({} simulations with this protocol)", o.budget, cost));
   const fitness::EvaluatorOptions eval_options = evaluator_options(o.common);
   const sim::Engine engine = make_engine(o.common.engine);
   fitness::Evaluator training(engine, protocol, eval_options);
@@ -98,10 +99,10 @@ void run_refine(const RefineOptions& o) {
   request.seed = o.common.seed;
   request.start = ga::encode(start, options.ga);
 
-  std::cerr << fmt::format("refine: {} from theta = {}, rho = {} with {} simulations ({} per "
-                           "evaluation), noise {}, seed {}\n",
-                           o.algorithm, start.theta, start.rho, o.budget, cost,
-                           ga::to_string(options.rounds), o.common.seed);
+  std::cerr << fmt::format(
+      "refine: {} from theta = {}, rho = {} with {} simulations ({} per "
+      "evaluation), noise {}, seed {}\n",
+      o.algorithm, start.theta, start.rho, o.budget, cost, ga::to_string(options.rounds), o.common.seed);
   const auto started = std::chrono::steady_clock::now();
   const ga::OptimiserRun run = optimiser.run(ga::evaluator_objective(training), request);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
@@ -109,14 +110,21 @@ void run_refine(const RefineOptions& o) {
   const ga::LogEntry& best = run.log[*run.best];
   const fitness::Candidate best_candidate = ga::candidate_of(best, options.ga);
 
-  nlohmann::json out = {{"algorithm", o.algorithm},    {"theta", best.theta},
-                        {"rho", best.rho},             {"log10_rho", best.log10_rho},
-                        {"training_fitness", best.fitness}, {"fitness", best.fitness},
-                        {"evaluations", run.log.size()}, {"simulations", run.simulations},
-                        {"budget", o.budget},          {"seed", o.common.seed},
-                        {"engine", o.common.engine},   {"noise", ga::to_string(options.rounds)},
+  nlohmann::json out = {{"algorithm", o.algorithm},
+                        {"theta", best.theta},
+                        {"rho", best.rho},
+                        {"log10_rho", best.log10_rho},
+                        {"training_fitness", best.fitness},
+                        {"fitness", best.fitness},
+                        {"evaluations", run.log.size()},
+                        {"simulations", run.simulations},
+                        {"budget", o.budget},
+                        {"seed", o.common.seed},
+                        {"engine", o.common.engine},
+                        {"noise", ga::to_string(options.rounds)},
                         {"start", {{"theta", start.theta}, {"rho", start.rho}}},
-                        {"stops", run.stops},          {"wall_s", wall}};
+                        {"stops", run.stops},
+                        {"wall_s", wall}};
   // An N-dimensional space: each further parameter's value, in the answer and its start.
   for (const fitness::Setting& setting : best_candidate.extra) out[setting.key] = setting.value;
   for (const fitness::Setting& setting : start.extra) out["start"][setting.key] = setting.value;
@@ -125,21 +133,21 @@ void run_refine(const RefineOptions& o) {
     fitness::Protocol held = protocol;
     fitness::override_trials(held, o.held_out_trials);
     fitness::Evaluator held_out(engine, held, eval_options);
-    const fitness::Evaluation e =
-        held_out.evaluate_one(best_candidate, 0, sim::Stream::held_out);
+    const fitness::Evaluation e = held_out.evaluate_one(best_candidate, 0, sim::Stream::held_out);
     out["held_out"] = to_json(e, held);
-    out["fitness"] = e.overall.fitness;   // the answer's fitness is the held-out one
-    held_text = fmt::format("; held-out fitness {:.4f} [{:.4f}, {:.4f}] over {} trials",
-                            e.overall.fitness, e.overall.ci_low, e.overall.ci_high, e.overall.trials);
+    out["fitness"] = e.overall.fitness;  // the answer's fitness is the held-out one
+    held_text = fmt::format("; held-out fitness {:.4f} [{:.4f}, {:.4f}] over {} trials", e.overall.fitness,
+                            e.overall.ci_low, e.overall.ci_high, e.overall.trials);
   }
   std::string extra;
-  for (const fitness::Setting& setting : best_candidate.extra) extra += fmt::format(", {} = {:.5g}", setting.key, setting.value);
-  std::cout << fmt::format("best: theta = {:.4f}, rho = {:.5g} (log10 rho = {:.3f}){}; training "
-                           "fitness {:.4f}{}; {} evaluations, {} simulations in {:.1f} s{}\n",
-                           best.theta, best.rho, best.log10_rho, extra, best.fitness, held_text,
-                           run.log.size(), run.simulations, wall,
-                           o.out.empty() ? "" : "; " + o.out + "/best.json");
-  std::cout << std::flush;   // the answer is on screen before anything can fail writing it
+  for (const fitness::Setting& setting : best_candidate.extra)
+    extra += fmt::format(", {} = {:.5g}", setting.key, setting.value);
+  std::cout << fmt::format(
+      "best: theta = {:.4f}, rho = {:.5g} (log10 rho = {:.3f}){}; training "
+      "fitness {:.4f}{}; {} evaluations, {} simulations in {:.1f} s{}\n",
+      best.theta, best.rho, best.log10_rho, extra, best.fitness, held_text, run.log.size(), run.simulations, wall,
+      o.out.empty() ? "" : "; " + o.out + "/best.json");
+  std::cout << std::flush;  // the answer is on screen before anything can fail writing it
   if (!o.out.empty()) {
     sim::write_file_atomic(o.out + "/evaluations.csv", log_csv(run, options.ga));
     sim::write_file_atomic(o.out + "/best.json", out.dump(2) + "\n");
@@ -151,9 +159,9 @@ void run_refine(const RefineOptions& o) {
 
 void add_refine(CLI::App& app) {
   auto options = std::make_shared<RefineOptions>();
-  CLI::App* cmd = app.add_subcommand(
-      "refine", "refine (theta, rho) with an NLopt algorithm (or ga, ga+NAME) under a budget of "
-                "simulations");
+  CLI::App* cmd = app.add_subcommand("refine",
+                                     "refine (theta, rho) with an NLopt algorithm (or ga, ga+NAME) under a budget of "
+                                     "simulations");
   add_protocol_flags(*cmd, options->common);
   add_optimiser_flags(*cmd, options->optimiser);
   cmd->add_option("--from", options->from, "start from a GA run's best.json (theta, rho)");
@@ -166,8 +174,7 @@ void add_refine(CLI::App& app) {
   cmd->add_option("--held-out-trials", options->held_out_trials,
                   "held-out trials per variant to re-evaluate the best (default 100; 0 = none)");
   cmd->add_option("--out", options->out, "directory: evaluations.csv, best.json, protocol.toml");
-  cmd->add_flag("--replace", options->replace,
-                "overwrite the results of an earlier run in --out (refused without it)");
+  cmd->add_flag("--replace", options->replace, "overwrite the results of an earlier run in --out (refused without it)");
   cmd->callback([options] { run_refine(*options); });
 }
 

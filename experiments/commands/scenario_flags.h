@@ -11,7 +11,7 @@
 namespace swarmtune::cli {
 
 struct ScenarioFlags {
-  std::string path;                 // empty: the built-in Figure 4A scenario
+  std::string path;  // empty: the built-in Figure 4A scenario
   std::optional<double> theta, rho;
   std::optional<int> robots;
   std::optional<double> duration;

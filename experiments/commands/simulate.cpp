@@ -24,7 +24,7 @@ namespace {
 struct SimulateArgs {
   ScenarioFlags scenario;
   std::uint64_t seed = 1;
-  std::string out;   // "" = no trace file (nothing is written unless asked for)
+  std::string out;  // "" = no trace file (nothing is written unless asked for)
   std::string poses;
   std::string svg;
   std::string html;
@@ -52,9 +52,10 @@ void run_simulate(const SimulateArgs& a) {
     const double samples = std::floor(scenario.duration / scenario.control_step / static_cast<double>(every)) + 1.0;
     const double bytes = samples * scenario.robots * static_cast<double>(sizeof(sim::PoseSample));
     if (bytes > static_cast<double>(std::size_t{1} << 30))
-      throw std::invalid_argument(fmt::format(
-          "--pose-period = {}: {} robots for {} s would need {:.3g} GB of poses in memory: at most 1 GiB; "
-          "lengthen --pose-period", a.pose_period, scenario.robots, scenario.duration, bytes / 1e9));
+      throw std::invalid_argument(
+          fmt::format("--pose-period = {}: {} robots for {} s would need {:.3g} GB of poses in memory: at most 1 GiB; "
+                      "lengthen --pose-period",
+                      a.pose_period, scenario.robots, scenario.duration, bytes / 1e9));
   }
   std::vector<sim::PoseSample> poses;
   std::vector<sim::PlacedResource> placed;
@@ -75,15 +76,19 @@ void run_simulate(const SimulateArgs& a) {
   if (!a.poses.empty()) sim::write_file_atomic(a.poses, sim::poses_to_csv(poses));
   sim::RunPicture picture{fmt::format("{} · θ = {} · ρ = {} · seed {}", scenario.name, scenario.controller.theta,
                                       scenario.controller.rho, a.seed),
-                          scenario.arena_radius, scenario.robot.body_radius, placed, std::move(poses), scenario.robots};
+                          scenario.arena_radius,
+                          scenario.robot.body_radius,
+                          placed,
+                          std::move(poses),
+                          scenario.robots};
   if (!a.svg.empty()) sim::write_file_atomic(a.svg, sim::render_svg(picture));
   if (!a.html.empty()) sim::write_file_atomic(a.html, sim::render_replay_html(picture, trace));
 
   const std::size_t last = trace.samples() - 1;
   std::string where = fmt::format("outside {}", trace.outside(last));
   for (int r = 0; r < trace.resources; ++r)
-    where += fmt::format(", r{}{} ({} m) {}", r, r == trace.target ? " target" : "", placed[static_cast<std::size_t>(r)].radius,
-                         trace.on(last, r));
+    where += fmt::format(", r{}{} ({} m) {}", r, r == trace.target ? " target" : "",
+                         placed[static_cast<std::size_t>(r)].radius, trace.on(last, r));
   fmt::print("at t = {} s: {}\n", trace.times[last], where);
   std::string wrote;
   for (const std::string* file : {&a.out, &a.poses, &a.svg, &a.html})

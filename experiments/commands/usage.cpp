@@ -70,9 +70,8 @@ std::string nearest(std::string_view word, const std::vector<std::string>& candi
   std::size_t best_distance = std::max<std::size_t>(2, word.size() / 3) + 1;
   for (const std::string& c : candidates) {
     // A word that begins a longer name ("--theta" of "--theta-rate") is as near as a typo.
-    const std::size_t d = word.size() >= 3 && c.size() > word.size() && c.compare(0, word.size(), word) == 0
-                              ? 1
-                              : edit_distance(word, c);
+    const std::size_t d =
+        word.size() >= 3 && c.size() > word.size() && c.compare(0, word.size(), word) == 0 ? 1 : edit_distance(word, c);
     if (d < best_distance) best_distance = d, best = c;
   }
   return best;
@@ -80,7 +79,7 @@ std::string nearest(std::string_view word, const std::vector<std::string>& candi
 
 std::optional<std::string> unknown_word(CLI::App& app, const std::vector<std::string>& args) {
   std::vector<CLI::App*> chain{&app};
-  bool positional_seen = false;   // a positional argument of the current command (e.g. a file)
+  bool positional_seen = false;  // a positional argument of the current command (e.g. a file)
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& word = args[i];
     if (word == "--") break;
@@ -98,7 +97,7 @@ std::optional<std::string> unknown_word(CLI::App& app, const std::vector<std::st
         const std::string where = chain.size() > 1 ? here->get_name() + ": " : "";
         return fmt::format("{}unknown option {}{}", where, name, suggestion(name, option_names(chain)));
       }
-      if (word.find('=') == std::string::npos && takes_value(chain, name)) ++i;   // skip its value
+      if (word.find('=') == std::string::npos && takes_value(chain, name)) ++i;  // skip its value
       continue;
     }
     if (CLI::App* sub = find_subcommand(*here, word)) {
@@ -110,8 +109,7 @@ std::optional<std::string> unknown_word(CLI::App& app, const std::vector<std::st
     const bool wants_command = !subs.empty() && here->get_require_subcommand_min() > 0;
     if (wants_command && !positional_seen) {
       const std::string where = chain.size() > 1 ? here->get_name() + " " : "";
-      return fmt::format("unknown {}command '{}'{}; commands: {}", where, word,
-                         suggestion(word, subs), join(subs));
+      return fmt::format("unknown {}command '{}'{}; commands: {}", where, word, suggestion(word, subs), join(subs));
     }
     positional_seen = true;
   }
@@ -124,11 +122,11 @@ std::string help_text(CLI::App& app, const std::vector<std::string>& names) {
     CLI::App* sub = find_subcommand(*here, name);
     if (!sub) {
       const std::vector<std::string> subs = subcommand_names(*here);
-      if (subs.empty())   // a command without subcommands: its flags are what help can show
-        throw std::invalid_argument(fmt::format("help: {} has no subcommand '{}'; its flags: swarmtune help {}", here->get_name(),
-                                                name, here->get_name()));
-      throw std::invalid_argument(fmt::format("help: unknown command '{}'{}; commands: {}", name,
-                                              suggestion(name, subs), join(subs)));
+      if (subs.empty())  // a command without subcommands: its flags are what help can show
+        throw std::invalid_argument(fmt::format("help: {} has no subcommand '{}'; its flags: swarmtune help {}",
+                                                here->get_name(), name, here->get_name()));
+      throw std::invalid_argument(
+          fmt::format("help: unknown command '{}'{}; commands: {}", name, suggestion(name, subs), join(subs)));
     }
     here = sub;
   }

@@ -26,8 +26,8 @@ constexpr double kCapacityTargetAtLeast = 9.5, kCapacitySmallAtMost = 9.0, kCapa
 constexpr double kCapacityUnit10 = 0.5, kCapacityUnit20 = 1.0;
 constexpr double kFig4bAtLeast = 33.0 / 35.0;
 constexpr double kShareUnit = 0.1;
-constexpr double kDiscriminatedAtLeast = 0.61;   // two-sided binomial p < 0.05 at 100 trials
-constexpr double kRandomWithin = 0.1;            // |share − 0.5|
+constexpr double kDiscriminatedAtLeast = 0.61;  // two-sided binomial p < 0.05 at 100 trials
+constexpr double kRandomWithin = 0.1;           // |share − 0.5|
 constexpr double kAdaptationSeconds = 720.0;
 constexpr double kAdaptationFactor = 1.5;
 
@@ -78,8 +78,8 @@ struct JobResult {
 
 struct Job {
   std::size_t candidate = 0;
-  std::size_t scenario = 0;   // index into that candidate's scenarios
-  int kind = 0;               // 0 fill run, 1 choice at the end, 2 adaptation
+  std::size_t scenario = 0;  // index into that candidate's scenarios
+  int kind = 0;              // 0 fill run, 1 choice at the end, 2 adaptation
   std::uint64_t seed = 0;
 };
 
@@ -100,9 +100,8 @@ JobResult run_job(const sim::Scenario& scenario, int kind, std::uint64_t seed) {
       out.fill = sim::fill_run(scenario, seed);
     } else if (kind == 1) {
       const sim::OccupancyTrace tr = sim::simulate(scenario, seed);
-      out.chose_target =
-          chosen_at_end({tr.counts.data() + tr.counts.size() - tr.columns(), tr.columns()}, tr.resources) ==
-          target_of(scenario);
+      out.chose_target = chosen_at_end({tr.counts.data() + tr.counts.size() - tr.columns(), tr.columns()},
+                                       tr.resources) == target_of(scenario);
     } else {
       const int target = target_of(scenario), other = other_of(scenario);
       const double appears = std::max(scenario.resources[static_cast<std::size_t>(target)].appears_at,
@@ -257,8 +256,10 @@ std::vector<CalibrationPoint> score_candidates(const CalibrationSetup& setup, co
       points[c].error = fmt::format("the candidate's settings make an invalid scenario: {}", e.what());
       continue;
     }
-    for (int t = 0; t < counts.fig4b_trials; ++t) jobs.push_back({c, 0, 1, key(fig4b, static_cast<std::uint64_t>(t), 0)});
-    for (int t = 0; t < counts.fig5b_trials; ++t) jobs.push_back({c, 1, 2, key(fig5b, static_cast<std::uint64_t>(t), 0)});
+    for (int t = 0; t < counts.fig4b_trials; ++t)
+      jobs.push_back({c, 0, 1, key(fig4b, static_cast<std::uint64_t>(t), 0)});
+    for (int t = 0; t < counts.fig5b_trials; ++t)
+      jobs.push_back({c, 1, 2, key(fig5b, static_cast<std::uint64_t>(t), 0)});
     std::size_t s = 2;
     for (const auto* list : {&setup.discriminated_ratios, &setup.random_ratios})
       for (double r : *list) {

@@ -24,9 +24,9 @@ namespace swarmtune::paper {
 
 // How many runs each target gets.
 struct CalibrationCounts {
-  int capacity_runs = 10;     // per capacity radius
+  int capacity_runs = 10;  // per capacity radius
   int fig4b_trials = 35;
-  int inset_trials = 50;      // per inset ratio
+  int inset_trials = 50;  // per inset ratio
   int fig5b_trials = 35;
 };
 
@@ -52,16 +52,16 @@ struct TargetTerm {
   std::string name;
   double measure = 0.0;
   double error = 0.0;
-  std::string met_when;       // the tolerance, for people ("≥ 9.5 robots")
+  std::string met_when;  // the tolerance, for people ("≥ 9.5 robots")
 };
 
 struct CalibrationPoint {
-  double c_ref = 0.0;         // measured on the crowded 0.25 m target (events per window)
+  double c_ref = 0.0;  // measured on the crowded 0.25 m target (events per window)
   std::vector<TargetTerm> terms;
-  double loss = 0.0;          // Σ error²
+  double loss = 0.0;  // Σ error²
   long simulations = 0;
   bool valid = true;
-  std::string error;          // why not, when invalid
+  std::string error;  // why not, when invalid
 };
 
 // The ten terms from the raw measures (exposed for tests): capacity means, shares of trials
@@ -69,9 +69,9 @@ struct CalibrationPoint {
 struct CalibrationMeasures {
   double capacity_target = 0.0, capacity_small = 0.0, capacity_20 = 0.0;
   double fig4b_share = 0.0;
-  std::vector<double> discriminated_shares, random_shares;   // CalibrationSetup's ratio order
+  std::vector<double> discriminated_shares, random_shares;  // CalibrationSetup's ratio order
   double fig5b_median = 0.0;
-  double fig5b_never = 3300.0;   // s counted for a trial that never adapts
+  double fig5b_never = 3300.0;  // s counted for a trial that never adapts
 };
 CalibrationPoint score_measures(const CalibrationSetup& setup, const CalibrationMeasures& measures);
 

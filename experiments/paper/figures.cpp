@@ -59,13 +59,16 @@ int target_index(const sim::Scenario& scenario) {
 Json set_json(const ParamSet& set) { return {{"label", set.label}, {"theta", set.theta}, {"rho", set.rho}}; }
 
 Json ci_json(const analysis::MedianCi& ci) {
-  return {{"median", json_number(ci.median)}, {"ci_low", json_number(ci.low)}, {"ci_high", json_number(ci.high)},
-          {"ci_coverage", json_number(ci.coverage)}, {"n", ci.n}};
+  return {{"median", json_number(ci.median)},
+          {"ci_low", json_number(ci.low)},
+          {"ci_high", json_number(ci.high)},
+          {"ci_coverage", json_number(ci.coverage)},
+          {"n", ci.n}};
 }
 
 Json fit_json(const analysis::LinearFit& fit) {
   return {{"slope", json_number(fit.slope)}, {"intercept", json_number(fit.intercept)}, {"r2", json_number(fit.r2)},
-          {"slope_t", json_number(fit.t)}, {"slope_p", json_number(fit.p)}, {"points", fit.n}};
+          {"slope_t", json_number(fit.t)},   {"slope_p", json_number(fit.p)},           {"points", fit.n}};
 }
 
 }  // namespace
@@ -85,14 +88,15 @@ int chosen_at_end(std::span<const double> row, int resources) {
 Json common_summary(const Context& c) {
   Json sets = Json::array();
   for (const ParamSet& set : c.sets) sets.push_back(set_json(set));
-  return {{"experiment", c.name},
-          {"quick", c.quick},
-          {"command", c.command},
-          {"seed", c.seed},
-          {"settings_file", c.settings.file().filename().string()},
-          {"settings", c.settings.as_json()},
-          {"parameter_sets", sets},
-          {"ga_params", c.params_from.empty() ? Json("absent: run with theta = 1, rho = 600 only") : Json(c.params_from)}};
+  return {
+      {"experiment", c.name},
+      {"quick", c.quick},
+      {"command", c.command},
+      {"seed", c.seed},
+      {"settings_file", c.settings.file().filename().string()},
+      {"settings", c.settings.as_json()},
+      {"parameter_sets", sets},
+      {"ga_params", c.params_from.empty() ? Json("absent: run with theta = 1, rho = 600 only") : Json(c.params_from)}};
 }
 
 std::string join_values(const std::vector<double>& values) {
@@ -131,15 +135,16 @@ void run_timecourse(Context& c, bool adaptation) {
   const double period = s.number("output_period", 10.0);
   const long stride = std::max(1L, std::lround(period / base.sample_period));
   const int target = target_index(base), other = other_index(base);
-  const std::string other_name = base.resources[static_cast<std::size_t>(other)].radius >
-                                         base.resources[static_cast<std::size_t>(target)].radius
-                                     ? "large" : "small";
+  const std::string other_name =
+      base.resources[static_cast<std::size_t>(other)].radius > base.resources[static_cast<std::size_t>(target)].radius
+          ? "large"
+          : "small";
   const double appears = std::max(base.resources[static_cast<std::size_t>(target)].appears_at,
                                   base.resources[static_cast<std::size_t>(other)].appears_at);
 
   std::string csv = "set,theta,rho,t,series,median,ci_low,ci_high,mean\n";
-  std::string trial_csv = "set,theta,rho,trial,seed,outside,target," + other_name +
-                          ",chosen,decision_time_s,adaptation_time_s\n";
+  std::string trial_csv =
+      "set,theta,rho,trial,seed,outside,target," + other_name + ",chosen,decision_time_s,adaptation_time_s\n";
   Json summary = common_summary(c);
   summary["scenario"] = base.name;
   summary["robots"] = base.robots;
@@ -188,7 +193,9 @@ void run_timecourse(Context& c, bool adaptation) {
       final_other.push_back(last[static_cast<std::size_t>(1 + other)]);
       trial_csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", set.label, set.theta, set.rho, i,
                                trial_seed(c, {i}), last[0], final_target.back(), final_other.back(),
-                               chosen == target ? "target" : chosen == other ? other_name : "tie",
+                               chosen == target  ? "target"
+                               : chosen == other ? other_name
+                                                 : "tie",
                                cell(decisions.back()), cell(adaptations.back()));
     }
     Json r = set_json(set);
@@ -211,10 +218,8 @@ void run_timecourse(Context& c, bool adaptation) {
     results[set.label] = r;
   }
   summary["results"] = results;
-  if (adaptation)
-    summary["paper"] = {{"mean_adaptation_time_s_10_robots", 720.0}};
-  else
-    summary["paper"] = {{"outcome", "at the end of all trials the robots have selected the target"}};
+  if (adaptation) summary["paper"] = {{"mean_adaptation_time_s_10_robots", 720.0}};
+  else summary["paper"] = {{"outcome", "at the end of all trials the robots have selected the target"}};
   write_text(c.out / (c.name + ".csv"), csv);
   write_text(c.out / (c.name + "_trials.csv"), trial_csv);
   write_json(c.out / "summary.json", summary);
@@ -226,15 +231,16 @@ void run_timecourse(Context& c, bool adaptation) {
 struct ChoiceSweep {
   double alpha = 0.05;
   // The first 9 columns are a point's identity: a row is reused on restart only if all match.
-  std::vector<std::string> columns = {"set", "theta", "rho", "robots", "ratio", "trials", "seed",
-                                      "duration", "target_radius", "other_radius", "target", "other", "ties", "share", "p_value", "discriminates"};
+  std::vector<std::string> columns = {"set",  "theta",    "rho",           "robots",       "ratio",  "trials",
+                                      "seed", "duration", "target_radius", "other_radius", "target", "other",
+                                      "ties", "share",    "p_value",       "discriminates"};
 };
 
 struct ChoicePoint {
   double ratio = 1.0;
   int target = 0, other = 0, ties = 0, trials = 0;
   double share = 0.0, p = 1.0;
-  bool discriminates = false;   // p < alpha and the target won more often
+  bool discriminates = false;  // p < alpha and the target won more often
 };
 
 ChoicePoint choice_point(Context& c, PointTable& table, const sim::Scenario& base, const ParamSet& set, double ratio,
@@ -243,9 +249,15 @@ ChoicePoint choice_point(Context& c, PointTable& table, const sim::Scenario& bas
   sim::Scenario scenario = with_params(base, set);
   scenario.resources[static_cast<std::size_t>(other)].radius =
       scenario.resources[static_cast<std::size_t>(target)].radius * std::sqrt(ratio);
-  const std::vector<std::string> key = {set.label, cell(set.theta), cell(set.rho), std::to_string(base.robots),
-                                        cell(ratio), std::to_string(trials), std::to_string(c.seed),
-                                        cell(base.duration), cell(base.resources[static_cast<std::size_t>(target)].radius)};
+  const std::vector<std::string> key = {set.label,
+                                        cell(set.theta),
+                                        cell(set.rho),
+                                        std::to_string(base.robots),
+                                        cell(ratio),
+                                        std::to_string(trials),
+                                        std::to_string(c.seed),
+                                        cell(base.duration),
+                                        cell(base.resources[static_cast<std::size_t>(target)].radius)};
   ChoicePoint p;
   p.ratio = ratio;
   p.trials = trials;
@@ -258,8 +270,8 @@ ChoicePoint choice_point(Context& c, PointTable& table, const sim::Scenario& bas
     const std::vector<int> chosen = run_batch<int>(
         c.threads, static_cast<std::size_t>(trials),
         [&](std::size_t i) {
-          const sim::OccupancyTrace tr =
-              analysis::simulate_until(scenario, trial_seed(c, {static_cast<std::uint64_t>(base.robots), ratio_key(ratio), i}), {});
+          const sim::OccupancyTrace tr = analysis::simulate_until(
+              scenario, trial_seed(c, {static_cast<std::uint64_t>(base.robots), ratio_key(ratio), i}), {});
           return chosen_at_end({tr.counts.data() + tr.counts.size() - tr.columns(), tr.columns()}, tr.resources);
         },
         progress);
@@ -269,9 +281,9 @@ ChoicePoint choice_point(Context& c, PointTable& table, const sim::Scenario& bas
   p.p = analysis::binomial_test(p.target, p.target + p.other);
   p.discriminates = p.p < alpha && p.target > p.other;
   std::vector<std::string> row = key;
-  for (const std::string& v :
-       {cell(scenario.resources[static_cast<std::size_t>(other)].radius), std::to_string(p.target), std::to_string(p.other),
-        std::to_string(p.ties), cell(p.share), cell(p.p), std::string(p.discriminates ? "1" : "0")})
+  for (const std::string& v : {cell(scenario.resources[static_cast<std::size_t>(other)].radius),
+                               std::to_string(p.target), std::to_string(p.other), std::to_string(p.ties), cell(p.share),
+                               cell(p.p), std::string(p.discriminates ? "1" : "0")})
     row.push_back(v);
   table.add(row);
   return p;
@@ -281,7 +293,7 @@ ChoicePoint choice_point(Context& c, PointTable& table, const sim::Scenario& bas
 // further out discriminates (NaN if the outermost point does not).
 std::pair<double, double> thresholds(const std::vector<ChoicePoint>& points) {
   double low = kNaN, high = kNaN;
-  for (const ChoicePoint& p : points) {   // ascending ratios
+  for (const ChoicePoint& p : points) {  // ascending ratios
     if (p.ratio >= 1.0) break;
     if (!p.discriminates) break;
     low = p.ratio;
@@ -300,16 +312,17 @@ void run_fig4c_impl(Context& c) {
   sweep.alpha = s.number("alpha", 0.05);
   Json summary = common_summary(c);
   summary["choice_rule"] = "the resource with most robots at the end; equal counts = tie (counted as not the target)";
-  summary["test"] = fmt::format("exact two-sided binomial test of target vs other choices (ties left out) against 1/2, "
-                                "p < {}; a point discriminates when p < alpha and the target won more often",
-                                sweep.alpha);
+  summary["test"] = fmt::format(
+      "exact two-sided binomial test of target vs other choices (ties left out) against 1/2, "
+      "p < {}; a point discriminates when p < alpha and the target won more often",
+      sweep.alpha);
   Json results = Json::object();
 
   // Inset: 10 robots, every ratio.
   sim::Scenario inset = sim::load_scenario(s.path("inset_scenario").string());
   if (s.has("inset_duration")) inset.duration = s.number("inset_duration");
-  std::vector<double> ratios = analysis::log_spaced(s.number("inset_ratio_min"), s.number("inset_ratio_max"),
-                                                    positive(s, "inset_points"));
+  std::vector<double> ratios =
+      analysis::log_spaced(s.number("inset_ratio_min"), s.number("inset_ratio_max"), positive(s, "inset_points"));
   if (s.has("inset_extra_ratios"))
     for (double r : s.numbers("inset_extra_ratios")) ratios.push_back(r);
   std::sort(ratios.begin(), ratios.end());
@@ -362,26 +375,37 @@ void run_fig4c_impl(Context& c) {
       // a single chance success below the true threshold does not end the scan.
       double threshold = kNaN;
       for (std::size_t k = 0; k < main_ratios.size(); ++k) {
-        const ChoicePoint p = choice_point(c, main_table, scaled, set, main_ratios[k], main_trials, sweep.alpha,
-                                           fmt::format("main [{}] N = {}, area ratio {:.3f}", set.label, n, main_ratios[k]));
-        if (!p.discriminates) { threshold = kNaN; continue; }
+        const ChoicePoint p =
+            choice_point(c, main_table, scaled, set, main_ratios[k], main_trials, sweep.alpha,
+                         fmt::format("main [{}] N = {}, area ratio {:.3f}", set.label, n, main_ratios[k]));
+        if (!p.discriminates) {
+          threshold = kNaN;
+          continue;
+        }
         if (std::isnan(threshold)) threshold = main_ratios[k];
-        else break;   // the second in a row
+        else break;  // the second in a row
         if (k + 1 == main_ratios.size()) break;
       }
       const double diff = threshold - 1.0;
       main_csv += fmt::format("{},{},{},{},{},{},{},{},{}\n", set.label, set.theta, set.rho, n,
                               base.resources[static_cast<std::size_t>(target_index(base))].radius, base.arena_radius,
                               scaled.duration, cell(threshold), cell(diff));
-      per_size.push_back({{"robots", n}, {"threshold_ratio", json_number(threshold)}, {"min_difference", json_number(diff)}});
+      per_size.push_back(
+          {{"robots", n}, {"threshold_ratio", json_number(threshold)}, {"min_difference", json_number(diff)}});
       if (std::isfinite(diff)) xs.push_back(n), ys.push_back(diff);
     }
-    r["main"] = {{"trials_per_point", main_trials}, {"sizes", per_size}, {"fit_min_difference_vs_robots", fit_json(analysis::linear_fit(xs, ys))}};
+    r["main"] = {{"trials_per_point", main_trials},
+                 {"sizes", per_size},
+                 {"fit_min_difference_vs_robots", fit_json(analysis::linear_fit(xs, ys))}};
     results[set.label] = r;
   }
   summary["results"] = results;
-  summary["paper"] = {{"inset_lower_ratio", 0.73}, {"inset_upper_ratio", 1.73}, {"min_difference_10", 0.73},
-                      {"min_difference_100", 0.31}, {"fit_r2", 0.76}, {"trials_per_point", 100}};
+  summary["paper"] = {{"inset_lower_ratio", 0.73},
+                      {"inset_upper_ratio", 1.73},
+                      {"min_difference_10", 0.73},
+                      {"min_difference_100", 0.31},
+                      {"fit_r2", 0.76},
+                      {"trials_per_point", 100}};
   summary["reused_points"] = inset_table.reused() + main_table.reused();
   write_text(c.out / "fig4c_main_summary.csv", main_csv);
   write_json(c.out / "summary.json", summary);
@@ -392,7 +416,7 @@ void run_fig4c_impl(Context& c) {
 // and censored at their cap.
 
 struct TimedSweep {
-  bool adaptation = false;    // false: decision (target holds most robots); true: target > large
+  bool adaptation = false;  // false: decision (target holds most robots); true: target > large
 };
 
 void run_timed(Context& c, TimedSweep kind) {
@@ -405,18 +429,21 @@ void run_timed(Context& c, TimedSweep kind) {
   const double appear_s = kind.adaptation ? s.number("appears_at") : 0.0;
   const bool scale_appear = kind.adaptation && s.text("appears_at_scaling") == "duration";
   if (kind.adaptation && !scale_appear && s.text("appears_at_scaling") != "fixed")
-    throw std::invalid_argument(fmt::format("{}: appears_at_scaling must be \"duration\" or \"fixed\"", s.file().string()));
+    throw std::invalid_argument(
+        fmt::format("{}: appears_at_scaling must be \"duration\" or \"fixed\"", s.file().string()));
 
   PointTable table(c.out / (c.name + ".csv"),
                    {"set", "theta", "rho", "robots", "trials", "seed", "cap_s", "appears_at_s", "reached", "censored",
                     "median_s", "ci_low_s", "ci_high_s", "mean_reached_s", "times_s"},
                    8, provenance(c));
   Json summary = common_summary(c);
-  summary["event"] = kind.adaptation ? "first sample after the target appears at which it holds more robots than the large resource; time measured from its appearance"
+  summary["event"] = kind.adaptation ? "first sample after the target appears at which it holds more robots than the "
+                                       "large resource; time measured from its appearance"
                                      : "first sample at which the target holds more than half the robots";
-  summary["censoring"] = "a run that never reaches the event by its cap counts as +inf: it is in the median's rank "
-                         "order above every observation, so the median (and CI bound) is defined while fewer than "
-                         "half (resp. the rank's share) of the runs are censored; otherwise reported as null";
+  summary["censoring"] =
+      "a run that never reaches the event by its cap counts as +inf: it is in the median's rank "
+      "order above every observation, so the median (and CI bound) is defined while fewer than "
+      "half (resp. the rank's share) of the runs are censored; otherwise reported as null";
   Json results = Json::object();
   for (const ParamSet& set : c.sets) {
     std::vector<double> xs, ys;
@@ -434,8 +461,13 @@ void run_timed(Context& c, TimedSweep kind) {
         scenario.resources[static_cast<std::size_t>(target)].appears_at = appears;
       }
       sim::validate(scenario);
-      const std::vector<std::string> key = {set.label, cell(set.theta), cell(set.rho), std::to_string(n),
-                                            std::to_string(trials), std::to_string(c.seed), cell(scenario.duration),
+      const std::vector<std::string> key = {set.label,
+                                            cell(set.theta),
+                                            cell(set.rho),
+                                            std::to_string(n),
+                                            std::to_string(trials),
+                                            std::to_string(c.seed),
+                                            cell(scenario.duration),
                                             cell(appears)};
       std::vector<double> times;
       if (const auto* row = table.find(key)) {
@@ -443,9 +475,11 @@ void run_timed(Context& c, TimedSweep kind) {
       } else {
         const double half = 0.5 * n;
         const auto ti = static_cast<std::size_t>(1 + target), oi = static_cast<std::size_t>(1 + other);
-        const analysis::StopRule stop = kind.adaptation
-            ? analysis::StopRule([=](std::span<const double> s_row, double t) { return t >= appears && s_row[ti] > s_row[oi]; })
-            : analysis::StopRule([=](std::span<const double> s_row, double) { return s_row[ti] > half; });
+        const analysis::StopRule stop =
+            kind.adaptation
+                ? analysis::StopRule(
+                      [=](std::span<const double> s_row, double t) { return t >= appears && s_row[ti] > s_row[oi]; })
+                : analysis::StopRule([=](std::span<const double> s_row, double) { return s_row[ti] > half; });
         Progress progress(c.name, fmt::format("[{}] N = {}, cap {:g} s", set.label, n, scenario.duration),
                           static_cast<std::size_t>(trials));
         times = run_batch<double>(
@@ -465,8 +499,8 @@ void run_timed(Context& c, TimedSweep kind) {
         if (std::isfinite(t)) ++reached, sum += t;
       const double mean = reached ? sum / reached : kNaN;
       std::vector<std::string> row = key;
-      for (const std::string& v : {std::to_string(reached), std::to_string(trials - reached), cell(ci.median), cell(ci.low),
-                                   cell(ci.high), cell(mean), join_values(times)})
+      for (const std::string& v : {std::to_string(reached), std::to_string(trials - reached), cell(ci.median),
+                                   cell(ci.low), cell(ci.high), cell(mean), join_values(times)})
         row.push_back(v);
       table.add(row);
       Json item = ci_json(ci);
@@ -499,10 +533,9 @@ void run_timed(Context& c, TimedSweep kind) {
   summary["trials"] = trials;
   summary["cap"] = fmt::format("{:g} x Table 1's duration for each group size", cap_factor);
   if (kind.adaptation)
-    summary["paper"] = {{"adaptation_time_100_s", 3.13e6}, {"fit_r2", 0.96}, {"mean_adaptation_10_s", 720.0},
-                        {"trials_per_size", 100}};
-  else
-    summary["paper"] = {{"fit_r2", 0.97}, {"trend", "linear in group size"}};
+    summary["paper"] = {
+        {"adaptation_time_100_s", 3.13e6}, {"fit_r2", 0.96}, {"mean_adaptation_10_s", 720.0}, {"trials_per_size", 100}};
+  else summary["paper"] = {{"fit_r2", 0.97}, {"trend", "linear in group size"}};
   summary["reused_points"] = table.reused();
   write_json(c.out / "summary.json", summary);
 }
@@ -528,8 +561,9 @@ void run_table1(Context& c) {
       "paper_duration,target_over_arena,duration_over_arena,trials,search_share_mean,search_share_median,"
       "search_share_ci_low,search_share_ci_high,first_find_over_T_median,first_find_never,visits_mean\n";
   Json summary = common_summary(c);
-  summary["measure"] = "one robot alone (θ, ρ as given: alone D = 0, so it leaves at every 30 s decision with "
-                       "probability θ) in each Table 1 setup; search share = fraction of samples off every resource";
+  summary["measure"] =
+      "one robot alone (θ, ρ as given: alone D = 0, so it leaves at every 30 s decision with "
+      "probability θ) in each Table 1 setup; search share = fraction of samples off every resource";
   Json results = Json::object();
   for (const ParamSet& set : c.sets) {
     Json per = Json::array();
@@ -544,7 +578,10 @@ void run_table1(Context& c) {
           const int t = target_index(scenario);
           scenario.resources = {scenario.resources[static_cast<std::size_t>(t)]};
         }
-        struct Out { double share = 0, first = 0; int visits = 0; };
+        struct Out {
+          double share = 0, first = 0;
+          int visits = 0;
+        };
         Progress progress(c.name, fmt::format("[{}] {} N = {}", set.label, setup, n), static_cast<std::size_t>(trials));
         const std::vector<Out> outs = run_batch<Out>(
             c.threads, static_cast<std::size_t>(trials),
@@ -576,13 +613,17 @@ void run_table1(Context& c) {
         visits /= trials;
         const analysis::MedianCi ci = analysis::median_ci(shares, level);
         const double first = analysis::median(firsts);
-        csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", set.label, set.theta, set.rho, n,
-                           setup, target_radius, scenario.arena_radius, scenario.duration, paper.target_radius,
-                           paper.arena_radius, paper.duration, cell(target_radius / scenario.arena_radius),
-                           cell(scenario.duration / scenario.arena_radius), trials, cell(mean), cell(ci.median),
-                           cell(ci.low), cell(ci.high), cell(first), never, cell(visits));
-        per.push_back({{"robots", n}, {"setup", setup}, {"search_share_mean", mean},
-                       {"search_share_median", ci_json(ci)}, {"first_find_over_T_median", json_number(first)},
+        csv +=
+            fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", set.label, set.theta,
+                        set.rho, n, setup, target_radius, scenario.arena_radius, scenario.duration, paper.target_radius,
+                        paper.arena_radius, paper.duration, cell(target_radius / scenario.arena_radius),
+                        cell(scenario.duration / scenario.arena_radius), trials, cell(mean), cell(ci.median),
+                        cell(ci.low), cell(ci.high), cell(first), never, cell(visits));
+        per.push_back({{"robots", n},
+                       {"setup", setup},
+                       {"search_share_mean", mean},
+                       {"search_share_median", ci_json(ci)},
+                       {"first_find_over_T_median", json_number(first)},
                        {"visits_mean", visits}});
         shares_by_size.push_back(mean);
       }
@@ -592,7 +633,9 @@ void run_table1(Context& c) {
     results[set.label] = per;
   }
   summary["results"] = results;
-  summary["paper"] = {{"intent", "a single robot alone spends the same proportion of the duration looking for the resources at every size"}};
+  summary["paper"] = {
+      {"intent",
+       "a single robot alone spends the same proportion of the duration looking for the resources at every size"}};
   write_text(c.out / "table1.csv", csv);
   write_json(c.out / "summary.json", summary);
 }
@@ -618,8 +661,9 @@ void run_fig1(Context& c) {
   const std::vector<sim::model::Figure1Point> points = sim::model::figure1_sweep(config);
   write_text(c.out / "fig1.csv", sim::model::figure1_csv(config, points));
   Json summary = common_summary(c);
-  summary["note"] = "the model's own θ (s⁻¹), ρ, μ from fig1.toml (Amé et al. 2006); --theta/--rho/--params-from do "
-                    "not apply. `swarmtune model fig1` is the full command (bifurcation data too).";
+  summary["note"] =
+      "the model's own θ (s⁻¹), ρ, μ from fig1.toml (Amé et al. 2006); --theta/--rho/--params-from do "
+      "not apply. `swarmtune model fig1` is the full command (bifurcation data too).";
   Json rows = Json::array();
   for (const auto& p : points)
     rows.push_back({{"ratio", p.ratio}, {"share1", p.share1}, {"ci", {p.ci_low, p.ci_high}}, {"trials", p.trials}});

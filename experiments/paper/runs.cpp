@@ -26,7 +26,6 @@
 
 namespace swarmtune::paper {
 
-
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
 
@@ -99,7 +98,8 @@ int Settings::integer(const std::string& key, int fallback) const { return has(k
 
 std::string Settings::text(const std::string& key) const {
   const Json& v = at(key);
-  if (!v.is_string()) throw std::invalid_argument(fmt::format("{}: {} = {}: must be a string", file_.string(), key, v.dump()));
+  if (!v.is_string())
+    throw std::invalid_argument(fmt::format("{}: {} = {}: must be a string", file_.string(), key, v.dump()));
   return v.get<std::string>();
 }
 
@@ -110,7 +110,8 @@ std::vector<double> Settings::numbers(const std::string& key) const {
     for (const Json& item : v)
       if (item.is_number() && std::isfinite(item.get<double>())) out.push_back(item.get<double>());
   if (!v.is_array() || out.size() != v.size() || out.empty())
-    throw std::invalid_argument(fmt::format("{}: {} = {}: must be a non-empty array of numbers", file_.string(), key, v.dump()));
+    throw std::invalid_argument(
+        fmt::format("{}: {} = {}: must be a non-empty array of numbers", file_.string(), key, v.dump()));
   return out;
 }
 
@@ -121,7 +122,8 @@ std::vector<int> Settings::integers(const std::string& key) const {
     for (const Json& item : v)
       if (item.is_number_integer()) out.push_back(item.get<int>());
   if (!v.is_array() || out.size() != v.size() || out.empty())
-    throw std::invalid_argument(fmt::format("{}: {} = {}: must be a non-empty array of integers", file_.string(), key, v.dump()));
+    throw std::invalid_argument(
+        fmt::format("{}: {} = {}: must be a non-empty array of integers", file_.string(), key, v.dump()));
   return out;
 }
 
@@ -132,10 +134,9 @@ fs::path Settings::path(const std::string& key) const {
 
 const std::vector<Table1Row>& table1() {
   static const std::vector<Table1Row> rows = {
-      {10, 0.250, 1.000, 3600.0}, {20, 0.334, 1.335, 4804.6}, {30, 0.385, 1.541, 5546.3},
-      {40, 0.440, 1.761, 6340.0}, {50, 0.476, 1.905, 6858.6}, {60, 0.502, 2.010, 7235.3},
-      {70, 0.519, 2.078, 7479.3}, {80, 0.544, 2.177, 7837.6}, {90, 0.570, 2.279, 8204.5},
-      {100, 0.578, 2.312, 8323.1}};
+      {10, 0.250, 1.000, 3600.0}, {20, 0.334, 1.335, 4804.6}, {30, 0.385, 1.541, 5546.3}, {40, 0.440, 1.761, 6340.0},
+      {50, 0.476, 1.905, 6858.6}, {60, 0.502, 2.010, 7235.3}, {70, 0.519, 2.078, 7479.3}, {80, 0.544, 2.177, 7837.6},
+      {90, 0.570, 2.279, 8204.5}, {100, 0.578, 2.312, 8323.1}};
   return rows;
 }
 
@@ -151,9 +152,10 @@ sim::Scenario with_params(sim::Scenario scenario, const ParamSet& set) {
   if (!set.radius_scale.empty()) {
     const auto it = set.radius_scale.find(scenario.robots);
     if (it == set.radius_scale.end())
-      throw std::invalid_argument(fmt::format("--targets derived: {} has no derived target for {} robots; run "
-                                              "swarmtune experiment target-size for that group size",
-                                              set.radius_scale_source, scenario.robots));
+      throw std::invalid_argument(
+          fmt::format("--targets derived: {} has no derived target for {} robots; run "
+                      "swarmtune experiment target-size for that group size",
+                      set.radius_scale_source, scenario.robots));
     // The setup scales with its target the way Table 1 scales it: every resource and the arena
     // by the same factor (area ratios and target/arena stay), the duration with the arena (s/m
     // stays), on the control-step grid.
@@ -173,8 +175,10 @@ std::map<int, double> derived_radius_scale(const std::string& path) {
   const nlohmann::json j = nlohmann::json::parse(sim::read_file(path, sim::kMaxSettingsBytes), nullptr, false);
   std::map<int, double> scale;
   const auto bad = [&](const std::string& what) {
-    return std::invalid_argument(fmt::format("--targets-from {}: {} (expected the summary.json of swarmtune experiment "
-                                             "target-size)", path, what));
+    return std::invalid_argument(
+        fmt::format("--targets-from {}: {} (expected the summary.json of swarmtune experiment "
+                    "target-size)",
+                    path, what));
   };
   if (j.is_discarded() || !j.is_object()) throw bad("not a JSON object");
   if (!j.contains("results") || !j["results"].is_object() || !j["results"].contains("paper") ||
@@ -218,8 +222,11 @@ std::uint64_t trial_seed(const Context& context, std::initializer_list<std::uint
 std::uint64_t ratio_key(double ratio) { return static_cast<std::uint64_t>(std::llround(ratio * 1e6)); }
 
 Progress::Progress(std::string name, std::string what, std::size_t total)
-    : name_(std::move(name)), what_(std::move(what)), total_(total),
-      start_(std::chrono::steady_clock::now()), last_(start_) {}
+    : name_(std::move(name)),
+      what_(std::move(what)),
+      total_(total),
+      start_(std::chrono::steady_clock::now()),
+      last_(start_) {}
 
 void Progress::tick() {
   const std::size_t done = ++done_;
@@ -294,7 +301,7 @@ std::string differences(const Json& stored, const Json& now) {
     const Json* a = stored.contains(k) ? &stored.at(k) : nullptr;
     const Json* b = now.contains(k) ? &now.at(k) : nullptr;
     if (a && b && *a == *b) continue;
-    if (a && b && a->is_array() && b->is_array()) continue;   // which points: a sweep may grow
+    if (a && b && a->is_array() && b->is_array()) continue;  // which points: a sweep may grow
     if (a && b && a->is_object() && b->is_object()) {
       std::string inner = differences(*a, *b);
       out += (out.empty() ? "" : "; ") + inner;
@@ -376,7 +383,8 @@ std::string row_problem(const std::vector<std::string>& columns, const std::vect
     for (std::size_t start = 0;;) {
       const std::size_t end = text.find(';', start);
       double value = 0.0;
-      if (!read_number(std::string_view(text).substr(start, end == std::string::npos ? std::string::npos : end - start), value))
+      if (!read_number(std::string_view(text).substr(start, end == std::string::npos ? std::string::npos : end - start),
+                       value))
         return bad("must be a number (or a ';' list of numbers)");
       if ((name == "share" || name == "p_value") && !(value >= 0.0 && value <= 1.0)) return bad("must be in [0, 1]");
       ++items;
@@ -394,8 +402,7 @@ std::string row_problem(const std::vector<std::string>& columns, const std::vect
     if (counts.contains("reached") && counts.contains("censored") && counts["reached"] + counts["censored"] != trials)
       return fmt::format("reached + censored = {} + {}: must add up to trials = {}", counts["reached"],
                          counts["censored"], trials);
-    if (has_list && listed != trials)
-      return fmt::format("{} times listed: must be one per trial ({})", listed, trials);
+    if (has_list && listed != trials) return fmt::format("{} times listed: must be one per trial ({})", listed, trials);
   }
   return {};
 }
@@ -411,20 +418,22 @@ fs::path damaged_path(const fs::path& table) {
 }  // namespace
 
 PointTable::PointTable(fs::path path, std::vector<std::string> columns, std::size_t key_columns, Json made_by)
-    : path_(std::move(path)), provenance_(std::move(made_by)), columns_(std::move(columns)),
-      key_columns_(key_columns) {
+    : path_(std::move(path)), provenance_(std::move(made_by)), columns_(std::move(columns)), key_columns_(key_columns) {
   std::error_code missing;
   if (!fs::exists(path_, missing)) return;
-  const std::string text = sim::read_file(path_.string());   // a regular file, capped
+  const std::string text = sim::read_file(path_.string());  // a regular file, capped
   std::istringstream in(text);
   std::string line;
   if (!std::getline(in, line)) return;
   std::string next;
-  if (std::getline(in, next) && !next.empty()) {   // rows to resume: made the same way?
+  if (std::getline(in, next) && !next.empty()) {  // rows to resume: made the same way?
     const fs::path record = provenance_path(path_);
-    const Json stored = fs::exists(record) ? Json::parse(sim::read_file(record.string(), sim::kMaxSettingsBytes), nullptr, false) : Json();
-    const std::string why = stored.is_discarded() || stored.is_null() ? std::string("no readable ") + record.filename().string()
-                                                                      : differences(stored, provenance_);
+    const Json stored = fs::exists(record)
+                            ? Json::parse(sim::read_file(record.string(), sim::kMaxSettingsBytes), nullptr, false)
+                            : Json();
+    const std::string why = stored.is_discarded() || stored.is_null()
+                                ? std::string("no readable ") + record.filename().string()
+                                : differences(stored, provenance_);
     if (!why.empty())
       throw std::invalid_argument(fmt::format(
           "{}: its rows were made with other settings ({}); refusing to mix them with this run's. Use another --out "
@@ -471,7 +480,8 @@ const std::vector<std::string>* PointTable::find(const std::vector<std::string>&
 
 void PointTable::add(std::vector<std::string> row) {
   if (row.size() != columns_.size())
-    throw std::logic_error(fmt::format("{}: row of {} fields for {} columns", path_.string(), row.size(), columns_.size()));
+    throw std::logic_error(
+        fmt::format("{}: row of {} fields for {} columns", path_.string(), row.size(), columns_.size()));
   bool replaced = false;
   for (auto& existing : rows_)
     if (std::equal(row.begin(), row.begin() + static_cast<std::ptrdiff_t>(key_columns_), existing.begin())) {
@@ -491,7 +501,7 @@ std::size_t PointTable::column(const std::string& name) const {
 void PointTable::save() const {
   std::string text = join_csv(columns_) + "\n";
   for (const auto& row : rows_) text += join_csv(row) + "\n";
-  write_json(provenance_path(path_), provenance_);   // first: a table never has rows without its record
+  write_json(provenance_path(path_), provenance_);  // first: a table never has rows without its record
   write_text(path_, text);
 }
 

@@ -54,25 +54,25 @@ class Settings {
 };
 
 struct ParamSet {
-  std::string label;   // "paper" (θ = 1, ρ = 600 or --theta/--rho) or "ga" (--params-from)
+  std::string label;  // "paper" (θ = 1, ρ = 600 or --theta/--rho) or "ga" (--params-from)
   double theta = 1.0;
   double rho = 600.0;
   // --targets derived: per group size, the factor by which every resource radius (and the arena
   // and duration with them, as Table 1 scales) is multiplied so the target is the size this
   // simulator prefers (experiment target-size); empty = the paper's.
   std::map<int, double> radius_scale;
-  std::string radius_scale_source;   // the summary.json it came from, for messages
+  std::string radius_scale_source;  // the summary.json it came from, for messages
 };
 
 struct Context {
-  std::string name;                 // fig4ab, fig4c, ...
+  std::string name;  // fig4ab, fig4c, ...
   bool quick = false;
-  std::filesystem::path out;        // output folder
-  int threads = 0;                  // 0 = all
+  std::filesystem::path out;  // output folder
+  int threads = 0;            // 0 = all
   std::uint64_t seed = 1;
   std::vector<ParamSet> sets;
-  std::string params_from;          // "" = none given
-  std::string command;              // the command line that regenerates this, for summary.json
+  std::string params_from;  // "" = none given
+  std::string command;      // the command line that regenerates this, for summary.json
   Settings settings;
 };
 
@@ -82,7 +82,7 @@ struct Table1Row {
   double target_radius, arena_radius, duration;
 };
 const std::vector<Table1Row>& table1();
-const Table1Row& table1_row(int robots);   // throws naming the group size if not in Table 1
+const Table1Row& table1_row(int robots);  // throws naming the group size if not in Table 1
 
 // The Table 1 scenario for `robots` (file pattern from the settings key `scenario_pattern`, e.g.
 // "../scenarios/table1_{:03}.toml"), with θ, ρ of `set`.
@@ -96,7 +96,7 @@ std::map<int, double> derived_radius_scale(const std::string& path);
 // size, ratio in millionths, trial), never positions in a list, so that adding a point to a sweep
 // leaves the others' trials unchanged. Both parameter sets share trials (common random numbers).
 std::uint64_t trial_seed(const Context& context, std::initializer_list<std::uint64_t> keys);
-std::uint64_t ratio_key(double ratio);   // llround(ratio · 1e6)
+std::uint64_t ratio_key(double ratio);  // llround(ratio · 1e6)
 
 // Progress on stderr: "fig4c: [paper] N = 20, ratio 1.30: 12/30 trials, 4.1 s". Thread-safe,
 // at most one line every few seconds while a batch runs, and one when it ends.
@@ -105,6 +105,7 @@ class Progress {
   Progress(std::string name, std::string what, std::size_t total);
   void tick();
   void finish();
+
  private:
   void print(std::size_t done);
   std::string name_, what_;
@@ -117,8 +118,7 @@ class Progress {
 // Runs job(i) for i in [0, n) on `threads` TBB workers, each result in its own slot: byte-identical
 // at any thread count. job must be safe to call concurrently.
 template <class R>
-std::vector<R> run_batch(int threads, std::size_t n, const std::function<R(std::size_t)>& job,
-                         Progress& progress) {
+std::vector<R> run_batch(int threads, std::size_t n, const std::function<R(std::size_t)>& job, Progress& progress) {
   std::vector<R> out(n);
   tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
   arena.execute([&] {
@@ -146,10 +146,10 @@ class PointTable {
              nlohmann::json made_by);
   // The stored row with this key, or nullptr. `key` holds the first key_columns fields as text.
   const std::vector<std::string>* find(const std::vector<std::string>& key) const;
-  void add(std::vector<std::string> row);   // replaces a row with the same key
+  void add(std::vector<std::string> row);  // replaces a row with the same key
   std::size_t reused() const { return reused_; }
   const std::vector<std::vector<std::string>>& rows() const { return rows_; }
-  std::size_t column(const std::string& name) const;   // index of a column; throws if absent
+  std::size_t column(const std::string& name) const;  // index of a column; throws if absent
 
  private:
   void save() const;
@@ -173,7 +173,7 @@ double parse_cell(const std::string& text);
 
 void write_json(const std::filesystem::path& path, const nlohmann::json& value);
 void write_text(const std::filesystem::path& path, const std::string& text);
-nlohmann::json json_number(double value);   // NaN/∞ become null (JSON has neither)
+nlohmann::json json_number(double value);  // NaN/∞ become null (JSON has neither)
 
 // The experiments, as data: name, one line on what it reproduces, and the function that runs it
 // (writing its CSVs and summary.json into context.out).
@@ -183,7 +183,7 @@ struct Experiment {
   void (*run)(Context& context);
 };
 const std::vector<Experiment>& experiments();
-const Experiment* find_experiment(const std::string& name);   // nullptr if unknown
+const Experiment* find_experiment(const std::string& name);  // nullptr if unknown
 
 // The analysis shared by the figures, tested on its own.
 // The paper's rule for a trial's choice: the resource holding the most robots at the end of an

@@ -30,21 +30,22 @@ void run_target_size(Context& c) {
     for (int n : groups) {
       const Table1Row& paper = table1_row(n);
       sim::Scenario scenario = table1_scenario(c, n, set);
-      if (s.has("duration")) scenario.duration = s.number("duration");   // --quick shortens the runs
+      if (s.has("duration")) scenario.duration = s.number("duration");  // --quick shortens the runs
       fitness::TargetSizeOptions o;
       for (double f : factors) o.radii.push_back(std::round(paper.target_radius * f * 1e4) / 1e4);
       o.trials = trials;
       o.seed = trial_seed(c, {static_cast<std::uint64_t>(n)});
       o.threads = c.threads;
       const std::size_t k = o.radii.size();
-      Progress progress(c.name, fmt::format("[{}] N = {}", set.label, n), k * (k - 1) / 2 * static_cast<std::size_t>(trials));
+      Progress progress(c.name, fmt::format("[{}] N = {}", set.label, n),
+                        k * (k - 1) / 2 * static_cast<std::size_t>(trials));
       const fitness::TargetSizeResult r = fitness::find_target_size(scenario, o, [&] { progress.tick(); });
       progress.finish();
       const auto p = static_cast<std::size_t>(r.preferred);
       for (std::size_t i = 0; i < k; ++i) {
         csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", set.label, set.theta, set.rho, n, r.radii[i],
-                           cell(std::round(r.radii[i] / paper.target_radius * 1e4) / 1e4), paper.target_radius, trials, cell(r.worst_share[i]),
-                           cell(r.mean_share[i]), i == p ? 1 : 0);
+                           cell(std::round(r.radii[i] / paper.target_radius * 1e4) / 1e4), paper.target_radius, trials,
+                           cell(r.worst_share[i]), cell(r.mean_share[i]), i == p ? 1 : 0);
         for (std::size_t j = i + 1; j < k; ++j)
           pairs_csv += fmt::format("{},{},{},{},{},{},{},{}\n", set.label, n, r.radii[i], r.radii[j], trials,
                                    r.decided[i][j], r.wins[i][j], r.wins[j][i]);
@@ -56,10 +57,11 @@ void run_target_size(Context& c) {
                      {"worst_share", r.worst_share[p]},
                      {"constantly_preferred", r.constant},
                      {"simulations", r.simulations}});
-      fmt::print("target-size [{}] N = {}: preferred radius {} m ({}× the paper's {} m), wins ≥ {:.0f}% of trials "
-                 "against every other radius{}\n",
-                 set.label, n, r.radii[p], cell(std::round(r.radii[p] / paper.target_radius * 1e4) / 1e4), paper.target_radius,
-                 100.0 * r.worst_share[p], r.constant ? " (constantly preferred)" : " (NOT constantly preferred)");
+      fmt::print(
+          "target-size [{}] N = {}: preferred radius {} m ({}× the paper's {} m), wins ≥ {:.0f}% of trials "
+          "against every other radius{}\n",
+          set.label, n, r.radii[p], cell(std::round(r.radii[p] / paper.target_radius * 1e4) / 1e4), paper.target_radius,
+          100.0 * r.worst_share[p], r.constant ? " (constantly preferred)" : " (NOT constantly preferred)");
     }
     results[set.label] = per;
   }

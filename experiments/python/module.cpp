@@ -66,8 +66,8 @@ py::int_ as_int(const py::handle& value) { return py::reinterpret_steal<py::int_
 long long whole(const py::handle& value, std::string_view field, long long lo, long long hi,
                 std::string_view what = {}) {
   if (!is_whole(value))
-    raise(PyExc_TypeError, fmt::format("{} = {}: must be a whole number (int) in [{}, {}]{}", field,
-                                       text_of(value), lo, hi, what.empty() ? "" : fmt::format(" ({})", what)));
+    raise(PyExc_TypeError, fmt::format("{} = {}: must be a whole number (int) in [{}, {}]{}", field, text_of(value), lo,
+                                       hi, what.empty() ? "" : fmt::format(" ({})", what)));
   const py::int_ number = as_int(value);
   const bool in_range = number >= py::int_(lo) && number <= py::int_(hi);
   if (!in_range)
@@ -80,8 +80,7 @@ long long whole(const py::handle& value, std::string_view field, long long lo, l
 std::uint64_t seed_of(const py::handle& value, std::string_view field = "seed") {
   const auto limit = std::numeric_limits<std::uint64_t>::max();
   if (!is_whole(value) || as_int(value) < py::int_(0) || as_int(value) > py::int_(limit))
-    raise(PyExc_ValueError,
-          fmt::format("{} = {}: must be a whole number in [0, {}]", field, text_of(value), limit));
+    raise(PyExc_ValueError, fmt::format("{} = {}: must be a whole number in [0, {}]", field, text_of(value), limit));
   return as_int(value).cast<std::uint64_t>();
 }
 
@@ -101,7 +100,7 @@ const std::string kParamsHelp = fmt::format(
 
 struct Params {
   std::optional<double> theta, rho;
-  std::vector<fitness::Setting> extra;   // further scenario settings (sim::setting_keys()), as given
+  std::vector<fitness::Setting> extra;  // further scenario settings (sim::setting_keys()), as given
 };
 
 // {"theta": .., "rho": ..} or {"theta": .., "log10_rho": ..}; every key known, none twice.
@@ -118,20 +117,21 @@ Params params_of(const py::handle& params) {
       const double x = real(value, field);
       if (x < 0.0 || x > 1.0)
         raise(PyExc_ValueError, fmt::format("{} = {}: must be in [0, 1] (θ, the leave probability "
-                                            "of a robot alone)", field, text_of(value)));
+                                            "of a robot alone)",
+                                            field, text_of(value)));
       p.theta = x;
     } else if (name == "rho" || name == "log10_rho") {
-      if (p.rho)
-        raise(PyExc_ValueError, "params: give rho or log10_rho, not both");
+      if (p.rho) raise(PyExc_ValueError, "params: give rho or log10_rho, not both");
       const double x = real(value, field);
       if (name == "rho" && x < 0.0)
         raise(PyExc_ValueError, fmt::format("{} = {}: must be >= 0 (ρ, the weight of the density "
-                                            "estimate)", field, text_of(value)));
+                                            "estimate)",
+                                            field, text_of(value)));
       p.rho = name == "rho" ? x : std::pow(10.0, x);
       if (!std::isfinite(*p.rho))
         raise(PyExc_ValueError, fmt::format("{} = {}: 10^{} is not finite", field, text_of(value), x));
     } else if (sim::is_setting_key(name)) {
-      p.extra.push_back({name, real(value, field)});   // the scenario's own checks follow
+      p.extra.push_back({name, real(value, field)});  // the scenario's own checks follow
     } else {
       raise(PyExc_ValueError, fmt::format("params: unknown key {}; {}", text_of(key), kParamsHelp));
     }
@@ -179,14 +179,15 @@ sim::Stream stream_of(const std::string& name) {
   if (name == "trial") return sim::Stream::trial;
   if (name == "held_out") return sim::Stream::held_out;
   raise(PyExc_ValueError, fmt::format("stream = '{}': must be 'trial' (training trials) or 'held_out' "
-                                      "(the held-out re-evaluation's)", name));
+                                      "(the held-out re-evaluation's)",
+                                      name));
 }
 
 // What `swarmtune evaluate --json` computes for these arguments (experiments/commands/evaluate.cpp).
 nlohmann::json evaluate_report(const py::handle& params, const py::handle& trials, const py::handle& seed,
                                const py::handle& threads, const py::handle& protocol_path,
-                               const py::handle& protocol_toml, const std::string& engine,
-                               const py::handle& round, const std::string& stream) {
+                               const py::handle& protocol_toml, const std::string& engine, const py::handle& round,
+                               const std::string& stream) {
   const fitness::Candidate candidate = candidate_of(params);
   const fitness::Protocol protocol = protocol_of(protocol_path, protocol_toml, trials);
   fitness::EvaluatorOptions options;
@@ -197,8 +198,8 @@ nlohmann::json evaluate_report(const py::handle& params, const py::handle& trial
   const sim::Stream purpose = stream_of(stream);
   const std::vector<std::string> engines = cli::engine_names();
   if (std::find(engines.begin(), engines.end(), engine) == engines.end())
-    raise(PyExc_ValueError, fmt::format("engine = '{}': unknown engine; valid engines: {}", engine,
-                                        fmt::join(engines, ", ")));
+    raise(PyExc_ValueError,
+          fmt::format("engine = '{}': unknown engine; valid engines: {}", engine, fmt::join(engines, ", ")));
   fitness::Evaluator evaluator(cli::make_engine(engine), protocol, options);
   const auto started = std::chrono::steady_clock::now();
   fitness::Evaluation e;
@@ -260,89 +261,94 @@ std::vector<double> reals(const py::handle& values, std::string_view field) {
 PYBIND11_MODULE(swarmtune, m) {
   namespace st = swarmtune;
   namespace sp = swarmtune::python;
-  m.doc() = "swarmtune: the e-puck resource-discrimination simulator and the paper's fitness "
-            "(Campo et al., PLoS ONE 2011), with the command line's numbers";
-  m.attr("__version__") = SWARMTUNE_VERSION;   // the project's version, as swarmtune --version
+  m.doc() =
+      "swarmtune: the e-puck resource-discrimination simulator and the paper's fitness "
+      "(Campo et al., PLoS ONE 2011), with the command line's numbers";
+  m.attr("__version__") = SWARMTUNE_VERSION;  // the project's version, as swarmtune --version
 
-  const auto json_loads = [](const nlohmann::json& j) {
-    return py::module_::import("json").attr("loads")(j.dump());
-  };
-  m.def("evaluate",
-        [json_loads](py::handle params, py::handle trials, py::handle seed, py::handle threads, py::handle protocol,
-                     py::handle protocol_toml, std::string engine, py::handle round, std::string stream) {
-          return json_loads(sp::evaluate_report(params, trials, seed, threads, protocol, protocol_toml, engine,
-                                                round, stream));
-        },
-        py::arg("params"), py::kw_only(), py::arg("trials") = py::none(), py::arg("seed") = 1,
-        py::arg("threads") = 0, py::arg("protocol") = py::none(), py::arg("protocol_toml") = py::none(),
-        py::arg("engine") = "robot", py::arg("round") = 0, py::arg("stream") = "trial",
-        "The paper's fitness of one genotype, params = {'theta': T, 'rho': R} (or 'log10_rho'), on a "
-        "protocol (None: the paper's; a file; or protocol_toml text), `trials` per variant. Returns the "
-        "dict that `swarmtune evaluate --json` prints for the same arguments. round and stream "
-        "('trial' | 'held_out') pick the trials, as the optimisers do.");
-  m.def("evaluate_json",
-        [](py::handle params, py::handle trials, py::handle seed, py::handle threads, py::handle protocol,
-           py::handle protocol_toml, std::string engine, py::handle round, std::string stream) {
-          return sp::evaluate_report(params, trials, seed, threads, protocol, protocol_toml, engine, round, stream)
-              .dump();
-        },
-        py::arg("params"), py::kw_only(), py::arg("trials") = py::none(), py::arg("seed") = 1,
-        py::arg("threads") = 0, py::arg("protocol") = py::none(), py::arg("protocol_toml") = py::none(),
-        py::arg("engine") = "robot", py::arg("round") = 0, py::arg("stream") = "trial",
-        "evaluate(), as the exact JSON text `swarmtune evaluate --json` prints (without its newline).");
-  m.def("simulate", &sp::simulate, py::arg("params") = py::none(), py::kw_only(),
-        py::arg("scenario") = py::none(), py::arg("seed") = 1, py::arg("robots") = py::none(),
-        py::arg("duration") = py::none(),
+  const auto json_loads = [](const nlohmann::json& j) { return py::module_::import("json").attr("loads")(j.dump()); };
+  m.def(
+      "evaluate",
+      [json_loads](py::handle params, py::handle trials, py::handle seed, py::handle threads, py::handle protocol,
+                   py::handle protocol_toml, std::string engine, py::handle round, std::string stream) {
+        return json_loads(
+            sp::evaluate_report(params, trials, seed, threads, protocol, protocol_toml, engine, round, stream));
+      },
+      py::arg("params"), py::kw_only(), py::arg("trials") = py::none(), py::arg("seed") = 1, py::arg("threads") = 0,
+      py::arg("protocol") = py::none(), py::arg("protocol_toml") = py::none(), py::arg("engine") = "robot",
+      py::arg("round") = 0, py::arg("stream") = "trial",
+      "The paper's fitness of one genotype, params = {'theta': T, 'rho': R} (or 'log10_rho'), on a "
+      "protocol (None: the paper's; a file; or protocol_toml text), `trials` per variant. Returns the "
+      "dict that `swarmtune evaluate --json` prints for the same arguments. round and stream "
+      "('trial' | 'held_out') pick the trials, as the optimisers do.");
+  m.def(
+      "evaluate_json",
+      [](py::handle params, py::handle trials, py::handle seed, py::handle threads, py::handle protocol,
+         py::handle protocol_toml, std::string engine, py::handle round, std::string stream) {
+        return sp::evaluate_report(params, trials, seed, threads, protocol, protocol_toml, engine, round, stream)
+            .dump();
+      },
+      py::arg("params"), py::kw_only(), py::arg("trials") = py::none(), py::arg("seed") = 1, py::arg("threads") = 0,
+      py::arg("protocol") = py::none(), py::arg("protocol_toml") = py::none(), py::arg("engine") = "robot",
+      py::arg("round") = 0, py::arg("stream") = "trial",
+      "evaluate(), as the exact JSON text `swarmtune evaluate --json` prints (without its newline).");
+  m.def("simulate", &sp::simulate, py::arg("params") = py::none(), py::kw_only(), py::arg("scenario") = py::none(),
+        py::arg("seed") = 1, py::arg("robots") = py::none(), py::arg("duration") = py::none(),
         "One run of the robot simulator (the built-in Figure 4A scenario, or a scenario file), params "
         "overriding theta and/or rho. Returns the occupancy trace as a float64 array, one row per "
         "sample, columns t, outside, r0, r1, ... as in `swarmtune simulate --out trace.csv`.");
-  m.def("protocol_info",
-        [](py::handle protocol, py::handle protocol_toml, py::handle trials) {
-          const st::fitness::Protocol p = sp::protocol_of(protocol, protocol_toml, trials);
-          py::list variants;
-          for (const auto& v : p.variants) variants.append(py::dict(py::arg("name") = v.name, py::arg("trials") = v.trials));
-          return py::dict(py::arg("name") = p.name, py::arg("total_trials") = st::fitness::total_trials(p),
-                          py::arg("common_random_numbers") = p.common_random_numbers,
-                          py::arg("variants") = variants);
-        },
-        py::arg("protocol") = py::none(), py::kw_only(), py::arg("protocol_toml") = py::none(),
-        py::arg("trials") = py::none(),
-        "name, total_trials (the simulations one evaluation costs), common_random_numbers, variants.");
-  m.def("gene_bounds",
-        [] {
-          const st::ga::GeneBounds b = st::ga::GaConfig{}.bounds;
-          return py::dict(py::arg("theta") = py::make_tuple(b.theta_min, b.theta_max),
-                          py::arg("log10_rho") = py::make_tuple(b.rho_gene_min, b.rho_gene_max));
-        },
-        "The genotype box every optimiser searches: theta and log10_rho (the GA's defaults).");
-  m.def("repeat_seeds",
-        [](py::handle master, py::handle repeat) {
-          const st::ga::RepeatSeeds s = st::ga::repeat_seeds(
-              sp::seed_of(master), static_cast<int>(sp::whole(repeat, "repeat", 0, 100000)));
-          return py::dict(py::arg("training") = s.training, py::arg("start") = s.start,
-                          py::arg("optimiser") = s.optimiser);
-        },
-        py::arg("seed"), py::arg("repeat"),
-        "The seeds `swarmtune compare --seed SEED` gives repeat r: training (the evaluator's master "
-        "seed), start and optimiser.");
-  m.def("start_point",
-        [](py::handle master, py::handle repeat, const std::vector<std::pair<double, double>>& box) {
-          return st::ga::start_point(sp::seed_of(master),
-                                     static_cast<int>(sp::whole(repeat, "repeat", 0, 100000)), box);
-        },
-        py::arg("seed"), py::arg("repeat"), py::arg("box"),
-        "The start point `swarmtune compare` gives repeat r in box = [(lo, hi), ...].");
-  m.def("quantile",
-        [](py::handle values, double q) { return st::ga::quantile(sp::reals(values, "values"), q); },
-        py::arg("values"), py::arg("q"), "Type-7 quantile, as compare's tables (NaN when empty).");
-  m.def("wilcoxon",
-        [](py::handle a, py::handle b) {
-          const auto w = st::ga::wilcoxon_signed_rank(sp::reals(a, "a"), sp::reals(b, "b"));
-          return py::dict(py::arg("n") = w.n, py::arg("zeros") = w.zeros, py::arg("w_plus") = w.w_plus,
-                          py::arg("w_minus") = w.w_minus, py::arg("w") = w.w, py::arg("p") = w.p,
-                          py::arg("method") = w.method);
-        },
-        py::arg("a"), py::arg("b"), "Two-sided paired Wilcoxon signed-rank test of a − b, as compare's.");
-  m.def("holm", [](py::handle p) { return st::ga::holm(sp::reals(p, "p")); }, py::arg("p"),
-        "Holm's step-down adjustment of p-values, in the input's order.");
+  m.def(
+      "protocol_info",
+      [](py::handle protocol, py::handle protocol_toml, py::handle trials) {
+        const st::fitness::Protocol p = sp::protocol_of(protocol, protocol_toml, trials);
+        py::list variants;
+        for (const auto& v : p.variants)
+          variants.append(py::dict(py::arg("name") = v.name, py::arg("trials") = v.trials));
+        return py::dict(py::arg("name") = p.name, py::arg("total_trials") = st::fitness::total_trials(p),
+                        py::arg("common_random_numbers") = p.common_random_numbers, py::arg("variants") = variants);
+      },
+      py::arg("protocol") = py::none(), py::kw_only(), py::arg("protocol_toml") = py::none(),
+      py::arg("trials") = py::none(),
+      "name, total_trials (the simulations one evaluation costs), common_random_numbers, variants.");
+  m.def(
+      "gene_bounds",
+      [] {
+        const st::ga::GeneBounds b = st::ga::GaConfig{}.bounds;
+        return py::dict(py::arg("theta") = py::make_tuple(b.theta_min, b.theta_max),
+                        py::arg("log10_rho") = py::make_tuple(b.rho_gene_min, b.rho_gene_max));
+      },
+      "The genotype box every optimiser searches: theta and log10_rho (the GA's defaults).");
+  m.def(
+      "repeat_seeds",
+      [](py::handle master, py::handle repeat) {
+        const st::ga::RepeatSeeds s =
+            st::ga::repeat_seeds(sp::seed_of(master), static_cast<int>(sp::whole(repeat, "repeat", 0, 100000)));
+        return py::dict(py::arg("training") = s.training, py::arg("start") = s.start,
+                        py::arg("optimiser") = s.optimiser);
+      },
+      py::arg("seed"), py::arg("repeat"),
+      "The seeds `swarmtune compare --seed SEED` gives repeat r: training (the evaluator's master "
+      "seed), start and optimiser.");
+  m.def(
+      "start_point",
+      [](py::handle master, py::handle repeat, const std::vector<std::pair<double, double>>& box) {
+        return st::ga::start_point(sp::seed_of(master), static_cast<int>(sp::whole(repeat, "repeat", 0, 100000)), box);
+      },
+      py::arg("seed"), py::arg("repeat"), py::arg("box"),
+      "The start point `swarmtune compare` gives repeat r in box = [(lo, hi), ...].");
+  m.def(
+      "quantile", [](py::handle values, double q) { return st::ga::quantile(sp::reals(values, "values"), q); },
+      py::arg("values"), py::arg("q"), "Type-7 quantile, as compare's tables (NaN when empty).");
+  m.def(
+      "wilcoxon",
+      [](py::handle a, py::handle b) {
+        const auto w = st::ga::wilcoxon_signed_rank(sp::reals(a, "a"), sp::reals(b, "b"));
+        return py::dict(py::arg("n") = w.n, py::arg("zeros") = w.zeros, py::arg("w_plus") = w.w_plus,
+                        py::arg("w_minus") = w.w_minus, py::arg("w") = w.w, py::arg("p") = w.p,
+                        py::arg("method") = w.method);
+      },
+      py::arg("a"), py::arg("b"), "Two-sided paired Wilcoxon signed-rank test of a − b, as compare's.");
+  m.def(
+      "holm", [](py::handle p) { return st::ga::holm(sp::reals(p, "p")); }, py::arg("p"),
+      "Holm's step-down adjustment of p-values, in the input's order.");
 }

@@ -15,9 +15,9 @@
 namespace swarmtune::ga {
 
 struct OptimiserFamily {
-  std::string_view label;                                   // "NLopt", for messages
-  std::vector<std::string> (*names)();                      // what make() accepts
-  Optimiser (*make)(std::string_view name, const OptimiserOptions& options);   // name ∈ names()
+  std::string_view label;                                                     // "NLopt", for messages
+  std::vector<std::string> (*names)();                                        // what make() accepts
+  Optimiser (*make)(std::string_view name, const OptimiserOptions& options);  // name ∈ names()
 };
 
 OptimiserFamily ga_family();

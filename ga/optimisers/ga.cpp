@@ -12,8 +12,8 @@
 
 namespace swarmtune::ga {
 
-std::uint64_t ga_phase(const OptimiserOptions& options, Ledger& ledger, OptimiserRun& run,
-                       std::uint64_t seed, std::uint64_t round_base) {
+std::uint64_t ga_phase(const OptimiserOptions& options, Ledger& ledger, OptimiserRun& run, std::uint64_t seed,
+                       std::uint64_t round_base) {
   const GaConfig& config = options.ga;
   GaState state = start(config, seed);
   const Objective checked = ledger.checked("ga");
@@ -37,9 +37,8 @@ std::uint64_t ga_phase(const OptimiserOptions& options, Ledger& ledger, Optimise
         distinct.resize(static_cast<std::size_t>(affordable));
         ledger.evaluate(distinct, round, "ga");
       }
-      run.stops.push_back(fmt::format(
-          "ga: budget spent; generation {} truncated to {} of {} distinct genotypes",
-          state.generation, affordable > 0 ? affordable : 0, candidates.size()));
+      run.stops.push_back(fmt::format("ga: budget spent; generation {} truncated to {} of {} distinct genotypes",
+                                      state.generation, affordable > 0 ? affordable : 0, candidates.size()));
       return state.generation + 1;
     }
     const std::vector<fitness::Evaluation> evaluations =
@@ -52,10 +51,10 @@ std::uint64_t ga_phase(const OptimiserOptions& options, Ledger& ledger, Optimise
 OptimiserFamily ga_family() {
   return {"the paper's GA", [] { return std::vector<std::string>{"ga"}; },
           [](std::string_view name, const OptimiserOptions& options) {
-            return ledgered(std::string(name), [options](Ledger& ledger, OptimiserRun& run,
-                                                         const OptimiseRequest& request) {
-              ga_phase(options, ledger, run, request.seed, request.round_base);
-            });
+            return ledgered(std::string(name),
+                            [options](Ledger& ledger, OptimiserRun& run, const OptimiseRequest& request) {
+                              ga_phase(options, ledger, run, request.seed, request.round_base);
+                            });
           }};
 }
 

@@ -12,7 +12,7 @@ namespace swarmtune::ga {
 // genotypes (population order: the elites first, then children) are evaluated and logged, and
 // the run ends there — the budget is used to the last evaluation that fits. Generation g uses
 // round round_base + g. Returns the rounds used (generations begun).
-std::uint64_t ga_phase(const OptimiserOptions& options, Ledger& ledger, OptimiserRun& run,
-                       std::uint64_t seed, std::uint64_t round_base);
+std::uint64_t ga_phase(const OptimiserOptions& options, Ledger& ledger, OptimiserRun& run, std::uint64_t seed,
+                       std::uint64_t round_base);
 
 }  // namespace swarmtune::ga

@@ -71,9 +71,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr long kMaxExperiments = 2'147'483'647;   // R's .Machine$integer.max
+constexpr long kMaxExperiments = 2'147'483'647;  // R's .Machine$integer.max
 
-constexpr std::string_view kDriver = R"R(# swarmtune's irace driver (ga/optimisers/irace.cpp wrote it; it runs in a temporary folder).
+constexpr std::string_view kDriver =
+    R"R(# swarmtune's irace driver (ga/optimisers/irace.cpp wrote it; it runs in a temporary folder).
 # Arguments: DIR MAX_EXPERIMENTS SEED FIRST_TEST. Batches of experiments go to swarmtune on fd 3,
 # their costs come back on stdin.
 args <- commandArgs(trailingOnly = TRUE)
@@ -119,8 +120,8 @@ class TempDir {
   TempDir() {
     std::string pattern = (fs::temp_directory_path() / "swarmtune-irace-XXXXXX").string();
     if (::mkdtemp(pattern.data()) == nullptr)
-      throw std::runtime_error(fmt::format("irace: cannot create a temporary folder {}: {}",
-                                           pattern, std::strerror(errno)));
+      throw std::runtime_error(
+          fmt::format("irace: cannot create a temporary folder {}: {}", pattern, std::strerror(errno)));
     path_ = pattern;
   }
   TempDir(const TempDir&) = delete;
@@ -173,7 +174,7 @@ class Child {
       wait();
     }
   }
-  int wait() {   // the raw waitpid status
+  int wait() {  // the raw waitpid status
     int status = 0;
     while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
     }
@@ -214,8 +215,7 @@ void send_all(int fd, std::string_view text) {
   while (!text.empty()) {
     const ssize_t n = ::send(fd, text.data(), text.size(), MSG_NOSIGNAL);
     if (n < 0 && errno == EINTR) continue;
-    if (n < 0)
-      throw std::runtime_error(fmt::format("irace: cannot send costs to R: {}", std::strerror(errno)));
+    if (n < 0) throw std::runtime_error(fmt::format("irace: cannot send costs to R: {}", std::strerror(errno)));
     text.remove_prefix(static_cast<std::size_t>(n));
   }
 }
@@ -257,8 +257,7 @@ std::string tail(const fs::path& path, std::size_t count) {
 void write_text(const fs::path& path, std::string_view text) {
   std::ofstream out(path, std::ios::binary);
   out << text;
-  if (!out.flush())
-    throw std::runtime_error(fmt::format("irace: cannot write {}", path.string()));
+  if (!out.flush()) throw std::runtime_error(fmt::format("irace: cannot write {}", path.string()));
 }
 
 struct Iteration {
@@ -266,20 +265,22 @@ struct Iteration {
   long elite = 0;
 };
 
-void irace_phase(const OptimiserOptions& options, Ledger& ledger, OptimiserRun& run,
-                 const OptimiseRequest& request) {
+void irace_phase(const OptimiserOptions& options, Ledger& ledger, OptimiserRun& run, const OptimiseRequest& request) {
   if (!request.per_instance || request.instances == 0)
-    throw std::invalid_argument("irace: this command gives it no per-instance objective (irace "
-                                "races over single training trials); run it with swarmtune "
-                                "compare --optimisers irace");
+    throw std::invalid_argument(
+        "irace: this command gives it no per-instance objective (irace "
+        "races over single training trials); run it with swarmtune "
+        "compare --optimisers irace");
   if (request.budget < kIraceMinExperiments)
-    throw std::invalid_argument(fmt::format(
-        "irace: budget = {} simulations is below irace's minimum of {} experiments (one "
-        "simulation each) for two real parameters", request.budget, kIraceMinExperiments));
+    throw std::invalid_argument(
+        fmt::format("irace: budget = {} simulations is below irace's minimum of {} experiments (one "
+                    "simulation each) for two real parameters",
+                    request.budget, kIraceMinExperiments));
   if (request.budget > kMaxExperiments)
-    throw std::invalid_argument(fmt::format(
-        "irace: budget = {} simulations is above {}, the most R's integers (irace's "
-        "maxExperiments) hold", request.budget, kMaxExperiments));
+    throw std::invalid_argument(
+        fmt::format("irace: budget = {} simulations is above {}, the most R's integers (irace's "
+                    "maxExperiments) hold",
+                    request.budget, kMaxExperiments));
   // Every gene of the space in gene units (θ, log10 ρ, then each declared parameter's gene:
   // log10 of its value under a log scale), as real parameters; integers are rounded where a
   // gene becomes a setting (ga/space.h), so irace may propose equal settings twice.
@@ -287,8 +288,8 @@ void irace_phase(const OptimiserOptions& options, Ledger& ledger, OptimiserRun& 
   const GeneBounds& b = space.bounds;
   TempDir dir;
   write_text(dir.path() / "driver.R", kDriver);
-  std::string parameters = fmt::format("theta \"\" r ({}, {})\nlog10_rho \"\" r ({}, {})\n",
-                                       b.theta_min, b.theta_max, b.rho_gene_min, b.rho_gene_max);
+  std::string parameters = fmt::format("theta \"\" r ({}, {})\nlog10_rho \"\" r ({}, {})\n", b.theta_min, b.theta_max,
+                                       b.rho_gene_min, b.rho_gene_max);
   std::string gene_names = "theta\nlog10_rho\n";
   for (const Parameter& p : space.extra_parameters) {
     parameters += fmt::format("{} \"\" r ({}, {})\n", p.name, p.gene_lo(), p.gene_hi());
@@ -302,16 +303,18 @@ void irace_phase(const OptimiserOptions& options, Ledger& ledger, OptimiserRun& 
   write_text(dir.path() / "instances.txt", instances);
 
   // R's set.seed takes a 32-bit integer; irace wants it positive.
-  const std::uint64_t derived =
-      sim::derive_seed(request.seed, {sim::stream_id(sim::Stream::optimiser), 7});
+  const std::uint64_t derived = sim::derive_seed(request.seed, {sim::stream_id(sim::Stream::optimiser), 7});
   const long irace_seed = static_cast<long>(derived % 2'147'483'646ULL) + 1;
   // A deterministic race cannot start on more instances than there are (irace's firstTest, 5).
   const std::size_t first_test = std::min<std::size_t>(5, request.instances);
   const std::string dir_text = dir.path().string();
-  const std::vector<std::string> argv_text = {
-      options.rscript, "--vanilla", (dir.path() / "driver.R").string(), dir_text,
-      fmt::format("{}", request.budget), fmt::format("{}", irace_seed),
-      fmt::format("{}", first_test)};
+  const std::vector<std::string> argv_text = {options.rscript,
+                                              "--vanilla",
+                                              (dir.path() / "driver.R").string(),
+                                              dir_text,
+                                              fmt::format("{}", request.budget),
+                                              fmt::format("{}", irace_seed),
+                                              fmt::format("{}", first_test)};
   std::string command;
   for (const std::string& a : argv_text) command += (command.empty() ? "" : " ") + a;
 
@@ -337,9 +340,10 @@ void irace_phase(const OptimiserOptions& options, Ledger& ledger, OptimiserRun& 
   const int spawned = ::posix_spawnp(&pid, options.rscript.c_str(), &actions, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   if (spawned != 0)
-    throw std::runtime_error(fmt::format("irace: cannot start '{}': {} (irace needs R: Debian's "
-                                         "r-base-core and r-cran-irace)", command,
-                                         std::strerror(spawned)));
+    throw std::runtime_error(
+        fmt::format("irace: cannot start '{}': {} (irace needs R: Debian's "
+                    "r-base-core and r-cran-irace)",
+                    command, std::strerror(spawned)));
   Child child(pid);
   theirs_in.reset();
   theirs_out.reset();
@@ -373,8 +377,8 @@ void irace_phase(const OptimiserOptions& options, Ledger& ledger, OptimiserRun& 
         const auto id = number<long>(x[0], line);
         const auto instance = number<std::size_t>(x[1], line);
         if (instance >= request.instances)
-          throw std::runtime_error(fmt::format("irace: driver.R asked for instance {} of {}",
-                                               instance, request.instances));
+          throw std::runtime_error(
+              fmt::format("irace: driver.R asked for instance {} of {}", instance, request.instances));
         std::vector<double> point;
         for (std::size_t d = 0; d < dims; ++d) point.push_back(number<double>(x[2 + d], line));
         const Genotype g = clip(from_genes(point), space);
@@ -383,7 +387,7 @@ void irace_phase(const OptimiserOptions& options, Ledger& ledger, OptimiserRun& 
         batch_instance.push_back(instance);
         batch_configuration.push_back(id);
       }
-      if (batch.size() != count) break;   // R died mid-batch: its status says why
+      if (batch.size() != count) break;  // R died mid-batch: its status says why
       // One Ledger call per instance, in the batch's order of first appearance.
       std::vector<double> costs(count, 0.0);
       std::vector<bool> done(count, false);
@@ -399,14 +403,13 @@ void irace_phase(const OptimiserOptions& options, Ledger& ledger, OptimiserRun& 
         try {
           ledger.evaluate(group, instance, "irace");
         } catch (const BudgetExhausted&) {
-          throw std::logic_error(fmt::format(
-              "irace asked for more than its maxExperiments = {} ({} spent)", request.budget,
-              run.simulations));
+          throw std::logic_error(fmt::format("irace asked for more than its maxExperiments = {} ({} spent)",
+                                             request.budget, run.simulations));
         }
         for (std::size_t m = 0; m < members.size(); ++m) {
           const std::size_t j = members[m];
           const LogEntry& e = run.log[first_entry + m];
-          costs[j] = e.valid ? 0.0 - e.fitness : 0.0;   // 0 for fitness 0, not −0
+          costs[j] = e.valid ? 0.0 - e.fitness : 0.0;  // 0 for fitness 0, not −0
           configurations[batch_configuration[j]].experiments.push_back(first_entry + m);
           done[j] = true;
         }
@@ -427,18 +430,15 @@ void irace_phase(const OptimiserOptions& options, Ledger& ledger, OptimiserRun& 
   ours_out.reset();
   const int status = child.wait();
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || !ended) {
-    const std::string how = WIFEXITED(status)   ? fmt::format("exited with status {}", WEXITSTATUS(status))
+    const std::string how = WIFEXITED(status)     ? fmt::format("exited with status {}", WEXITSTATUS(status))
                             : WIFSIGNALED(status) ? fmt::format("was killed by signal {}", WTERMSIG(status))
                                                   : std::string("stopped");
     std::string why = tail(log_path, 4);
-    if (why.find("no package called") != std::string::npos)
-      why += " (install R's irace: Debian's r-cran-irace)";
-    throw std::runtime_error(fmt::format("irace: '{}' {}{}: {}", command, how,
-                                         ended ? "" : " before finishing", why));
+    if (why.find("no package called") != std::string::npos) why += " (install R's irace: Debian's r-cran-irace)";
+    throw std::runtime_error(fmt::format("irace: '{}' {}{}: {}", command, how, ended ? "" : " before finishing", why));
   }
   if (iterations.empty() || !configurations.contains(final_elite))
-    throw std::runtime_error(fmt::format("irace: '{}' named no elite ({} iterations)", command,
-                                         iterations.size()));
+    throw std::runtime_error(fmt::format("irace: '{}' named no elite ({} iterations)", command, iterations.size()));
   if (iterations.back().experiments != static_cast<long>(run.log.size()))
     throw std::runtime_error(fmt::format("irace: its log counts {} experiments, swarmtune ran {}",
                                          iterations.back().experiments, run.log.size()));
@@ -448,19 +448,18 @@ void irace_phase(const OptimiserOptions& options, Ledger& ledger, OptimiserRun& 
     const long elite = i + 1 == iterations.size() ? final_elite : it.elite;
     const auto c = configurations.find(elite);
     if (c == configurations.end() || it.experiments <= 0)
-      throw std::runtime_error(fmt::format("irace: iteration {} names configuration {}, never run",
-                                           i + 1, elite));
+      throw std::runtime_error(fmt::format("irace: iteration {} names configuration {}, never run", i + 1, elite));
     double sum = 0.0;
     long count = 0;
     for (std::size_t k : c->second.experiments)
       if (static_cast<long>(k) < it.experiments) {
         const LogEntry& e = run.log[k];
-        sum += e.valid ? e.fitness : 0.0;   // irace saw cost 0 for an invalid one
+        sum += e.valid ? e.fitness : 0.0;  // irace saw cost 0 for an invalid one
         ++count;
       }
     LogEntry answer;
     answer.phase = "irace elite";
-    answer.round = i + 1;   // the iteration
+    answer.round = i + 1;  // the iteration
     answer.theta = c->second.genotype.theta;
     answer.log10_rho = c->second.genotype.rho_gene;
     const fitness::Candidate point = decode(c->second.genotype, space);
@@ -473,8 +472,8 @@ void irace_phase(const OptimiserOptions& options, Ledger& ledger, OptimiserRun& 
     run.answers.push_back(answer);
   }
   run.stops.push_back(fmt::format("irace: {} iterations, {} experiments, elite {} (θ = {}, log10 ρ = {})",
-                                  iterations.size(), run.log.size(), final_elite,
-                                  run.answers.back().theta, run.answers.back().log10_rho));
+                                  iterations.size(), run.log.size(), final_elite, run.answers.back().theta,
+                                  run.answers.back().log10_rho));
 }
 
 }  // namespace
@@ -486,12 +485,10 @@ OptimiserFamily irace_family() {
                                // The Ledger counts single trials: declared cost 1 per experiment.
                                OptimiseRequest per_trial = request;
                                per_trial.simulations_per_evaluation = 1;
-                               const Objective by_instance =
-                                   [&request](std::span<const fitness::Candidate> candidates,
-                                              std::uint64_t instance) {
-                                     return request.per_instance(candidates,
-                                                                 static_cast<std::size_t>(instance));
-                                   };
+                               const Objective by_instance = [&request](std::span<const fitness::Candidate> candidates,
+                                                                        std::uint64_t instance) {
+                                 return request.per_instance(candidates, static_cast<std::size_t>(instance));
+                               };
                                OptimiserRun run;
                                Ledger ledger(by_instance, per_trial, run);
                                irace_phase(options, ledger, run, per_trial);

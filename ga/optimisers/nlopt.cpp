@@ -40,18 +40,18 @@ const AlgorithmEntry* find(std::string_view name) {
 // What the callback shares with the phase loop. NLopt only sees a void*.
 struct CallbackState {
   Ledger* ledger = nullptr;
-  const GaConfig* space = nullptr;      // decodes x (θ, log10 ρ, extra genes)
+  const GaConfig* space = nullptr;  // decodes x (θ, log10 ρ, extra genes)
   std::string_view phase;
   RoundPolicy rounds = RoundPolicy::fixed;
   std::uint64_t round_base = 0;
-  std::uint64_t* calls = nullptr;       // across restarts, so fresh rounds never repeat
-  long evaluations = 0;                 // this attempt
+  std::uint64_t* calls = nullptr;  // across restarts, so fresh rounds never repeat
+  long evaluations = 0;            // this attempt
   bool budget_spent = false;
-  std::exception_ptr error;             // the objective's own exception, rethrown afterwards
+  std::exception_ptr error;  // the objective's own exception, rethrown afterwards
 };
 
 double callback(unsigned n, const double* x, double* gradient, void* data) {
-  (void)gradient;   // derivative-free algorithms only: NLopt passes no gradient
+  (void)gradient;  // derivative-free algorithms only: NLopt passes no gradient
   auto& state = *static_cast<CallbackState*>(data);
   try {
     if (state.ledger->affordable() <= 0) {
@@ -59,11 +59,9 @@ double callback(unsigned n, const double* x, double* gradient, void* data) {
       throw nlopt::forced_stop();
     }
     const fitness::Candidate candidate = decode(from_genes(std::span(x, n)), *state.space);
-    const std::uint64_t round =
-        state.rounds == RoundPolicy::fixed ? state.round_base : state.round_base + *state.calls;
+    const std::uint64_t round = state.rounds == RoundPolicy::fixed ? state.round_base : state.round_base + *state.calls;
     ++*state.calls;
-    const std::vector<fitness::Evaluation> e =
-        state.ledger->evaluate(std::span(&candidate, 1), round, state.phase);
+    const std::vector<fitness::Evaluation> e = state.ledger->evaluate(std::span(&candidate, 1), round, state.phase);
     ++state.evaluations;
     const double f = score(e.front());
     return std::isfinite(f) ? f : -1.0;
@@ -104,15 +102,13 @@ bool is_local_algorithm(std::string_view name) {
   return entry != nullptr && entry->local;
 }
 
-void nlopt_phase(std::string_view algorithm, const OptimiserOptions& options, Ledger& ledger,
-                 OptimiserRun& run, const Genotype& start, std::uint64_t seed,
-                 std::uint64_t round_base) {
+void nlopt_phase(std::string_view algorithm, const OptimiserOptions& options, Ledger& ledger, OptimiserRun& run,
+                 const Genotype& start, std::uint64_t seed, std::uint64_t round_base) {
   const AlgorithmEntry* entry = find(algorithm);
   if (entry == nullptr) {
     std::string valid;
     for (const std::string& name : nlopt_algorithm_names()) valid += (valid.empty() ? "" : ", ") + name;
-    throw std::invalid_argument(
-        fmt::format("unknown NLopt algorithm \"{}\"; valid: {}", algorithm, valid));
+    throw std::invalid_argument(fmt::format("unknown NLopt algorithm \"{}\"; valid: {}", algorithm, valid));
   }
   const std::vector<Parameter> space = parameters(options.ga);
   const unsigned n = static_cast<unsigned>(space.size());
@@ -161,8 +157,8 @@ void nlopt_phase(std::string_view algorithm, const OptimiserOptions& options, Le
     double best = 0.0;
     std::string stop;
     // NLopt's generator is thread-local: seed it here, in the thread that runs optimize().
-    nlopt::srand(static_cast<unsigned long>(
-        sim::derive_seed(seed, {sim::stream_id(sim::Stream::optimiser), 2, attempt})));
+    nlopt::srand(
+        static_cast<unsigned long>(sim::derive_seed(seed, {sim::stream_id(sim::Stream::optimiser), 2, attempt})));
     try {
       stop = result_name(opt.optimize(x, best));
     } catch (const nlopt::forced_stop&) {
@@ -177,10 +173,10 @@ void nlopt_phase(std::string_view algorithm, const OptimiserOptions& options, Le
       run.stops.push_back(fmt::format("{} run {}: budget spent", algorithm, attempt + 1));
       return;
     }
-    run.stops.push_back(fmt::format("{} run {}: {} after {} evaluations", algorithm, attempt + 1,
-                                    stop, state.evaluations));
+    run.stops.push_back(
+        fmt::format("{} run {}: {} after {} evaluations", algorithm, attempt + 1, stop, state.evaluations));
     if (!options.restart) return;
-    if (state.evaluations == 0) {   // it cannot make progress; restarting would loop for ever
+    if (state.evaluations == 0) {  // it cannot make progress; restarting would loop for ever
       run.stops.push_back(fmt::format("{}: stopped without evaluating; not restarted", algorithm));
       return;
     }
@@ -193,10 +189,8 @@ void nlopt_phase(std::string_view algorithm, const OptimiserOptions& options, Le
 OptimiserFamily nlopt_family() {
   return {"NLopt", nlopt_algorithm_names, [](std::string_view name, const OptimiserOptions& options) {
             return ledgered(std::string(name), [options, algorithm = std::string(name)](
-                                                   Ledger& ledger, OptimiserRun& run,
-                                                   const OptimiseRequest& request) {
-              nlopt_phase(algorithm, options, ledger, run,
-                          request.start.value_or(box_centre(options.ga)), request.seed,
+                                                   Ledger& ledger, OptimiserRun& run, const OptimiseRequest& request) {
+              nlopt_phase(algorithm, options, ledger, run, request.start.value_or(box_centre(options.ga)), request.seed,
                           request.round_base);
             });
           }};

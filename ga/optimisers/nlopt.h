@@ -39,8 +39,7 @@ bool is_local_algorithm(std::string_view name);
 // Runs `algorithm` (and its restarts) until the ledger's budget is spent, appending to `run`.
 // Local algorithms start at `start` (clipped to the box). Rounds follow options.rounds from
 // `round_base`. Throws std::invalid_argument for an unknown name.
-void nlopt_phase(std::string_view algorithm, const OptimiserOptions& options, Ledger& ledger,
-                 OptimiserRun& run, const Genotype& start, std::uint64_t seed,
-                 std::uint64_t round_base);
+void nlopt_phase(std::string_view algorithm, const OptimiserOptions& options, Ledger& ledger, OptimiserRun& run,
+                 const Genotype& start, std::uint64_t seed, std::uint64_t round_base);
 
 }  // namespace swarmtune::ga

@@ -28,10 +28,10 @@ constexpr std::array<const char*, 2> kAlgorithms{"cmaes", "xnes"};
 struct Context {
   Ledger* ledger = nullptr;
   std::string phase;
-  const GaConfig* space = nullptr;     // the genes' bounds and decoding
-  std::vector<double> lower, upper;    // gene units, per gene
+  const GaConfig* space = nullptr;   // the genes' bounds and decoding
+  std::vector<double> lower, upper;  // gene units, per gene
   std::uint64_t round = 0;
-  long evaluations = 0;   // this generation
+  long evaluations = 0;  // this generation
 };
 
 Genotype from_unit(const pagmo::vector_double& u, const Context& c) {
@@ -71,10 +71,9 @@ std::size_t population_size(const OptimiserOptions& options, std::size_t dimensi
 pagmo::algorithm make_algorithm(std::string_view name, const OptimiserOptions& o, unsigned seed) {
   // gen = 1 and memory = true: one generation per evolve(), the distribution kept between calls.
   // ftol = xtol = 0: never "converged" on noise. force_bounds: samples clipped to the box.
-  constexpr double kAuto = -1.0;   // pagmo's "choose the learning rate yourself"
+  constexpr double kAuto = -1.0;  // pagmo's "choose the learning rate yourself"
   if (name == "cmaes")
-    return pagmo::algorithm{pagmo::cmaes(1, kAuto, kAuto, kAuto, kAuto, o.es_sigma0, 0.0, 0.0,
-                                         true, true, seed)};
+    return pagmo::algorithm{pagmo::cmaes(1, kAuto, kAuto, kAuto, kAuto, o.es_sigma0, 0.0, 0.0, true, true, seed)};
   return pagmo::algorithm{pagmo::xnes(1, kAuto, kAuto, kAuto, o.es_sigma0, 0.0, 0.0, true, true, seed)};
 }
 
@@ -86,9 +85,8 @@ bool is_pagmo_algorithm(std::string_view name) {
   return std::find(kAlgorithms.begin(), kAlgorithms.end(), name) != kAlgorithms.end();
 }
 
-void pagmo_phase(std::string_view algorithm, const OptimiserOptions& options, Ledger& ledger,
-                 OptimiserRun& run, const std::optional<Genotype>& start, std::uint64_t seed,
-                 std::uint64_t round_base) {
+void pagmo_phase(std::string_view algorithm, const OptimiserOptions& options, Ledger& ledger, OptimiserRun& run,
+                 const std::optional<Genotype>& start, std::uint64_t seed, std::uint64_t round_base) {
   if (!is_pagmo_algorithm(algorithm))
     throw std::invalid_argument(fmt::format("unknown pagmo algorithm \"{}\"; valid: cmaes, xnes", algorithm));
   const auto stream = sim::stream_id(sim::Stream::optimiser);
@@ -103,7 +101,7 @@ void pagmo_phase(std::string_view algorithm, const OptimiserOptions& options, Le
   const std::size_t n = context.lower.size();
   const pagmo::problem problem{UnitBoxProblem{&context}};
   const std::size_t lambda = population_size(options, n);
-  std::uint64_t generation = 0;   // across restarts, so fresh rounds never repeat
+  std::uint64_t generation = 0;  // across restarts, so fresh rounds never repeat
   const auto round_of = [&](std::uint64_t g) {
     return options.rounds == RoundPolicy::fixed ? round_base : round_base + g;
   };
@@ -137,15 +135,15 @@ void pagmo_phase(std::string_view algorithm, const OptimiserOptions& options, Le
         context.evaluations = 0;
         population = algo.evolve(population);
         evaluations += context.evaluations;
-        if (context.evaluations == 0) break;   // it stopped on its own
+        if (context.evaluations == 0) break;  // it stopped on its own
       }
     } catch (const BudgetExhausted&) {
-      run.stops.push_back(fmt::format("{} run {}: budget spent after {} evaluations", algorithm,
-                                      attempt + 1, evaluations + context.evaluations));
+      run.stops.push_back(fmt::format("{} run {}: budget spent after {} evaluations", algorithm, attempt + 1,
+                                      evaluations + context.evaluations));
       return;
     }
-    run.stops.push_back(fmt::format("{} run {}: stopped on its own after {} evaluations", algorithm,
-                                    attempt + 1, evaluations));
+    run.stops.push_back(
+        fmt::format("{} run {}: stopped on its own after {} evaluations", algorithm, attempt + 1, evaluations));
     if (!options.restart) return;
   }
 }
@@ -157,10 +155,8 @@ namespace swarmtune::ga {
 OptimiserFamily pagmo_family() {
   return {"pagmo2", pagmo_algorithm_names, [](std::string_view name, const OptimiserOptions& options) {
             return ledgered(std::string(name), [options, algorithm = std::string(name)](
-                                                   Ledger& ledger, OptimiserRun& run,
-                                                   const OptimiseRequest& request) {
-              pagmo_phase(algorithm, options, ledger, run, request.start, request.seed,
-                          request.round_base);
+                                                   Ledger& ledger, OptimiserRun& run, const OptimiseRequest& request) {
+              pagmo_phase(algorithm, options, ledger, run, request.start, request.seed, request.round_base);
             });
           }};
 }

@@ -49,8 +49,7 @@ bool is_pagmo_algorithm(std::string_view name);
 // Runs `algorithm` (and its restarts) until the ledger's budget is spent, appending to `run`.
 // With `start`, the first population's first individual is `start` (clipped to the box); the
 // others are uniform in the box. Throws std::invalid_argument for an unknown name.
-void pagmo_phase(std::string_view algorithm, const OptimiserOptions& options, Ledger& ledger,
-                 OptimiserRun& run, const std::optional<Genotype>& start, std::uint64_t seed,
-                 std::uint64_t round_base);
+void pagmo_phase(std::string_view algorithm, const OptimiserOptions& options, Ledger& ledger, OptimiserRun& run,
+                 const std::optional<Genotype>& start, std::uint64_t seed, std::uint64_t round_base);
 
 }  // namespace swarmtune::ga

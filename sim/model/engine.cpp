@@ -33,8 +33,7 @@ ThetaMapping parse_theta_mapping(const std::string& text, const std::string& fie
   if (text == "mean_residence") return ThetaMapping::mean_residence;
   if (text == "hazard") return ThetaMapping::hazard;
   if (text == "fixed") return ThetaMapping::fixed;
-  throw std::invalid_argument(
-      fmt::format("{} = \"{}\": must be one of mean_residence, hazard, fixed", field, text));
+  throw std::invalid_argument(fmt::format("{} = \"{}\": must be one of mean_residence, hazard, fixed", field, text));
 }
 
 void validate(const EngineOptions& o) {

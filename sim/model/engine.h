@@ -32,12 +32,12 @@ ThetaMapping parse_theta_mapping(const std::string& text, const std::string& fie
 
 struct EngineOptions {
   ThetaMapping theta_mapping = ThetaMapping::mean_residence;
-  double theta = 0.01;                   // s⁻¹, ThetaMapping::fixed only
-  double rho = 1667.0;                   // ThetaMapping::fixed only
-  double mu = 0.001;                     // s⁻¹, entry rate of the capacity resource (Amé et al.)
+  double theta = 0.01;  // s⁻¹, ThetaMapping::fixed only
+  double rho = 1667.0;  // ThetaMapping::fixed only
+  double mu = 0.001;    // s⁻¹, entry rate of the capacity resource (Amé et al.)
   EntryLaw entry = EntryLaw::perimeter;
   CapacityRule capacity = CapacityRule::relative;
-  double packing_fraction = 0.5;         // φ, CapacityRule::packing only (body radius from the scenario)
+  double packing_fraction = 0.5;  // φ, CapacityRule::packing only (body radius from the scenario)
   OdeOptions ode;
 };
 

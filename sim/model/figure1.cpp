@@ -36,7 +36,8 @@ void validate(const Figure1Config& c) {
   if (c.points < 2 || c.points > 100000) fail("points", std::to_string(c.points), "must be in [2, 100000]");
   if (c.trials < 1 || c.trials > 100000000) fail("trials", std::to_string(c.trials), "must be in [1, 1e8]");
   positive("duration", c.duration);
-  if (!std::isfinite(c.theta) || c.theta < 0.0) fail("theta", fmt::format("{}", c.theta), "must be a finite rate >= 0 (s^-1)");
+  if (!std::isfinite(c.theta) || c.theta < 0.0)
+    fail("theta", fmt::format("{}", c.theta), "must be a finite rate >= 0 (s^-1)");
   if (!std::isfinite(c.rho) || c.rho < 0.0) fail("rho", fmt::format("{}", c.rho), "must be a finite number >= 0");
   positive("mu", c.mu);
   if (c.threads < 0) fail("threads", std::to_string(c.threads), "must be >= 0 (0 = all hardware threads)");
@@ -141,7 +142,8 @@ std::vector<BifurcationRow> figure1_bifurcation(const Figure1Config& config, int
 
 std::string figure1_csv(const Figure1Config& c, const std::vector<Figure1Point>& points) {
   std::string out =
-      "robots,duration_s,ratio,radius1_m,radius2_m,trials,chose_resource1,chose_resource2,ties,share_resource1,ci_low,ci_high,mean_events\n";
+      "robots,duration_s,ratio,radius1_m,radius2_m,trials,chose_resource1,chose_resource2,ties,share_resource1,ci_low,"
+      "ci_high,mean_events\n";
   for (const Figure1Point& p : points)
     out += fmt::format("{},{:g},{:.6g},{:g},{:.6g},{},{},{},{},{:.4f},{:.4f},{:.4f},{:.1f}\n", c.robots, c.duration,
                        p.ratio, c.radius1, p.radius2, p.trials, p.chose1, p.chose2, p.ties, p.share1, p.ci_low,
@@ -152,9 +154,9 @@ std::string figure1_csv(const Figure1Config& c, const std::vector<Figure1Point>&
 std::string bifurcation_csv(const Figure1Config& c, const std::vector<BifurcationRow>& rows) {
   std::string out = "robots,ratio,radius2_m,x1,x2,outside,stability,lead_eigenvalue,favoured_resource\n";
   for (const BifurcationRow& r : rows)
-    out += fmt::format("{},{:.6g},{:.6g},{:.6f},{:.6f},{:.6f},{},{:.6g},{}\n", c.robots, r.ratio,
-                       c.radius1 * r.ratio, r.point.x[0], r.point.x[1], r.point.outside,
-                       to_string(r.point.stability), r.point.eigenvalues.front().real(), r.point.favoured() + 1);
+    out += fmt::format("{},{:.6g},{:.6g},{:.6f},{:.6f},{:.6f},{},{:.6g},{}\n", c.robots, r.ratio, c.radius1 * r.ratio,
+                       r.point.x[0], r.point.x[1], r.point.outside, to_string(r.point.stability),
+                       r.point.eigenvalues.front().real(), r.point.favoured() + 1);
   return out;
 }
 

@@ -16,19 +16,19 @@
 namespace swarmtune::sim::model {
 
 struct Figure1Config {
-  int robots = 10;                   // N
-  double radius1 = 0.25;             // m, resource 1 (the paper's target radius; a label here)
-  double ratio_min = 0.1;            // r_2 / r_1, first point
-  double ratio_max = 10.0;           // r_2 / r_1, last point
-  int points = 41;                   // log-spaced ratios, ends included (41 puts 1.0 in the middle)
-  int trials = 1000;                 // per point
-  double duration = 36000.0;         // s, 10 h at the Amé et al. rates (see results/fig1/README.md)
-  double theta = 0.01;               // s⁻¹
+  int robots = 10;            // N
+  double radius1 = 0.25;      // m, resource 1 (the paper's target radius; a label here)
+  double ratio_min = 0.1;     // r_2 / r_1, first point
+  double ratio_max = 10.0;    // r_2 / r_1, last point
+  int points = 41;            // log-spaced ratios, ends included (41 puts 1.0 in the middle)
+  int trials = 1000;          // per point
+  double duration = 36000.0;  // s, 10 h at the Amé et al. rates (see results/fig1/README.md)
+  double theta = 0.01;        // s⁻¹
   double rho = 1667.0;
-  double mu = 0.001;                 // s⁻¹
+  double mu = 0.001;  // s⁻¹
   EntryLaw entry = EntryLaw::perimeter;
   std::uint64_t seed = 1;
-  int threads = 0;                   // 0 = all hardware threads; results do not depend on it
+  int threads = 0;  // 0 = all hardware threads; results do not depend on it
 };
 
 // The most SSA events one curve's bound (points × trials runs × max_events) may reach: 30 times
@@ -47,13 +47,13 @@ std::vector<double> figure1_ratios(const Figure1Config& config);
 Model figure1_model(const Figure1Config& config, double ratio);
 
 struct Figure1Point {
-  double ratio = 1.0;                // r_2 / r_1
-  double radius2 = 0.25;             // m
+  double ratio = 1.0;     // r_2 / r_1
+  double radius2 = 0.25;  // m
   int trials = 0;
   int chose1 = 0, chose2 = 0, ties = 0;
-  double share1 = 0.0;               // chose1 / trials
+  double share1 = 0.0;                 // chose1 / trials
   double ci_low = 0.0, ci_high = 0.0;  // 95% Wilson score interval for share1
-  double mean_events = 0.0;          // SSA events per trial
+  double mean_events = 0.0;            // SSA events per trial
 };
 
 // Trial t of point j draws from derive_seed(seed, {Stream::model, 'F1', j, t}): byte-identical

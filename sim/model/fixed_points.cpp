@@ -81,9 +81,7 @@ const char* to_string(Stability s) {
   return "?";
 }
 
-int FixedPoint::favoured() const {
-  return static_cast<int>(std::max_element(x.begin(), x.end()) - x.begin());
-}
+int FixedPoint::favoured() const { return static_cast<int>(std::max_element(x.begin(), x.end()) - x.begin()); }
 
 void validate(const FixedPointOptions& o) {
   const auto bad = [](const char* field, double v, const char* allowed) {
@@ -104,7 +102,8 @@ std::vector<std::complex<double>> jacobian_eigenvalues(const Model& m, const std
   Eigen::EigenSolver<Eigen::MatrixXd> solver(Eigen::MatrixXd(jac), /*computeEigenvectors=*/false);
   if (solver.info() != Eigen::Success) throw std::runtime_error("model: eigenvalue computation did not converge");
   std::vector<std::complex<double>> ev(solver.eigenvalues().begin(), solver.eigenvalues().end());
-  std::sort(ev.begin(), ev.end(), [](auto a, auto b) { return a.real() > b.real() || (a.real() == b.real() && a.imag() > b.imag()); });
+  std::sort(ev.begin(), ev.end(),
+            [](auto a, auto b) { return a.real() > b.real() || (a.real() == b.real() && a.imag() > b.imag()); });
   return ev;
 }
 
@@ -115,7 +114,7 @@ std::vector<FixedPoint> find_fixed_points(const Model& m, const FixedPointOption
   const double n = static_cast<double>(m.robots);
   double mu_max = 0.0;
   for (double v : m.entry) mu_max = std::max(mu_max, v);
-  const double f_scale = n * (m.theta + mu_max) + 1e-300;   // individuals/s, the size of each term
+  const double f_scale = n * (m.theta + mu_max) + 1e-300;  // individuals/s, the size of each term
 
   // Starting points in the feasible box 0 ≤ X_i ≤ min(S_i, N), keeping ΣX ≤ N.
   std::vector<Vec> starts;

@@ -17,11 +17,11 @@ enum class Stability { stable, unstable, marginal };
 const char* to_string(Stability s);
 
 struct FixedPoint {
-  std::vector<double> x;                         // X_i*, individuals
-  double outside = 0.0;                          // N − ΣX*
-  std::vector<std::complex<double>> eigenvalues; // s⁻¹, of the Jacobian at x, by descending real part
+  std::vector<double> x;                          // X_i*, individuals
+  double outside = 0.0;                           // N − ΣX*
+  std::vector<std::complex<double>> eigenvalues;  // s⁻¹, of the Jacobian at x, by descending real part
   Stability stability = Stability::marginal;
-  double residual = 0.0;                         // max_i |dX_i/dt| at x, individuals/s
+  double residual = 0.0;  // max_i |dX_i/dt| at x, individuals/s
 
   // The resource holding most individuals (lowest index on a tie).
   int favoured() const;

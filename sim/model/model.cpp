@@ -34,9 +34,7 @@ const char* to_string(EntryLaw law) {
   return "?";
 }
 
-const char* to_string(CapacityRule rule) {
-  return rule == CapacityRule::relative ? "relative" : "packing";
-}
+const char* to_string(CapacityRule rule) { return rule == CapacityRule::relative ? "relative" : "packing"; }
 
 EntryLaw parse_entry_law(const std::string& text, const std::string& field) {
   if (text == "perimeter") return EntryLaw::perimeter;
@@ -54,8 +52,7 @@ CapacityRule parse_capacity_rule(const std::string& text, const std::string& fie
 void validate(const ModelConfig& c) {
   if (c.robots < 1) fail("robots", std::to_string(c.robots), "must be an integer >= 1");
   if (c.radii.empty()) fail("radii", "[]", "must list at least one resource radius (m)");
-  for (std::size_t i = 0; i < c.radii.size(); ++i)
-    require_positive(fmt::format("radii[{}]", i), c.radii[i]);
+  for (std::size_t i = 0; i < c.radii.size(); ++i) require_positive(fmt::format("radii[{}]", i), c.radii[i]);
   const int k = static_cast<int>(c.radii.size());
   if (c.capacity_index < 0 || c.capacity_index >= k)
     fail("capacity_index", std::to_string(c.capacity_index),
@@ -65,8 +62,7 @@ void validate(const ModelConfig& c) {
   require_positive("mu", c.mu);
   if (c.capacity == CapacityRule::packing) {
     require_positive("packing_fraction", c.packing_fraction);
-    if (c.packing_fraction > 1.0)
-      fail("packing_fraction", num(c.packing_fraction), "must be in (0, 1]");
+    if (c.packing_fraction > 1.0) fail("packing_fraction", num(c.packing_fraction), "must be in (0, 1]");
     require_positive("body_radius", c.body_radius);
   }
   if (!c.appears_at.empty() && c.appears_at.size() != c.radii.size())

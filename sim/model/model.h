@@ -29,26 +29,26 @@ enum class EntryLaw { perimeter, area, constant };
 enum class CapacityRule { relative, packing };
 
 struct ModelConfig {
-  int robots = 10;                       // N, individuals
-  std::vector<double> radii;             // m, one per resource; at least one
-  int capacity_index = 0;                // resource (0-based) with S = N and μ_i = μ
-  double theta = 0.01;                   // s⁻¹, Amé et al. 2006
-  double rho = 1667.0;                   // dimensionless, Amé et al. 2006
-  double mu = 0.001;                     // s⁻¹, entry rate of the capacity resource, Amé et al.
+  int robots = 10;            // N, individuals
+  std::vector<double> radii;  // m, one per resource; at least one
+  int capacity_index = 0;     // resource (0-based) with S = N and μ_i = μ
+  double theta = 0.01;        // s⁻¹, Amé et al. 2006
+  double rho = 1667.0;        // dimensionless, Amé et al. 2006
+  double mu = 0.001;          // s⁻¹, entry rate of the capacity resource, Amé et al.
   EntryLaw entry = EntryLaw::perimeter;
   CapacityRule capacity = CapacityRule::relative;
-  double packing_fraction = 0.5;         // φ, packing rule only
-  double body_radius = 0.035;            // m, b, packing rule only (an e-puck)
-  std::vector<double> appears_at;        // s, per resource; empty = all present from t = 0
+  double packing_fraction = 0.5;   // φ, packing rule only
+  double body_radius = 0.035;      // m, b, packing rule only (an e-puck)
+  std::vector<double> appears_at;  // s, per resource; empty = all present from t = 0
 };
 
 struct Model {
-  int robots = 10;                       // N
-  double theta = 0.01;                   // s⁻¹
+  int robots = 10;      // N
+  double theta = 0.01;  // s⁻¹
   double rho = 1667.0;
-  std::vector<double> capacity;          // S_i, individuals (real: only ratios X_i/S_i matter)
-  std::vector<double> entry;             // μ_i, s⁻¹
-  std::vector<double> appears_at;        // s, per resource (0 = present from the start)
+  std::vector<double> capacity;    // S_i, individuals (real: only ratios X_i/S_i matter)
+  std::vector<double> entry;       // μ_i, s⁻¹
+  std::vector<double> appears_at;  // s, per resource (0 = present from the start)
 
   int resources() const { return static_cast<int>(capacity.size()); }
 };

@@ -18,8 +18,7 @@ constexpr double a21 = 1.0 / 5;
 constexpr double a31 = 3.0 / 40, a32 = 9.0 / 40;
 constexpr double a41 = 44.0 / 45, a42 = -56.0 / 15, a43 = 32.0 / 9;
 constexpr double a51 = 19372.0 / 6561, a52 = -25360.0 / 2187, a53 = 64448.0 / 6561, a54 = -212.0 / 729;
-constexpr double a61 = 9017.0 / 3168, a62 = -355.0 / 33, a63 = 46732.0 / 5247, a64 = 49.0 / 176,
-                 a65 = -5103.0 / 18656;
+constexpr double a61 = 9017.0 / 3168, a62 = -355.0 / 33, a63 = 46732.0 / 5247, a64 = 49.0 / 176, a65 = -5103.0 / 18656;
 constexpr double b1 = 35.0 / 384, b3 = 500.0 / 1113, b4 = 125.0 / 192, b5 = -2187.0 / 6784, b6 = 11.0 / 84;
 // Dense output (Hairer's DOPRI5 `contd5`, a 4th-order continuous extension). With Δ = y1 − y0,
 // b = h k1 − Δ, c = Δ − h k7 − b and r = h Σ dn_j k_j, at t0 + s h (0 ≤ s ≤ 1):
@@ -29,13 +28,12 @@ constexpr double b1 = 35.0 / 384, b3 = 500.0 / 1113, b4 = 125.0 / 192, b5 = -218
 constexpr double dn1 = -12715105075.0 / 11282082432, dn3 = 87487479700.0 / 32700410799,
                  dn4 = -10690763975.0 / 1880347072, dn5 = 701980252875.0 / 199316789632,
                  dn6 = -1453857185.0 / 822651844, dn7 = 69997945.0 / 29380423;
-constexpr double e1 = 71.0 / 57600, e3 = -71.0 / 16695, e4 = 71.0 / 1920, e5 = -17253.0 / 339200,
-                 e6 = 22.0 / 525, e7 = -1.0 / 40;
+constexpr double e1 = 71.0 / 57600, e3 = -71.0 / 16695, e4 = 71.0 / 1920, e5 = -17253.0 / 339200, e6 = 22.0 / 525,
+                 e7 = -1.0 / 40;
 
 // Right-hand side with a fixed set of present resources (constant over one segment between
 // appearance times, so the stages never straddle a discontinuity).
-void rhs(const Model& m, const std::vector<char>& present, const std::vector<double>& x,
-         std::vector<double>& f) {
+void rhs(const Model& m, const std::vector<char>& present, const std::vector<double>& x, std::vector<double>& f) {
   const std::size_t k = x.size();
   double total = 0.0;
   for (double v : x) total += v;
@@ -65,7 +63,7 @@ struct Integrator {
   const Model& m;
   const OdeOptions& opt;
   OdeStats stats;
-  double h = 0.0;                              // s, the step the controller would take next
+  double h = 0.0;  // s, the step the controller would take next
   std::vector<double> k1, k2, k3, k4, k5, k6, k7, y, err, dense;
   // Optional sampling: every time in *times within a step is interpolated and handed to sample().
   const std::vector<double>* times = nullptr;
@@ -109,8 +107,7 @@ struct Integrator {
   }
 
   // Samples in (t0, t1] of the step just accepted (x = y(t0), y = y(t1), k1 = f(t0), k7 = f(t1)).
-  void emit_samples(const std::vector<char>& present, const std::vector<double>& x, double t0, double t1,
-                    double step) {
+  void emit_samples(const std::vector<char>& present, const std::vector<double>& x, double t0, double t1, double step) {
     const std::size_t k = x.size();
     while (next < times->size() && (*times)[next] <= t1) {
       const double ts = (*times)[next++];
@@ -156,8 +153,7 @@ struct Integrator {
       rhs(m, present, y, k3);
       for (std::size_t i = 0; i < k; ++i) y[i] = x[i] + step * (a41 * k1[i] + a42 * k2[i] + a43 * k3[i]);
       rhs(m, present, y, k4);
-      for (std::size_t i = 0; i < k; ++i)
-        y[i] = x[i] + step * (a51 * k1[i] + a52 * k2[i] + a53 * k3[i] + a54 * k4[i]);
+      for (std::size_t i = 0; i < k; ++i) y[i] = x[i] + step * (a51 * k1[i] + a52 * k2[i] + a53 * k3[i] + a54 * k4[i]);
       rhs(m, present, y, k5);
       for (std::size_t i = 0; i < k; ++i)
         y[i] = x[i] + step * (a61 * k1[i] + a62 * k2[i] + a63 * k3[i] + a64 * k4[i] + a65 * k5[i]);
@@ -240,8 +236,9 @@ std::vector<double> sample_times(double duration, double sample_period) {
     throw std::invalid_argument(fmt::format("sample_period = {}: must be <= duration ({} s)", sample_period, duration));
   const double count = std::floor(duration / sample_period * (1.0 + 1e-12) + 1e-9);
   if (count > 1e8)
-    throw std::invalid_argument(fmt::format(
-        "sample_period = {}: gives {} samples over duration = {} s; at most 1e8 allowed", sample_period, count, duration));
+    throw std::invalid_argument(
+        fmt::format("sample_period = {}: gives {} samples over duration = {} s; at most 1e8 allowed", sample_period,
+                    count, duration));
   std::vector<double> times(static_cast<std::size_t>(count) + 1);
   for (std::size_t j = 0; j < times.size(); ++j) times[j] = static_cast<double>(j) * sample_period;
   return times;
@@ -251,8 +248,8 @@ std::vector<double> integrate_to(const Model& model, std::vector<double> x0, dou
                                  const OdeOptions& options, OdeStats* stats) {
   validate(options);
   if (x0.size() != static_cast<std::size_t>(model.resources()))
-    throw std::invalid_argument(fmt::format("x0: {} values, must give one count per resource ({})", x0.size(),
-                                            model.resources()));
+    throw std::invalid_argument(
+        fmt::format("x0: {} values, must give one count per resource ({})", x0.size(), model.resources()));
   Integrator in(model, options);
   project(model, present_at(model, t0), x0);
   advance(in, x0, t0, t1);

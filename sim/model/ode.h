@@ -13,10 +13,10 @@
 namespace swarmtune::sim::model {
 
 struct OdeOptions {
-  double rtol = 1e-8;            // relative tolerance per component
-  double atol = 1e-10;           // absolute tolerance, individuals
-  double max_step = 0.0;         // s; 0 = no limit
-  long max_steps = 10'000'000;   // accepted + rejected steps before giving up (throws)
+  double rtol = 1e-8;           // relative tolerance per component
+  double atol = 1e-10;          // absolute tolerance, individuals
+  double max_step = 0.0;        // s; 0 = no limit
+  long max_steps = 10'000'000;  // accepted + rejected steps before giving up (throws)
 };
 
 void validate(const OdeOptions& options);
@@ -24,7 +24,7 @@ void validate(const OdeOptions& options);
 struct OdeStats {
   long accepted = 0;
   long rejected = 0;
-  long evaluations = 0;          // right-hand-side evaluations
+  long evaluations = 0;  // right-hand-side evaluations
 };
 
 // X(t1) from X(t0) = x0. Resources appear at their appears_at (the right-hand side is

@@ -88,29 +88,32 @@ void BM_EngineAlone(benchmark::State& state) {
     }
   }
   state.SetItemsProcessed(simulations);
-  state.counters["us_per_sim"] = benchmark::Counter(
-      static_cast<double>(simulations) * 1e-6, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["us_per_sim"] = benchmark::Counter(static_cast<double>(simulations) * 1e-6,
+                                                    benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_EngineAlone)->ArgName("work")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)
-    ->UseRealTime()->MinTime(2.0);
+BENCHMARK(BM_EngineAlone)->ArgName("work")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 
 void BM_Evaluator(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(0));
   const std::uint64_t steps = state.range(1) != 0 ? kWorkSteps : 0;
-  fitness::Evaluator evaluator(engine_with(steps), fitness::paper_protocol(),
-                               {.seed = 1, .threads = threads});
+  fitness::Evaluator evaluator(engine_with(steps), fitness::paper_protocol(), {.seed = 1, .threads = threads});
   const auto pool = candidates();
   for (auto _ : state) {
     const auto evaluations = evaluator.evaluate(pool, 0);
     benchmark::DoNotOptimize(evaluations.data());
   }
   state.SetItemsProcessed(evaluator.simulations_run());
-  state.counters["us_per_sim"] = benchmark::Counter(
-      static_cast<double>(evaluator.simulations_run()) * 1e-6,
-      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["us_per_sim"] = benchmark::Counter(static_cast<double>(evaluator.simulations_run()) * 1e-6,
+                                                    benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_Evaluator)->ArgNames({"threads", "work"})->Args({1, 0})->Args({1, 1})->Args({2, 1})
-    ->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(BM_Evaluator)
+    ->ArgNames({"threads", "work"})
+    ->Args({1, 0})
+    ->Args({1, 1})
+    ->Args({2, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(2.0);
 
 // Parts of the evaluator's own work per simulation, on one full paper-length trace.
 void BM_DetectChoice(benchmark::State& state) {

@@ -44,8 +44,7 @@ void BM_BreedAndRank(benchmark::State& state) {
   const ga::GaConfig config;
   ga::GaState ga_state = ga::start(config, 1);
   const ga::Objective objective = instant_objective();
-  const std::vector<fitness::Evaluation> evaluations =
-      objective(ga::ask(config, ga_state), 0);
+  const std::vector<fitness::Evaluation> evaluations = objective(ga::ask(config, ga_state), 0);
   for (auto _ : state) {
     const ga::GenerationStats stats = ga::summarise(ga_state, evaluations);
     ga::tell(config, 1, ga_state, stats);
@@ -55,8 +54,7 @@ void BM_BreedAndRank(benchmark::State& state) {
 BENCHMARK(BM_BreedAndRank);
 
 void BM_RunGeneration(benchmark::State& state) {
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("swarmtune_ga_bench_" + std::to_string(::getpid()));
+  const auto dir = std::filesystem::temp_directory_path() / ("swarmtune_ga_bench_" + std::to_string(::getpid()));
   const int generations = 20;
   for (auto _ : state) {
     state.PauseTiming();
@@ -70,7 +68,7 @@ void BM_RunGeneration(benchmark::State& state) {
     ga::run_evolution(spec, instant_objective(), instant_objective());
   }
   std::filesystem::remove_all(dir);
-  state.SetItemsProcessed(state.iterations() * generations);   // items = generations
+  state.SetItemsProcessed(state.iterations() * generations);  // items = generations
 }
 BENCHMARK(BM_RunGeneration)->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -79,7 +77,7 @@ void BM_PaperEvaluation(benchmark::State& state) {
   const std::vector<fitness::Candidate> one = {{1.0, 600.0}};
   std::uint64_t round = 0;
   for (auto _ : state) benchmark::DoNotOptimize(evaluator.evaluate(one, round++));
-  state.SetItemsProcessed(state.iterations() * 100);   // items = simulations
+  state.SetItemsProcessed(state.iterations() * 100);  // items = simulations
 }
 BENCHMARK(BM_PaperEvaluation)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 

@@ -23,10 +23,10 @@ namespace {
 
 using namespace swarmtune;
 
-constexpr std::uint64_t kWorkSteps = 1'200'000;   // xoshiro steps: ≈ 1 ms
+constexpr std::uint64_t kWorkSteps = 1'200'000;  // xoshiro steps: ≈ 1 ms
 constexpr int kGenotypes = 64;
 
-fitness::Cluster* g_cluster = nullptr;   // this program's MPI job, set in main
+fitness::Cluster* g_cluster = nullptr;  // this program's MPI job, set in main
 
 // The group gathers on the target at 1000 s: a choice for detect_choice to find.
 sim::OccupancyTrace gathering(const sim::Scenario& s, std::uint64_t seed, std::uint64_t steps) {
@@ -59,8 +59,8 @@ sim::Engine engine_named(const std::string& name) {
 void BM_Generation(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(0));
   const std::string engine = state.range(1) != 0 ? "work1" : "work0";
-  fitness::EvaluatorOptions options{.seed = 1, .threads = threads, .engine = engine,
-                                    .distributor = g_cluster->distributor()};
+  fitness::EvaluatorOptions options{
+      .seed = 1, .threads = threads, .engine = engine, .distributor = g_cluster->distributor()};
   fitness::Evaluator evaluator(engine_named(engine), fitness::paper_protocol(), options);
   std::vector<fitness::Candidate> pool;
   for (int c = 0; c < kGenotypes; ++c) pool.push_back({1.0 - 0.01 * c, 600.0 + c});
@@ -82,15 +82,29 @@ void BM_Generation(benchmark::State& state) {
   state.counters["msgs_per_gen"] =
       static_cast<double>(after.messages - before.messages) / static_cast<double>(state.iterations());
 }
-BENCHMARK(BM_Generation)->ArgNames({"threads", "work"})->Args({1, 0})->Args({2, 0})
-    ->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
-BENCHMARK(BM_Generation)->ArgNames({"threads", "work"})->Args({1, 1})->Args({2, 1})
-    ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
+BENCHMARK(BM_Generation)
+    ->ArgNames({"threads", "work"})
+    ->Args({1, 0})
+    ->Args({2, 0})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(2.0);
+BENCHMARK(BM_Generation)
+    ->ArgNames({"threads", "work"})
+    ->Args({1, 1})
+    ->Args({2, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(2);
 // A fixed amount of work (20 generations, 128 000 jobs) for CPU-time accounting of whole
 // processes (user + sys of every rank, which does not depend on the machine's load as wall time
 // does): results/PERFORMANCE.md.
-BENCHMARK(BM_Generation)->ArgNames({"threads", "work"})->Args({1, 0})
-    ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(20);
+BENCHMARK(BM_Generation)
+    ->ArgNames({"threads", "work"})
+    ->Args({1, 0})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(20);
 
 }  // namespace
 

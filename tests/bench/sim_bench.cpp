@@ -20,8 +20,7 @@ using namespace swarmtune::bench;
 // One whole run per iteration; with leave rules, one seed's runs for all of them at once through
 // simulate_shared (the evaluator's path for a generation's 64 genotypes). Robot-steps are counted
 // for every rule, so ns_per_robot_step is per simulated robot-step either way.
-void run(benchmark::State& state, const Scenario& scenario,
-         std::span<const swarmtune::sim::LeaveRule> rules = {}) {
+void run(benchmark::State& state, const Scenario& scenario, std::span<const swarmtune::sim::LeaveRule> rules = {}) {
   const double per_run = scenario.robots * std::round(scenario.duration / scenario.control_step);
   std::uint64_t seed = 1;
   double robot_steps = 0.0;

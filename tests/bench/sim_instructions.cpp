@@ -42,12 +42,17 @@ int main(int argc, char** argv) {
   Scenario scenario;
   std::vector<swarmtune::sim::LeaveRule> rules;  // the shared set-ups: 64 rules a run
   if (name == "fig4a") scenario = swarmtune::bench::fig4a();
-  else if (name == "fig4a-shared-first") scenario = swarmtune::bench::fig4a(), rules = swarmtune::bench::generation_rules(true);
-  else if (name == "fig4a-shared-plateau") scenario = swarmtune::bench::fig4a(), rules = swarmtune::bench::generation_rules(false);
+  else if (name == "fig4a-shared-first")
+    scenario = swarmtune::bench::fig4a(), rules = swarmtune::bench::generation_rules(true);
+  else if (name == "fig4a-shared-plateau")
+    scenario = swarmtune::bench::fig4a(), rules = swarmtune::bench::generation_rules(false);
   else if (name == "table1") scenario = swarmtune::bench::table1_100();
   else if (name == "n1000") scenario = swarmtune::bench::swarm_1000();
   else {
-    std::fprintf(stderr, "sim_instructions: unknown set-up '%s' (allowed: fig4a, fig4a-shared-first, fig4a-shared-plateau, table1, n1000)\n", name.c_str());
+    std::fprintf(stderr,
+                 "sim_instructions: unknown set-up '%s' (allowed: fig4a, fig4a-shared-first, fig4a-shared-plateau, "
+                 "table1, n1000)\n",
+                 name.c_str());
     return 2;
   }
   if (runs < 1 || runs > 1000) {

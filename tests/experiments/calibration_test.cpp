@@ -59,12 +59,12 @@ TEST(CalibrationLoss, EveryTargetMetIsZeroAndEachMissIsInItsOwnUnit) {
   EXPECT_EQ(met.loss, 0.0);
 
   CalibrationMeasures m = all_met();
-  m.capacity_target = 9.0;          // 0.5 robot short of 9.5: one unit
-  m.capacity_small = 10.0;          // the small resource hosts everyone: two units over 9.0
-  m.fig4b_share = 29.0 / 35.0;      // 4 trials short of 33/35
+  m.capacity_target = 9.0;      // 0.5 robot short of 9.5: one unit
+  m.capacity_small = 10.0;      // the small resource hosts everyone: two units over 9.0
+  m.fig4b_share = 29.0 / 35.0;  // 4 trials short of 33/35
   m.discriminated_shares = {0.51, 0.65};
   m.random_shares = {0.5, 0.75, 0.58};
-  m.fig5b_median = 1440.0;          // twice 720 s: ln 2 against the tolerance ln 1.5
+  m.fig5b_median = 1440.0;  // twice 720 s: ln 2 against the tolerance ln 1.5
   const CalibrationPoint p = score_measures(setup, m);
   EXPECT_DOUBLE_EQ(term(p, "capacity_target").error, 1.0);
   EXPECT_DOUBLE_EQ(term(p, "capacity_small").error, 2.0);
@@ -79,11 +79,11 @@ TEST(CalibrationLoss, EveryTargetMetIsZeroAndEachMissIsInItsOwnUnit) {
   EXPECT_DOUBLE_EQ(p.loss, sum);
 
   m = all_met();
-  m.fig5b_median = std::numeric_limits<double>::infinity();   // never adapted: the censored maximum
+  m.fig5b_median = std::numeric_limits<double>::infinity();  // never adapted: the censored maximum
   m.fig5b_never = 3300.0;
-  EXPECT_NEAR(term(score_measures(setup, m), "fig5b").error,
-              (std::log(3300.0 / 720.0) - std::log(1.5)) / std::log(1.5), 1e-12);
-  m.fig5b_median = 100.0;           // far too fast counts as well as too slow
+  EXPECT_NEAR(term(score_measures(setup, m), "fig5b").error, (std::log(3300.0 / 720.0) - std::log(1.5)) / std::log(1.5),
+              1e-12);
+  m.fig5b_median = 100.0;  // far too fast counts as well as too slow
   EXPECT_GT(term(score_measures(setup, m), "fig5b").error, 0.0);
 }
 
@@ -119,7 +119,7 @@ TEST(CalibrationLoss, TheSameAtAnyThreadCountAndInvalidReadingsAreNamed) {
   const std::vector<fitness::Candidate> candidates = {
       {1.0, 50.0, {{"count_range", 0.02}, {"leave_per_second", 1.0}}},
       {1.0, 1e4, {}},
-      {1.0, 600.0, {{"count_range", 0.5}}},   // beyond the IR range
+      {1.0, 600.0, {{"count_range", 0.5}}},  // beyond the IR range
   };
   const auto one = score_candidates(setup, counts, candidates, 3, sim::Stream::trial, 2, 1);
   const auto two = score_candidates(setup, counts, candidates, 3, sim::Stream::trial, 2, 2);

@@ -61,7 +61,7 @@ TEST(PaperRegistry, EveryShippedRunFileHasAnExperimentAndEveryExperimentARunFile
 }
 
 TEST(PaperAnalysis, TheChoiceIsTheResourceWithTheMostRobotsAndATieChoosesNeither) {
-  const std::vector<double> target_wins = {3600.0, 2.0, 7.0, 1.0};   // time, then resources 0, 1, 2
+  const std::vector<double> target_wins = {3600.0, 2.0, 7.0, 1.0};  // time, then resources 0, 1, 2
   EXPECT_EQ(chosen_at_end(target_wins, 3), 1);
   const std::vector<double> tie = {3600.0, 5.0, 5.0, 0.0};
   EXPECT_EQ(chosen_at_end(tie, 3), -1);
@@ -90,7 +90,7 @@ TEST(PaperSettings, QuickOverlaysItsTableAndAMissingKeyNamesTheFileAndKey) {
   const fs::path file = write(dir / "run.toml", "trials = 35\nscenario = 'a.toml'\n[quick]\ntrials = 4\n");
   EXPECT_EQ(Settings(file, false).integer("trials"), 35);
   EXPECT_EQ(Settings(file, true).integer("trials"), 4);
-  EXPECT_EQ(Settings(file, false).path("scenario"), dir / "a.toml");   // relative to the run file
+  EXPECT_EQ(Settings(file, false).path("scenario"), dir / "a.toml");  // relative to the run file
   try {
     Settings(file, false).number("duration");
     FAIL() << "a missing key must throw";
@@ -116,7 +116,7 @@ TEST(PaperPointTable, RowsAreReusedOnlyWhenMadeTheSameWay) {
   EXPECT_EQ((*again.find({"paper", "1.3"}))[2], "0.8");
   EXPECT_EQ(again.find({"paper", "1.5"}), nullptr);
 
-  const Context quick = context_for(run_file, true);   // other settings: its rows must not mix in
+  const Context quick = context_for(run_file, true);  // other settings: its rows must not mix in
   try {
     PointTable mixed(csv, {"set", "ratio", "share"}, 2, provenance(quick));
     FAIL() << "a table made with other settings must be refused";
@@ -128,8 +128,8 @@ TEST(PaperPointTable, RowsAreReusedOnlyWhenMadeTheSameWay) {
 
 // A table the next run cannot trust is kept aside as PATH.damaged, never silently
 // discarded and overwritten; rows are checked cell by cell, counts against their trials.
-const std::vector<std::string> kChoiceColumns = {"set", "ratio", "trials", "target", "other", "ties", "share",
-                                                 "p_value", "discriminates"};
+const std::vector<std::string> kChoiceColumns = {"set",  "ratio", "trials",  "target",       "other",
+                                                 "ties", "share", "p_value", "discriminates"};
 
 TEST(PaperPointTable, ADamagedHeaderKeepsTheFileAsideAndStartsAfresh) {
   const fs::path dir = scratch("damaged_header");
@@ -145,7 +145,7 @@ TEST(PaperPointTable, ADamagedHeaderKeepsTheFileAsideAndStartsAfresh) {
     text.assign(std::istreambuf_iterator<char>(in), {});
   }
   std::string damaged = text;
-  damaged[3] = 'X';   // "setX"... one byte of the header
+  damaged[3] = 'X';  // "setX"... one byte of the header
   write(csv, damaged);
   testing::internal::CaptureStderr();
   PointTable again(csv, kChoiceColumns, 2, provenance(full));
@@ -185,8 +185,8 @@ TEST(PaperPointTable, RowsThatCannotBeTrustedAreRunAgainAndTheFileKeptAside) {
     testing::internal::CaptureStderr();
     PointTable again(csv, kChoiceColumns, 2, provenance(full));
     const std::string said = testing::internal::GetCapturedStderr();
-    EXPECT_NE(again.find({"paper", "1.3"}), nullptr) << row;   // the good row is reused
-    EXPECT_EQ(again.find({"paper", "1.5"}), nullptr) << row;   // the bad one is run again
+    EXPECT_NE(again.find({"paper", "1.3"}), nullptr) << row;  // the good row is reused
+    EXPECT_EQ(again.find({"paper", "1.5"}), nullptr) << row;  // the bad one is run again
     EXPECT_THAT(said, HasSubstr("1 of its rows cannot be trusted (first at line 3: " + why)) << row;
     EXPECT_THAT(said, HasSubstr(".damaged")) << row;
     fs::remove(csv.string() + ".damaged");

@@ -15,10 +15,10 @@ using namespace swarmtune::analysis;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 TEST(BinomialTest, TwoSidedExactPValuesMatchHandValues) {
-  EXPECT_NEAR(binomial_test(7, 10), 0.34375, 1e-12);            // 2 · 176/1024
+  EXPECT_NEAR(binomial_test(7, 10), 0.34375, 1e-12);  // 2 · 176/1024
   EXPECT_NEAR(binomial_test(61, 100), 0.0352002002177, 1e-10);
   EXPECT_NEAR(binomial_test(60, 100), 0.0568879336410, 1e-10);
-  EXPECT_NEAR(binomial_test(21, 30), 0.0427739452571, 1e-10);   // the least k significant at 30
+  EXPECT_NEAR(binomial_test(21, 30), 0.0427739452571, 1e-10);      // the least k significant at 30
   EXPECT_NEAR(binomial_test(3, 20, 0.3), 0.2204182673807, 1e-10);  // asymmetric p0
 }
 
@@ -38,7 +38,7 @@ TEST(BinomialCdf, SumsThePmf) {
 
 TEST(MedianCi, ThirtyFiveTrialsUseRanksTwelveAndTwentyFour) {
   std::vector<double> values;
-  for (int i = 35; i >= 1; --i) values.push_back(i);   // unsorted on purpose
+  for (int i = 35; i >= 1; --i) values.push_back(i);  // unsorted on purpose
   const MedianCi ci = median_ci(values, 0.95);
   EXPECT_EQ(ci.n, 35);
   EXPECT_DOUBLE_EQ(ci.median, 18.0);

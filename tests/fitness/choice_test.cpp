@@ -194,8 +194,7 @@ TEST(DecisionTime, FirstTimeTheTargetHoldsMostRobots) {
 
 TEST(AdaptationTime, FirstTimeTheLateTargetOvertakesTheLargeResource) {
   // r0 (the target) appears at t = 300; the group leaves r1 for it from t = 400.
-  const auto trace = make_trace(1000, {{0, 399, 0, 8}, {400, 449, 4, 4}, {450, 999, 8, 1}},
-                                {300.0, 0.0});
+  const auto trace = make_trace(1000, {{0, 399, 0, 8}, {400, 449, 4, 4}, {450, 999, 8, 1}}, {300.0, 0.0});
   EXPECT_EQ(first_time_more(trace, 0, 1), 450.0);
   EXPECT_EQ(first_time_more(trace, 1, 0), 300.0);  // only once both exist
 }
@@ -223,8 +222,7 @@ TEST(ChoiceRule, EpisodeRuleNamesRoundTrip) {
     parse_episode_rule("shortest");
     FAIL();
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("choice.episode = \"shortest\""), std::string::npos)
-        << e.what();
+    EXPECT_NE(std::string(e.what()).find("choice.episode = \"shortest\""), std::string::npos) << e.what();
   }
 }
 

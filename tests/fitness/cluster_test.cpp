@@ -22,11 +22,9 @@
 namespace swarmtune::fitness {
 namespace {
 
-Cluster* g_cluster = nullptr;   // this program's MPI job (main)
+Cluster* g_cluster = nullptr;  // this program's MPI job (main)
 
-Protocol small_protocol(bool common_random_numbers) {
-  return test::small_protocol(common_random_numbers, 7, 5);
-}
+Protocol small_protocol(bool common_random_numbers) { return test::small_protocol(common_random_numbers, 7, 5); }
 
 // A deterministic stand-in for the simulator: the group gathers on a resource drawn from the
 // seed, at a time that depends on θ, ρ and the seed; θ = 0.5 throws (a failing simulation).
@@ -58,9 +56,8 @@ sim::Engine engine_named(const std::string& name) {
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
 void expect_same(const FitnessSummary& a, const FitnessSummary& b) {
-  for (auto field : {&FitnessSummary::fitness, &FitnessSummary::n, &FitnessSummary::s,
-                     &FitnessSummary::d, &FitnessSummary::c, &FitnessSummary::T,
-                     &FitnessSummary::ci_low, &FitnessSummary::ci_high})
+  for (auto field : {&FitnessSummary::fitness, &FitnessSummary::n, &FitnessSummary::s, &FitnessSummary::d,
+                     &FitnessSummary::c, &FitnessSummary::T, &FitnessSummary::ci_low, &FitnessSummary::ci_high})
     EXPECT_TRUE(same_bits(a.*field, b.*field)) << a.*field << " vs " << b.*field;
   EXPECT_EQ(a.trials, b.trials);
   EXPECT_EQ(a.choices, b.choices);
@@ -96,8 +93,7 @@ class ClusterTest : public ::testing::Test {
     if (!g_cluster || !g_cluster->distributor()) GTEST_SKIP() << "run under mpirun -np 3";
   }
   EvaluatorOptions options(int threads, std::string engine = "gathering") const {
-    return {.seed = 42, .threads = threads, .engine = std::move(engine),
-            .distributor = g_cluster->distributor()};
+    return {.seed = 42, .threads = threads, .engine = std::move(engine), .distributor = g_cluster->distributor()};
   }
 };
 

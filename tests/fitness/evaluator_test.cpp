@@ -23,9 +23,7 @@ namespace swarmtune::fitness {
 namespace {
 
 // Two variants of a small setup (6 robots, 600 s, sampled every 5 s), 6 + 4 trials.
-Protocol small_protocol(bool common_random_numbers = true) {
-  return test::small_protocol(common_random_numbers, 6, 4);
-}
+Protocol small_protocol(bool common_random_numbers = true) { return test::small_protocol(common_random_numbers, 6, 4); }
 
 // A stand-in for the simulator: a deterministic function of (scenario, seed). Each robot hops
 // between outside and the resources; it joins resource i with a probability ∝ its radius and
@@ -115,10 +113,8 @@ TEST(Evaluator, OneAndTwoThreadsGiveIdenticalBytes) {
   for (int threads : {1, 2, 0, 1}) {
     Evaluator evaluator(fake_engine, small_protocol(), {.seed = 7, .threads = threads});
     const std::string bytes = serialize(evaluator.evaluate(kCandidates, 3));
-    if (reference.empty())
-      reference = bytes;
-    else
-      EXPECT_EQ(bytes, reference) << "threads = " << threads;
+    if (reference.empty()) reference = bytes;
+    else EXPECT_EQ(bytes, reference) << "threads = " << threads;
   }
   EXPECT_GT(reference.size(), 1000u);
 }
@@ -300,8 +296,7 @@ TEST(Evaluator, InfiniteCountOrTimeAnywhereMarksTheEvaluationInvalid) {
     return trace;
   };
   Evaluator evaluator(engine, small_protocol(), {.seed = 1, .threads = 2});
-  const auto e = evaluator.evaluate(
-      std::vector<Candidate>{{1.0, 2.0}, {1.0, 3.0}, {1.0, 4.0}, {1.0, 5.0}}, 0);
+  const auto e = evaluator.evaluate(std::vector<Candidate>{{1.0, 2.0}, {1.0, 3.0}, {1.0, 4.0}, {1.0, 5.0}}, 0);
   EXPECT_FALSE(e[0].valid);
   EXPECT_NE(e[0].error.find("non-finite count -inf"), std::string::npos) << e[0].error;
   EXPECT_FALSE(e[1].valid);
@@ -361,8 +356,8 @@ TEST(Evaluator, CandidateParametersReachTheEngineAndNothingElseChanges) {
 // further setting (which cannot share), and common random numbers on and off.
 TEST(Evaluator, TheSharedFormGivesTheSameBytesAsOneRunPerJob) {
   const sim::Engine plain = [](const sim::Scenario& s, std::uint64_t seed) { return sim::simulate(s, seed); };
-  std::vector<Candidate> candidates = {{1.0, 600.0}, {1.0, 10.0}, {0.1, 600.0}, {0.5, 1e6}, {1.0, 600.0},
-                                       {0.0, 0.0},   {0.9, 3.0},  {0.3, 1e9}};
+  std::vector<Candidate> candidates = {{1.0, 600.0}, {1.0, 10.0}, {0.1, 600.0}, {0.5, 1e6},
+                                       {1.0, 600.0}, {0.0, 0.0},  {0.9, 3.0},   {0.3, 1e9}};
   candidates.push_back({0.4, 1e4, {{"mean_run_duration", 3.0}}});
   for (bool crn : {true, false}) {
     Evaluator reference(plain, test::small_protocol(crn, 4, 3), {.seed = 11, .threads = 1});

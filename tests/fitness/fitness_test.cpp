@@ -29,8 +29,8 @@ TrialRecord none(double T = 3600) {
 TEST(PaperFitness, MatchesHandComputation) {
   // 4 trials, 3 chose: s = (360 + 720 + 1080)/3 = 720, d = (3240 + 2880 + 1800)/3 = 2640,
   // c = 2/3, n = 3/4. fitness = 0.75 · (1 − 720/3600) · (2640/3600) · (2/3) = 0.29333...
-  const std::vector<TrialRecord> trials = {chose(0, 360, 3240, true), chose(1, 720, 2880, false),
-                                           none(), chose(0, 1080, 1800, true)};
+  const std::vector<TrialRecord> trials = {chose(0, 360, 3240, true), chose(1, 720, 2880, false), none(),
+                                           chose(0, 1080, 1800, true)};
   const FitnessSummary f = paper_fitness(trials);
   EXPECT_EQ(f.trials, 4);
   EXPECT_EQ(f.choices, 3);

@@ -21,10 +21,8 @@ std::string error_of(const std::string& text) {
   return "";
 }
 
-#define EXPECT_CONTAINS(haystack, needle) \
-  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << (haystack)
-#define ASSERT_CONTAINS(haystack, needle) \
-  ASSERT_NE(std::string(haystack).find(needle), std::string::npos) << (haystack)
+#define EXPECT_CONTAINS(haystack, needle) EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << (haystack)
+#define ASSERT_CONTAINS(haystack, needle) ASSERT_NE(std::string(haystack).find(needle), std::string::npos) << (haystack)
 
 constexpr const char* kMinimal = R"(
 name = "mini"
@@ -167,7 +165,8 @@ TEST(ProtocolValidation, AnEvolveRunsTablesAreRefusedSayingWhereTheyBelong) {
 TEST(ProtocolValidation, AVariantNameThatWouldBreakACsvHeaderIsRefused) {
   std::string text = kMinimal;
   const std::size_t at = text.find("\"only\"");
-  for (const std::string& name : std::vector<std::string>{"a,b", "two\\nlines", "x/y", "quote'd", std::string(65, 'v')}) {
+  for (const std::string& name :
+       std::vector<std::string>{"a,b", "two\\nlines", "x/y", "quote'd", std::string(65, 'v')}) {
     std::string bad = text;
     bad.replace(at, 6, "\"" + name + "\"");
     const std::string e = error_of(bad);
@@ -190,7 +189,7 @@ TEST(ProtocolValidation, ASamplePeriodLongerThanTheRunIsRefused) {
 
 TEST(ReadableNumbers, WritesEveryFloatShortestAndKeepsEveryValue) {
   const std::string exact = protocol_to_toml(paper_protocol());
-  ASSERT_CONTAINS(exact, "0.10000000000000001");   // toml++'s 17 digits, what this is for
+  ASSERT_CONTAINS(exact, "0.10000000000000001");  // toml++'s 17 digits, what this is for
   const std::string readable = readable_numbers(exact);
   EXPECT_EQ(readable.find("0.10000000000000001"), std::string::npos) << readable;
   EXPECT_CONTAINS(readable, "control_step = 0.1\n");
@@ -275,8 +274,8 @@ TEST(ProtocolValidation, VariantWithoutNameIsRejected) {
 }
 
 TEST(ProtocolValidation, VariantWithoutTargetIsRejected) {
-  const std::string e = error_of(std::string(kMinimal) +
-                                 "[[variants]]\nname = \"blind\"\n[[variants.resources]]\nradius = 0.2\n");
+  const std::string e =
+      error_of(std::string(kMinimal) + "[[variants]]\nname = \"blind\"\n[[variants.resources]]\nradius = 0.2\n");
   EXPECT_CONTAINS(e, "variant blind");
   EXPECT_CONTAINS(e, "target");
 }

@@ -19,7 +19,7 @@ sim::Scenario short_group() {
 
 TEST(TargetSize, CountsEveryPairAndDoesNotDependOnTheThreadCount) {
   TargetSizeOptions o;
-  o.radii = {0.45, 0.1, 0.25};   // sorted by the procedure
+  o.radii = {0.45, 0.1, 0.25};  // sorted by the procedure
   o.trials = 3;
   o.seed = 9;
   o.threads = 1;
@@ -76,7 +76,7 @@ TEST(TargetSize, BadOptionsAreRejectedNamingTheField) {
   o.trials = 0;
   EXPECT_THROW(validate(o, sc), std::invalid_argument);
   o.trials = 1;
-  o.radii = {0.6, 0.7};   // each fits, the two together do not
+  o.radii = {0.6, 0.7};  // each fits, the two together do not
   EXPECT_THROW(validate(o, sc), std::invalid_argument);
 }
 

@@ -31,7 +31,7 @@ Results some_results() {
   r.first = 40;
   JobResult a;
   a.record.chosen = 1;
-  a.record.start = 0.1 + 0.2;                       // not a short decimal
+  a.record.start = 0.1 + 0.2;  // not a short decimal
   a.record.duration = 3599.0;
   a.record.run_duration = 3600.0;
   a.record.target = true;
@@ -104,11 +104,9 @@ TEST(Wire, AnNDimensionalCandidatesSettingsComeBack) {
 TEST(Wire, TruncatedMessagesAreErrorsNamingTheMessage) {
   Bytes bytes = encode(some_results());
   bytes.resize(bytes.size() - 3);
-  EXPECT_NE(message_of([&] { decode_results(bytes); }).find("MPI message (results) is malformed"),
-            std::string::npos);
+  EXPECT_NE(message_of([&] { decode_results(bytes); }).find("MPI message (results) is malformed"), std::string::npos);
   const Bytes work = encode(Work{1, 2, 3});
-  EXPECT_NE(message_of([&] { decode_work(std::span(work).first(work.size() - 1)); }).find("(work)"),
-            std::string::npos);
+  EXPECT_NE(message_of([&] { decode_work(std::span(work).first(work.size() - 1)); }).find("(work)"), std::string::npos);
   Bytes longer = work;
   longer.push_back(std::byte{0});
   EXPECT_NE(message_of([&] { decode_work(longer); }).find("1 bytes left over"), std::string::npos);
@@ -119,8 +117,7 @@ TEST(Wire, AHugeLengthIsRejectedBeforeAnyAllocation) {
   // The candidate count is the last 8 bytes: claim 2^60 candidates in a 40-byte message.
   const std::uint64_t huge = 1ULL << 60;
   std::memcpy(bytes.data() + bytes.size() - 8, &huge, 8);
-  EXPECT_NE(message_of([&] { decode_batch(bytes); }).find("a length of 1152921504606846976"),
-            std::string::npos);
+  EXPECT_NE(message_of([&] { decode_batch(bytes); }).find("a length of 1152921504606846976"), std::string::npos);
 }
 
 }  // namespace

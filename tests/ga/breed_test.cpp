@@ -28,11 +28,11 @@ std::vector<double> random_fitness(std::size_t n, sim::Rng& rng) {
 
 TEST(Counts, PaperFractionsRoundToThreeClonesAndFortyFiveParents) {
   const GaConfig config;
-  EXPECT_EQ(elite_count(config), 3);     // 0.05 × 64 = 3.2
-  EXPECT_EQ(parent_count(config), 45);   // 0.70 × 64 = 44.8
+  EXPECT_EQ(elite_count(config), 3);    // 0.05 × 64 = 3.2
+  EXPECT_EQ(parent_count(config), 45);  // 0.70 × 64 = 44.8
   GaConfig halves;
   halves.population = 10;
-  halves.elite_fraction = 0.25;          // 2.5 → 3, halves round up
+  halves.elite_fraction = 0.25;  // 2.5 → 3, halves round up
   EXPECT_EQ(elite_count(halves), 3);
 }
 
@@ -54,8 +54,7 @@ TEST(Breed, ClonesSurviveUnchangedInRankOrder) {
     ASSERT_EQ(next.size(), 64u);
     for (int i = 0; i < elite_count(config); ++i) {
       const auto k = static_cast<std::size_t>(i);
-      EXPECT_EQ(std::bit_cast<std::uint64_t>(next[k].theta),
-                std::bit_cast<std::uint64_t>(current[ranked[k]].theta));
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(next[k].theta), std::bit_cast<std::uint64_t>(current[ranked[k]].theta));
       EXPECT_EQ(std::bit_cast<std::uint64_t>(next[k].rho_gene),
                 std::bit_cast<std::uint64_t>(current[ranked[k]].rho_gene));
     }
@@ -84,7 +83,7 @@ TEST(Breed, ParentsComeOnlyFromTheBestSeventyPercentUniformly) {
 }
 
 TEST(Vary, MutationAndReinitialisationRatesWithinFourSigma) {
-  const GaConfig config;   // 0.2 and 0.07 per gene
+  const GaConfig config;  // 0.2 and 0.07 per gene
   sim::Rng rng(3);
   long mutated[2] = {0, 0}, reinit[2] = {0, 0};
   const long draws = 200'000;
@@ -131,8 +130,7 @@ TEST(Vary, GenesStayWithinBoundsUnderLargeSteps) {
   for (int generation = 0; generation < 300; ++generation) {
     const std::vector<std::size_t> ranked = rank_by_fitness(random_fitness(population.size(), rng));
     population = breed(config, population, ranked, rng);
-    for (const Genotype& g : population) ASSERT_TRUE(within(g, config.bounds))
-        << g.theta << ", " << g.rho_gene;
+    for (const Genotype& g : population) ASSERT_TRUE(within(g, config.bounds)) << g.theta << ", " << g.rho_gene;
   }
 }
 
@@ -141,7 +139,7 @@ TEST(Vary, ReinitialisationIsUniformOverTheBounds) {
   config.mutation_probability = 0.0;
   config.reinit_probability = 1.0;
   sim::Rng rng(13);
-  std::vector<long> bins(9, 0);   // decades of ρ
+  std::vector<long> bins(9, 0);  // decades of ρ
   const long draws = 90'000;
   for (long i = 0; i < draws; ++i) {
     const Genotype g = vary(config, Genotype{0.5, 4.5}, rng);

@@ -111,8 +111,7 @@ TEST_F(Checkpoint, NonIntegerNegativeOrHugeCountsAreRefused) {
 
 TEST_F(Checkpoint, EmptyGaTomlIsRefusedNotReadAsTheDefaults) {
   EXPECT_THAT(refusal_after(dir("a"), [](Json& j) { j["ga_toml"] = ""; }), HasSubstr("ga_toml = \"\""));
-  EXPECT_THAT(refusal_after(dir("b"), [](Json& j) { j["ga_toml"] = "[ga]\npopulation = 8\n"; }),
-              HasSubstr("ga_toml"));
+  EXPECT_THAT(refusal_after(dir("b"), [](Json& j) { j["ga_toml"] = "[ga]\npopulation = 8\n"; }), HasSubstr("ga_toml"));
 }
 
 TEST_F(Checkpoint, EarlierGenerationThanTheFilesHoldIsRefusedInsteadOfAppendingRowsTwice) {
@@ -142,7 +141,7 @@ TEST_F(Checkpoint, EditWithoutItsChecksumIsRefused) {
   std::string text = file(d, "checkpoint.json");
   const std::size_t at = text.find("\"wall_seconds\": ");
   ASSERT_NE(at, std::string::npos);
-  text.insert(at + 16, "1");   // a digit more: still valid JSON, still a valid field
+  text.insert(at + 16, "1");  // a digit more: still valid JSON, still a valid field
   std::ofstream((fs::path(d) / "checkpoint.json").string(), std::ios::trunc) << text;
   EXPECT_THAT(refusal(resumed(spec_for(d, 8))), AllOf(HasSubstr("checksum"), HasSubstr("cut or edited")));
 }
@@ -152,7 +151,8 @@ TEST_F(Checkpoint, TruncatedOrNonJsonCheckpointNamesTheFile) {
   run(spec_for(d));
   const std::string text = file(d, "checkpoint.json");
   std::ofstream((fs::path(d) / "checkpoint.json").string(), std::ios::trunc) << text.substr(0, text.size() / 2);
-  EXPECT_THAT(refusal(resumed(spec_for(d))), AllOf(HasSubstr(d + "/checkpoint.json is damaged"), HasSubstr("not JSON")));
+  EXPECT_THAT(refusal(resumed(spec_for(d))),
+              AllOf(HasSubstr(d + "/checkpoint.json is damaged"), HasSubstr("not JSON")));
 }
 
 TEST_F(Checkpoint, OlderFormatWithoutChecksumStillResumesExactly) {
@@ -228,7 +228,7 @@ TEST_F(Checkpoint, StopDuringTheHeldOutPhaseLeavesAResumableRunWithTheSameAnswer
   hooks.stop_requested = [&] { return held_out_calls >= 1; };
   const RunOutcome stopped = run_evolution(spec_for(d), testing::fake_objective(20, 1), held, hooks);
   EXPECT_FALSE(stopped.finished);
-  EXPECT_EQ(held_out_calls, 1);   // stopped after the first finalist, not after all four
+  EXPECT_EQ(held_out_calls, 1);  // stopped after the first finalist, not after all four
   EXPECT_FALSE(fs::exists(fs::path(d) / "best.json"));
   EXPECT_TRUE(run(resumed(spec_for(d))).finished);
   EXPECT_EQ(file(d, "evaluations.jsonl"), file(dir("straight"), "evaluations.jsonl"));
@@ -262,12 +262,12 @@ TEST_F(Checkpoint, GzipCopyAloneResumesToTheUninterruptedRunsBytes) {
   run(spec_for(straight));
   const std::string d = dir("clone");
   stopped_after_three(d);
-  EXPECT_EQ(inflated(d), file(d, "evaluations.jsonl"));   // the copy is current at the stop
-  fs::remove(fs::path(d) / "evaluations.jsonl");           // what a clean clone has
+  EXPECT_EQ(inflated(d), file(d, "evaluations.jsonl"));  // the copy is current at the stop
+  fs::remove(fs::path(d) / "evaluations.jsonl");         // what a clean clone has
   // Resumed without the flag: the copy in the directory keeps it on.
   EXPECT_TRUE(run(resumed(spec_for(d))).finished);
   EXPECT_EQ(file(d, "evaluations.jsonl"), file(straight, "evaluations.jsonl"));
-  EXPECT_EQ(file(d, "best.json"), file(straight, "best.json"));   // (generations.csv differs in wall_seconds)
+  EXPECT_EQ(file(d, "best.json"), file(straight, "best.json"));  // (generations.csv differs in wall_seconds)
   EXPECT_EQ(inflated(d), file(straight, "evaluations.jsonl"));
 }
 
@@ -317,7 +317,8 @@ TEST_F(Checkpoint, GzipCopyOlderThanTheCheckpointIsRefused) {
   run(resumed(spec_for(d)), hooks);
   fs::remove(fs::path(d) / "evaluations.jsonl");
   sim::write_file_atomic((fs::path(d) / "evaluations.jsonl.gz").string(), old_copy);
-  EXPECT_THAT(refusal(resumed(spec_for(d))), AllOf(HasSubstr("evaluations.jsonl.gz"), HasSubstr("older than the checkpoint")));
+  EXPECT_THAT(refusal(resumed(spec_for(d))),
+              AllOf(HasSubstr("evaluations.jsonl.gz"), HasSubstr("older than the checkpoint")));
 }
 
 }  // namespace

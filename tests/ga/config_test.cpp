@@ -23,7 +23,7 @@ TEST(GaConfig, PaperDefaultsAreValid) { EXPECT_NO_THROW(validate(GaConfig{})); }
 
 struct BadCase {
   std::function<void(GaConfig&)> spoil;
-  std::vector<std::string> message_has;   // the field, the value, the allowed range
+  std::vector<std::string> message_has;  // the field, the value, the allowed range
 };
 
 TEST(GaConfig, EveryBadFieldIsRejectedWithFieldValueAndRange) {
@@ -34,17 +34,22 @@ TEST(GaConfig, EveryBadFieldIsRejectedWithFieldValueAndRange) {
       {[](GaConfig& c) { c.elite_fraction = 0.995; }, {"ga.elite_fraction = 0.995", "clones 64 of 64"}},
       {[](GaConfig& c) { c.parent_fraction = 1.5; }, {"ga.parent_fraction = 1.5", "[0, 1]"}},
       {[](GaConfig& c) { c.parent_fraction = 0.001; }, {"ga.parent_fraction = 0.001", "no parent"}},
-      {[](GaConfig& c) { c.mutation_probability = 1.2; },
-       {"ga.mutation_probability = 1.2", "[0, 1]"}},
+      {[](GaConfig& c) { c.mutation_probability = 1.2; }, {"ga.mutation_probability = 1.2", "[0, 1]"}},
       {[](GaConfig& c) { c.reinit_probability = -1; }, {"ga.reinit_probability = -1", "[0, 1]"}},
-      {[](GaConfig& c) { c.mutation_probability = 0.8; c.reinit_probability = 0.3; },
+      {[](GaConfig& c) {
+         c.mutation_probability = 0.8;
+         c.reinit_probability = 0.3;
+       },
        {"ga.reinit_probability = 0.3", "must be <= 1"}},
       {[](GaConfig& c) { c.sigma_theta = -0.1; }, {"ga.sigma_theta = -0.1", "[0, "}},
       {[](GaConfig& c) { c.sigma_rho_gene = std::nan(""); }, {"ga.sigma_rho_gene = nan"}},
       {[](GaConfig& c) { c.bounds.theta_min = -0.5; }, {"ga.bounds.theta_min = -0.5", "[0, 1]"}},
       {[](GaConfig& c) { c.bounds.theta_max = 2; }, {"ga.bounds.theta_max = 2", "[0, 1]"}},
       {[](GaConfig& c) { c.bounds.rho_gene_max = -1; }, {"ga.bounds.rho_gene_max = -1", "[0, 300]"}},
-      {[](GaConfig& c) { c.rho_encoding = RhoEncoding::linear; c.bounds.rho_gene_min = -5; },
+      {[](GaConfig& c) {
+         c.rho_encoding = RhoEncoding::linear;
+         c.bounds.rho_gene_min = -5;
+       },
        {"ga.bounds.rho_gene_min = -5", "[0, "}},
       {[](GaConfig& c) { c.held_out_trials = 0; }, {"ga.held_out_trials = 0", "[1, "}},
       {[](GaConfig& c) { c.reevaluate_top = 65; }, {"ga.reevaluate_top = 65", "[1, 64]"}},
@@ -84,8 +89,7 @@ TEST(GaConfig, TomlWithUnknownKeyIsRejectedNamingIt) {
     parse_ga_config("[ga]\npopulaton = 10\n", "run.toml");
     FAIL() << "accepted a misspelt key";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("run.toml: unknown key ga.populaton"), std::string::npos)
-        << e.what();
+    EXPECT_NE(std::string(e.what()).find("run.toml: unknown key ga.populaton"), std::string::npos) << e.what();
   }
 }
 

@@ -84,9 +84,7 @@ class EvaluatorRun : public swarmtune::test::TempDirTest {
     return run_evolution(s, evaluator_objective(stack.training),
                          evaluator_objective(stack.held_out, sim::Stream::held_out), hooks);
   }
-  std::string file(const std::string& name, const char* f) const {
-    return sim::read_file((dir_ / name / f).string());
-  }
+  std::string file(const std::string& name, const char* f) const { return sim::read_file((dir_ / name / f).string()); }
   static std::string without_wall(const std::string& csv) {
     std::string out;
     std::size_t begin = 0;
@@ -122,10 +120,8 @@ TEST_F(EvaluatorRun, ResumedOnAnotherThreadCountEqualsUninterrupted) {
   RunSpec again = spec("resumed");
   again.resume = true;
   EXPECT_TRUE(run(again, 1).finished);
-  for (const char* f : {"evaluations.jsonl", "best.json"})
-    EXPECT_EQ(file("straight", f), file("resumed", f)) << f;
-  EXPECT_EQ(without_wall(file("straight", "generations.csv")),
-            without_wall(file("resumed", "generations.csv")));
+  for (const char* f : {"evaluations.jsonl", "best.json"}) EXPECT_EQ(file("straight", f), file("resumed", f)) << f;
+  EXPECT_EQ(without_wall(file("straight", "generations.csv")), without_wall(file("resumed", "generations.csv")));
 }
 
 }  // namespace

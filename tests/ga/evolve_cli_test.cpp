@@ -51,8 +51,7 @@ TEST_F(EvolveCli, WritesTheRunDirectoryAndPrintsWhereThetaAndRhoLanded) {
   const Result r = run("evolve " + kTiny + "--generations 2 --out '" + (dir_ / "a").string() + "'");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("best: theta = "), std::string::npos) << r.output;
-  for (const char* f : {"config.toml", "generations.csv", "evaluations.jsonl", "best.json",
-                        "checkpoint.json"})
+  for (const char* f : {"config.toml", "generations.csv", "evaluations.jsonl", "best.json", "checkpoint.json"})
     EXPECT_TRUE(fs::exists(dir_ / "a" / f)) << f;
   EXPECT_EQ(count_lines(dir_ / "a" / "generations.csv"), 3);
   const std::string config = slurp(dir_ / "a" / "config.toml");
@@ -64,8 +63,8 @@ TEST_F(EvolveCli, WritesTheRunDirectoryAndPrintsWhereThetaAndRhoLanded) {
 TEST_F(EvolveCli, BadConfigurationIsOneLineNamingTheField) {
   const Result r = run("evolve --population 1 --out '" + (dir_ / "a").string() + "'");
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.output.find("swarmtune: error: ga.population = 1: must be an integer in [2, 1000000]"),
-            std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("swarmtune: error: ga.population = 1: must be an integer in [2, 1000000]"), std::string::npos)
+      << r.output;
   const Result resume = run("evolve --resume --out '" + (dir_ / "none").string() + "'");
   EXPECT_EQ(resume.status, 2);
   EXPECT_NE(resume.output.find("no checkpoint.json in"), std::string::npos) << resume.output;
@@ -79,13 +78,14 @@ TEST_F(EvolveCli, CtrlCCheckpointsSaysHowToResumeAndTheResumedRunMatches) {
                           log);
   ASSERT_GE(pid, 0);
   // Interrupt once at least one generation is on disk.
-  EXPECT_EQ(signal_when(pid, SIGINT, std::chrono::seconds(60),
-                        [&] { return fs::exists(stopped / "generations.csv") && count_lines(stopped / "generations.csv") >= 2; }),
-            130);
+  EXPECT_EQ(
+      signal_when(
+          pid, SIGINT, std::chrono::seconds(60),
+          [&] { return fs::exists(stopped / "generations.csv") && count_lines(stopped / "generations.csv") >= 2; }),
+      130);
   const std::string output = slurp(log);
   EXPECT_NE(output.find("interrupted: generation "), std::string::npos) << output;
-  EXPECT_NE(output.find("swarmtune evolve --out " + stopped.string() + " --resume"),
-            std::string::npos) << output;
+  EXPECT_NE(output.find("swarmtune evolve --out " + stopped.string() + " --resume"), std::string::npos) << output;
 
   // Finish it one generation later, and compare with a straight run of that length.
   const long done = count_lines(stopped / "generations.csv") - 1;
@@ -94,20 +94,18 @@ TEST_F(EvolveCli, CtrlCCheckpointsSaysHowToResumeAndTheResumedRunMatches) {
       run("evolve --resume --threads 1 --generations " + generations + " --out '" + stopped.string() + "'");
   ASSERT_EQ(resumed.status, 0) << resumed.output;
   const fs::path straight = dir_ / "straight";
-  const Result whole = run("evolve " + kTiny + "--generations " + generations + " --out '" +
-                           straight.string() + "'");
+  const Result whole = run("evolve " + kTiny + "--generations " + generations + " --out '" + straight.string() + "'");
   ASSERT_EQ(whole.status, 0) << whole.output;
   for (const char* f : {"evaluations.jsonl", "best.json", "config.toml"})
     EXPECT_EQ(slurp(stopped / f), slurp(straight / f)) << f;
-  EXPECT_EQ(without_wall(slurp(stopped / "generations.csv")),
-            without_wall(slurp(straight / "generations.csv")));
+  EXPECT_EQ(without_wall(slurp(stopped / "generations.csv")), without_wall(slurp(straight / "generations.csv")));
 }
 
 TEST_F(EvolveCli, ProgressNumbersGenerationsFromZeroLikeTheCsvAndShowsBestSoFar) {
   const Result r = run("evolve " + kTiny + "--generations 2 --out '" + (dir_ / "p").string() + "'");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("generation 0 running"), std::string::npos) << "a line before the first generation ends\n"
-                                                                       << r.output;
+                                                                      << r.output;
   EXPECT_NE(r.output.find("generation 0 done (1/2): best so far "), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("generation 1 done (2/2): best so far "), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("generation 2 done"), std::string::npos) << "generations.csv has rows 0 and 1 only";
@@ -120,8 +118,8 @@ TEST_F(EvolveCli, ResumingAFinishedRunSaysItIsCompleteAndRedoesNothing) {
   const std::string best = slurp(d / "best.json"), jsonl = slurp(d / "evaluations.jsonl");
   const Result r = run("evolve --resume --out '" + d.string() + "'");
   ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_NE(r.output.find(d.string() + ": the run is complete (1 generations, best.json written)"),
-            std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(d.string() + ": the run is complete (1 generations, best.json written)"), std::string::npos)
+      << r.output;
   EXPECT_EQ(r.output.find("held-out stage"), std::string::npos) << "no held-out re-evaluation\n" << r.output;
   EXPECT_EQ(slurp(d / "best.json"), best);
   EXPECT_EQ(slurp(d / "evaluations.jsonl"), jsonl);
@@ -152,10 +150,12 @@ TEST_F(EvolveCli, CtrlCDuringTheHeldOutStageStopsItAndResumeFinishesIt) {
 
 TEST_F(EvolveCli, TheConfigTomlARunWroteRepeatsTheRunAndFlagsOverrideIt) {
   const fs::path a = dir_ / "a";
-  const Result first = run("evolve " + kTiny + "--generations 2 --seed 7 --elite-fraction 0.25 "
+  const Result first = run("evolve " + kTiny +
+                           "--generations 2 --seed 7 --elite-fraction 0.25 "
                            "--parent-fraction 0.5 --mutation-probability 0.4 --reinit-probability 0.1 "
                            "--sigma-theta 0.3 --sigma-rho-gene 2 --reevaluate-top 3 --hall-of-fame 2 "
-                           "--quiet --out '" + a.string() + "'");
+                           "--quiet --out '" +
+                           a.string() + "'");
   ASSERT_EQ(first.status, 0) << first.output;
   const std::string config = slurp(a / "config.toml");
   for (const char* line : {"elite_fraction = 0.25", "parent_fraction = 0.5", "mutation_probability = 0.4",
@@ -173,15 +173,17 @@ TEST_F(EvolveCli, TheConfigTomlARunWroteRepeatsTheRunAndFlagsOverrideIt) {
 
   // The file alone (no flags but --out and --threads) repeats the run byte for byte.
   const fs::path b = dir_ / "b";
-  const Result again = run("evolve '" + (a / "config.toml").string() + "' --threads 1 --quiet --out '" + b.string() + "'");
+  const Result again =
+      run("evolve '" + (a / "config.toml").string() + "' --threads 1 --quiet --out '" + b.string() + "'");
   ASSERT_EQ(again.status, 0) << again.output;
-  for (const char* f : {"evaluations.jsonl", "best.json", "config.toml"})
-    EXPECT_EQ(slurp(a / f), slurp(b / f)) << f;
+  for (const char* f : {"evaluations.jsonl", "best.json", "config.toml"}) EXPECT_EQ(slurp(a / f), slurp(b / f)) << f;
 
   // A flag given with the file wins over the file's value.
   const fs::path c = dir_ / "c";
-  const Result changed = run("evolve '" + (a / "config.toml").string() + "' --sigma-theta 0.05 --seed 8 "
-                             "--generations 1 --quiet --out '" + c.string() + "'");
+  const Result changed = run("evolve '" + (a / "config.toml").string() +
+                             "' --sigma-theta 0.05 --seed 8 "
+                             "--generations 1 --quiet --out '" +
+                             c.string() + "'");
   ASSERT_EQ(changed.status, 0) << changed.output;
   const std::string changed_config = slurp(c / "config.toml");
   EXPECT_NE(changed_config.find("sigma_theta = 0.05"), std::string::npos) << changed_config;

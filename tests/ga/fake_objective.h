@@ -22,13 +22,12 @@ inline double fake_quality(double theta, double rho) {
 // receives each round the objective was called with.
 inline Objective fake_objective(int trials = 20, std::uint64_t stream = 1,
                                 std::vector<std::uint64_t>* calls = nullptr) {
-  return [trials, stream, calls](std::span<const fitness::Candidate> candidates,
-                                 std::uint64_t round) {
+  return [trials, stream, calls](std::span<const fitness::Candidate> candidates, std::uint64_t round) {
     if (calls) calls->push_back(round);
     std::vector<fitness::Evaluation> out;
     for (const fitness::Candidate& c : candidates) {
-      sim::Rng rng(sim::derive_seed(stream, {round, std::bit_cast<std::uint64_t>(c.theta),
-                                             std::bit_cast<std::uint64_t>(c.rho)}));
+      sim::Rng rng(sim::derive_seed(
+          stream, {round, std::bit_cast<std::uint64_t>(c.theta), std::bit_cast<std::uint64_t>(c.rho)}));
       const double sigma = 0.3 / std::sqrt(static_cast<double>(trials));
       const double f = std::clamp(fake_quality(c.theta, c.rho) + sigma * rng.normal(), 0.0, 1.0);
       fitness::Evaluation e;

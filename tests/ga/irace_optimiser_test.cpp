@@ -60,7 +60,7 @@ const Objective kUnused = [](std::span<const fitness::Candidate>, std::uint64_t)
 OptimiseRequest request(long budget, std::uint64_t seed, long* calls = nullptr) {
   OptimiseRequest r;
   r.budget = budget;
-  r.simulations_per_evaluation = 20;   // the protocol's trials: irace charges 1 per experiment
+  r.simulations_per_evaluation = 20;  // the protocol's trials: irace charges 1 per experiment
   r.seed = seed;
   r.per_instance = quadratic_by_instance(calls);
   r.instances = kInstances;
@@ -68,8 +68,9 @@ OptimiseRequest request(long budget, std::uint64_t seed, long* calls = nullptr) 
 }
 
 bool have_irace() {
-  return std::system("Rscript --vanilla -e 'suppressPackageStartupMessages(library(irace))' "
-                     ">/dev/null 2>&1") == 0;
+  return std::system(
+             "Rscript --vanilla -e 'suppressPackageStartupMessages(library(irace))' "
+             ">/dev/null 2>&1") == 0;
 }
 
 #define SKIP_WITHOUT_IRACE() \
@@ -86,7 +87,8 @@ class TmpDir {
     ::setenv("TMPDIR", path_.c_str(), 1);
   }
   ~TmpDir() {
-    if (old_.empty()) ::unsetenv("TMPDIR"); else ::setenv("TMPDIR", old_.c_str(), 1);
+    if (old_.empty()) ::unsetenv("TMPDIR");
+    else ::setenv("TMPDIR", old_.c_str(), 1);
     fs::remove_all(path_);
   }
   const fs::path& path() const { return path_; }
@@ -103,14 +105,14 @@ TEST(IraceOptimiser, StaysWithinTheBudgetChargingOneSimulationPerExperiment) {
   long calls = 0;
   const OptimiserRun run = make_optimiser("irace").run(kUnused, request(150, 5, &calls));
   EXPECT_LE(run.simulations, 150);
-  EXPECT_GT(run.simulations, 100);   // irace spends most of it
+  EXPECT_GT(run.simulations, 100);  // irace spends most of it
   EXPECT_EQ(calls, run.simulations);
   ASSERT_EQ(static_cast<long>(run.log.size()), run.simulations);
   for (std::size_t i = 0; i < run.log.size(); ++i) {
     EXPECT_EQ(run.log[i].phase, "irace");
     EXPECT_EQ(run.log[i].simulations, 1);
     EXPECT_EQ(run.log[i].cumulative, static_cast<long>(i) + 1);
-    EXPECT_LT(run.log[i].round, kInstances);   // the instance
+    EXPECT_LT(run.log[i].round, kInstances);  // the instance
   }
   EXPECT_TRUE(tmp.empty()) << "irace left files in " << tmp.path();
 }
@@ -118,7 +120,7 @@ TEST(IraceOptimiser, StaysWithinTheBudgetChargingOneSimulationPerExperiment) {
 TEST(IraceOptimiser, AnswersItsElitesInsideTheBoxEachTheMeanOfItsExperimentsSoFar) {
   SKIP_WITHOUT_IRACE();
   const OptimiserRun run = make_optimiser("irace").run(kUnused, request(200, 5));
-  ASSERT_GE(run.answers.size(), 2u);   // 200 experiments: more than one iteration
+  ASSERT_GE(run.answers.size(), 2u);  // 200 experiments: more than one iteration
   long previous = 0;
   for (const LogEntry& a : run.answers) {
     EXPECT_GT(a.cumulative, previous);
@@ -278,7 +280,7 @@ TEST(IraceInstanceObjective, ScoresOneTrialExactlyAsTheTargetRunnerDoes) {
   const fitness::Protocol protocol =
       fitness::load_protocol(std::string(SWARMTUNE_SOURCE_DIR) + "/tests/support/small_protocol.toml");
   const std::vector<IraceInstance> instances = irace_instances(protocol);
-  ASSERT_EQ(instances.size(), 4u);   // larger/0, smaller/0, larger/1, smaller/1
+  ASSERT_EQ(instances.size(), 4u);  // larger/0, smaller/0, larger/1, smaller/1
   EXPECT_EQ(instances[1].variant, 1u);
   EXPECT_EQ(instances[2].trial, 1);
   const InstanceObjective objective = instance_objective(sim::robot_engine(), protocol, 4);

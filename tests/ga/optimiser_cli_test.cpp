@@ -16,11 +16,11 @@
 namespace {
 
 namespace fs = std::filesystem;
-using ::testing::HasSubstr;
 using swarmtune::test::have_binary;
 using swarmtune::test::Result;
 using swarmtune::test::run;
 using swarmtune::test::slurp;
+using ::testing::HasSubstr;
 
 fs::path scratch(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("swarmtune_optimiser_cli_" + name);
@@ -32,12 +32,14 @@ fs::path scratch(const std::string& name) {
 TEST(RefineCli, RunsWithinTheBudgetAndWritesItsFiles) {
   if (!have_binary()) GTEST_SKIP() << "swarmtune not built";
   const fs::path dir = scratch("refine");
-  const Result r = run("refine --engine model --trials 2 --threads 1 --theta 0.5 --rho 1000 "
-                       "--algorithm LN_SBPLX --budget 42 --held-out-trials 2 --out " + dir.string());
+  const Result r =
+      run("refine --engine model --trials 2 --threads 1 --theta 0.5 --rho 1000 "
+          "--algorithm LN_SBPLX --budget 42 --held-out-trials 2 --out " +
+          dir.string());
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("best: theta = "));
   const std::string best = slurp(dir / "best.json");
-  EXPECT_THAT(best, HasSubstr("\"simulations\": 40"));   // 10 evaluations of 4 fit in 42
+  EXPECT_THAT(best, HasSubstr("\"simulations\": 40"));  // 10 evaluations of 4 fit in 42
   EXPECT_THAT(best, HasSubstr("\"held_out\""));
   EXPECT_THAT(slurp(dir / "evaluations.csv"), HasSubstr("index,phase,round,theta,log10_rho"));
 }
@@ -55,10 +57,8 @@ TEST(RefineCli, StartsFromAGaRunsBestJson) {
   if (!have_binary()) GTEST_SKIP() << "swarmtune not built";
   const fs::path dir = scratch("refine_from");
   std::ofstream(dir / "best.json") << R"({"theta": 0.9, "rho": 600.0, "fitness": 0.3})";
-  const Result r = run("refine --engine model --trials 1 --threads 1 --from " +
-                       (dir / "best.json").string() +
-                       " --algorithm LN_NELDERMEAD --budget 10 --held-out-trials 0 --out " +
-                       (dir / "out").string());
+  const Result r = run("refine --engine model --trials 1 --threads 1 --from " + (dir / "best.json").string() +
+                       " --algorithm LN_NELDERMEAD --budget 10 --held-out-trials 0 --out " + (dir / "out").string());
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("from theta = 0.9, rho = 600"));
   // The first evaluation is the start point.
@@ -114,7 +114,8 @@ TEST(CompareCli, SameBytesOnOneAndTwoThreads) {
   const fs::path dir = scratch("compare");
   const Result one = compare_on_one_and_two_threads(
       "--engine model --trials 1 --optimisers ga,LN_BOBYQA,ga+LN_SBPLX --budget 40 --repeats 3 "
-      "--held-out-trials 1 --ga-population 4 ", dir);
+      "--held-out-trials 1 --ga-population 4 ",
+      dir);
   ASSERT_EQ(one.status, 0);
   EXPECT_THAT(slurp(dir / "one" / "tests.csv"), HasSubstr("ga,LN_BOBYQA,"));
   EXPECT_THAT(one.output, HasSubstr("paired Wilcoxon signed-rank tests, Holm-corrected"));
@@ -125,7 +126,8 @@ TEST(CompareCli, PagmoCmaesAndXnesRunSideBySideWithinTheBudgetAndRepeatOnAnyThre
   const fs::path dir = scratch("compare_pagmo");
   const Result one = compare_on_one_and_two_threads(
       "--engine model --trials 1 --optimisers cmaes,xnes,LN_SBPLX --budget 42 --repeats 2 "
-      "--held-out-trials 1 ", dir);
+      "--held-out-trials 1 ",
+      dir);
   ASSERT_EQ(one.status, 0);
   // Logged like the others: one row per evaluation under its own phase; 21 evaluations of 2
   // simulations (2 variants × 1 trial) fit in 42.
@@ -147,9 +149,10 @@ TEST(CompareCli, PagmoCmaesAndXnesRunSideBySideWithinTheBudgetAndRepeatOnAnyThre
 TEST(RefineCli, CmaesFromAPointWritesItsAnswerAndStopsAtTheBudget) {
   if (!have_binary()) GTEST_SKIP() << "swarmtune not built";
   const fs::path dir = scratch("refine_cmaes");
-  const Result r = run("refine --engine model --trials 2 --threads 1 --theta 0.5 --rho 1000 "
-                       "--algorithm cmaes --es-population 5 --budget 42 --held-out-trials 0 --out " +
-                       dir.string());
+  const Result r =
+      run("refine --engine model --trials 2 --threads 1 --theta 0.5 --rho 1000 "
+          "--algorithm cmaes --es-population 5 --budget 42 --held-out-trials 0 --out " +
+          dir.string());
   ASSERT_EQ(r.status, 0) << r.output;
   const std::string best = slurp(dir / "best.json");
   EXPECT_THAT(best, HasSubstr("\"simulations\": 40"));

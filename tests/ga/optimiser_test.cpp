@@ -22,7 +22,7 @@ namespace {
 using ::testing::HasSubstr;
 
 constexpr double kThetaStar = 0.7;
-constexpr double kGeneStar = 3.0;   // log10 ρ at the optimum
+constexpr double kGeneStar = 3.0;  // log10 ρ at the optimum
 
 // A smooth concave quadratic in (θ, log10 ρ), maximum 1 at (0.7, 3); the scales make both genes
 // matter over their ranges.
@@ -80,7 +80,7 @@ OptimiserOptions small_ga() {
 TEST(Optimiser, EveryLocalAlgorithmConvergesOnAQuadratic) {
   for (const std::string& name : nlopt_algorithm_names()) {
     if (!is_local_algorithm(name)) continue;
-    OptimiserOptions fine;   // a smooth function: resolve finer than the noisy default
+    OptimiserOptions fine;  // a smooth function: resolve finer than the noisy default
     fine.xtol_theta = fine.xtol_log_rho = 1e-7;
     const Optimiser opt = make_optimiser(name, fine);
     OptimiseRequest request;
@@ -331,7 +331,7 @@ TEST(PagmoOptimiser, FreshRoundsFollowTheGenerationAndCrnRoundsDoNot) {
   OptimiserOptions o;
   o.es_population = 6;
   OptimiseRequest request;
-  request.budget = 30;   // the initial population (generation 0) and four generations
+  request.budget = 30;  // the initial population (generation 0) and four generations
   request.round_base = 7;
   for (const std::string& name : pagmo_algorithm_names()) {
     o.rounds = RoundPolicy::fresh;

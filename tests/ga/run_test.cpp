@@ -38,9 +38,7 @@ RunSpec small_spec(const std::string& out, int generations = 8) {
   return spec;
 }
 
-std::string slurp(const std::string& dir, const char* name) {
-  return sim::read_file((fs::path(dir) / name).string());
-}
+std::string slurp(const std::string& dir, const char* name) { return sim::read_file((fs::path(dir) / name).string()); }
 
 // generations.csv without its last column (wall_seconds), the only one allowed to differ.
 std::string without_wall(const std::string& csv) {
@@ -65,14 +63,13 @@ TEST_F(RunDir, LeavesEveryFileWithOneRowPerGeneration) {
   const RunOutcome outcome = run(small_spec(dir("a")));
   EXPECT_TRUE(outcome.finished);
   EXPECT_EQ(outcome.generations_done, 8u);
-  for (const char* name : {"config.toml", "generations.csv", "evaluations.jsonl", "best.json",
-                           "checkpoint.json"})
+  for (const char* name : {"config.toml", "generations.csv", "evaluations.jsonl", "best.json", "checkpoint.json"})
     EXPECT_TRUE(fs::exists(fs::path(dir("a")) / name)) << name;
   const std::string csv = slurp(dir("a"), "generations.csv");
   EXPECT_EQ(csv.rfind("generation,best_theta,best_rho,best_fitness,mean_fitness,std_fitness,", 0), 0u);
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 8);
   const std::string jsonl = slurp(dir("a"), "evaluations.jsonl");
-  EXPECT_EQ(std::count(jsonl.begin(), jsonl.end(), '\n'), 8 * 16 + 5);   // + held-out finalists
+  EXPECT_EQ(std::count(jsonl.begin(), jsonl.end(), '\n'), 8 * 16 + 5);  // + held-out finalists
   const std::string best = slurp(dir("a"), "best.json");
   for (const char* key : {"\"theta\"", "\"rho\"", "\"fitness\"", "\"ci\"", "\"hall_of_fame\""})
     EXPECT_NE(best.find(key), std::string::npos) << key;
@@ -90,8 +87,7 @@ TEST_F(RunDir, SameSeedGivesTheSameBytes) {
   RunSpec other = small_spec(dir("c"));
   other.seed = 2025;
   run(other);
-  EXPECT_NE(without_wall(slurp(dir("a"), "generations.csv")),
-            without_wall(slurp(dir("c"), "generations.csv")));
+  EXPECT_NE(without_wall(slurp(dir("a"), "generations.csv")), without_wall(slurp(dir("c"), "generations.csv")));
 }
 
 TEST_F(RunDir, InterruptedAndResumedRunEqualsAnUninterruptedOne) {
@@ -230,7 +226,7 @@ TEST_F(RunDir, ClonesAreReEvaluatedEveryGeneration) {
       ++clone_lines;
       EXPECT_NE(line.find("\"phase\":\"train\""), std::string::npos);
     }
-  EXPECT_EQ(clone_lines, 2 * 1);   // 5% of 16 = 0.8 → 1 clone, in generations 1 and 2
+  EXPECT_EQ(clone_lines, 2 * 1);  // 5% of 16 = 0.8 → 1 clone, in generations 1 and 2
 }
 
 TEST_F(RunDir, DeduplicationChangesOnlyTheSimulationCount) {
@@ -262,8 +258,7 @@ TEST_F(RunDir, FindsTheFakePeakNearThetaOneRhoSixHundred) {
   EXPECT_NEAR(std::log10(best.rho), std::log10(600.0), 0.7);
   // The hall of fame is ordered by the held-out re-evaluation, not by training fitness.
   for (std::size_t i = 1; i < outcome.hall_of_fame.size(); ++i)
-    EXPECT_GE(outcome.hall_of_fame[i - 1].held_out.overall.fitness,
-              outcome.hall_of_fame[i].held_out.overall.fitness);
+    EXPECT_GE(outcome.hall_of_fame[i - 1].held_out.overall.fitness, outcome.hall_of_fame[i].held_out.overall.fitness);
 }
 
 // The message parse_run_config throws for `text`, or "" if it parses.
@@ -290,7 +285,7 @@ TEST(RunConfig, TheConfigTomlARunWritesReadsBackToTheSameRun) {
   spec.ga.reevaluate_top = 4;
   spec.ga.hall_of_fame = 2;
   spec.ga.bounds.rho_gene_max = 6.0;
-  spec.seed = 18446744073709551615ULL;   // above TOML's int64: written as a string
+  spec.seed = 18446744073709551615ULL;  // above TOML's int64: written as a string
   spec.engine = "model";
   spec.protocol_toml = fitness::protocol_to_toml(fitness::paper_protocol());
   const std::string text = config_toml(spec);
@@ -350,11 +345,15 @@ TEST(Progress, BarAndLineShowGenerationBestRateAndEta) {
   v.best_so_far_generation = 20;
   const std::string bar = progress_bar(v, 20);
   EXPECT_EQ(bar.rfind("[#####...............] generation 24 done (25/100)  best so far 0.5000 (θ 0.900, ρ 700, "
-                      "generation 20)", 0), 0u) << bar;
+                      "generation 20)",
+                      0),
+            0u)
+      << bar;
   EXPECT_NE(bar.find("1500 sim/s  ETA 1h02m"), std::string::npos) << bar;
   const std::string line = progress_line(v);
-  EXPECT_EQ(line, "generation 24 done (25/100): best so far 0.5000 (theta 0.9000, rho 700, generation 20), "
-                  "this generation 0.4321; simulations 160000 (1500/s), eta 1h02m");
+  EXPECT_EQ(line,
+            "generation 24 done (25/100): best so far 0.5000 (theta 0.9000, rho 700, generation 20), "
+            "this generation 0.4321; simulations 160000 (1500/s), eta 1h02m");
   EXPECT_EQ(format_duration(187), "3m07s");
 
   // Best so far keeps an earlier, higher generation's best; a later, higher one replaces it.

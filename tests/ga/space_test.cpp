@@ -60,9 +60,9 @@ TEST(ParameterSpace, PaperSpaceIsThetaAndLogRhoAndDecodesToTheSameCandidateAsBef
   for (int k = 0; k < 1000; ++k) {
     const Genotype g{rng.uniform(), 9.0 * rng.uniform()};
     const fitness::Candidate now = decode(g, paper);
-    const fitness::Candidate before = decode(g, RhoEncoding::log10);   // the 2-gene decoder
+    const fitness::Candidate before = decode(g, RhoEncoding::log10);  // the 2-gene decoder
     EXPECT_EQ(now.theta, g.theta);
-    EXPECT_EQ(now.rho, std::pow(10.0, g.rho_gene));   // bit for bit
+    EXPECT_EQ(now.rho, std::pow(10.0, g.rho_gene));  // bit for bit
     EXPECT_EQ(now.rho, before.rho);
     EXPECT_TRUE(now.extra.empty());
     EXPECT_EQ(encode(now, paper).theta, g.theta);
@@ -103,13 +103,14 @@ name = "back_timeout"
 type = "integer"
 range = [1, 10]
 default = 5
-)", "space.toml");
+)",
+                                     "space.toml");
   ASSERT_EQ(dimension(c), 4u);
   const Parameter& log = c.extra_parameters[0];
   EXPECT_DOUBLE_EQ(log.gene_lo(), 0.0);
   EXPECT_DOUBLE_EQ(log.gene_hi(), 2.0);
   EXPECT_DOUBLE_EQ(log.value(1.0), 10.0);
-  EXPECT_NEAR(log.sigma, 0.2, 1e-12);   // default σ: a tenth of the gene range
+  EXPECT_NEAR(log.sigma, 0.2, 1e-12);  // default σ: a tenth of the gene range
   const Parameter& integer = c.extra_parameters[1];
   EXPECT_EQ(integer.value(3.4), 3.0);
   EXPECT_EQ(integer.value(3.6), 4.0);
@@ -126,7 +127,8 @@ name = "rho"
 range = [10.0, 1e6]
 scale = "log"
 sigma = 0.5
-)", "space.toml");
+)",
+                                     "space.toml");
   EXPECT_EQ(dimension(c), 2u);
   EXPECT_EQ(c.bounds.theta_min, 0.2);
   EXPECT_EQ(c.bounds.theta_max, 0.9);
@@ -139,45 +141,58 @@ sigma = 0.5
 struct BadTable {
   const char* what;
   std::string toml;
-  std::vector<std::string> message;   // every piece must be in the one error
+  std::vector<std::string> message;  // every piece must be in the one error
 };
 
 TEST(ParameterSpace, BadTablesGiveOneErrorNamingTheFileTheFieldTheValueAndWhatIsAllowed) {
   const std::string head = "[[parameters]]\nname = \"mean_run_duration\"\n";
   const std::vector<BadTable> cases = {
-      {"unknown key", head + "range = [1.0, 2.0]\ndefault = 1.5\nstep = 3\n",
+      {"unknown key",
+       head + "range = [1.0, 2.0]\ndefault = 1.5\nstep = 3\n",
        {"space.toml", "parameters[0].step", "unknown key", "allowed: name, type, range"}},
-      {"lo >= hi", head + "range = [5.0, 5.0]\ndefault = 5.0\n",
+      {"lo >= hi",
+       head + "range = [5.0, 5.0]\ndefault = 5.0\n",
        {"space.toml", "parameters[0] (mean_run_duration).range = [5, 5]", "lo < hi"}},
-      {"log with lo <= 0", head + "range = [0.0, 5.0]\nscale = \"log\"\ndefault = 1.0\n",
+      {"log with lo <= 0",
+       head + "range = [0.0, 5.0]\nscale = \"log\"\ndefault = 1.0\n",
        {"space.toml", ".range = [0, 5]", "log scale needs lo > 0"}},
-      {"non-finite", head + "range = [1.0, inf]\ndefault = 2.0\n",
-       {"space.toml", ".range = [1, inf]", "finite"}},
-      {"duplicate name", head + "range = [1.0, 2.0]\ndefault = 1.5\n" + head + "range = [1.0, 2.0]\ndefault = 1.5\n",
+      {"non-finite", head + "range = [1.0, inf]\ndefault = 2.0\n", {"space.toml", ".range = [1, inf]", "finite"}},
+      {"duplicate name",
+       head + "range = [1.0, 2.0]\ndefault = 1.5\n" + head + "range = [1.0, 2.0]\ndefault = 1.5\n",
        {"space.toml", "parameters[1].name = 'mean_run_duration'", "declared twice"}},
-      {"unknown setting", "[[parameters]]\nname = \"wheel_colour\"\nrange = [1.0, 2.0]\ndefault = 1.5\n",
+      {"unknown setting",
+       "[[parameters]]\nname = \"wheel_colour\"\nrange = [1.0, 2.0]\ndefault = 1.5\n",
        {"space.toml", "parameters[0].name = 'wheel_colour'", "not a scenario setting", "mean_run_duration"}},
-      {"default outside range", head + "range = [1.0, 2.0]\ndefault = 3.0\n",
+      {"default outside range",
+       head + "range = [1.0, 2.0]\ndefault = 3.0\n",
        {"space.toml", ".default = 3", "in the range [1, 2]"}},
       {"missing default", head + "range = [1.0, 2.0]\n", {"space.toml", ".default is missing"}},
-      {"negative sigma", head + "range = [1.0, 2.0]\ndefault = 1.5\nsigma = -1.0\n",
+      {"negative sigma",
+       head + "range = [1.0, 2.0]\ndefault = 1.5\nsigma = -1.0\n",
        {"space.toml", ".sigma = -1", ">= 0"}},
-      {"bad scale", head + "range = [1.0, 2.0]\ndefault = 1.5\nscale = \"cubic\"\n",
+      {"bad scale",
+       head + "range = [1.0, 2.0]\ndefault = 1.5\nscale = \"cubic\"\n",
        {"space.toml", ".scale = 'cubic'", "\"linear\" or \"log\""}},
-      {"theta outside [0, 1]", "[[parameters]]\nname = \"theta\"\nrange = [0.0, 2.0]\n",
+      {"theta outside [0, 1]",
+       "[[parameters]]\nname = \"theta\"\nrange = [0.0, 2.0]\n",
        {"space.toml", "parameters[0] (theta).range = [0, 2]", "must lie in [0, 1]"}},
-      {"theta twice", "[[parameters]]\nname = \"theta\"\nrange = [0.0, 1.0]\n[[parameters]]\nname = \"theta\"\nrange = [0.0, 0.5]\n",
+      {"theta twice",
+       "[[parameters]]\nname = \"theta\"\nrange = [0.0, 1.0]\n[[parameters]]\nname = \"theta\"\nrange = [0.0, 0.5]\n",
        {"space.toml", "parameters[1].name = 'theta'", "declared twice"}},
-      {"range of three", head + "range = [1.0, 2.0, 3.0]\ndefault = 1.5\n",
+      {"range of three",
+       head + "range = [1.0, 2.0, 3.0]\ndefault = 1.5\n",
        {"space.toml", ".range = [ 1.0, 2.0, 3.0 ]", "must be [lo, hi], two numbers"}},
       {"not an array", "[parameters]\nname = \"theta\"\n", {"space.toml", "parameters = (a table)", "[[parameters]]"}},
-      {"integer range with no whole number", "[[parameters]]\nname = \"decision_period\"\ntype = \"integer\"\n"
+      {"integer range with no whole number",
+       "[[parameters]]\nname = \"decision_period\"\ntype = \"integer\"\n"
        "range = [30.2, 30.7]\ndefault = 30.5\n",
        {"space.toml", "parameters[0] (decision_period).range = [30.2, 30.7]", "at least one whole number"}},
-      {"a time counted in steps, real", "[[parameters]]\nname = \"decision_period\"\nrange = [10.0, 60.0]\ndefault = 30.0\n",
+      {"a time counted in steps, real",
+       "[[parameters]]\nname = \"decision_period\"\nrange = [10.0, 60.0]\ndefault = 30.0\n",
        {"space.toml", "parameters[0] (decision_period).type = \"real\"", "whole number of control steps",
         "type = \"integer\""}},
-      {"a switch, real", "[[parameters]]\nname = \"leave_per_second\"\nrange = [0.0, 1.0]\ndefault = 0.0\n",
+      {"a switch, real",
+       "[[parameters]]\nname = \"leave_per_second\"\nrange = [0.0, 1.0]\ndefault = 0.0\n",
        {"space.toml", "parameters[0] (leave_per_second).type = \"real\"", "a switch (0 or 1)"}},
       {"a switch beyond [0, 1]",
        "[[parameters]]\nname = \"count_walls\"\ntype = \"integer\"\nrange = [0, 2]\ndefault = 0\n",
@@ -197,7 +212,7 @@ TEST(ParameterSpace, MoreThanTheCapOfParametersIsRefused) {
   p.lo = 1.0;
   p.hi = 2.0;
   p.default_value = 1.5;
-  c.extra_parameters.assign(kMaxParameters - 1, p);   // 65 with θ and ρ
+  c.extra_parameters.assign(kMaxParameters - 1, p);  // 65 with θ and ρ
   try {
     validate(c);
     FAIL() << "65 parameters accepted";
@@ -217,7 +232,8 @@ name = "mean_run_duration"
 range = [0.0, 100.0]
 default = 50.0
 sigma = 4.0
-)", "space.toml");
+)",
+                               "space.toml");
   c.mutation_probability = 1.0;
   c.reinit_probability = 0.0;
   c.sigma_theta = 0.05;
@@ -271,7 +287,7 @@ TEST(ParameterSpace, InitialPopulationDrawsEveryExtraGeneWithinItsRange) {
     lo = std::min(lo, g.extra[0]);
     hi = std::max(hi, g.extra[0]);
   }
-  EXPECT_LT(lo, 3.0);    // spread over [1, 20], not stuck at a default
+  EXPECT_LT(lo, 3.0);  // spread over [1, 20], not stuck at a default
   EXPECT_GT(hi, 18.0);
 }
 

@@ -28,7 +28,7 @@ Scenario two_resource_scenario() {
   target.target = true;
   Resource large;
   large.radius = 0.45;
-  s.resources = {large, target};   // target second: the capacity resource follows the flag
+  s.resources = {large, target};  // target second: the capacity resource follows the flag
   s.controller.theta = 1.0;
   s.controller.rho = 600.0;
   s.controller.decision_period = 30.0;
@@ -54,7 +54,7 @@ TEST(ModelEngine, FirstResourceIsTheCapacityResourceWhenNoneIsFlagged) {
 TEST(ModelEngine, MeanResidenceMappingDividesThetaByTheDecisionPeriod) {
   EngineOptions o;
   const ModelConfig c = model_config(two_resource_scenario(), o);
-  EXPECT_DOUBLE_EQ(c.theta, 1.0 / 30.0);   // a lone robot stays 30 s on average, as with Q = 1
+  EXPECT_DOUBLE_EQ(c.theta, 1.0 / 30.0);  // a lone robot stays 30 s on average, as with Q = 1
   EXPECT_DOUBLE_EQ(c.rho, 600.0);
   o.theta_mapping = ThetaMapping::hazard;
   Scenario s = two_resource_scenario();

@@ -37,10 +37,10 @@ TEST(Figure1, RatiosAreLogSpacedWithOneInTheMiddle) {
 }
 
 TEST(Figure1, GroupPicksResourceOneWhenSizesDifferAndSplitsWhenEqual) {
-  const auto points = figure1_sweep(small());   // ratios 0.1, 0.215, 0.464, 1, 2.15, 4.64, 10
+  const auto points = figure1_sweep(small());  // ratios 0.1, 0.215, 0.464, 1, 2.15, 4.64, 10
   EXPECT_GT(points[0].share1, 0.99);
   EXPECT_GT(points[6].share1, 0.99);
-  EXPECT_GT(points[3].chose2, 60);              // equal resources: each chosen often
+  EXPECT_GT(points[3].chose2, 60);  // equal resources: each chosen often
   EXPECT_GT(points[3].chose1, 60);
   for (const auto& p : points) {
     EXPECT_EQ(p.chose1 + p.chose2 + p.ties, p.trials);

@@ -27,8 +27,8 @@ class ModelCli : public swarmtune::test::TempDirTest {
 
 TEST_F(ModelCli, OdeWritesTheTraceColumns) {
   const auto out = dir_ / "trace.csv";
-  const Result r = run("model ode --robots 10 --radii 0.25,0.4 --duration 100 --sample-period 50 --out '" +
-                       out.string() + "'");
+  const Result r =
+      run("model ode --robots 10 --radii 0.25,0.4 --duration 100 --sample-period 50 --out '" + out.string() + "'");
   ASSERT_EQ(r.status, 0) << r.output;
   const std::string csv = slurp(out);
   EXPECT_EQ(csv.substr(0, csv.find('\n')), "t,outside,r0,r1");
@@ -38,8 +38,8 @@ TEST_F(ModelCli, OdeWritesTheTraceColumns) {
 
 TEST_F(ModelCli, SsaWithTheSameSeedWritesTheSameBytes) {
   const std::string args = "model ssa --robots 10 --radii 0.25,0.3 --duration 36000 --sample-period 60 --seed 5";
-  const Result a = run(args), b = run(args), c = run(
-      "model ssa --robots 10 --radii 0.25,0.3 --duration 36000 --sample-period 60 --seed 6");
+  const Result a = run(args), b = run(args),
+               c = run("model ssa --robots 10 --radii 0.25,0.3 --duration 36000 --sample-period 60 --seed 6");
   ASSERT_EQ(a.status, 0) << a.output;
   EXPECT_EQ(a.output, b.output);
   EXPECT_NE(a.output, c.output);
@@ -74,7 +74,8 @@ TEST_F(ModelCli, BadParametersAreOneLineNamingTheFlag) {
                 "swarmtune: error: --capacity-of = 2: must be 0..1 (the resource, r0 first, whose capacity equals "
                 "the group size)\n"},
            Case{"model fixed-points --radii 0.25 --mu -1", "swarmtune: error: mu = -1: must be > 0\n"},
-           Case{"model ode --radii 0.25 --theta-rate inf", "swarmtune: error: theta = inf: must be a finite number >= 0\n"},
+           Case{"model ode --radii 0.25 --theta-rate inf",
+                "swarmtune: error: theta = inf: must be a finite number >= 0\n"},
            Case{"model ode --radii 0.25 --entry volume",
                 "swarmtune: error: --entry = \"volume\": must be one of perimeter, area, constant\n"},
            Case{"model fig1 --trials 0 --out /tmp/unused", "swarmtune: error: trials = 0: must be in [1, 1e8]\n"},

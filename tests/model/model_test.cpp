@@ -26,8 +26,8 @@ ModelConfig two_resources() {
 TEST(ModelConfig, CapacityResourceHostsTheGroupAndOthersScaleWithArea) {
   const Model m = make_model(two_resources());
   EXPECT_DOUBLE_EQ(m.capacity[0], 10.0);
-  EXPECT_DOUBLE_EQ(m.capacity[1], 40.0);   // twice the radius, four times the area
-  EXPECT_DOUBLE_EQ(m.theta, 0.01);         // Amé et al. defaults
+  EXPECT_DOUBLE_EQ(m.capacity[1], 40.0);  // twice the radius, four times the area
+  EXPECT_DOUBLE_EQ(m.theta, 0.01);        // Amé et al. defaults
   EXPECT_DOUBLE_EQ(m.rho, 1667.0);
   EXPECT_EQ(m.appears_at, (std::vector<double>{0.0, 0.0}));
 }

@@ -121,7 +121,7 @@ TEST(Ode, ResourceIsEmptyUntilItAppears) {
   c.radii = {0.25, 0.45};
   c.appears_at = {300.0, 0.0};  // the target appears at 300 s, as in Figure 5
   const OccupancyTrace trace = integrate_trace(make_model(c), 600.0, 1.0, 0);
-  EXPECT_EQ(trace.on(300, 0), 0.0);     // t = 300 exactly: present but nobody there yet
+  EXPECT_EQ(trace.on(300, 0), 0.0);  // t = 300 exactly: present but nobody there yet
   EXPECT_EQ(trace.on(299, 0), 0.0);
   EXPECT_GT(trace.on(301, 0), 0.0);
   EXPECT_GT(trace.on(299, 1), 0.0);
@@ -147,9 +147,13 @@ TEST(Ode, RejectsBadOptionsAndSamplingWithMessages) {
   o = {};
   o.atol = -1;
   EXPECT_EQ(message_of([&] { integrate_to(m, {0.0}, 0, 1, o); }), "atol = -1: must be a finite number > 0");
-  EXPECT_EQ(message_of([&] { integrate_trace(m, 10.0, 0.0, 0); }), "sample_period = 0: must be a finite number > 0 (s)");
+  EXPECT_EQ(message_of([&] { integrate_trace(m, 10.0, 0.0, 0); }),
+            "sample_period = 0: must be a finite number > 0 (s)");
   EXPECT_EQ(message_of([&] { integrate_trace(m, -1.0, 1.0, 0); }), "duration = -1: must be a finite number >= 0 (s)");
-  EXPECT_EQ(message_of([&] { integrate_to(m, {0.0, 1.0}, 0, 1); }), "x0: 2 values, must give one count per resource (1)");
+  EXPECT_EQ(message_of([&] {
+              integrate_to(m, {0.0, 1.0}, 0, 1);
+            }),
+            "x0: 2 values, must give one count per resource (1)");
 }
 
 }  // namespace

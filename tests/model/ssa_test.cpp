@@ -18,7 +18,8 @@ TEST(Ssa, CountsAreWholeNonNegativeAndSumToTheGroupForAnyParameters) {
   for (int run = 0; run < 200; ++run) {
     ModelConfig c;
     c.robots = 1 + static_cast<int>(params.below(40));
-    c.radii = {0.25, 0.25 * std::pow(10.0, params.uniform(-1.0, 1.0)), 0.25 * std::pow(10.0, params.uniform(-1.0, 1.0))};
+    c.radii = {0.25, 0.25 * std::pow(10.0, params.uniform(-1.0, 1.0)),
+               0.25 * std::pow(10.0, params.uniform(-1.0, 1.0))};
     c.theta = params.uniform(0.0, 0.05);
     c.rho = std::pow(10.0, params.uniform(0.0, 4.0));
     c.mu = params.uniform(1e-4, 1e-2);

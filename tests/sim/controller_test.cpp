@@ -293,7 +293,7 @@ TEST(Controller, ALeavingRobotStopsAtAnotherResource) {
   Swarm w = lone_swarm(world);
   w.state[0] = State::explore;
   w.home[0] = -1;
-  w.leaving[0] = 0;  // it left resource 0 ...
+  w.leaving[0] = 0;         // it left resource 0 ...
   pose(w, -0.7, 0.0, 0.0);  // ... but is on resource 1
   long_run(w);
   Rng rng(10);
@@ -478,7 +478,8 @@ TEST(Avoidance, SensingIsNeverSkippedWhenTheReadingsWouldTrigger) {
   park(c.w, 1, cc * std::cos(b1), cc * std::sin(b1), b1);  // both heading straight away
   park(c.w, 2, cc * std::cos(b2), cc * std::sin(b2), b2);
   ProximityReadings prox;
-  read_proximity(c.world.geometry, c.world.ir, 0.0, 0.0, 1.0, 0.0, c.w.x.data() + 1, c.w.y.data() + 1, 2, nullptr, prox);
+  read_proximity(c.world.geometry, c.world.ir, 0.0, 0.0, 1.0, 0.0, c.w.x.data() + 1, c.w.y.data() + 1, 2, nullptr,
+                 prox);
   ASSERT_GT(prox.total(7), c.world.scenario.sensors.ir_threshold) << "the full sensor model says: avoid";
   const double single = 2.0 * c.world.scenario.robot.body_radius + trigger_distance(c.world.scenario.sensors);
   ASSERT_GT(cc, single) << "each robot alone is beyond the single-obstacle trigger distance";

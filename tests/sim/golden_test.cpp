@@ -34,9 +34,13 @@ struct Hash {
     for (std::size_t k = 0; k < size; ++k) h = (h ^ p[k]) * 0x100000001b3ULL;
   }
   template <class T>
-  void value(const T& v) { bytes(&v, sizeof v); }
+  void value(const T& v) {
+    bytes(&v, sizeof v);
+  }
   template <class T>
-  void values(const std::vector<T>& v) { bytes(v.data(), v.size() * sizeof(T)); }
+  void values(const std::vector<T>& v) {
+    bytes(v.data(), v.size() * sizeof(T));
+  }
 };
 
 std::uint64_t run_hash(const Scenario& scenario, std::uint64_t seed) {
@@ -126,26 +130,27 @@ std::vector<Case> cases() {
 
 // Taken from main 2fe3ec5 (before the issue-11 optimisations), in cases() order.
 const std::vector<std::uint64_t> kGolden = {
-  0x7dcd7da036ba2788ULL,  // fig4a seed 1
-  0x6b935b51ea3ac379ULL,  // fig4a seed 2
-  0x39e7fbf450d994b8ULL,  // fig4a seed 3
-  0xc1e4349b968eece8ULL,  // fig4a seed 4
-  0x18feec0c5c931f68ULL,  // fig4a seed 5
-  0xc11f85e6755817e9ULL,  // fig4a seed 6
-  0xecab956332d92dfeULL,  // fig4a_events_max seed 7
-  0xc46c7e583db99347ULL,  // fig4a_crowded seed 8
-  0x9d1c5a5bc73103e1ULL,  // fig4a_crowded seed 9
-  0x9dc631ca9f8bed26ULL,  // fig4a_noise_off seed 10
-  0x7384f5643023d0e4ULL,  // fig5_late_resource seed 11
-  0xfb6ac50e4efe5f3bULL,  // table1_100_900s seed 12
-  0xbc1e6b61f7145093ULL,  // table1_100_crowded seed 13
-  0x22b6468c086eda80ULL,  // scaled_1000_60s seed 14
+    0x7dcd7da036ba2788ULL,  // fig4a seed 1
+    0x6b935b51ea3ac379ULL,  // fig4a seed 2
+    0x39e7fbf450d994b8ULL,  // fig4a seed 3
+    0xc1e4349b968eece8ULL,  // fig4a seed 4
+    0x18feec0c5c931f68ULL,  // fig4a seed 5
+    0xc11f85e6755817e9ULL,  // fig4a seed 6
+    0xecab956332d92dfeULL,  // fig4a_events_max seed 7
+    0xc46c7e583db99347ULL,  // fig4a_crowded seed 8
+    0x9d1c5a5bc73103e1ULL,  // fig4a_crowded seed 9
+    0x9dc631ca9f8bed26ULL,  // fig4a_noise_off seed 10
+    0x7384f5643023d0e4ULL,  // fig5_late_resource seed 11
+    0xfb6ac50e4efe5f3bULL,  // table1_100_900s seed 12
+    0xbc1e6b61f7145093ULL,  // table1_100_crowded seed 13
+    0x22b6468c086eda80ULL,  // scaled_1000_60s seed 14
 };
 
 TEST(Golden, EveryTraceAndFinalStateIsBitIdenticalToTheReferenceEngine) {
   const std::vector<Case> all = cases();
   if (std::getenv("SWARMTUNE_PRINT_GOLDEN")) {
-    for (const Case& c : all) fmt::print("  0x{:016x}ULL,  // {} seed {}\n", run_hash(c.scenario, c.seed), c.name, c.seed);
+    for (const Case& c : all)
+      fmt::print("  0x{:016x}ULL,  // {} seed {}\n", run_hash(c.scenario, c.seed), c.name, c.seed);
     GTEST_SKIP() << "printed the current hashes";
   }
   ASSERT_EQ(kGolden.size(), all.size()) << "one hash per case";

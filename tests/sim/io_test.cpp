@@ -26,7 +26,8 @@ constexpr auto message_of = [](auto&& f) { return test::message_of<std::runtime_
 
 std::string lines(int n) {
   std::string out;
-  for (int i = 0; i < n; ++i) out += "{\"generation\":" + std::to_string(i / 64) + ",\"index\":" + std::to_string(i) + "}\n";
+  for (int i = 0; i < n; ++i)
+    out += "{\"generation\":" + std::to_string(i / 64) + ",\"index\":" + std::to_string(i) + "}\n";
   return out;
 }
 
@@ -64,7 +65,7 @@ TEST(Gzip, EveryBadInputNamesTheFileAndSaysWhat) {
 }
 
 TEST(Gzip, InflatingPastTheLimitIsRefusedBeforeItAllocatesMore) {
-  const std::string zeros(10 << 20, '0');   // 10 MiB that deflate to about 10 KiB
+  const std::string zeros(10 << 20, '0');  // 10 MiB that deflate to about 10 KiB
   const std::string bomb = gzip(zeros);
   EXPECT_LT(bomb.size(), std::size_t{64} << 10);
   EXPECT_THAT(message_of([&] { gunzip(bomb, "runs/bomb.gz", 1 << 20); }),
@@ -74,7 +75,8 @@ TEST(Gzip, InflatingPastTheLimitIsRefusedBeforeItAllocatesMore) {
 
 // A fresh scratch folder per test.
 std::filesystem::path scratch(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("swarmtune_io_test_" + name + "_" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("swarmtune_io_test_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
@@ -136,7 +138,7 @@ TEST(RequireOutputFile, NamesTheFlagAndWhatThePathIs) {
   EXPECT_THAT(refusal(dir.string()), HasSubstr("it is a directory"));
   EXPECT_THAT(refusal((dir / "new").string() + "/"), HasSubstr("names a directory"));
   EXPECT_THAT(refusal((dir / "plain" / "t.csv").string()), HasSubstr((dir / "plain").string() + " is a regular file"));
-  EXPECT_EQ(refusal((dir / "plain").string()), "");             // replaced atomically: fine
+  EXPECT_EQ(refusal((dir / "plain").string()), "");              // replaced atomically: fine
   EXPECT_EQ(refusal((dir / "a" / "b" / "t.csv").string()), "");  // folders made on writing
   EXPECT_EQ(refusal("relative.csv"), "");
   EXPECT_EQ(refusal(""), "");

@@ -19,10 +19,10 @@
 namespace swarmtune::sim {
 namespace {
 
+using test::message_of;
 using ::testing::AllOf;
 using ::testing::HasSubstr;
 using ::testing::Not;
-using test::message_of;
 
 const std::string kResources = R"(
 [[resources]]
@@ -70,8 +70,8 @@ TEST(ScenarioLimits, AppearanceAndSampleTimesPastTheStepCounterAreRefused) {
 
 TEST(ScenarioLimits, DurationWhoseTraceWouldNotFitInMemoryIsRefusedSayingWhatItNeeds) {
   const std::string message = rejection("duration = 1e9\n" + kResources);
-  EXPECT_THAT(message, AllOf(HasSubstr("duration = 1000000000"), HasSubstr("32 GB up front"),
-                             HasSubstr("at most 1 GiB")));
+  EXPECT_THAT(message,
+              AllOf(HasSubstr("duration = 1000000000"), HasSubstr("32 GB up front"), HasSubstr("at most 1 GiB")));
   // A long run with a coarse trace is fine.
   EXPECT_EQ(rejection("duration = 1e7\nsample_period = 100\n" + kResources), "");
 }

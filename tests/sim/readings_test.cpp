@@ -40,9 +40,11 @@ Swarm final_state(const Scenario& scenario, std::uint64_t seed) {
 
 TEST(LeaveUnit, PerDecisionIsQItselfAndPerSecondIsTheChanceOverTheWindow) {
   for (double d : {0.0, 0.3, 1.0}) {
-    EXPECT_EQ(decision_leave_probability(LeaveUnit::per_decision, 30.0, 1.0, 600.0, d), leave_probability(1.0, 600.0, d));
+    EXPECT_EQ(decision_leave_probability(LeaveUnit::per_decision, 30.0, 1.0, 600.0, d),
+              leave_probability(1.0, 600.0, d));
     const double q = leave_probability(1.0, 600.0, d);
-    EXPECT_NEAR(decision_leave_probability(LeaveUnit::per_second, 30.0, 1.0, 600.0, d), 1.0 - std::exp(-30.0 * q), 1e-15);
+    EXPECT_NEAR(decision_leave_probability(LeaveUnit::per_second, 30.0, 1.0, 600.0, d), 1.0 - std::exp(-30.0 * q),
+                1e-15);
   }
   // ρ = 600 read per second: a crowded robot leaves a 30 s decision with probability ≈ 0.049, not 1/601.
   EXPECT_NEAR(decision_leave_probability(LeaveUnit::per_second, 30.0, 1.0, 600.0, 1.0), 0.0487, 1e-4);
@@ -56,7 +58,8 @@ TEST(LeaveUnit, PerSecondLeavesMoreOftenThanPerDecisionOnACrowdedTarget) {
   const Swarm a = final_state(decision, 3), b = final_state(second, 3);
   ASSERT_GT(a.decisions, 100);
   ASSERT_GT(b.decisions, 100);
-  EXPECT_GT(static_cast<double>(b.leaves) / static_cast<double>(b.decisions), 2.0 * static_cast<double>(a.leaves) / static_cast<double>(a.decisions))
+  EXPECT_GT(static_cast<double>(b.leaves) / static_cast<double>(b.decisions),
+            2.0 * static_cast<double>(a.leaves) / static_cast<double>(a.decisions))
       << "per decision " << a.leaves << "/" << a.decisions << ", per second " << b.leaves << "/" << b.decisions;
 }
 
@@ -77,8 +80,9 @@ TEST(Readings, ThePresentValuesAreNotWrittenSoOldFilesKeepTheirBytes) {
 
 TEST(Readings, TomlKeysParseAndBadValuesAreRefusedNamingTheField) {
   const std::string base = "[[resources]]\nradius = 0.25\ntarget = true\n[controller]\n";
-  const Scenario s = parse_scenario(base + "leave_unit = \"second\"\ncount_range = 0.03\ncount_walls = true\n"
-                                           "avoid_angle_min_deg = 45\navoid_angle_max_deg = 135\n",
+  const Scenario s = parse_scenario(base +
+                                        "leave_unit = \"second\"\ncount_range = 0.03\ncount_walls = true\n"
+                                        "avoid_angle_min_deg = 45\navoid_angle_max_deg = 135\n",
                                     "r.toml");
   EXPECT_EQ(s.controller.leave_unit, LeaveUnit::per_second);
   EXPECT_EQ(s.controller.count_range, 0.03);
@@ -150,7 +154,7 @@ struct Pair {
         swarm(make_swarm_on_resource(world, 0, 2, rng, rng)) {
     for (std::size_t i = 0; i < 2; ++i) {
       test::hold_straight(swarm, i, i == 0 ? 0.0 : 0.09, 0.0, 0.5 * 3.14159265);
-      swarm.motion[i] = Motion::turn;   // on the spot
+      swarm.motion[i] = Motion::turn;  // on the spot
       swarm.motion_left[i] = 100000;
       swarm.rc[i] = 1.0;
       swarm.rs[i] = 0.0;
@@ -160,24 +164,24 @@ struct Pair {
 };
 
 TEST(ProximityCollisions, ARobotInRangeCountsOncePerApproach) {
-  Pair p(0.03);   // centres 0.09 m apart: 0.02 m between the bodies, within 0.03
+  Pair p(0.03);  // centres 0.09 m apart: 0.02 m between the bodies, within 0.03
   ASSERT_GT(p.world.contact_slots, 0);
   step(p.world, p.swarm, p.rng);
   EXPECT_EQ(p.swarm.events[0], 1);
   EXPECT_EQ(p.swarm.events[1], 1);
   for (int k = 0; k < 20; ++k) step(p.world, p.swarm, p.rng);
   EXPECT_EQ(p.swarm.events[0], 1) << "still in range: the same approach";
-  p.swarm.x[1] = 0.15;   // 0.08 m between the bodies: out of range
+  p.swarm.x[1] = 0.15;  // 0.08 m between the bodies: out of range
   step(p.world, p.swarm, p.rng);
   EXPECT_EQ(p.swarm.events[0], 1);
-  p.swarm.x[1] = 0.09;   // back: a new approach
+  p.swarm.x[1] = 0.09;  // back: a new approach
   step(p.world, p.swarm, p.rng);
   EXPECT_EQ(p.swarm.events[0], 2);
   EXPECT_EQ(p.swarm.events[1], 2);
 }
 
 TEST(ProximityCollisions, BeyondTheRangeNothingCountsAndAvoidanceNoLongerCounts) {
-  Pair p(0.01);   // 0.02 m between the bodies: beyond 0.01
+  Pair p(0.01);  // 0.02 m between the bodies: beyond 0.01
   for (int k = 0; k < 20; ++k) step(p.world, p.swarm, p.rng);
   EXPECT_EQ(p.swarm.events[0], 0);
   // With proximity counting an avoidance manoeuvre is no collision: a long run counts only
@@ -197,11 +201,11 @@ TEST(AvoidanceAngle, TheTurnStaysWithinTheGivenRange) {
   s.controller.avoid_angle_min_deg = 45.0;
   s.controller.avoid_angle_max_deg = 45.0;
   s.sensors.ir_noise = 0.0;
-  s.resources.clear();   // no state changes: the robot only explores
+  s.resources.clear();  // no state changes: the robot only explores
   Rng rng(2);
   const World world = make_world(s, rng);
   Swarm w = make_swarm(world, rng, rng);
-  test::hold_straight(w, 0, 0.9, 0.0, 0.0);   // heading straight at the wall, 0.065 m away
+  test::hold_straight(w, 0, 0.9, 0.0, 0.0);  // heading straight at the wall, 0.065 m away
   for (std::size_t i = 1; i < w.x.size(); ++i) w.x[i] = -0.5 + 0.08 * static_cast<double>(i), w.y[i] = -0.6;
   int guard = 0;
   while (w.motion[0] != Motion::avoid && ++guard < 50) step(world, w, rng);

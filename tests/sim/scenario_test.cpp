@@ -180,14 +180,16 @@ TEST(ScenarioRejects, XWithoutY) {
 }
 
 TEST(ScenarioRejects, TwoTargets) {
-  const std::string m = rejection(kHead + "[[resources]]\nradius = 0.2\ntarget = true\n[[resources]]\nradius = 0.3\ntarget = true\n");
+  const std::string m =
+      rejection(kHead + "[[resources]]\nradius = 0.2\ntarget = true\n[[resources]]\nradius = 0.3\ntarget = true\n");
   EXPECT_THAT(m, HasSubstr("resources.target = 2 targets"));
   EXPECT_THAT(m, HasSubstr("at most one"));
 }
 
 TEST(ScenarioRejects, ThetaOutsideZeroOne) {
   EXPECT_THAT(rejection(kHead + "[controller]\ntheta = 1.5\n"), HasSubstr("controller.theta = 1.5: must be in [0, 1]"));
-  EXPECT_THAT(rejection(kHead + "[controller]\ntheta = -0.1\n"), HasSubstr("controller.theta = -0.1: must be in [0, 1]"));
+  EXPECT_THAT(rejection(kHead + "[controller]\ntheta = -0.1\n"),
+              HasSubstr("controller.theta = -0.1: must be in [0, 1]"));
   EXPECT_THAT(rejection(kHead + "[controller]\nrho = -1\n"), HasSubstr("controller.rho = -1: must be >= 0"));
 }
 
@@ -203,7 +205,8 @@ TEST(ScenarioRejects, WrongTypes) {
   EXPECT_THAT(rejection("name = 3\n"), HasSubstr("name = 3: must be a string"));
   EXPECT_THAT(rejection(kHead + "[controller]\ndensity = \"crowd\"\n"), HasSubstr("controller.density = \"crowd\""));
   EXPECT_THAT(rejection("initial_placement = \"corner\"\n"), HasSubstr("initial_placement = \"corner\""));
-  EXPECT_THAT(rejection(kHead + "[sensors]\nir_distance = 0.1\n"), HasSubstr("sensors.ir_distance = 0.1: must be an array"));
+  EXPECT_THAT(rejection(kHead + "[sensors]\nir_distance = 0.1\n"),
+              HasSubstr("sensors.ir_distance = 0.1: must be an array"));
 }
 
 TEST(ScenarioRejects, ABooleanWhereANumberBelongsIsQuotedAsWritten) {
@@ -214,7 +217,8 @@ TEST(ScenarioRejects, ABooleanWhereANumberBelongsIsQuotedAsWritten) {
 TEST(ScenarioRejects, OtherFieldsOutOfRange) {
   EXPECT_THAT(rejection("sample_period = 0.05\n"), HasSubstr("sample_period = 0.05: must be >= control_step"));
   EXPECT_THAT(rejection("control_step = 0\n"), HasSubstr("control_step = 0"));
-  EXPECT_THAT(rejection(kHead + "[[resources]]\nradius = 0.2\nappears_at = -1\n"), HasSubstr("resources[0].appears_at = -1"));
+  EXPECT_THAT(rejection(kHead + "[[resources]]\nradius = 0.2\nappears_at = -1\n"),
+              HasSubstr("resources[0].appears_at = -1"));
   EXPECT_THAT(rejection(kHead + "[controller]\nback_timeout = 0\n"), HasSubstr("controller.back_timeout = 0"));
   EXPECT_THAT(rejection(kHead + "[controller]\navoid_duration = 40\n"), HasSubstr("controller.avoid_duration = 40"));
   EXPECT_THAT(rejection(kHead + "[sensors]\nir_distance = [0, 0.02, 0.01]\nir_reading = [3, 2, 1]\n"),
@@ -245,7 +249,8 @@ TEST(ScenarioValidate, ChecksStructsBuiltInCode) {
 
 std::vector<std::filesystem::path> shipped_scenarios() {
   std::vector<std::filesystem::path> files;
-  for (const auto& entry : std::filesystem::directory_iterator(std::filesystem::path(SWARMTUNE_SOURCE_DIR) / "experiments" / "scenarios"))
+  for (const auto& entry :
+       std::filesystem::directory_iterator(std::filesystem::path(SWARMTUNE_SOURCE_DIR) / "experiments" / "scenarios"))
     if (entry.path().extension() == ".toml") files.push_back(entry.path());
   std::sort(files.begin(), files.end());
   return files;
@@ -342,7 +347,8 @@ TEST(ScenarioToToml, RoundTripsANameWithQuotesAndBackslashes) {
     back = parse_scenario(text, "resolved.toml");
   } catch (const std::invalid_argument& e) {
     FAIL() << "regression: sim/scenario.cpp scenario_to_toml() writes name = \"{}\" without escaping, so a name "
-                    "with a quote or backslash gives TOML that does not parse: " << e.what();
+              "with a quote or backslash gives TOML that does not parse: "
+           << e.what();
   }
   EXPECT_EQ(back.name, s.name);
   EXPECT_EQ(scenario_to_toml(back), text);

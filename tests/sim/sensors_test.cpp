@@ -61,8 +61,8 @@ TEST(IrResponseTable, InterpolationIsLinearBetweenPoints) {
   const SensorParams p = plain_table();  // 0 → 3700, 0.005 → 2600, 0.01 → 1700, ..., 0.03 → 300, 0.04 → 120
   EXPECT_NEAR(interpolate_response(p, 0.0025), 3150.0, 1e-9);
   EXPECT_NEAR(interpolate_response(p, 0.0075), 2150.0, 1e-9);
-  EXPECT_NEAR(interpolate_response(p, 0.0325), 255.0, 1e-9);   // 300 − 0.25·180
-  EXPECT_NEAR(interpolate_response(p, 0.059), 4.0, 1e-9);      // 40 − 0.9·40
+  EXPECT_NEAR(interpolate_response(p, 0.0325), 255.0, 1e-9);  // 300 − 0.25·180
+  EXPECT_NEAR(interpolate_response(p, 0.059), 4.0, 1e-9);     // 40 − 0.9·40
   // Clamped outside the table: contact below 0, the last reading (0) beyond the range.
   EXPECT_EQ(interpolate_response(p, -0.01), 3700.0);
   EXPECT_EQ(interpolate_response(p, 0.06), 0.0);
@@ -151,7 +151,8 @@ TEST(Proximity, RobotStraightAheadReadsEquallyOnBothFrontSensorsAndNotBehind) {
     EXPECT_NEAR(out.robots[1], out.robots[6], 1e-9) << "50° and 310°, d = " << d;
     EXPECT_NEAR(out.robots[0], expected_robot_reading(b, 0, 0, 0, 0, ox, oy), 1e-9) << "d = " << d;
     EXPECT_NEAR(out.robots[1], expected_robot_reading(b, 0, 0, 0, 1, ox, oy), 1e-9) << "d = " << d;
-    for (int k : {2, 3, 4, 5}) EXPECT_EQ(out.robots[static_cast<std::size_t>(k)], 0.0) << "sensor " << k << ", d = " << d;
+    for (int k : {2, 3, 4, 5})
+      EXPECT_EQ(out.robots[static_cast<std::size_t>(k)], 0.0) << "sensor " << k << ", d = " << d;
     for (int k = 0; k < kProximitySensors; ++k)
       EXPECT_EQ(out.wall[static_cast<std::size_t>(k)], 0.0) << "the wall is 0.93 m away, sensor " << k;
     EXPECT_LT(out.robots[0], last_front) << "readings fall with distance";
@@ -205,7 +206,8 @@ TEST(Proximity, FacingTheWallReadsOnTheFrontSensorsOnly) {
     for (int k = 0; k < kProximitySensors; ++k) {
       const auto kk = static_cast<std::size_t>(k);
       EXPECT_EQ(out.robots[kk], 0.0);
-      EXPECT_NEAR(out.wall[kk], interpolate_response(b.scenario.sensors, wall_distance(deg(kSensorBearingDeg[kk]))), 1e-6)
+      EXPECT_NEAR(out.wall[kk], interpolate_response(b.scenario.sensors, wall_distance(deg(kSensorBearingDeg[kk]))),
+                  1e-6)
           << "sensor " << k << ", gap " << gap;
     }
     EXPECT_GT(out.wall[0], 0.0) << "gap " << gap;
@@ -344,7 +346,8 @@ TEST(GroundSensor, SeesAResourceJustInsideItsEdgeAndNotJustOutside) {
     for (int a = 0; a < 36; ++a) {
       const double c = std::cos(deg(10.0 * a)), s = std::sin(deg(10.0 * a));
       const double in = p.radius - 1e-9, out = p.radius + 1e-9;
-      EXPECT_EQ(resource_at(world, p.x + in * c, p.y + in * s, 0), static_cast<int>(k)) << "resource " << k << ", " << 10 * a << "°";
+      EXPECT_EQ(resource_at(world, p.x + in * c, p.y + in * s, 0), static_cast<int>(k))
+          << "resource " << k << ", " << 10 * a << "°";
       EXPECT_EQ(resource_at(world, p.x + out * c, p.y + out * s, 0), -1) << "resource " << k << ", " << 10 * a << "°";
     }
     EXPECT_EQ(resource_at(world, p.x, p.y, 0), static_cast<int>(k)) << "centre";

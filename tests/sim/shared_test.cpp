@@ -24,8 +24,8 @@ Scenario shipped(const std::string& name) {
 // Rules that answer alike, nearly alike and very differently: duplicates, the paper's answer, the
 // GA's plateau, never leaving (θ = 0), ignoring density (ρ = 0), two rules 0.01 apart in θ.
 const std::vector<LeaveRule> kRules = {
-    {1.0, 600.0}, {1.0, 600.0}, {0.05, 1e6}, {0.0, 0.0},  {1.0, 0.0},  {0.5, 1e3},  {0.51, 1e3},
-    {0.9, 10.0},  {0.2, 1e9},   {0.3, 30.0}, {1.0, 1e4},  {0.02, 1e8}, {0.45, 5e6}, {0.7, 200.0},
+    {1.0, 600.0}, {1.0, 600.0}, {0.05, 1e6}, {0.0, 0.0}, {1.0, 0.0},  {0.5, 1e3},  {0.51, 1e3},
+    {0.9, 10.0},  {0.2, 1e9},   {0.3, 30.0}, {1.0, 1e4}, {0.02, 1e8}, {0.45, 5e6}, {0.7, 200.0},
 };
 
 Scenario with_rule(Scenario scenario, const LeaveRule& rule) {
@@ -48,8 +48,8 @@ std::size_t expect_each_rule_exact(const Scenario& scenario, std::uint64_t seed,
     EXPECT_EQ(s.duration, alone.duration);
     EXPECT_EQ(s.appears_at, alone.appears_at);
     EXPECT_EQ(s.times, alone.times) << name << " seed " << seed << " rule " << k;
-    EXPECT_EQ(s.counts, alone.counts) << name << " seed " << seed << " rule " << k << " (theta "
-                                      << kRules[k].theta << ", rho " << kRules[k].rho << ")";
+    EXPECT_EQ(s.counts, alone.counts) << name << " seed " << seed << " rule " << k << " (theta " << kRules[k].theta
+                                      << ", rho " << kRules[k].rho << ")";
     distinct.insert(alone.counts);
   }
   return distinct.size();

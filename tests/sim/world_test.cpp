@@ -137,7 +137,6 @@ TEST(HardDiscs, CellListsAndAllPairsScanGiveTheSameRun) {
   EXPECT_EQ(a.swarm.robot_events, b.swarm.robot_events);
 }
 
-
 // Sensing off (threshold out of reach), so nothing but the hard-disc sweep stops a straight run.
 Scenario blind(int robots) {
   Scenario sc = figure4a_scenario();
@@ -156,7 +155,7 @@ TEST(HardDiscs, ARunIntoAnotherRobotStopsExactlyAtContact) {
   const double r = world.scenario.robot.body_radius;
   hold_straight(w, 0, -0.3, 0.01, 0.0);  // heading +x, slightly off-centre: a glancing contact
   hold_straight(w, 1, 0.0, 0.0, 0.0);
-  w.motion[1] = Motion::spin;           // robot 1 turns on the spot and never moves
+  w.motion[1] = Motion::spin;  // robot 1 turns on the spot and never moves
   w.motion_left[1] = -1;
   w.rc[1] = std::cos(0.3);
   w.rs[1] = std::sin(0.3);
@@ -282,8 +281,9 @@ TEST(TraceCsv, LongRunsKeepEveryDigitOfTheTime) {
   const std::string csv = trace_to_csv(t);
   if (csv.find("1e+06") != std::string::npos || csv.find("123456.5") == std::string::npos) {
     FAIL() << "regression: sim/trace.cpp trace_to_csv() prints t with {:g} (6 significant digits): 1000000 and "
-                    "1000001 s both print as 1e+06 and 123456.5 s as 123456 or 123457; the same in "
-                    "sim/world.cpp poses_to_csv(). Got:\n" << csv;
+              "1000001 s both print as 1e+06 and 123456.5 s as 123456 or 123457; the same in "
+              "sim/world.cpp poses_to_csv(). Got:\n"
+           << csv;
   }
   EXPECT_EQ(csv, "t,outside\n999999,1\n1000000,1\n1000001,1\n123456.5,1\n");
 }
@@ -372,10 +372,11 @@ TEST(Simulate, ASamplePeriodOffTheStepGridIsRejectedOrHonoured) {
   const OccupancyTrace trace = simulate(sc, 1);
   if (trace.samples() != 41u) {
     FAIL() << "regression: sim/world.cpp World::World rounds steps_per_sample = lround(sample_period / dt) and "
-                    "sim/scenario.cpp validate() accepts a sample_period that is not a whole number of "
-                    "control steps: sample_period 0.25 s gives " << trace.samples() << " rows every "
-                 << trace.times[1] << " s instead of 41 rows every 0.25 s (same for decision_period, "
-                    "avoid_duration, back_timeout, appears_at)";
+              "sim/scenario.cpp validate() accepts a sample_period that is not a whole number of "
+              "control steps: sample_period 0.25 s gives "
+           << trace.samples() << " rows every " << trace.times[1]
+           << " s instead of 41 rows every 0.25 s (same for decision_period, "
+              "avoid_duration, back_timeout, appears_at)";
   }
   for (std::size_t row = 0; row < trace.samples(); ++row)
     EXPECT_NEAR(trace.times[row], 0.25 * static_cast<double>(row), 1e-9);

@@ -110,7 +110,7 @@ class TempDirTest : public ::testing::Test {
   }
 
   std::filesystem::path dir_;
-  std::string dir(const std::string& name) const { return (dir_ / name).string(); }   // a path inside it
+  std::string dir(const std::string& name) const { return (dir_ / name).string(); }  // a path inside it
 
  private:
   std::string prefix_;

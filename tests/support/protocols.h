@@ -31,7 +31,8 @@ radius = 0.25
 target = true
 [[variants.resources]]
 radius = 0.2
-)", "small protocol");
+)",
+                                                "small protocol");
   p.common_random_numbers = common_random_numbers;
   return p;
 }

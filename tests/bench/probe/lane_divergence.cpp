@@ -12,27 +12,36 @@
 #include <vector>
 #include "sim/world.h"
 #include "tests/bench/bench_scenarios.h"
-namespace swarmtune::sim { extern std::vector<std::uint8_t>* g_probe; }
+namespace swarmtune::sim {
+extern std::vector<std::uint8_t>* g_probe;
+}
 int main() {
   const int trials = 16;
   auto sc = swarmtune::bench::fig4a();
   std::vector<std::vector<std::uint8_t>> f(trials);
-  for (int t = 0; t < trials; ++t) { swarmtune::sim::g_probe = &f[t]; swarmtune::sim::simulate(sc, t + 1); }
+  for (int t = 0; t < trials; ++t) {
+    swarmtune::sim::g_probe = &f[t];
+    swarmtune::sim::simulate(sc, t + 1);
+  }
   std::size_t len = f[0].size();
-  for (auto& v : f) if (v.size() < len) len = v.size();
-  const char* names[8] = {"ground recompute", "state event", "gather", "proximity read", "motion start", "forward step", "sweep with neighbours", "rotation step"};
+  for (auto& v : f)
+    if (v.size() < len) len = v.size();
+  const char* names[8] = {"ground recompute", "state event",           "gather",       "proximity read", "motion start",
+                          "forward step",     "sweep with neighbours", "rotation step"};
   std::printf("robot-steps per trial %zu\n%-22s", len, "op \\ lanes K");
   for (int K : {1, 2, 4, 8}) std::printf("  K=%d  ", K);
   std::printf("\n");
   for (int b = 0; b < 8; ++b) {
     std::printf("%-22s", names[b]);
     for (int K : {1, 2, 4, 8}) {
-      double any = 0; double cnt = 0;
+      double any = 0;
+      double cnt = 0;
       for (int g0 = 0; g0 + K <= trials; g0 += K)
         for (std::size_t k = 0; k < len; ++k) {
           bool a = false;
           for (int l = 0; l < K; ++l) a |= (f[g0 + l][k] >> b) & 1;
-          any += a; cnt += 1;
+          any += a;
+          cnt += 1;
         }
       std::printf(" %6.3f ", any / cnt);
     }
@@ -45,8 +54,12 @@ int main() {
     for (int g0 = 0; g0 + K <= trials; g0 += K)
       for (std::size_t k = 0; k < len; ++k) {
         bool fw = false, rt = false;
-        for (int l = 0; l < K; ++l) { fw |= (f[g0 + l][k] >> 5) & 1; rt |= (f[g0 + l][k] >> 7) & 1; }
-        mix += fw && rt; cnt += 1;
+        for (int l = 0; l < K; ++l) {
+          fw |= (f[g0 + l][k] >> 5) & 1;
+          rt |= (f[g0 + l][k] >> 7) & 1;
+        }
+        mix += fw && rt;
+        cnt += 1;
       }
     std::printf(" %6.3f ", mix / cnt);
   }

@@ -19,10 +19,16 @@ int main(int argc, char** argv) {
     auto rules = bench::generation_rules(spread, 16);
     double t0 = cpu();
     double sum = 0;
-    for (auto& r : rules) { sim::Scenario s = sc; s.controller.theta = r.theta; s.controller.rho = r.rho; sum += sim::simulate(s, 5).counts.back(); }
+    for (auto& r : rules) {
+      sim::Scenario s = sc;
+      s.controller.theta = r.theta;
+      s.controller.rho = r.rho;
+      sum += sim::simulate(s, 5).counts.back();
+    }
     double t1 = cpu();
     for (auto& t : sim::simulate_shared(sc, 5, rules)) sum -= t.counts.back();
     double t2 = cpu();
-    std::printf("%s, 16 rules (%s): one by one %.2f s CPU, shared %.2f s (check %g)\n", name, spread ? "first generation" : "plateau", t1 - t0, t2 - t1, sum);
+    std::printf("%s, 16 rules (%s): one by one %.2f s CPU, shared %.2f s (check %g)\n", name,
+                spread ? "first generation" : "plateau", t1 - t0, t2 - t1, sum);
   }
 }
