@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs swarmtune's build and plotting dependencies from Debian's packages (Debian 12), the
-# tuners it plugs into (Optuna for Python, irace for R), and clang with its sanitizer and
-# libFuzzer runtimes for the checks in .ci/run.
+# tuners it plugs into (Optuna for Python, irace for R), clang with its sanitizer and
+# libFuzzer runtimes and clang-format for the checks in .ci/run.
 # Does nothing when they are all present. Runs apt-get as root, or through sudo.
 set -euo pipefail
 
@@ -16,6 +16,7 @@ packages=(
   r-cran-irace                                # experiments/irace/ (R and irace; about 20 s to install)
   chromium   # the HTML replay test renders the page in headless Chromium
   clang libclang-rt-14-dev    # .ci/run: the ASan/UBSan/TSan builds and the libFuzzer harnesses
+  clang-format                # .ci/run: the layout check (.clang-format)
 )
 
 missing=()
