@@ -11,6 +11,7 @@
 #include <toml++/toml.h>
 
 #include "sim/io.h"
+#include "sim/readings.h"
 #include "sim/steps.h"
 
 namespace swarmtune::sim {
@@ -182,6 +183,13 @@ double last_sensed_distance(const SensorParams& sn) {
 Scenario from_table(const toml::table& root) {
   Scenario s;
   TableReader top(root, "");
+  // A named set of readings first (sim/readings.h), so that the file's own keys override it.
+  if (root.contains("readings")) {
+    std::string readings;
+    top.string("readings", readings);
+    if (!find_readings_preset(readings)) fail("readings", "\"" + readings + "\"", "must be one of " + readings_names());
+    apply_readings(s, readings);
+  }
   top.string("name", s.name);
   top.integer("robots", s.robots);
   top.number("arena_radius", s.arena_radius);

@@ -75,6 +75,18 @@ void expect_one_line_error(const Result& r, const std::string& flag, const std::
   EXPECT_THAT(out[0], HasSubstr(value));
 }
 
+TEST_F(Cli, SimulateReadingsPresentIsTheDefaultAndAnUnknownNameIsRefused) {
+  ASSERT_EQ(run("simulate --duration 100 --seed 9 --out '" + path("a.csv") + "'").status, 0);
+  ASSERT_EQ(run("simulate --duration 100 --seed 9 --readings present --out '" + path("p.csv") + "'").status, 0);
+  ASSERT_EQ(run("simulate --duration 100 --seed 9 --readings calibrated --out '" + path("c.csv") + "'").status, 0);
+  EXPECT_EQ(slurp(path("a.csv")), slurp(path("p.csv")));
+  EXPECT_NE(slurp(path("a.csv")), slurp(path("c.csv")));
+  const Result r = run("simulate --duration 10 --readings fitted --out '" + path("t.csv") + "'");
+  expect_one_line_error(r, "--readings", "fitted");
+  EXPECT_THAT(r.output, HasSubstr("\"present\", \"calibrated\""));
+  EXPECT_FALSE(std::filesystem::exists(path("t.csv")));
+}
+
 TEST_F(Cli, ThetaAboveOneIsRejectedInOneLine) {
   const Result r = run("simulate --duration 10 --theta 2 --out '" + path("t.csv") + "'");
   expect_one_line_error(r, "--theta", "2");

@@ -1,4 +1,4 @@
-// swarmtune experiment NAME [--quick] [--out DIR] [--threads J] [--seed S] [--theta T --rho R]
+// swarmtune experiment NAME [--quick] [--out DIR] [--threads J] [--seed S] [--readings NAME] [--theta T --rho R]
 //                           [--params-from best.json] [--config FILE]
 // The paper's Results, one NAME per figure (experiments/runs/NAME.toml holds its settings).
 
@@ -22,6 +22,7 @@
 #include "experiments/commands/data_dir.h"
 #include "experiments/paper/runs.h"
 #include "sim/io.h"
+#include "sim/readings.h"
 #include "sim/rng.h"
 #include "sim/scenario.h"
 #include "sim/trace.h"
@@ -38,6 +39,7 @@ struct ExperimentFlags {
   int threads = 0;
   std::uint64_t seed = 1;
   std::optional<double> theta, rho;
+  std::string readings;  // "" = the run file's scenarios as they are
   std::string params_from;
   std::string config;
   bool plot = false;
@@ -88,7 +90,20 @@ void run_experiment(const ExperimentFlags& f) {
                          .params_from = f.params_from,
                          .command = {},
                          .settings = paper::Settings(config, f.quick)};
-  context.sets.push_back({"paper", f.theta.value_or(1.0), f.rho.value_or(600.0), {}, {}});
+  // The baseline set: --theta/--rho, else the controller of --readings (θ = 1, ρ* on the
+  // calibrated readings), else the paper's θ = 1, ρ = 600.
+  double theta = 1.0, rho = 600.0;
+  if (!f.readings.empty()) {
+    if (f.name == "fig1")
+      throw std::invalid_argument("--readings: fig1 is the paper's model (swarmtune model), which has no readings");
+    if (!sim::find_readings_preset(f.readings))
+      throw std::invalid_argument(
+          fmt::format("--readings = \"{}\": must be one of {}", f.readings, sim::readings_names()));
+    sim::Scenario preset;
+    sim::apply_readings(preset, f.readings);
+    theta = preset.controller.theta, rho = preset.controller.rho;
+  }
+  context.sets.push_back({"paper", f.theta.value_or(theta), f.rho.value_or(rho), {}, {}, f.readings});
   if (!f.params_from.empty()) {
     const nlohmann::json best =
         nlohmann::json::parse(sim::read_file(f.params_from, sim::kMaxSettingsBytes), nullptr, false);
@@ -96,10 +111,10 @@ void run_experiment(const ExperimentFlags& f) {
         !best["rho"].is_number())
       throw std::invalid_argument(
           fmt::format("--params-from = {}: needs a JSON object with numbers theta and rho", f.params_from));
-    const double theta = best["theta"].get<double>(), rho = best["rho"].get<double>();
-    check_flag("--params-from theta", theta, 0.0, 1.0);
-    check_flag("--params-from rho", rho, 0.0, 1e9);
-    context.sets.push_back({"ga", theta, rho, {}, {}});
+    const double ga_theta = best["theta"].get<double>(), ga_rho = best["rho"].get<double>();
+    check_flag("--params-from theta", ga_theta, 0.0, 1.0);
+    check_flag("--params-from rho", ga_rho, 0.0, 1e9);
+    context.sets.push_back({"ga", ga_theta, ga_rho, {}, {}, f.readings});
   }
   if (f.targets != "paper" && f.targets != "derived")
     throw std::invalid_argument(fmt::format("--targets = {}: must be paper or derived", f.targets));
@@ -110,8 +125,9 @@ void run_experiment(const ExperimentFlags& f) {
     const std::map<int, double> scale = paper::derived_radius_scale(targets_from);
     for (paper::ParamSet& set : context.sets) set.radius_scale = scale, set.radius_scale_source = targets_from;
   }
-  context.command = fmt::format("swarmtune experiment {}{}{}{}{}{}", f.name, f.quick ? " --quick" : "",
+  context.command = fmt::format("swarmtune experiment {}{}{}{}{}{}{}", f.name, f.quick ? " --quick" : "",
                                 f.seed != 1 ? fmt::format(" --seed {}", f.seed) : "",
+                                f.readings.empty() ? "" : " --readings " + f.readings,
                                 f.theta ? fmt::format(" --theta {} --rho {}", *f.theta, *f.rho) : "",
                                 f.params_from.empty() ? "" : " --params-from " + f.params_from,
                                 f.targets == "derived" ? " --targets derived --targets-from " + targets_from : "");
@@ -142,8 +158,11 @@ void add_experiment(CLI::App& app) {
                   "only an explicit --out writes there)");
   cmd->add_option("--threads", f->threads, "worker threads (default 0 = all; results do not depend on it)");
   cmd->add_option("--seed", f->seed, "master seed (default 1)")->check(seed_validator());
+  cmd->add_option("--readings", f->readings,
+                  "a named set of the simulator's readings for every scenario: " + sim::readings_names() +
+                      " (docs/simulator.md; default: the run file's scenarios as they are)");
   cmd->add_option("--theta", f->theta, "θ of the baseline set (default 1)");
-  cmd->add_option("--rho", f->rho, "ρ of the baseline set (default 600)");
+  cmd->add_option("--rho", f->rho, "ρ of the baseline set (default 600, or the ρ* of --readings)");
   cmd->add_option("--params-from", f->params_from, "best.json of a GA run: its θ, ρ run side by side as set 'ga'");
   cmd->add_option("--config", f->config,
                   "run file (default runs/NAME.toml of the shipped files: share/swarmtune/ "

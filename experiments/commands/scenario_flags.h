@@ -11,7 +11,8 @@
 namespace swarmtune::cli {
 
 struct ScenarioFlags {
-  std::string path;  // empty: the built-in Figure 4A scenario
+  std::string path;                     // empty: the built-in Figure 4A scenario
+  std::optional<std::string> readings;  // a preset of sim/readings.h, applied over the scenario
   std::optional<double> theta, rho;
   std::optional<int> robots;
   std::optional<double> duration;

@@ -20,6 +20,7 @@
 #include "experiments/paper/runs.h"
 #include "sim/io.h"
 #include "sim/rng.h"
+#include "sim/readings.h"
 #include "sim/scenario.h"
 #include "sim/trace.h"
 #include "sim/world.h"
@@ -147,6 +148,7 @@ const Table1Row& table1_row(int robots) {
 }
 
 sim::Scenario with_params(sim::Scenario scenario, const ParamSet& set) {
+  if (!set.readings.empty()) sim::apply_readings(scenario, set.readings);
   scenario.controller.theta = set.theta;
   scenario.controller.rho = set.rho;
   if (!set.radius_scale.empty()) {
@@ -314,7 +316,10 @@ std::string differences(const Json& stored, const Json& now) {
 }  // namespace
 
 Json provenance(const Context& context) {
-  return {{"settings", context.settings.as_json()}, {"seed", context.seed}, {"simulator", simulator_fingerprint()}};
+  Json out = {{"settings", context.settings.as_json()}, {"seed", context.seed}, {"simulator", simulator_fingerprint()}};
+  // Tables made on a named set of readings say which (tables made without --readings keep their bytes).
+  if (!context.sets.empty() && !context.sets.front().readings.empty()) out["readings"] = context.sets.front().readings;
+  return out;
 }
 
 std::string simulator_fingerprint() {

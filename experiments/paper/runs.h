@@ -62,6 +62,9 @@ struct ParamSet {
   // simulator prefers (experiment target-size); empty = the paper's.
   std::map<int, double> radius_scale;
   std::string radius_scale_source;  // the summary.json it came from, for messages
+  // --readings: a preset of sim/readings.h applied to every scenario before θ and ρ; "" = the
+  // run file's scenarios as they are.
+  std::string readings;
 };
 
 struct Context {

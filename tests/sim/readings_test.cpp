@@ -6,11 +6,14 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
 
+#include "sim/calibrate.h"
+#include "sim/readings.h"
 #include "sim/scenario.h"
 #include "sim/world.h"
 #include "tests/sim/swarm_setup.h"
@@ -215,6 +218,75 @@ TEST(AvoidanceAngle, TheTurnStaysWithinTheGivenRange) {
   const double turned = std::fabs(std::remainder(std::atan2(w.s[0], w.c[0]) - before, 2.0 * 3.141592653589793));
   // The heading read at the manoeuvre's first step already includes one step of the turn.
   EXPECT_NEAR(turned, 45.0 / 180.0 * 3.141592653589793 * (world.avoid_steps - 1) / world.avoid_steps, 1e-9);
+}
+
+// ---- Named sets of readings (sim/readings.h) ----
+
+TEST(ReadingsPreset, PresentIsTheStructDefaultsAndEveryPresetFixesTheSameSettings) {
+  const Scenario defaults;
+  const ReadingsPreset* present = find_readings_preset("present");
+  ASSERT_NE(present, nullptr);
+  for (const auto& [key, value] : present->settings) EXPECT_EQ(setting_value(defaults, key), value) << key;
+  // Every preset names the same settings, so applying one over another gives the one.
+  for (const ReadingsPreset& preset : readings_presets()) {
+    ASSERT_EQ(preset.settings.size(), present->settings.size()) << preset.name;
+    for (std::size_t i = 0; i < preset.settings.size(); ++i) {
+      EXPECT_EQ(preset.settings[i].first, present->settings[i].first) << preset.name;
+      EXPECT_TRUE(is_setting_key(preset.settings[i].first)) << preset.settings[i].first;
+    }
+    Scenario s = figure4a_scenario();
+    apply_readings(s, preset.name);
+    EXPECT_NO_THROW(validate(s)) << preset.name;
+    apply_readings(s, "present");
+    for (std::string_view key : setting_keys()) EXPECT_EQ(setting_value(s, key), setting_value(defaults, key)) << key;
+  }
+  EXPECT_EQ(readings_names(), "\"present\", \"calibrated\"");
+}
+
+TEST(ReadingsPreset, AFileChoosesOneAndItsOwnKeysStillWin) {
+  const std::string base = "[[resources]]\nradius = 0.25\ntarget = true\n";
+  const Scenario calibrated = parse_scenario("readings = \"calibrated\"\n" + base, "r.toml");
+  const ReadingsPreset& preset = *find_readings_preset("calibrated");
+  for (const auto& [key, value] : preset.settings) EXPECT_EQ(setting_value(calibrated, key), value) << key;
+  EXPECT_GT(calibrated.controller.count_range, 0.0) << "the calibrated readings count collisions by proximity";
+  const Scenario own = parse_scenario("readings = \"calibrated\"\n" + base + "[controller]\nrho = 100\n", "r.toml");
+  EXPECT_EQ(own.controller.rho, 100.0);
+  EXPECT_EQ(own.sensors.ir_threshold, calibrated.sensors.ir_threshold);
+  // The resolved scenario written out reads back to the same values without the preset's name.
+  const Scenario again = parse_scenario(scenario_to_toml(calibrated), "again.toml");
+  for (std::string_view key : setting_keys())
+    EXPECT_EQ(setting_value(again, key), setting_value(calibrated, key)) << key;
+  const auto refused = [&](const std::string& text) {
+    try {
+      parse_scenario(text, "r.toml");
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_THAT(refused("readings = \"fitted\"\n" + base),
+              AllOf(HasSubstr("r.toml"), HasSubstr("readings"), HasSubstr("fitted"), HasSubstr("\"present\"")));
+  EXPECT_THAT(refused("readings = 2\n" + base), AllOf(HasSubstr("readings"), HasSubstr("must be a string")));
+  Scenario scratch;
+  EXPECT_THROW(apply_readings(scratch, "fitted"), std::invalid_argument);
+}
+
+// The calibrated c_ref is what its readings count on the crowded target: 10 robots kept on the
+// 0.25 m resource (θ = 0) count c_ref events per 30 s window, within 10 % (fit-sim measured it
+// with the group filling the resource from outside, calibrate() places it there; 3 runs × 20
+// windows, seed 1). A c_ref or a reading copied wrongly into the preset fails this: the present
+// c_ref (22.4) is 21 % above what these readings count.
+TEST(ReadingsPreset, CalibratedCRefIsWhatItsReadingsCountOnTheCrowdedTarget) {
+  Scenario s = figure4a_scenario();
+  s.resources.resize(1);  // the 0.25 m target alone
+  ASSERT_TRUE(s.resources[0].target);
+  apply_readings(s, "calibrated");
+  CalibrationOptions options;
+  options.seed = 1;
+  const std::vector<CalibrationRow> rows = calibrate(s, options);
+  const auto crowded = std::find_if(rows.begin(), rows.end(), [](const CalibrationRow& r) { return r.robots == 10; });
+  ASSERT_NE(crowded, rows.end());
+  EXPECT_NEAR(crowded->mean_events, s.controller.c_ref, 0.1 * s.controller.c_ref);
 }
 
 }  // namespace

@@ -1,0 +1,70 @@
+#include "sim/readings.h"
+
+#include <stdexcept>
+#include <string>
+
+#include <fmt/format.h>
+
+namespace swarmtune::sim {
+
+const std::vector<ReadingsPreset>& readings_presets() {
+  // Each preset names every reading it fixes, so that applying one over the other gives the one.
+  static const std::vector<ReadingsPreset> presets = {
+      {"present",
+       "docs/simulator.md, the readings before the calibration (avoidance starts counted, Q per decision)",
+       {{"theta", 1.0},
+        {"rho", 600.0},
+        {"leave_per_second", 0.0},
+        {"ir_threshold", 24.0},
+        {"count_range", 0.0},
+        {"count_walls", 0.0},
+        {"mean_run_duration", 5.0},
+        {"avoid_duration", 1.0},
+        {"back_timeout", 5.0},
+        {"avoid_angle_min_deg", 90.0},
+        {"avoid_angle_max_deg", 180.0},
+        {"c_ref", 22.4}}},
+      // Provisional until the fit-sim run of results/calibration/ ends: its generation-7 best,
+      // which met 8 of docs/calibration.md's 10 targets on the confirmation trials
+      // (results/calibration/interim_confirmation.jsonl, loss 4.81). The unsearched readings keep
+      // their present values; c_ref is the one fit-sim measured for these readings.
+      {"calibrated",
+       "results/calibration/interim_confirmation.jsonl (fit-sim, generation 7's best; provisional)",
+       {{"theta", 1.0},
+        {"rho", 37.826979078282186},
+        {"leave_per_second", 0.0},
+        {"ir_threshold", 233.89853656234095},
+        {"count_range", 0.0474197407366032},
+        {"count_walls", 0.0},
+        {"mean_run_duration", 6.535179981540637},
+        {"avoid_duration", 1.0},
+        {"back_timeout", 5.0},
+        {"avoid_angle_min_deg", 90.0},
+        {"avoid_angle_max_deg", 180.0},
+        {"c_ref", 18.58989797625021}}},
+  };
+  return presets;
+}
+
+const ReadingsPreset* find_readings_preset(std::string_view name) {
+  for (const ReadingsPreset& preset : readings_presets())
+    if (preset.name == name) return &preset;
+  return nullptr;
+}
+
+std::string readings_names() {
+  std::string out;
+  for (const ReadingsPreset& preset : readings_presets())
+    out += fmt::format("{}\"{}\"", out.empty() ? "" : ", ", preset.name);
+  return out;
+}
+
+void apply_readings(Scenario& scenario, std::string_view name) {
+  const ReadingsPreset* preset = find_readings_preset(name);
+  if (!preset)
+    throw std::invalid_argument(
+        fmt::format("readings = \"{}\": not a set of readings; must be one of {}", name, readings_names()));
+  for (const auto& [key, value] : preset->settings) apply_setting(scenario, key, value);
+}
+
+}  // namespace swarmtune::sim
