@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "sim/io.h"
+#include "sim/readings.h"
 
 namespace swarmtune::fitness {
 namespace {
@@ -73,6 +74,24 @@ TEST(PaperProtocol, ShippedFileIsTheBuiltInOne) {
   const std::string path = std::string(SWARMTUNE_SOURCE_DIR) + "/experiments/protocols/paper.toml";
   EXPECT_EQ(sim::read_file(path), paper_protocol_toml());
   EXPECT_EQ(protocol_to_toml(load_protocol(path)), protocol_to_toml(paper_protocol()));
+}
+
+// The held-out protocol of docs/calibration.md: the paper's, every variant on the calibrated
+// readings (sim/readings.h) with their θ and ρ*, and nothing else changed.
+TEST(PaperProtocol, CalibratedFileIsThePaperOneOnTheCalibratedReadings) {
+  const Protocol calibrated =
+      load_protocol(std::string(SWARMTUNE_SOURCE_DIR) + "/experiments/protocols/paper_calibrated.toml");
+  const Protocol paper = paper_protocol();
+  ASSERT_EQ(calibrated.variants.size(), paper.variants.size());
+  EXPECT_EQ(calibrated.choice.quorum, paper.choice.quorum);
+  for (std::size_t v = 0; v < paper.variants.size(); ++v) {
+    sim::Scenario expected = paper.variants[v].scenario;
+    sim::apply_readings(expected, "calibrated");
+    expected.name = "paper_calibrated/" + paper.variants[v].name;
+    EXPECT_EQ(calibrated.variants[v].trials, paper.variants[v].trials);
+    EXPECT_EQ(sim::scenario_to_toml(calibrated.variants[v].scenario), sim::scenario_to_toml(expected))
+        << paper.variants[v].name;
+  }
 }
 
 TEST(Protocol, WrittenOutItParsesBackToTheSameProtocol) {
