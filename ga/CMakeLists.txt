@@ -7,6 +7,8 @@ add_library(swarmtune_ga
   breed.cpp
   generational.cpp
   run.cpp
+  run_folder.cpp
+  held_out_stage.cpp
   progress.cpp
   optimiser.cpp
   optimisers/families.cpp

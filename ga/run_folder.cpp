@@ -1,0 +1,689 @@
+#include "ga/run_folder.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <span>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <string_view>
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+#include <toml++/toml.h>
+
+#include "ga/breed.h"
+#include "sim/checksum.h"
+#include "sim/io.h"
+
+namespace swarmtune::ga {
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::ordered_json;
+
+// /2 adds "checksum" (over the rest of the object, as written) and is validated field by field;
+// /1 files (no checksum) are still read, with the same field checks.
+constexpr const char* kFormat = "swarmtune-evolve-checkpoint/2";
+constexpr const char* kFormatV1 = "swarmtune-evolve-checkpoint/1";
+// The paper's columns; an N-dimensional space adds best_NAME after best_rho for each further
+// parameter (csv_header), so a (θ, ρ) run's file is what it always was.
+constexpr const char* kCsvHeader =
+    "generation,best_theta,best_rho,best_fitness,mean_fitness,std_fitness,best_n,best_s,best_d,"
+    "best_c,distinct,invalid,simulations,wall_seconds\n";
+
+std::string csv_header(const GaConfig& config) {
+  std::string header = kCsvHeader;
+  std::string extra;
+  for (const Parameter& p : config.extra_parameters) extra += ",best_" + p.name;
+  header.insert(header.find(",best_fitness"), extra);
+  return header;
+}
+
+std::string path_in(const std::string& dir, const char* name) { return (fs::path(dir) / name).string(); }
+
+// [θ, ρ gene, extra genes...]
+Json genotype_json(const Genotype& g) {
+  Json j = Json::array({g.theta, g.rho_gene});
+  for (double gene : g.extra) j.push_back(gene);
+  return j;
+}
+
+// The checkpoint's own fields, checked one by one before anything is trusted: a damaged file is
+// refused naming the file, the field, the value and what is allowed.
+class CheckpointReader {
+ public:
+  CheckpointReader(const Json& j, std::string path) : j_(j), path_(std::move(path)) {}
+
+  [[noreturn]] void fail(std::string_view field, const Json* value, std::string_view allowed) const {
+    std::string shown = value ? value->dump() : std::string("(missing)");
+    if (shown.size() > 80) shown = shown.substr(0, 77) + "...";
+    throw std::runtime_error(fmt::format("checkpoint {} is damaged: {} = {}: {}", path_, field, shown, allowed));
+  }
+  const Json& at(std::string_view key) const {
+    const auto it = j_.find(key);
+    if (it == j_.end()) fail(key, nullptr, "missing");
+    return *it;
+  }
+  std::uint64_t count(std::string_view key, std::uint64_t most) const {
+    const Json& v = at(key);
+    if (!v.is_number_unsigned() || v.get<std::uint64_t>() > most)
+      fail(key, &v, fmt::format("must be a whole number in [0, {}]", most));
+    return v.get<std::uint64_t>();
+  }
+  double real(std::string_view key) const {
+    const Json& v = at(key);
+    if (!v.is_number() || !std::isfinite(v.get<double>()) || v.get<double>() < 0.0)
+      fail(key, &v, "must be a finite number >= 0");
+    return v.get<double>();
+  }
+  std::string text(std::string_view key) const {
+    const Json& v = at(key);
+    if (!v.is_string() || v.get_ref<const std::string&>().empty()) fail(key, &v, "must be a non-empty string");
+    return v.get<std::string>();
+  }
+  Genotype genotype(const std::string& field, const Json& v, const GaConfig& config) const {
+    const std::size_t n = dimension(config);
+    bool numbers = v.is_array() && v.size() == n;
+    for (std::size_t i = 0; numbers && i < n; ++i) numbers = v[i].is_number();
+    if (!numbers)
+      fail(field, &v,
+           n == 2 ? std::string("must be [theta, rho_gene], two numbers")
+                  : fmt::format("must be [theta, rho_gene, ...], {} numbers (one per parameter)", n));
+    std::vector<double> gene_values;
+    for (std::size_t i = 0; i < n; ++i) gene_values.push_back(v[i].get<double>());
+    const Genotype g = from_genes(gene_values);
+    const GeneBounds& bounds = config.bounds;
+    if (!within(g, config))
+      fail(field, &v,
+           fmt::format("genes must lie in the run's bounds: theta in [{}, {}], rho_gene in [{}, {}]{}",
+                       bounds.theta_min, bounds.theta_max, bounds.rho_gene_min, bounds.rho_gene_max,
+                       config.extra_parameters.empty() ? "" : ", the others in their parameters' ranges"));
+    return g;
+  }
+
+ private:
+  const Json& j_;
+  std::string path_;
+};
+
+Json checkpoint_json(const Checkpoint& c) {
+  Json j;
+  j["format"] = kFormat;
+  j["seed"] = c.seed;
+  j["next_generation"] = c.state.generation;
+  j["simulations"] = c.simulations;
+  j["wall_seconds"] = c.wall_seconds;
+  j["generations_csv_bytes"] = c.csv_bytes;
+  j["evaluations_jsonl_bytes"] = c.jsonl_bytes;
+  Json population = Json::array();
+  for (const Genotype& g : c.state.population) population.push_back(genotype_json(g));
+  j["population"] = std::move(population);  // [θ, ρ gene] per genotype, exact doubles
+  Json top = Json::array();
+  for (const Ranked& r : c.last_top)
+    top.push_back(Json{{"genotype", genotype_json(r.genotype)}, {"fitness", r.fitness}});
+  j["last_top"] = std::move(top);
+  j["ga_toml"] = c.ga_toml;
+  j["protocol_toml"] = c.protocol_toml;
+  j["engine"] = c.engine;
+  return j;
+}
+
+void write_checkpoint(const std::string& dir, const Checkpoint& c) {
+  Json j = checkpoint_json(c);
+  // The checksum covers the object as dumped without it; the reader re-dumps what it parsed
+  // (nlohmann's dump is canonical for what it parses: ordered keys, shortest round-trip numbers).
+  j["checksum"] = sim::checksum(j.dump(1));
+  sim::write_file_atomic(path_in(dir, "checkpoint.json"), j.dump(1) + "\n");
+}
+
+Checkpoint parse_checkpoint(std::string_view text, const std::string& path) {
+  Json j;
+  try {
+    j = Json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(fmt::format("checkpoint {} is damaged: not JSON ({})", path, e.what()));
+  }
+  if (!j.is_object()) throw std::runtime_error(fmt::format("checkpoint {} is damaged: not a JSON object", path));
+  const CheckpointReader r(j, path);
+  const Json& format = r.at("format");
+  const bool v1 = format == kFormatV1;
+  if (!v1 && format != kFormat)
+    r.fail("format", &format, fmt::format("must be \"{}\" (or the older \"{}\")", kFormat, kFormatV1));
+  if (!v1) {
+    Json body = j;
+    const Json stored = r.at("checksum");
+    body.erase("checksum");
+    const std::string expected = sim::checksum(body.dump(1));
+    if (stored != expected)
+      r.fail("checksum", &stored,
+             fmt::format("does not match the file's content ({}): the file was cut or edited", expected));
+  }
+  Checkpoint c;
+  c.ga_toml = r.text("ga_toml");
+  GaConfig config;
+  try {
+    config = parse_ga_config(c.ga_toml, path + " ga_toml");
+    validate(config);
+  } catch (const std::exception& e) {
+    r.fail("ga_toml", &r.at("ga_toml"), fmt::format("is not a valid [ga] configuration: {}", sim::one_line(e.what())));
+  }
+  // The writer stores to_toml(config) itself, so anything else (an empty or partial table that
+  // would silently fall back to defaults) is damage.
+  if (to_toml(config) != c.ga_toml)
+    r.fail("ga_toml", &r.at("ga_toml"), "is not the resolved [ga] table a run writes (every key, in order)");
+  c.protocol_toml = r.text("protocol_toml");
+  c.engine = r.text("engine");
+  c.seed = r.count("seed", std::numeric_limits<std::uint64_t>::max());
+  c.state.generation = r.count("next_generation", static_cast<std::uint64_t>(config.generations));
+  c.simulations = static_cast<long>(r.count("simulations", std::numeric_limits<long>::max()));
+  c.wall_seconds = r.real("wall_seconds");
+  c.csv_bytes = r.count("generations_csv_bytes", std::numeric_limits<std::int64_t>::max());
+  c.jsonl_bytes = r.count("evaluations_jsonl_bytes", std::numeric_limits<std::int64_t>::max());
+
+  const Json& population = r.at("population");
+  if (!population.is_array() || population.size() != static_cast<std::size_t>(config.population))
+    r.fail("population", &population,
+           fmt::format("must be an array of population = {} genotypes (ga_toml)", config.population));
+  for (std::size_t i = 0; i < population.size(); ++i)
+    c.state.population.push_back(r.genotype(fmt::format("population[{}]", i), population[i], config));
+
+  const Json& top = r.at("last_top");
+  // Generation 0 has no previous generation; every later one ranked at least one genotype.
+  const std::size_t least = c.state.generation > 0 ? 1 : 0;
+  const std::size_t most = c.state.generation > 0 ? static_cast<std::size_t>(config.population) : 0;
+  if (!top.is_array() || top.size() < least || top.size() > most)
+    r.fail("last_top", &top,
+           fmt::format("must be an array of {} to {} ranked genotypes at next_generation = {}", least, most,
+                       c.state.generation));
+  for (std::size_t i = 0; i < top.size(); ++i) {
+    const std::string field = fmt::format("last_top[{}]", i);
+    if (!top[i].is_object() || !top[i].contains("genotype") || !top[i].contains("fitness"))
+      r.fail(field, &top[i], "must be {\"genotype\": [theta, rho_gene], \"fitness\": number or null}");
+    const Json& f = top[i]["fitness"];
+    if (!f.is_null() && !(f.is_number() && std::isfinite(f.get<double>())))
+      r.fail(field + ".fitness", &f, "must be a finite number or null (an invalid evaluation)");
+    c.last_top.push_back(
+        {r.genotype(field + ".genotype", top[i]["genotype"], config), f.is_null() ? std::nan("") : f.get<double>()});
+  }
+  return c;
+}
+
+Checkpoint read_checkpoint(const std::string& dir) {
+  const std::string path = path_in(dir, "checkpoint.json");
+  return parse_checkpoint(sim::read_file(path), path);
+}
+
+// Appends and reports the file's new length.
+std::uintmax_t append(const std::string& path, const std::string& text) {
+  {
+    std::ofstream out(path, std::ios::binary | std::ios::app);
+    out << text;
+    out.flush();
+    if (!out) throw std::runtime_error("cannot append to " + path);
+  }
+  return fs::file_size(path);
+}
+
+// Before a resume cuts generations.csv and evaluations.jsonl back to the checkpoint's lengths,
+// what it keeps must be exactly the checkpoint's generations and what it drops only what a killed
+// generation (or the held-out phase of a finished run) appended after it; anything else means the
+// checkpoint and the files disagree, and cutting would destroy results.
+std::size_t count_lines(std::string_view text) { return static_cast<std::size_t>(std::ranges::count(text, '\n')); }
+
+void verify_cut(const std::string& path, std::string_view text, std::uintmax_t keep, std::size_t expected_lines,
+                const char* unit, const std::function<bool(std::string_view)>& droppable) {
+  const auto fail = [&](const std::string& why) {
+    throw std::runtime_error(
+        fmt::format("{}: {}; the checkpoint and the file disagree, refusing to cut it (move "
+                    "the run aside or resume from a copy)",
+                    path, why));
+  };
+  if (text.size() < keep)
+    fail(fmt::format("has {} bytes but the checkpoint recorded {}: the file was cut or replaced", text.size(), keep));
+  const std::string_view kept = text.substr(0, keep);
+  if (!kept.empty() && kept.back() != '\n') fail(fmt::format("the checkpoint's length {} ends inside a line", keep));
+  if (count_lines(kept) != expected_lines)
+    fail(fmt::format("its first {} bytes hold {} lines, the checkpoint's generations need {} ({})", keep,
+                     count_lines(kept), expected_lines, unit));
+  std::string_view rest = text.substr(keep);
+  while (!rest.empty()) {
+    const std::size_t end = rest.find('\n');
+    if (end == std::string_view::npos) break;  // a torn last line: the write a kill interrupted
+    const std::string_view line = rest.substr(0, end);
+    if (!droppable(line))
+      fail(fmt::format("beyond the checkpoint's {} bytes it holds \"{}\", which no interrupted generation wrote", keep,
+                       line.substr(0, 80)));
+    rest.remove_prefix(end + 1);
+  }
+}
+
+void truncate_to(const std::string& path, std::uintmax_t bytes) {
+  const std::uintmax_t have = fs::exists(path) ? fs::file_size(path) : 0;
+  if (have < bytes)
+    throw std::runtime_error(
+        fmt::format("{} has {} bytes but the checkpoint recorded {}: the file was cut or replaced; "
+                    "the run cannot be resumed exactly",
+                    path, have, bytes));
+  if (have > bytes) fs::resize_file(path, bytes);
+}
+
+std::string real(double value) { return fmt::format("{}", value); }
+
+Json evaluation_line(const char* phase, std::uint64_t generation, std::size_t index, const Genotype& genotype,
+                     const fitness::Evaluation& e) {
+  Json j;
+  j["phase"] = phase;
+  j["generation"] = generation;
+  j["index"] = index;
+  j["theta"] = e.candidate.theta;
+  j["rho"] = e.candidate.rho;
+  j["rho_gene"] = genotype.rho_gene;
+  for (const fitness::Setting& setting : e.candidate.extra) j[setting.key] = setting.value;
+  j["fitness"] = score(e);
+  j["n"] = e.overall.n;
+  j["s"] = e.overall.s;
+  j["d"] = e.overall.d;
+  j["c"] = e.overall.c;
+  j["simulations"] = e.simulations;
+  j["valid"] = e.valid;
+  if (!e.error.empty()) j["error"] = e.error;
+  return j;
+}
+
+std::string generation_lines(const GaConfig& config, const GaState& state, const GenerationStats& stats,
+                             std::span<const fitness::Evaluation> evaluations) {
+  std::vector<int> rank(evaluations.size());
+  for (std::size_t r = 0; r < stats.ranked.size(); ++r) rank[stats.ranked[r]] = static_cast<int>(r);
+  const auto elite = static_cast<std::size_t>(elite_count(config));
+  std::string out;
+  for (std::size_t i = 0; i < evaluations.size(); ++i) {
+    Json j = evaluation_line("train", state.generation, i, state.population[i], evaluations[i]);
+    j["rank"] = rank[i];
+    j["clone"] = state.generation > 0 && i < elite;  // positions [0, elite) are clones
+    out += j.dump() + "\n";
+  }
+  return out;
+}
+
+std::string csv_row(const GenerationStats& stats, const fitness::Evaluation& best, long simulations,
+                    double wall_seconds) {
+  std::string extra;  // best_NAME columns of an N-dimensional space
+  for (const fitness::Setting& setting : best.candidate.extra) {
+    extra += ',';  // appended in two steps: GCC 12 warns falsely (-Wrestrict) on "," + string here
+    extra += real(setting.value);
+  }
+  return fmt::format("{},{},{}{},{},{},{},{},{},{},{},{},{},{},{:.3f}\n", stats.generation, real(best.candidate.theta),
+                     real(best.candidate.rho), extra, real(stats.best_fitness), real(stats.mean_fitness),
+                     real(stats.std_fitness), real(best.overall.n), real(best.overall.s), real(best.overall.d),
+                     real(best.overall.c), stats.distinct, stats.invalid, simulations, wall_seconds);
+}
+
+Json hall_json(const HallOfFameEntry& h) {
+  Json j;
+  j["theta"] = h.candidate.theta;
+  j["rho"] = h.candidate.rho;
+  j["rho_gene"] = h.genotype.rho_gene;
+  for (const fitness::Setting& setting : h.candidate.extra) j[setting.key] = setting.value;
+  j["fitness"] = score(h.held_out);
+  j["ci"] = Json::array({h.held_out.overall.ci_low, h.held_out.overall.ci_high});
+  j["n"] = h.held_out.overall.n;
+  j["s"] = h.held_out.overall.s;
+  j["d"] = h.held_out.overall.d;
+  j["c"] = h.held_out.overall.c;
+  j["trials"] = h.held_out.overall.trials;
+  j["training_fitness"] = h.training_fitness;
+  return j;
+}
+
+[[noreturn]] void reject_run_field(const std::string& source, const std::string& field, const toml::node& value,
+                                   std::string_view allowed) {
+  std::ostringstream shown;
+  if (value.is_table()) shown << "(a table)";
+  else if (value.is_array()) shown << "(an array)";
+  else value.visit([&shown](const auto& v) { shown << v; });
+  throw std::invalid_argument(fmt::format("{}: {} = {}: {}", source, field, shown.str(), allowed));
+}
+
+// The stored protocol text against the resolved one, by value: a checkpoint written by another
+// version of protocol_to_toml (other number formatting, another key order) still matches.
+bool same_protocol(const std::string& stored, const std::string& resolved) {
+  if (stored == resolved) return true;
+  try {
+    return fitness::protocol_to_toml(fitness::parse_protocol(stored, "the checkpoint's protocol")) == resolved;
+  } catch (const std::invalid_argument&) {
+    return false;
+  }
+}
+
+void check_same_run(const RunSpec& spec, const Checkpoint& c, const std::string& dir) {
+  if (c.seed != spec.seed)
+    throw std::runtime_error(
+        fmt::format("{} was run with --seed {}, not {}; resume with the same seed", dir, c.seed, spec.seed));
+  GaConfig stored = parse_ga_config(c.ga_toml, dir + "/checkpoint.json");
+  // What a resume may change: how long the run goes on, and how its answer is chosen at the
+  // end (nothing of these reaches the training generations).
+  stored.generations = spec.ga.generations;
+  stored.held_out_trials = spec.ga.held_out_trials;
+  stored.reevaluate_top = spec.ga.reevaluate_top;
+  stored.hall_of_fame = spec.ga.hall_of_fame;
+  if (to_toml(stored) != to_toml(spec.ga))
+    throw std::runtime_error(
+        fmt::format("{} was run with a different GA configuration (population or another [ga] setting); "
+                    "resume with the stored one:\n{}",
+                    dir, c.ga_toml));
+  if (!same_protocol(c.protocol_toml, spec.protocol_toml))
+    throw std::runtime_error(
+        fmt::format("{} was run with a different protocol or --trials; resume with the same ones", dir));
+  if (c.engine != spec.engine)
+    throw std::runtime_error(
+        fmt::format("{} was run with --engine {}, not {}; resume with the same "
+                    "engine",
+                    dir, c.engine, spec.engine));
+  if (spec.ga.generations < 0 || c.state.generation > static_cast<std::uint64_t>(spec.ga.generations))
+    throw std::runtime_error(
+        fmt::format("{} already holds {} generations; --generations must be at "
+                    "least that",
+                    dir, c.state.generation));
+}
+
+}  // namespace
+
+// An exclusive advisory lock on DIR/lock for the run's lifetime, so two processes never append to
+// one run directory. The kernel drops it when the process dies, kill -9 included.
+class DirLock {
+ public:
+  explicit DirLock(const std::string& dir) {
+    const std::string path = path_in(dir, "lock");
+    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw std::runtime_error("cannot open the run's lock " + path + ": " + std::strerror(errno));
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      ::close(fd_);
+      throw std::runtime_error("another swarmtune evolve is running in " + dir + " (" + path + " is locked)");
+    }
+  }
+  ~DirLock() { ::close(fd_); }
+  DirLock(const DirLock&) = delete;
+  DirLock& operator=(const DirLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+// ---- RunFolder ----
+
+RunFolder::RunFolder(const RunSpec& spec)
+    : spec_(spec),
+      dir_(spec.out_dir),
+      csv_path_(path_in(dir_, "generations.csv")),
+      jsonl_path_(path_in(dir_, "evaluations.jsonl")),
+      gz_path_(jsonl_path_ + ".gz") {
+  keep_gz_ = spec.gzip_evaluations || fs::exists(gz_path_);
+  if (spec.resume && !has_checkpoint(dir_))
+    throw std::runtime_error("no checkpoint.json in " + dir_ + " to resume; run without --resume");
+  fs::create_directories(dir_);
+  lock_ = std::make_unique<DirLock>(dir_);
+  if (spec.resume) resume();
+  else start_afresh();
+  if (!complete_) sim::write_file_atomic(path_in(dir_, "config.toml"), config_toml(spec));
+}
+
+RunFolder::~RunFolder() = default;
+
+// The copy is written before the checkpoint that counts what it holds, so it is never behind a
+// checkpoint; a kill between the two leaves it one interrupted generation ahead, which a resume
+// drops like any torn generation.
+void RunFolder::refresh_gz() {
+  if (keep_gz_) sim::write_file_atomic(gz_path_, sim::gzip(sim::read_file(jsonl_path_)));
+}
+
+void RunFolder::resume() {
+  const GaConfig& config = spec_.ga;
+  c_ = read_checkpoint(dir_);
+  check_same_run(spec_, c_, dir_);
+  const std::uint64_t done = c_.state.generation;
+  const std::string csv = fs::exists(csv_path_) ? sim::read_file(csv_path_) : std::string();
+  if (!csv.starts_with(csv_header(config)))
+    throw std::runtime_error(fmt::format("{}: does not start with the generations header; cannot resume", csv_path_));
+  verify_cut(csv_path_, csv, c_.csv_bytes, done + 1, "a header and one row per generation",
+             [done](std::string_view line) { return line.starts_with(fmt::format("{},", done)); });
+  // A committed run keeps only the gzip copy (the plain file is ignored by git): restore the
+  // plain file from it when it is missing or shorter than the checkpoint says (a clone, or an
+  // old untracked copy left behind by a checkout). The copy holds at most one interrupted
+  // generation beyond the checkpoint; anything 64 MiB larger is not this run's file.
+  const bool plain_short = !fs::exists(jsonl_path_) || fs::file_size(jsonl_path_) < c_.jsonl_bytes;
+  if (plain_short && fs::exists(gz_path_)) {
+    const std::size_t most = static_cast<std::size_t>(c_.jsonl_bytes) + (std::size_t{1} << 26);
+    std::string restored = sim::gunzip(sim::read_file(gz_path_), gz_path_, most);
+    if (restored.size() < c_.jsonl_bytes)
+      throw std::runtime_error(
+          fmt::format("{}: holds {} bytes of evaluations but the checkpoint recorded {}: the copy is older than the "
+                      "checkpoint (from another commit of the run?); refusing to resume from it",
+                      gz_path_, restored.size(), c_.jsonl_bytes));
+    sim::write_file_atomic(jsonl_path_, restored);
+  }
+  const std::string jsonl = fs::exists(jsonl_path_) ? sim::read_file(jsonl_path_) : std::string();
+  verify_cut(jsonl_path_, jsonl, c_.jsonl_bytes, done * static_cast<std::size_t>(config.population),
+             "population lines per generation", [done](std::string_view line) {
+               const Json e = Json::parse(line.begin(), line.end(), nullptr, false);
+               if (!e.is_object() || !e.contains("generation") || !e.contains("phase")) return false;
+               return e["generation"] == done && (e["phase"] == "train" || e["phase"] == "held_out");
+             });
+  // A finished run whose files check out: nothing to redo (the checks above came first, so a
+  // damaged checkpoint is refused even on a finished run).
+  if (c_.state.generation >= static_cast<std::uint64_t>(config.generations) && c_.ga_toml == to_toml(config) &&
+      fs::exists(path_in(dir_, "best.json"))) {
+    complete_ = true;
+    return;
+  }
+  truncate_to(csv_path_, c_.csv_bytes);
+  truncate_to(jsonl_path_, c_.jsonl_bytes);
+  refresh_gz();
+  // best.json stays until the new answer replaces it (atomically): an interrupted extension
+  // leaves the run with its previous answer, which says how many generations it covers.
+  c_.ga_toml = to_toml(config);  // an extension is recorded from now on
+}
+
+void RunFolder::start_afresh() {
+  if (has_checkpoint(dir_) && !spec_.replace)
+    throw std::runtime_error(dir_ +
+                             " already holds a run (checkpoint.json); pass --resume to "
+                             "continue it, --replace to start afresh over it, or choose another --out");
+  // Files of a run with no checkpoint cannot be resumed, but they are results (a copied or
+  // committed run, a run whose checkpoint was removed): never overwritten unasked.
+  if (const std::vector<std::string> files = run_files_in(dir_); !files.empty() && !spec_.replace) {
+    std::string names;
+    for (const std::string& f : files) names += (names.empty() ? "" : ", ") + f;
+    throw std::runtime_error(
+        fmt::format("{} already holds a run's files ({}) and no checkpoint.json to resume "
+                    "from; pass --replace to overwrite them or choose another --out",
+                    dir_, names));
+  }
+  c_.ga_toml = to_toml(spec_.ga);
+  c_.seed = spec_.seed;
+  c_.protocol_toml = spec_.protocol_toml;
+  c_.engine = spec_.engine;
+  c_.state = start(spec_.ga, spec_.seed);
+  sim::write_file_atomic(csv_path_, csv_header(spec_.ga));
+  sim::write_file_atomic(jsonl_path_, "");
+  c_.csv_bytes = fs::file_size(csv_path_);
+  c_.jsonl_bytes = 0;
+  refresh_gz();
+  fs::remove(path_in(dir_, "best.json"));
+  write_checkpoint(dir_, c_);
+}
+
+void RunFolder::append_generation(const GaState& state, const GenerationStats& stats,
+                                  std::span<const fitness::Evaluation> evaluations) {
+  c_.jsonl_bytes = append(jsonl_path_, generation_lines(spec_.ga, state, stats, evaluations));
+  c_.csv_bytes = append(csv_path_, csv_row(stats, evaluations[stats.best], c_.simulations, c_.wall_seconds));
+}
+
+void RunFolder::commit() {
+  refresh_gz();
+  write_checkpoint(dir_, c_);
+}
+
+void RunFolder::append_held_out(std::span<const fitness::Evaluation> scored) {
+  std::string lines;
+  for (std::size_t i = 0; i < scored.size(); ++i) {
+    Json j = evaluation_line("held_out", c_.state.generation, i, c_.last_top[i].genotype, scored[i]);
+    j["training_fitness"] = c_.last_top[i].fitness;
+    lines += j.dump() + "\n";
+  }
+  append(jsonl_path_, lines);
+  refresh_gz();
+}
+
+void RunFolder::write_best(const RunOutcome& outcome, std::size_t reevaluated) {
+  Json best = hall_json(outcome.hall_of_fame.front());
+  best["generations"] = c_.state.generation;
+  best["seed"] = spec_.seed;
+  best["training_simulations"] = c_.simulations;
+  best["held_out_simulations"] = outcome.held_out_simulations;
+  best["held_out_trials_per_variant"] = spec_.ga.held_out_trials;
+  best["reevaluated"] = reevaluated;
+  Json hall = Json::array();
+  for (const HallOfFameEntry& h : outcome.hall_of_fame) hall.push_back(hall_json(h));
+  best["hall_of_fame"] = std::move(hall);
+  sim::write_file_atomic(path_in(dir_, "best.json"), best.dump(2) + "\n");
+}
+
+// ---- The run's files, read by other commands ----
+
+std::string config_toml(const RunSpec& spec) {
+  std::string out = "# swarmtune evolve: the resolved configuration of this run\n";
+  out += fitness::readable_numbers(spec.protocol_toml);
+  if (!out.empty() && out.back() != '\n') out += '\n';
+  out += "\n";
+  out += to_toml(spec.ga);
+  out += "\n[run]\n";
+  // TOML integers are signed 64-bit: a larger seed is written as a decimal string.
+  out += spec.seed > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())
+             ? fmt::format("seed = \"{}\"\n", spec.seed)
+             : fmt::format("seed = {}\n", spec.seed);
+  out += fmt::format("engine = \"{}\"\n", spec.engine);
+  out += fmt::format("deduplicate = {}                # equal genotypes evaluated once per generation\n",
+                     spec.deduplicate ? "true" : "false");
+  return out;
+}
+
+RunConfigFile parse_run_config(std::string_view toml_text, const std::string& source) {
+  RunConfigFile file;
+  file.protocol = fitness::parse_run_protocol(toml_text, source);
+  file.ga = parse_ga_config(toml_text, source);
+  const toml::table root = toml::parse(toml_text, source);  // parse_run_protocol parsed it already
+  const toml::node* node = root.get("run");
+  if (node == nullptr) return file;
+  const toml::table* run = node->as_table();
+  if (run == nullptr) reject_run_field(source, "run", *node, "must be a table ([run])");
+  for (const auto& [key, value] : *run)
+    if (key.str() != "seed" && key.str() != "engine" && key.str() != "deduplicate")
+      reject_run_field(source, "run." + std::string(key.str()), value,
+                       "unknown key (allowed in [run]: seed, engine, deduplicate)");
+  if (const toml::node* seed = run->get("seed")) {
+    std::uint64_t value = 0;
+    bool ok = false;
+    if (const auto* i = seed->as_integer()) {
+      ok = i->get() >= 0;
+      value = static_cast<std::uint64_t>(i->get());
+    } else if (const auto* text = seed->as_string()) {
+      const std::string& t = text->get();
+      const auto [end, error] = std::from_chars(t.data(), t.data() + t.size(), value);
+      ok = !t.empty() && error == std::errc() && end == t.data() + t.size();
+    }
+    if (!ok)
+      reject_run_field(source, "run.seed", *seed,
+                       "must be a whole number in [0, 18446744073709551615] (a decimal string "
+                       "above 9223372036854775807)");
+    file.seed = value;
+  }
+  if (const toml::node* engine = run->get("engine")) {
+    if (!engine->is_string()) reject_run_field(source, "run.engine", *engine, "must be a string (robot, model, ssa)");
+    file.engine = engine->as_string()->get();
+  }
+  if (const toml::node* dedup = run->get("deduplicate")) {
+    if (!dedup->is_boolean()) reject_run_field(source, "run.deduplicate", *dedup, "must be true or false");
+    file.deduplicate = dedup->as_boolean()->get();
+    if (*file.deduplicate != file.protocol.common_random_numbers)
+      reject_run_field(source, "run.deduplicate", *dedup,
+                       fmt::format("disagrees with common_random_numbers = {}: equal genotypes are "
+                                   "evaluated once exactly when every genotype sees the same trials",
+                                   file.protocol.common_random_numbers));
+  }
+  return file;
+}
+
+bool has_checkpoint(const std::string& out_dir) { return fs::exists(path_in(out_dir, "checkpoint.json")); }
+
+std::vector<std::string> run_files_in(const std::string& out_dir) {
+  std::vector<std::string> found;
+  const auto holds = [&](const char* name) {
+    std::error_code ec;
+    return fs::exists(path_in(out_dir, name), ec);
+  };
+  for (const char* name : {"checkpoint.json", "config.toml", "best.json"})
+    if (holds(name)) found.emplace_back(name);
+  // What a run killed before its first checkpoint leaves (a header, an empty log) is no result.
+  if (holds("generations.csv")) {
+    const std::string csv = sim::read_file(path_in(out_dir, "generations.csv"));
+    const std::size_t end = csv.find('\n');
+    if (end != std::string::npos && end + 1 < csv.size()) found.emplace_back("generations.csv");
+  }
+  if (holds("evaluations.jsonl") && fs::file_size(path_in(out_dir, "evaluations.jsonl")) > 0)
+    found.emplace_back("evaluations.jsonl");
+  if (holds("evaluations.jsonl.gz")) {
+    const std::string gz = path_in(out_dir, "evaluations.jsonl.gz");
+    try {
+      (void)sim::gunzip(sim::read_file(gz), gz, 0);  // a gzip of nothing
+    } catch (const std::runtime_error&) {
+      found.emplace_back("evaluations.jsonl.gz");
+    }
+  }
+  return found;
+}
+
+StoredRun read_stored_run(const std::string& out_dir) {
+  if (!has_checkpoint(out_dir))
+    throw std::runtime_error("no checkpoint.json in " + out_dir + " to resume; run without --resume");
+  const Checkpoint c = read_checkpoint(out_dir);
+  return {parse_ga_config(c.ga_toml, out_dir + "/checkpoint.json"), c.seed, c.protocol_toml, c.engine,
+          c.state.generation};
+}
+
+StoredRun parse_stored_run(std::string_view checkpoint_text, const std::string& path) {
+  const Checkpoint c = parse_checkpoint(checkpoint_text, path);
+  return {parse_ga_config(c.ga_toml, path), c.seed, c.protocol_toml, c.engine, c.state.generation};
+}
+
+fitness::Candidate parse_best_json(std::string_view text, const std::string& path, const GaConfig& space) {
+  Json best;
+  try {
+    best = Json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument(fmt::format("{}: not a JSON file ({})", path, e.what()));
+  }
+  if (!best.is_object()) throw std::invalid_argument(fmt::format("{}: not a JSON object", path));
+  const auto number = [&](const char* key) {
+    const auto it = best.find(key);
+    if (it == best.end()) throw std::invalid_argument(fmt::format("{}: no {} in it", path, key));
+    if (!it->is_number() || !std::isfinite(it->get<double>()))
+      throw std::invalid_argument(fmt::format("{}: {} = {}: must be a finite number", path, key, it->dump()));
+    return it->get<double>();
+  };
+  fitness::Candidate candidate{number("theta"), number("rho")};
+  for (const Parameter& p : space.extra_parameters) candidate.extra.push_back({p.name, number(p.name.c_str())});
+  return candidate;
+}
+
+}  // namespace swarmtune::ga
