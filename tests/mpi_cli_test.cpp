@@ -34,6 +34,7 @@ namespace fs = std::filesystem;
 using swarmtune::test::Result;
 using swarmtune::test::run;
 using swarmtune::test::slurp;
+using swarmtune::test::without_wall;
 
 const std::vector<std::string> kMpiFlags = {"--allow-run-as-root",
                                             "--oversubscribe",
@@ -59,14 +60,6 @@ Result mpirun(const std::string& args) {
 long count_lines(const fs::path& p) {
   const std::string text = slurp(p);
   return static_cast<long>(std::count(text.begin(), text.end(), '\n'));
-}
-
-// generations.csv without its last column (wall seconds).
-std::string without_wall(const std::string& csv) {
-  std::istringstream in(csv);
-  std::string line, out;
-  while (std::getline(in, line)) out += line.substr(0, line.rfind(',')) + "\n";
-  return out;
 }
 
 void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }

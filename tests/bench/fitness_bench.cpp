@@ -17,6 +17,7 @@
 #include "fitness/evaluator.h"
 #include "fitness/protocol.h"
 #include "sim/rng.h"
+#include "tests/support/traces.h"
 
 namespace {
 
@@ -28,12 +29,7 @@ constexpr int kCandidates = 4;                   // × 100 paper trials = 400 si
 // A full-size trace (every sample of the scenario, as the robot simulator emits): the group
 // gathers on a random resource at a random time, so that choice detection does its real work.
 sim::OccupancyTrace plausible_trace(const sim::Scenario& s, sim::Rng& rng) {
-  sim::OccupancyTrace trace;
-  trace.robots = s.robots;
-  trace.resources = static_cast<int>(s.resources.size());
-  trace.target = s.target_index();
-  trace.duration = s.duration;
-  for (const sim::Resource& r : s.resources) trace.appears_at.push_back(r.appears_at);
+  sim::OccupancyTrace trace = swarmtune::test::trace_header(s);
   const auto samples = static_cast<std::size_t>(s.duration / s.sample_period);
   trace.times.reserve(samples);
   trace.counts.reserve(samples * trace.columns());

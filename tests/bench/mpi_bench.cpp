@@ -18,6 +18,7 @@
 #include "fitness/evaluator.h"
 #include "fitness/protocol.h"
 #include "sim/rng.h"
+#include "tests/support/traces.h"
 
 namespace {
 
@@ -34,12 +35,7 @@ sim::OccupancyTrace gathering(const sim::Scenario& s, std::uint64_t seed, std::u
   std::uint64_t acc = 0;
   for (std::uint64_t k = 0; k < steps; ++k) acc ^= rng.next() + (acc << 1);
   benchmark::DoNotOptimize(acc);
-  sim::OccupancyTrace trace;
-  trace.robots = s.robots;
-  trace.resources = static_cast<int>(s.resources.size());
-  trace.target = s.target_index();
-  trace.duration = s.duration;
-  for (const sim::Resource& r : s.resources) trace.appears_at.push_back(r.appears_at);
+  sim::OccupancyTrace trace = swarmtune::test::trace_header(s);
   const auto samples = static_cast<std::size_t>(s.duration / s.sample_period);
   for (std::size_t k = 0; k < samples; ++k) {
     const double t = static_cast<double>(k) * s.sample_period;

@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include "tests/support/protocols.h"
+#include "tests/support/traces.h"
 
 #include "fitness/cluster.h"
 #include "fitness/evaluator.h"
@@ -31,12 +32,7 @@ Protocol small_protocol(bool common_random_numbers) { return test::small_protoco
 sim::OccupancyTrace gathering(const sim::Scenario& s, std::uint64_t seed) {
   if (s.controller.theta == 0.5) throw std::runtime_error("θ = 0.5 is cursed");
   sim::Rng rng(seed ^ std::hash<double>{}(s.controller.theta) ^ std::hash<double>{}(s.controller.rho));
-  sim::OccupancyTrace trace;
-  trace.robots = s.robots;
-  trace.resources = static_cast<int>(s.resources.size());
-  trace.target = s.target_index();
-  trace.duration = s.duration;
-  for (const sim::Resource& r : s.resources) trace.appears_at.push_back(r.appears_at);
+  sim::OccupancyTrace trace = swarmtune::test::trace_header(s);
   const int chosen = static_cast<int>(rng.below(s.resources.size()));
   const double at = rng.uniform(0.0, s.duration);
   for (double t = 0.0; t < s.duration; t += s.sample_period) {

@@ -16,6 +16,7 @@
 #include <gtest/gtest.h>
 
 #include "tests/support/protocols.h"
+#include "tests/support/traces.h"
 
 #include "sim/world.h"
 
@@ -31,12 +32,7 @@ Protocol small_protocol(bool common_random_numbers = true) { return test::small_
 // the group gathers; with ρ small it stays spread. Not physics, just a plausible trace.
 sim::OccupancyTrace fake_engine(const sim::Scenario& s, std::uint64_t seed) {
   sim::Rng rng(seed);
-  sim::OccupancyTrace trace;
-  trace.robots = s.robots;
-  trace.resources = static_cast<int>(s.resources.size());
-  trace.target = s.target_index();
-  trace.duration = s.duration;
-  for (const sim::Resource& r : s.resources) trace.appears_at.push_back(r.appears_at);
+  sim::OccupancyTrace trace = swarmtune::test::trace_header(s);
   std::vector<int> where(static_cast<std::size_t>(s.robots), -1);  // -1 = outside
   const auto samples = static_cast<long>(s.duration / s.sample_period);
   std::vector<double> on(s.resources.size());

@@ -22,6 +22,7 @@ namespace swarmtune::ga {
 namespace {
 
 namespace fs = std::filesystem;
+using swarmtune::test::without_wall;
 
 // With probability q(θ, ρ) the whole group settles on the target at s = (1 − q)·T/2, otherwise on
 // the other resource; the trace is sampled once a minute.
@@ -85,17 +86,6 @@ class EvaluatorRun : public swarmtune::test::TempDirTest {
                          evaluator_objective(stack.held_out, sim::Stream::held_out), hooks);
   }
   std::string file(const std::string& name, const char* f) const { return sim::read_file((dir_ / name / f).string()); }
-  static std::string without_wall(const std::string& csv) {
-    std::string out;
-    std::size_t begin = 0;
-    while (begin < csv.size()) {
-      const std::size_t end = csv.find('\n', begin);
-      const std::string line = csv.substr(begin, end - begin);
-      out += line.substr(0, line.rfind(',')) + "\n";
-      begin = end + 1;
-    }
-    return out;
-  }
 };
 
 TEST_F(EvaluatorRun, SameBytesOnOneAndFourThreads) {

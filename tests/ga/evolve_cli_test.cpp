@@ -27,13 +27,7 @@ using swarmtune::test::run;
 using swarmtune::test::signal_when;
 using swarmtune::test::slurp;
 using swarmtune::test::spawn;
-
-std::string without_wall(const std::string& csv) {
-  std::istringstream in(csv);
-  std::string line, out;
-  while (std::getline(in, line)) out += line.substr(0, line.rfind(',')) + "\n";
-  return out;
-}
+using swarmtune::test::without_wall;
 
 long count_lines(const fs::path& p) {
   const std::string text = slurp(p);

@@ -18,6 +18,7 @@ namespace swarmtune::ga {
 namespace {
 
 namespace fs = std::filesystem;
+using swarmtune::test::without_wall;
 using testing::fake_objective;
 
 class RunDir : public swarmtune::test::TempDirTest {
@@ -39,14 +40,6 @@ RunSpec small_spec(const std::string& out, int generations = 8) {
 }
 
 std::string slurp(const std::string& dir, const char* name) { return sim::read_file((fs::path(dir) / name).string()); }
-
-// generations.csv without its last column (wall_seconds), the only one allowed to differ.
-std::string without_wall(const std::string& csv) {
-  std::istringstream in(csv);
-  std::string line, out;
-  while (std::getline(in, line)) out += line.substr(0, line.rfind(',')) + "\n";
-  return out;
-}
 
 void expect_same_run(const std::string& a, const std::string& b) {
   EXPECT_EQ(without_wall(slurp(a, "generations.csv")), without_wall(slurp(b, "generations.csv")));

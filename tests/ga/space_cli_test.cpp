@@ -22,15 +22,10 @@ using swarmtune::test::lines;
 using swarmtune::test::Result;
 using swarmtune::test::run;
 using swarmtune::test::slurp;
+using swarmtune::test::without_wall;
 using ::testing::HasSubstr;
 
 const char* const kParameters = swarmtune::test::kMeanRunDurationParameter;
-
-std::string without_wall(const std::string& csv) {
-  std::string out;
-  for (const std::string& line : lines(csv)) out += line.substr(0, line.rfind(',')) + "\n";
-  return out;
-}
 
 class SpaceCli : public swarmtune::test::TempDirTest {
  protected:

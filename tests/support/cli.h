@@ -71,6 +71,17 @@ inline std::vector<std::string> lines(const std::string& text) {
   return out;
 }
 
+// generations.csv without its last column (wall_seconds), the only one that may differ between
+// two runs of the same configuration.
+inline std::string without_wall(const std::string& csv) {
+  std::string out;
+  for (const std::string& line : lines(csv)) {
+    out.append(line, 0, line.rfind(','));
+    out += '\n';
+  }
+  return out;
+}
+
 // <temp>/<prefix><current test's name>_<pid>, emptied and created on construction, removed with
 // everything in it on destruction. Construct it while a test runs (in SetUp or the test body).
 class TempDir {
