@@ -88,7 +88,7 @@ def measure(binary, s, tmp, trials):
     with open(path, "w") as f:
         f.write(scenario(s, [0.25, 0.45]))
     cal = os.path.join(tmp, "cal.csv")
-    run([binary, "calibrate", path, "--windows", "20", "--runs", "5", "--csv", cal])
+    run([binary, "calibrate", path, "--windows", "20", "--runs", "5", "--out", cal])
     with open(cal) as f:
         rows = [r for r in csv.DictReader(f) if r["resource"] == "0" and r["robots"] == "10"]
     crowded = float(rows[0]["mean_events"])
@@ -109,7 +109,7 @@ def measure(binary, s, tmp, trials):
     with open(path, "w") as f:
         f.write(scenario(s, [0.25]))
     capcsv = os.path.join(tmp, "cap.csv")
-    run([binary, "capacity", path, "--radii", "0.2,0.25,0.3", "--runs", "5", "--csv", capcsv])
+    run([binary, "capacity", path, "--radii", "0.2,0.25,0.3", "--runs", "5", "--out", capcsv])
     with open(capcsv) as f:
         for r in csv.DictReader(f):
             out[f"capacity_{r['radius']}"] = float(r["filled"])

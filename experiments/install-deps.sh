@@ -11,6 +11,7 @@ packages=(
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev zlib1g-dev
   libopenmpi-dev openmpi-bin
   python3 python3-matplotlib python3-numpy
+  python3-plotly                              # swarmtune report (experiments/report.py): plotly.js embedded, offline
   python3-dev pybind11-dev python3-pybind11   # the Python module (experiments/python/)
   python3-optuna                              # experiments/optuna/ (TPE, CMA-ES through the module)
   r-cran-irace                                # experiments/irace/ (R and irace; about 20 s to install)

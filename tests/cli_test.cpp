@@ -156,7 +156,7 @@ std::vector<CalibrationLine> calibration_rows(const std::string& output, int res
 }
 
 TEST_F(Cli, CalibrateShowsDRisingWithTheRobotsOnTheTarget) {
-  const Result r = run("calibrate '" + kFig4ab + "' --windows 6 --runs 2 --csv '" + path("cal.csv") + "'");
+  const Result r = run("calibrate '" + kFig4ab + "' --windows 6 --runs 2 --out '" + path("cal.csv") + "'");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("resource r0 (radius 0.25 m, target)"));
   const std::vector<CalibrationLine> target = calibration_rows(r.output, 0);
@@ -192,6 +192,7 @@ TEST_F(Cli, CalibrateRejectsAMissingScenarioNamingThePath) {
 }
 
 TEST_F(Cli, CapacityReportsFilledAndKeptPerRadiusBesideTheModelsS) {
+  // --csv, the older spelling of --out, still works.
   const Result r = run("capacity --radii 0.15,0.3 --runs 2 --duration 600 --csv '" + path("cap.csv") + "'");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("θ = 0 (nobody decides to leave)"));

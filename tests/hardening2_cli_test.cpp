@@ -138,8 +138,8 @@ TEST_F(Hardening2Cli, OutputThatIsNotARegularFileIsRefusedBeforeAnyWork) {
                  "under a file");
   expect_refused(run("simulate --duration 10 --out " + path("t.csv") + " --poses " + path("t.csv")),
                  {"--poses", "also given to --out"}, "one file twice");
-  expect_refused(run("calibrate --csv '" + pipe + "'"), {"--csv " + pipe, "FIFO"}, "calibrate");
-  expect_refused(run("capacity --csv '" + pipe + "'"), {"--csv " + pipe, "FIFO"}, "capacity");
+  expect_refused(run("calibrate --out '" + pipe + "'"), {"--out " + pipe, "FIFO"}, "calibrate");
+  expect_refused(run("capacity --csv '" + pipe + "'"), {"--out " + pipe, "FIFO"}, "capacity");
   expect_refused(run("model ode --radii 0.2,0.3 --out '" + pipe + "'"), {"--out " + pipe, "FIFO"}, "model ode");
   expect_refused(run("landscape --engine model --trials 1 --theta 0:1:2 --log-rho 0:9:2 --out '" + pipe + "'"),
                  {"--out " + pipe, "FIFO"}, "landscape");

@@ -16,11 +16,11 @@ namespace {
 struct CalibrateArgs {
   ScenarioFlags scenario;
   sim::CalibrationOptions options;
-  std::string csv;
+  std::string out;  // --out: the table as CSV (empty: printed only)
 };
 
 void run_calibrate(const CalibrateArgs& a) {
-  sim::require_output_file(a.csv, "--csv");
+  sim::require_output_file(a.out, "--out");
   const sim::Scenario scenario = resolve_scenario(a.scenario);
   check_int_flag("--windows", a.options.windows, 1, 100000);
   check_int_flag("--runs", a.options.runs, 1, 100000);
@@ -45,9 +45,9 @@ void run_calibrate(const CalibrateArgs& a) {
     fmt::print("{:>4} {:>10.1f} {:>8.2f} {:>8.2f} {:>7.3f} {:>10.4g}\n", r.robots, r.robots_per_m2, r.mean_events,
                r.sd_events, r.mean_density, r.leave_q);
   }
-  if (!a.csv.empty()) {
-    sim::write_file_atomic(a.csv, sim::calibration_to_csv(rows));
-    fmt::print("\nwrote {}\n", a.csv);
+  if (!a.out.empty()) {
+    sim::write_file_atomic(a.out, sim::calibration_to_csv(rows));
+    fmt::print("\nwrote {}\n", a.out);
   }
 }
 
@@ -61,7 +61,7 @@ void add_calibrate(CLI::App& app) {
   cmd->add_option("--windows", args->options.windows, "decision windows measured per run")->capture_default_str();
   cmd->add_option("--runs", args->options.runs, "independent runs per row")->capture_default_str();
   cmd->add_option("--seed", args->options.seed, "master seed")->capture_default_str()->check(seed_validator());
-  cmd->add_option("--csv", args->csv, "also write the table as CSV");
+  cmd->add_option("--out,--csv", args->out, "also write the table as CSV into this file (--csv: the older spelling)");
   cmd->callback([args] { run_calibrate(*args); });
 }
 

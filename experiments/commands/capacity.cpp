@@ -19,11 +19,11 @@ namespace {
 struct CapacityArgs {
   ScenarioFlags scenario;
   sim::CapacityOptions options;
-  std::string csv;
+  std::string out;  // --out: the table as CSV (empty: printed only)
 };
 
 void run_capacity(const CapacityArgs& a) {
-  sim::require_output_file(a.csv, "--csv");
+  sim::require_output_file(a.out, "--out");
   const sim::Scenario scenario = resolve_scenario(a.scenario);
   check_int_flag("--runs", a.options.runs, 1, 100000);
   if (a.options.radii.size() > 127)
@@ -54,9 +54,9 @@ void run_capacity(const CapacityArgs& a) {
     fmt::print("{:>8.3f} {:>8.2f} {:>7.2f} {:>9} {:>8.2f} {:>8.2f} {:>8.3f} {:>7.2f}\n", r.radius, r.filled,
                r.filled_sd, fmt::format("{}–{}", r.filled_min, r.filled_max), r.kept, r.mean_events, r.mean_density,
                r.model_s);
-  if (!a.csv.empty()) {
-    sim::write_file_atomic(a.csv, sim::capacity_to_csv(rows));
-    fmt::print("\nwrote {}\n", a.csv);
+  if (!a.out.empty()) {
+    sim::write_file_atomic(a.out, sim::capacity_to_csv(rows));
+    fmt::print("\nwrote {}\n", a.out);
   }
 }
 
@@ -71,7 +71,7 @@ void add_capacity(CLI::App& app) {
       ->delimiter(',');
   cmd->add_option("--runs", args->options.runs, "independent runs per radius and start")->capture_default_str();
   cmd->add_option("--seed", args->options.seed, "master seed")->capture_default_str()->check(seed_validator());
-  cmd->add_option("--csv", args->csv, "also write the table as CSV");
+  cmd->add_option("--out,--csv", args->out, "also write the table as CSV into this file (--csv: the older spelling)");
   cmd->callback([args] { run_capacity(*args); });
 }
 
