@@ -110,8 +110,11 @@ void pagmo_phase(std::string_view algorithm, const OptimiserOptions& options, Le
       run.stops.push_back(fmt::format("{}: budget spent", algorithm));
       return;
     }
-    sim::Rng rng(sim::derive_seed(seed, {stream, 4, attempt}));
-    const auto pagmo_seed = static_cast<unsigned>(sim::derive_seed(seed, {stream, 5, attempt}) >> 32);
+    // Each algorithm draws from paths of its own, so that cmaes and xnes given one seed (a
+    // repeat of compare) start from different populations: independent runs, not one start twice.
+    const std::uint64_t own = algorithm == "cmaes" ? 0 : 2;  // cmaes keeps the paths it always had
+    sim::Rng rng(sim::derive_seed(seed, {stream, 4 + own, attempt}));
+    const auto pagmo_seed = static_cast<unsigned>(sim::derive_seed(seed, {stream, 5 + own, attempt}) >> 32);
     pagmo::algorithm algo = make_algorithm(algorithm, options, pagmo_seed);
     long evaluations = 0;
     try {

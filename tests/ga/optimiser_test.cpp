@@ -296,6 +296,22 @@ TEST(PagmoOptimiser, CmaesAndXnesFindTheQuadraticsMaximumFromAFarStart) {
   }
 }
 
+// compare gives every optimiser of a repeat the same seed: cmaes and xnes must still be
+// independent runs, not the same initial population drawn twice.
+TEST(PagmoOptimiser, CmaesAndXnesGivenOneSeedStartFromDifferentPoints) {
+  OptimiseRequest request;
+  request.budget = 20;
+  request.seed = 7;
+  const OptimiserRun cmaes = make_optimiser("cmaes").run(test_objective(), request);
+  const OptimiserRun xnes = make_optimiser("xnes").run(test_objective(), request);
+  ASSERT_GE(cmaes.log.size(), 4u);
+  ASSERT_GE(xnes.log.size(), 4u);
+  int same = 0;
+  for (std::size_t i = 0; i < 4; ++i)
+    same += cmaes.log[i].theta == xnes.log[i].theta && cmaes.log[i].log10_rho == xnes.log[i].log10_rho;
+  EXPECT_EQ(same, 0) << "the first four evaluations of cmaes and xnes coincide";
+}
+
 TEST(PagmoOptimiser, OneRunSpendsTheWholeBudgetOnAPlateauAndOnNoise) {
   // The surface of a finite trial set under common random numbers is piecewise constant. On such
   // a plateau pagmo 2.18's cmaes with its default tolerances (ftol = xtol = 1e-6) stops within a

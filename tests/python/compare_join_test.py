@@ -54,7 +54,9 @@ class CompareJoin(unittest.TestCase):
         self.assertEqual(len(tests), 1 + 3)
         ga_xnes = [line.split(",") for line in tests if line.startswith("ga,xnes,")]
         self.assertEqual(len(ga_xnes), 1)
-        self.assertEqual((float(ga_xnes[0][8]), float(ga_xnes[0][9])), (0.125, 0.375))
+        # p and p_holm of the exact signed-rank test for these runs (xnes with seed paths of its
+        # own, distinct from cmaes's): a change here means the runs changed.
+        self.assertEqual((float(ga_xnes[0][8]), float(ga_xnes[0][9])), (1.0, 1.0))
         for name in ("runs.csv", "evaluations.csv"):   # the same rows, grouped by directory
             joined, together = (text(self.dir[k], name).splitlines() for k in ("joined", "together"))
             self.assertEqual(joined[0], together[0], name)
