@@ -244,15 +244,51 @@ py::array_t<double> simulate(const py::handle& params, const py::handle& scenari
   return out;
 }
 
-// A sequence of numbers for the statistics helpers: ∞ allowed (compare's "never reached").
+// A sequence of numbers for the statistics helpers: ∞ allowed (compare's "never reached"), NaN
+// not (it has no place in an order, so no quantile, rank or sign).
 std::vector<double> reals(const py::handle& values, std::string_view field) {
   std::vector<double> out;
   for (const py::handle& v : py::iter(values)) {
     if (!(py::isinstance<py::float_>(v) || is_whole(v)))
       raise(PyExc_TypeError, fmt::format("{}: {} is not a number", field, text_of(v)));
     out.push_back(py::isinstance<py::float_>(v) ? v.cast<double>() : as_int(v).cast<double>());
+    if (std::isnan(out.back()))
+      raise(PyExc_ValueError, fmt::format("{}[{}] = nan: must be a number (inf allowed)", field, out.size() - 1));
   }
   return out;
+}
+
+// quantile's q: a fraction, never clamped.
+double fraction(double q) {
+  if (!(q >= 0.0 && q <= 1.0)) raise(PyExc_ValueError, fmt::format("q = {}: must be in [0, 1]", q));
+  return q;
+}
+
+// wilcoxon's pairs: as many in a as in b, and every difference a sign (inf − inf has none).
+void check_pairs(const std::vector<double>& a, const std::vector<double>& b) {
+  if (a.size() != b.size())
+    raise(PyExc_ValueError, fmt::format("a has {} values and b {}: the test pairs them, one each", a.size(), b.size()));
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (std::isnan(a[i] - b[i]))
+      raise(PyExc_ValueError, fmt::format("a[{0}] − b[{0}] = {1} − {2}: the difference has no sign", i, a[i], b[i]));
+}
+
+// holm's p-values: probabilities.
+std::vector<double> probabilities(const py::handle& values) {
+  std::vector<double> p = reals(values, "p");
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (!(p[i] >= 0.0 && p[i] <= 1.0)) raise(PyExc_ValueError, fmt::format("p[{}] = {}: must be in [0, 1]", i, p[i]));
+  return p;
+}
+
+// start_point's box: finite bounds, lo < hi on every axis.
+const std::vector<std::pair<double, double>>& checked_box(const std::vector<std::pair<double, double>>& box) {
+  if (box.empty()) raise(PyExc_ValueError, "box = []: needs one (lo, hi) per parameter");
+  for (std::size_t i = 0; i < box.size(); ++i)
+    if (!std::isfinite(box[i].first) || !std::isfinite(box[i].second) || !(box[i].first < box[i].second))
+      raise(PyExc_ValueError,
+            fmt::format("box[{}] = ({}, {}): must be finite with lo < hi", i, box[i].first, box[i].second));
+  return box;
 }
 
 }  // namespace
@@ -332,23 +368,27 @@ PYBIND11_MODULE(swarmtune, m) {
   m.def(
       "start_point",
       [](py::handle master, py::handle repeat, const std::vector<std::pair<double, double>>& box) {
-        return st::ga::start_point(sp::seed_of(master), static_cast<int>(sp::whole(repeat, "repeat", 0, 100000)), box);
+        return st::ga::start_point(sp::seed_of(master), static_cast<int>(sp::whole(repeat, "repeat", 0, 100000)),
+                                   sp::checked_box(box));
       },
       py::arg("seed"), py::arg("repeat"), py::arg("box"),
       "The start point `swarmtune compare` gives repeat r in box = [(lo, hi), ...].");
   m.def(
-      "quantile", [](py::handle values, double q) { return st::ga::quantile(sp::reals(values, "values"), q); },
+      "quantile",
+      [](py::handle values, double q) { return st::ga::quantile(sp::reals(values, "values"), sp::fraction(q)); },
       py::arg("values"), py::arg("q"), "Type-7 quantile, as compare's tables (NaN when empty).");
   m.def(
       "wilcoxon",
       [](py::handle a, py::handle b) {
-        const auto w = st::ga::wilcoxon_signed_rank(sp::reals(a, "a"), sp::reals(b, "b"));
+        const std::vector<double> xa = sp::reals(a, "a"), xb = sp::reals(b, "b");
+        sp::check_pairs(xa, xb);
+        const auto w = st::ga::wilcoxon_signed_rank(xa, xb);
         return py::dict(py::arg("n") = w.n, py::arg("zeros") = w.zeros, py::arg("w_plus") = w.w_plus,
                         py::arg("w_minus") = w.w_minus, py::arg("w") = w.w, py::arg("p") = w.p,
                         py::arg("method") = w.method);
       },
       py::arg("a"), py::arg("b"), "Two-sided paired Wilcoxon signed-rank test of a − b, as compare's.");
   m.def(
-      "holm", [](py::handle p) { return st::ga::holm(sp::reals(p, "p")); }, py::arg("p"),
+      "holm", [](py::handle p) { return st::ga::holm(sp::probabilities(p)); }, py::arg("p"),
       "Holm's step-down adjustment of p-values, in the input's order.");
 }

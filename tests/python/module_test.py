@@ -236,5 +236,75 @@ class Helpers(unittest.TestCase):
         self.assertEqual(x, swarmtune.start_point(1, 0, box))
 
 
+
+class StatisticsRefuseWhatTheyCannotAnswer(unittest.TestCase):
+    """Property tests on 200 random inputs each (numpy seed 7), with NaN and inf mixed in: the
+    statistics helpers answer what has an answer and raise ValueError, naming the place, for
+    what has none."""
+
+    def setUp(self):
+        self.rng = np.random.default_rng(7)
+
+    def sample(self, n):
+        x = self.rng.normal(size=n)
+        x[self.rng.random(n) < 0.1] = np.inf
+        return [float(v) for v in x]
+
+    def test_quantile_is_an_order_statistic_and_refuses_nan_and_q_outside(self):
+        for _ in range(200):
+            values = self.sample(int(self.rng.integers(1, 12)))
+            qs = sorted(float(q) for q in self.rng.random(3))
+            got = [swarmtune.quantile(values, q) for q in qs]
+            self.assertTrue(all(a <= b for a, b in zip(got, got[1:])), (values, qs, got))
+            self.assertTrue(min(values) <= got[0] and got[-1] <= max(values))
+            with_nan = values + [float("nan")]
+            with self.assertRaisesRegex(ValueError, rf"values\[{len(values)}\] = nan"):
+                swarmtune.quantile(with_nan, 0.5)
+        for q in (-0.1, 1.5, float("nan"), float("inf")):
+            with self.assertRaisesRegex(ValueError, r"q = .*: must be in \[0, 1\]"):
+                swarmtune.quantile([1.0, 2.0], q)
+
+    def test_wilcoxon_p_is_a_probability_symmetric_in_its_sides_and_inf_minus_inf_is_refused(self):
+        for _ in range(200):
+            n = int(self.rng.integers(1, 15))
+            a, b = self.sample(n), self.sample(n)
+            for i in range(n):   # inf − inf has no sign: keep those pairs out of the property
+                if a[i] == b[i] == np.inf:
+                    b[i] = 0.0
+            w, v = swarmtune.wilcoxon(a, b), swarmtune.wilcoxon(b, a)
+            self.assertTrue(0.0 <= w["p"] <= 1.0, (a, b, w))
+            self.assertAlmostEqual(w["p"], v["p"])
+            self.assertEqual((w["w_plus"], w["w_minus"]), (v["w_minus"], v["w_plus"]))
+        with self.assertRaisesRegex(ValueError, r"a\[1\] − b\[1\] = inf − inf"):
+            swarmtune.wilcoxon([1.0, float("inf")], [0.0, float("inf")])
+        with self.assertRaisesRegex(ValueError, r"b\[0\] = nan"):
+            swarmtune.wilcoxon([1.0], [float("nan")])
+        with self.assertRaisesRegex(ValueError, "a has 2 values and b 1"):
+            swarmtune.wilcoxon([1.0, 2.0], [1.0])
+
+    def test_holm_never_lowers_a_p_value_keeps_the_order_and_refuses_non_probabilities(self):
+        for _ in range(200):
+            p = [float(v) for v in self.rng.random(int(self.rng.integers(1, 10)))]
+            adjusted = swarmtune.holm(p)
+            self.assertEqual(len(adjusted), len(p))
+            for i in range(len(p)):
+                self.assertTrue(p[i] <= adjusted[i] <= 1.0)
+                for j in range(len(p)):
+                    if p[i] < p[j]:
+                        self.assertLessEqual(adjusted[i], adjusted[j])
+        for bad in (-0.01, 1.01, float("nan"), float("inf")):
+            with self.assertRaisesRegex(ValueError, r"p\[1\] = .*"):
+                swarmtune.holm([0.5, bad])
+
+    def test_start_point_lies_in_its_box_and_refuses_an_empty_inverted_or_infinite_one(self):
+        for repeat in range(200):
+            lo = self.rng.normal(size=2)
+            box = [(float(l), float(l + w)) for l, w in zip(lo, self.rng.random(2) + 0.01)]
+            x = swarmtune.start_point(3, repeat, box)
+            self.assertTrue(all(a <= v <= b for v, (a, b) in zip(x, box)), (x, box))
+        for bad in ([(1.0, 0.0)], [(0.0, float("inf"))], [(float("nan"), 1.0)], [(0.5, 0.5)], []):
+            with self.assertRaises(ValueError):
+                swarmtune.start_point(1, 0, bad)
+
 if __name__ == "__main__":
     unittest.main(verbosity=2)
