@@ -97,6 +97,40 @@ std::vector<std::string_view> split(std::string_view line) {
   }
 }
 
+// What the fitness columns can hold (landscape_row writes them): a number that is none of these
+// is a damaged digit, which a resume would otherwise carry on.
+template <class Bad>
+void check_row_contents(const std::vector<std::string_view>& names, const std::vector<std::string_view>& fields,
+                        double duration, const Bad& bad) {
+  const auto value = [&](std::size_t k) {
+    double v = 0.0;
+    std::from_chars(fields[k].data(), fields[k].data() + fields[k].size(), v);
+    return v;
+  };
+  int valid = 1;
+  for (std::size_t k = 0; k < names.size(); ++k)
+    if (names[k] == "valid") {
+      const double v = value(k);
+      if (v != 0.0 && v != 1.0) throw bad(fmt::format("valid = {}: must be 0 or 1", fields[k]));
+      valid = static_cast<int>(v);
+    }
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    const std::string_view name = names[k];
+    const double v = value(k);
+    if (name == "fitness" || name == "ci_low" || name == "ci_high" || name == "n" || name == "c" ||
+        name.starts_with("fitness_")) {
+      if (std::isnan(v) ? valid == 1 : !(v >= 0.0 && v <= 1.0))
+        throw bad(fmt::format("{} = {}: must be in [0, 1]{}", name, fields[k], valid ? "" : " or nan"));
+    } else if (name == "s" || name == "d") {
+      if (std::isnan(v) ? valid == 1 : !(v >= 0.0 && v <= duration))
+        throw bad(fmt::format("{} = {}: must be a time in [0, {}] s (the protocol's run)", name, fields[k], duration));
+    } else if (name == "simulations") {
+      if (!(v >= 0.0 && v == std::floor(v) && v < 9e15))
+        throw bad(fmt::format("simulations = {}: must be a whole number >= 0", fields[k]));
+    }
+  }
+}
+
 }  // namespace
 
 LandscapeFile parse_landscape(std::string_view text, const std::string& path, const std::string& header,
@@ -141,6 +175,7 @@ LandscapeFile parse_landscape(std::string_view text, const std::string& path, co
     for (std::size_t k = 2; k < fields.size(); ++k)
       if (k != columns.x && k != columns.y && !is_number(fields[k]))
         throw bad(fmt::format("{} = {}: must be a number", names[k], fields[k]));
+    check_row_contents(names, fields, columns.duration, bad);
     if (!out.done.emplace(i, j).second) throw bad(fmt::format("(i, j) = ({}, {}) appears twice", i, j));
     out.rows.append(line).append("\n");
     pos = end + 1;

@@ -7,6 +7,7 @@
 // put i and j on any two of its parameters (LandscapeColumns).
 
 #include <functional>
+#include <limits>
 #include <set>
 #include <string>
 #include <string_view>
@@ -44,13 +45,17 @@ std::string landscape_row(int i, int j, double log10_rho, const fitness::Evaluat
 struct LandscapeColumns {
   std::size_t x = 2, y = 3;
   std::function<double(double)> x_value, y_value;  // empty: the grid value itself
+  // The protocol's longest run T (s): a row's s and d (times within the run) may not exceed it.
+  double duration = std::numeric_limits<double>::infinity();
 };
 
 // Rows of an existing landscape CSV: the header must equal `header` (else std::runtime_error
 // naming the file), returns the (i, j) it holds and the text of its complete rows (a torn last
 // line, without its newline, is dropped). Every row is checked before it is kept: as many fields
 // as the header, (i, j) on the grid and not seen before, θ and log10 ρ the grid's values there,
-// every other field a number; anything else throws naming the file, the line and the field.
+// every other field a number, and the fitness columns' contents: fitness, ci_low, ci_high, n, c
+// and fitness_VARIANT in [0, 1] (NaN only where valid = 0), s and d in [0, duration], valid 0 or
+// 1, simulations a whole number; anything else throws naming the file, the line and the field.
 struct LandscapeFile {
   std::set<std::pair<int, int>> done;
   std::string rows;

@@ -10,10 +10,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <regex>
 #include <string>
 #include <thread>
@@ -114,6 +116,36 @@ TEST_F(LandscapeFile, OffGridRowIsRefused) {
   const Result r = resumed_with_last_row("7" + row.substr(1));
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.output, HasSubstr("i = 7: must be a whole number in [0, 1]"));
+}
+
+// Numbers in the right form but impossible for the column (a damaged digit) are refused too:
+// a resume would carry them on. The model engine's protocol here runs T = 3600 s.
+TEST_F(LandscapeFile, ARowWhoseNumbersCannotBeWhatItsColumnHoldsIsRefused) {
+  std::vector<std::string> header, row;
+  std::stringstream h(csv_.substr(0, csv_.find('\n')));
+  for (std::string f; std::getline(h, f, ',');) header.push_back(f);
+  const std::string last = csv_.substr(csv_.rfind('\n', csv_.size() - 2) + 1);
+  std::stringstream l(last.substr(0, last.size() - 1));
+  for (std::string f; std::getline(l, f, ',');) row.push_back(f);
+  const auto with = [&](const std::string& column, const std::string& value) {
+    std::vector<std::string> changed = row;
+    const auto at = std::find(header.begin(), header.end(), column);
+    EXPECT_NE(at, header.end()) << column;
+    changed[static_cast<std::size_t>(at - header.begin())] = value;
+    std::string out;
+    for (const std::string& f : changed) out += (out.empty() ? "" : ",") + f;
+    return resumed_with_last_row(out);
+  };
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"d", "3600.5"}, {"s", "-1"}, {"fitness", "1.5"}, {"ci_high", "nan"}, {"valid", "2"}, {"simulations", "0.5"}};
+  for (const auto& [column, value] : bad) {
+    const Result r = with(column, value);
+    EXPECT_EQ(r.status, 2) << column;
+    EXPECT_THAT(r.output, AllOf(HasSubstr("l.csv: line 5"), HasSubstr(column + " = " + value + ": must be")))
+        << r.output;
+  }
+  // The row as written reads back.
+  EXPECT_EQ(resumed_with_last_row(last.substr(0, last.size() - 1)).status, 0);
 }
 
 TEST_F(LandscapeFile, DuplicatedRowIsRefused) {

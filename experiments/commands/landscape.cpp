@@ -152,6 +152,9 @@ void run_landscape(const LandscapeOptions& o, bool axis_flags_given) {
     check_flag("--log-rho", log_rho.to, -300.0, 300.0, "log10 ρ range");
   }
   ga::LandscapeColumns columns;
+  columns.duration = 0.0;
+  for (const fitness::Variant& v : protocol.variants)
+    columns.duration = std::max(columns.duration, v.scenario.duration);
   if (slice) {
     std::tie(columns.x, columns.x_value) = slice_column(slice->x, space);
     std::tie(columns.y, columns.y_value) = slice_column(slice->y, space);
