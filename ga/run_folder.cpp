@@ -52,6 +52,16 @@ std::string csv_header(const GaConfig& config) {
 
 std::string path_in(const std::string& dir, const char* name) { return (fs::path(dir) / name).string(); }
 
+// FNV-1a 64 carried on over `bytes` from `h` (sim::fnv1a64's own state): the hash of a file
+// grown by appends, without reading it again.
+std::uint64_t fnv1a64_from(std::uint64_t h, std::string_view bytes) {
+  for (const char ch : bytes) {
+    h ^= static_cast<unsigned char>(ch);
+    h *= 0x100000001b3ULL;
+  }
+  return h;
+}
+
 // [θ, ρ gene, extra genes...]
 Json genotype_json(const Genotype& g) {
   Json j = Json::array({g.theta, g.rho_gene});
@@ -86,6 +96,18 @@ class CheckpointReader {
     if (!v.is_number() || !std::isfinite(v.get<double>()) || v.get<double>() < 0.0)
       fail(key, &v, "must be a finite number >= 0");
     return v.get<double>();
+  }
+  // An optional "fnv1a64:" + 16 hex digits field: nullopt when absent (an older checkpoint).
+  std::optional<std::uint64_t> file_hash(std::string_view key) const {
+    const auto it = j_.find(key);
+    if (it == j_.end()) return std::nullopt;
+    const std::string text = it->is_string() ? it->get<std::string>() : std::string();
+    std::uint64_t h = 0;
+    const char* digits = text.data() + 8;
+    const auto [end, error] = std::from_chars(digits, text.data() + text.size(), h, 16);
+    if (!text.starts_with("fnv1a64:") || text.size() != 24 || error != std::errc() || end != text.data() + 24)
+      fail(key, &*it, "must be \"fnv1a64:\" and 16 hex digits");
+    return h;
   }
   std::string text(std::string_view key) const {
     const Json& v = at(key);
@@ -126,6 +148,8 @@ Json checkpoint_json(const Checkpoint& c) {
   j["wall_seconds"] = c.wall_seconds;
   j["generations_csv_bytes"] = c.csv_bytes;
   j["evaluations_jsonl_bytes"] = c.jsonl_bytes;
+  if (c.csv_hash) j["generations_csv_checksum"] = fmt::format("fnv1a64:{:016x}", *c.csv_hash);
+  if (c.jsonl_hash) j["evaluations_jsonl_checksum"] = fmt::format("fnv1a64:{:016x}", *c.jsonl_hash);
   Json population = Json::array();
   for (const Genotype& g : c.state.population) population.push_back(genotype_json(g));
   j["population"] = std::move(population);  // [θ, ρ gene] per genotype, exact doubles
@@ -190,6 +214,8 @@ Checkpoint parse_checkpoint(std::string_view text, const std::string& path) {
   c.wall_seconds = r.real("wall_seconds");
   c.csv_bytes = r.count("generations_csv_bytes", std::numeric_limits<std::int64_t>::max());
   c.jsonl_bytes = r.count("evaluations_jsonl_bytes", std::numeric_limits<std::int64_t>::max());
+  c.csv_hash = r.file_hash("generations_csv_checksum");
+  c.jsonl_hash = r.file_hash("evaluations_jsonl_checksum");
 
   const Json& population = r.at("population");
   if (!population.is_array() || population.size() != static_cast<std::size_t>(config.population))
@@ -397,6 +423,19 @@ void check_same_run(const RunSpec& spec, const Checkpoint& c, const std::string&
                     dir, c.state.generation));
 }
 
+// What a resume keeps of a file must hash to what the checkpoint recorded; a checkpoint without a
+// record (written before there was one) gets it from what is kept, as its resume always trusted.
+void check_kept_hash(const std::string& path, std::string_view kept, std::optional<std::uint64_t>& recorded) {
+  const std::uint64_t h = sim::fnv1a64(kept);
+  if (recorded && *recorded != h)
+    throw std::runtime_error(
+        fmt::format("{}: its first {} bytes (the checkpoint's generations) do not match the checkpoint's checksum "
+                    "(fnv1a64:{:016x}, the file has fnv1a64:{:016x}): a row was edited or damaged; refusing to "
+                    "resume from it (move the run aside or resume from a copy)",
+                    path, kept.size(), *recorded, h));
+  recorded = h;
+}
+
 }  // namespace
 
 // An exclusive advisory lock on DIR/lock for the run's lifetime, so two processes never append to
@@ -457,6 +496,7 @@ void RunFolder::resume() {
     throw std::runtime_error(fmt::format("{}: does not start with the generations header; cannot resume", csv_path_));
   verify_cut(csv_path_, csv, c_.csv_bytes, done + 1, "a header and one row per generation",
              [done](std::string_view line) { return line.starts_with(fmt::format("{},", done)); });
+  check_kept_hash(csv_path_, std::string_view(csv).substr(0, c_.csv_bytes), c_.csv_hash);
   // A committed run keeps only the gzip copy (the plain file is ignored by git): restore the
   // plain file from it when it is missing or shorter than the checkpoint says (a clone, or an
   // old untracked copy left behind by a checkout). The copy holds at most one interrupted
@@ -479,6 +519,7 @@ void RunFolder::resume() {
                if (!e.is_object() || !e.contains("generation") || !e.contains("phase")) return false;
                return e["generation"] == done && (e["phase"] == "train" || e["phase"] == "held_out");
              });
+  check_kept_hash(jsonl_path_, std::string_view(jsonl).substr(0, c_.jsonl_bytes), c_.jsonl_hash);
   // A finished run whose files check out: nothing to redo (the checks above came first, so a
   // damaged checkpoint is refused even on a finished run).
   if (c_.state.generation >= static_cast<std::uint64_t>(config.generations) && c_.ga_toml == to_toml(config) &&
@@ -518,6 +559,8 @@ void RunFolder::start_afresh() {
   sim::write_file_atomic(jsonl_path_, "");
   c_.csv_bytes = fs::file_size(csv_path_);
   c_.jsonl_bytes = 0;
+  c_.csv_hash = sim::fnv1a64(csv_header(spec_.ga));
+  c_.jsonl_hash = sim::fnv1a64("");
   refresh_gz();
   fs::remove(path_in(dir_, "best.json"));
   write_checkpoint(dir_, c_);
@@ -525,8 +568,12 @@ void RunFolder::start_afresh() {
 
 void RunFolder::append_generation(const GaState& state, const GenerationStats& stats,
                                   std::span<const fitness::Evaluation> evaluations) {
-  c_.jsonl_bytes = append(jsonl_path_, generation_lines(spec_.ga, state, stats, evaluations));
-  c_.csv_bytes = append(csv_path_, csv_row(stats, evaluations[stats.best], c_.simulations, c_.wall_seconds));
+  const std::string lines = generation_lines(spec_.ga, state, stats, evaluations);
+  const std::string row = csv_row(stats, evaluations[stats.best], c_.simulations, c_.wall_seconds);
+  c_.jsonl_bytes = append(jsonl_path_, lines);
+  c_.jsonl_hash = fnv1a64_from(*c_.jsonl_hash, lines);
+  c_.csv_bytes = append(csv_path_, row);
+  c_.csv_hash = fnv1a64_from(*c_.csv_hash, row);
 }
 
 void RunFolder::commit() {

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -30,6 +31,10 @@ struct Checkpoint {
   double wall_seconds = 0.0;
   std::uintmax_t csv_bytes = 0;
   std::uintmax_t jsonl_bytes = 0;
+  // FNV-1a 64 of those first csv_bytes and jsonl_bytes (sim/checksum.h), so that a resume keeps
+  // only rows that are byte for byte what the run wrote; absent from checkpoints written before
+  // they were added (a resume then computes them from what it keeps).
+  std::optional<std::uint64_t> csv_hash, jsonl_hash;
 };
 
 class DirLock;

@@ -50,8 +50,9 @@ class Golden : public swarmtune::test::TempDirTest {
     EXPECT_EQ(slurp(got / "best.json"), slurp(want / "best.json"));
     EXPECT_EQ(without_last_column(slurp(got / "generations.csv")),
               without_last_column(slurp(want / "generations.csv")));
-    EXPECT_EQ(without(slurp(got / "checkpoint.json"), {"wall_seconds", "checksum"}),
-              without(slurp(want / "checkpoint.json"), {"wall_seconds", "checksum"}));
+    // The checksums of the kept files came after the fixtures; they hash files compared above.
+    const auto derived = {"wall_seconds", "checksum", "generations_csv_checksum", "evaluations_jsonl_checksum"};
+    EXPECT_EQ(without(slurp(got / "checkpoint.json"), derived), without(slurp(want / "checkpoint.json"), derived));
     EXPECT_EQ(slurp(got / "config.toml"), swarmtune::fitness::readable_numbers(slurp(want / "config.toml")));
   }
 };

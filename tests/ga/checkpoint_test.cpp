@@ -146,6 +146,43 @@ TEST_F(Checkpoint, EditWithoutItsChecksumIsRefused) {
   EXPECT_THAT(refusal(resumed(spec_for(d, 8))), AllOf(HasSubstr("checksum"), HasSubstr("cut or edited")));
 }
 
+// A digit changed inside what a resume keeps (same length, still a valid row) is refused: the
+// checkpoint's checksums cover the kept part of both files, and nothing is cut.
+TEST_F(Checkpoint, AnEditedRowInsideTheKeptPartOfEitherFileIsRefused) {
+  for (const char* name : {"generations.csv", "evaluations.jsonl"}) {
+    const std::string d = dir(name);
+    run(spec_for(d, 4));
+    std::string text = file(d, name);
+    const std::size_t at = text.find_first_of("123456789", text.find('\n') + 1);
+    ASSERT_NE(at, std::string::npos);
+    text[at] = text[at] == '9' ? '8' : static_cast<char>(text[at] + 1);
+    std::ofstream((fs::path(d) / name).string(), std::ios::trunc) << text;
+    EXPECT_THAT(refusal(resumed(spec_for(d, 6))),
+                AllOf(HasSubstr(name), HasSubstr("do not match the checkpoint's checksum"), HasSubstr("edited")))
+        << name;
+    EXPECT_EQ(file(d, name), text) << "nothing is cut";
+  }
+}
+
+// A checkpoint written before the checksums of the kept files existed resumes as it always did,
+// and the next checkpoint records them.
+TEST_F(Checkpoint, ACheckpointWithoutTheKeptFilesChecksumsResumesAndRecordsThem) {
+  run(spec_for(dir("straight"), 6));
+  const std::string d = dir("old");
+  run(spec_for(d, 4));
+  Json j = load(d);
+  ASSERT_TRUE(j.contains("generations_csv_checksum") && j.contains("evaluations_jsonl_checksum"));
+  j.erase("generations_csv_checksum");
+  j.erase("evaluations_jsonl_checksum");
+  store(d, j);
+  EXPECT_TRUE(run(resumed(spec_for(d, 6))).finished);
+  EXPECT_EQ(file(d, "evaluations.jsonl"), file(dir("straight"), "evaluations.jsonl"));
+  const Json again = load(d);
+  EXPECT_EQ(again["evaluations_jsonl_checksum"], load(dir("straight"))["evaluations_jsonl_checksum"]);
+  EXPECT_EQ(again["generations_csv_checksum"].get<std::string>(),
+            sim::checksum(file(d, "generations.csv").substr(0, again["generations_csv_bytes"].get<std::size_t>())));
+}
+
 TEST_F(Checkpoint, TruncatedOrNonJsonCheckpointNamesTheFile) {
   const std::string d = dir("a");
   run(spec_for(d));
