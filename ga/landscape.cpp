@@ -176,6 +176,12 @@ LandscapeFile parse_landscape(std::string_view text, const std::string& path, co
       if (k != columns.x && k != columns.y && !is_number(fields[k]))
         throw bad(fmt::format("{} = {}: must be a number", names[k], fields[k]));
     check_row_contents(names, fields, columns.duration, bad);
+    for (std::size_t k = 0; k < names.size(); ++k)
+      if (names[k] == "simulations") {
+        long n = 0;
+        std::from_chars(fields[k].data(), fields[k].data() + fields[k].size(), n);
+        out.simulations += n;
+      }
     if (!out.done.emplace(i, j).second) throw bad(fmt::format("(i, j) = ({}, {}) appears twice", i, j));
     out.rows.append(line).append("\n");
     pos = end + 1;

@@ -59,6 +59,7 @@ struct LandscapeColumns {
 struct LandscapeFile {
   std::set<std::pair<int, int>> done;
   std::string rows;
+  long simulations = 0;  // the rows' simulations column, summed: what the kept points cost
 };
 LandscapeFile read_landscape(const std::string& path, const std::string& header, const GridAxis& theta,
                              const GridAxis& log_rho, const LandscapeColumns& columns = {});

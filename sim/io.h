@@ -18,6 +18,10 @@ inline constexpr std::size_t kMaxSettingsBytes = std::size_t{64} << 20;  // 64 M
 // that exists and is not a regular file (a device such as /dev/null, a FIFO, a directory) is
 // refused, never replaced.
 void write_file_atomic(const std::string& path, const std::string& content);
+// Removes the temporaries `path`.tmp.PID that writers killed before their rename left beside
+// `path` (write_file_atomic calls it after each write): only those whose process PID is gone.
+// Returns how many it removed.
+int remove_stale_temporaries(const std::string& path);
 // Whole file; throws std::runtime_error naming the path if it cannot be read, is not a regular
 // file (a directory, a device such as /dev/zero, a FIFO: refused at once, never waited on) or
 // holds more than `max_bytes`.

@@ -148,6 +148,24 @@ TEST_F(LandscapeFile, ARowWhoseNumbersCannotBeWhatItsColumnHoldsIsRefused) {
   EXPECT_EQ(resumed_with_last_row(last.substr(0, last.size() - 1)).status, 0);
 }
 
+// Killed after the meta's write and before the rows' (the order the command writes them): the
+// resume evaluates the lost points again and counts them once, from the rows it keeps.
+TEST_F(LandscapeFile, AResumeAfterAKillBetweenMetaAndRowsCountsEverySimulationOnce) {
+  const auto simulations = [&] {
+    const std::string meta = slurp(dir_ / "l.csv.meta.json");
+    const std::size_t at = meta.find("\"simulations\": ");
+    return std::stol(meta.substr(at + 15));
+  };
+  const long straight = simulations();
+  ASSERT_GT(straight, 0);
+  const std::size_t last = csv_.rfind('\n', csv_.size() - 2);
+  std::ofstream(dir_ / "l.csv", std::ios::trunc) << csv_.substr(0, last + 1);  // the meta still counts it
+  const Result r = run(kLandscape + path("l.csv"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(slurp(dir_ / "l.csv"), csv_);
+  EXPECT_EQ(simulations(), straight);
+}
+
 TEST_F(LandscapeFile, DuplicatedRowIsRefused) {
   const std::size_t first_end = csv_.find('\n', csv_.find('\n') + 1);
   const std::string first_row = csv_.substr(csv_.find('\n') + 1, first_end - csv_.find('\n') - 1);

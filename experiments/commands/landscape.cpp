@@ -242,7 +242,9 @@ void run_landscape(const LandscapeOptions& o, bool axis_flags_given) {
                       o.out, meta_path));
     existing = ga::read_landscape(o.out, header, theta, log_rho, columns);
     previous_wall = stored.wall_s;
-    previous_simulations = stored.simulations;
+    // From the rows, not the meta: the meta is written before the rows, so after a kill between
+    // the two it counts a batch whose rows are gone and which this run evaluates again.
+    previous_simulations = existing.simulations;
   }
 
   struct Point {

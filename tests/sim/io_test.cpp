@@ -2,6 +2,7 @@
 // and its readers and writers: regular files only, reads capped.
 
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -122,6 +123,29 @@ TEST(WriteFileAtomic, ATargetThatIsNotARegularFileIsRefusedNotReplaced) {
   EXPECT_THAT(message_of([&] { write_file_atomic(dir.string(), "data"); }), HasSubstr("a directory"));
   // No temporary file is left behind by a refusal.
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), std::filesystem::directory_iterator{}), 1);
+  std::filesystem::remove_all(dir);
+}
+
+// A writer killed between writing its temporary and the rename leaves NAME.tmp.PID; the next
+// write of NAME removes it once PID is gone, and leaves a live writer's and other files alone.
+TEST(WriteFileAtomic, TemporariesOfWritersThatAreGoneAreRemovedByTheNextWrite) {
+  const auto dir = scratch("stale");
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  ASSERT_GT(child, 0);
+  ASSERT_EQ(::waitpid(child, nullptr, 0), child);  // its pid is now free
+  const std::string path = (dir / "table.csv").string();
+  const std::string dead = path + ".tmp." + std::to_string(child);
+  const std::string live = path + ".tmp." + std::to_string(::getppid());  // our parent is alive
+  std::ofstream(dead) << "half";
+  std::ofstream(live) << "being written";
+  std::ofstream(dir / "other.csv.tmp.1") << "another file's";
+  write_file_atomic(path, "rows\n");
+  EXPECT_FALSE(std::filesystem::exists(dead));
+  EXPECT_TRUE(std::filesystem::exists(live));
+  EXPECT_TRUE(std::filesystem::exists(dir / "other.csv.tmp.1"));
+  EXPECT_EQ(read_file(path), "rows\n");
+  EXPECT_EQ(remove_stale_temporaries(path), 0) << "nothing left to remove";
   std::filesystem::remove_all(dir);
 }
 
