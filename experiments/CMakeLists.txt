@@ -41,6 +41,7 @@ add_executable(swarmtune
   commands/compare.cpp
   commands/experiment.cpp
   commands/fit_sim.cpp
+  commands/report.cpp
 )
 target_link_libraries(swarmtune PRIVATE swarmtune::sim swarmtune::fitness swarmtune::ga
   CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt TBB::tbb)
@@ -55,7 +56,7 @@ install(TARGETS swarmtune RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY runs scenarios protocols DESTINATION ${CMAKE_INSTALL_DATADIR}/swarmtune)
 # experiment --targets derived reads the committed target size.
 install(FILES ${PROJECT_SOURCE_DIR}/results/target-size/summary.json DESTINATION ${CMAKE_INSTALL_DATADIR}/swarmtune/target-size)
-install(FILES plot_calibration.py plot_compare.py plot_evolution.py plot_experiments.py plot_fig1.py plot_landscape.py
+install(FILES plot_calibration.py plot_compare.py plot_evolution.py plot_experiments.py plot_fig1.py plot_landscape.py report.py
   DESTINATION ${CMAKE_INSTALL_DATADIR}/swarmtune)
 target_link_libraries(swarmtune PRIVATE swarmtune::model)
 target_link_libraries(swarmtune PRIVATE swarmtune::analysis swarmtune::paper tomlplusplus::tomlplusplus)

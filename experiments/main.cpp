@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   cli::add_compare(app);
   cli::add_experiment(app);
   cli::add_fit_sim(app);
+  cli::add_report(app);
   cli::add_irace(app);
   app.add_subcommand("help", "help [COMMAND...]: a command's flags (swarmtune help evolve)")->allow_extras();
 

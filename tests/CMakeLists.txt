@@ -148,6 +148,13 @@ add_test(NAME irace_run_test
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/irace_run_test.sh $<TARGET_FILE:swarmtune>
     ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/irace_run_test)
 set_tests_properties(irace_run_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+# swarmtune report (experiments/report.py) end to end: the pages drawn in headless Chromium. Run by
+# /usr/bin/python3, which has Debian's python3-plotly; skipped (77) without it or Chromium.
+add_test(NAME report_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/report_test.py)
+set_tests_properties(report_test PROPERTIES
+  ENVIRONMENT "SWARMTUNE_BINARY=$<TARGET_FILE:swarmtune>;SWARMTUNE_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+  TIMEOUT 300 SKIP_RETURN_CODE 77)
+
 if(TARGET swarmtune_python)
   set(_swarmtune_python_env "PYTHONPATH=$<TARGET_FILE_DIR:swarmtune_python>"
     "SWARMTUNE_BINARY=$<TARGET_FILE:swarmtune>")

@@ -17,6 +17,7 @@ void add_landscape(CLI::App& app);
 void add_compare(CLI::App& app);
 void add_experiment(CLI::App& app);
 void add_fit_sim(CLI::App& app);
+void add_report(CLI::App& app);
 void add_irace(CLI::App& app);  // irace-runner and irace-setup
 
 }  // namespace swarmtune::cli

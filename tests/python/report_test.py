@@ -10,7 +10,7 @@ each refused with one line naming the file, exit status 2 and no page.
 
     /usr/bin/python3 tests/python/report_test.py
 
-Environment: SWARMTUNE_BINARY (default /work/main/build/experiments/swarmtune), SWARMTUNE_SOURCE_DIR
+Environment: SWARMTUNE_BINARY (default SOURCE/build/experiments/swarmtune), SWARMTUNE_SOURCE_DIR
 (default: the checkout holding this file), SWARMTUNE_CHROMIUM (default /usr/bin/chromium),
 SWARMTUNE_REPORT_PYTHON (the Python that runs report.py, default /usr/bin/python3). Exits 0 on
 success, 1 on a failure, 77 (skipped, saying why) without Chromium, plotly or the binary.
@@ -29,8 +29,8 @@ from html.parser import HTMLParser
 
 SKIP = 77
 HERE = os.path.dirname(os.path.abspath(__file__))
-BINARY = os.environ.get("SWARMTUNE_BINARY", "/work/main/build/experiments/swarmtune")
 SOURCE = os.environ.get("SWARMTUNE_SOURCE_DIR", os.path.dirname(os.path.dirname(HERE)))
+BINARY = os.environ.get("SWARMTUNE_BINARY", os.path.join(SOURCE, "build", "experiments", "swarmtune"))
 CHROMIUM = os.environ.get("SWARMTUNE_CHROMIUM", "/usr/bin/chromium")
 PYTHON = os.environ.get("SWARMTUNE_REPORT_PYTHON", "/usr/bin/python3")
 REPORT = os.path.join(SOURCE, "experiments", "report.py")
@@ -295,6 +295,23 @@ class Report(unittest.TestCase):
         self.assertIn(names, lines[0])
         self.assertFalse(os.path.exists(out), out)
         return lines[0]
+
+    def test_the_report_command_runs_the_script_and_passes_on_its_refusal(self):
+        page = os.path.join(WORK, "via-command.html")
+        done = subprocess.run([BINARY, "report", self.dir["compare"], "--out", page], capture_output=True,
+                              text=True, timeout=120)
+        self.assertEqual(done.returncode, 0, done.stderr)
+        with open(page) as f:
+            self.assertIn('id="answer-fitness"', f.read())
+        empty = os.path.join(WORK, "empty-for-command")
+        os.makedirs(empty)
+        done = subprocess.run([BINARY, "report", empty], capture_output=True, text=True, timeout=120)
+        self.assertEqual(done.returncode, 2, done.stderr)
+        self.assertEqual(len(done.stderr.strip().splitlines()), 1, done.stderr)
+        self.assertIn(empty, done.stderr)
+        done = subprocess.run([BINARY, "report", os.path.join(WORK, "no-such-run")], capture_output=True, text=True)
+        self.assertEqual(done.returncode, 2)
+        self.assertIn("no-such-run: no such folder or file", done.stderr)
 
     def test_an_empty_folder_is_refused_naming_it(self):
         empty = os.path.join(WORK, "empty")
