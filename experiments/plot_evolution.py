@@ -6,7 +6,8 @@
 writes DIR/fitness.png (best, best-so-far and mean training fitness per generation, ±1 std band, and the
 held-out re-evaluation of the answer with its 95% CI when best.json exists) and
 DIR/population.png (every genotype evaluated, in the (theta, log10 rho) plane coloured by
-generation, and each gene over the generations; the paper's theta = 1, rho = 600 marked).
+generation, and each gene over the generations; beyond 100 generations both as densities, with
+each gene's median per generation; the paper's theta = 1, rho = 600 marked).
 Reads generations.csv, evaluations.jsonl (or its .gz) and best.json; needs matplotlib (python3-matplotlib).
 """
 
@@ -15,12 +16,14 @@ import gzip
 import json
 import math
 import os
+import statistics
 import sys
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.colors  # noqa: E402
 
 PAPER_THETA, PAPER_RHO = 1.0, 600.0
 
@@ -96,6 +99,16 @@ def plot_fitness(run_dir, gens, best):
     return out
 
 
+DENSE_GENERATIONS = 100  # beyond this many generations the population is drawn as a density
+
+
+def median_per_generation(gen, values):
+    by = {}
+    for g, v in zip(gen, values):
+        by.setdefault(g, []).append(v)
+    return {g: statistics.median(by[g]) for g in sorted(by)}
+
+
 def plot_population(run_dir, train, best):
     gen = [e["generation"] for e in train]
     theta = [e["theta"] for e in train]
@@ -104,7 +117,13 @@ def plot_population(run_dir, train, best):
     fig = plt.figure(figsize=(11, 4.5))
     grid = fig.add_gridspec(2, 2, width_ratios=[1.1, 1.4])
     ax = fig.add_subplot(grid[:, 0])
-    sc = ax.scatter(theta, lrho, c=gen, cmap="viridis", s=14, alpha=0.8, linewidths=0)
+    # Beyond DENSE_GENERATIONS the points hide each other: draw how many fell in each cell instead.
+    dense = last + 1 > DENSE_GENERATIONS
+    if dense:
+        counts, _, _, sc = ax.hist2d(theta, lrho, bins=[50, 45], range=[[0, 1], [0, 9]], cmap="viridis",
+                                     norm=matplotlib.colors.LogNorm(), cmin=1)
+    else:
+        sc = ax.scatter(theta, lrho, c=gen, cmap="viridis", s=14, alpha=0.8, linewidths=0)
     ax.plot([PAPER_THETA], [math.log10(PAPER_RHO)], marker="*", color="red", markersize=14,
             markeredgecolor="black", linestyle="none", label="paper (1, 600)")
     if best is not None:
@@ -115,12 +134,20 @@ def plot_population(run_dir, train, best):
     ax.set_xlabel("θ")
     ax.set_ylabel("log10 ρ")
     ax.legend(loc="lower left", fontsize=8)
-    fig.colorbar(sc, ax=ax, label="generation")
-    ax.set_title("every genotype evaluated", fontsize=10)
-    for row, (values, label, ref) in enumerate(
-            [(theta, "θ", PAPER_THETA), (lrho, "log10 ρ", math.log10(PAPER_RHO))]):
+    fig.colorbar(sc, ax=ax, label="genotypes per cell (log scale)" if dense else "generation")
+    ax.set_title(f"every genotype evaluated ({len(theta)}{', as a density' if dense else ''})", fontsize=10)
+    for row, (values, label, ref, top) in enumerate(
+            [(theta, "θ", PAPER_THETA, 1.0), (lrho, "log10 ρ", math.log10(PAPER_RHO), 9.0)]):
         a = fig.add_subplot(grid[row, 1])
-        a.scatter(gen, values, s=10, alpha=0.5, color="tab:blue", linewidths=0)
+        if dense:
+            a.hist2d(gen, values, bins=[min(200, last + 1), 40], range=[[-0.5, last + 0.5], [0, top]],
+                     cmap="Blues", norm=matplotlib.colors.LogNorm(), cmin=1)
+            medians = median_per_generation(gen, values)
+            a.plot(list(medians), list(medians.values()), color="black", linewidth=0.8, label="median")
+            if row == 0:
+                a.legend(loc="lower right", fontsize=8)
+        else:
+            a.scatter(gen, values, s=10, alpha=0.5, color="tab:blue", linewidths=0)
         a.axhline(ref, color="red", linewidth=0.8, linestyle="--")
         a.set_ylabel(label)
         a.set_xlim(-0.5, last + 0.5)
