@@ -166,6 +166,16 @@ TEST_F(LandscapeFile, AResumeAfterAKillBetweenMetaAndRowsCountsEverySimulationOn
   EXPECT_EQ(simulations(), straight);
 }
 
+// --log10-rho is the flag's name, as log10_rho is the column's; --log-rho, the older spelling,
+// gives the same landscape.
+TEST_F(LandscapeFile, Log10RhoAndTheOlderLogRhoAreOneFlag) {
+  std::string flags = kLandscape;
+  flags.replace(flags.find("--log-rho"), 9, "--log10-rho");
+  const Result r = run(flags + path("l2.csv"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(slurp(dir_ / "l2.csv"), csv_);
+}
+
 TEST_F(LandscapeFile, DuplicatedRowIsRefused) {
   const std::size_t first_end = csv_.find('\n', csv_.find('\n') + 1);
   const std::string first_row = csv_.substr(csv_.find('\n') + 1, first_end - csv_.find('\n') - 1);

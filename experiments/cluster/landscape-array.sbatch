@@ -7,7 +7,7 @@
 #   j=$(sbatch --parsable --array=0-15 experiments/cluster/landscape-array.sbatch OUT.csv --trials 100)
 #   sbatch --dependency=afterok:$j experiments/cluster/landscape-merge.sh 16 OUT.csv --trials 100
 #
-# Flags after OUT.csv are `swarmtune landscape`'s ([PROTOCOL.toml] --theta --log-rho --trials
+# Flags after OUT.csv are `swarmtune landscape`'s ([PROTOCOL.toml] --theta --log10-rho --trials
 # --seed --engine); give the merge step the same ones.
 #SBATCH --job-name=swarmtune-landscape
 #SBATCH --ntasks=1

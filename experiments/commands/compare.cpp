@@ -161,7 +161,7 @@ void run_compare(const CompareOptions& o) {
   check_int_flag("--checkpoints", o.checkpoints, 1, 1000);
   check_flag_at_least("--delta", o.delta, 0.0);
   check_flag_at_least("--region-theta", o.region_theta, 0.0);
-  check_flag_at_least("--region-log-rho", o.region_log_rho, 0.0);
+  check_flag_at_least("--region-log10-rho", o.region_log_rho, 0.0);
   const long cost = fitness::total_trials(protocol);
   check_int_flag("--budget", o.budget, cost, 1'000'000'000'000LL,
                  fmt::format("simulations; at least one evaluation = {}", cost));
@@ -492,7 +492,8 @@ void add_compare(CLI::App& app) {
   cmd->add_option("--delta", options->delta, "δ in fitness units (default 0.05)");
   cmd->add_option("--region-theta", options->region_theta,
                   "half-width in theta of the region around the paper's (1, 600) (default 0.15)");
-  cmd->add_option("--region-log-rho", options->region_log_rho, "half-width in log10 rho of that region (default 0.5)");
+  cmd->add_option("--region-log10-rho,--region-log-rho", options->region_log_rho,
+                  "half-width in log10 rho of that region (default 0.5)");
   cmd->add_option("--out", options->out, "directory for the CSVs, compare.json and table.txt")->required();
   cmd->add_flag("--replace", options->replace,
                 "overwrite the results of an earlier comparison in --out (refused without it)");

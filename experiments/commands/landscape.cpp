@@ -135,7 +135,7 @@ void run_landscape(const LandscapeOptions& o, bool axis_flags_given) {
   const ga::GaConfig space = resolve_space(o.common);
   std::optional<Slice> slice;
   if (!o.slice.empty()) {
-    if (axis_flags_given) throw std::invalid_argument("--slice and --theta/--log-rho: give one of them");
+    if (axis_flags_given) throw std::invalid_argument("--slice and --theta/--log10-rho: give one of them");
     if (!o.shard.empty() || !o.merge.empty())
       throw std::invalid_argument("--slice with --shard or --merge is not supported yet");
     slice = parse_slice(o.slice, space);
@@ -144,12 +144,12 @@ void run_landscape(const LandscapeOptions& o, bool axis_flags_given) {
   for (const ga::Parameter& p : space.extra_parameters)
     fixed.push_back({p.name, p.type == ga::ParameterType::integer ? std::round(p.default_value) : p.default_value});
   const ga::GridAxis theta = slice ? slice->x_axis : ga::parse_axis(o.theta, "--theta");
-  const ga::GridAxis log_rho = slice ? slice->y_axis : ga::parse_axis(o.log_rho, "--log-rho");
+  const ga::GridAxis log_rho = slice ? slice->y_axis : ga::parse_axis(o.log_rho, "--log10-rho");
   if (!slice) {
     check_flag("--theta", theta.from, 0.0, 1.0, "θ range");
     check_flag("--theta", theta.to, 0.0, 1.0, "θ range");
-    check_flag("--log-rho", log_rho.from, -300.0, 300.0, "log10 ρ range");
-    check_flag("--log-rho", log_rho.to, -300.0, 300.0, "log10 ρ range");
+    check_flag("--log10-rho", log_rho.from, -300.0, 300.0, "log10 ρ range");
+    check_flag("--log10-rho", log_rho.to, -300.0, 300.0, "log10 ρ range");
   }
   ga::LandscapeColumns columns;
   columns.duration = 0.0;
@@ -184,7 +184,7 @@ void run_landscape(const LandscapeOptions& o, bool axis_flags_given) {
 
   if (static_cast<long>(theta.points) * log_rho.points > ga::kMaxGridPoints)
     throw std::invalid_argument(fmt::format("{}: a {} × {} grid has {} points: at most {}",
-                                            slice ? "--slice" : "--theta, --log-rho", theta.points, log_rho.points,
+                                            slice ? "--slice" : "--theta, --log10-rho", theta.points, log_rho.points,
                                             static_cast<long>(theta.points) * log_rho.points, ga::kMaxGridPoints));
 
   // The run's identity; a resumed file must have been made by the same one.
@@ -305,7 +305,8 @@ void add_landscape(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("landscape", "the fitness on a (theta, log10 rho) grid; CSV, resumable");
   add_protocol_flags(*cmd, options->common);
   cmd->add_option("--theta", options->theta, "FROM:TO:POINTS over theta (default 0:1:21)");
-  cmd->add_option("--log-rho", options->log_rho, "FROM:TO:POINTS over log10 rho (default 0:9:37)");
+  cmd->add_option("--log10-rho,--log-rho", options->log_rho,
+                  "FROM:TO:POINTS over log10 rho (default 0:9:37; --log-rho: the older spelling)");
   cmd->add_option("--out", options->out,
                   "landscape.csv (plus landscape.csv.meta.json); an "
                   "existing file is resumed")
@@ -320,8 +321,9 @@ void add_landscape(CLI::App& app) {
   cmd->add_option("--slice", options->slice,
                   "X=FROM:TO:POINTS,Y=FROM:TO:POINTS: a 2-D slice along two parameters of the protocol's "
                   "space (gene units: log10 under a log scale), the others at their defaults; instead of "
-                  "--theta and --log-rho");
-  cmd->callback([options, cmd] { run_landscape(*options, cmd->count("--theta") > 0 || cmd->count("--log-rho") > 0); });
+                  "--theta and --log10-rho");
+  cmd->callback(
+      [options, cmd] { run_landscape(*options, cmd->count("--theta") > 0 || cmd->count("--log10-rho") > 0); });
 }
 
 }  // namespace swarmtune::cli

@@ -11,11 +11,13 @@ void add_optimiser_flags(CLI::App& command, OptimiserFlags& flags) {
                      "GA population for the ga and ga+NAME optimisers (default 16)");
   command.add_option("--ga-fraction", flags.ga_fraction, "ga+NAME: the GA's share of the budget (default 0.5)");
   command.add_option("--step-theta", flags.step_theta, "NLopt initial step in theta (default 0.2)");
-  command.add_option("--step-log-rho", flags.step_log_rho, "NLopt initial step in log10 rho (default 2)");
+  command.add_option("--step-log10-rho,--step-log-rho", flags.step_log_rho,
+                     "NLopt initial step in log10 rho (default 2)");
   command.add_option("--xtol-theta", flags.xtol_theta,
                      "NLopt x-resolution in theta; a local run stops (and restarts) below it "
                      "(default 1e-3)");
-  command.add_option("--xtol-log-rho", flags.xtol_log_rho, "NLopt x-resolution in log10 rho (default 1e-2)");
+  command.add_option("--xtol-log10-rho,--xtol-log-rho", flags.xtol_log_rho,
+                     "NLopt x-resolution in log10 rho (default 1e-2)");
   command.add_option("--es-population", flags.es_population,
                      "cmaes/xnes: genotypes per generation (default 0 = 4 + 3 ln n, 6 here)");
   command.add_option("--es-sigma0", flags.es_sigma0,
@@ -34,7 +36,7 @@ ga::OptimiserOptions optimiser_options(const OptimiserFlags& flags, const fitnes
   check_int_flag("--ga-population", flags.ga_population, 2, 1'000'000);
   check_flag("--ga-fraction", flags.ga_fraction, 0.0, 1.0);
   check_flag_at_least("--step-theta", flags.step_theta, 0.0);
-  check_flag_at_least("--step-log-rho", flags.step_log_rho, 0.0);
+  check_flag_at_least("--step-log10-rho", flags.step_log_rho, 0.0);
   ga::OptimiserOptions o;
   o.ga.bounds = space.bounds;
   o.ga.sigma_theta = space.sigma_theta;

@@ -145,7 +145,7 @@ def parse_args(argv):
     p.add_argument("--landscape", default=None, help="landscape CSV whose best defines 'within δ'")
     p.add_argument("--delta", type=float, default=0.05)
     p.add_argument("--region-theta", type=float, default=0.15)
-    p.add_argument("--region-log-rho", type=float, default=0.5)
+    p.add_argument("--region-log10-rho", "--region-log-rho", dest="region_log_rho", type=float, default=0.5)
     p.add_argument("--out", required=True)
     args = p.parse_args(argv)
     args.names = [s for s in args.samplers.split(",") if s]
@@ -161,7 +161,7 @@ def parse_args(argv):
         if value < lo:
             fail(f"{flag} = {value}: must be at least {lo}")
     for flag, value in (("--delta", args.delta), ("--region-theta", args.region_theta),
-                        ("--region-log-rho", args.region_log_rho)):
+                        ("--region-log10-rho", args.region_log_rho)):
         if not (math.isfinite(value) and value >= 0):
             fail(f"{flag} = {value}: must be a finite number >= 0")
     return args
