@@ -52,16 +52,6 @@ std::string csv_header(const GaConfig& config) {
 
 std::string path_in(const std::string& dir, const char* name) { return (fs::path(dir) / name).string(); }
 
-// FNV-1a 64 carried on over `bytes` from `h` (sim::fnv1a64's own state): the hash of a file
-// grown by appends, without reading it again.
-std::uint64_t fnv1a64_from(std::uint64_t h, std::string_view bytes) {
-  for (const char ch : bytes) {
-    h ^= static_cast<unsigned char>(ch);
-    h *= 0x100000001b3ULL;
-  }
-  return h;
-}
-
 // [θ, ρ gene, extra genes...]
 Json genotype_json(const Genotype& g) {
   Json j = Json::array({g.theta, g.rho_gene});
@@ -571,9 +561,9 @@ void RunFolder::append_generation(const GaState& state, const GenerationStats& s
   const std::string lines = generation_lines(spec_.ga, state, stats, evaluations);
   const std::string row = csv_row(stats, evaluations[stats.best], c_.simulations, c_.wall_seconds);
   c_.jsonl_bytes = append(jsonl_path_, lines);
-  c_.jsonl_hash = fnv1a64_from(*c_.jsonl_hash, lines);
+  c_.jsonl_hash = sim::fnv1a64(lines, *c_.jsonl_hash);
   c_.csv_bytes = append(csv_path_, row);
-  c_.csv_hash = fnv1a64_from(*c_.csv_hash, row);
+  c_.csv_hash = sim::fnv1a64(row, *c_.csv_hash);
 }
 
 void RunFolder::commit() {

@@ -59,12 +59,21 @@ std::string readings_names() {
   return out;
 }
 
-void apply_readings(Scenario& scenario, std::string_view name) {
+double ReadingsPreset::value(std::string_view key) const {
+  for (const auto& [k, v] : settings)
+    if (k == key) return v;
+  throw std::logic_error(fmt::format("readings preset \"{}\" has no {}", name, key));
+}
+
+const ReadingsPreset& readings_preset(std::string_view name, std::string_view field) {
   const ReadingsPreset* preset = find_readings_preset(name);
   if (!preset)
-    throw std::invalid_argument(
-        fmt::format("readings = \"{}\": not a set of readings; must be one of {}", name, readings_names()));
-  for (const auto& [key, value] : preset->settings) apply_setting(scenario, key, value);
+    throw std::invalid_argument(fmt::format("{} = \"{}\": must be one of {}", field, name, readings_names()));
+  return *preset;
+}
+
+void apply_readings(Scenario& scenario, std::string_view name, std::string_view field) {
+  for (const auto& [key, value] : readings_preset(name, field).settings) apply_setting(scenario, key, value);
 }
 
 }  // namespace swarmtune::sim

@@ -24,15 +24,20 @@ struct ReadingsPreset {
   std::string_view name;
   std::string_view source;                                    // where the values come from, one line
   std::vector<std::pair<std::string_view, double>> settings;  // setting_keys() → value
+
+  // The preset's value of `key` (e.g. "theta", "rho"); throws std::logic_error if it has none.
+  double value(std::string_view key) const;
 };
 
 // Every preset, "present" first.
 const std::vector<ReadingsPreset>& readings_presets();
 // The preset called `name`, or nullptr.
 const ReadingsPreset* find_readings_preset(std::string_view name);
-// Sets every value of the preset `name` in `scenario`; throws std::invalid_argument naming the
-// value and the presets there are.
-void apply_readings(Scenario& scenario, std::string_view name);
+// The preset called `name`; throws std::invalid_argument naming `field` (the flag or key that
+// gave the name), the value and the presets there are.
+const ReadingsPreset& readings_preset(std::string_view name, std::string_view field = "readings");
+// Sets every value of the preset `name` in `scenario`; throws as readings_preset() does.
+void apply_readings(Scenario& scenario, std::string_view name, std::string_view field = "readings");
 // The names, quoted and comma-separated, for messages: "present", "calibrated".
 std::string readings_names();
 

@@ -96,12 +96,8 @@ void run_experiment(const ExperimentFlags& f) {
   if (!f.readings.empty()) {
     if (f.name == "fig1")
       throw std::invalid_argument("--readings: fig1 is the paper's model (swarmtune model), which has no readings");
-    if (!sim::find_readings_preset(f.readings))
-      throw std::invalid_argument(
-          fmt::format("--readings = \"{}\": must be one of {}", f.readings, sim::readings_names()));
-    sim::Scenario preset;
-    sim::apply_readings(preset, f.readings);
-    theta = preset.controller.theta, rho = preset.controller.rho;
+    const sim::ReadingsPreset& preset = sim::readings_preset(f.readings, "--readings");
+    theta = preset.value("theta"), rho = preset.value("rho");
   }
   context.sets.push_back({"paper", f.theta.value_or(theta), f.rho.value_or(rho), {}, {}, f.readings});
   if (!f.params_from.empty()) {

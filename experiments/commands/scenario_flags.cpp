@@ -23,12 +23,7 @@ void add_scenario_flags(CLI::App* cmd, ScenarioFlags& flags) {
 
 sim::Scenario resolve_scenario(const ScenarioFlags& flags) {
   sim::Scenario s = flags.path.empty() ? sim::figure4a_scenario() : sim::load_scenario(flags.path);
-  if (flags.readings) {
-    if (!sim::find_readings_preset(*flags.readings))
-      throw std::invalid_argument(
-          fmt::format("--readings = \"{}\": must be one of {}", *flags.readings, sim::readings_names()));
-    sim::apply_readings(s, *flags.readings);
-  }
+  if (flags.readings) sim::apply_readings(s, *flags.readings, "--readings");
   if (flags.theta) {
     check_flag("--theta", *flags.theta, 0.0, 1.0);
     s.controller.theta = *flags.theta;

@@ -183,6 +183,17 @@ TEST_F(Checkpoint, ACheckpointWithoutTheKeptFilesChecksumsResumesAndRecordsThem)
             sim::checksum(file(d, "generations.csv").substr(0, again["generations_csv_bytes"].get<std::size_t>())));
 }
 
+// The checksum is the published FNV-1a 64 (test vectors of the reference: "" and "a"), and the
+// hash carried on over appended bytes is the hash of the whole, which is what lets a checkpoint
+// record a growing file's checksum without reading it again.
+TEST(Fnv1a64, IsTheReferenceHashAndCarriesOnOverAppends) {
+  EXPECT_EQ(sim::fnv1a64(""), 0xcbf29ce484222325ULL);
+  EXPECT_EQ(sim::fnv1a64("a"), 0xaf63dc4c8601ec8cULL);
+  const std::string a = "generation,best\n", b = "1,0.5\n2,0.75\n";
+  EXPECT_EQ(sim::fnv1a64(b, sim::fnv1a64(a)), sim::fnv1a64(a + b));
+  EXPECT_NE(sim::fnv1a64(a, sim::fnv1a64(b)), sim::fnv1a64(a + b));
+}
+
 TEST_F(Checkpoint, TruncatedOrNonJsonCheckpointNamesTheFile) {
   const std::string d = dir("a");
   run(spec_for(d));

@@ -268,7 +268,17 @@ TEST(ReadingsPreset, AFileChoosesOneAndItsOwnKeysStillWin) {
               AllOf(HasSubstr("r.toml"), HasSubstr("readings"), HasSubstr("fitted"), HasSubstr("\"present\"")));
   EXPECT_THAT(refused("readings = 2\n" + base), AllOf(HasSubstr("readings"), HasSubstr("must be a string")));
   Scenario scratch;
-  EXPECT_THROW(apply_readings(scratch, "fitted"), std::invalid_argument);
+  try {
+    apply_readings(scratch, "fitted", "--readings");
+    ADD_FAILURE() << "an unknown preset was applied";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), AllOf(HasSubstr("--readings = \"fitted\""), HasSubstr("\"calibrated\"")));
+  }
+  EXPECT_EQ(scratch.controller.rho, Scenario{}.controller.rho) << "nothing applied from a refused name";
+  // The controller a preset's figures are run with, read without applying it.
+  EXPECT_EQ(preset.value("theta"), calibrated.controller.theta);
+  EXPECT_EQ(preset.value("rho"), calibrated.controller.rho);
+  EXPECT_THROW(preset.value("no_such_reading"), std::logic_error);
 }
 
 // The calibrated c_ref is what its readings count on the crowded target: 10 robots kept on the
