@@ -24,12 +24,12 @@ const std::vector<ReadingsPreset>& readings_presets() {
         {"avoid_angle_min_deg", 90.0},
         {"avoid_angle_max_deg", 180.0},
         {"c_ref", 22.4}}},
-      // Provisional until the fit-sim run of results/calibration/ ends: its generation-7 best,
-      // which met 8 of docs/calibration.md's 10 targets on the confirmation trials
-      // (results/calibration/interim_confirmation.jsonl, loss 4.81). The unsearched readings keep
-      // their present values; c_ref is the one fit-sim measured for these readings.
+      // The fit-sim run's generation-7 best (results/calibration/interim_confirmation.jsonl), chosen
+      // among the 9 candidates the run confirmed by the targets met on two fresh sets of trials
+      // (results/calibration/decision.jsonl: 7 + 7 of 10, the lowest loss of four tied at 14).
+      // The unsearched readings keep their present values; c_ref is the one fit-sim measured.
       {"calibrated",
-       "results/calibration/interim_confirmation.jsonl (fit-sim, generation 7's best; provisional)",
+       "results/calibration/decision.jsonl (fit-sim's generation-7 best, confirmed on seeds 2 and 3)",
        {{"theta", 1.0},
         {"rho", 37.826979078282186},
         {"leave_per_second", 0.0},
