@@ -5,6 +5,7 @@ add_library(swarmtune_sim
   readings.cpp
   sensors.cpp
   world.cpp
+  step.cpp
   calibrate.cpp
   capacity.cpp
   render.cpp

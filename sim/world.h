@@ -143,7 +143,16 @@ inline double decision_leave_probability(LeaveUnit unit, double window_seconds, 
 }
 
 // Which resource (index) contains point (px, py) at step `step`, -1 if none.
-int resource_at(const World& world, double px, double py, long step);
+inline int resource_at(const World& world, double px, double py, long step) {
+  const std::size_t k_count = world.resources.size();
+  const PlacedResource* res = world.resources.data();
+  for (std::size_t k = 0; k < k_count; ++k) {
+    const double dx = px - res[k].x, dy = py - res[k].y;
+    if (dx * dx + dy * dy <= res[k].radius * res[k].radius)
+      return step >= world.appear_step[k] ? static_cast<int>(k) : -1;  // resources never overlap
+  }
+  return -1;
+}
 
 struct PoseSample {
   double t;

@@ -1,0 +1,227 @@
+#pragma once
+// Who is near whom, for one control step: the cell lists (rebuilt each step by a counting
+// sort), the neighbours within interaction range of a robot, the swept disc that stops a
+// forward move at first contact, and collisions counted by proximity. Internal to the
+// simulator (sim/step.cpp); the functions the step calls per robot are forced inline, since the
+// step loop is instantiated twice (step and simulate_shared) and a call per robot-step costs.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
+#include "sim/world.h"
+
+namespace swarmtune::sim::detail {
+
+// Cell of every robot and the robots of every cell, from the positions at the start of the step.
+inline void build_grid(const World& world, Swarm& w) {
+  const std::size_t n = w.x.size();
+  const int g = world.grid_n;
+  const double inv = 1.0 / world.cell;
+  std::int32_t* __restrict start = w.cell_start.data();
+  std::int32_t* __restrict cursor = w.cell_cursor.data();
+  std::int32_t* __restrict items = w.cell_items.data();
+  std::int32_t* __restrict robot_cell = w.robot_cell.data();
+  const std::size_t cells = w.cell_cursor.size();
+  std::fill(start, start + cells + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const int cx = std::clamp(static_cast<int>((w.x[i] - world.grid_origin) * inv), 0, g - 1);
+    const int cy = std::clamp(static_cast<int>((w.y[i] - world.grid_origin) * inv), 0, g - 1);
+    const int cellid = cy * g + cx;
+    robot_cell[i] = cellid;
+    ++start[static_cast<std::size_t>(cellid) + 1];
+  }
+  // Prefix sums: cell c spans [start[c], start[c + 1]); fill in robot order (stable).
+  std::int32_t sum = 0;
+  for (std::size_t c = 0; c < cells; ++c) {
+    cursor[c] = sum;
+    sum += start[c + 1];
+    start[c + 1] = sum;
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    items[cursor[static_cast<std::size_t>(robot_cell[i])]++] = static_cast<std::int32_t>(i);
+}
+
+// Robots within `world.interaction` of robot i (their current positions), into w.nx / w.ny, in
+// increasing index order (scan) or block order (cells): the order in which their readings are
+// summed. Also reports a lower bound on the distance to the nearest other robot anywhere.
+[[gnu::always_inline]] inline int gather_neighbours(const World& world, Swarm& w, std::size_t i, double& nearest) {
+  const double xi = w.x[i], yi = w.y[i];
+  const double reach2 = world.interaction * world.interaction;
+  double nearest2 = std::numeric_limits<double>::infinity();
+  int count = 0;
+  const double* __restrict px = w.x.data();
+  const double* __restrict py = w.y.data();
+  double* __restrict nx = w.nx.data();
+  double* __restrict ny = w.ny.data();
+  double* __restrict nd2 = w.nd2.data();
+  if (!world.use_grid) {
+    // Squared distances and the indices of those within reach, then their positions.
+    // d2 = 0 only for robot i itself (hard discs never coincide). The scalar tail writes every
+    // index and keeps it by advancing the count only if it is within reach (branch-free).
+    const std::size_t n = w.x.size();
+    double* __restrict d2s = w.scratch.data();
+    std::int32_t* __restrict kept = w.kept.data();
+    std::size_t j = 0;
+#if defined(__SSE2__)
+    // Two robots per instruction: the squared distances, the minimum over the others (exact in
+    // any order: no NaNs, no ties that min could break differently) and a 2-bit mask of those
+    // within reach, whose bits keep the two indices in increasing order, branch-free.
+    const __m128d vxi = _mm_set1_pd(xi), vyi = _mm_set1_pd(yi);
+    const __m128d vreach2 = _mm_set1_pd(reach2), vzero = _mm_setzero_pd();
+    const __m128d vinf = _mm_set1_pd(std::numeric_limits<double>::infinity());
+    __m128d vnear = vinf;
+    for (; j + 2 <= n; j += 2) {
+      const __m128d dx = _mm_sub_pd(_mm_loadu_pd(px + j), vxi);
+      const __m128d dy = _mm_sub_pd(_mm_loadu_pd(py + j), vyi);
+      const __m128d d2 = _mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy));
+      _mm_storeu_pd(d2s + j, d2);
+      const __m128d other = _mm_cmpgt_pd(d2, vzero);
+      vnear = _mm_min_pd(vnear, _mm_or_pd(_mm_and_pd(other, d2), _mm_andnot_pd(other, vinf)));
+      const int mask = _mm_movemask_pd(_mm_and_pd(other, _mm_cmplt_pd(d2, vreach2)));
+      kept[count] = static_cast<std::int32_t>(j);
+      count += mask & 1;
+      kept[count] = static_cast<std::int32_t>(j + 1);
+      count += mask >> 1;
+    }
+    nearest2 = std::min(_mm_cvtsd_f64(vnear), _mm_cvtsd_f64(_mm_unpackhi_pd(vnear, vnear)));
+#endif
+    for (; j < n; ++j) {
+      const double dx = px[j] - xi, dy = py[j] - yi;
+      const double d2 = dx * dx + dy * dy;
+      d2s[j] = d2;
+      kept[count] = static_cast<std::int32_t>(j);
+      const bool other = d2 > 0.0;
+      count += (other & (d2 < reach2)) ? 1 : 0;
+      nearest2 = other && d2 < nearest2 ? d2 : nearest2;
+    }
+    for (int k = 0; k < count; ++k) {
+      const auto m = static_cast<std::size_t>(kept[k]);
+      nx[k] = px[m];
+      ny[k] = py[m];
+      nd2[k] = d2s[m];
+    }
+  } else {
+    const int g = world.grid_n;
+    const int cellid = w.robot_cell[i];
+    const int cx = cellid % g;
+    const int cy = cellid / g;
+    // The block's cells of one row are contiguous in row-major order, and so are their robots
+    // in cell_items: one range per row, in the same order as cell by cell.
+    const int x0 = std::max(0, cx - 1), x1 = std::min(g - 1, cx + 1);
+    const std::int32_t* __restrict start = w.cell_start.data();
+    const std::int32_t* __restrict items = w.cell_items.data();
+    for (int yy = std::max(0, cy - 1); yy <= std::min(g - 1, cy + 1); ++yy) {
+      const std::int32_t end = start[yy * g + x1 + 1];
+      for (std::int32_t k = start[yy * g + x0]; k < end; ++k) {
+        const auto j = static_cast<std::size_t>(items[k]);
+        const double dx = px[j] - xi, dy = py[j] - yi;
+        const double d2 = dx * dx + dy * dy;
+        nx[count] = px[j];
+        ny[count] = py[j];
+        nd2[count] = d2;
+        const bool other = d2 > 0.0;
+        count += (other & (d2 < reach2)) ? 1 : 0;
+        nearest2 = other && d2 < nearest2 ? d2 : nearest2;
+      }
+    }
+    // A robot outside the 3×3 block started this step beyond one of the block's edges (cells are
+    // binned from start-of-step positions, robot i has not moved yet) and has moved at most
+    // max_move since; a side with no cells beyond it bounds nothing.
+    const double inf = std::numeric_limits<double>::infinity();
+    const double left = world.grid_origin + (cx - 1) * world.cell;
+    const double bottom = world.grid_origin + (cy - 1) * world.cell;
+    const double to_edge = std::min({cx >= 2 ? xi - left : inf, cx + 2 < g ? left + 3.0 * world.cell - xi : inf,
+                                     cy >= 2 ? yi - bottom : inf, cy + 2 < g ? bottom + 3.0 * world.cell - yi : inf});
+    const double outside = std::max(0.0, to_edge - world.max_move);
+    nearest2 = std::min(nearest2, outside * outside);
+  }
+  nearest = std::sqrt(nearest2);
+  return count;
+}
+
+// Largest t in [0, 1] such that the disc moving from p by t·d touches neither the discs at
+// (nx, ny) (centre distance ≥ 2r) nor the wall (|p + t·d| ≤ R − r). Each constraint is the
+// smaller root of a quadratic in t; a pair already moving apart (b ≥ 0) constrains nothing.
+[[gnu::always_inline]] inline double sweep(const World& world, const Swarm& w, int count, double px, double py,
+                                           double dx, double dy) {
+  const double a = dx * dx + dy * dy;
+  if (a == 0.0) return 0.0;
+  double t = 1.0;
+  for (int k = 0; k < count; ++k) {
+    if (w.nd2[static_cast<std::size_t>(k)] > world.sweep_reach2) continue;  // cannot be touched this step
+    const double wx = px - w.nx[static_cast<std::size_t>(k)];
+    const double wy = py - w.ny[static_cast<std::size_t>(k)];
+    const double b = 2.0 * (wx * dx + wy * dy);
+    if (b >= 0.0) continue;
+    const double c = wx * wx + wy * wy - world.contact2;
+    const double disc = b * b - 4.0 * a * c;
+    if (disc <= 0.0) continue;
+    const double root = (-b - std::sqrt(disc)) / (2.0 * a);
+    if (root < t) t = std::max(0.0, root);
+  }
+  // The wall: constrain whenever the end point would be outside (a + b + c is |p + d|² − reach²),
+  // which covers a chord that starts at the wall almost tangentially and leaves again.
+  const double b = 2.0 * (px * dx + py * dy);
+  const double c = px * px + py * py - world.arena_reach2;
+  if (c > 0.0 || a + b + c > 0.0) {
+    const double disc = std::max(0.0, b * b - 4.0 * a * c);
+    const double root = (-b + std::sqrt(disc)) / (2.0 * a);
+    if (root < t) t = std::max(0.0, root);
+  }
+  return t;
+}
+
+// Proximity collisions (controller.count_range > 0): the robots within count range of robot
+// i (and the wall, as index n, when it counts), each counted as one collision unless it was in
+// range at robot i's previous step too. Robots at their resource only: the list of a robot in
+// Explore is emptied, so that arriving counts whoever is already close. The candidates are every
+// robot (scan) or the 3×3 block of cells (the cells are at least 2r + IR range + 2·max_move wide,
+// so they hold everyone within count range of robot i); counted in increasing index order, so
+// the count never depends on the order in which they are found.
+inline void count_contacts(const World& world, Swarm& w, std::size_t i) {
+  const std::size_t n = w.x.size();
+  const auto slots = static_cast<std::size_t>(world.contact_slots);
+  std::int32_t* const before = w.contacts.data() + i * slots;
+  const int had = w.contact_count[i];
+  std::array<std::int32_t, 64> now{};
+  int count = 0;
+  const double xi = w.x[i], yi = w.y[i];
+  const auto consider = [&](std::size_t j) {
+    const double dx = w.x[j] - xi, dy = w.y[j] - yi;
+    const double d2 = dx * dx + dy * dy;
+    if (j != i && d2 < world.count_reach2 && count < static_cast<int>(slots))
+      now[static_cast<std::size_t>(count++)] = static_cast<std::int32_t>(j);
+  };
+  if (!world.use_grid) {
+    for (std::size_t j = 0; j < n; ++j) consider(j);
+  } else {
+    const int g = world.grid_n;
+    const int cellid = w.robot_cell[i];
+    const int cx = cellid % g, cy = cellid / g;
+    const int x0 = std::max(0, cx - 1), x1 = std::min(g - 1, cx + 1);
+    for (int yy = std::max(0, cy - 1); yy <= std::min(g - 1, cy + 1); ++yy)
+      for (std::int32_t k = w.cell_start[static_cast<std::size_t>(yy * g + x0)];
+           k < w.cell_start[static_cast<std::size_t>(yy * g + x1 + 1)]; ++k)
+        consider(static_cast<std::size_t>(w.cell_items[static_cast<std::size_t>(k)]));
+    std::sort(now.begin(), now.begin() + count);
+  }
+  if (world.scenario.controller.count_walls && xi * xi + yi * yi > world.count_wall_reach * world.count_wall_reach &&
+      count < static_cast<int>(slots))
+    now[static_cast<std::size_t>(count++)] = static_cast<std::int32_t>(n);
+  int fresh = 0;
+  for (int k = 0; k < count; ++k)
+    fresh += std::find(before, before + had, now[static_cast<std::size_t>(k)]) == before + had;
+  w.events[i] += fresh;
+  std::copy(now.begin(), now.begin() + count, before);
+  w.contact_count[i] = static_cast<std::uint8_t>(count);
+}
+
+}  // namespace swarmtune::sim::detail
