@@ -10,6 +10,7 @@
 #include <toml++/toml.h>
 
 #include "sim/io.h"
+#include "sim/readings.h"
 
 namespace swarmtune::fitness {
 
@@ -20,7 +21,10 @@ namespace {
 constexpr std::string_view kPaperProtocol =
     R"(# The paper's GA evaluation protocol (Campo et al. 2011, "Parameters tuning"): 10 robots in a
 # 1 m arena for 3600 s with a 0.25 m target resource; 50 trials beside a larger 0.3 m resource and
-# 50 beside a smaller 0.2 m one. Resources are placed at random per trial (no x, y given).
+# 50 beside a smaller 0.2 m one. Resources are placed at random per trial (no x, y given). The
+# simulator's readings where the paper is silent are the calibrated ones (sim/readings.h, fitted to
+# the paper's figures: results/calibration/), with their θ = 1 and ρ*; paper_present.toml is the
+# same protocol on the readings before the calibration.
 name = "paper"
 common_random_numbers = true   # every genotype of one generation sees the same trial seeds
 
@@ -30,14 +34,13 @@ episode = "longest"            # the trial's choice is its longest episode (ties
 
 # The base scenario; each variant overrides keys of it (its `resources` replace these).
 [scenario]
+readings = "calibrated"        # applied first; the keys below override it
 robots = 10
 arena_radius = 1.0             # m
 duration = 3600.0              # s, the paper's T
 sample_period = 1.0            # s, occupancy trace
 
-[scenario.controller]          # the paper's result; a candidate's θ, ρ replace these
-theta = 1.0
-rho = 600.0
+[scenario.controller]          # θ = 1 and ρ* from the readings; a candidate's θ, ρ replace them
 decision_period = 30.0         # s
 
 [[variants]]
@@ -320,6 +323,16 @@ Protocol load_protocol(const std::string& path) {
 Protocol paper_protocol() { return parse_protocol(kPaperProtocol, "built-in paper protocol"); }
 
 std::string_view paper_protocol_toml() { return kPaperProtocol; }
+
+Protocol paper_present_protocol() {
+  Protocol p = paper_protocol();
+  p.name = "paper_present";
+  for (Variant& v : p.variants) {
+    sim::apply_readings(v.scenario, "present");
+    v.scenario.name = scenario_name(p.name, v.name);
+  }
+  return p;
+}
 
 // Every variant written out in full (the resolved scenario with all defaults), with no base
 // [scenario]: parse_protocol(protocol_to_toml(p)) gives p back.

@@ -23,8 +23,12 @@ struct Protocol {
   bool common_random_numbers = true;  // all genotypes of one generation see the same trials
 };
 
-// The paper's: 10 robots, target 0.25 m; 50 trials with a 0.3 m resource, 50 with a 0.2 m one.
+// The paper's: 10 robots, target 0.25 m; 50 trials with a 0.3 m resource, 50 with a 0.2 m one,
+// on the calibrated readings with their θ = 1 and ρ* (sim/readings.h); every command's default.
 Protocol paper_protocol();
+// The same protocol on the present readings with the paper's θ = 1, ρ = 600: what the built-in
+// protocol was before the calibration (experiments/protocols/paper_present.toml).
+Protocol paper_present_protocol();
 // The TOML text paper_protocol() is parsed from (the same as experiments/protocols/paper.toml).
 std::string_view paper_protocol_toml();
 // Top level: name, common_random_numbers; [choice] quorum, episode; [scenario] the base scenario

@@ -15,7 +15,7 @@ inline constexpr std::uint64_t fnv1a64_offset = 0xcbf29ce484222325ULL;
 
 // The hash of `bytes`; from `h`, the hash of a file grown by appends carried on over the new
 // bytes (fnv1a64(a + b) == fnv1a64(b, fnv1a64(a))), without reading the file again.
-inline std::uint64_t fnv1a64(std::string_view bytes, std::uint64_t h = fnv1a64_offset) {
+constexpr std::uint64_t fnv1a64(std::string_view bytes, std::uint64_t h = fnv1a64_offset) {
   for (const char ch : bytes) {
     h ^= static_cast<unsigned char>(ch);
     h *= 0x100000001b3ULL;

@@ -29,6 +29,11 @@ struct ReadingsPreset {
   double value(std::string_view key) const;
 };
 
+// The readings every command runs where it is not told otherwise: the built-in scenario and
+// protocol, the shipped scenario and protocol files. A file that names no readings gets the
+// scenario defaults, which are "present", so that every file written before keeps its meaning.
+inline constexpr std::string_view kDefaultReadings = "calibrated";
+
 // Every preset, "present" first.
 const std::vector<ReadingsPreset>& readings_presets();
 // The preset called `name`, or nullptr.

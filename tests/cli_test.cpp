@@ -75,12 +75,14 @@ void expect_one_line_error(const Result& r, const std::string& flag, const std::
   EXPECT_THAT(out[0], HasSubstr(value));
 }
 
-TEST_F(Cli, SimulateReadingsPresentIsTheDefaultAndAnUnknownNameIsRefused) {
+// The built-in scenario runs the calibrated readings (sim::kDefaultReadings); --readings present
+// gives the simulator before the calibration.
+TEST_F(Cli, SimulateReadingsCalibratedIsTheDefaultAndAnUnknownNameIsRefused) {
   ASSERT_EQ(run("simulate --duration 100 --seed 9 --out '" + path("a.csv") + "'").status, 0);
   ASSERT_EQ(run("simulate --duration 100 --seed 9 --readings present --out '" + path("p.csv") + "'").status, 0);
   ASSERT_EQ(run("simulate --duration 100 --seed 9 --readings calibrated --out '" + path("c.csv") + "'").status, 0);
-  EXPECT_EQ(slurp(path("a.csv")), slurp(path("p.csv")));
-  EXPECT_NE(slurp(path("a.csv")), slurp(path("c.csv")));
+  EXPECT_EQ(slurp(path("a.csv")), slurp(path("c.csv")));
+  EXPECT_NE(slurp(path("a.csv")), slurp(path("p.csv")));
   const Result r = run("simulate --duration 10 --readings fitted --out '" + path("t.csv") + "'");
   expect_one_line_error(r, "--readings", "fitted");
   EXPECT_THAT(r.output, HasSubstr("\"present\", \"calibrated\""));

@@ -22,6 +22,7 @@
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 namespace fs = std::filesystem;
 using swarmtune::test::Result;
 using swarmtune::test::run;
@@ -276,30 +277,31 @@ Result run_in(const fs::path& cwd, const std::string& args) {
 
 TEST_F(Experiment, ReadingsRunEveryScenarioOnANamedSetWithItsController) {
   ASSERT_EQ(quick("fig4ab", "default").status, 0);
-  // The present readings are the run files' own: the same trials, byte for byte.
-  Result r = quick("fig4ab", "present", "--readings present");
+  // The calibrated readings are the default (the shipped scenarios name them): the same trials,
+  // byte for byte, and the baseline set is θ = 1 with their ρ*.
+  Result r = quick("fig4ab", "calibrated", "--readings calibrated");
   ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_EQ(slurp(dir_ / "present/fig4ab_trials.csv"), slurp(dir_ / "default/fig4ab_trials.csv"));
-  // The calibrated ones change the runs, and the baseline set is θ = 1 with their ρ*.
-  r = quick("fig4ab", "calibrated", "--readings calibrated");
-  ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_NE(slurp(dir_ / "calibrated/fig4ab_trials.csv"), slurp(dir_ / "default/fig4ab_trials.csv"));
-  const Csv trials = read_csv(dir_ / "calibrated/fig4ab_trials.csv");
+  EXPECT_EQ(slurp(dir_ / "calibrated/fig4ab_trials.csv"), slurp(dir_ / "default/fig4ab_trials.csv"));
+  const Csv trials = read_csv(dir_ / "default/fig4ab_trials.csv");
   ASSERT_FALSE(trials.rows.empty());
-  swarmtune::sim::Scenario preset;
-  swarmtune::sim::apply_readings(preset, "calibrated");
   EXPECT_EQ(num(trials.rows[0].at("theta")), 1.0);
-  EXPECT_EQ(num(trials.rows[0].at("rho")), preset.controller.rho);
-  EXPECT_THAT(summary(dir_ / "calibrated")["command"].get<std::string>(), HasSubstr("--readings calibrated"));
+  EXPECT_EQ(num(trials.rows[0].at("rho")), swarmtune::sim::readings_preset("calibrated").value("rho"));
+  EXPECT_THAT(summary(dir_ / "default")["command"].get<std::string>(), Not(HasSubstr("--readings")));
+  // The present ones change the runs, with the paper's θ = 1, ρ = 600, and the command says so.
+  r = quick("fig4ab", "present", "--readings present");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(slurp(dir_ / "present/fig4ab_trials.csv"), slurp(dir_ / "default/fig4ab_trials.csv"));
+  EXPECT_EQ(num(read_csv(dir_ / "present/fig4ab_trials.csv").rows.at(0).at("rho")), 600.0);
+  EXPECT_THAT(summary(dir_ / "present")["command"].get<std::string>(), HasSubstr("--readings present"));
   // --rho still wins over the preset's.
   r = quick("fig4ab", "rho", "--readings calibrated --theta 1 --rho 50");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_EQ(num(read_csv(dir_ / "rho/fig4ab_trials.csv").rows.at(0).at("rho")), 50.0);
-  // A resumable table made without --readings is not reused under it, even with equal values.
+  // A resumable table made on one set of readings is not reused under another.
   ASSERT_EQ(quick("fig4c", "c").status, 0);
   r = quick("fig4c", "c", "--readings present");
   EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_THAT(r.output, HasSubstr("readings: absent in the file, \"present\" now"));
+  EXPECT_THAT(r.output, HasSubstr("readings: \"calibrated\" in the file, \"present\" now"));
   r = quick("fig4ab", "bad", "--readings fitted");
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.output, HasSubstr("--readings = \"fitted\": must be one of \"present\", \"calibrated\""));

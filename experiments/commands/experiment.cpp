@@ -39,7 +39,7 @@ struct ExperimentFlags {
   int threads = 0;
   std::uint64_t seed = 1;
   std::optional<double> theta, rho;
-  std::string readings;  // "" = the run file's scenarios as they are
+  std::string readings;  // "" = sim::kDefaultReadings (fig1: none)
   std::string params_from;
   std::string config;
   bool plot = false;
@@ -90,16 +90,20 @@ void run_experiment(const ExperimentFlags& f) {
                          .params_from = f.params_from,
                          .command = {},
                          .settings = paper::Settings(config, f.quick)};
-  // The baseline set: --theta/--rho, else the controller of --readings (θ = 1, ρ* on the
-  // calibrated readings), else the paper's θ = 1, ρ = 600.
+  // The readings every scenario runs on: --readings, else the default set (sim/readings.h), which
+  // the shipped scenario files name too; fig1 runs the paper's model, which has none. The
+  // baseline set: --theta/--rho, else the readings' own controller (θ = 1 and ρ* on the
+  // calibrated readings, the paper's θ = 1, ρ = 600 on the present ones).
+  if (f.name == "fig1" && !f.readings.empty())
+    throw std::invalid_argument("--readings: fig1 is the paper's model (swarmtune model), which has no readings");
+  const std::string readings =
+      f.name == "fig1" ? "" : (f.readings.empty() ? std::string(sim::kDefaultReadings) : f.readings);
   double theta = 1.0, rho = 600.0;
-  if (!f.readings.empty()) {
-    if (f.name == "fig1")
-      throw std::invalid_argument("--readings: fig1 is the paper's model (swarmtune model), which has no readings");
-    const sim::ReadingsPreset& preset = sim::readings_preset(f.readings, "--readings");
+  if (!readings.empty()) {
+    const sim::ReadingsPreset& preset = sim::readings_preset(readings, "--readings");
     theta = preset.value("theta"), rho = preset.value("rho");
   }
-  context.sets.push_back({"paper", f.theta.value_or(theta), f.rho.value_or(rho), {}, {}, f.readings});
+  context.sets.push_back({"paper", f.theta.value_or(theta), f.rho.value_or(rho), {}, {}, readings});
   if (!f.params_from.empty()) {
     const nlohmann::json best =
         nlohmann::json::parse(sim::read_file(f.params_from, sim::kMaxSettingsBytes), nullptr, false);
@@ -110,7 +114,7 @@ void run_experiment(const ExperimentFlags& f) {
     const double ga_theta = best["theta"].get<double>(), ga_rho = best["rho"].get<double>();
     check_flag("--params-from theta", ga_theta, 0.0, 1.0);
     check_flag("--params-from rho", ga_rho, 0.0, 1e9);
-    context.sets.push_back({"ga", ga_theta, ga_rho, {}, {}, f.readings});
+    context.sets.push_back({"ga", ga_theta, ga_rho, {}, {}, readings});
   }
   if (f.targets != "paper" && f.targets != "derived")
     throw std::invalid_argument(fmt::format("--targets = {}: must be paper or derived", f.targets));
@@ -123,7 +127,7 @@ void run_experiment(const ExperimentFlags& f) {
   }
   context.command = fmt::format("swarmtune experiment {}{}{}{}{}{}{}", f.name, f.quick ? " --quick" : "",
                                 f.seed != 1 ? fmt::format(" --seed {}", f.seed) : "",
-                                f.readings.empty() ? "" : " --readings " + f.readings,
+                                readings.empty() || readings == sim::kDefaultReadings ? "" : " --readings " + readings,
                                 f.theta ? fmt::format(" --theta {} --rho {}", *f.theta, *f.rho) : "",
                                 f.params_from.empty() ? "" : " --params-from " + f.params_from,
                                 f.targets == "derived" ? " --targets derived --targets-from " + targets_from : "");
@@ -156,9 +160,10 @@ void add_experiment(CLI::App& app) {
   cmd->add_option("--seed", f->seed, "master seed (default 1)")->check(seed_validator());
   cmd->add_option("--readings", f->readings,
                   "a named set of the simulator's readings for every scenario: " + sim::readings_names() +
-                      " (docs/simulator.md; default: the run file's scenarios as they are)");
+                      " (docs/simulator.md; default " + std::string(sim::kDefaultReadings) +
+                      ", which the shipped scenario files name too; fig1, the model, has none)");
   cmd->add_option("--theta", f->theta, "θ of the baseline set (default 1)");
-  cmd->add_option("--rho", f->rho, "ρ of the baseline set (default 600, or the ρ* of --readings)");
+  cmd->add_option("--rho", f->rho, "ρ of the baseline set (default: the ρ* of the readings; 600 on the present ones)");
   cmd->add_option("--params-from", f->params_from, "best.json of a GA run: its θ, ρ run side by side as set 'ga'");
   cmd->add_option("--config", f->config,
                   "run file (default runs/NAME.toml of the shipped files: share/swarmtune/ "

@@ -27,6 +27,7 @@
 #include "ga/progress.h"
 #include "ga/run.h"
 #include "sim/io.h"
+#include "sim/readings.h"
 #include "sim/world.h"
 
 namespace swarmtune::cli {
@@ -61,8 +62,12 @@ paper::CalibrationCounts counts_of(const paper::Settings& s, const std::string& 
 }
 
 paper::CalibrationSetup setup_of(const paper::Settings& s) {
+  // The search is over the present readings, whatever readings the shipped scenario files name
+  // (their arenas, resources and counts are what the targets take from them): a candidate sets
+  // the readings it searches, and --score without --set scores the present simulator.
   const auto scenario = [&s](const std::string& key) {
     sim::Scenario sc = sim::load_scenario(s.path(key).string());
+    sim::apply_readings(sc, "present");
     if (s.has("duration")) sc.duration = s.number("duration");
     sim::validate(sc);
     return sc;

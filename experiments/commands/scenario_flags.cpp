@@ -11,10 +11,13 @@
 namespace swarmtune::cli {
 
 void add_scenario_flags(CLI::App* cmd, ScenarioFlags& flags) {
-  cmd->add_option("scenario", flags.path, "scenario TOML file (default: the built-in Figure 4A scenario)");
+  cmd->add_option("scenario", flags.path,
+                  "scenario TOML file (default: the built-in Figure 4A scenario on the " +
+                      std::string(sim::kDefaultReadings) + " readings)");
   cmd->add_option("--readings", flags.readings,
                   "a named set of readings and controller over the scenario's own: " + sim::readings_names() +
-                      " (docs/simulator.md); --theta and --rho apply after it");
+                      " (docs/simulator.md; default: the file's own, the built-in scenario's " +
+                      std::string(sim::kDefaultReadings) + "); --theta and --rho apply after it");
   cmd->add_option("--theta", flags.theta, "override controller.theta, in [0, 1]");
   cmd->add_option("--rho", flags.rho, "override controller.rho, >= 0");
   cmd->add_option("--robots", flags.robots, "override the number of robots");
@@ -24,6 +27,7 @@ void add_scenario_flags(CLI::App* cmd, ScenarioFlags& flags) {
 sim::Scenario resolve_scenario(const ScenarioFlags& flags) {
   sim::Scenario s = flags.path.empty() ? sim::figure4a_scenario() : sim::load_scenario(flags.path);
   if (flags.readings) sim::apply_readings(s, *flags.readings, "--readings");
+  else if (flags.path.empty()) sim::apply_readings(s, sim::kDefaultReadings);
   if (flags.theta) {
     check_flag("--theta", *flags.theta, 0.0, 1.0);
     s.controller.theta = *flags.theta;

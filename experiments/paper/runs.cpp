@@ -20,6 +20,7 @@
 #include "experiments/paper/runs.h"
 #include "sim/io.h"
 #include "sim/rng.h"
+#include "sim/checksum.h"
 #include "sim/readings.h"
 #include "sim/scenario.h"
 #include "sim/trace.h"
@@ -207,16 +208,11 @@ sim::Scenario table1_scenario(const Context& context, int robots, const ParamSet
 }
 
 namespace {
-constexpr std::uint64_t fnv1a(std::string_view s) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (char c : s) h = (h ^ static_cast<unsigned char>(c)) * 0x100000001b3ULL;
-  return h;
-}
 constexpr std::uint64_t kExperimentStream = 0x45585054;  // "EXPT"
 }  // namespace
 
 std::uint64_t trial_seed(const Context& context, std::initializer_list<std::uint64_t> keys) {
-  std::uint64_t h = sim::derive_seed(context.seed, {kExperimentStream, fnv1a(context.name)});
+  std::uint64_t h = sim::derive_seed(context.seed, {kExperimentStream, sim::fnv1a64(context.name)});
   for (std::uint64_t k : keys) h = sim::derive_seed(h, {k});
   return h;
 }
@@ -317,7 +313,7 @@ std::string differences(const Json& stored, const Json& now) {
 
 Json provenance(const Context& context) {
   Json out = {{"settings", context.settings.as_json()}, {"seed", context.seed}, {"simulator", simulator_fingerprint()}};
-  // Tables made on a named set of readings say which (tables made without --readings keep their bytes).
+  // Tables say which set of readings made them (all but fig1's: the model has none).
   if (!context.sets.empty() && !context.sets.front().readings.empty()) out["readings"] = context.sets.front().readings;
   return out;
 }
@@ -327,7 +323,7 @@ std::string simulator_fingerprint() {
     sim::Scenario scenario = sim::figure4a_scenario();
     scenario.duration = 300.0;
     const std::string csv = sim::trace_to_csv(sim::simulate(scenario, 1, {}));
-    return fmt::format("{:016x}", fnv1a(csv));
+    return fmt::format("{:016x}", sim::fnv1a64(csv));
   }();
   return fingerprint;
 }

@@ -36,6 +36,7 @@
 #include "ga/repeat_seeds.h"
 #include "ga/space.h"
 #include "ga/statistics.h"
+#include "sim/readings.h"
 #include "sim/scenario.h"
 #include "sim/world.h"
 
@@ -216,6 +217,8 @@ py::array_t<double> simulate(const py::handle& params, const py::handle& scenari
   const Params p = params_of(params);
   sim::Scenario scenario =
       scenario_path.is_none() ? sim::figure4a_scenario() : sim::load_scenario(path_of(scenario_path, "scenario"));
+  // The built-in scenario on the default readings, as `swarmtune simulate` runs it; a file, its own.
+  if (scenario_path.is_none()) sim::apply_readings(scenario, sim::kDefaultReadings);
   if (p.theta) scenario.controller.theta = *p.theta;
   if (p.rho) scenario.controller.rho = *p.rho;
   for (const fitness::Setting& setting : p.extra) sim::apply_setting(scenario, setting.key, setting.value);
@@ -330,7 +333,8 @@ PYBIND11_MODULE(swarmtune, m) {
       "evaluate(), as the exact JSON text `swarmtune evaluate --json` prints (without its newline).");
   m.def("simulate", &sp::simulate, py::arg("params") = py::none(), py::kw_only(), py::arg("scenario") = py::none(),
         py::arg("seed") = 1, py::arg("robots") = py::none(), py::arg("duration") = py::none(),
-        "One run of the robot simulator (the built-in Figure 4A scenario, or a scenario file), params "
+        "One run of the robot simulator (the built-in Figure 4A scenario on the calibrated readings, or a "
+        "scenario file), params "
         "overriding theta and/or rho. Returns the occupancy trace as a float64 array, one row per "
         "sample, columns t, outside, r0, r1, ... as in `swarmtune simulate --out trace.csv`.");
   m.def(

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "experiments/paper/calibration.h"
+#include "sim/readings.h"
 #include "sim/scenario.h"
 
 namespace swarmtune::paper {
@@ -18,8 +19,10 @@ namespace {
 
 using ::testing::HasSubstr;
 
+// A shipped scenario on the present readings, as fit-sim takes them (its search starts there).
 sim::Scenario shipped(const std::string& name, double duration) {
   sim::Scenario s = sim::load_scenario(std::string(SWARMTUNE_SOURCE_DIR) + "/experiments/scenarios/" + name + ".toml");
+  sim::apply_readings(s, "present");
   s.duration = duration;
   return s;
 }

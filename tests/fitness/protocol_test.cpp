@@ -56,8 +56,11 @@ TEST(PaperProtocol, HasThePapersSetup) {
     EXPECT_EQ(s.robots, 10);
     EXPECT_EQ(s.arena_radius, 1.0);
     EXPECT_EQ(s.duration, 3600.0);
+    // The calibrated readings, with their controller: θ = 1 and ρ*.
+    const sim::ReadingsPreset& calibrated = sim::readings_preset("calibrated");
+    for (const auto& [key, value] : calibrated.settings) EXPECT_EQ(sim::setting_value(s, key), value) << key;
     EXPECT_EQ(s.controller.theta, 1.0);
-    EXPECT_EQ(s.controller.rho, 600.0);
+    EXPECT_EQ(s.controller.rho, calibrated.value("rho"));
     EXPECT_EQ(s.controller.decision_period, 30.0);
     ASSERT_EQ(s.resources.size(), 2u);
     EXPECT_EQ(s.target_index(), 0);
@@ -76,21 +79,28 @@ TEST(PaperProtocol, ShippedFileIsTheBuiltInOne) {
   EXPECT_EQ(protocol_to_toml(load_protocol(path)), protocol_to_toml(paper_protocol()));
 }
 
-// The held-out protocol of docs/calibration.md: the paper's, every variant on the calibrated
-// readings (sim/readings.h) with their θ and ρ*, and nothing else changed.
-TEST(PaperProtocol, CalibratedFileIsThePaperOneOnTheCalibratedReadings) {
-  const Protocol calibrated =
-      load_protocol(std::string(SWARMTUNE_SOURCE_DIR) + "/experiments/protocols/paper_calibrated.toml");
+// The protocol every result before the calibration was made with: the paper's, every variant on
+// the present readings with the paper's θ = 1, ρ = 600, and nothing else changed; the shipped
+// file and paper_present_protocol() are the same.
+TEST(PaperProtocol, PresentFileIsThePaperOneOnThePresentReadings) {
+  const Protocol present =
+      load_protocol(std::string(SWARMTUNE_SOURCE_DIR) + "/experiments/protocols/paper_present.toml");
+  EXPECT_EQ(protocol_to_toml(present), protocol_to_toml(paper_present_protocol()));
   const Protocol paper = paper_protocol();
-  ASSERT_EQ(calibrated.variants.size(), paper.variants.size());
-  EXPECT_EQ(calibrated.choice.quorum, paper.choice.quorum);
+  ASSERT_EQ(present.variants.size(), paper.variants.size());
+  EXPECT_EQ(present.choice.quorum, paper.choice.quorum);
   for (std::size_t v = 0; v < paper.variants.size(); ++v) {
+    const sim::Scenario& s = present.variants[v].scenario;
+    EXPECT_EQ(s.controller.theta, 1.0);
+    EXPECT_EQ(s.controller.rho, 600.0);
+    for (std::string_view key : sim::setting_keys())
+      if (key != "theta" && key != "rho")
+        EXPECT_EQ(sim::setting_value(s, key), sim::setting_value(sim::Scenario{}, key)) << key;
     sim::Scenario expected = paper.variants[v].scenario;
-    sim::apply_readings(expected, "calibrated");
-    expected.name = "paper_calibrated/" + paper.variants[v].name;
-    EXPECT_EQ(calibrated.variants[v].trials, paper.variants[v].trials);
-    EXPECT_EQ(sim::scenario_to_toml(calibrated.variants[v].scenario), sim::scenario_to_toml(expected))
-        << paper.variants[v].name;
+    sim::apply_readings(expected, "present");
+    expected.name = "paper_present/" + paper.variants[v].name;
+    EXPECT_EQ(present.variants[v].trials, paper.variants[v].trials);
+    EXPECT_EQ(sim::scenario_to_toml(s), sim::scenario_to_toml(expected)) << paper.variants[v].name;
   }
 }
 
@@ -207,7 +217,7 @@ TEST(ProtocolValidation, ASamplePeriodLongerThanTheRunIsRefused) {
 }
 
 TEST(ReadableNumbers, WritesEveryFloatShortestAndKeepsEveryValue) {
-  const std::string exact = protocol_to_toml(paper_protocol());
+  const std::string exact = protocol_to_toml(paper_present_protocol());
   ASSERT_CONTAINS(exact, "0.10000000000000001");  // toml++'s 17 digits, what this is for
   const std::string readable = readable_numbers(exact);
   EXPECT_EQ(readable.find("0.10000000000000001"), std::string::npos) << readable;

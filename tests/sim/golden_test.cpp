@@ -20,6 +20,7 @@
 
 #include <fmt/format.h>
 
+#include "sim/readings.h"
 #include "sim/scenario.h"
 #include "sim/world.h"
 
@@ -79,8 +80,12 @@ std::uint64_t run_hash(const Scenario& scenario, std::uint64_t seed) {
   return hash.h;
 }
 
+// A shipped scenario on the present readings: the hashes are the present simulator's, which the
+// shipped files ran before they named the calibrated readings (its preset gives them back).
 Scenario shipped(const std::string& name) {
-  return load_scenario(std::string(SWARMTUNE_SOURCE_DIR) + "/experiments/scenarios/" + name + ".toml");
+  Scenario s = load_scenario(std::string(SWARMTUNE_SOURCE_DIR) + "/experiments/scenarios/" + name + ".toml");
+  apply_readings(s, "present");
+  return s;
 }
 
 struct Case {
@@ -125,6 +130,23 @@ std::vector<Case> cases() {
   for (Resource& r : big.resources) r.radius *= 3.1622776601683795;
   big.duration = 60.0;
   out.push_back({"scaled_1000_60s", big, 14});
+
+  // The calibrated readings (every command's default since the calibration): proximity
+  // collisions counted in a pass of their own, by scan (10 robots) and by cells (100).
+  Scenario calibrated = fig4a;
+  apply_readings(calibrated, "calibrated");
+  out.push_back({"fig4a_calibrated", calibrated, 15});
+  out.push_back({"fig4a_calibrated", calibrated, 16});
+  Scenario calibrated_crowded = calibrated;
+  calibrated_crowded.controller.theta = 0.05;
+  calibrated_crowded.controller.rho = 1e6;
+  out.push_back({"fig4a_calibrated_crowded", calibrated_crowded, 17});
+  Scenario calibrated_walls = calibrated;
+  calibrated_walls.controller.count_walls = true;
+  out.push_back({"fig4a_calibrated_walls", calibrated_walls, 18});
+  Scenario table1_calibrated = table1;
+  apply_readings(table1_calibrated, "calibrated");
+  out.push_back({"table1_100_900s_calibrated", table1_calibrated, 19});
   return out;
 }
 
@@ -144,6 +166,13 @@ const std::vector<std::uint64_t> kGolden = {
     0xfb6ac50e4efe5f3bULL,  // table1_100_900s seed 12
     0xbc1e6b61f7145093ULL,  // table1_100_crowded seed 13
     0x22b6468c086eda80ULL,  // scaled_1000_60s seed 14
+    // Added with the calibrated readings as the default (main after 1ebece7), before the
+    // proximity count learnt to skip robots nobody can reach.
+    0x4fbb2f4bcd08f9a9ULL,  // fig4a_calibrated seed 15
+    0x344196d7ea470ee4ULL,  // fig4a_calibrated seed 16
+    0x74b1396919df117bULL,  // fig4a_calibrated_crowded seed 17
+    0xb00dd9a5edac3dc4ULL,  // fig4a_calibrated_walls seed 18
+    0xd726a6e02be81130ULL,  // table1_100_900s_calibrated seed 19
 };
 
 TEST(Golden, EveryTraceAndFinalStateIsBitIdenticalToTheReferenceEngine) {

@@ -1,6 +1,7 @@
 // Scenarios (sim/scenario.h): every bad field is rejected with a message naming the field and
 // the value; the shipped scenario files parse; scenario_to_toml round-trips.
 
+#include "sim/readings.h"
 #include "sim/scenario.h"
 
 #include <algorithm>
@@ -281,8 +282,10 @@ TEST(ShippedScenarios, Figure4abMatchesThePaper) {
   EXPECT_EQ(s.resources[0].radius, 0.25);
   EXPECT_TRUE(s.resources[0].target);
   EXPECT_EQ(s.resources[1].radius, 0.45);
+  // On the default readings, with their controller (θ = 1, ρ*).
+  const ReadingsPreset& readings = readings_preset(kDefaultReadings);
+  for (const auto& [key, value] : readings.settings) EXPECT_EQ(setting_value(s, key), value) << key;
   EXPECT_EQ(s.controller.theta, 1.0);
-  EXPECT_EQ(s.controller.rho, 600.0);
   // The built-in default is the same experiment.
   const Scenario built_in = figure4a_scenario();
   EXPECT_EQ(built_in.resources.size(), 2u);
