@@ -191,7 +191,7 @@ inline void count_contacts(const World& world, Swarm& w, std::size_t i) {
   const auto slots = static_cast<std::size_t>(world.contact_slots);
   std::int32_t* const before = w.contacts.data() + i * slots;
   const int had = w.contact_count[i];
-  std::array<std::int32_t, 64> now{};
+  std::array<std::int32_t, 64> now;  // only the first `count` are read: no need to clear it
   int count = 0;
   const double xi = w.x[i], yi = w.y[i];
   const auto consider = [&](std::size_t j) {
@@ -201,7 +201,25 @@ inline void count_contacts(const World& world, Swarm& w, std::size_t i) {
       now[static_cast<std::size_t>(count++)] = static_cast<std::int32_t>(j);
   };
   if (!world.use_grid) {
-    for (std::size_t j = 0; j < n; ++j) consider(j);
+    const double* __restrict px = w.x.data();
+    const double* __restrict py = w.y.data();
+    const double reach2 = world.count_reach2;
+    double nearest2 = std::numeric_limits<double>::infinity();
+    for (std::size_t j = 0; j < n; ++j) {
+      const double dx = px[j] - xi, dy = py[j] - yi;
+      const double d2 = dx * dx + dy * dy;
+      if (j == i) continue;
+      nearest2 = std::min(nearest2, d2);
+      if (d2 < reach2 && count < static_cast<int>(slots))
+        now[static_cast<std::size_t>(count++)] = static_cast<std::int32_t>(j);
+    }
+    // Nobody in range (and the wall not counted): two robots close in by at most 2·max_move per
+    // step, so nobody can come within count range for (d − reach)/(2·max_move) steps, one less
+    // against rounding; count_collisions skips robot i until then (exact: its list stays empty).
+    if (count == 0 && !world.scenario.controller.count_walls) {
+      const double q = std::min((std::sqrt(nearest2) - std::sqrt(world.count_reach2)) * world.inv_close_in - 1.0, 1e6);
+      w.count_quiet[i] = q > 0.0 ? static_cast<std::int32_t>(q) : 0;
+    }
   } else {
     const int g = world.grid_n;
     const int cellid = w.robot_cell[i];
@@ -220,7 +238,7 @@ inline void count_contacts(const World& world, Swarm& w, std::size_t i) {
   for (int k = 0; k < count; ++k)
     fresh += std::find(before, before + had, now[static_cast<std::size_t>(k)]) == before + had;
   w.events[i] += fresh;
-  std::copy(now.begin(), now.begin() + count, before);
+  for (int k = 0; k < count; ++k) before[k] = now[static_cast<std::size_t>(k)];  // a few: no memmove call
   w.contact_count[i] = static_cast<std::uint8_t>(count);
 }
 

@@ -187,10 +187,18 @@ struct StepConstants {
 
 // --- Count: collisions by proximity, when they are not the avoidance manoeuvres themselves,
 // for every robot at its resource at the start of the step, before anyone moves.
+// A robot nobody could reach since its last count (count_contacts' bound) keeps its empty list.
 void count_collisions(const World& world, Swarm& w) {
+  std::int32_t* const quiet = w.count_quiet.data();
   for (std::size_t i = 0; i < w.x.size(); ++i) {
-    if (w.state[i] != State::explore) count_contacts(world, w, i);
-    else w.contact_count[i] = 0;
+    if (w.state[i] == State::explore) {
+      w.contact_count[i] = 0;
+      quiet[i] = 0;
+    } else if (quiet[i] > 0) {
+      --quiet[i];
+    } else {
+      count_contacts(world, w, i);
+    }
   }
 }
 

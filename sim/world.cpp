@@ -168,6 +168,7 @@ Swarm allocate(const World& world, std::size_t n) {
   w.leaving.assign(n, -1);
   w.contacts.assign(n * static_cast<std::size_t>(world.contact_slots), 0);
   w.contact_count.assign(world.contact_slots > 0 ? n : 0, 0);
+  w.count_quiet.assign(world.contact_slots > 0 ? n : 0, 0);
   const auto cells = static_cast<std::size_t>(world.grid_n) * static_cast<std::size_t>(world.grid_n);
   w.cell_start.assign(cells + 1, 0);
   w.cell_cursor.assign(cells, 0);

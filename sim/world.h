@@ -102,6 +102,7 @@ struct Swarm {
   // per robot (robot indices; the robot count itself stands for the wall), and how many.
   std::vector<std::int32_t> contacts;
   std::vector<std::uint8_t> contact_count;
+  std::vector<std::int32_t> count_quiet;  // steps during which nobody can come within count range
 
   // Cell lists, rebuilt each step (counting sort, no allocation).
   std::vector<std::int32_t> cell_start, cell_cursor, cell_items, robot_cell;

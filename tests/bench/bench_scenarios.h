@@ -9,6 +9,7 @@
 
 #include "sim/engine.h"
 #include "sim/rng.h"
+#include "sim/readings.h"
 #include "sim/scenario.h"
 
 namespace swarmtune::bench {
@@ -16,6 +17,14 @@ namespace swarmtune::bench {
 using swarmtune::sim::Scenario;
 
 inline Scenario fig4a() { return swarmtune::sim::figure4a_scenario(); }
+
+// The same on the calibrated readings, every command's default (proximity collisions counted in
+// a pass of their own, the trigger at about 3.4 cm).
+inline Scenario fig4a_calibrated() {
+  Scenario s = fig4a();
+  swarmtune::sim::apply_readings(s, "calibrated");
+  return s;
+}
 
 // Table 1, 100 robots: target 0.578 m, arena 2.312 m, 8323.1 s; second resource 1.8× the target.
 inline Scenario table1_100() {

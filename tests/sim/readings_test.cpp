@@ -141,13 +141,14 @@ struct Pair {
   Rng rng;
   World world;
   Swarm swarm;
-  explicit Pair(double count_range)
-      : scenario([count_range] {
+  explicit Pair(double count_range, double ir_threshold = SensorParams{}.ir_threshold)
+      : scenario([count_range, ir_threshold] {
           Scenario s = figure4a_scenario();
           s.resources[0].x = 0.0, s.resources[0].y = 0.0;
           s.resources[1].x = 0.5, s.resources[1].y = 0.5;
           s.resources[1].radius = 0.2;
           s.controller.count_range = count_range;
+          s.sensors.ir_threshold = ir_threshold;
           s.controller.theta = 0.0;
           s.sensors.ir_noise = 0.0;
           return s;
@@ -175,12 +176,41 @@ TEST(ProximityCollisions, ARobotInRangeCountsOncePerApproach) {
   for (int k = 0; k < 20; ++k) step(p.world, p.swarm, p.rng);
   EXPECT_EQ(p.swarm.events[0], 1) << "still in range: the same approach";
   p.swarm.x[1] = 0.15;  // 0.08 m between the bodies: out of range
+  test::forget_skips(p.swarm);
   step(p.world, p.swarm, p.rng);
   EXPECT_EQ(p.swarm.events[0], 1);
   p.swarm.x[1] = 0.09;  // back: a new approach
+  test::forget_skips(p.swarm);
   step(p.world, p.swarm, p.rng);
   EXPECT_EQ(p.swarm.events[0], 2);
   EXPECT_EQ(p.swarm.events[1], 2);
+}
+
+// The count skips a robot nobody can reach yet (count_contacts' bound: two robots close in by at
+// most 2·max_move a step). Two robots driving head-on at cruise speed, the fastest approach
+// there is (avoidance only at contact), count their meeting at the same step as when every skip
+// is forgotten before each step, and the skip did engage while they were far apart.
+TEST(ProximityCollisions, TheSkipOfRobotsNobodyCanReachCountsEveryApproachAtItsStep) {
+  const auto events_by_step = [](bool skips) {
+    Pair p(0.03, 3000.0);
+    test::hold_straight(p.swarm, 0, -0.2, 0.0, 0.0);
+    test::hold_straight(p.swarm, 1, 0.2, 0.0, 3.14159265358979);
+    std::vector<int> events;
+    bool skipped = false;
+    for (int k = 0; k < 30; ++k) {
+      if (!skips) test::forget_skips(p.swarm);
+      step(p.world, p.swarm, p.rng);
+      skipped = skipped || p.swarm.count_quiet[0] > 0;
+      events.push_back(p.swarm.events[0] + p.swarm.events[1]);
+    }
+    return std::make_pair(events, skipped);
+  };
+  const auto [with_skips, engaged] = events_by_step(true);
+  const auto without = events_by_step(false).first;
+  EXPECT_TRUE(engaged) << "0.4 m apart, the count should have skipped them";
+  EXPECT_EQ(with_skips, without);
+  EXPECT_EQ(with_skips.back(), 2) << "they met once, each counting the other";
+  EXPECT_EQ(with_skips.front(), 0);
 }
 
 TEST(ProximityCollisions, BeyondTheRangeNothingCountsAndAvoidanceNoLongerCounts) {

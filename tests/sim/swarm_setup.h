@@ -1,6 +1,7 @@
 #pragma once
 // Putting one robot of a Swarm where a test wants it.
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 
@@ -8,8 +9,17 @@
 
 namespace swarmtune::sim::test {
 
+// A robot moved by hand breaks the bound the step's skips rest on (no robot moves more than
+// max_move in a step): forget every skip, so that the next step looks again.
+inline void forget_skips(Swarm& w) {
+  std::fill(w.quiet.begin(), w.quiet.end(), 0);
+  std::fill(w.ground_quiet.begin(), w.ground_quiet.end(), 0);
+  std::fill(w.count_quiet.begin(), w.count_quiet.end(), 0);
+}
+
 // Robot i at (x, y), heading `heading` radians, on a straight run long enough to outlast the test.
 inline void hold_straight(Swarm& w, std::size_t i, double x, double y, double heading) {
+  forget_skips(w);
   w.x[i] = x;
   w.y[i] = y;
   w.c[i] = std::cos(heading);
