@@ -1,7 +1,9 @@
 #!/usr/bin/python3
 """Pictures of the simulator-fidelity results (results/README.md, "Does the simulator behave like
 the paper's?"):
-  plot_fidelity.py ridge RIDGE.csv [OLD_LANDSCAPE.csv] OUT.png [--title=TEXT]   fitness along one theta (the CSV's)
+  plot_fidelity.py ridge RIDGE.csv [OLD_LANDSCAPE.csv] OUT.png [--title=TEXT] [--mark=RHO:LABEL] [--variants]
+      fitness along one theta (the CSV's); --mark draws a second line at RHO (e.g. the calibrated
+      rho*), --variants each variant's own fitness (the CSV's fitness_NAME columns)
   plot_fidelity.py capacity CAPACITY.csv OUT.png                 robots hosted per radius vs equation 2's S
   plot_fidelity.py target-size TARGET_SIZE_PAIRS.csv OUT.png     pairwise win shares per group size
 """
@@ -28,7 +30,7 @@ def save(fig, out):
     print("wrote", out)
 
 
-def ridge(new_csv, old_csv, out, title=None):
+def ridge(new_csv, old_csv, out, title=None, mark=None, variants=False):
     fig, ax = plt.subplots(figsize=(8, 4.5))
     new = sorted(rows(new_csv), key=lambda r: float(r["log10_rho"]))
     x = [float(r["log10_rho"]) for r in new]
@@ -41,15 +43,25 @@ def ridge(new_csv, old_csv, out, title=None):
         xo = [float(r["log10_rho"]) for r in old]
         ax.plot(xo, [float(r["fitness"]) for r in old], "s--", color="tab:gray", ms=3,
                 label=f"before (main a9b40c1), ρ with D = events / e_max, {old[0]['simulations']} trials per point")
+    if variants:
+        for name, colour in zip((k[len("fitness_"):] for k in new[0] if k.startswith("fitness_")),
+                                ("tab:orange", "tab:green", "tab:purple", "tab:brown")):
+            ax.plot(x, [float(r["fitness_" + name]) for r in new], "-", color=colour, lw=1,
+                    label=f"variant '{name}' alone")
     ax.axvline(math.log10(600), color="tab:red", ls=":", lw=1.5)
-    ax.annotate("paper: ρ = 600", (math.log10(600), 0.02), color="tab:red", rotation=90, ha="right", va="bottom")
+    label_y = 0.42 if variants else 0.02  # above the curves where the legend takes the bottom right
+    ax.annotate("paper: ρ = 600", (math.log10(600), label_y), color="tab:red", rotation=90, ha="right", va="bottom")
+    if mark:
+        rho, label = mark
+        ax.axvline(math.log10(rho), color="tab:purple", ls="--", lw=1.2)
+        ax.annotate(label, (math.log10(rho), label_y), color="tab:purple", rotation=90, ha="right", va="bottom")
     ax.set_xlabel("log10 ρ")
     ax.set_ylabel("fitness n·(1 − s/T)·(d/T)·c  (95% CI)")
     theta = float(new[0]["theta"])
     ax.set_title(title or f"Paper protocol fitness along θ = {theta:g} ({new[0]['simulations']} trials per point)")
     ax.set_xlim(0, 9)
     ax.set_ylim(0, max(0.6, ax.get_ylim()[1]))
-    ax.legend(loc="upper left", fontsize=8)
+    ax.legend(loc="lower right" if variants else "upper left", fontsize=8)
     ax.grid(alpha=0.3)
     save(fig, out)
 
@@ -112,12 +124,23 @@ def target_size(pairs_csv, out):
 
 def main():
     title = next((a.split("=", 1)[1] for a in sys.argv if a.startswith("--title=")), None)
-    sys.argv = [a for a in sys.argv if not a.startswith("--title=")]
+    mark = next((a.split("=", 1)[1] for a in sys.argv if a.startswith("--mark=")), None)
+    variants = "--variants" in sys.argv
+    sys.argv = [a for a in sys.argv if not a.startswith(("--title=", "--mark=")) and a != "--variants"]
+    if mark:
+        value, _, label = mark.partition(":")
+        try:
+            rho = float(value)
+        except ValueError:
+            sys.exit(f"--mark={mark}: RHO must be a number > 0, then ':' and a label")
+        if not math.isfinite(rho) or rho <= 0:
+            sys.exit(f"--mark={mark}: RHO must be a number > 0, then ':' and a label")
+        mark = (rho, label or f"ρ = {rho:g}")
     if len(sys.argv) < 3:
         sys.exit(__doc__)
     kind = sys.argv[1]
     if kind == "ridge":
-        ridge(sys.argv[2], sys.argv[3] if len(sys.argv) > 4 else None, sys.argv[-1], title)
+        ridge(sys.argv[2], sys.argv[3] if len(sys.argv) > 4 else None, sys.argv[-1], title, mark, variants)
     elif kind == "capacity":
         capacity(sys.argv[2], sys.argv[3])
     elif kind == "target-size":
