@@ -16,3 +16,17 @@ grep -q "settings from $work/prefix/share/swarmtune/runs/fig4ab.toml \[quick\], 
   { echo "install_test: FAIL: the installed binary did not use its own run file:"; cat log.txt; exit 1; }
 [ -s out/fig4ab/fig4ab.csv ] || { echo "install_test: FAIL: no out/fig4ab/fig4ab.csv"; exit 1; }
 echo "install_test: installed into $work/prefix; experiment fig4ab --quick ran from its own run files"
+# The Python module and its stubs, where /usr/bin/python3 looks under a prefix (its default scheme,
+# posix_local, names PREFIX/local/...; Debian's python3 also searches PREFIX/lib/python3.X/dist-packages
+# for /usr, so the module goes there), when the build has one.
+if [ -e "$build/experiments/python" ] && ls "$build"/experiments/python/swarmtune*.so > /dev/null 2>&1; then
+  site=$(/usr/bin/python3 -c 'import sys; print(f"lib/python{sys.version_info[0]}.{sys.version_info[1]}/dist-packages")')
+  ls "$work/prefix/$site"/swarmtune*.so > /dev/null 2>&1 || { echo "install_test: FAIL: no module in $site"; exit 1; }
+  [ -e "$work/prefix/$site/swarmtune.pyi" ] || { echo "install_test: FAIL: no swarmtune.pyi in $site"; exit 1; }
+  /usr/bin/python3 -c "import sys; sys.exit(0 if '/usr/local/$site' in sys.path else 1)" ||
+    { echo "install_test: FAIL: /usr/local/$site is not on /usr/bin/python3's sys.path"; exit 1; }
+  version=$(cd / && PYTHONPATH="$work/prefix/$site" /usr/bin/python3 -c 'import swarmtune; print(swarmtune.__version__)')
+  [ "$version" = "$("$work/prefix/bin/swarmtune" --version | awk '{print $NF}')" ] ||
+    { echo "install_test: FAIL: the installed module says version $version"; exit 1; }
+  echo "install_test: the Python module $version and its stubs are in PREFIX/$site"
+fi

@@ -46,4 +46,15 @@ target_link_libraries(swarmtune_python PRIVATE swarmtune::sim swarmtune::model s
   swarmtune::ga CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt TBB::tbb)
 swarmtune_defaults(swarmtune_python)
 target_compile_definitions(swarmtune_python PRIVATE SWARMTUNE_VERSION="${PROJECT_VERSION}")
-message(STATUS "swarmtune: Python module for ${Python_EXECUTABLE} (${Python_VERSION})")
+# `cmake --install` puts the module and its type stubs where Debian's /usr/bin/python3 looks under
+# the prefix: PREFIX/lib/python3.X/dist-packages is on its sys.path for /usr/local (its default
+# scheme) and for /usr; for any other prefix, add that folder to PYTHONPATH.
+set(SWARMTUNE_PYTHON_INSTALL_DIR "lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages" CACHE STRING
+  "Where cmake --install puts the Python module, relative to the prefix")
+# The module's run path (Open MPI's library folder) is the same built and installed, so that the
+# install copies it as it is (CMake cannot rewrite the linker's run path of this one in place).
+set_target_properties(swarmtune_python PROPERTIES BUILD_WITH_INSTALL_RPATH ON INSTALL_RPATH_USE_LINK_PATH ON)
+install(TARGETS swarmtune_python LIBRARY DESTINATION ${SWARMTUNE_PYTHON_INSTALL_DIR})
+install(FILES swarmtune.pyi DESTINATION ${SWARMTUNE_PYTHON_INSTALL_DIR})
+message(STATUS "swarmtune: Python module for ${Python_EXECUTABLE} (${Python_VERSION}), installed into "
+  "PREFIX/${SWARMTUNE_PYTHON_INSTALL_DIR}")

@@ -150,6 +150,39 @@ class Simulate(unittest.TestCase):
         self.assertIn("count_range", str(raised.exception))
 
 
+class Stubs(unittest.TestCase):
+    """experiments/python/swarmtune.pyi, the type stubs installed beside the module: every
+    function the module has, with its parameter names in order (keyword-only after *), and
+    nothing the module lacks."""
+
+    def test_every_function_is_declared_with_the_modules_parameters(self):
+        import ast
+        stub = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "experiments", "python",
+                            "swarmtune.pyi")
+        with open(stub) as f:
+            tree = ast.parse(f.read())
+        declared = {}
+        for node in tree.body:
+            if isinstance(node, ast.FunctionDef):
+                a = node.args
+                declared[node.name] = [x.arg for x in a.posonlyargs + a.args] + ["*"] * bool(a.kwonlyargs) + \
+                    [x.arg for x in a.kwonlyargs]
+        self.assertIn("__version__", {t.target.id for t in tree.body if isinstance(t, ast.AnnAssign)})
+        module = {}
+        for name in dir(swarmtune):
+            obj = getattr(swarmtune, name)
+            if name.startswith("_") or not callable(obj):
+                continue
+            first = obj.__doc__.splitlines()[0]  # pybind11: name(a: T, *, b: T = x) -> R
+            inside = first[first.index("(") + 1:first.rindex(") ->")]
+            params = [part.split(":")[0].split("=")[0].strip() for part in re.split(r",\s*(?![^\[]*\])", inside)
+                      if part.strip()]
+            module[name] = params
+        self.assertEqual(sorted(declared), sorted(module))
+        for name, params in module.items():
+            self.assertEqual(declared[name], params, name)
+
+
 class BadInput(unittest.TestCase):
     def check(self, error, needles, function, *args, **kwargs):
         with self.assertRaises(error) as raised:
