@@ -151,9 +151,9 @@ set_tests_properties(irace_run_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 # swarmtune report (experiments/report.py) end to end: the pages drawn in headless Chromium. Run by
 # /usr/bin/python3, which has Debian's python3-plotly; skipped (77) without it or Chromium.
 add_test(NAME report_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/report_test.py)
-# experiments/plot_fidelity.py's ridge picture and its options (matplotlib; skipped (77) without it).
-add_test(NAME plot_fidelity_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/plot_fidelity_test.py)
-set_tests_properties(plot_fidelity_test PROPERTIES
+# experiments/plot_fidelity.py ridge and plot_choice.py, and their options (matplotlib; skipped (77) without it).
+add_test(NAME plot_ridges_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/plot_ridges_test.py)
+set_tests_properties(plot_ridges_test PROPERTIES
   ENVIRONMENT "SWARMTUNE_SOURCE_DIR=${PROJECT_SOURCE_DIR}" TIMEOUT 120 SKIP_RETURN_CODE 77)
 set_tests_properties(report_test PROPERTIES
   ENVIRONMENT "SWARMTUNE_BINARY=$<TARGET_FILE:swarmtune>;SWARMTUNE_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
