@@ -28,15 +28,21 @@ def num(s):
 
 
 def set_label(r):
-    # Our runs; set "paper" is the paper's θ = 1, ρ = 600, set "ga" the GA's best (--params-from).
+    # Our runs; set "paper" is the baseline (θ = 1 with the readings' ρ*, 600 on the present ones),
+    # set "ga" the GA's best (--params-from).
     tag = "GA best, " if r["set"] == "ga" else ""
     return f"ours ({tag}θ={num(r['theta']):g}, ρ={num(r['rho']):g})"
 
 
-def set_title(r):
+def set_title(r, readings=None):
+    """The panel's controller, and the readings it ran on when the summary names them (tables
+    made before the calibrated readings became the default name none: the present ones)."""
+    on = f" on the {readings} readings" if readings else ""
     if r["set"] == "ga":
-        return f"the GA's best: θ = {num(r['theta']):g}, ρ = {num(r['rho']):.3g}"
-    return f"θ = {num(r['theta']):g}, ρ = {num(r['rho']):g} (the paper's)"
+        return f"the GA's best: θ = {num(r['theta']):g}, ρ = {num(r['rho']):.3g}{on}"
+    theta, rho = num(r["theta"]), num(r["rho"])
+    whose = "the paper's" if (theta, rho) == (1, 600) else "ρ*" if readings == "calibrated" else "given"
+    return f"θ = {theta:g}, ρ = {rho:.5g} ({whose}){on}"
 
 
 def share_text(res):
@@ -77,7 +83,8 @@ def timecourse(name, d):
             text.append("paper: the groups switch to the target, 720 s on average")
         else:
             text.append("paper (Fig. 4B): the groups end on the target")
-        ax.set_title(set_title([r for r in data if r["set"] == s][0]) + "\n" + "\n".join(text), fontsize=9)
+        ax.set_title(set_title([r for r in data if r["set"] == s][0], res.get("readings")) + "\n" + "\n".join(text),
+                     fontsize=9)
         ax.set_xlabel("time (min)")
         ax.set_ylim(-0.2, summary["robots"] + 0.3)
         ax.grid(alpha=0.25)

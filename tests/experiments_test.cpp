@@ -287,6 +287,9 @@ TEST_F(Experiment, ReadingsRunEveryScenarioOnANamedSetWithItsController) {
   EXPECT_EQ(num(trials.rows[0].at("theta")), 1.0);
   EXPECT_EQ(num(trials.rows[0].at("rho")), swarmtune::sim::readings_preset("calibrated").value("rho"));
   EXPECT_THAT(summary(dir_ / "default")["command"].get<std::string>(), Not(HasSubstr("--readings")));
+  EXPECT_EQ(summary(dir_ / "default")["parameter_sets"][0]["readings"], "calibrated");
+  EXPECT_EQ(summary(dir_ / "default")["parameter_sets"][0]["rho"].get<double>(), num(trials.rows[0].at("rho")));
+  EXPECT_THAT(summary(dir_ / "default")["ga_params"].get<std::string>(), Not(HasSubstr("600")));
   // The present ones change the runs, with the paper's θ = 1, ρ = 600, and the command says so.
   r = quick("fig4ab", "present", "--readings present");
   ASSERT_EQ(r.status, 0) << r.output;

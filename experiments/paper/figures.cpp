@@ -56,7 +56,12 @@ int target_index(const sim::Scenario& scenario) {
   return t;
 }
 
-Json set_json(const ParamSet& set) { return {{"label", set.label}, {"theta", set.theta}, {"rho", set.rho}}; }
+// A set run on named readings says which (fig1's model has none).
+Json set_json(const ParamSet& set) {
+  Json j = {{"label", set.label}, {"theta", set.theta}, {"rho", set.rho}};
+  if (!set.readings.empty()) j["readings"] = set.readings;
+  return j;
+}
 
 Json ci_json(const analysis::MedianCi& ci) {
   return {{"median", json_number(ci.median)},
@@ -88,15 +93,15 @@ int chosen_at_end(std::span<const double> row, int resources) {
 Json common_summary(const Context& c) {
   Json sets = Json::array();
   for (const ParamSet& set : c.sets) sets.push_back(set_json(set));
-  return {
-      {"experiment", c.name},
-      {"quick", c.quick},
-      {"command", c.command},
-      {"seed", c.seed},
-      {"settings_file", c.settings.file().filename().string()},
-      {"settings", c.settings.as_json()},
-      {"parameter_sets", sets},
-      {"ga_params", c.params_from.empty() ? Json("absent: run with theta = 1, rho = 600 only") : Json(c.params_from)}};
+  return {{"experiment", c.name},
+          {"quick", c.quick},
+          {"command", c.command},
+          {"seed", c.seed},
+          {"settings_file", c.settings.file().filename().string()},
+          {"settings", c.settings.as_json()},
+          {"parameter_sets", sets},
+          {"ga_params", c.params_from.empty() ? Json("absent: only the baseline set (parameter_sets) was run")
+                                              : Json(c.params_from)}};
 }
 
 std::string join_values(const std::vector<double>& values) {
