@@ -231,7 +231,8 @@ def timed(name, d):
         share = [a / b for a, b in zip(k, n_runs)]
         ci = [wilson(a, b) for a, b in zip(k, n_runs)]
         sh.errorbar([int(r["robots"]) + dx for r in sel], share,
-                    yerr=[[p - c[0] for p, c in zip(share, ci)], [c[1] - p for p, c in zip(share, ci)]],
+                    # Wilson's bounds at k = n (or 0) equal the share up to rounding: never below 0.
+                    yerr=[[max(0.0, p - c[0]) for p, c in zip(share, ci)], [max(0.0, c[1] - p) for p, c in zip(share, ci)]],
                     fmt="o" + STYLES.get(s, ":"), color=colour, capsize=3, mfc="white" if s == "ga" else colour,
                     label=label)
     if adapt:
