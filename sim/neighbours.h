@@ -20,6 +20,14 @@
 
 namespace swarmtune::sim::detail {
 
+// Steps during which no robot now at least `distance` away (centre to centre) can come within
+// `reach` of this one: two robots close in by at most 2·max_move per step. `margin` steps fewer
+// where rounding could matter. The neighbour gather and the proximity count both skip by it.
+inline std::int32_t steps_out_of_reach(const World& world, double distance, double reach, double margin) {
+  const double q = std::min((distance - reach) * world.inv_close_in - margin, 1e6);
+  return q > 0.0 ? static_cast<std::int32_t>(q) : 0;  // truncation = floor for q ≥ 0
+}
+
 // Cell of every robot and the robots of every cell, from the positions at the start of the step.
 inline void build_grid(const World& world, Swarm& w) {
   const std::size_t n = w.x.size();
@@ -217,8 +225,7 @@ inline void count_contacts(const World& world, Swarm& w, std::size_t i) {
     // step, so nobody can come within count range for (d − reach)/(2·max_move) steps, one less
     // against rounding; count_collisions skips robot i until then (exact: its list stays empty).
     if (count == 0 && !world.scenario.controller.count_walls) {
-      const double q = std::min((std::sqrt(nearest2) - std::sqrt(world.count_reach2)) * world.inv_close_in - 1.0, 1e6);
-      w.count_quiet[i] = q > 0.0 ? static_cast<std::int32_t>(q) : 0;
+      w.count_quiet[i] = steps_out_of_reach(world, std::sqrt(nearest2), std::sqrt(world.count_reach2), 1.0);
     }
   } else {
     const int g = world.grid_n;

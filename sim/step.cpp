@@ -288,8 +288,7 @@ template <class Leaves>
   if (!quiet) {
     double nearest = 0.0;
     count = gather_neighbours(world, w, i, nearest);
-    const double q = std::min((nearest - world.interaction) * world.inv_close_in, 1e6);
-    a.quiet_left[i] = q > 0.0 ? static_cast<std::int32_t>(q) : 0;  // truncation = floor for q ≥ 0
+    a.quiet_left[i] = detail::steps_out_of_reach(world, nearest, world.interaction, 0.0);
   }
   bool avoid = false;
   // Sensing is skipped only where no front reading could pass the threshold, noise
