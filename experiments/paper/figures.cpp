@@ -235,10 +235,6 @@ void run_timecourse(Context& c, bool adaptation) {
 
 struct ChoiceSweep {
   double alpha = 0.05;
-  // The first 9 columns are a point's identity: a row is reused on restart only if all match.
-  std::vector<std::string> columns = {"set",  "theta",    "rho",           "robots",       "ratio",  "trials",
-                                      "seed", "duration", "target_radius", "other_radius", "target", "other",
-                                      "ties", "share",    "p_value",       "discriminates"};
 };
 
 struct ChoicePoint {
@@ -335,14 +331,14 @@ void run_fig4c_impl(Context& c) {
   for (double r : ratios)
     if (!(r > 0.0)) throw std::invalid_argument(fmt::format("{}: ratio {}: must be > 0", s.file().string(), r));
   const int inset_trials = positive(s, "inset_trials");
-  PointTable inset_table(c.out / "fig4c_inset.csv", sweep.columns, 9, provenance(c));
+  PointTable inset_table(c.out / "fig4c_inset.csv", choice_columns(), 9, provenance(c));
 
   // Main: Table 1's scaling, ratios above 1 scanned upwards.
   const std::vector<int> sizes = s.integers("main_sizes");
   std::vector<double> main_ratios = s.numbers("main_ratios");
   std::sort(main_ratios.begin(), main_ratios.end());
   const int main_trials = positive(s, "main_trials");
-  PointTable main_table(c.out / "fig4c_main.csv", sweep.columns, 9, provenance(c));
+  PointTable main_table(c.out / "fig4c_main.csv", choice_columns(), 9, provenance(c));
   std::string main_csv = "set,theta,rho,robots,target_radius,arena_radius,duration,threshold_ratio,min_difference\n";
 
   for (const ParamSet& set : c.sets) {
@@ -437,10 +433,7 @@ void run_timed(Context& c, TimedSweep kind) {
     throw std::invalid_argument(
         fmt::format("{}: appears_at_scaling must be \"duration\" or \"fixed\"", s.file().string()));
 
-  PointTable table(c.out / (c.name + ".csv"),
-                   {"set", "theta", "rho", "robots", "trials", "seed", "cap_s", "appears_at_s", "reached", "censored",
-                    "median_s", "ci_low_s", "ci_high_s", "mean_reached_s", "times_s"},
-                   8, provenance(c));
+  PointTable table(c.out / (c.name + ".csv"), time_columns(), 8, provenance(c));
   Json summary = common_summary(c);
   summary["event"] = kind.adaptation ? "first sample after the target appears at which it holds more robots than the "
                                        "large resource; time measured from its appearance"

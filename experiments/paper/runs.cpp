@@ -447,26 +447,14 @@ PointTable::PointTable(fs::path path, std::vector<std::string> columns, std::siz
     sim::write_file_atomic(copy.string(), text);
     fmt::print(stderr, "{}: {}; the file is kept as {}; {}\n", path_.string(), why, copy.string(), then);
   };
-  in.clear();
-  in.seekg(0);
-  std::getline(in, line);
-  if (line != join_csv(columns_)) {
+  PointRows read = parse_point_rows(text, columns_);
+  if (!read.header_matches) {
     keep_aside("its header is not this version's columns", "starting afresh");
     return;
   }
-  std::size_t bad = 0;
-  std::string first;
-  for (std::size_t number = 2; std::getline(in, line); ++number) {
-    std::vector<std::string> row = split_csv(line);
-    const std::string why = row_problem(columns_, row);
-    if (why.empty()) {
-      rows_.push_back(std::move(row));
-    } else if (bad++ == 0) {
-      first = fmt::format("line {}: {}", number, why);
-    }
-  }
-  if (bad > 0)
-    keep_aside(fmt::format("{} of its rows cannot be trusted (first at {})", bad, first),
+  rows_ = std::move(read.rows);
+  if (read.bad > 0)
+    keep_aside(fmt::format("{} of its rows cannot be trusted (first at {})", read.bad, read.first_bad),
                fmt::format("those points are run again, the {} others reused", rows_.size()));
 }
 
@@ -500,10 +488,49 @@ std::size_t PointTable::column(const std::string& name) const {
 }
 
 void PointTable::save() const {
-  std::string text = join_csv(columns_) + "\n";
-  for (const auto& row : rows_) text += join_csv(row) + "\n";
   write_json(provenance_path(path_), provenance_);  // first: a table never has rows without its record
-  write_text(path_, text);
+  write_text(path_, point_table_text(columns_, rows_));
+}
+
+const std::vector<std::string>& choice_columns() {
+  // The first 9 are a point's identity: a row is reused on restart only if all match.
+  static const std::vector<std::string> columns = {
+      "set",           "theta",        "rho",    "robots", "ratio", "trials", "seed",    "duration",
+      "target_radius", "other_radius", "target", "other",  "ties",  "share",  "p_value", "discriminates"};
+  return columns;
+}
+
+const std::vector<std::string>& time_columns() {
+  // The first 8 are a point's identity.
+  static const std::vector<std::string> columns = {"set",      "theta",    "rho",          "robots",         "trials",
+                                                   "seed",     "cap_s",    "appears_at_s", "reached",        "censored",
+                                                   "median_s", "ci_low_s", "ci_high_s",    "mean_reached_s", "times_s"};
+  return columns;
+}
+
+PointRows parse_point_rows(std::string_view text, const std::vector<std::string>& columns) {
+  PointRows out;
+  std::istringstream in{std::string(text)};
+  std::string line;
+  if (!std::getline(in, line) || line != join_csv(columns)) return out;
+  out.header_matches = true;
+  for (std::size_t number = 2; std::getline(in, line); ++number) {
+    std::vector<std::string> row = split_csv(line);
+    const std::string why = row_problem(columns, row);
+    if (why.empty()) {
+      out.rows.push_back(std::move(row));
+    } else if (out.bad++ == 0) {
+      out.first_bad = fmt::format("line {}: {}", number, why);
+    }
+  }
+  return out;
+}
+
+std::string point_table_text(const std::vector<std::string>& columns,
+                             const std::vector<std::vector<std::string>>& rows) {
+  std::string text = join_csv(columns) + "\n";
+  for (const auto& row : rows) text += join_csv(row) + "\n";
+  return text;
 }
 
 const std::vector<Experiment>& experiments() {

@@ -18,6 +18,7 @@
 #include <mutex>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -163,6 +164,24 @@ class PointTable {
   std::vector<std::vector<std::string>> rows_;
   mutable std::size_t reused_ = 0;
 };
+
+// A point table's text as PointTable reads it back: whether its first line is `columns`, the
+// rows that can be reused (every cell what its column holds, counts adding up to the trials),
+// and how many others there were, the first of them named by line and column. Pure: the fuzzer
+// (fuzz/table_fuzz.cpp) and the table itself use it.
+struct PointRows {
+  bool header_matches = false;
+  std::vector<std::vector<std::string>> rows;
+  std::size_t bad = 0;
+  std::string first_bad;  // "line 7: column 12 (other) = '13': ..."; "" when bad == 0
+};
+PointRows parse_point_rows(std::string_view text, const std::vector<std::string>& columns);
+// A table's text as PointTable writes it: the header, then one line per row.
+std::string point_table_text(const std::vector<std::string>& columns,
+                             const std::vector<std::vector<std::string>>& rows);
+// The columns of Figure 4C's choice points and of Figures 4D and 5C's time points.
+const std::vector<std::string>& choice_columns();
+const std::vector<std::string>& time_columns();
 
 // What made a point table's rows: the resolved settings, the seed and simulator_fingerprint().
 nlohmann::json provenance(const Context& context);

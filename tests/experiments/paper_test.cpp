@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "experiments/paper/runs.h"
+#include "sim/io.h"
 
 namespace swarmtune::paper {
 namespace {
@@ -203,6 +204,34 @@ TEST(PaperPointTable, RowsThatCannotBeTrustedAreRunAgainAndTheFileKeptAside) {
   PointTable again(tcsv, times, 2, provenance(full));
   EXPECT_THAT(testing::internal::GetCapturedStderr(), HasSubstr("3 times listed: must be one per trial (4)"));
   EXPECT_NE(again.find({"paper", "3"}), nullptr);
+}
+
+// The committed tables read back whole under the columns the experiments write, and a row
+// read back is a fixed point of writing it out again (what the table fuzzer checks at random).
+TEST(PaperPointTable, TheCommittedTablesReadBackWholeUnderTheirColumns) {
+  const fs::path results = fs::path(SWARMTUNE_SOURCE_DIR) / "results";
+  for (const auto& [file, columns] : std::vector<std::pair<std::string, const std::vector<std::string>*>>{
+           {"fig4c/fig4c_inset.csv", &choice_columns()},
+           {"fig4c/fig4c_main.csv", &choice_columns()},
+           {"fig4d/fig4d.csv", &time_columns()},
+           {"fig5c/fig5c.csv", &time_columns()},
+           {"calibrated-figures/fig4d/fig4d.csv", &time_columns()}}) {
+    const std::string text = sim::read_file((results / file).string());
+    const PointRows read = parse_point_rows(text, *columns);
+    ASSERT_TRUE(read.header_matches) << file;
+    EXPECT_EQ(read.bad, 0u) << file << ": " << read.first_bad;
+    EXPECT_GT(read.rows.size(), 0u) << file;
+    EXPECT_EQ(point_table_text(*columns, read.rows), text) << file;
+  }
+  const PointRows wrong = parse_point_rows(point_table_text(time_columns(), {}), choice_columns());
+  EXPECT_FALSE(wrong.header_matches);
+  const PointRows cut = parse_point_rows(
+      "set,ratio,trials,target,other,ties,share,p_value,discriminates\n"
+      "paper,1.3,12,7,4,1,0.58,0.5,0\npaper,1.5,12,0,13,0,0,0.5,0\n",
+      kChoiceColumns);
+  ASSERT_EQ(cut.rows.size(), 1u);
+  EXPECT_EQ(cut.bad, 1u);
+  EXPECT_THAT(cut.first_bad, HasSubstr("line 3: target + other + ties = 0 + 13 + 0"));
 }
 
 TEST(PaperSeeds, ATrialSeedDependsOnItsKeysNotOnItsPlaceInASweep) {
