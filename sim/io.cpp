@@ -177,18 +177,35 @@ void require_writable_dir(const std::string& dir, const std::string& flag) {
   ::unlink(probe.c_str());
 }
 
-FileLock::FileLock(const std::string& path, const std::string& holder) {
-  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw std::runtime_error("cannot open the lock file " + path + ": " + std::strerror(errno));
-  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-    const int error = errno;
+FileLock::FileLock(const std::string& path, const std::string& holder, Release release) {
+  for (int attempt = 0;; ++attempt) {
+    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw std::runtime_error("cannot open the lock file " + path + ": " + std::strerror(errno));
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      const int error = errno;
+      ::close(fd_);
+      if (error == EWOULDBLOCK) throw std::runtime_error(holder + " (" + path + " is locked)");
+      throw std::runtime_error("cannot lock " + path + ": " + std::strerror(error));
+    }
+    if (release == Release::keep_file) return;
+    // A holder that removes its file may have unlinked it between our open and our flock: then
+    // what we hold is no longer `path`, and whoever opens `path` next would hold it too.
+    struct stat held {
+    }, named{};
+    if (::fstat(fd_, &held) == 0 && ::stat(path.c_str(), &named) == 0 && held.st_dev == named.st_dev &&
+        held.st_ino == named.st_ino) {
+      remove_ = path;
+      return;
+    }
     ::close(fd_);
-    if (error == EWOULDBLOCK) throw std::runtime_error(holder + " (" + path + " is locked)");
-    throw std::runtime_error("cannot lock " + path + ": " + std::strerror(error));
+    if (attempt == 100) throw std::runtime_error("cannot lock " + path + ": it keeps being replaced");
   }
 }
 
-FileLock::~FileLock() { ::close(fd_); }
+FileLock::~FileLock() {
+  if (!remove_.empty()) ::unlink(remove_.c_str());  // while still held: see the constructor
+  ::close(fd_);
+}
 
 std::string one_line(std::string_view text) {
   std::string out(text);

@@ -51,15 +51,22 @@ std::string gunzip(std::string_view data, const std::string& path, std::size_t m
 // lifetime; the kernel drops it when the process dies, kill -9 included. Throws
 // std::runtime_error naming the path and the reason, `holder` saying who holds it when taken
 // ("another swarmtune landscape is writing out.csv").
+//
+// With `remove`, the lock file is deleted when the lock is released (for a lock beside a user's
+// own output file, which should not leave litter): it is unlinked while still held, and a taker
+// checks that the file it locked is still the one at `path` (else it retries on the new one), so
+// two processes never both hold it.
 class FileLock {
  public:
-  FileLock(const std::string& path, const std::string& holder);
+  enum class Release { keep_file, remove_file };
+  FileLock(const std::string& path, const std::string& holder, Release release = Release::keep_file);
   ~FileLock();
   FileLock(const FileLock&) = delete;
   FileLock& operator=(const FileLock&) = delete;
 
  private:
   int fd_ = -1;
+  std::string remove_;  // the path to unlink on release; "" to keep it
 };
 
 }  // namespace swarmtune::sim

@@ -8,7 +8,9 @@
 // each test takes well under a second; the SIGTERM one stops a held-out stage a second after it
 // starts.
 
+#include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <sys/sysmacros.h>
 #include <sys/types.h>
@@ -156,6 +158,24 @@ TEST_F(Hardening2Cli, OutputThatIsNotARegularFileIsRefusedBeforeAnyWork) {
     ASSERT_EQ(::stat(device.c_str(), &info), 0);
     EXPECT_TRUE(S_ISCHR(info.st_mode));
   }
+}
+
+TEST_F(Hardening2Cli, ASimulateWritingAFileRefusesASecondOneAndLeavesNoLockBehind) {
+  const std::string lock = (dir_ / "svg.svg.lock").string();
+  const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT, 0644);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);  // what a running simulate holds
+  const Result second = run("simulate --duration 10 --out " + path("t.csv") + " --svg " + path("svg.svg"));
+  expect_refused(second, {"--svg " + (dir_ / "svg.svg").string(), "another swarmtune simulate is writing it"}, "held");
+  EXPECT_FALSE(fs::exists(dir_ / "t.csv"));
+  EXPECT_FALSE(fs::exists(dir_ / "t.csv.lock"));  // the refused run's own lock went with it
+  ::close(fd);
+  fs::remove(lock);
+  const Result first = run("simulate --duration 10 --out " + path("t.csv") + " --svg " + path("svg.svg"));
+  ASSERT_EQ(first.status, 0) << first.output;
+  EXPECT_TRUE(fs::exists(dir_ / "t.csv"));
+  EXPECT_FALSE(fs::exists(dir_ / "t.csv.lock"));
+  EXPECT_FALSE(fs::exists(dir_ / "svg.svg.lock"));
 }
 
 // ---- hangs -------------------------------------------------------------------------------------

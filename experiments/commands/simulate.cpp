@@ -3,10 +3,12 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -42,6 +44,14 @@ void run_simulate(const SimulateArgs& a) {
         throw std::invalid_argument(fmt::format("{} {}: also given to {}; each output needs its own file",
                                                 outputs[k].first, *outputs[k].second, outputs[m].first));
   }
+  // Two runs writing one file would each believe it was theirs: the second is refused while the
+  // first runs. The lock file (OUTPUT.lock) goes when the run ends.
+  std::vector<std::unique_ptr<sim::FileLock>> locks;
+  for (const auto& [flag, path] : outputs)
+    if (!path->empty())
+      locks.push_back(std::make_unique<sim::FileLock>(
+          *path + ".lock", fmt::format("{} {}: another swarmtune simulate is writing it", flag, *path),
+          sim::FileLock::Release::remove_file));
   sim::Scenario scenario = resolve_scenario(a.scenario);
   check_flag("--pose-period", a.pose_period, scenario.control_step, scenario.duration,
              "s, from the control step to the run's duration");

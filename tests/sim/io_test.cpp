@@ -169,5 +169,28 @@ TEST(RequireOutputFile, NamesTheFlagAndWhatThePathIs) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(FileLock, ASecondTakerIsRefusedAndARemovingLockLeavesNoFile) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "swarmtune_io_test_lock";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "out.csv.lock").string();
+  {
+    const FileLock held(path, "another one is writing out.csv", FileLock::Release::remove_file);
+    EXPECT_TRUE(std::filesystem::exists(path));
+    try {
+      FileLock second(path, "another one is writing out.csv", FileLock::Release::remove_file);
+      FAIL() << "a held lock must refuse a second taker";
+    } catch (const std::runtime_error& e) {
+      EXPECT_THAT(e.what(), ::testing::HasSubstr("another one is writing out.csv (" + path + " is locked)"));
+    }
+    EXPECT_TRUE(std::filesystem::exists(path));  // the refused taker removed nothing
+  }
+  EXPECT_FALSE(std::filesystem::exists(path));
+  { const FileLock again(path, "x", FileLock::Release::remove_file); }  // free again once released
+  { const FileLock kept(path, "x"); }
+  EXPECT_TRUE(std::filesystem::exists(path));  // the default keeps its file (a run folder's lock)
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace swarmtune::sim
