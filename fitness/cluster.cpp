@@ -14,10 +14,14 @@
 #include <atomic>
 #include <chrono>
 #include <climits>
+#include <cmath>
+#include <condition_variable>
 #include <exception>
+#include <functional>
 #include <iostream>
 #include <mutex>
 #include <optional>
+#include <stop_token>
 #include <thread>
 #include <vector>
 
@@ -67,12 +71,46 @@ int Cluster::serve(const EngineFactory&) { return 0; }
 
 namespace {
 
-enum Tag : int { kContext = 1, kBatch = 2, kWork = 3, kStop = 4, kResults = 5, kFailed = 6 };
+enum Tag : int { kContext = 1, kBatch = 2, kWork = 3, kStop = 4, kResults = 5, kFailed = 6, kAlive = 7 };
 
-void send(const wire::Bytes& bytes, int to, int tag) {
+// A worker running a chunk says it is alive this often, from a thread of its own, so that rank 0
+// can tell a rank that is computing from one that is stopped (SIGSTOP, a suspended node) or hung:
+// one that holds work and has sent nothing for the time-out ends the job with an error naming it.
+constexpr std::chrono::milliseconds kHeartbeat(500);
+constexpr double kDefaultTimeout = 300.0;  // s; SWARMTUNE_MPI_TIMEOUT overrides it
+constexpr double kMinTimeout = 2.0, kMaxTimeout = 7 * 86400.0;
+
+void check_size(const wire::Bytes& bytes) {
   if (bytes.size() > static_cast<std::size_t>(INT_MAX))
     throw std::runtime_error(fmt::format("MPI message of {} bytes: more than one send takes", bytes.size()));
+}
+
+void send(const wire::Bytes& bytes, int to, int tag) {
+  check_size(bytes);
   MPI_Send(bytes.data(), static_cast<int>(bytes.size()), MPI_BYTE, to, tag, MPI_COMM_WORLD);
+}
+
+// A send that gives up after `timeout` seconds: a message past the eager limit waits for its
+// receiver, and a stopped receiver would hold rank 0 forever. Throws naming the rank.
+void send_within(const wire::Bytes& bytes, int to, int tag, double timeout) {
+  check_size(bytes);
+  MPI_Request request = MPI_REQUEST_NULL;
+  MPI_Isend(bytes.data(), static_cast<int>(bytes.size()), MPI_BYTE, to, tag, MPI_COMM_WORLD, &request);
+  const auto start = std::chrono::steady_clock::now();
+  std::chrono::microseconds pause(10);
+  for (;;) {
+    int done = 0;
+    MPI_Test(&request, &done, MPI_STATUS_IGNORE);
+    if (done) return;
+    const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (waited > timeout)
+      throw std::runtime_error(
+          fmt::format("rank {} has not taken a message of {} bytes for {:.0f} s: it is stopped or hung "
+                      "(SWARMTUNE_MPI_TIMEOUT = {} s); ending the job (a run folder resumes with --resume)",
+                      to, bytes.size(), waited, timeout));
+    std::this_thread::sleep_for(pause);
+    pause = std::min(pause * 2, std::chrono::microseconds(1000));
+  }
 }
 
 struct Message {
@@ -85,7 +123,10 @@ struct Message {
 // simulation threads (and, oversubscribed, other ranks) need. The sleep grows from 10 µs to 1 ms
 // while nothing arrives, so a busy exchange answers within microseconds and an idle rank costs
 // next to nothing.
-Message receive(int source) {
+//
+// `idle` (if given) runs between probes; rank 0's checks the workers' time-outs there and throws
+// to give up.
+Message receive(int source, const std::function<void()>& idle = {}) {
   std::chrono::microseconds pause(10);
   for (;;) {
     int flag = 0;
@@ -98,9 +139,25 @@ Message receive(int source) {
       MPI_Recv(m.bytes.data(), count, MPI_BYTE, status.MPI_SOURCE, status.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
       return m;
     }
+    if (idle) idle();
     std::this_thread::sleep_for(pause);
     pause = std::min(pause * 2, std::chrono::microseconds(1000));
   }
+}
+
+// The time-out from SWARMTUNE_MPI_TIMEOUT (seconds), or the default; throws naming the variable
+// for a value that is not a number in range.
+double timeout_from_environment() {
+  const char* text = std::getenv("SWARMTUNE_MPI_TIMEOUT");
+  if (!text) return kDefaultTimeout;
+  char* end = nullptr;
+  const double value = std::strtod(text, &end);
+  if (end == text || *end != '\0' || !std::isfinite(value) || value < kMinTimeout || value > kMaxTimeout)
+    throw std::invalid_argument(fmt::format(
+        "SWARMTUNE_MPI_TIMEOUT = '{}': must be a number of seconds in [{}, {}] (how long a worker rank that "
+        "holds work may send nothing before the job is ended; default {})",
+        text, kMinTimeout, kMaxTimeout, kDefaultTimeout));
+  return value;
 }
 
 int hardware_threads() { return tbb::this_task_arena::max_concurrency(); }
@@ -109,8 +166,9 @@ int hardware_threads() { return tbb::this_task_arena::max_concurrency(); }
 // compare makes, take turns, each batch still spread over every rank).
 class MpiDistributor final : public Distributor {
  public:
-  MpiDistributor(int size, std::vector<int> hardware)
+  MpiDistributor(int size, std::vector<int> hardware, double timeout)
       : size_(size),
+        timeout_(timeout),
         hardware_(std::move(hardware)),
         context_(static_cast<std::size_t>(size)),
         batch_(static_cast<std::size_t>(size), 0) {}
@@ -156,6 +214,20 @@ class MpiDistributor final : public Distributor {
     std::exception_ptr local_error;
     std::optional<std::jthread> local;
     std::vector<std::optional<std::pair<std::size_t, std::size_t> > > in_flight(static_cast<std::size_t>(size_));
+    using Clock = std::chrono::steady_clock;
+    std::vector<Clock::time_point> heard(static_cast<std::size_t>(size_));  // last message, or hand-out
+    const auto check_silence = [&] {
+      const Clock::time_point now = Clock::now();
+      for (int w = 1; w < size_; ++w) {
+        const auto k = static_cast<std::size_t>(w);
+        const double silent = std::chrono::duration<double>(now - heard[k]).count();
+        if (in_flight[k] && silent > timeout_)
+          throw std::runtime_error(fmt::format(
+              "rank {} has sent nothing for {:.0f} s while holding jobs [{}, {}) of batch {}: it is stopped or hung "
+              "(SWARMTUNE_MPI_TIMEOUT = {} s); ending the job (a run folder resumes with --resume)",
+              w, silent, in_flight[k]->first, in_flight[k]->first + in_flight[k]->second, id, timeout_));
+      }
+    };
     int outstanding = 0;
     std::string failure;
     try {
@@ -164,20 +236,21 @@ class MpiDistributor final : public Distributor {
         if (count == 0) return;
         const auto k = static_cast<std::size_t>(w);
         if (context_[k] != context_key) {
-          send(context_bytes, w, kContext);
+          send_within(context_bytes, w, kContext, timeout_);
           context_[k] = context_key;
           count_sent(context_bytes.size());
         }
         if (batch_[k] != id) {
-          send(batch_bytes, w, kBatch);
+          send_within(batch_bytes, w, kBatch, timeout_);
           batch_[k] = id;
           count_sent(batch_bytes.size());
         }
         const wire::Bytes work = wire::encode(wire::Work{id, first, count});
-        send(work, w, kWork);
+        send_within(work, w, kWork, timeout_);
         count_sent(work.size());
         traffic_.jobs_remote += count;
         in_flight[k] = {first, count};
+        heard[k] = Clock::now();
         ++outstanding;
       };
       // The workers' first chunks, then rank 0's own share on its own threads while this
@@ -193,10 +266,15 @@ class MpiDistributor final : public Distributor {
         }
       });
       while (outstanding > 0) {
-        Message m = receive(MPI_ANY_SOURCE);
+        Message m = receive(MPI_ANY_SOURCE, check_silence);
+        const auto k = static_cast<std::size_t>(m.from);
+        heard[k] = Clock::now();
+        if (m.tag == kAlive) {
+          ++traffic_.heartbeats;
+          continue;
+        }
         traffic_.bytes_received += m.bytes.size();
         ++traffic_.messages;
-        const auto k = static_cast<std::size_t>(m.from);
         if (m.tag != kResults && m.tag != kFailed)
           throw std::runtime_error(fmt::format("rank {} sent an unexpected message (tag {})", m.from, m.tag));
         if (!in_flight[k]) throw std::runtime_error(fmt::format("rank {} answered work it was not given", m.from));
@@ -243,6 +321,7 @@ class MpiDistributor final : public Distributor {
  private:
   std::mutex mutex_;
   int size_;
+  double timeout_;                    // s a rank holding work may stay silent
   std::vector<int> hardware_;         // per rank: threads when a batch says 0
   std::vector<std::string> context_;  // per rank: the context it holds (encoded)
   std::vector<std::uint64_t> batch_;  // per rank: the batch it holds
@@ -290,7 +369,16 @@ Cluster::Cluster(int& argc, char**& argv) {
   int mine = hardware_threads();
   std::vector<int> hardware(static_cast<std::size_t>(size_));
   MPI_Gather(&mine, 1, MPI_INT, hardware.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
-  if (rank_ == 0 && size_ > 1) state_->distributor = std::make_unique<MpiDistributor>(size_, std::move(hardware));
+  if (rank_ == 0 && size_ > 1) {
+    double timeout = kDefaultTimeout;
+    try {
+      timeout = timeout_from_environment();
+    } catch (const std::exception& e) {
+      std::cerr << "swarmtune: error: " << e.what() << std::endl;
+      MPI_Abort(MPI_COMM_WORLD, 2);
+    }
+    state_->distributor = std::make_unique<MpiDistributor>(size_, std::move(hardware), timeout);
+  }
 }
 
 Cluster::~Cluster() {
@@ -350,7 +438,21 @@ int Cluster::serve(const EngineFactory& make_engine) {
             error = fmt::format("jobs [{}, {}) of a batch of {}", w.first, w.first + w.count, s.plan->jobs());
           if (error.empty()) {
             wire::Results r{w.batch, w.first, std::vector<JobResult>(w.count)};
-            s.plan->run_range(s.engine, w.first, r.jobs, s.context.threads);
+            {
+              // The only MPI caller while the chunk runs (this thread is inside run_range); joined
+              // before the results go, so calls stay serialised.
+              const std::jthread alive([](std::stop_token stop) {
+                std::mutex quiet;
+                std::condition_variable_any wake;
+                std::unique_lock lock(quiet);
+                for (;;) {
+                  wake.wait_for(lock, stop, kHeartbeat, [] { return false; });
+                  if (stop.stop_requested()) return;
+                  send({}, 0, kAlive);
+                }
+              });
+              s.plan->run_range(s.engine, w.first, r.jobs, s.context.threads);
+            }
             send(wire::encode(r), 0, kResults);
             break;
           }

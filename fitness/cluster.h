@@ -10,6 +10,10 @@
 // Faults. A rank that dies (a lost node, kill -9) makes mpirun end the whole job with a non-zero
 // exit and its own message naming the rank; a run directory's per-generation checkpoint then
 // lets `--resume` (with or without mpirun) recompute at most the generation that was in flight.
+// A worker that is stopped (SIGSTOP, a suspended node) or hung sends no heartbeat (a worker
+// running a chunk sends one every 0.5 s): once a rank that holds work has been silent for
+// SWARMTUNE_MPI_TIMEOUT seconds (default 300, at least 2), rank 0 prints one error naming the
+// rank and its jobs and ends the job (MPI_Abort); a run folder then resumes as above.
 // A worker that cannot run what it was sent (a protocol it cannot parse, an unknown engine)
 // reports the message to rank 0, whose evaluate() throws it, so the command fails with that one
 // line and the job ends. A failing simulation is not a fault: it is the evaluation's error, as in
@@ -57,6 +61,7 @@ class Cluster {
   // Rank 0's message traffic so far (zero without workers), for measuring the backend.
   struct Traffic {
     std::uint64_t bytes_sent = 0, bytes_received = 0, messages = 0, jobs_remote = 0, jobs = 0;
+    std::uint64_t heartbeats = 0;  // the workers' "still running" messages, not in `messages`
   };
   Traffic traffic() const;
 

@@ -212,37 +212,55 @@ std::vector<std::pair<pid_t, int>> ranks_of(pid_t mpirun_pid) {
   return out;
 }
 
-TEST_F(MpiCli, AKilledWorkerEndsTheJobAndResumeFinishesWithTheSameBytes) {
-  // Paper-length trials, so a generation (16 genotypes × 4 trials) is in flight for a while.
-  const fs::path killed = dir_ / "killed";
-  const std::string log = (dir_ / "killed.log").string();
+// `mpirun FLAGS swarmtune ARGS` in the background, its output into `log`, with `env`
+// ("NAME=VALUE") added to its environment (mpirun passes it on to the ranks).
+pid_t start_mpirun(const std::vector<std::string>& swarmtune_args, const std::string& log,
+                   const std::vector<std::string>& env = {}) {
   std::vector<std::string> args = {SWARMTUNE_MPIRUN};
   args.insert(args.end(), kMpiFlags.begin(), kMpiFlags.end());
-  for (const char* a : {SWARMTUNE_BINARY, "evolve", "--generations", "4", "--population", "16", "--trials", "2",
-                        "--held-out-trials", "2", "--seed", "3", "--threads", "1", "--quiet", "--out"})
-    args.emplace_back(a);
-  args.push_back(killed.string());
+  args.emplace_back(SWARMTUNE_BINARY);
+  args.insert(args.end(), swarmtune_args.begin(), swarmtune_args.end());
   const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
   if (pid == 0) {
     const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     ::dup2(fd, 1);
     ::dup2(fd, 2);
+    for (const std::string& e : env) ::putenv(const_cast<char*>(e.c_str()));
     std::vector<char*> argv;
     for (std::string& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
     ::execv(argv[0], argv.data());
     ::_exit(127);
   }
-  // Kill rank 1 as soon as generation 0 is on disk: generation 1 is then in flight.
+  return pid;
+}
+
+// Waits until generation 0 of the run in `out` is on disk (generation 1 is then in flight), then
+// returns rank 1's pid (0 if none was found).
+pid_t rank1_once_generation0_is_written(pid_t mpirun_pid, const fs::path& out) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(90);
   while (std::chrono::steady_clock::now() < deadline &&
-         (!fs::exists(killed / "generations.csv") || count_lines(killed / "generations.csv") < 2))
+         (!fs::exists(out / "generations.csv") || count_lines(out / "generations.csv") < 2))
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  for (const auto& [p, rank] : ranks_of(mpirun_pid))
+    if (rank == 1) return p;
+  return 0;
+}
+
+// Paper-length trials, so a generation (16 genotypes × 4 trials) is in flight for a while.
+const std::vector<std::string> kLongEvolve = {"evolve", "--generations",     "4",    "--population", "16", "--trials",
+                                              "2",      "--held-out-trials", "2",    "--seed",       "3",  "--threads",
+                                              "1",      "--quiet",           "--out"};
+
+TEST_F(MpiCli, AKilledWorkerEndsTheJobAndResumeFinishesWithTheSameBytes) {
+  const fs::path killed = dir_ / "killed";
+  std::vector<std::string> args = kLongEvolve;
+  args.push_back(killed.string());
+  const std::string log = (dir_ / "killed.log").string();
+  const pid_t pid = start_mpirun(args, log);
+  ASSERT_GT(pid, 0);
+  const pid_t worker = rank1_once_generation0_is_written(pid, killed);
   const long on_disk = count_lines(killed / "generations.csv");
-  pid_t worker = 0;
-  for (const auto& [p, rank] : ranks_of(pid))
-    if (rank == 1) worker = p;
   ASSERT_GT(worker, 0) << "no rank 1 among mpirun's children";
   ::kill(worker, SIGKILL);
   int raw = 0;
@@ -265,6 +283,55 @@ TEST_F(MpiCli, AKilledWorkerEndsTheJobAndResumeFinishesWithTheSameBytes) {
           (dir_ / "straight").string() + "'");
   ASSERT_EQ(straight.status, 0) << straight.output;
   expect_same_run(killed, dir_ / "straight");
+}
+
+// A stopped worker (SIGSTOP: no crash, so mpirun sees nothing wrong) sends no heartbeat: rank 0
+// ends the job after SWARMTUNE_MPI_TIMEOUT seconds with one error naming the rank, instead of
+// waiting for it forever; the checkpoint is intact.
+TEST_F(MpiCli, AStoppedWorkerEndsTheJobAfterTheTimeOutNamingItsRank) {
+  const fs::path stopped = dir_ / "stopped";
+  std::vector<std::string> args = kLongEvolve;
+  args.push_back(stopped.string());
+  const std::string log = (dir_ / "stopped.log").string();
+  const pid_t pid = start_mpirun(args, log, {"SWARMTUNE_MPI_TIMEOUT=3"});
+  ASSERT_GT(pid, 0);
+  const pid_t worker = rank1_once_generation0_is_written(pid, stopped);
+  ASSERT_GT(worker, 0) << "no rank 1 among mpirun's children";
+  const long on_disk = count_lines(stopped / "generations.csv");
+  ::kill(worker, SIGSTOP);
+  const auto stop_time = std::chrono::steady_clock::now();
+  int raw = 0;
+  while (::waitpid(pid, &raw, WNOHANG) == 0 && std::chrono::steady_clock::now() - stop_time < std::chrono::seconds(60))
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - stop_time).count();
+  ::kill(worker, SIGKILL);  // if mpirun left it behind
+  if (took >= 60) {
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, &raw, 0);
+    FAIL() << "the job did not end within 60 s of stopping rank 1:\n" << slurp(log);
+  }
+  const std::string output = slurp(log);
+  ASSERT_TRUE(WIFEXITED(raw)) << output;
+  EXPECT_NE(WEXITSTATUS(raw), 0) << output;
+  EXPECT_THAT(output, ::testing::HasSubstr("rank 1 has sent nothing for"));
+  EXPECT_THAT(output, ::testing::HasSubstr("SWARMTUNE_MPI_TIMEOUT = 3 s"));
+  EXPECT_GE(took, 2.5) << output;  // not before the time-out
+  EXPECT_GE(count_lines(stopped / "generations.csv"), on_disk);
+}
+
+TEST_F(MpiCli, ATimeOutThatIsNotANumberInRangeIsRefusedNamingTheVariable) {
+  for (const char* value : {"abc", "1", "nan", "1e9"}) {
+    const std::string log = (dir_ / "bad.log").string();
+    const pid_t pid = start_mpirun({"evaluate", protocol_, "--theta", "0.8", "--trials", "1"}, log,
+                                   {std::string("SWARMTUNE_MPI_TIMEOUT=") + value});
+    int raw = 0;
+    ::waitpid(pid, &raw, 0);
+    const std::string output = slurp(log);
+    EXPECT_TRUE(WIFEXITED(raw) && WEXITSTATUS(raw) != 0) << value << ": " << output;
+    EXPECT_THAT(output, ::testing::HasSubstr(std::string("SWARMTUNE_MPI_TIMEOUT = '") + value +
+                                             "': must be a number of seconds in [2, 604800]"))
+        << value;
+  }
 }
 
 }  // namespace
