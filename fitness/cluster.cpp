@@ -71,13 +71,14 @@ int Cluster::serve(const EngineFactory&) { return 0; }
 
 namespace {
 
-enum Tag : int { kContext = 1, kBatch = 2, kWork = 3, kStop = 4, kResults = 5, kFailed = 6, kAlive = 7 };
+enum Tag : int { kContext = 1, kBatch = 2, kWork = 3, kStop = 4, kResults = 5, kFailed = 6, kAlive = 7, kCancel = 8 };
 
 // A worker running a chunk says it is alive this often, from a thread of its own, so that rank 0
 // can tell a rank that is computing from one that is stopped (SIGSTOP, a suspended node) or hung:
 // one that holds work and has sent nothing for the time-out ends the job with an error naming it.
 constexpr std::chrono::milliseconds kHeartbeat(500);
-constexpr double kDefaultTimeout = 300.0;  // s; SWARMTUNE_MPI_TIMEOUT overrides it
+constexpr std::chrono::milliseconds kPoll(50);  // how often a running worker looks for a cancel
+constexpr double kDefaultTimeout = 300.0;       // s; SWARMTUNE_MPI_TIMEOUT overrides it
 constexpr double kMinTimeout = 2.0, kMaxTimeout = 7 * 86400.0;
 
 void check_size(const wire::Bytes& bytes) {
@@ -162,6 +163,23 @@ double timeout_from_environment() {
 
 int hardware_threads() { return tbb::this_task_arena::max_concurrency(); }
 
+// On a worker: whether rank 0 has cancelled `batch` (a waiting kCancel is taken either way; one
+// for an earlier batch is stale and only dropped).
+bool take_cancel(std::uint64_t batch) {
+  bool ours = false;
+  for (;;) {
+    int flag = 0;
+    MPI_Status status;
+    MPI_Iprobe(0, kCancel, MPI_COMM_WORLD, &flag, &status);
+    if (!flag) return ours;
+    int count = 0;
+    MPI_Get_count(&status, MPI_BYTE, &count);
+    wire::Bytes bytes(static_cast<std::size_t>(count));
+    MPI_Recv(bytes.data(), count, MPI_BYTE, 0, kCancel, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    if (wire::decode_work(bytes).batch == batch) ours = true;
+  }
+}
+
 // Rank 0's side: one batch on the cluster at a time (a mutex; concurrent evaluate() calls, as
 // compare makes, take turns, each batch still spread over every rank).
 class MpiDistributor final : public Distributor {
@@ -230,6 +248,25 @@ class MpiDistributor final : public Distributor {
     };
     int outstanding = 0;
     std::string failure;
+    // A stop request (SIGTERM): hand out nothing more and cancel what the workers hold; each
+    // still answers (results, or a failure saying it was cancelled), so no message is left in
+    // flight when run() throws Stopped.
+    bool cancelling = false;
+    const auto cancel_if_asked = [&] {
+      if (cancelling || !batch.stop_requested || !batch.stop_requested()) return;
+      cancelling = true;
+      halt();
+      const wire::Bytes cancel = wire::encode(wire::Work{id, 0, 0});
+      for (int w = 1; w < size_; ++w)
+        if (in_flight[static_cast<std::size_t>(w)]) {
+          send_within(cancel, w, kCancel, timeout_);
+          count_sent(cancel.size());
+        }
+    };
+    const auto between_messages = [&] {
+      check_silence();
+      cancel_if_asked();
+    };
     try {
       const auto hand_out = [&](int w) {
         const auto [first, count] = take(w);
@@ -259,14 +296,15 @@ class MpiDistributor final : public Distributor {
       local.emplace([&] {
         try {
           for (auto [first, count] = take(0); count > 0; std::tie(first, count) = take(0))
-            plan.run_range(engine, first, std::span(results).subspan(first, count), batch.threads);
+            plan.run_range(engine, first, std::span(results).subspan(first, count), batch.threads,
+                           batch.stop_requested);
         } catch (...) {
           local_error = std::current_exception();
           halt();
         }
       });
       while (outstanding > 0) {
-        Message m = receive(MPI_ANY_SOURCE, check_silence);
+        Message m = receive(MPI_ANY_SOURCE, between_messages);
         const auto k = static_cast<std::size_t>(m.from);
         heard[k] = Clock::now();
         if (m.tag == kAlive) {
@@ -282,7 +320,8 @@ class MpiDistributor final : public Distributor {
         in_flight[k].reset();
         --outstanding;
         if (m.tag == kFailed) {
-          if (failure.empty()) failure = fmt::format("MPI rank {}: {}", m.from, wire::decode_text(m.bytes));
+          if (failure.empty() && !cancelling)
+            failure = fmt::format("MPI rank {}: {}", m.from, wire::decode_text(m.bytes));
           halt();
           continue;
         }
@@ -305,6 +344,7 @@ class MpiDistributor final : public Distributor {
     traffic_.jobs += jobs;
     if (local_error) std::rethrow_exception(local_error);
     if (!failure.empty()) throw std::runtime_error(failure);
+    if (cancelling || (batch.stop_requested && batch.stop_requested())) throw Stopped();
     return results;
   }
 
@@ -438,20 +478,31 @@ int Cluster::serve(const EngineFactory& make_engine) {
             error = fmt::format("jobs [{}, {}) of a batch of {}", w.first, w.first + w.count, s.plan->jobs());
           if (error.empty()) {
             wire::Results r{w.batch, w.first, std::vector<JobResult>(w.count)};
+            std::atomic<bool> cancelled = false;
             {
               // The only MPI caller while the chunk runs (this thread is inside run_range); joined
-              // before the results go, so calls stay serialised.
-              const std::jthread alive([](std::stop_token stop) {
+              // before the results go, so calls stay serialised. It says the rank is alive and
+              // looks for rank 0's cancel of this batch.
+              const std::jthread alive([&, batch = w.batch](std::stop_token stop) {
                 std::mutex quiet;
                 std::condition_variable_any wake;
                 std::unique_lock lock(quiet);
+                auto next_beat = std::chrono::steady_clock::now() + kHeartbeat;
                 for (;;) {
-                  wake.wait_for(lock, stop, kHeartbeat, [] { return false; });
+                  wake.wait_for(lock, stop, kPoll, [] { return false; });
                   if (stop.stop_requested()) return;
-                  send({}, 0, kAlive);
+                  if (take_cancel(batch)) cancelled = true;
+                  if (std::chrono::steady_clock::now() >= next_beat) {
+                    send({}, 0, kAlive);
+                    next_beat += kHeartbeat;
+                  }
                 }
               });
-              s.plan->run_range(s.engine, w.first, r.jobs, s.context.threads);
+              s.plan->run_range(s.engine, w.first, r.jobs, s.context.threads, [&] { return cancelled.load(); });
+            }
+            if (cancelled || take_cancel(w.batch)) {
+              send(wire::encode_text("cancelled by rank 0"), 0, kFailed);
+              break;
             }
             send(wire::encode(r), 0, kResults);
             break;
@@ -462,6 +513,7 @@ int Cluster::serve(const EngineFactory& make_engine) {
         send(wire::encode_text(error), 0, kFailed);
         break;
       }
+      case kCancel: break;  // for a chunk that had already finished: nothing to cancel
       default:
         std::cerr << fmt::format("swarmtune: error: MPI rank {}: unexpected message (tag {}) from rank 0", rank_, m.tag)
                   << std::endl;

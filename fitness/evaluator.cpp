@@ -293,8 +293,8 @@ std::vector<Evaluation> Evaluator::evaluate(std::span<const Candidate> candidate
   std::vector<JobResult> results;
   if (options_.distributor && plan.jobs() > 0) {
     if (protocol_toml_.empty()) protocol_toml_ = protocol_to_toml(protocol_);
-    const Distributor::Batch batch{options_.engine, protocol_toml_, candidates,      options_.seed,
-                                   round,           purpose,        options_.threads};
+    const Distributor::Batch batch{options_.engine, protocol_toml_, candidates,       options_.seed,
+                                   round,           purpose,        options_.threads, options_.stop_requested};
     results = options_.distributor->run(batch, plan, engine_);
   } else {
     results.resize(plan.jobs());

@@ -55,7 +55,7 @@ struct EvaluatorOptions {
   Distributor* distributor = nullptr;  // nullptr: every simulation in this process
   // Asked between units of work (a simulation, or one trial's shared run) in this process; once it
   // answers true the rest of the batch is skipped and evaluate() throws Stopped. Empty: never.
-  // Not asked of a distributor's batches (the other ranks finish theirs).
+  // A distributor's batch asks it too, on rank 0, and cancels the chunks the other ranks hold.
   std::function<bool()> stop_requested{};
 };
 
@@ -141,6 +141,9 @@ class Distributor {
     std::uint64_t seed, round;
     sim::Stream purpose;
     int threads;  // per rank, 0 = all
+    // Asked on rank 0 while the batch runs (may be empty): once true, run() stops handing out
+    // jobs, cancels the chunks in flight, waits for every rank to answer and throws Stopped.
+    const std::function<bool()>& stop_requested;
   };
   virtual std::vector<JobResult> run(const Batch& batch, const BatchPlan& plan, const sim::Engine& engine) = 0;
 };

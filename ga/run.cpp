@@ -39,8 +39,16 @@ RunOutcome run_evolution(const RunSpec& spec, const Objective& training, const O
 
   while (c.state.generation < total) {
     const std::vector<fitness::Candidate> candidates = ask(config, c.state);
-    const std::vector<fitness::Evaluation> evaluations =
-        evaluate_population(training, candidates, c.state.generation, spec.deduplicate);
+    std::vector<fitness::Evaluation> evaluations;
+    try {
+      evaluations = evaluate_population(training, candidates, c.state.generation, spec.deduplicate);
+    } catch (const fitness::Stopped&) {  // a training objective that honours stop requests (SIGTERM)
+      RunOutcome stopped;
+      stopped.stopped_mid_generation = true;  // the generation in flight is dropped, the checkpoint kept
+      stopped.generations_done = c.state.generation;
+      stopped.simulations = c.simulations;
+      return stopped;
+    }
     if (evaluations.size() != candidates.size())
       throw std::runtime_error(fmt::format("the objective returned {} evaluations for {} candidates",
                                            evaluations.size(), candidates.size()));

@@ -82,10 +82,12 @@ struct HallOfFameEntry {
 };
 
 struct RunOutcome {
-  bool finished = false;             // false: stopped early, resumable
-  bool stopped_in_held_out = false;  // stopped during the final held-out re-evaluation
-  bool was_complete = false;         // --resume of a finished run: nothing was redone;
-                                     // the answer is the run's best.json
+  bool finished = false;                // false: stopped early, resumable
+  bool stopped_in_held_out = false;     // stopped during the final held-out re-evaluation
+  bool stopped_mid_generation = false;  // the training objective threw fitness::Stopped: the
+                                        // generation in flight was dropped, not checkpointed
+  bool was_complete = false;            // --resume of a finished run: nothing was redone;
+                                        // the answer is the run's best.json
   std::uint64_t generations_done = 0;
   long simulations = 0;  // training
   long held_out_simulations = 0;

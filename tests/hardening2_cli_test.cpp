@@ -234,6 +234,34 @@ TEST_F(Hardening2Cli, SigtermDuringTheHeldOutStageExits143AtOnce) {
   EXPECT_FALSE(fs::exists(out / "best.json"));
 }
 
+// SIGTERM inside a training generation stops it between trials (the generation in flight is
+// dropped, the checkpoint before it kept), not after the whole generation.
+TEST_F(Hardening2Cli, SigtermInsideATrainingGenerationExits143AtOnceKeepingTheCheckpoint) {
+  const fs::path out = dir_ / "run";
+  const std::string log = (dir_ / "run.log").string();
+  // Generation 0 is 8 genotypes × 2 variants × 40 paper-length trials on one thread: tens of seconds.
+  const pid_t pid = spawn({"evolve", "--population", "8", "--generations", "2", "--trials", "40", "--held-out-trials",
+                           "1", "--threads", "1", "--out", out.string()},
+                          log);
+  ASSERT_GE(pid, 0);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (std::chrono::steady_clock::now() < deadline && slurp(log).find("generation 0 running") == std::string::npos)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // well inside the generation
+  const std::string checkpoint = slurp(out / "checkpoint.json");
+  const auto signalled = std::chrono::steady_clock::now();
+  ::kill(pid, SIGTERM);
+  int raw = 0;
+  ::waitpid(pid, &raw, 0);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - signalled).count();
+  ASSERT_TRUE(WIFEXITED(raw)) << slurp(log);
+  EXPECT_EQ(WEXITSTATUS(raw), 143) << slurp(log);
+  EXPECT_LT(seconds, 5.0) << "the generation ran on after SIGTERM";
+  EXPECT_THAT(slurp(log), HasSubstr("generation 0 was stopped part-way and is run again"));
+  EXPECT_EQ(slurp(out / "checkpoint.json"), checkpoint);  // nothing of the dropped generation kept
+  EXPECT_THAT(slurp(out / "generations.csv"), Not(HasSubstr("\n0,")));
+}
+
 // ---- silent nonsense ---------------------------------------------------------------------------
 
 TEST_F(Hardening2Cli, RepeatedOrEmptyListItemsAreRefusedNamingTheFlag) {

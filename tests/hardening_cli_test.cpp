@@ -69,7 +69,7 @@ TEST_F(HardeningCli, SigtermCheckpointsAndExits143) {
                         [&] { return slurp(out / "generations.csv").find("\n0,") != std::string::npos; }),
             143)
       << slurp(log);
-  EXPECT_THAT(slurp(log), HasSubstr("interrupted: generation "));
+  EXPECT_THAT(slurp(log), HasSubstr(" generations are checkpointed in "));
 }
 
 TEST_F(HardeningCli, LinearRhoEncodingPrintsTheLog10OfRho) {

@@ -334,4 +334,41 @@ TEST_F(MpiCli, ATimeOutThatIsNotANumberInRangeIsRefusedNamingTheVariable) {
   }
 }
 
+// SIGTERM to rank 0 inside a generation: rank 0 cancels the chunks the workers hold, every rank
+// answers, and the job ends at once with 143, the checkpoint before the generation kept.
+TEST_F(MpiCli, SigtermToRankZeroInsideAGenerationCancelsTheWorkersChunksAndExits143) {
+  const fs::path out = dir_ / "termed";
+  const std::string log = (dir_ / "termed.log").string();
+  const pid_t pid = start_mpirun({"evolve", "--population", "8", "--generations", "2", "--trials", "40",
+                                  "--held-out-trials", "1", "--threads", "1", "--out", out.string()},
+                                 log);
+  ASSERT_GT(pid, 0);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (std::chrono::steady_clock::now() < deadline && slurp(log).find("generation 0 running") == std::string::npos)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  pid_t rank0 = 0;
+  for (const auto& [p, rank] : ranks_of(pid))
+    if (rank == 0) rank0 = p;
+  ASSERT_GT(rank0, 0) << "no rank 0 among mpirun's children";
+  const std::string checkpoint = slurp(out / "checkpoint.json");
+  const auto signalled = std::chrono::steady_clock::now();
+  ::kill(rank0, SIGTERM);
+  int raw = 0;
+  while (::waitpid(pid, &raw, WNOHANG) == 0 && std::chrono::steady_clock::now() - signalled < std::chrono::seconds(60))
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - signalled).count();
+  if (seconds >= 60) {
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, &raw, 0);
+    FAIL() << "the job ran on for 60 s after SIGTERM:\n" << slurp(log);
+  }
+  const std::string output = slurp(log);
+  ASSERT_TRUE(WIFEXITED(raw)) << output;
+  EXPECT_NE(WEXITSTATUS(raw), 0) << output;
+  EXPECT_LT(seconds, 10.0) << output;
+  EXPECT_THAT(output, ::testing::HasSubstr("generation 0 was stopped part-way and is run again"));
+  EXPECT_EQ(slurp(out / "checkpoint.json"), checkpoint);
+}
+
 }  // namespace

@@ -233,12 +233,12 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
   options.seed = spec.seed;
   options.engine = spec.engine;  // the stored run's on --resume
   const sim::Engine engine = make_engine(spec.engine);
+  // SIGTERM (what a scheduler sends before it kills) stops a batch between trials, on every MPI
+  // rank: a training generation is then dropped (the checkpoint before it kept), the held-out
+  // stage redone on resume. Ctrl-C lets the generation or the stage finish, as documented.
+  options.stop_requested = [] { return interrupted_signal() == SIGTERM; };
   fitness::Evaluator training(engine, protocol, options);
-  // The held-out stage is one long batch. SIGTERM (what a scheduler sends before it kills) stops
-  // it between trials; Ctrl-C lets it finish and stops before the answer is written, as documented.
-  fitness::EvaluatorOptions held_options = options;
-  held_options.stop_requested = [] { return interrupted_signal() == SIGTERM; };
-  fitness::Evaluator held_out(engine, held_protocol, held_options);
+  fitness::Evaluator held_out(engine, held_protocol, options);
 
   const bool terminal = ::isatty(STDERR_FILENO) != 0;
   std::unique_ptr<LiveBar> bar;
@@ -332,10 +332,14 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
     throw CLI::RuntimeError(128 + (interrupted_signal() != 0 ? interrupted_signal() : SIGINT));
   }
   if (!outcome.finished) {
+    const std::string dropped =
+        outcome.stopped_mid_generation
+            ? fmt::format(" (generation {} was stopped part-way and is run again)", outcome.generations_done)
+            : std::string();
     std::cerr << fmt::format(
-        "interrupted: generation {} of {} is checkpointed in {}; resume with\n"
+        "interrupted: {} of {} generations are checkpointed in {}{}; resume with\n"
         "  swarmtune evolve --out {} --resume\n",
-        outcome.generations_done, spec.ga.generations, spec.out_dir, spec.out_dir);
+        outcome.generations_done, spec.ga.generations, spec.out_dir, dropped, spec.out_dir);
     // The shell's convention for death by a signal: 128 + its number (130 SIGINT, 143 SIGTERM).
     throw CLI::RuntimeError(128 + (interrupted_signal() != 0 ? interrupted_signal() : SIGINT));
   }

@@ -78,7 +78,7 @@ TEST_F(EvolveCli, CtrlCCheckpointsSaysHowToResumeAndTheResumedRunMatches) {
           [&] { return fs::exists(stopped / "generations.csv") && count_lines(stopped / "generations.csv") >= 2; }),
       130);
   const std::string output = slurp(log);
-  EXPECT_NE(output.find("interrupted: generation "), std::string::npos) << output;
+  EXPECT_NE(output.find(" generations are checkpointed in "), std::string::npos) << output;
   EXPECT_NE(output.find("swarmtune evolve --out " + stopped.string() + " --resume"), std::string::npos) << output;
 
   // Finish it one generation later, and compare with a straight run of that length.
