@@ -151,8 +151,18 @@ std::string path_of(const py::handle& value, std::string_view field) {
   if (!py::isinstance<py::str>(value) && !py::hasattr(value, "__fspath__"))
     raise(PyExc_TypeError, fmt::format("{} = {}: must be a path (str or os.PathLike) or None", field, text_of(value)));
   const std::string path = py::str(py::module_::import("os").attr("fspath")(value)).cast<std::string>();
-  if (!std::filesystem::is_regular_file(path))
+  // Python's own classes: a directory is IsADirectoryError, anything else not a file (a FIFO, a
+  // device) a ValueError saying what it is, a missing path FileNotFoundError.
+  std::error_code ec;
+  const std::filesystem::file_status st = std::filesystem::status(path, ec);
+  if (st.type() == std::filesystem::file_type::not_found || (ec && !std::filesystem::exists(st)))
     raise(PyExc_FileNotFoundError, fmt::format("{} = '{}': no such file", field, path));
+  if (st.type() == std::filesystem::file_type::directory)
+    raise(PyExc_IsADirectoryError, fmt::format("{} = '{}': is a directory; it must name a file", field, path));
+  if (st.type() != std::filesystem::file_type::regular)
+    raise(PyExc_ValueError, fmt::format("{} = '{}': not a regular file (a FIFO, a device or a socket); it must name a "
+                                        "file",
+                                        field, path));
   return path;
 }
 

@@ -220,6 +220,11 @@ class BadInput(unittest.TestCase):
         self.check(ValueError, ["duration = 0", "[0.001, 1e9]"], s, duration=0)
         self.check(ValueError, ["robots = 0"], s, robots=0)
         self.check(FileNotFoundError, ["scenario = '/nope.toml'"], s, scenario="/nope.toml")
+        # A directory or a device is named as what it is, not "no such file".
+        with tempfile.TemporaryDirectory() as tmp:
+            self.check(IsADirectoryError, ["protocol = '" + tmp + "'", "is a directory"], e, ok, protocol=tmp)
+            self.check(IsADirectoryError, ["scenario = '" + tmp + "'", "is a directory"], s, scenario=tmp)
+        self.check(ValueError, ["scenario = '/dev/null'", "not a regular file"], s, scenario="/dev/null")
         self.check(ValueError, ["params['theta']"], s, {"theta": 2.0})
 
 
