@@ -71,4 +71,17 @@ std::string progress_line(const ProgressView& v) {
       format_duration(v.eta_seconds));
 }
 
+std::string budget_line(std::string_view command, const BudgetProgress& p) {
+  const double share = p.budget > 0 ? 100.0 * static_cast<double>(p.simulations) / static_cast<double>(p.budget) : 0.0;
+  const double eta =
+      p.simulations > 0 && p.budget > p.simulations
+          ? p.seconds * static_cast<double>(p.budget - p.simulations) / static_cast<double>(p.simulations)
+          : (p.simulations >= p.budget ? 0.0 : std::nan(""));
+  const std::string best = std::isnan(p.best)
+                               ? std::string("no valid evaluation yet")
+                               : fmt::format("best so far {:.4f} (theta {:.4f}, rho {:.5g})", p.best, p.theta, p.rho);
+  return fmt::format("{}: {} evaluations, {}/{} simulations ({:.1f} %), {}; {}, eta {}", command, p.evaluations,
+                     p.simulations, p.budget, share, best, format_duration(p.seconds), format_duration(eta));
+}
+
 }  // namespace swarmtune::ga

@@ -2,7 +2,9 @@
 // Progress text for a GA run: a one-line bar redrawn in place on a terminal, plain lines
 // otherwise (logs, pipes, CI). Pure formatting; the caller decides where it goes.
 
+#include <cmath>
 #include <string>
+#include <string_view>
 
 #include "ga/run.h"
 
@@ -39,5 +41,16 @@ std::string format_duration(double seconds);
 // Without a leading '\r' or trailing newline; `width` is the bar's cells.
 std::string progress_bar(const ProgressView& view, int width = 30);
 std::string progress_line(const ProgressView& view);
+
+// Progress of an optimiser spending a budget of simulations (refine): evaluations so far, the
+// share of the budget spent, the best training fitness yet and where, and an ETA at the pace so
+// far. "refine: 12 evaluations, 48/30000 simulations (0.2 %), best so far 0.4100 (theta 0.6100,
+// rho 1.2e+05); 3s, eta 31m10s". A best of NaN (nothing valid yet) reads "no valid evaluation yet".
+struct BudgetProgress {
+  long evaluations = 0, simulations = 0, budget = 0;
+  double best = std::nan(""), theta = 0.0, rho = 0.0;
+  double seconds = 0.0;  // wall time so far
+};
+std::string budget_line(std::string_view command, const BudgetProgress& p);
 
 }  // namespace swarmtune::ga

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <iostream>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -18,6 +19,7 @@
 #include "experiments/commands/optimiser_flags.h"
 #include "fitness/evaluator.h"
 #include "ga/optimiser.h"
+#include "ga/progress.h"
 #include "ga/run.h"
 #include "sim/io.h"
 
@@ -34,6 +36,7 @@ struct RefineOptions {
   int held_out_trials = 100;
   std::string out;
   bool replace = false;
+  bool quiet = false;
 };
 
 // An N-dimensional space adds one column per further parameter (its value) after rho.
@@ -104,7 +107,43 @@ void run_refine(const RefineOptions& o) {
       "evaluation), noise {}, seed {}\n",
       o.algorithm, start.theta, start.rho, o.budget, cost, ga::to_string(options.rounds), o.common.seed);
   const auto started = std::chrono::steady_clock::now();
-  const ga::OptimiserRun run = optimiser.run(ga::evaluator_objective(training), request);
+  // Progress on stderr: a line every 5 s of optimising (and one when it ends), the budget spent
+  // and the best training fitness yet.
+  const ga::Objective objective = ga::evaluator_objective(training);
+  ga::BudgetProgress progress;
+  progress.budget = o.budget;
+  std::mutex progress_mutex;
+  auto last_line = started;
+  long printed = -1;  // evaluations at the last line
+  const auto print_progress = [&] {
+    if (progress.evaluations == printed) return;
+    printed = progress.evaluations;
+    progress.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    std::cerr << ga::budget_line("refine", progress) << '\n' << std::flush;
+  };
+  const ga::Objective watched = [&](std::span<const fitness::Candidate> candidates, std::uint64_t round) {
+    std::vector<fitness::Evaluation> scored = objective(candidates, round);
+    if (o.quiet) return scored;
+    const std::lock_guard lock(progress_mutex);
+    for (const fitness::Evaluation& e : scored) {
+      ++progress.evaluations;
+      progress.simulations += e.simulations;
+      const double score = ga::score(e);
+      if (!std::isnan(score) && (std::isnan(progress.best) || score > progress.best)) {
+        progress.best = score;
+        progress.theta = e.candidate.theta;
+        progress.rho = e.candidate.rho;
+      }
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_line >= std::chrono::seconds(5)) {
+      last_line = now;
+      print_progress();
+    }
+    return scored;
+  };
+  const ga::OptimiserRun run = optimiser.run(watched, request);
+  if (!o.quiet) print_progress();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   if (!run.best) throw std::runtime_error("no valid evaluation within the budget");
   const ga::LogEntry& best = run.log[*run.best];
@@ -175,6 +214,7 @@ void add_refine(CLI::App& app) {
                   "held-out trials per variant to re-evaluate the best (default 100; 0 = none)");
   cmd->add_option("--out", options->out, "directory: evaluations.csv, best.json, protocol.toml");
   cmd->add_flag("--replace", options->replace, "overwrite the results of an earlier run in --out (refused without it)");
+  cmd->add_flag("--quiet", options->quiet, "no progress lines (one every 5 s on stderr by default)");
   cmd->callback([options] { run_refine(*options); });
 }
 

@@ -21,6 +21,7 @@ using swarmtune::test::Result;
 using swarmtune::test::run;
 using swarmtune::test::slurp;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 fs::path scratch(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("swarmtune_optimiser_cli_" + name);
@@ -42,6 +43,15 @@ TEST(RefineCli, RunsWithinTheBudgetAndWritesItsFiles) {
   EXPECT_THAT(best, HasSubstr("\"simulations\": 40"));  // 10 evaluations of 4 fit in 42
   EXPECT_THAT(best, HasSubstr("\"held_out\""));
   EXPECT_THAT(slurp(dir / "evaluations.csv"), HasSubstr("index,phase,round,theta,log10_rho"));
+  // Progress: at least the closing line, with the budget spent and the best yet; --quiet, none.
+  EXPECT_THAT(r.output, HasSubstr("refine: 10 evaluations, 40/42 simulations (95.2 %), best so far "));
+  const Result quiet =
+      run("refine --engine model --trials 2 --threads 1 --theta 0.5 --rho 1000 "
+          "--algorithm LN_SBPLX --budget 42 --held-out-trials 2 --quiet --replace --out " +
+          dir.string());
+  ASSERT_EQ(quiet.status, 0) << quiet.output;
+  EXPECT_THAT(quiet.output, Not(HasSubstr("refine: 10 evaluations")));
+  EXPECT_THAT(quiet.output, HasSubstr("best: theta = "));
 }
 
 TEST(RefineCli, UnknownAlgorithmListsTheValidOnes) {

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <string>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -359,6 +360,20 @@ TEST(Progress, BarAndLineShowGenerationBestRateAndEta) {
   EXPECT_EQ(best.generation, 5u);
   EXPECT_EQ(best.rho, 900.0);
   EXPECT_EQ(format_duration(std::nan("")), "?");
+}
+
+TEST(ProgressText, ABudgetLineSaysWhatIsSpentTheBestYetAndTheEta) {
+  BudgetProgress p{12, 48, 30000, 0.41, 0.61, 1.2e5, 3.0};
+  EXPECT_EQ(budget_line("refine", p),
+            "refine: 12 evaluations, 48/30000 simulations (0.2 %), best so far 0.4100 (theta 0.6100, rho 1.2e+05); "
+            "3s, eta 31m12s");
+  p.best = std::nan("");
+  EXPECT_THAT(budget_line("refine", p), ::testing::HasSubstr("no valid evaluation yet"));
+  p.simulations = 30000;
+  EXPECT_THAT(budget_line("refine", p), ::testing::HasSubstr("30000/30000 simulations (100.0 %)"));
+  EXPECT_THAT(budget_line("refine", p), ::testing::HasSubstr("eta 0s"));
+  p.simulations = 0;
+  EXPECT_THAT(budget_line("refine", p), ::testing::HasSubstr("eta ?"));
 }
 
 }  // namespace
