@@ -16,6 +16,7 @@ add_library(swarmtune_ga
   optimisers/nlopt.cpp
   optimisers/pagmo.cpp
   optimisers/irace.cpp
+  optimisers/driver.cpp
   optimisers/chain.cpp
   statistics.cpp
   landscape.cpp

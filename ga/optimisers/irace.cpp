@@ -35,24 +35,14 @@
 // with --vanilla (no profile); the batches are evaluated here in the order given, so irace's
 // own `parallel` setting (ignored with targetRunnerParallel) plays no part.
 
-#include <fcntl.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/socket.h>
 #include <sys/types.h>
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <cerrno>
-#include <charconv>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <map>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -61,17 +51,15 @@
 #include <fmt/format.h>
 
 #include "ga/irace.h"
+#include "ga/optimisers/driver.h"
 #include "ga/optimisers/family.h"
 #include "sim/rng.h"
-
-extern char** environ;
 
 namespace swarmtune::ga {
 namespace {
 
-namespace fs = std::filesystem;
-
-constexpr long kMaxExperiments = 2'147'483'647;  // R's .Machine$integer.max
+constexpr long kMaxExperiments = 2'147'483'647;       // R's .Machine$integer.max
+constexpr std::string_view kWho = "irace: driver.R";  // in messages about what it sent
 
 constexpr std::string_view kDriver =
     R"R(# swarmtune's irace driver (ga/optimisers/irace.cpp wrote it; it runs in a temporary folder).
@@ -114,152 +102,6 @@ send(sprintf("FINAL %d", as.integer(elites$.ID.[1])))
 send("END")
 )R";
 
-// A temporary folder, removed with everything in it when this goes.
-class TempDir {
- public:
-  TempDir() {
-    std::string pattern = (fs::temp_directory_path() / "swarmtune-irace-XXXXXX").string();
-    if (::mkdtemp(pattern.data()) == nullptr)
-      throw std::runtime_error(
-          fmt::format("irace: cannot create a temporary folder {}: {}", pattern, std::strerror(errno)));
-    path_ = pattern;
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
-
-class Fd {
- public:
-  explicit Fd(int fd = -1) : fd_(fd) {}
-  Fd(const Fd&) = delete;
-  Fd& operator=(const Fd&) = delete;
-  ~Fd() { reset(); }
-  int get() const { return fd_; }
-  void reset() {
-    if (fd_ >= 0) ::close(fd_);
-    fd_ = -1;
-  }
-
- private:
-  int fd_;
-};
-
-// Moves `fd` to a number ≥ 10 (close-on-exec), so that the child's dup2 onto 0 and 3 never finds
-// its source already sitting on a target.
-Fd high_fd(int fd) {
-  const int moved = ::fcntl(fd, F_DUPFD_CLOEXEC, 10);
-  const int saved = errno;
-  ::close(fd);
-  if (moved < 0) throw std::runtime_error(fmt::format("irace: fcntl: {}", std::strerror(saved)));
-  return Fd(moved);
-}
-
-// The R process: killed and reaped if still running when this goes (an error on our side).
-class Child {
- public:
-  explicit Child(pid_t pid) : pid_(pid) {}
-  Child(const Child&) = delete;
-  Child& operator=(const Child&) = delete;
-  ~Child() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGKILL);
-      wait();
-    }
-  }
-  int wait() {  // the raw waitpid status
-    int status = 0;
-    while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
-    }
-    pid_ = -1;
-    return status;
-  }
-
- private:
-  pid_t pid_;
-};
-
-// Lines from a file descriptor; false at end of file.
-class LineReader {
- public:
-  explicit LineReader(int fd) : fd_(fd) {}
-  bool next(std::string& line) {
-    for (;;) {
-      const std::size_t newline = buffer_.find('\n');
-      if (newline != std::string::npos) {
-        line = buffer_.substr(0, newline);
-        buffer_.erase(0, newline + 1);
-        return true;
-      }
-      char chunk[4096];
-      const ssize_t n = ::read(fd_, chunk, sizeof chunk);
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) return false;
-      buffer_.append(chunk, static_cast<std::size_t>(n));
-    }
-  }
-
- private:
-  int fd_;
-  std::string buffer_;
-};
-
-void send_all(int fd, std::string_view text) {
-  while (!text.empty()) {
-    const ssize_t n = ::send(fd, text.data(), text.size(), MSG_NOSIGNAL);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) throw std::runtime_error(fmt::format("irace: cannot send costs to R: {}", std::strerror(errno)));
-    text.remove_prefix(static_cast<std::size_t>(n));
-  }
-}
-
-std::vector<std::string_view> words(std::string_view line) {
-  std::vector<std::string_view> out;
-  while (!line.empty()) {
-    const std::size_t start = line.find_first_not_of(' ');
-    if (start == std::string_view::npos) break;
-    line.remove_prefix(start);
-    const std::size_t end = std::min(line.find(' '), line.size());
-    out.push_back(line.substr(0, end));
-    line.remove_prefix(end);
-  }
-  return out;
-}
-
-template <typename T>
-T number(std::string_view text, std::string_view line) {
-  T value{};
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (text.empty() || ec != std::errc{} || end != text.data() + text.size())
-    throw std::runtime_error(fmt::format("irace: driver.R sent an unreadable line '{}'", line));
-  return value;
-}
-
-// The last `count` lines of a file, joined by " | " (one error line).
-std::string tail(const fs::path& path, std::size_t count) {
-  std::ifstream in(path);
-  std::vector<std::string> lines;
-  for (std::string line; std::getline(in, line);)
-    if (!line.empty()) lines.push_back(line);
-  std::string out;
-  for (std::size_t i = lines.size() > count ? lines.size() - count : 0; i < lines.size(); ++i)
-    out += (out.empty() ? "" : " | ") + lines[i];
-  return out.empty() ? "(no output)" : out;
-}
-
-void write_text(const fs::path& path, std::string_view text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  if (!out.flush()) throw std::runtime_error(fmt::format("irace: cannot write {}", path.string()));
-}
-
 struct Iteration {
   long experiments = 0;
   long elite = 0;
@@ -286,8 +128,8 @@ void irace_phase(const OptimiserOptions& options, Ledger& ledger, OptimiserRun& 
   // gene becomes a setting (ga/space.h), so irace may propose equal settings twice.
   const GaConfig& space = options.ga;
   const GeneBounds& b = space.bounds;
-  TempDir dir;
-  write_text(dir.path() / "driver.R", kDriver);
+  driver::TempDir dir("irace");
+  driver::write_text("irace", dir.path() / "driver.R", kDriver);
   std::string parameters = fmt::format("theta \"\" r ({}, {})\nlog10_rho \"\" r ({}, {})\n", b.theta_min, b.theta_max,
                                        b.rho_gene_min, b.rho_gene_max);
   std::string gene_names = "theta\nlog10_rho\n";
@@ -296,11 +138,11 @@ void irace_phase(const OptimiserOptions& options, Ledger& ledger, OptimiserRun& 
     gene_names += p.name + "\n";
   }
   const std::size_t dims = 2 + space.extra_parameters.size();
-  write_text(dir.path() / "parameters.txt", parameters);
-  write_text(dir.path() / "genes.txt", gene_names);
+  driver::write_text("irace", dir.path() / "parameters.txt", parameters);
+  driver::write_text("irace", dir.path() / "genes.txt", gene_names);
   std::string instances;
   for (std::size_t k = 0; k < request.instances; ++k) instances += fmt::format("{}\n", k);
-  write_text(dir.path() / "instances.txt", instances);
+  driver::write_text("irace", dir.path() / "instances.txt", instances);
 
   // R's set.seed takes a 32-bit integer; irace wants it positive.
   const std::uint64_t derived = sim::derive_seed(request.seed, {sim::stream_id(sim::Stream::optimiser), 7});
@@ -315,38 +157,13 @@ void irace_phase(const OptimiserOptions& options, Ledger& ledger, OptimiserRun& 
                                               fmt::format("{}", request.budget),
                                               fmt::format("{}", irace_seed),
                                               fmt::format("{}", first_test)};
-  std::string command;
-  for (const std::string& a : argv_text) command += (command.empty() ? "" : " ") + a;
-
-  int to_r[2], from_r[2];
-  if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, to_r) != 0)
-    throw std::runtime_error(fmt::format("irace: cannot make a socket pair: {}", std::strerror(errno)));
-  Fd ours_out = high_fd(to_r[0]), theirs_in = high_fd(to_r[1]);
-  if (::pipe2(from_r, O_CLOEXEC) != 0)
-    throw std::runtime_error(fmt::format("irace: cannot make a pipe: {}", std::strerror(errno)));
-  Fd ours_in = high_fd(from_r[0]), theirs_out = high_fd(from_r[1]);
   const std::string log_path = (dir.path() / "irace.log").string();
-
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_adddup2(&actions, theirs_in.get(), 0);
-  posix_spawn_file_actions_adddup2(&actions, theirs_out.get(), 3);
-  posix_spawn_file_actions_addopen(&actions, 1, log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-  posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  std::vector<char*> argv;
-  for (const std::string& a : argv_text) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  const int spawned = ::posix_spawnp(&pid, options.rscript.c_str(), &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (spawned != 0)
-    throw std::runtime_error(
-        fmt::format("irace: cannot start '{}': {} (irace needs R: Debian's "
-                    "r-base-core and r-cran-irace)",
-                    command, std::strerror(spawned)));
-  Child child(pid);
-  theirs_in.reset();
-  theirs_out.reset();
+  driver::Spawned spawned =
+      driver::spawn("irace", argv_text, log_path, "irace needs R: Debian's r-base-core and r-cran-irace");
+  const std::string& command = spawned.command;
+  driver::Child& child = spawned.child;
+  driver::Fd& ours_out = spawned.to_child;
+  driver::Fd& ours_in = spawned.from_child;
 
   // configuration ID → its point and its experiments (log indices)
   struct Configuration {
@@ -357,30 +174,30 @@ void irace_phase(const OptimiserOptions& options, Ledger& ledger, OptimiserRun& 
   std::vector<Iteration> iterations;
   long final_elite = -1;
   bool ended = false;
-  LineReader reader(ours_in.get());
+  driver::LineReader reader(ours_in.get());
   std::string line;
   std::vector<fitness::Candidate> batch;
   std::vector<std::size_t> batch_instance;
   std::vector<long> batch_configuration;
   while (reader.next(line)) {
-    const std::vector<std::string_view> w = words(line);
+    const std::vector<std::string_view> w = driver::words(line);
     if (w.size() == 2 && w[0] == "E") {
-      const auto count = number<std::size_t>(w[1], line);
+      const auto count = driver::to_size(w[1], line, kWho);
       batch.clear();
       batch_instance.clear();
       batch_configuration.clear();
       for (std::size_t i = 0; i < count; ++i) {
         if (!reader.next(line)) break;
-        const std::vector<std::string_view> x = words(line);
+        const std::vector<std::string_view> x = driver::words(line);
         if (x.size() != 2 + dims)
           throw std::runtime_error(fmt::format("irace: driver.R sent an unreadable line '{}'", line));
-        const auto id = number<long>(x[0], line);
-        const auto instance = number<std::size_t>(x[1], line);
+        const auto id = driver::to_long(x[0], line, kWho);
+        const auto instance = driver::to_size(x[1], line, kWho);
         if (instance >= request.instances)
           throw std::runtime_error(
               fmt::format("irace: driver.R asked for instance {} of {}", instance, request.instances));
         std::vector<double> point;
-        for (std::size_t d = 0; d < dims; ++d) point.push_back(number<double>(x[2 + d], line));
+        for (std::size_t d = 0; d < dims; ++d) point.push_back(driver::to_double(x[2 + d], line, kWho));
         const Genotype g = clip(from_genes(point), space);
         configurations[id].genotype = g;
         batch.push_back(decode(g, space));
@@ -416,11 +233,11 @@ void irace_phase(const OptimiserOptions& options, Ledger& ledger, OptimiserRun& 
       }
       std::string reply;
       for (double c : costs) reply += fmt::format("{}\n", c);
-      send_all(ours_out.get(), reply);
+      driver::send_all("irace", ours_out.get(), reply);
     } else if (w.size() == 4 && w[0] == "ITER") {
-      iterations.push_back({number<long>(w[2], line), number<long>(w[3], line)});
+      iterations.push_back({driver::to_long(w[2], line, kWho), driver::to_long(w[3], line, kWho)});
     } else if (w.size() == 2 && w[0] == "FINAL") {
-      final_elite = number<long>(w[1], line);
+      final_elite = driver::to_long(w[1], line, kWho);
     } else if (w.size() == 1 && w[0] == "END") {
       ended = true;
     } else {
@@ -430,10 +247,8 @@ void irace_phase(const OptimiserOptions& options, Ledger& ledger, OptimiserRun& 
   ours_out.reset();
   const int status = child.wait();
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || !ended) {
-    const std::string how = WIFEXITED(status)     ? fmt::format("exited with status {}", WEXITSTATUS(status))
-                            : WIFSIGNALED(status) ? fmt::format("was killed by signal {}", WTERMSIG(status))
-                                                  : std::string("stopped");
-    std::string why = tail(log_path, 4);
+    const std::string how = driver::how_it_ended(status);
+    std::string why = driver::tail(log_path, 4);
     if (why.find("no package called") != std::string::npos) why += " (install R's irace: Debian's r-cran-irace)";
     throw std::runtime_error(fmt::format("irace: '{}' {}{}: {}", command, how, ended ? "" : " before finishing", why));
   }
