@@ -17,6 +17,7 @@ add_library(swarmtune_ga
   optimisers/pagmo.cpp
   optimisers/irace.cpp
   optimisers/driver.cpp
+  optimisers/optuna.cpp
   optimisers/chain.cpp
   statistics.cpp
   landscape.cpp

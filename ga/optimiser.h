@@ -73,6 +73,9 @@ struct OptimiserOptions {
   bool deduplicate = true;
   // irace: the R interpreter it runs in (a name looked up on PATH, or a path).
   std::string rscript = "Rscript";
+  // optuna-tpe, optuna-cmaes: the Python that has Optuna (Debian's python3-optuna is for
+  // /usr/bin/python3, which a virtual environment's python3 on PATH may not see).
+  std::string python = "/usr/bin/python3";
 };
 
 // Throws std::invalid_argument naming the field.
@@ -121,7 +124,8 @@ struct Optimiser {
   std::function<OptimiserRun(const Objective&, const OptimiseRequest&)> run;
 };
 
-// "ga", the NLopt names (LN_SBPLX, ...), the pagmo2 names (cmaes, xnes), "irace" and "ga+NAME"
+// "ga", the NLopt names (LN_SBPLX, ...), the pagmo2 names (cmaes, xnes), "irace", "optuna-tpe",
+// "optuna-cmaes" and "ga+NAME"
 // for each NLopt name: every family's in ga/optimisers/. An unknown name throws std::invalid_argument
 // listing every valid one.
 Optimiser make_optimiser(std::string_view name, const OptimiserOptions& options = {});

@@ -58,6 +58,7 @@ target_link_libraries(space_cli_tests PRIVATE GTest::gmock nlohmann_json::nlohma
 swarmtune_test(optimiser_tests
   ga/optimiser_test.cpp
   ga/irace_optimiser_test.cpp
+  ga/optuna_optimiser_test.cpp
   ga/statistics_test.cpp
 )
 target_link_libraries(optimiser_tests PRIVATE GTest::gmock)

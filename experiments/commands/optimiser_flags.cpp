@@ -27,6 +27,9 @@ void add_optimiser_flags(CLI::App& command, OptimiserFlags& flags) {
                      "or fresh (new trials each NLopt call, each cmaes/xnes generation)");
   command.add_option("--rscript", flags.rscript,
                      "irace: the R interpreter it runs in, a name on PATH or a path (default Rscript)");
+  command.add_option("--python", flags.python,
+                     "optuna-tpe/optuna-cmaes: the Python 3 that has Optuna, a name on PATH or a path "
+                     "(default /usr/bin/python3, Debian's python3-optuna)");
   command.add_flag("--no-restart", flags.no_restart,
                    "do not restart an NLopt algorithm that stops before the budget is spent");
 }
@@ -57,6 +60,7 @@ ga::OptimiserOptions optimiser_options(const OptimiserFlags& flags, const fitnes
   o.restart = !flags.no_restart;
   o.deduplicate = protocol.common_random_numbers;
   o.rscript = flags.rscript;
+  o.python = flags.python;
   ga::validate(o);
   return o;
 }

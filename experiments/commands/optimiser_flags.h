@@ -21,7 +21,8 @@ struct OptimiserFlags {
   double es_sigma0 = 0.3;
   std::string noise = "crn";
   bool no_restart = false;
-  std::string rscript = "Rscript";  // irace: the R interpreter
+  std::string rscript = "Rscript";          // irace: the R interpreter
+  std::string python = "/usr/bin/python3";  // optuna-*: the Python with Optuna
 };
 
 void add_optimiser_flags(CLI::App& command, OptimiserFlags& flags);

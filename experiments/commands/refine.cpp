@@ -124,7 +124,7 @@ void run_refine(const RefineOptions& o) {
   const ga::Objective watched = [&](std::span<const fitness::Candidate> candidates, std::uint64_t round) {
     std::vector<fitness::Evaluation> scored = objective(candidates, round);
     if (o.quiet) return scored;
-    const std::lock_guard lock(progress_mutex);
+    const std::lock_guard guard(progress_mutex);
     for (const fitness::Evaluation& e : scored) {
       ++progress.evaluations;
       progress.simulations += e.simulations;

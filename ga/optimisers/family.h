@@ -1,6 +1,6 @@
 #pragma once
 // The optimisers, one family per file in ga/optimisers/: the GA (ga.cpp), NLopt
-// (nlopt.cpp), pagmo2 (pagmo.cpp), irace (irace.cpp) and "ga+NAME" chains (chain.cpp). A family names the
+// (nlopt.cpp), pagmo2 (pagmo.cpp), irace (irace.cpp), Optuna (optuna.cpp) and "ga+NAME" chains (chain.cpp). A family names the
 // optimisers it makes and makes them; make_optimiser() and optimiser_names() (ga/optimiser.h)
 // ask every family in optimiser_families() (families.cpp). Adding a tuner is adding a file
 // here with its family, and one line to families.cpp and ga/CMakeLists.txt.
@@ -24,6 +24,7 @@ OptimiserFamily ga_family();
 OptimiserFamily nlopt_family();
 OptimiserFamily pagmo_family();
 OptimiserFamily irace_family();
+OptimiserFamily optuna_family();
 OptimiserFamily chain_family();
 
 // The centre of the box: where a local algorithm starts when the request names no start.
