@@ -13,7 +13,8 @@ packages=(
   python3 python3-matplotlib python3-numpy
   python3-plotly                              # swarmtune report (experiments/report.py): plotly.js embedded, offline
   python3-dev pybind11-dev python3-pybind11   # the Python module (experiments/python/)
-  python3-optuna                              # experiments/optuna/ (TPE, CMA-ES through the module)
+  python3-pip python3-setuptools python3-wheel  # pip install . (pyproject.toml, setup.py)
+  python3-optuna                              # optuna-tpe/optuna-cmaes, experiments/optuna/
   r-cran-irace                                # experiments/irace/ (R and irace; about 20 s to install)
   chromium   # the HTML replay test renders the page in headless Chromium
   clang libclang-rt-14-dev    # .ci/run: the ASan/UBSan/TSan builds and the libFuzzer harnesses

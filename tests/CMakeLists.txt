@@ -171,6 +171,10 @@ if(TARGET swarmtune_python)
   add_test(NAME compare_join_test
     COMMAND ${SWARMTUNE_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/compare_join_test.py
       $<TARGET_FILE:swarmtune> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/compare_join_test)
+  add_test(NAME pip_install_test
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pip_install_test.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}
+      ${CMAKE_CURRENT_BINARY_DIR}/pip_install_test $<TARGET_FILE:swarmtune>)
+  set_tests_properties(pip_install_test PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
   set_tests_properties(python_module_test optuna_test compare_join_test PROPERTIES
     ENVIRONMENT "${_swarmtune_python_env}" TIMEOUT 300 SKIP_RETURN_CODE 77)
 endif()
