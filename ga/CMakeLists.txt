@@ -22,6 +22,7 @@ add_library(swarmtune_ga
   statistics.cpp
   landscape.cpp
   irace.cpp
+  journal.cpp
 )
 add_library(swarmtune::ga ALIAS swarmtune_ga)
 target_link_libraries(swarmtune_ga PUBLIC swarmtune::fitness

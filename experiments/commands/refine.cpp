@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <mutex>
@@ -18,6 +19,7 @@
 #include "experiments/commands/common.h"
 #include "experiments/commands/optimiser_flags.h"
 #include "fitness/evaluator.h"
+#include "ga/journal.h"
 #include "ga/optimiser.h"
 #include "ga/progress.h"
 #include "ga/run.h"
@@ -37,7 +39,50 @@ struct RefineOptions {
   std::string out;
   bool replace = false;
   bool quiet = false;
+  bool resume = false;
 };
+
+// What makes a refine run: a resume must be given the same (refine.json in --out).
+nlohmann::json run_settings(const RefineOptions& o, const fitness::Protocol& protocol,
+                            const fitness::Candidate& start) {
+  const OptimiserFlags& f = o.optimiser;
+  nlohmann::json start_json = {{"theta", start.theta}, {"rho", start.rho}};
+  for (const fitness::Setting& setting : start.extra) start_json[setting.key] = setting.value;
+  return {{"algorithm", o.algorithm},
+          {"budget", o.budget},
+          {"seed", o.common.seed},
+          {"engine", o.common.engine},
+          {"protocol", fitness::protocol_to_toml(protocol)},
+          {"start", start_json},
+          {"held_out_trials", o.held_out_trials},
+          {"optimiser",
+           {{"ga_population", f.ga_population},
+            {"ga_fraction", f.ga_fraction},
+            {"step_theta", f.step_theta},
+            {"step_log_rho", f.step_log_rho},
+            {"xtol_theta", f.xtol_theta},
+            {"xtol_log_rho", f.xtol_log_rho},
+            {"es_population", f.es_population},
+            {"es_sigma0", f.es_sigma0},
+            {"noise", f.noise},
+            {"no_restart", f.no_restart}}}};
+}
+
+// The first setting that differs, "budget: 400 in the run, 800 now"; "" when none does.
+std::string first_difference(const nlohmann::json& stored, const nlohmann::json& now, const std::string& prefix = "") {
+  for (const auto& [key, value] : now.items()) {
+    const std::string name = prefix + key;
+    if (!stored.contains(key)) return fmt::format("{}: absent in the run", name);
+    if (value.is_object() && stored[key].is_object()) {
+      std::string inner = first_difference(stored[key], value, name + ".");
+      if (!inner.empty()) return inner;
+    } else if (stored[key] != value) {
+      return key == "protocol" ? std::string("the protocol (or --trials)")
+                               : fmt::format("{}: {} in the run, {} now", name, stored[key].dump(), value.dump());
+    }
+  }
+  return {};
+}
 
 // An N-dimensional space adds one column per further parameter (its value) after rho.
 std::string log_csv(const ga::OptimiserRun& run, const ga::GaConfig& space) {
@@ -86,8 +131,26 @@ void run_refine(const RefineOptions& o) {
   // Refuse an --out that cannot be written now, or holds an earlier run's answer, not after the
   // whole optimisation.
   std::unique_ptr<sim::FileLock> lock;
-  if (!o.out.empty())
-    lock = claim_out_dir(o.out, {"best.json", "evaluations.csv", "protocol.toml"}, o.replace, "refine");
+  const nlohmann::json settings = run_settings(o, protocol, start);
+  if (o.resume) {
+    if (o.out.empty()) throw std::invalid_argument("--resume needs the --out of the run to resume");
+    if (o.replace) throw std::invalid_argument("--resume and --replace: give one of them");
+    lock = claim_out_dir(o.out, {}, false, "refine");
+    const std::string record = o.out + "/refine.json";
+    if (!std::filesystem::exists(record) || !std::filesystem::exists(o.out + "/journal.jsonl"))
+      throw std::invalid_argument(
+          fmt::format("--resume: {} holds no refine run to resume (no refine.json and "
+                      "journal.jsonl)",
+                      o.out));
+    const nlohmann::json stored = nlohmann::json::parse(sim::read_file(record, sim::kMaxSettingsBytes), nullptr, false);
+    const std::string why = stored.is_object() ? first_difference(stored, settings) : "refine.json is damaged";
+    if (!why.empty())
+      throw std::invalid_argument(
+          fmt::format("--resume: {} was run with other settings ({}); resume with the same flags", o.out, why));
+  } else if (!o.out.empty()) {
+    lock =
+        claim_out_dir(o.out, {"best.json", "evaluations.csv", "protocol.toml", "journal.jsonl"}, o.replace, "refine");
+  }
   const long cost = fitness::total_trials(protocol);
   if (o.budget < cost)
     throw std::invalid_argument(
@@ -109,7 +172,18 @@ void run_refine(const RefineOptions& o) {
   const auto started = std::chrono::steady_clock::now();
   // Progress on stderr: a line every 5 s of optimising (and one when it ends), the budget spent
   // and the best training fitness yet.
-  const ga::Objective objective = ga::evaluator_objective(training);
+  // With --out, every objective call goes into journal.jsonl as it returns: a stopped run resumes
+  // (--resume) by replaying it, which takes the optimiser back along the same path unsimulated.
+  std::unique_ptr<ga::Journal> journal;
+  if (!o.out.empty()) {
+    if (!o.resume) sim::write_file_atomic(o.out + "/refine.json", settings.dump(2) + "\n");
+    journal = std::make_unique<ga::Journal>(o.out + "/journal.jsonl", o.resume);
+    if (o.resume)
+      std::cerr << fmt::format("refine: resuming {}: {} evaluation calls to replay{}\n", o.out, journal->stored(),
+                               journal->dropped_cut_line() ? " (a last line cut short is run again)" : "");
+  }
+  const ga::Objective live = ga::evaluator_objective(training);
+  const ga::Objective objective = journal ? journal->wrap(live) : live;
   ga::BudgetProgress progress;
   progress.budget = o.budget;
   std::mutex progress_mutex;
@@ -212,9 +286,13 @@ void add_refine(CLI::App& app) {
   cmd->add_option("--budget", options->budget, "simulations (not evaluations)")->required();
   cmd->add_option("--held-out-trials", options->held_out_trials,
                   "held-out trials per variant to re-evaluate the best (default 100; 0 = none)");
-  cmd->add_option("--out", options->out, "directory: evaluations.csv, best.json, protocol.toml");
+  cmd->add_option("--out", options->out,
+                  "directory: evaluations.csv, best.json, protocol.toml; refine.json and journal.jsonl for --resume");
   cmd->add_flag("--replace", options->replace, "overwrite the results of an earlier run in --out (refused without it)");
   cmd->add_flag("--quiet", options->quiet, "no progress lines (one every 5 s on stderr by default)");
+  cmd->add_flag("--resume", options->resume,
+                "continue the stopped run in --out (the same flags again): its journal.jsonl is replayed, then the run "
+                "goes on, giving the files of a run that never stopped");
   cmd->callback([options] { run_refine(*options); });
 }
 

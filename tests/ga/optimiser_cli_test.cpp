@@ -3,6 +3,8 @@
 // evaluation), kept tiny: the files they write, the budget, bad flags as one line, the landscape
 // resuming without recomputing, and the same bytes at 1 and 2 threads.
 
+#include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -52,6 +54,85 @@ TEST(RefineCli, RunsWithinTheBudgetAndWritesItsFiles) {
   ASSERT_EQ(quiet.status, 0) << quiet.output;
   EXPECT_THAT(quiet.output, Not(HasSubstr("refine: 10 evaluations")));
   EXPECT_THAT(quiet.output, HasSubstr("best: theta = "));
+}
+
+// best.json without its "wall_s" line (dump(2) puts each key on its own line).
+std::string without_wall(const std::string& json) {
+  std::istringstream in(json);
+  std::string out;
+  for (std::string line; std::getline(in, line);)
+    if (line.find("\"wall_s\"") == std::string::npos) out += line + "\n";
+  return out;
+}
+
+// A refine run stopped part-way (here: its journal cut to its first calls and half a line, as a
+// kill -9 leaves it) resumes with --resume to the files of a run that never stopped, for every
+// kind of optimiser: the journal's answers take it back along the same path unsimulated.
+TEST(RefineCli, AStoppedRunResumesToTheBytesOfARunThatNeverStopped) {
+  if (!have_binary()) GTEST_SKIP() << "swarmtune not built";
+  const bool optuna = std::system("/usr/bin/python3 -c 'import optuna' >/dev/null 2>&1") == 0;
+  // The paper's protocol with 300 s trials: the robot engine, so that every answer differs.
+  const fs::path protocol = scratch("resume_protocol") / "short.toml";
+  std::string text = slurp(fs::path(SWARMTUNE_SOURCE_DIR) / "experiments/protocols/paper.toml");
+  const std::size_t at = text.find("duration = 3600.0");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 17, "duration = 300.0 ");
+  std::ofstream(protocol) << text;
+  for (const std::string algorithm : {"LN_SBPLX", "ga", "cmaes", "ga+LN_BOBYQA", "optuna-tpe"}) {
+    if (algorithm == "optuna-tpe" && !optuna) continue;
+    const std::string flags = "refine '" + protocol.string() +
+                              "' --trials 1 --threads 2 --theta 0.5 --rho 1000 --algorithm " + algorithm +
+                              " --budget 60 --held-out-trials 2 --quiet --ga-population 4 --out ";
+    const fs::path straight = scratch("resume_straight"), stopped = scratch("resume_stopped");
+    const Result a = run(flags + straight.string());
+    ASSERT_EQ(a.status, 0) << algorithm << ": " << a.output;
+    const Result b = run(flags + stopped.string());
+    ASSERT_EQ(b.status, 0) << algorithm << ": " << b.output;
+    // Keep the first third of the calls and half of the next line; drop the answer files.
+    const std::string journal = slurp(stopped / "journal.jsonl");
+    std::size_t cut = 0;
+    const long lines = std::count(journal.begin(), journal.end(), '\n');
+    ASSERT_GE(lines, 3) << algorithm;
+    for (long k = 0; k < lines / 3; ++k) cut = journal.find('\n', cut) + 1;
+    std::ofstream(stopped / "journal.jsonl", std::ios::trunc) << journal.substr(0, cut + 20);
+    for (const char* f : {"best.json", "evaluations.csv", "protocol.toml"}) fs::remove(stopped / f);
+    const Result resumed = run(flags + stopped.string() + " --resume");
+    ASSERT_EQ(resumed.status, 0) << algorithm << ": " << resumed.output;
+    EXPECT_THAT(resumed.output, HasSubstr(std::to_string(lines / 3) + " evaluation calls to replay (a last line cut "
+                                                                      "short is run again)"))
+        << algorithm;
+    EXPECT_EQ(slurp(stopped / "evaluations.csv"), slurp(straight / "evaluations.csv")) << algorithm;
+    EXPECT_EQ(slurp(stopped / "journal.jsonl"), slurp(straight / "journal.jsonl")) << algorithm;
+    EXPECT_EQ(without_wall(slurp(stopped / "best.json")), without_wall(slurp(straight / "best.json"))) << algorithm;
+  }
+}
+
+TEST(RefineCli, AResumeWithOtherSettingsOrADamagedJournalIsRefusedNamingWhy) {
+  if (!have_binary()) GTEST_SKIP() << "swarmtune not built";
+  const fs::path dir = scratch("resume_refused");
+  const std::string flags =
+      "refine --engine model --trials 2 --threads 1 --theta 0.5 --rho 1000 --algorithm LN_SBPLX --held-out-trials 2 "
+      "--quiet --out " +
+      dir.string();
+  ASSERT_EQ(run(flags + " --budget 40").status, 0);
+  const Result other = run(flags + " --budget 80 --resume");
+  EXPECT_EQ(other.status, 2);
+  EXPECT_THAT(other.output, HasSubstr("was run with other settings (budget: 40 in the run, 80 now)"));
+  std::string journal = slurp(dir / "journal.jsonl");
+  journal[journal.find("\"round\"") + 2] = 'X';  // damage the first line
+  std::ofstream(dir / "journal.jsonl", std::ios::trunc) << journal;
+  const Result damaged = run(flags + " --budget 40 --resume");
+  EXPECT_EQ(damaged.status, 2);
+  EXPECT_THAT(damaged.output, HasSubstr("journal.jsonl: line 1 is damaged"));
+  const Result fresh = run(flags + " --budget 40");  // a fresh run over it needs --replace
+  EXPECT_EQ(fresh.status, 2);
+  EXPECT_THAT(fresh.output, HasSubstr("--replace"));
+  const Result nothing =
+      run("refine --engine model --trials 2 --theta 0.5 --rho 1000 --algorithm LN_SBPLX --budget 40 "
+          "--resume --out " +
+          scratch("resume_nothing").string());
+  EXPECT_EQ(nothing.status, 2);
+  EXPECT_THAT(nothing.output, HasSubstr("holds no refine run to resume"));
 }
 
 TEST(RefineCli, UnknownAlgorithmListsTheValidOnes) {
