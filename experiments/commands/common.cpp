@@ -98,6 +98,21 @@ std::unique_ptr<sim::FileLock> claim_out_dir(const std::string& dir, std::initia
   return lock;
 }
 
+std::string first_difference(const nlohmann::json& stored, const nlohmann::json& now, const std::string& prefix) {
+  for (const auto& [key, value] : now.items()) {
+    const std::string name = prefix + key;
+    if (!stored.contains(key)) return fmt::format("{}: absent in the run", name);
+    if (value.is_object() && stored[key].is_object()) {
+      std::string inner = first_difference(stored[key], value, name + ".");
+      if (!inner.empty()) return inner;
+    } else if (stored[key] != value) {
+      return key == "protocol" ? std::string("the protocol (or --trials)")
+                               : fmt::format("{}: {} in the run, {} now", name, stored[key].dump(), value.dump());
+    }
+  }
+  return {};
+}
+
 std::vector<std::string> split_list_flag(std::string_view flag, const std::string& text) {
   std::vector<std::string> items;
   std::size_t start = 0;

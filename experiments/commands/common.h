@@ -71,6 +71,11 @@ std::unique_ptr<sim::FileLock> claim_out_dir(const std::string& dir, std::initia
 
 // A comma-separated list flag (--optimisers, --radii): every item non-empty and no item twice;
 // otherwise std::invalid_argument naming the flag, the item and its place.
+// A resumed run's stored settings (a JSON object) against the ones given now: the first that
+// differs, "budget: 40 in the run, 80 now" (keys of nested objects dotted, the protocol named as
+// such), or "" when none does.
+std::string first_difference(const nlohmann::json& stored, const nlohmann::json& now, const std::string& prefix = "");
+
 std::vector<std::string> split_list_flag(std::string_view flag, const std::string& text);
 
 // JSON forms: a summary has fitness, n, s, d, c, T, trials, choices and ci = [low, high]; an

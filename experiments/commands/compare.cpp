@@ -25,6 +25,7 @@
 #include <iostream>
 #include <limits>
 #include <map>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -42,6 +43,7 @@
 #include "fitness/evaluator.h"
 #include "ga/irace.h"
 #include "ga/optimiser.h"
+#include "ga/journal.h"
 #include "ga/repeat_seeds.h"
 #include "ga/statistics.h"
 #include "sim/io.h"
@@ -67,7 +69,20 @@ struct CompareOptions {
   double region_log_rho = 0.5;
   std::string out;
   bool replace = false;
+  bool resume = false;
 };
+
+// What makes a comparison: a resume must be given the same (compare-settings.json in --out).
+// The held-out side (trials, checkpoints, δ, region, landscape) may change: it is recomputed.
+nlohmann::json run_settings(const CompareOptions& o, const fitness::Protocol& protocol) {
+  return {{"optimisers", o.optimisers},
+          {"budget", o.budget},
+          {"repeats", o.repeats},
+          {"seed", o.common.seed},
+          {"engine", o.common.engine},
+          {"protocol", fitness::protocol_to_toml(protocol)},
+          {"optimiser", optimiser_settings(o.optimiser)}};
+}
 
 std::vector<std::string> split(const std::string& text) {
   std::vector<std::string> parts;
@@ -174,9 +189,33 @@ void run_compare(const CompareOptions& o) {
   if (!o.landscape.empty()) landscape = read_landscape_best(o.landscape);
   // Refuse an --out that cannot be written now, or holds an earlier comparison, not after every
   // optimiser has run; the lock keeps a second compare out of it meanwhile.
-  const std::unique_ptr<sim::FileLock> lock = claim_out_dir(
-      o.out, {"compare.json", "runs.csv", "evaluations.csv", "curve.csv", "table.csv", "tests.csv", "table.txt"},
-      o.replace, "compare");
+  if (o.resume && o.replace) throw std::invalid_argument("--resume and --replace: give one of them");
+  const std::unique_ptr<sim::FileLock> lock =
+      o.resume ? claim_out_dir(o.out, {}, false, "compare")
+               : claim_out_dir(o.out,
+                               {"compare.json", "runs.csv", "evaluations.csv", "curve.csv", "table.csv", "tests.csv",
+                                "table.txt", "compare-settings.json", "journals"},
+                               o.replace, "compare");
+  // Every run's objective calls go into journals/OPTIMISER-rREPEAT.jsonl as they return, so that
+  // a stopped comparison resumes (--resume, the same flags) by replaying them (ga/journal.h).
+  const nlohmann::json settings = run_settings(o, protocol);
+  const std::filesystem::path journals = std::filesystem::path(o.out) / "journals";
+  if (o.resume) {
+    const std::string record = (std::filesystem::path(o.out) / "compare-settings.json").string();
+    if (!std::filesystem::exists(record))
+      throw std::invalid_argument(
+          fmt::format("--resume: {} holds no comparison to resume (no compare-settings.json)", o.out));
+    const nlohmann::json stored = nlohmann::json::parse(sim::read_file(record, sim::kMaxSettingsBytes), nullptr, false);
+    const std::string why =
+        stored.is_object() ? first_difference(stored, settings) : "compare-settings.json is damaged";
+    if (!why.empty())
+      throw std::invalid_argument(
+          fmt::format("--resume: {} was run with other settings ({}); resume with the same flags", o.out, why));
+  } else {
+    if (o.replace) std::filesystem::remove_all(journals);
+    sim::write_file_atomic((std::filesystem::path(o.out) / "compare-settings.json").string(), settings.dump(2) + "\n");
+  }
+  std::filesystem::create_directories(journals);
 
   const fitness::EvaluatorOptions base = evaluator_options(o.common);
   const sim::Engine engine = make_engine(o.common.engine);
@@ -226,8 +265,25 @@ void run_compare(const CompareOptions& o) {
             request.instances = ga::irace_instances(protocol).size();
             const std::size_t which =
                 static_cast<std::size_t>(std::find(names.begin(), names.end(), job.optimiser) - names.begin());
+            const std::string stem = (journals / fmt::format("{}-r{}", job.optimiser, job.repeat)).string();
+            const auto journal_of = [&](const std::string& path) {
+              return std::make_unique<ga::Journal>(path, o.resume && std::filesystem::exists(path));
+            };
+            const std::unique_ptr<ga::Journal> journal = journal_of(stem + ".jsonl");
+            std::unique_ptr<ga::Journal> instance_journal;
+            if (job.optimiser == "irace") {  // irace spends its budget through the per-instance objective
+              instance_journal = journal_of(stem + ".instances.jsonl");
+              const ga::Objective as_rounds = [live = request.per_instance](std::span<const fitness::Candidate> c,
+                                                                            std::uint64_t instance) {
+                return live(c, static_cast<std::size_t>(instance));
+              };
+              request.per_instance = [wrapped = instance_journal->wrap(as_rounds)](
+                                         std::span<const fitness::Candidate> c, std::size_t instance) {
+                return wrapped(c, instance);
+              };
+            }
             const auto t0 = std::chrono::steady_clock::now();
-            job.run = optimisers[which].run(ga::evaluator_objective(training), request);
+            job.run = optimisers[which].run(journal->wrap(ga::evaluator_objective(training)), request);
             job.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
             const int done = ++finished;
             std::cerr << fmt::format("  [{}/{}] {} repeat {}: {} evaluations, {:.0f} s\n", done, jobs.size(),
@@ -497,6 +553,9 @@ void add_compare(CLI::App& app) {
   cmd->add_option("--out", options->out, "directory for the CSVs, compare.json and table.txt")->required();
   cmd->add_flag("--replace", options->replace,
                 "overwrite the results of an earlier comparison in --out (refused without it)");
+  cmd->add_flag("--resume", options->resume,
+                "continue the stopped comparison in --out (the same flags again): each run's journal in "
+                "--out/journals is replayed, then it goes on; the held-out stage is run again");
   cmd->callback([options] { run_compare(*options); });
 }
 

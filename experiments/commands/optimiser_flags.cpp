@@ -34,6 +34,13 @@ void add_optimiser_flags(CLI::App& command, OptimiserFlags& flags) {
                    "do not restart an NLopt algorithm that stops before the budget is spent");
 }
 
+nlohmann::json optimiser_settings(const OptimiserFlags& f) {
+  return {{"ga_population", f.ga_population}, {"ga_fraction", f.ga_fraction}, {"step_theta", f.step_theta},
+          {"step_log_rho", f.step_log_rho},   {"xtol_theta", f.xtol_theta},   {"xtol_log_rho", f.xtol_log_rho},
+          {"es_population", f.es_population}, {"es_sigma0", f.es_sigma0},     {"noise", f.noise},
+          {"no_restart", f.no_restart}};
+}
+
 ga::OptimiserOptions optimiser_options(const OptimiserFlags& flags, const fitness::Protocol& protocol,
                                        const ga::GaConfig& space) {
   check_int_flag("--ga-population", flags.ga_population, 2, 1'000'000);

@@ -4,6 +4,7 @@
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "fitness/protocol.h"
 #include "ga/optimiser.h"
@@ -26,6 +27,8 @@ struct OptimiserFlags {
 };
 
 void add_optimiser_flags(CLI::App& command, OptimiserFlags& flags);
+// What of the flags shapes a run's search (not where the interpreters are), for a resume's check.
+nlohmann::json optimiser_settings(const OptimiserFlags& flags);
 // The options, with deduplication following the protocol's common random numbers; validated.
 // `space` gives the parameter space (ga/space.h: θ's and ρ's ranges and σ, the further
 // parameters), e.g. resolve_space()'s; by default the paper's (θ, log10 ρ).

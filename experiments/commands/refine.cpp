@@ -45,7 +45,6 @@ struct RefineOptions {
 // What makes a refine run: a resume must be given the same (refine.json in --out).
 nlohmann::json run_settings(const RefineOptions& o, const fitness::Protocol& protocol,
                             const fitness::Candidate& start) {
-  const OptimiserFlags& f = o.optimiser;
   nlohmann::json start_json = {{"theta", start.theta}, {"rho", start.rho}};
   for (const fitness::Setting& setting : start.extra) start_json[setting.key] = setting.value;
   return {{"algorithm", o.algorithm},
@@ -55,33 +54,7 @@ nlohmann::json run_settings(const RefineOptions& o, const fitness::Protocol& pro
           {"protocol", fitness::protocol_to_toml(protocol)},
           {"start", start_json},
           {"held_out_trials", o.held_out_trials},
-          {"optimiser",
-           {{"ga_population", f.ga_population},
-            {"ga_fraction", f.ga_fraction},
-            {"step_theta", f.step_theta},
-            {"step_log_rho", f.step_log_rho},
-            {"xtol_theta", f.xtol_theta},
-            {"xtol_log_rho", f.xtol_log_rho},
-            {"es_population", f.es_population},
-            {"es_sigma0", f.es_sigma0},
-            {"noise", f.noise},
-            {"no_restart", f.no_restart}}}};
-}
-
-// The first setting that differs, "budget: 400 in the run, 800 now"; "" when none does.
-std::string first_difference(const nlohmann::json& stored, const nlohmann::json& now, const std::string& prefix = "") {
-  for (const auto& [key, value] : now.items()) {
-    const std::string name = prefix + key;
-    if (!stored.contains(key)) return fmt::format("{}: absent in the run", name);
-    if (value.is_object() && stored[key].is_object()) {
-      std::string inner = first_difference(stored[key], value, name + ".");
-      if (!inner.empty()) return inner;
-    } else if (stored[key] != value) {
-      return key == "protocol" ? std::string("the protocol (or --trials)")
-                               : fmt::format("{}: {} in the run, {} now", name, stored[key].dump(), value.dump());
-    }
-  }
-  return {};
+          {"optimiser", optimiser_settings(o.optimiser)}};
 }
 
 // An N-dimensional space adds one column per further parameter (its value) after rho.

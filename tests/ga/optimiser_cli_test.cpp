@@ -200,6 +200,47 @@ Result compare_on_one_and_two_threads(const std::string& args, const fs::path& d
   return one;
 }
 
+// A stopped comparison (each run's journal cut to its first calls and half a line) resumes with
+// --resume to the files of one that never stopped.
+TEST(CompareCli, AStoppedComparisonResumesToTheBytesOfOneThatNeverStopped) {
+  if (!have_binary()) GTEST_SKIP() << "swarmtune not built";
+  const fs::path protocol = scratch("compare_resume_protocol") / "short.toml";
+  std::string text = slurp(fs::path(SWARMTUNE_SOURCE_DIR) / "experiments/protocols/paper.toml");
+  const std::size_t at = text.find("duration = 3600.0");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 17, "duration = 300.0 ");
+  std::ofstream(protocol) << text;
+  const std::string flags = "compare '" + protocol.string() +
+                            "' --trials 1 --threads 2 --optimisers ga,LN_SBPLX,cmaes --budget 40 --repeats 2 "
+                            "--ga-population 4 --held-out-trials 2 --checkpoints 2 --out ";
+  const fs::path straight = scratch("compare_straight"), stopped = scratch("compare_stopped");
+  ASSERT_EQ(run(flags + straight.string()).status, 0);
+  ASSERT_EQ(run(flags + stopped.string()).status, 0);
+  int cut_runs = 0;
+  for (const auto& entry : fs::directory_iterator(stopped / "journals")) {
+    const std::string journal = slurp(entry.path());
+    const long lines = std::count(journal.begin(), journal.end(), '\n');
+    std::size_t cut = 0;
+    for (long k = 0; k < lines / 2; ++k) cut = journal.find('\n', cut) + 1;
+    std::ofstream(entry.path(), std::ios::trunc) << journal.substr(0, cut + 10);
+    ++cut_runs;
+  }
+  EXPECT_EQ(cut_runs, 6);  // 3 optimisers × 2 repeats
+  for (const char* f : {"compare.json", "runs.csv", "evaluations.csv", "curve.csv", "table.csv", "tests.csv"})
+    fs::remove(stopped / f);
+  const Result resumed = run(flags + stopped.string() + " --resume");
+  ASSERT_EQ(resumed.status, 0) << resumed.output;
+  for (const char* f : {"runs.csv", "evaluations.csv", "curve.csv", "table.csv", "tests.csv", "table.txt"})
+    EXPECT_EQ(slurp(stopped / f), slurp(straight / f)) << f;
+  for (const auto& entry : fs::directory_iterator(straight / "journals"))
+    EXPECT_EQ(slurp(stopped / "journals" / entry.path().filename()), slurp(entry.path())) << entry.path();
+  std::string other_flags = flags;
+  other_flags.replace(other_flags.find("--budget 40"), 11, "--budget 80");
+  const Result other = run(other_flags + stopped.string() + " --resume");
+  EXPECT_EQ(other.status, 2);
+  EXPECT_THAT(other.output, HasSubstr("other settings (budget: 40 in the run, 80 now)"));
+}
+
 TEST(CompareCli, SameBytesOnOneAndTwoThreads) {
   if (!have_binary()) GTEST_SKIP() << "swarmtune not built";
   const fs::path dir = scratch("compare");
