@@ -20,6 +20,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <string>
 #include <thread>
 
@@ -208,6 +209,27 @@ TEST_F(Hardening2Cli, ModelRunsThatCannotFinishAreRefusedUpFront) {
   EXPECT_FALSE(fs::exists(dir_ / "f"));
 }
 
+// Waits (up to 60 s) until `log` shows `text`, waits `settle` more, runs `before`, sends SIGTERM to
+// `pid` and reaps it: its raw wait status and the seconds from the signal to its exit.
+struct Stopped {
+  int raw = 0;
+  double seconds = 0.0;
+};
+Stopped sigterm_once_logged(pid_t pid, const std::string& log, const std::string& text,
+                            std::chrono::milliseconds settle, const std::function<void()>& before = {}) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (std::chrono::steady_clock::now() < deadline && slurp(log).find(text) == std::string::npos)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::this_thread::sleep_for(settle);
+  if (before) before();
+  const auto signalled = std::chrono::steady_clock::now();
+  ::kill(pid, SIGTERM);
+  Stopped out;
+  ::waitpid(pid, &out.raw, 0);
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - signalled).count();
+  return out;
+}
+
 TEST_F(Hardening2Cli, SigtermDuringTheHeldOutStageExits143AtOnce) {
   const fs::path out = dir_ / "run";
   const std::string log = (dir_ / "run.log").string();
@@ -216,19 +238,11 @@ TEST_F(Hardening2Cli, SigtermDuringTheHeldOutStageExits143AtOnce) {
                            "50000", "--threads", "1", "--out", out.string()},
                           log);
   ASSERT_GE(pid, 0);
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (std::chrono::steady_clock::now() < deadline &&
-         slurp(log).find("held-out stage: re-evaluating") == std::string::npos)
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // well inside the stage
-  const auto signalled = std::chrono::steady_clock::now();
-  ::kill(pid, SIGTERM);
-  int raw = 0;
-  ::waitpid(pid, &raw, 0);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - signalled).count();
-  ASSERT_TRUE(WIFEXITED(raw)) << slurp(log);
-  EXPECT_EQ(WEXITSTATUS(raw), 143) << slurp(log);
-  EXPECT_LT(seconds, 5.0) << "the stage ran on after SIGTERM";
+  // 200 ms: well inside the stage.
+  const Stopped r = sigterm_once_logged(pid, log, "held-out stage: re-evaluating", std::chrono::milliseconds(200));
+  ASSERT_TRUE(WIFEXITED(r.raw)) << slurp(log);
+  EXPECT_EQ(WEXITSTATUS(r.raw), 143) << slurp(log);
+  EXPECT_LT(r.seconds, 5.0) << "the stage ran on after SIGTERM";
   EXPECT_THAT(slurp(log), HasSubstr("interrupted in the held-out stage"));
   EXPECT_TRUE(fs::exists(out / "checkpoint.json"));
   EXPECT_FALSE(fs::exists(out / "best.json"));
@@ -244,19 +258,13 @@ TEST_F(Hardening2Cli, SigtermInsideATrainingGenerationExits143AtOnceKeepingTheCh
                            "1", "--threads", "1", "--out", out.string()},
                           log);
   ASSERT_GE(pid, 0);
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (std::chrono::steady_clock::now() < deadline && slurp(log).find("generation 0 running") == std::string::npos)
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // well inside the generation
-  const std::string checkpoint = slurp(out / "checkpoint.json");
-  const auto signalled = std::chrono::steady_clock::now();
-  ::kill(pid, SIGTERM);
-  int raw = 0;
-  ::waitpid(pid, &raw, 0);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - signalled).count();
-  ASSERT_TRUE(WIFEXITED(raw)) << slurp(log);
-  EXPECT_EQ(WEXITSTATUS(raw), 143) << slurp(log);
-  EXPECT_LT(seconds, 5.0) << "the generation ran on after SIGTERM";
+  // 500 ms into the generation; the checkpoint as it stands just before the signal.
+  std::string checkpoint;
+  const Stopped r = sigterm_once_logged(pid, log, "generation 0 running", std::chrono::milliseconds(500),
+                                        [&] { checkpoint = slurp(out / "checkpoint.json"); });
+  ASSERT_TRUE(WIFEXITED(r.raw)) << slurp(log);
+  EXPECT_EQ(WEXITSTATUS(r.raw), 143) << slurp(log);
+  EXPECT_LT(r.seconds, 5.0) << "the generation ran on after SIGTERM";
   EXPECT_THAT(slurp(log), HasSubstr("generation 0 was stopped part-way and is run again"));
   EXPECT_EQ(slurp(out / "checkpoint.json"), checkpoint);  // nothing of the dropped generation kept
   EXPECT_THAT(slurp(out / "generations.csv"), Not(HasSubstr("\n0,")));

@@ -14,6 +14,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -285,6 +286,25 @@ TEST_F(MpiCli, AKilledWorkerEndsTheJobAndResumeFinishesWithTheSameBytes) {
   expect_same_run(killed, dir_ / "straight");
 }
 
+// Sends `signal` to `target`, then waits up to 60 s for mpirun (`pid`) to end. Returns its raw
+// wait status and the seconds it took, or nullopt (mpirun killed) if it ran on.
+struct Ended {
+  int raw = 0;
+  double seconds = 0.0;
+};
+std::optional<Ended> signal_and_wait(pid_t target, int signal, pid_t pid) {
+  ::kill(target, signal);
+  const auto sent = std::chrono::steady_clock::now();
+  Ended out;
+  while (::waitpid(pid, &out.raw, WNOHANG) == 0 && std::chrono::steady_clock::now() - sent < std::chrono::seconds(60))
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
+  if (out.seconds < 60) return out;
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, &out.raw, 0);
+  return std::nullopt;
+}
+
 // A stopped worker (SIGSTOP: no crash, so mpirun sees nothing wrong) sends no heartbeat: rank 0
 // ends the job after SWARMTUNE_MPI_TIMEOUT seconds with one error naming the rank, instead of
 // waiting for it forever; the checkpoint is intact.
@@ -298,18 +318,11 @@ TEST_F(MpiCli, AStoppedWorkerEndsTheJobAfterTheTimeOutNamingItsRank) {
   const pid_t worker = rank1_once_generation0_is_written(pid, stopped);
   ASSERT_GT(worker, 0) << "no rank 1 among mpirun's children";
   const long on_disk = count_lines(stopped / "generations.csv");
-  ::kill(worker, SIGSTOP);
-  const auto stop_time = std::chrono::steady_clock::now();
-  int raw = 0;
-  while (::waitpid(pid, &raw, WNOHANG) == 0 && std::chrono::steady_clock::now() - stop_time < std::chrono::seconds(60))
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - stop_time).count();
+  const std::optional<Ended> ended = signal_and_wait(worker, SIGSTOP, pid);
   ::kill(worker, SIGKILL);  // if mpirun left it behind
-  if (took >= 60) {
-    ::kill(pid, SIGKILL);
-    ::waitpid(pid, &raw, 0);
-    FAIL() << "the job did not end within 60 s of stopping rank 1:\n" << slurp(log);
-  }
+  if (!ended) FAIL() << "the job did not end within 60 s of stopping rank 1:\n" << slurp(log);
+  const int raw = ended->raw;
+  const double took = ended->seconds;
   const std::string output = slurp(log);
   ASSERT_TRUE(WIFEXITED(raw)) << output;
   EXPECT_NE(WEXITSTATUS(raw), 0) << output;
@@ -352,17 +365,10 @@ TEST_F(MpiCli, SigtermToRankZeroInsideAGenerationCancelsTheWorkersChunksAndExits
     if (rank == 0) rank0 = p;
   ASSERT_GT(rank0, 0) << "no rank 0 among mpirun's children";
   const std::string checkpoint = slurp(out / "checkpoint.json");
-  const auto signalled = std::chrono::steady_clock::now();
-  ::kill(rank0, SIGTERM);
-  int raw = 0;
-  while (::waitpid(pid, &raw, WNOHANG) == 0 && std::chrono::steady_clock::now() - signalled < std::chrono::seconds(60))
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - signalled).count();
-  if (seconds >= 60) {
-    ::kill(pid, SIGKILL);
-    ::waitpid(pid, &raw, 0);
-    FAIL() << "the job ran on for 60 s after SIGTERM:\n" << slurp(log);
-  }
+  const std::optional<Ended> ended = signal_and_wait(rank0, SIGTERM, pid);
+  if (!ended) FAIL() << "the job ran on for 60 s after SIGTERM:\n" << slurp(log);
+  const int raw = ended->raw;
+  const double seconds = ended->seconds;
   const std::string output = slurp(log);
   ASSERT_TRUE(WIFEXITED(raw)) << output;
   EXPECT_NE(WEXITSTATUS(raw), 0) << output;

@@ -56,6 +56,18 @@ TEST(RefineCli, RunsWithinTheBudgetAndWritesItsFiles) {
   EXPECT_THAT(quiet.output, HasSubstr("best: theta = "));
 }
 
+// The paper's protocol with 300 s trials, in a scratch folder: the robot engine, cheaply, so that
+// every answer an optimiser gets differs (the model engine's are often equal).
+fs::path short_protocol(const std::string& folder) {
+  const fs::path path = scratch(folder) / "short.toml";
+  std::string text = slurp(fs::path(SWARMTUNE_SOURCE_DIR) / "experiments/protocols/paper.toml");
+  const std::size_t at = text.find("duration = 3600.0");
+  if (at == std::string::npos) ADD_FAILURE() << "paper.toml has no duration = 3600.0";
+  else text.replace(at, 17, "duration = 300.0 ");
+  std::ofstream(path) << text;
+  return path;
+}
+
 // best.json without its "wall_s" line (dump(2) puts each key on its own line).
 std::string without_wall(const std::string& json) {
   std::istringstream in(json);
@@ -71,13 +83,7 @@ std::string without_wall(const std::string& json) {
 TEST(RefineCli, AStoppedRunResumesToTheBytesOfARunThatNeverStopped) {
   if (!have_binary()) GTEST_SKIP() << "swarmtune not built";
   const bool optuna = std::system("/usr/bin/python3 -c 'import optuna' >/dev/null 2>&1") == 0;
-  // The paper's protocol with 300 s trials: the robot engine, so that every answer differs.
-  const fs::path protocol = scratch("resume_protocol") / "short.toml";
-  std::string text = slurp(fs::path(SWARMTUNE_SOURCE_DIR) / "experiments/protocols/paper.toml");
-  const std::size_t at = text.find("duration = 3600.0");
-  ASSERT_NE(at, std::string::npos);
-  text.replace(at, 17, "duration = 300.0 ");
-  std::ofstream(protocol) << text;
+  const fs::path protocol = short_protocol("resume_protocol");
   for (const std::string algorithm : {"LN_SBPLX", "ga", "cmaes", "ga+LN_BOBYQA", "optuna-tpe"}) {
     if (algorithm == "optuna-tpe" && !optuna) continue;
     const std::string flags = "refine '" + protocol.string() +
@@ -204,12 +210,7 @@ Result compare_on_one_and_two_threads(const std::string& args, const fs::path& d
 // --resume to the files of one that never stopped.
 TEST(CompareCli, AStoppedComparisonResumesToTheBytesOfOneThatNeverStopped) {
   if (!have_binary()) GTEST_SKIP() << "swarmtune not built";
-  const fs::path protocol = scratch("compare_resume_protocol") / "short.toml";
-  std::string text = slurp(fs::path(SWARMTUNE_SOURCE_DIR) / "experiments/protocols/paper.toml");
-  const std::size_t at = text.find("duration = 3600.0");
-  ASSERT_NE(at, std::string::npos);
-  text.replace(at, 17, "duration = 300.0 ");
-  std::ofstream(protocol) << text;
+  const fs::path protocol = short_protocol("compare_resume_protocol");
   const std::string flags = "compare '" + protocol.string() +
                             "' --trials 1 --threads 2 --optimisers ga,LN_SBPLX,cmaes --budget 40 --repeats 2 "
                             "--ga-population 4 --held-out-trials 2 --checkpoints 2 --out ";
