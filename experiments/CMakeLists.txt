@@ -35,6 +35,7 @@ add_executable(swarmtune
   commands/evolve.cpp
   commands/model.cpp
   commands/optimiser_flags.cpp
+  commands/objective_flags.cpp
   commands/refine.cpp
   commands/landscape.cpp
   commands/landscape_shard.cpp

@@ -23,6 +23,7 @@ add_library(swarmtune_ga
   landscape.cpp
   irace.cpp
   journal.cpp
+  command_objective.cpp
 )
 add_library(swarmtune::ga ALIAS swarmtune_ga)
 target_link_libraries(swarmtune_ga PUBLIC swarmtune::fitness

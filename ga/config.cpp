@@ -90,7 +90,7 @@ void validate(const GaConfig& c) {
         fmt::format("parameters: {} parameters (theta and rho included): at most {}", dimension(c), kMaxParameters));
   for (std::size_t i = 0; i < c.extra_parameters.size(); ++i) {
     const Parameter& p = c.extra_parameters[i];
-    validate(p, fmt::format("parameters[{}] ({})", i, p.name));
+    validate(p, fmt::format("parameters[{}] ({})", i, p.name), c.program_names);
     for (std::size_t j = 0; j < i; ++j)
       if (c.extra_parameters[j].name == p.name)
         throw std::invalid_argument(
@@ -198,7 +198,9 @@ void read_parameter(const toml::node& node, std::size_t index, GaConfig& c, std:
   Parameter p;
   p.name = name_node->as_string()->get();
   const std::string field = fmt::format("{} ({})", at, p.name);
-  if (!sim::is_setting_key(p.name)) {
+  if (c.program_names) {
+    if (!is_program_name(p.name)) reject_parameter(source, at + ".name", *name_node, kProgramNameRule);
+  } else if (!sim::is_setting_key(p.name)) {
     std::string allowed;
     for (std::string_view key : sim::setting_keys()) allowed += (allowed.empty() ? "" : ", ") + std::string(key);
     reject_parameter(source, at + ".name", *name_node, fmt::format("not a scenario setting (allowed: {})", allowed));
@@ -357,7 +359,7 @@ void apply_sigmas(GaConfig& c, std::string_view list, std::string_view field) {
   }
 }
 
-GaConfig parse_ga_config(std::string_view toml_text, const std::string& source) {
+GaConfig parse_ga_config(std::string_view toml_text, const std::string& source, bool program_names) {
   toml::table root;
   try {
     root = toml::parse(toml_text, source);
@@ -365,6 +367,7 @@ GaConfig parse_ga_config(std::string_view toml_text, const std::string& source) 
     throw std::invalid_argument(fmt::format("{}: {}", source, sim::one_line(e.description())));
   }
   GaConfig c;
+  c.program_names = program_names;
   const toml::table* ga = root["ga"].as_table();
   if (ga) read_ga_table(*ga, c, source);
   if (const toml::node* params = root.get("parameters")) {

@@ -37,6 +37,9 @@ struct GaConfig {
   // Parameters searched after θ and ρ (ga/space.h), genes 2, 3, ... in this order; each with its
   // own range, scale, default and σ. Empty: the paper's 2-dimensional space.
   std::vector<Parameter> extra_parameters{};
+  // The parameters are an external program's (--objective-command, ga/command_objective.h):
+  // named freely (is_program_name), passed to it as --NAME VALUE, never applied to a scenario.
+  bool program_names = false;
 };
 
 // Throws std::invalid_argument: "ga.<field> = <value>: <what is allowed>".
@@ -50,7 +53,9 @@ int parent_count(const GaConfig& config);  // round(parent_fraction × populatio
 // keys keep their defaults; a [[parameters]] array, see ga/space.h, declares the space).
 // `source` names the text in error messages.
 std::string to_toml(const GaConfig& config);
-GaConfig parse_ga_config(std::string_view toml_text, const std::string& source);
+// `program_names`: the space is an external program's (--objective-command), so its
+// parameters may have any name is_program_name() accepts, not only scenario settings.
+GaConfig parse_ga_config(std::string_view toml_text, const std::string& source, bool program_names = false);
 
 // One item of a comma-separated "NAME=VALUE[,NAME=VALUE...]" flag: the item as given (for
 // messages), the name before the first '=' (the whole item if there is none), and the value if

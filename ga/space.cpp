@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <cctype>
 #include <cmath>
 #include <stdexcept>
 
@@ -51,20 +52,30 @@ std::string real_step_time_refusal(const std::string& name) {
       name);
 }
 
-void validate(const Parameter& p, const std::string& field) {
+bool is_program_name(std::string_view name) {
+  if (name.empty() || name.size() > 64 || !std::isalpha(static_cast<unsigned char>(name[0]))) return false;
+  for (char ch : name)
+    if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '_' && ch != '-') return false;
+  return name != "theta" && name != "rho" && name != "seed";
+}
+
+void validate(const Parameter& p, const std::string& field, bool program_names) {
   const auto fail = [&](std::string_view key, const std::string& value, const std::string& allowed) {
     throw std::invalid_argument(fmt::format("{}.{} = {}: {}", field, key, value, allowed));
   };
-  if (!sim::is_setting_key(p.name) || p.name == "theta" || p.name == "rho")
+  if (program_names) {
+    if (!is_program_name(p.name)) fail("name", fmt::format("\"{}\"", p.name), kProgramNameRule);
+  } else if (!sim::is_setting_key(p.name) || p.name == "theta" || p.name == "rho") {
     fail("name", fmt::format("\"{}\"", p.name),
          fmt::format("not a scenario setting the space can search (allowed: theta, rho, {})", extra_setting_keys()));
+  }
   // A real range of a time the controller counts in control steps would make almost every
   // value an invalid scenario (every evaluation invalid, the search blind); whole seconds are
   // whole numbers of steps at the default 0.1 s step.
-  if ((sim::is_step_time_key(p.name) || sim::is_switch_key(p.name)) && p.type == ParameterType::real)
+  if (!program_names && (sim::is_step_time_key(p.name) || sim::is_switch_key(p.name)) && p.type == ParameterType::real)
     fail("type", "\"real\"", real_step_time_refusal(p.name));
   const std::string range = fmt::format("[{}, {}]", p.lo, p.hi);
-  if (sim::is_switch_key(p.name) && (p.lo < 0.0 || p.hi > 1.0 || p.scale != Scale::linear))
+  if (!program_names && sim::is_switch_key(p.name) && (p.lo < 0.0 || p.hi > 1.0 || p.scale != Scale::linear))
     fail("range", range, fmt::format("{} is a switch: a linear range within [0, 1]", p.name));
   if (!std::isfinite(p.lo) || !std::isfinite(p.hi)) fail("range", range, "must be two finite numbers");
   if (!(p.lo < p.hi)) fail("range", range, "must have lo < hi");

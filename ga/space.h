@@ -72,7 +72,13 @@ std::string real_step_time_refusal(const std::string& name);
 // Throws std::invalid_argument "<field>.<key> = <value>: <what is allowed>" for an extra
 // parameter (not theta or rho): unknown key, non-finite or empty range, log scale with lo <= 0,
 // default outside the range, negative σ.
-void validate(const Parameter& parameter, const std::string& field);
+void validate(const Parameter& parameter, const std::string& field, bool program_names = false);
+// A parameter name an external program may take as --NAME: 1 to 64 letters, digits, '_' and '-',
+// starting with a letter; not theta or rho (the paper's genes, always passed) nor seed.
+bool is_program_name(std::string_view name);
+inline constexpr const char* kProgramNameRule =
+    "a program's parameter name: 1 to 64 letters, digits, '_' and '-', starting with a letter; not theta, rho "
+    "(always passed) or seed";
 
 // Every parameter of the space, θ and ρ first (their ranges and σ from the config's fields; their
 // defaults are the paper's θ = 1, ρ = 600, clipped into range).

@@ -59,6 +59,7 @@ swarmtune_test(optimiser_tests
   ga/optimiser_test.cpp
   ga/irace_optimiser_test.cpp
   ga/optuna_optimiser_test.cpp
+  ga/command_objective_test.cpp
   ga/statistics_test.cpp
 )
 target_link_libraries(optimiser_tests PRIVATE GTest::gmock)

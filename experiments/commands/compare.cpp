@@ -39,6 +39,7 @@
 
 #include "experiments/commands/commands.h"
 #include "experiments/commands/common.h"
+#include "experiments/commands/objective_flags.h"
 #include "experiments/commands/optimiser_flags.h"
 #include "fitness/evaluator.h"
 #include "ga/irace.h"
@@ -70,6 +71,8 @@ struct CompareOptions {
   std::string out;
   bool replace = false;
   bool resume = false;
+  ObjectiveFlags objective;
+  const CLI::App* command = nullptr;  // which flags were given
 };
 
 // What makes a comparison: a resume must be given the same (compare-settings.json in --out).
@@ -81,7 +84,8 @@ nlohmann::json run_settings(const CompareOptions& o, const fitness::Protocol& pr
           {"seed", o.common.seed},
           {"engine", o.common.engine},
           {"protocol", fitness::protocol_to_toml(protocol)},
-          {"optimiser", optimiser_settings(o.optimiser)}};
+          {"optimiser", optimiser_settings(o.optimiser)},
+          {"objective", objective_settings(o.objective)}};
 }
 
 std::vector<std::string> split(const std::string& text) {
@@ -166,9 +170,16 @@ std::string extra_values(const ga::LogEntry& e) {
 }
 
 void run_compare(const CompareOptions& o) {
+  check_objective_flags(o.objective, o.common, *o.command);
+  const bool program = o.objective.given();  // --objective-command: a program, not the simulator
   const fitness::Protocol protocol = resolve_protocol(o.common);
-  const ga::OptimiserOptions options = optimiser_options(o.optimiser, protocol, resolve_space(o.common));
+  const ga::OptimiserOptions options =
+      optimiser_options(o.optimiser, protocol, program ? command_space(o.objective) : resolve_space(o.common));
   const std::vector<std::string> names = split_list_flag("--optimisers", o.optimisers);
+  if (program && std::find(names.begin(), names.end(), "irace") != names.end())
+    throw std::invalid_argument(
+        "--optimisers irace and --objective-command: irace races over the simulator's single trials; for a program, "
+        "run irace itself with the program as its target runner");
   std::vector<ga::Optimiser> optimisers;
   for (const std::string& name : names) optimisers.push_back(ga::make_optimiser(name, options));
   check_int_flag("--repeats", o.repeats, 1, 100000);
@@ -177,7 +188,7 @@ void run_compare(const CompareOptions& o) {
   check_flag_at_least("--delta", o.delta, 0.0);
   check_flag_at_least("--region-theta", o.region_theta, 0.0);
   check_flag_at_least("--region-log10-rho", o.region_log_rho, 0.0);
-  const long cost = fitness::total_trials(protocol);
+  const long cost = program ? o.objective.trials : fitness::total_trials(protocol);
   check_int_flag("--budget", o.budget, cost, 1'000'000'000'000LL,
                  fmt::format("simulations; at least one evaluation = {}", cost));
   if (std::find(names.begin(), names.end(), "irace") != names.end() && o.budget < ga::kIraceMinExperiments)
@@ -283,7 +294,10 @@ void run_compare(const CompareOptions& o) {
               };
             }
             const auto t0 = std::chrono::steady_clock::now();
-            job.run = optimisers[which].run(journal->wrap(ga::evaluator_objective(training)), request);
+            const ga::Objective live =
+                program ? program_objective(o.objective, seeds.training, 1, sim::Stream::trial, o.objective.trials)
+                        : ga::evaluator_objective(training);
+            job.run = optimisers[which].run(journal->wrap(live), request);
             job.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
             const int done = ++finished;
             std::cerr << fmt::format("  [{}/{}] {} repeat {}: {} evaluations, {:.0f} s\n", done, jobs.size(),
@@ -319,10 +333,14 @@ void run_compare(const CompareOptions& o) {
   fitness::Protocol held = protocol;
   fitness::override_trials(held, o.held_out_trials);
   fitness::Evaluator held_out(engine, held, base);
+  const ga::Objective held_out_program = program ? program_objective(o.objective, o.common.seed, o.common.threads,
+                                                                     sim::Stream::held_out, o.held_out_trials)
+                                                 : ga::Objective();
+  const long held_cost = program ? o.held_out_trials : fitness::total_trials(held);
   std::cerr << fmt::format(
       "re-evaluating {} distinct best-so-far points on {} held-out "
       "simulations each\n",
-      points.size(), fitness::total_trials(held));
+      points.size(), held_cost);
   const auto held_started = std::chrono::steady_clock::now();
   std::vector<double> held_fitness;
   std::size_t invalid = 0;
@@ -331,7 +349,8 @@ void run_compare(const CompareOptions& o) {
   for (std::size_t first = 0; first < points.size(); first += kChunk) {
     const std::size_t last = std::min(points.size(), first + kChunk);
     const std::vector<fitness::Evaluation> scored =
-        held_out.evaluate(std::span(points).subspan(first, last - first), 0, sim::Stream::held_out);
+        program ? held_out_program(std::span(points).subspan(first, last - first), 0)
+                : held_out.evaluate(std::span(points).subspan(first, last - first), 0, sim::Stream::held_out);
     for (const fitness::Evaluation& e : scored) {
       held_fitness.push_back(e.overall.fitness);
       if (!e.valid && invalid++ == 0) first_invalid = e.error;
@@ -482,7 +501,7 @@ void run_compare(const CompareOptions& o) {
                             {"held_out_trials_per_variant", o.held_out_trials},
                             {"checkpoints", checkpoints},
                             {"seed", o.common.seed},
-                            {"engine", o.common.engine},
+                            {"engine", program ? std::string("program") : o.common.engine},
                             {"threads", workers},
                             {"noise", ga::to_string(options.rounds)},
                             {"restart", options.restart},
@@ -495,7 +514,7 @@ void run_compare(const CompareOptions& o) {
                               {"half_width_log10_rho", o.region_log_rho}}},
                             {"delta", o.delta},
                             {"training_simulations", training_sims},
-                            {"held_out_simulations", static_cast<long>(points.size()) * fitness::total_trials(held)},
+                            {"held_out_simulations", static_cast<long>(points.size()) * held_cost},
                             {"wall_s", wall},
                             {"training_wall_s", training_wall},
                             {"held_out_wall_s", held_wall},
@@ -513,7 +532,7 @@ void run_compare(const CompareOptions& o) {
             << table_text << "\npaired Wilcoxon signed-rank tests, Holm-corrected:\n"
             << tests_text
             << fmt::format("\n{} training + {} held-out simulations in {:.0f} s; {}/\n", training_sims,
-                           static_cast<long>(points.size()) * fitness::total_trials(held), wall, o.out);
+                           static_cast<long>(points.size()) * held_cost, wall, o.out);
   std::cout << std::flush;  // the answer is on screen before anything can fail writing it
   sim::write_file_atomic(o.out + "/runs.csv", runs_csv);
   sim::write_file_atomic(o.out + "/evaluations.csv", log_csv);
@@ -556,6 +575,8 @@ void add_compare(CLI::App& app) {
   cmd->add_flag("--resume", options->resume,
                 "continue the stopped comparison in --out (the same flags again): each run's journal in "
                 "--out/journals is replayed, then it goes on; the held-out stage is run again");
+  add_objective_flags(*cmd, options->objective);
+  options->command = cmd;
   cmd->callback([options] { run_compare(*options); });
 }
 

@@ -17,6 +17,7 @@
 
 #include "experiments/commands/commands.h"
 #include "experiments/commands/common.h"
+#include "experiments/commands/objective_flags.h"
 #include "experiments/commands/optimiser_flags.h"
 #include "fitness/evaluator.h"
 #include "ga/journal.h"
@@ -40,6 +41,8 @@ struct RefineOptions {
   bool replace = false;
   bool quiet = false;
   bool resume = false;
+  ObjectiveFlags objective;
+  const CLI::App* command = nullptr;  // which flags were given
 };
 
 // What makes a refine run: a resume must be given the same (refine.json in --out).
@@ -54,7 +57,8 @@ nlohmann::json run_settings(const RefineOptions& o, const fitness::Protocol& pro
           {"protocol", fitness::protocol_to_toml(protocol)},
           {"start", start_json},
           {"held_out_trials", o.held_out_trials},
-          {"optimiser", optimiser_settings(o.optimiser)}};
+          {"optimiser", optimiser_settings(o.optimiser)},
+          {"objective", objective_settings(o.objective)}};
 }
 
 // An N-dimensional space adds one column per further parameter (its value) after rho.
@@ -81,8 +85,10 @@ fitness::Candidate read_best_json(const std::string& path, const ga::GaConfig& s
 }
 
 void run_refine(const RefineOptions& o) {
+  check_objective_flags(o.objective, o.common, *o.command);
+  const bool program = o.objective.given();  // --objective-command: a program, not the simulator
   const fitness::Protocol protocol = resolve_protocol(o.common);
-  const ga::GaConfig space = resolve_space(o.common);
+  const ga::GaConfig space = program ? command_space(o.objective) : resolve_space(o.common);
   const ga::OptimiserOptions options = optimiser_options(o.optimiser, protocol, space);
   const ga::Optimiser optimiser = ga::make_optimiser(o.algorithm, options);
   check_int_flag("--budget", o.budget, 1, 1'000'000'000'000LL, "simulations");
@@ -124,7 +130,7 @@ void run_refine(const RefineOptions& o) {
     lock =
         claim_out_dir(o.out, {"best.json", "evaluations.csv", "protocol.toml", "journal.jsonl"}, o.replace, "refine");
   }
-  const long cost = fitness::total_trials(protocol);
+  const long cost = program ? o.objective.trials : fitness::total_trials(protocol);
   if (o.budget < cost)
     throw std::invalid_argument(
         fmt::format("--budget = {}: less than one evaluation ({} simulations with this protocol)", o.budget, cost));
@@ -140,8 +146,11 @@ void run_refine(const RefineOptions& o) {
 
   std::cerr << fmt::format(
       "refine: {} from theta = {}, rho = {} with {} simulations ({} per "
-      "evaluation), noise {}, seed {}\n",
-      o.algorithm, start.theta, start.rho, o.budget, cost, ga::to_string(options.rounds), o.common.seed);
+      "evaluation), noise {}, seed {}{}\n",
+      o.algorithm, start.theta, start.rho, o.budget, cost, ga::to_string(options.rounds), o.common.seed,
+      program ? fmt::format("; objective: the program '{}' (a simulation is one run of it, time-out {} s)",
+                            o.objective.command, o.objective.timeout)
+              : std::string());
   const auto started = std::chrono::steady_clock::now();
   // Progress on stderr: a line every 5 s of optimising (and one when it ends), the budget spent
   // and the best training fitness yet.
@@ -155,7 +164,9 @@ void run_refine(const RefineOptions& o) {
       std::cerr << fmt::format("refine: resuming {}: {} evaluation calls to replay{}\n", o.out, journal->stored(),
                                journal->dropped_cut_line() ? " (a last line cut short is run again)" : "");
   }
-  const ga::Objective live = ga::evaluator_objective(training);
+  const ga::Objective live =
+      program ? program_objective(o.objective, o.common.seed, o.common.threads, sim::Stream::trial, o.objective.trials)
+              : ga::evaluator_objective(training);
   const ga::Objective objective = journal ? journal->wrap(live) : live;
   ga::BudgetProgress progress;
   progress.budget = o.budget;
@@ -168,10 +179,13 @@ void run_refine(const RefineOptions& o) {
     progress.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     std::cerr << ga::budget_line("refine", progress) << '\n' << std::flush;
   };
+  std::string first_invalid;  // why the first invalid evaluation was, for the error if none is valid
   const ga::Objective watched = [&](std::span<const fitness::Candidate> candidates, std::uint64_t round) {
     std::vector<fitness::Evaluation> scored = objective(candidates, round);
-    if (o.quiet) return scored;
     const std::lock_guard guard(progress_mutex);
+    for (const fitness::Evaluation& e : scored)
+      if (!e.valid && first_invalid.empty()) first_invalid = e.error.empty() ? "no reason given" : e.error;
+    if (o.quiet) return scored;
     for (const fitness::Evaluation& e : scored) {
       ++progress.evaluations;
       progress.simulations += e.simulations;
@@ -192,7 +206,9 @@ void run_refine(const RefineOptions& o) {
   const ga::OptimiserRun run = optimiser.run(watched, request);
   if (!o.quiet) print_progress();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  if (!run.best) throw std::runtime_error("no valid evaluation within the budget");
+  if (!run.best)
+    throw std::runtime_error(fmt::format("no valid evaluation within the budget{}",
+                                         first_invalid.empty() ? "" : " (the first: " + first_invalid + ")"));
   const ga::LogEntry& best = run.log[*run.best];
   const fitness::Candidate best_candidate = ga::candidate_of(best, options.ga);
 
@@ -206,16 +222,27 @@ void run_refine(const RefineOptions& o) {
                         {"simulations", run.simulations},
                         {"budget", o.budget},
                         {"seed", o.common.seed},
-                        {"engine", o.common.engine},
+                        {"engine", program ? std::string("program") : o.common.engine},
                         {"noise", ga::to_string(options.rounds)},
                         {"start", {{"theta", start.theta}, {"rho", start.rho}}},
                         {"stops", run.stops},
                         {"wall_s", wall}};
+  if (program) out["objective"] = objective_settings(o.objective);
   // An N-dimensional space: each further parameter's value, in the answer and its start.
   for (const fitness::Setting& setting : best_candidate.extra) out[setting.key] = setting.value;
   for (const fitness::Setting& setting : start.extra) out["start"][setting.key] = setting.value;
   std::string held_text;
-  if (o.held_out_trials > 0) {
+  if (o.held_out_trials > 0 && program) {
+    const fitness::Evaluation e = program_objective(o.objective, o.common.seed, o.common.threads, sim::Stream::held_out,
+                                                    o.held_out_trials)({&best_candidate, 1}, 0)
+                                      .front();
+    out["held_out"] = {{"fitness", e.overall.fitness}, {"ci_low", e.overall.ci_low}, {"ci_high", e.overall.ci_high},
+                       {"runs", e.overall.trials},     {"valid", e.valid},           {"error", e.error}};
+    out["fitness"] = e.overall.fitness;
+    held_text = e.valid ? fmt::format("; held-out fitness {:.4f} [{:.4f}, {:.4f}] over {} runs", e.overall.fitness,
+                                      e.overall.ci_low, e.overall.ci_high, e.overall.trials)
+                        : fmt::format("; held-out evaluation invalid ({})", e.error);
+  } else if (o.held_out_trials > 0) {
     fitness::Protocol held = protocol;
     fitness::override_trials(held, o.held_out_trials);
     fitness::Evaluator held_out(engine, held, eval_options);
@@ -237,7 +264,7 @@ void run_refine(const RefineOptions& o) {
   if (!o.out.empty()) {
     sim::write_file_atomic(o.out + "/evaluations.csv", log_csv(run, options.ga));
     sim::write_file_atomic(o.out + "/best.json", out.dump(2) + "\n");
-    sim::write_file_atomic(o.out + "/protocol.toml", fitness::protocol_to_toml(protocol));
+    if (!program) sim::write_file_atomic(o.out + "/protocol.toml", fitness::protocol_to_toml(protocol));
   }
 }
 
@@ -266,6 +293,8 @@ void add_refine(CLI::App& app) {
   cmd->add_flag("--resume", options->resume,
                 "continue the stopped run in --out (the same flags again): its journal.jsonl is replayed, then the run "
                 "goes on, giving the files of a run that never stopped");
+  add_objective_flags(*cmd, options->objective);
+  options->command = cmd;
   cmd->callback([options] { run_refine(*options); });
 }
 

@@ -141,6 +141,70 @@ TEST(RefineCli, AResumeWithOtherSettingsOrADamagedJournalIsRefusedNamingWhy) {
   EXPECT_THAT(nothing.output, HasSubstr("holds no refine run to resume"));
 }
 
+// Any program as the objective: refine and compare drive experiments/objective/example.py (a
+// seeded hill with its top at theta 0.6, rho 1e4, gain 2.5) through --objective-command, the
+// space's further parameter passed by its own name.
+TEST(ObjectiveCommandCli, RefineAndCompareTuneAProgramsParametersByName) {
+  if (!have_binary()) GTEST_SKIP() << "swarmtune not built";
+  const std::string program = std::string(SWARMTUNE_SOURCE_DIR) + "/experiments/objective/example.py";
+  const std::string space = std::string(SWARMTUNE_SOURCE_DIR) + "/experiments/objective/space.toml";
+  const std::string flags = "--objective-command '" + program + "' --space '" + space + "' ";
+  const fs::path dir = scratch("objective_refine");
+  const Result r = run("refine " + flags +
+                       "--theta 0.5 --rho 100 --algorithm LN_SBPLX --budget 150 --held-out-trials 5 --threads 2 "
+                       "--quiet --out " +
+                       dir.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("objective: the program '" + program + "'"));
+  EXPECT_THAT(r.output, HasSubstr("over 5 runs"));
+  const std::string best = slurp(dir / "best.json");
+  EXPECT_THAT(best, HasSubstr("\"engine\": \"program\""));
+  EXPECT_THAT(best, HasSubstr("\"gain\": "));
+  EXPECT_THAT(slurp(dir / "evaluations.csv"), HasSubstr("index,phase,round,theta,log10_rho,rho,gain,fitness"));
+  EXPECT_FALSE(fs::exists(dir / "protocol.toml"));
+  // The answer is near the hill's top (training fitness close to its height 1, noise sd 0.02).
+  const std::size_t at = r.output.find("training fitness ");
+  ASSERT_NE(at, std::string::npos);
+  EXPECT_GT(std::stod(r.output.substr(at + 17)), 0.9) << r.output;
+
+  const fs::path cmp = scratch("objective_compare");
+  const Result c = run("compare " + flags +
+                       "--optimisers LN_SBPLX,cmaes --budget 30 --repeats 2 --held-out-trials 3 --checkpoints 1 "
+                       "--threads 2 --out " +
+                       cmp.string());
+  ASSERT_EQ(c.status, 0) << c.output;
+  EXPECT_THAT(slurp(cmp / "compare.json"), HasSubstr("\"engine\": \"program\""));
+  EXPECT_THAT(c.output, HasSubstr("held-out simulations"));
+}
+
+TEST(ObjectiveCommandCli, WhatCannotGoWithAProgramIsRefusedNamingIt) {
+  if (!have_binary()) GTEST_SKIP() << "swarmtune not built";
+  const std::string base = "refine --theta 0.5 --rho 100 --algorithm LN_SBPLX --budget 10 ";
+  const Result with_protocol = run(base + "'" + std::string(SWARMTUNE_SOURCE_DIR) +
+                                   "/experiments/protocols/paper.toml' --objective-command true");
+  EXPECT_EQ(with_protocol.status, 2);
+  EXPECT_THAT(with_protocol.output, HasSubstr("and --objective-command: the program is the objective"));
+  const Result space_alone = run(base + "--space x.toml");
+  EXPECT_EQ(space_alone.status, 2);
+  EXPECT_THAT(space_alone.output, HasSubstr("--space needs --objective-command"));
+  const Result zero = run(base + "--objective-command true --objective-trials 0");
+  EXPECT_THAT(zero.output, HasSubstr("--objective-trials = 0: must be in [1, 10000]"));
+  const fs::path dir = scratch("objective_refused");
+  std::ofstream(dir / "bad.toml") << "[[parameters]]\nname = \"9lives\"\nrange = [0.0, 1.0]\ndefault = 0.5\n";
+  const Result bad_name = run(base + "--objective-command true --space '" + (dir / "bad.toml").string() + "'");
+  EXPECT_EQ(bad_name.status, 2);
+  EXPECT_THAT(bad_name.output, HasSubstr("a program's parameter name"));
+  const Result irace =
+      run("compare --objective-command true --optimisers irace,ga --budget 200 --out " + (dir / "c").string());
+  EXPECT_EQ(irace.status, 2);
+  EXPECT_THAT(irace.output, HasSubstr("--optimisers irace and --objective-command"));
+  // A program that fails makes its evaluations invalid, naming why; nothing crashes.
+  const Result failing = run(base + "--objective-command 'echo no >&2; exit 5' --held-out-trials 0");
+  EXPECT_EQ(failing.status, 2) << failing.output;
+  EXPECT_THAT(failing.output, HasSubstr("no valid evaluation within the budget (the first: run 1 of 1 (seed "));
+  EXPECT_THAT(failing.output, HasSubstr("exit status 5; stderr: no"));
+}
+
 TEST(RefineCli, UnknownAlgorithmListsTheValidOnes) {
   if (!have_binary()) GTEST_SKIP() << "swarmtune not built";
   const Result r = run("refine --engine model --theta 0.5 --rho 10 --algorithm LN_FOO --budget 100");

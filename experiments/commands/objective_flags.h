@@ -1,0 +1,37 @@
+#pragma once
+// --objective-command and its flags, shared by refine and compare: any program as the objective
+// (ga/command_objective.h) in place of the simulator, over the space of --space FILE.toml (θ, ρ and
+// its [[parameters]], named as the program takes them).
+
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "experiments/commands/common.h"
+#include "ga/command_objective.h"
+#include "ga/config.h"
+
+namespace swarmtune::cli {
+
+struct ObjectiveFlags {
+  std::string command;  // "" = the simulator
+  std::string space;    // a TOML file with [[parameters]] (and [ga] bounds); "" = θ and ρ only
+  int trials = 1;
+  double timeout = 600.0;
+  bool given() const { return !command.empty(); }
+};
+
+void add_objective_flags(CLI::App& command, ObjectiveFlags& flags);
+// With --objective-command: refuses a protocol file, --trials or an engine named alongside, and
+// checks the flags; without it, refuses --space and the --objective-* flags.
+void check_objective_flags(const ObjectiveFlags& flags, const ProtocolFlags& protocol, const CLI::App& command);
+// The space of --space (any parameter names), or θ and ρ alone.
+ga::GaConfig command_space(const ObjectiveFlags& flags);
+// The objective on `purpose`'s stream of master seed `seed`, `trials` runs per evaluation.
+ga::Objective program_objective(const ObjectiveFlags& flags, std::uint64_t seed, int threads, sim::Stream purpose,
+                                int trials);
+// What a resume must find the same.
+nlohmann::json objective_settings(const ObjectiveFlags& flags);
+
+}  // namespace swarmtune::cli

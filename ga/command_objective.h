@@ -1,0 +1,47 @@
+#pragma once
+// Any program as the objective (refine and compare --objective-command; docs in README.md). One
+// evaluation of a candidate runs the program `trials` times, each as
+//     /bin/sh -c 'COMMAND --theta T --rho R [--NAME VALUE ...] --seed S'
+// (values %.17g; the further parameters of the space in its order, integers rounded), and reads
+// the fitness, higher is better, from the last non-empty line of its standard output; the
+// evaluation's fitness is the mean over the runs, its interval mean ± 1.96 standard errors.
+//
+// Seeds: run k of round r has seed derive_seed(master, {purpose, r, k}), the same for every
+// candidate of a round (common random numbers, as the simulator's trials), other for the
+// held-out stream. So the objective is deterministic in (candidates, round) if the program is in
+// its seed, which is what resume and the comparisons assume.
+//
+// A run that exits non-zero, is killed, outlives `timeout` seconds (its process group is killed)
+// or whose last line is not a finite number makes the evaluation invalid (it ranks last), with an
+// error naming the run, its seed, what happened and the tail of its standard error. Runs go in
+// parallel on `threads` (0 = all), each in its own process.
+
+#include <cstdint>
+#include <string>
+
+#include "ga/objective.h"
+#include "sim/rng.h"
+
+namespace swarmtune::ga {
+
+struct CommandObjective {
+  std::string command;
+  int trials = 1;          // runs per evaluation, in [1, 10000]
+  double timeout = 600.0;  // s per run, in [0.01, 604800]
+  int threads = 0;
+  std::uint64_t seed = 1;
+  sim::Stream purpose = sim::Stream::trial;
+};
+
+void validate(const CommandObjective& c);  // throws std::invalid_argument naming the field
+Objective command_objective(const CommandObjective& c);
+
+// What one run printed and how it ended, for the objective and its tests.
+struct CommandRun {
+  bool ok = false;
+  double value = 0.0;
+  std::string error;  // why not ok: "exit status 3", "timed out after 2 s", "last line 'x' is not a number"
+};
+CommandRun run_command(const std::string& command_line, double timeout);
+
+}  // namespace swarmtune::ga

@@ -1,0 +1,84 @@
+// Any program as the objective (ga/command_objective.h): what a run prints and how it ends become
+// a fitness or a clear reason, a run past its time-out is killed promptly, and the seeds are the
+// same for every candidate of a round (common random numbers), other across rounds and streams.
+
+#include <chrono>
+#include <string>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "ga/command_objective.h"
+
+namespace swarmtune::ga {
+namespace {
+
+using ::testing::HasSubstr;
+
+TEST(CommandObjective, ARunsLastLineIsItsFitnessAndEveryFailureIsNamed) {
+  const CommandRun ok = run_command("echo progress; echo '  0.25  '; echo", 5.0);
+  ASSERT_TRUE(ok.ok) << ok.error;
+  EXPECT_EQ(ok.value, 0.25);
+  const CommandRun word = run_command("echo 0.5; echo done", 5.0);
+  EXPECT_FALSE(word.ok);
+  EXPECT_THAT(word.error, HasSubstr("its last line 'done' is not a finite number"));
+  const CommandRun inf = run_command("echo inf", 5.0);
+  EXPECT_FALSE(inf.ok);
+  const CommandRun status = run_command("echo 0.5; echo 'no licence' >&2; exit 3", 5.0);
+  EXPECT_FALSE(status.ok);
+  EXPECT_THAT(status.error, HasSubstr("exit status 3; stderr: no licence"));
+  const CommandRun silent = run_command("true", 5.0);
+  EXPECT_THAT(silent.error, HasSubstr("printed nothing on stdout"));
+  const CommandRun killed = run_command("kill -9 $$", 5.0);
+  EXPECT_THAT(killed.error, HasSubstr("killed by signal 9"));
+  // A run past its time-out is killed with its children (its process group), at once.
+  const auto t0 = std::chrono::steady_clock::now();
+  const CommandRun slow = run_command("sleep 30 & sleep 30; echo 1", 0.3);
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_FALSE(slow.ok);
+  EXPECT_THAT(slow.error, HasSubstr("timed out after 0.3 s"));
+  EXPECT_LT(took, 5.0);
+}
+
+// `sh -c 'echo $6' x` prints its 6th argument: the seed after --theta T --rho R --seed.
+TEST(CommandObjective, SeedsAreCommonToARoundsCandidatesAndDifferAcrossRoundsAndStreams) {
+  CommandObjective c;
+  c.command = "sh -c 'echo $6' x";
+  c.trials = 3;
+  c.seed = 9;
+  const Objective training = command_objective(c);
+  const std::vector<fitness::Candidate> two = {{0.2, 10.0, {}}, {0.9, 5000.0, {}}};
+  const std::vector<fitness::Evaluation> a = training(two, 0);
+  ASSERT_EQ(a.size(), 2u);
+  EXPECT_TRUE(a[0].valid) << a[0].error;
+  EXPECT_EQ(a[0].overall.fitness, a[1].overall.fitness);  // the same three seeds
+  EXPECT_EQ(a[0].simulations, 3);
+  EXPECT_EQ(a[0].overall.trials, 3);
+  EXPECT_GT(a[0].overall.ci_high, a[0].overall.ci_low);                  // three different seeds: a spread
+  EXPECT_EQ(training(two, 0)[0].overall.fitness, a[0].overall.fitness);  // deterministic
+  EXPECT_NE(training(two, 1)[0].overall.fitness, a[0].overall.fitness);
+  c.purpose = sim::Stream::held_out;
+  EXPECT_NE(command_objective(c)(two, 0)[0].overall.fitness, a[0].overall.fitness);
+  // The further parameters are passed by name: $6 is now the value of --gain.
+  c.purpose = sim::Stream::trial;
+  c.trials = 1;
+  const std::vector<fitness::Candidate> named = {{0.2, 10.0, {{"gain", 2.5}}}};
+  EXPECT_EQ(command_objective(c)(named, 0)[0].overall.fitness, 2.5);
+}
+
+TEST(CommandObjective, AFailingRunMakesTheEvaluationInvalidNamingTheRunAndSeed) {
+  CommandObjective c;
+  c.command = "sh -c 'echo broken >&2; exit 4' x";
+  c.trials = 2;
+  const std::vector<fitness::Evaluation> e = command_objective(c)(std::vector<fitness::Candidate>{{0.5, 100.0, {}}}, 0);
+  EXPECT_FALSE(e[0].valid);
+  EXPECT_THAT(e[0].error, HasSubstr("run 1 of 2 (seed "));
+  EXPECT_THAT(e[0].error, HasSubstr("exit status 4; stderr: broken"));
+  EXPECT_EQ(e[0].overall.fitness, 0.0);
+  c.trials = 0;
+  EXPECT_THROW(command_objective(c), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace swarmtune::ga
