@@ -406,11 +406,13 @@ def landscape_trace(land, colorbar_y=0.5, colorbar_len=1.0, greys=False):
         name="landscape")
 
 
-def plane_markers(fig, best_theta=None, best_rho=None, label="answer"):
-    """The paper's (1, 600) and the run's answer, marked on a (θ, log10 ρ) chart."""
-    fig.add_trace(go.Scatter(x=[PAPER_THETA], y=[math.log10(PAPER_RHO)], mode="markers",
-                             marker=dict(symbol="star", size=16, color="red", line=dict(color="black", width=1)),
-                             name="paper (θ = 1, ρ = 600)"))
+def plane_markers(fig, best_theta=None, best_rho=None, label="answer", paper=True):
+    """The paper's (1, 600) (unless `paper` is false: a program's run) and the run's answer,
+    marked on a (θ, log10 ρ) chart."""
+    if paper:
+        fig.add_trace(go.Scatter(x=[PAPER_THETA], y=[math.log10(PAPER_RHO)], mode="markers",
+                                 marker=dict(symbol="star", size=16, color="red", line=dict(color="black", width=1)),
+                                 name="paper (θ = 1, ρ = 600)"))
     if best_theta is not None:
         fig.add_trace(go.Scatter(x=[best_theta], y=[log10(best_rho)], mode="markers",
                                  marker=dict(symbol="x", size=13, color="white", line=dict(color="black", width=2)),
@@ -640,7 +642,10 @@ def chart_held_out(held, best):
 # Charts of a refine, compare and landscape folder.
 
 
-def chart_refine_curve(ev):
+PROGRAM_FITNESS_LABEL = "fitness (the program's last line)"
+
+
+def chart_refine_curve(ev, program=False):
     best_so_far, top = [], -math.inf
     for f, v in zip(ev["fitness"], ev["valid"]):
         if v and math.isfinite(f):
@@ -658,14 +663,16 @@ def chart_refine_curve(ev):
             name=f"evaluation ({phase})"))
     fig.add_trace(go.Scatter(x=ev["index"], y=best_so_far, mode="lines", name="best so far (training)",
                              line=dict(color="darkred", width=2, shape="hv")))
-    base_layout(fig, "evaluation (each uses the protocol's trials)", FITNESS_LABEL, 480)
+    base_layout(fig, "evaluation (each is --objective-trials runs of the program)" if program
+                else "evaluation (each uses the protocol's trials)",
+                PROGRAM_FITNESS_LABEL if program else FITNESS_LABEL, 480)
     data = {"index": ev["index"], "phase": ev["phase"], "fitness": ev["fitness"], "valid": ev["valid"],
             "cumulative_simulations": ev["cumulative"], "best_so_far": best_so_far}
     return Chart("refine-curve", "Fitness per evaluation", fig, data,
                  f"{len(ev['index'])} evaluations, {ev['cumulative'][-1] if ev['cumulative'] else 0} simulations.")
 
 
-def chart_refine_points(ev, best, land):
+def chart_refine_points(ev, best, land, program=False):
     fig = go.Figure()
     if land is not None:
         fig.add_trace(landscape_trace(land, colorbar_y=0.25, colorbar_len=0.5, greys=True))
@@ -682,7 +689,7 @@ def chart_refine_points(ev, best, land):
         fig.add_trace(go.Scatter(x=[start["theta"]], y=[log10(start["rho"])], mode="markers",
                                  marker=dict(symbol="circle-open", size=14, color="black", line=dict(width=2)),
                                  name="start"))
-    plane_markers(fig, best["theta"], best["rho"])
+    plane_markers(fig, best["theta"], best["rho"], paper=not program)
     base_layout(fig, THETA_LABEL, LOG_RHO_LABEL, 600)
     plane_axes(fig, ev["theta"], ev["log10_rho"])
     data = {"theta": [ev["theta"][k] for k in keep], "log10_rho": [ev["log10_rho"][k] for k in keep],
@@ -932,11 +939,18 @@ def refine_page(folder, options):
     ev = columns(rows, numeric, ev_path, integer=("index", "valid", "cumulative"))
     ev["phase"] = [r["phase"] for r in rows]
     held = best.get("held_out") if isinstance(best.get("held_out"), dict) else None
+    # --objective-command: the objective was the user's program, not the simulator.
+    program = best.get("engine") == "program"
+    objective = best.get("objective") if isinstance(best.get("objective"), dict) else {}
     blocks = ["<h2>The answer</h2>"]
+    if program:
+        blocks.append(f"<p>The objective was a program: <code>{html.escape(str(objective.get('command', '?')))}"
+                      "</code> (--objective-command).</p>")
     if held is not None:
         ci = field(held, "ci", best_path, list, " in held_out")
         blocks.append(answer_html(best["theta"], best["rho"], best["fitness"], ci,
-                                  f"Held-out fitness over {held.get('trials', '?')} trials; training fitness "
+                                  f"Held-out fitness over {held.get('trials', '?')} "
+                                  f"{'runs of the program' if program else 'trials'}; training fitness "
                                   f"{fmt(best.get('training_fitness'))}."))
         variants = [v for v in held.get("variants", []) if isinstance(v, dict)]
         if variants:
@@ -946,8 +960,9 @@ def refine_page(folder, options):
     else:
         blocks.append(answer_html(best["theta"], best["rho"], best["fitness"], None,
                                   "Training fitness (no held-out re-evaluation: --held-out-trials 0)."))
-    blocks += [chart_refine_curve(ev), chart_refine_points(ev, best, options.landscape)]
-    blocks += ["<h2>The answer's replay</h2>", replay_html(folder, options, best["theta"], best["rho"])]
+    blocks += [chart_refine_curve(ev, program), chart_refine_points(ev, best, options.landscape, program)]
+    if not program:  # a replay is the simulator's
+        blocks += ["<h2>The answer's replay</h2>", replay_html(folder, options, best["theta"], best["rho"])]
     blocks += ["<h2>Settings</h2>", settings_html([(k, v) for k, v in best.items() if k != "held_out"], "best.json")]
     protocol = os.path.join(folder, "protocol.toml")
     if os.path.exists(protocol):

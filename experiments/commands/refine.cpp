@@ -236,8 +236,11 @@ void run_refine(const RefineOptions& o) {
     const fitness::Evaluation e = program_objective(o.objective, o.common.seed, o.common.threads, sim::Stream::held_out,
                                                     o.held_out_trials)({&best_candidate, 1}, 0)
                                       .front();
-    out["held_out"] = {{"fitness", e.overall.fitness}, {"ci_low", e.overall.ci_low}, {"ci_high", e.overall.ci_high},
-                       {"runs", e.overall.trials},     {"valid", e.valid},           {"error", e.error}};
+    // The simulator's record, less what a program has no notion of (n, s, d, c, T, choices).
+    nlohmann::json held = to_json(e, protocol);
+    for (const char* key : {"n", "s", "d", "c", "T", "choices"}) held.erase(key);
+    held["runs"] = e.overall.trials;
+    out["held_out"] = std::move(held);
     out["fitness"] = e.overall.fitness;
     held_text = e.valid ? fmt::format("; held-out fitness {:.4f} [{:.4f}, {:.4f}] over {} runs", e.overall.fitness,
                                       e.overall.ci_low, e.overall.ci_high, e.overall.trials)
