@@ -34,6 +34,13 @@ def set_label(r):
     return f"ours ({tag}θ={num(r['theta']):g}, ρ={num(r['rho']):g})"
 
 
+def short_label(r):
+    """A legend's name for a row's set, from its own θ and ρ (ρ* on the calibrated readings, not 600)."""
+    theta, rho = num(r["theta"]), num(r["rho"])
+    return (f"GA best (θ = {theta:.2f}, ρ = {rho:.2g})" if r["set"] == "ga"
+            else f"θ = {theta:g}, ρ = {rho:.3g}")
+
+
 def set_title(r, readings=None):
     """The panel's controller, and the readings it ran on when the summary names them (tables
     made before the calibrated readings became the default name none: the present ones)."""
@@ -129,8 +136,7 @@ def fig4c(d):
         for xi, yi, r in zip(x, y, sel):
             sig = r["discriminates"] == "1"
             a.plot(xi, yi, "o", color=colour if sig else "white", mec=colour, ms=6)
-        a.plot([], [], "o", color=colour, label="θ = 1, ρ = 600" if s == "paper" else
-               f"GA best (θ = {num(sel[0]['theta']):.2f}, ρ = {num(sel[0]['rho']):.2g})")
+        a.plot([], [], "o", color=colour, label=short_label(sel[0]))
     a.axhline(0.5, color="0.6", lw=0.8)
     for v in (0.73, 1.73):
         a.axvline(v, color="tab:blue", ls=":", lw=1)
@@ -163,7 +169,8 @@ def fig4c(d):
     missing = [s for s in sorted({r["set"] for r in main}) if not any(math.isfinite(num(r["min_difference"]))
                                                                    for r in main if r["set"] == s)]
     if missing:
-        b.text(0.5, 0.5, "no threshold for " + " or ".join("(1, 600)" if s == "paper" else "the GA's best" for s in missing) +
+        b.text(0.5, 0.5, "no threshold for " + " or ".join(short_label(next(r for r in main if r["set"] == s))
+                                                            for s in missing) +
                f":\nat no group size is the target chosen\nsignificantly more often at any ratio up to {max(ratios):g}",
                transform=b.transAxes, ha="center", va="center", fontsize=8, color="0.3")
     b.legend(fontsize=8)
@@ -178,7 +185,7 @@ def fig4c(d):
             c.plot([int(r["robots"]) for r in sel], [num(r["share"]) for r in sel], "o" + STYLES.get(s, ":"),
                    color=("k" if s == "paper" else "tab:purple"), alpha=1.0 - 0.3 * k, ms=4,
                    mfc="white" if s == "ga" else None,
-                   label=f"{'θ = 1, ρ = 600' if s == 'paper' else 'GA best'}, ratio {v:g}")
+                   label=f"{short_label(sel[0])}, ratio {v:g}")
     c.axhline(0.5, color="0.6", lw=0.8)
     c.set_ylim(-0.02, 1.02)
     c.set_xlabel("group size")
