@@ -91,6 +91,21 @@ void send(const wire::Bytes& bytes, int to, int tag) {
   MPI_Send(bytes.data(), static_cast<int>(bytes.size()), MPI_BYTE, to, tag, MPI_COMM_WORLD);
 }
 
+// How a rank waits for MPI without a blocking call (Open MPI's spin a core, which a rank's own
+// simulation threads, and oversubscribed other ranks, need): a sleep that grows from 10 µs to
+// 1 ms while nothing happens, so a busy exchange answers within microseconds and an idle rank
+// costs next to nothing.
+class Backoff {
+ public:
+  void wait() {
+    std::this_thread::sleep_for(pause_);
+    pause_ = std::min(pause_ * 2, std::chrono::microseconds(1000));
+  }
+
+ private:
+  std::chrono::microseconds pause_{10};
+};
+
 // A send that gives up after `timeout` seconds: a message past the eager limit waits for its
 // receiver, and a stopped receiver would hold rank 0 forever. Throws naming the rank.
 void send_within(const wire::Bytes& bytes, int to, int tag, double timeout) {
@@ -98,7 +113,7 @@ void send_within(const wire::Bytes& bytes, int to, int tag, double timeout) {
   MPI_Request request = MPI_REQUEST_NULL;
   MPI_Isend(bytes.data(), static_cast<int>(bytes.size()), MPI_BYTE, to, tag, MPI_COMM_WORLD, &request);
   const auto start = std::chrono::steady_clock::now();
-  std::chrono::microseconds pause(10);
+  Backoff backoff;
   for (;;) {
     int done = 0;
     MPI_Test(&request, &done, MPI_STATUS_IGNORE);
@@ -109,8 +124,7 @@ void send_within(const wire::Bytes& bytes, int to, int tag, double timeout) {
           fmt::format("rank {} has not taken a message of {} bytes for {:.0f} s: it is stopped or hung "
                       "(SWARMTUNE_MPI_TIMEOUT = {} s); ending the job (a run folder resumes with --resume)",
                       to, bytes.size(), waited, timeout));
-    std::this_thread::sleep_for(pause);
-    pause = std::min(pause * 2, std::chrono::microseconds(1000));
+    backoff.wait();
   }
 }
 
@@ -119,16 +133,13 @@ struct Message {
   wire::Bytes bytes;
 };
 
-// The next message from `source` (MPI_ANY_SOURCE for any), waiting by probing and sleeping
-// rather than in a blocking receive: Open MPI's blocking calls spin a core, which a rank's own
-// simulation threads (and, oversubscribed, other ranks) need. The sleep grows from 10 µs to 1 ms
-// while nothing arrives, so a busy exchange answers within microseconds and an idle rank costs
-// next to nothing.
+// The next message from `source` (MPI_ANY_SOURCE for any), waiting by probing and backing off
+// rather than in a blocking receive.
 //
 // `idle` (if given) runs between probes; rank 0's checks the workers' time-outs there and throws
 // to give up.
 Message receive(int source, const std::function<void()>& idle = {}) {
-  std::chrono::microseconds pause(10);
+  Backoff backoff;
   for (;;) {
     int flag = 0;
     MPI_Status status;
@@ -141,8 +152,7 @@ Message receive(int source, const std::function<void()>& idle = {}) {
       return m;
     }
     if (idle) idle();
-    std::this_thread::sleep_for(pause);
-    pause = std::min(pause * 2, std::chrono::microseconds(1000));
+    backoff.wait();
   }
 }
 

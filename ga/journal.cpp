@@ -56,8 +56,6 @@ Json candidate_json(const fitness::Candidate& c) {
   return out;
 }
 
-bool same_point(const Json& stored, const fitness::Candidate& c) { return stored == candidate_json(c); }
-
 }  // namespace
 
 Journal::Journal(std::string path, bool resume) : path_(std::move(path)) {
@@ -83,10 +81,8 @@ Journal::Journal(std::string path, bool resume) : path_(std::move(path)) {
         for (std::size_t k = 0; k < points.size(); ++k) {
           const Json& p = points[k];
           if (!p.is_array() || p.size() < 2) throw std::runtime_error("a candidate is [theta, rho, ...]");
-          fitness::Candidate c;
-          c.theta = p[0].get<double>();
-          c.rho = p[1].get<double>();
-          for (std::size_t i = 2; i < p.size(); ++i) c.extra.push_back({"", p[i].get<double>()});
+          for (const Json& value : p)
+            if (!value.is_number()) throw std::runtime_error("a candidate is [theta, rho, ...], numbers");
           const Json& s = scored[k];
           fitness::Evaluation e;
           e.valid = s.at("valid").get<bool>();
@@ -94,9 +90,9 @@ Journal::Journal(std::string path, bool resume) : path_(std::move(path)) {
           e.error = s.at("error").get<std::string>();
           e.overall = summary_of(s.at("overall"));
           for (const Json& v : s.at("per_variant")) e.per_variant.push_back(summary_of(v));
-          call.candidates.push_back(std::move(c));
           call.evaluations.push_back(std::move(e));
         }
+        call.candidates = points;  // compared as written: candidate_json() of the request's
         lines_.push_back(std::move(call));
       } catch (const std::exception& e) {
         throw std::runtime_error(
@@ -120,7 +116,7 @@ Objective Journal::wrap(const Objective& live) {
       const Call& call = lines_[next_];
       bool same = call.round == round && call.candidates.size() == candidates.size();
       for (std::size_t k = 0; same && k < candidates.size(); ++k)
-        same = same_point(candidate_json(call.candidates[k]), candidates[k]);
+        same = call.candidates[k] == candidate_json(candidates[k]);
       if (!same)
         throw std::runtime_error(fmt::format(
             "{}: line {} holds {} candidates on round {}, but the run now asks for {} on round {}{}: it was made "

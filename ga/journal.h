@@ -19,6 +19,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "ga/objective.h"
 
 namespace swarmtune::ga {
@@ -36,7 +38,7 @@ class Journal {
  private:
   struct Call {
     std::uint64_t round = 0;
-    std::vector<fitness::Candidate> candidates;
+    nlohmann::json candidates;  // [[θ, ρ, extra...], ...] as the line holds them
     std::vector<fitness::Evaluation> evaluations;
   };
   std::string path_;

@@ -113,6 +113,15 @@ std::string first_difference(const nlohmann::json& stored, const nlohmann::json&
   return {};
 }
 
+void check_resume_settings(const std::string& out, const std::string& record, const nlohmann::json& now) {
+  const nlohmann::json stored = nlohmann::json::parse(sim::read_file(record, sim::kMaxSettingsBytes), nullptr, false);
+  const std::string why = stored.is_object() ? first_difference(stored, now)
+                                             : std::filesystem::path(record).filename().string() + " is damaged";
+  if (!why.empty())
+    throw std::invalid_argument(
+        fmt::format("--resume: {} was run with other settings ({}); resume with the same flags", out, why));
+}
+
 std::vector<std::string> split_list_flag(std::string_view flag, const std::string& text) {
   std::vector<std::string> items;
   std::size_t start = 0;

@@ -75,6 +75,9 @@ std::unique_ptr<sim::FileLock> claim_out_dir(const std::string& dir, std::initia
 // differs, "budget: 40 in the run, 80 now" (keys of nested objects dotted, the protocol named as
 // such), or "" when none does.
 std::string first_difference(const nlohmann::json& stored, const nlohmann::json& now, const std::string& prefix = "");
+// A --resume of the run in `out` whose settings `record` holds: refused, naming the first
+// setting that differs from `now` (or a damaged record), unless they are the same.
+void check_resume_settings(const std::string& out, const std::string& record, const nlohmann::json& now);
 
 std::vector<std::string> split_list_flag(std::string_view flag, const std::string& text);
 

@@ -216,12 +216,7 @@ void run_compare(const CompareOptions& o) {
     if (!std::filesystem::exists(record))
       throw std::invalid_argument(
           fmt::format("--resume: {} holds no comparison to resume (no compare-settings.json)", o.out));
-    const nlohmann::json stored = nlohmann::json::parse(sim::read_file(record, sim::kMaxSettingsBytes), nullptr, false);
-    const std::string why =
-        stored.is_object() ? first_difference(stored, settings) : "compare-settings.json is damaged";
-    if (!why.empty())
-      throw std::invalid_argument(
-          fmt::format("--resume: {} was run with other settings ({}); resume with the same flags", o.out, why));
+    check_resume_settings(o.out, record, settings);
   } else {
     if (o.replace) std::filesystem::remove_all(journals);
     sim::write_file_atomic((std::filesystem::path(o.out) / "compare-settings.json").string(), settings.dump(2) + "\n");

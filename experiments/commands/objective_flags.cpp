@@ -40,9 +40,8 @@ void check_objective_flags(const ObjectiveFlags& flags, const ProtocolFlags& pro
 
 ga::GaConfig command_space(const ObjectiveFlags& flags) {
   if (flags.space.empty()) return {};
-  ga::GaConfig space =
-      ga::parse_ga_config(sim::read_file(flags.space, sim::kMaxSettingsBytes), flags.space, /*program_names=*/true);
-  return space;
+  return ga::parse_ga_config(sim::read_file(flags.space, sim::kMaxSettingsBytes), flags.space,
+                             /*program_names=*/true);
 }
 
 ga::Objective program_objective(const ObjectiveFlags& flags, std::uint64_t seed, int threads, sim::Stream purpose,

@@ -121,11 +121,7 @@ void run_refine(const RefineOptions& o) {
           fmt::format("--resume: {} holds no refine run to resume (no refine.json and "
                       "journal.jsonl)",
                       o.out));
-    const nlohmann::json stored = nlohmann::json::parse(sim::read_file(record, sim::kMaxSettingsBytes), nullptr, false);
-    const std::string why = stored.is_object() ? first_difference(stored, settings) : "refine.json is damaged";
-    if (!why.empty())
-      throw std::invalid_argument(
-          fmt::format("--resume: {} was run with other settings ({}); resume with the same flags", o.out, why));
+    check_resume_settings(o.out, record, settings);
   } else if (!o.out.empty()) {
     lock =
         claim_out_dir(o.out, {"best.json", "evaluations.csv", "protocol.toml", "journal.jsonl"}, o.replace, "refine");

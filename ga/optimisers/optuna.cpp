@@ -75,39 +75,21 @@ while True:
     study.tell(trial, float(line))
 )PY";
 
-// Every gene's range, in the order the driver's unit box has them.
-struct Box {
-  std::vector<double> lo, hi;
-};
-Box gene_box(const GaConfig& space) {
-  Box b{{space.bounds.theta_min, space.bounds.rho_gene_min}, {space.bounds.theta_max, space.bounds.rho_gene_max}};
-  for (const Parameter& p : space.extra_parameters) {
-    b.lo.push_back(p.gene_lo());
-    b.hi.push_back(p.gene_hi());
-  }
-  return b;
-}
-
-std::vector<double> genes_of(const Genotype& g) {
-  std::vector<double> out{g.theta, g.rho_gene};
-  out.insert(out.end(), g.extra.begin(), g.extra.end());
-  return out;
-}
-
 void optuna_phase(std::string_view sampler, const std::string& name, const OptimiserOptions& options, Ledger& ledger,
                   OptimiserRun& run, const OptimiseRequest& request) {
   const GaConfig& space = options.ga;
-  const Box box = gene_box(space);
-  const std::size_t dims = box.lo.size();
+  // Every gene's range (θ, the ρ gene, then the declared ones), in the order of the driver's unit box.
+  const std::vector<Parameter> box = parameters(space);
+  const std::size_t dims = box.size();
   // Where CMA-ES starts, in the unit box.
-  const std::vector<double> start = genes_of(request.start ? clip(*request.start, space) : box_centre(space));
+  const std::vector<double> start = genes(request.start ? clip(*request.start, space) : box_centre(space));
   std::vector<std::string> argv = {options.python, "", std::string(sampler)};
   // Optuna's seeds are 32-bit.
   const std::uint64_t derived = sim::derive_seed(request.seed, {sim::stream_id(sim::Stream::optimiser), 11});
   argv.push_back(fmt::format("{}", derived % 4'294'967'296ULL));
   argv.push_back(fmt::format("{}", dims));
   for (std::size_t d = 0; d < dims; ++d)
-    argv.push_back(fmt::format("{:.17g}", (start[d] - box.lo[d]) / (box.hi[d] - box.lo[d])));
+    argv.push_back(fmt::format("{:.17g}", (start[d] - box[d].gene_lo()) / (box[d].gene_hi() - box[d].gene_lo())));
 
   driver::TempDir dir("optuna");
   driver::write_text("optuna", dir.path() / "driver.py", kDriver);
@@ -123,14 +105,14 @@ void optuna_phase(std::string_view sampler, const std::string& name, const Optim
     const std::vector<std::string_view> w = driver::words(line);
     if (w.size() != 1 + dims || w[0] != "A")
       throw std::runtime_error(fmt::format("{} sent an unreadable line '{}'", kWho, line));
-    std::vector<double> genes(dims);
+    std::vector<double> point(dims);
     for (std::size_t d = 0; d < dims; ++d) {
       const double u = driver::to_double(w[1 + d], line, kWho);
       if (!(u >= 0.0 && u <= 1.0))
         throw std::runtime_error(fmt::format("{} sent a point outside [0, 1]: '{}'", kWho, line));
-      genes[d] = box.lo[d] + u * (box.hi[d] - box.lo[d]);
+      point[d] = box[d].gene_lo() + u * (box[d].gene_hi() - box[d].gene_lo());
     }
-    const fitness::Candidate candidate = decode(clip(from_genes(genes), space), space);
+    const fitness::Candidate candidate = decode(clip(from_genes(point), space), space);
     const std::uint64_t round = options.rounds == RoundPolicy::fixed ? request.round_base : request.round_base + calls;
     std::string reply = "STOP\n";
     if (ledger.affordable() > 0) {
