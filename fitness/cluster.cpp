@@ -106,6 +106,15 @@ class Backoff {
   std::chrono::microseconds pause_{10};
 };
 
+// The one error for a rank caught silent, whichever wait caught it: "rank 1 has not answered for
+// 3 s (while holding jobs [0, 107) of batch 1): it is stopped or hung (...)".
+std::runtime_error silent_rank(int rank, double seconds, const std::string& doing, double timeout) {
+  return std::runtime_error(
+      fmt::format("rank {} has not answered for {:.0f} s ({}): it is stopped or hung (SWARMTUNE_MPI_TIMEOUT = {} s); "
+                  "ending the job (a run folder resumes with --resume)",
+                  rank, seconds, doing, timeout));
+}
+
 // A send that gives up after `timeout` seconds: a message past the eager limit waits for its
 // receiver, and a stopped receiver would hold rank 0 forever. Throws naming the rank.
 void send_within(const wire::Bytes& bytes, int to, int tag, double timeout) {
@@ -120,10 +129,7 @@ void send_within(const wire::Bytes& bytes, int to, int tag, double timeout) {
     if (done) return;
     const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (waited > timeout)
-      throw std::runtime_error(
-          fmt::format("rank {} has not taken a message of {} bytes for {:.0f} s: it is stopped or hung "
-                      "(SWARMTUNE_MPI_TIMEOUT = {} s); ending the job (a run folder resumes with --resume)",
-                      to, bytes.size(), waited, timeout));
+      throw silent_rank(to, waited, fmt::format("a message of {} bytes not taken", bytes.size()), timeout);
     backoff.wait();
   }
 }
@@ -250,10 +256,10 @@ class MpiDistributor final : public Distributor {
         const auto k = static_cast<std::size_t>(w);
         const double silent = std::chrono::duration<double>(now - heard[k]).count();
         if (in_flight[k] && silent > timeout_)
-          throw std::runtime_error(fmt::format(
-              "rank {} has sent nothing for {:.0f} s while holding jobs [{}, {}) of batch {}: it is stopped or hung "
-              "(SWARMTUNE_MPI_TIMEOUT = {} s); ending the job (a run folder resumes with --resume)",
-              w, silent, in_flight[k]->first, in_flight[k]->first + in_flight[k]->second, id, timeout_));
+          throw silent_rank(w, silent,
+                            fmt::format("while holding jobs [{}, {}) of batch {}", in_flight[k]->first,
+                                        in_flight[k]->first + in_flight[k]->second, id),
+                            timeout_);
       }
     };
     int outstanding = 0;

@@ -326,7 +326,8 @@ TEST_F(MpiCli, AStoppedWorkerEndsTheJobAfterTheTimeOutNamingItsRank) {
   const std::string output = slurp(log);
   ASSERT_TRUE(WIFEXITED(raw)) << output;
   EXPECT_NE(WEXITSTATUS(raw), 0) << output;
-  EXPECT_THAT(output, ::testing::HasSubstr("rank 1 has sent nothing for"));
+  // Caught waiting for its results or for it to take a message: one error either way.
+  EXPECT_THAT(output, ::testing::HasSubstr("rank 1 has not answered for"));
   EXPECT_THAT(output, ::testing::HasSubstr("SWARMTUNE_MPI_TIMEOUT = 3 s"));
   EXPECT_GE(took, 2.5) << output;  // not before the time-out
   EXPECT_GE(count_lines(stopped / "generations.csv"), on_disk);
