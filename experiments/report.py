@@ -433,7 +433,7 @@ def plane_axes(fig, xs, ys):
 # Charts of an evolve folder.
 
 
-def chart_fitness(gens, best):
+def chart_fitness(gens, best, program=False):
     g = gens["generation"]
     so_far, top = [], -math.inf
     for b in gens["best_fitness"]:
@@ -468,14 +468,16 @@ def chart_fitness(gens, best):
                                  marker=dict(color="black", size=9),
                                  error_y=dict(type="data", symmetric=False, array=[hi - best["fitness"]],
                                               arrayminus=[best["fitness"] - lo], color="black", width=6),
-                                 name=f"answer, held-out ({best['trials']} trials, 95% CI)"))
-    base_layout(fig, "generation", FITNESS_LABEL, 500)
+                                 name=f"answer, held-out ({best['trials']} {'runs' if program else 'trials'}, "
+                                      "95% CI)"))
+    base_layout(fig, "generation", PROGRAM_FITNESS_LABEL if program else FITNESS_LABEL, 500)
     whole_ticks(fig.update_xaxes, len(g))
     data = {"generation": g, "best": gens["best_fitness"], "mean": mean, "std": std,
             "best_so_far": so_far, "best_smoothed": smooth, "answer": answer}
-    caption = (f"{len(g)} generations; {int(gens['simulations'][-1])} training simulations in all. "
-               "Training fitness is measured on each generation's trials; the answer's is measured "
-               "again on held-out trials.")
+    caption = (f"{len(g)} generations; {int(gens['simulations'][-1])} training "
+               f"{'runs of the program' if program else 'simulations'} in all. "
+               f"Training fitness is measured on each generation's {'seeds' if program else 'trials'}; the "
+               f"answer's is measured again on held-out {'seeds' if program else 'trials'}.")
     return Chart("fitness", "Fitness per generation", fig, data, caption)
 
 
@@ -521,7 +523,7 @@ def density_trace(d, colorscale, colorbar, x_name, y_name, contour=False, **extr
                       text=text, hovertemplate=hover, name="population density", **extra)
 
 
-def chart_population(train, best, land):
+def chart_population(train, best, land, paper=True):
     gen, theta, lrho, fitness = population_points(train)
     generations = len(set(gen))
     fig = go.Figure()
@@ -559,14 +561,15 @@ def chart_population(train, best, land):
     if land is not None:
         caption += f" Behind it: the landscape {land['path']} (fitness on its own trials)."
         data["landscape"] = land["path"]
-    plane_markers(fig, best["theta"] if best else None, best["rho"] if best else None)
+    plane_markers(fig, best["theta"] if best else None, best["rho"] if best else None, paper=paper)
     base_layout(fig, THETA_LABEL, LOG_RHO_LABEL, 620)
     plane_axes(fig, theta + ([] if land is None else land["x"]), lrho + ([] if land is None else land["y"]))
     return Chart("population", "The population in the (θ, log10 ρ) plane", fig, data, caption, 620)
 
 
-def chart_genes(train):
-    """θ and log10 ρ against the generation: points, or a density for a long run."""
+def chart_genes(train, paper=True):
+    """θ and log10 ρ against the generation: points, or a density for a long run; dashed, the
+    paper's θ and ρ (unless `paper` is false: a program's run)."""
     gen, theta, lrho, _ = population_points(train)
     generations = len(set(gen))
     fig = make_subplots(rows=2, cols=1, shared_xaxes=True, vertical_spacing=0.06)
@@ -593,18 +596,19 @@ def chart_genes(train):
         caption = "Each genotype's genes against its generation."
         if len(keep) < len(train):
             caption += f" Drawn: {len(keep)} of {len(train)} evaluations, evenly spaced."
-    for row, (_, _, ref) in enumerate(refs, start=1):
+    for row, (_, _, ref) in enumerate(refs if paper else (), start=1):
         fig.add_hline(y=ref, line=dict(color="red", width=1, dash="dash"), row=row, col=1)
     base_layout(fig, None, None, 560, showlegend=False)
     fig.update_xaxes(title_text="generation", row=2, col=1)
     whole_ticks(fig.update_xaxes, generations)
     fig.update_yaxes(title_text="θ", row=1, col=1)
     fig.update_yaxes(title_text="log10 ρ", row=2, col=1)
-    caption += " Dashed: the paper's θ = 1, ρ = 600."
+    if paper:
+        caption += " Dashed: the paper's θ = 1, ρ = 600."
     return Chart("genes", "Each gene over the generations", fig, data, caption, 560)
 
 
-def chart_held_out(held, best):
+def chart_held_out(held, best, program=False):
     """Each finalist's training fitness beside its held-out fitness (CI where best.json has it)."""
     held = sorted(held, key=lambda e: -e["fitness"] if math.isfinite(e["fitness"]) else math.inf)
     cis = {}
@@ -624,12 +628,14 @@ def chart_held_out(held, best):
         error_y=dict(type="data", symmetric=False, color="black",
                      array=[(c[1] - f) if c else None for c, f in zip(ci, held_fit)],
                      arrayminus=[(f - c[0]) if c else None for c, f in zip(ci, held_fit)])))
-    base_layout(fig, "finalist (ranked by held-out fitness)", FITNESS_LABEL, 480, barmode="group")
+    base_layout(fig, "finalist (ranked by held-out fitness)", PROGRAM_FITNESS_LABEL if program else FITNESS_LABEL, 480,
+                barmode="group")
     data = {"theta": [e["theta"] for e in held], "rho": [e["rho"] for e in held],
             "training_fitness": training, "held_out_fitness": held_fit, "ci": ci,
             "simulations": [e.get("simulations") for e in held]}
     gap = [t - h for t, h in zip(training, held_fit) if math.isfinite(t) and math.isfinite(h)]
-    caption = f"The {len(held)} distinct best of the last generation, re-evaluated on held-out trials."
+    caption = (f"The {len(held)} distinct best of the last generation, re-evaluated on held-out "
+               f"{'runs of the program' if program else 'trials'}.")
     if gap and np.mean(gap) > 0:
         caption += (f" Training fitness overstates the held-out one by {np.mean(gap):.3f} on average (the best "
                     "of noisy estimates is biased up).")
@@ -861,11 +867,15 @@ def read_best_json(path):
     return best
 
 
-def hall_of_fame_html(hall):
-    measures = ["n", "s", "d", "c", "trials", "training_fitness"]
-    extra = [k for k in hall[0] if k not in ["theta", "rho", "rho_gene", "fitness", "ci"] + measures]
-    header = ["rank", "θ", "ρ", "log10 ρ", "held-out fitness", "95% CI", "n", "s (s)", "d (s)", "c",
-              "trials", "training fitness"] + extra
+def hall_of_fame_html(hall, program=False):
+    """The re-evaluated best; a program's run has no simulator counts (n, s, d, c), only its runs."""
+    counts = [] if program else ["n", "s", "d", "c"]
+    measures = counts + ["trials", "training_fitness"]
+    extra = [k for k in hall[0] if k not in ["theta", "rho", "rho_gene", "fitness", "ci", "n", "s", "d", "c"]
+             + measures]
+    header = (["rank", "θ", "ρ", "log10 ρ", "held-out fitness", "95% CI"]
+              + ([] if program else ["n", "s (s)", "d (s)", "c"])
+              + ["runs" if program else "trials", "training fitness"] + extra)
     rows = [[k + 1, e["theta"], e["rho"], log10(e["rho"]), e["fitness"], ci_text(e.get("ci"))]
             + [e.get(key) for key in measures + extra] for k, e in enumerate(hall)]
     return "<h3>Hall of fame</h3>" + table_html(header, rows, id_="hall-of-fame")
@@ -888,32 +898,41 @@ def evolve_page(folder, options):
     def table(name):
         return config.get(name) if isinstance(config.get(name), dict) else {}
 
-    ga, run = table("ga"), table("run")
+    ga, run, objective = table("ga"), table("run"), table("objective")
+    # evolve --objective-command: the user's program was the objective, not the simulator.
+    program = run.get("engine") == "program"
     blocks = ["<h2>The answer</h2>"]
+    if program:
+        blocks.append(f"<p>The objective was a program: <code>{esc(str(objective.get('command', '?')))}"
+                      f"</code> (--objective-command), {esc(str(objective.get('trials', '?')))} run(s) per "
+                      "evaluation in training.</p>")
     if best is not None:
         blocks.append(answer_html(best["theta"], best["rho"], best["fitness"], best["ci"],
-                                  f"Held-out fitness over {best['trials']} trials; training fitness "
+                                  f"Held-out fitness over {best['trials']} "
+                                  f"{'runs of the program' if program else 'trials'}; training fitness "
                                   f"{fmt(best.get('training_fitness'))}."))
         shown = {"theta", "rho", "fitness", "ci", "trials", "training_fitness", "hall_of_fame"}
         blocks.append(settings_html([(k, v) for k, v in best.items() if k not in shown], "best.json"))
         if best["hall_of_fame"]:
-            blocks.append(hall_of_fame_html(best["hall_of_fame"]))
+            blocks.append(hall_of_fame_html(best["hall_of_fame"], program))
     else:
         blocks.append('<p id="no-answer">No best.json: the run has not finished (generation '
                       f"{gens['generation'][-1]} of {ga.get('generations', '?')} written).</p>")
-    blocks += [chart_fitness(gens, best), chart_population(train, best, options.landscape), chart_genes(train)]
-    blocks.append(chart_held_out(held, best) if held else
+    blocks += [chart_fitness(gens, best, program), chart_population(train, best, options.landscape, paper=not program),
+               chart_genes(train, paper=not program)]
+    blocks.append(chart_held_out(held, best, program) if held else
                   "<h2>The held-out stage</h2><p>No held-out lines in the evaluations yet.</p>")
-    if best is not None:
+    if best is not None and not program:  # a replay is the simulator's
         blocks += ["<h2>The answer's replay</h2>", replay_html(folder, options, best["theta"], best["rho"])]
     variants = config.get("variants") if isinstance(config.get("variants"), list) else []
     trials = ", ".join(f"{v.get('name', '?')}: {v.get('trials', '?')}" for v in variants if isinstance(v, dict))
     checkpoint = os.path.exists(os.path.join(folder, "checkpoint.json"))
     settings = [("seed", run.get("seed")), ("generations", f"{len(rows)} written of {ga.get('generations', '?')}"),
                 ("population", ga.get("population")), ("engine", run.get("engine")),
-                ("protocol", config.get("name")), ("training trials per variant", trials),
-                ("held-out trials per variant", ga.get("held_out_trials")),
-                ("training simulations", gens["simulations"][-1]),
+                ("protocol", config.get("name")), ("training trials per variant", trials or None),
+                ("held-out runs per finalist" if program else "held-out trials per variant",
+                 ga.get("held_out_trials")),
+                ("training runs of the program" if program else "training simulations", gens["simulations"][-1]),
                 ("evaluations read", f"{len(train)} training, {len(held)} held-out, from "
                                      f"{os.path.basename(evaluations_path)}"),
                 ("checkpoint", "checkpoint.json: --resume continues the run" if checkpoint else "none")]

@@ -121,7 +121,8 @@ std::string to_toml(const GaConfig& c) {
   line(fmt::format("sigma_rho_gene = {}", toml_real(c.sigma_rho_gene)), "in gene units");
   line(fmt::format("rho_encoding = \"{}\"", to_string(c.rho_encoding)),
        c.rho_encoding == RhoEncoding::log10 ? "gene = log10 rho" : "gene = rho");
-  line(fmt::format("held_out_trials = {}", c.held_out_trials), "per protocol variant");
+  line(fmt::format("held_out_trials = {}", c.held_out_trials),
+       c.program_names ? "runs of the program per finalist" : "per protocol variant");
   line(fmt::format("reevaluate_top = {}", c.reevaluate_top), "distinct best of the last generation");
   line(fmt::format("hall_of_fame = {}", c.hall_of_fame));
   out += "\n[ga.bounds]\n";

@@ -36,7 +36,9 @@ struct RunSpec {
   std::uint64_t seed = 1;
   std::string out_dir;
   bool resume = false;
-  std::string protocol_toml;     // resolved protocol; written to config.toml, must match on resume
+  std::string protocol_toml;     // resolved protocol, or with engine "program" the objective's
+                                 // [objective] table (program_toml); written to config.toml and
+                                 // the checkpoint, must match on resume
   bool deduplicate = true;       // evaluate equal genotypes once per generation (needs CRN)
   std::string engine = "robot";  // names what the objective simulates; must match on resume
   // Also keep evaluations.jsonl.gz, a gzip copy of evaluations.jsonl rewritten (atomically) before
@@ -128,6 +130,25 @@ StoredRun parse_stored_run(std::string_view checkpoint_text, const std::string& 
 // JSON object with those finite numbers.
 fitness::Candidate parse_best_json(std::string_view text, const std::string& path, const GaConfig& space = {});
 
+// Any program as the objective (evolve --objective-command, ga/command_objective.h): what its run
+// folder records in place of a protocol, engine "program". As TOML, the [objective] table:
+//   [objective]
+//   command = "CMD"   # run as /bin/sh -c 'CMD --theta T --rho R [--NAME V ...] --seed S'
+//   trials = 1        # runs per evaluation in training, in [1, 10000]
+//   timeout = 600     # seconds a run may take, in [0.01, 604800]
+// The space is the [ga] table's, its [[parameters]] named as the program takes them.
+inline constexpr const char* kProgramEngine = "program";
+struct ProgramObjective {
+  std::string command;
+  int trials = 1;
+  double timeout = 600.0;
+};
+std::string program_toml(const ProgramObjective& p);
+// The [objective] table of `toml_text`; throws std::invalid_argument naming `source` and the
+// field (objective.command, objective.trials, objective.timeout) for a missing, mistyped or
+// out-of-range value or an unknown key.
+ProgramObjective parse_program_toml(std::string_view toml_text, const std::string& source);
+
 // The resolved configuration file: protocol first (its top-level keys, numbers written
 // shortest round-trip), then [ga] and [run]. `swarmtune evolve` reads it back
 // (parse_run_config): the same file repeats the same run.
@@ -136,10 +157,13 @@ std::string config_toml(const RunSpec& spec);
 // An evolve run's configuration file: config_toml's output, or any protocol file with optional
 // [ga] and [run] tables. The protocol (fitness::parse_run_protocol), the [ga] table
 // (parse_ga_config: unknown keys refused, missing ones at their defaults) and what [run] gives:
-// seed (an integer >= 0, or a decimal string above 2^63 − 1), engine, deduplicate. Throws
-// std::invalid_argument naming `source`, the field, the value and what is allowed.
+// seed (an integer >= 0, or a decimal string above 2^63 − 1), engine, deduplicate. A file with an
+// [objective] table is a program's run (engine "program"): no protocol, `program` set, the [ga]
+// space's parameters named freely. Throws std::invalid_argument naming `source`, the field, the
+// value and what is allowed.
 struct RunConfigFile {
   fitness::Protocol protocol;
+  std::optional<ProgramObjective> program;
   GaConfig ga;
   std::optional<std::uint64_t> seed;
   std::optional<std::string> engine;

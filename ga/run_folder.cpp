@@ -10,6 +10,7 @@
 #include <fstream>
 #include <span>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string_view>
@@ -185,9 +186,11 @@ Checkpoint parse_checkpoint(std::string_view text, const std::string& path) {
   }
   Checkpoint c;
   c.ga_toml = r.text("ga_toml");
+  c.engine = r.text("engine");
   GaConfig config;
   try {
-    config = parse_ga_config(c.ga_toml, path + " ga_toml");
+    // A program's space names its parameters freely; the simulator's are its settings.
+    config = parse_ga_config(c.ga_toml, path + " ga_toml", c.engine == kProgramEngine);
     validate(config);
   } catch (const std::exception& e) {
     r.fail("ga_toml", &r.at("ga_toml"), fmt::format("is not a valid [ga] configuration: {}", sim::one_line(e.what())));
@@ -197,7 +200,6 @@ Checkpoint parse_checkpoint(std::string_view text, const std::string& path) {
   if (to_toml(config) != c.ga_toml)
     r.fail("ga_toml", &r.at("ga_toml"), "is not the resolved [ga] table a run writes (every key, in order)");
   c.protocol_toml = r.text("protocol_toml");
-  c.engine = r.text("engine");
   c.seed = r.count("seed", std::numeric_limits<std::uint64_t>::max());
   c.state.generation = r.count("next_generation", static_cast<std::uint64_t>(config.generations));
   c.simulations = static_cast<long>(r.count("simulations", std::numeric_limits<long>::max()));
@@ -345,7 +347,8 @@ std::string csv_row(const GenerationStats& stats, const fitness::Evaluation& bes
                      real(best.overall.c), stats.distinct, stats.invalid, simulations, wall_seconds);
 }
 
-Json hall_json(const HallOfFameEntry& h) {
+// `simulated`: the simulator's outcome counts (n, s, d, c), which a program has no notion of.
+Json hall_json(const HallOfFameEntry& h, bool simulated) {
   Json j;
   j["theta"] = h.candidate.theta;
   j["rho"] = h.candidate.rho;
@@ -353,10 +356,12 @@ Json hall_json(const HallOfFameEntry& h) {
   for (const fitness::Setting& setting : h.candidate.extra) j[setting.key] = setting.value;
   j["fitness"] = score(h.held_out);
   j["ci"] = Json::array({h.held_out.overall.ci_low, h.held_out.overall.ci_high});
-  j["n"] = h.held_out.overall.n;
-  j["s"] = h.held_out.overall.s;
-  j["d"] = h.held_out.overall.d;
-  j["c"] = h.held_out.overall.c;
+  if (simulated) {
+    j["n"] = h.held_out.overall.n;
+    j["s"] = h.held_out.overall.s;
+    j["d"] = h.held_out.overall.d;
+    j["c"] = h.held_out.overall.c;
+  }
   j["trials"] = h.held_out.overall.trials;
   j["training_fitness"] = h.training_fitness;
   return j;
@@ -373,6 +378,10 @@ Json hall_json(const HallOfFameEntry& h) {
 
 // The stored protocol text against the resolved one, by value: a checkpoint written by another
 // version of protocol_to_toml (other number formatting, another key order) still matches.
+std::string engine_phrase(const std::string& engine) {
+  return engine == kProgramEngine ? std::string("--objective-command (a program)") : "--engine " + engine;
+}
+
 bool same_protocol(const std::string& stored, const std::string& resolved) {
   if (stored == resolved) return true;
   try {
@@ -386,7 +395,13 @@ void check_same_run(const RunSpec& spec, const Checkpoint& c, const std::string&
   if (c.seed != spec.seed)
     throw std::runtime_error(
         fmt::format("{} was run with --seed {}, not {}; resume with the same seed", dir, c.seed, spec.seed));
-  GaConfig stored = parse_ga_config(c.ga_toml, dir + "/checkpoint.json");
+  if (c.engine != spec.engine)
+    throw std::runtime_error(c.engine == kProgramEngine || spec.engine == kProgramEngine
+                                 ? fmt::format("{} was run with {}, not {}; resume it as it was run", dir,
+                                               engine_phrase(c.engine), engine_phrase(spec.engine))
+                                 : fmt::format("{} was run with --engine {}, not {}; resume with the same engine", dir,
+                                               c.engine, spec.engine));
+  GaConfig stored = parse_ga_config(c.ga_toml, dir + "/checkpoint.json", c.engine == kProgramEngine);
   // What a resume may change: how long the run goes on, and how its answer is chosen at the
   // end (nothing of these reaches the training generations).
   stored.generations = spec.ga.generations;
@@ -398,14 +413,18 @@ void check_same_run(const RunSpec& spec, const Checkpoint& c, const std::string&
         fmt::format("{} was run with a different GA configuration (population or another [ga] setting); "
                     "resume with the stored one:\n{}",
                     dir, c.ga_toml));
-  if (!same_protocol(c.protocol_toml, spec.protocol_toml))
+  if (c.engine == kProgramEngine) {
+    const ProgramObjective was = parse_program_toml(c.protocol_toml, dir + "/checkpoint.json protocol_toml");
+    const ProgramObjective now = parse_program_toml(spec.protocol_toml, "the resumed run's objective");
+    if (was.command != now.command || was.trials != now.trials || was.timeout != now.timeout)
+      throw std::runtime_error(
+          fmt::format("{} was run with another objective; resume with the stored one (or leave the "
+                      "--objective-* flags out):\n{}",
+                      dir, c.protocol_toml));
+  } else if (!same_protocol(c.protocol_toml, spec.protocol_toml)) {
     throw std::runtime_error(
         fmt::format("{} was run with a different protocol or --trials; resume with the same ones", dir));
-  if (c.engine != spec.engine)
-    throw std::runtime_error(
-        fmt::format("{} was run with --engine {}, not {}; resume with the same "
-                    "engine",
-                    dir, c.engine, spec.engine));
+  }
   if (spec.ga.generations < 0 || c.state.generation > static_cast<std::uint64_t>(spec.ga.generations))
     throw std::runtime_error(
         fmt::format("{} already holds {} generations; --generations must be at "
@@ -583,24 +602,81 @@ void RunFolder::append_held_out(std::span<const fitness::Evaluation> scored) {
 }
 
 void RunFolder::write_best(const RunOutcome& outcome, std::size_t reevaluated) {
-  Json best = hall_json(outcome.hall_of_fame.front());
+  const bool simulated = spec_.engine != kProgramEngine;
+  Json best = hall_json(outcome.hall_of_fame.front(), simulated);
   best["generations"] = c_.state.generation;
   best["seed"] = spec_.seed;
   best["training_simulations"] = c_.simulations;
   best["held_out_simulations"] = outcome.held_out_simulations;
-  best["held_out_trials_per_variant"] = spec_.ga.held_out_trials;
+  if (simulated) {
+    best["held_out_trials_per_variant"] = spec_.ga.held_out_trials;
+  } else {
+    best["engine"] = kProgramEngine;  // a simulation is one run of the program
+    best["held_out_runs"] = spec_.ga.held_out_trials;
+  }
   best["reevaluated"] = reevaluated;
   Json hall = Json::array();
-  for (const HallOfFameEntry& h : outcome.hall_of_fame) hall.push_back(hall_json(h));
+  for (const HallOfFameEntry& h : outcome.hall_of_fame) hall.push_back(hall_json(h, simulated));
   best["hall_of_fame"] = std::move(hall);
   sim::write_file_atomic(path_in(dir_, "best.json"), best.dump(2) + "\n");
 }
 
 // ---- The run's files, read by other commands ----
 
+std::string program_toml(const ProgramObjective& p) {
+  std::string timeout = fmt::format("{}", p.timeout);  // a TOML float, shortest round-trip
+  if (timeout.find_first_of(".eEn") == std::string::npos) timeout += ".0";
+  // Comments in the column the [ga] table's use.
+  const auto line = [](std::string key_value, std::string_view comment) {
+    key_value.resize(std::max<std::size_t>(key_value.size() + 1, 34), ' ');
+    return key_value + "# " + std::string(comment) + "\n";
+  };
+  return line("[objective]", "any program as the objective (evolve --objective-command)") +
+         "command = " + sim::toml_string(p.command) + "\n" +
+         line(fmt::format("trials = {}", p.trials), "runs per evaluation in training; the fitness is their mean") +
+         line("timeout = " + timeout, "seconds a run may take before it is killed");
+}
+
+ProgramObjective parse_program_toml(std::string_view toml_text, const std::string& source) {
+  toml::table root;
+  try {
+    root = toml::parse(toml_text, source);
+  } catch (const toml::parse_error& e) {
+    throw std::invalid_argument(fmt::format("{}: {}", source, sim::one_line(e.description())));
+  }
+  const toml::node* node = root.get("objective");
+  if (node == nullptr) throw std::invalid_argument(fmt::format("{}: no [objective] table", source));
+  const toml::table* table = node->as_table();
+  if (table == nullptr) reject_run_field(source, "objective", *node, "must be a table ([objective])");
+  for (const auto& [key, value] : *table)
+    if (key.str() != "command" && key.str() != "trials" && key.str() != "timeout")
+      reject_run_field(source, "objective." + std::string(key.str()), value,
+                       "unknown key (allowed in [objective]: command, trials, timeout)");
+  ProgramObjective p;
+  const toml::node* command = table->get("command");
+  if (command == nullptr || !command->is_string() || command->as_string()->get().empty())
+    throw std::invalid_argument(
+        fmt::format("{}: objective.command: must be the program to run, a non-empty string", source));
+  p.command = command->as_string()->get();
+  if (const toml::node* trials = table->get("trials")) {
+    const auto* value = trials->as_integer();
+    if (value == nullptr || value->get() < 1 || value->get() > 10000)
+      reject_run_field(source, "objective.trials", *trials, "must be a whole number in [1, 10000]");
+    p.trials = static_cast<int>(value->get());
+  }
+  if (const toml::node* timeout = table->get("timeout")) {
+    const std::optional<double> value = timeout->value<double>();
+    if (!timeout->is_number() || !value || !std::isfinite(*value) || *value < 0.01 || *value > 604800.0)
+      reject_run_field(source, "objective.timeout", *timeout, "must be a number of seconds in [0.01, 604800]");
+    p.timeout = *value;
+  }
+  return p;
+}
+
 std::string config_toml(const RunSpec& spec) {
   std::string out = "# swarmtune evolve: the resolved configuration of this run\n";
-  out += fitness::readable_numbers(spec.protocol_toml);
+  // A program's [objective] table is written as program_toml made it, comments included.
+  out += spec.engine == kProgramEngine ? spec.protocol_toml : fitness::readable_numbers(spec.protocol_toml);
   if (!out.empty() && out.back() != '\n') out += '\n';
   out += "\n";
   out += to_toml(spec.ga);
@@ -617,9 +693,25 @@ std::string config_toml(const RunSpec& spec) {
 
 RunConfigFile parse_run_config(std::string_view toml_text, const std::string& source) {
   RunConfigFile file;
-  file.protocol = fitness::parse_run_protocol(toml_text, source);
-  file.ga = parse_ga_config(toml_text, source);
-  const toml::table root = toml::parse(toml_text, source);  // parse_run_protocol parsed it already
+  toml::table root;
+  try {
+    root = toml::parse(toml_text, source);
+  } catch (const toml::parse_error& e) {
+    throw std::invalid_argument(fmt::format("{}: {}", source, sim::one_line(e.description())));
+  }
+  if (root.contains("objective")) {
+    // A program's run: [objective], the space ([ga], [[parameters]]) and [run]; no protocol.
+    for (const auto& [key, value] : root)
+      if (key.str() != "objective" && key.str() != "ga" && key.str() != "parameters" && key.str() != "run")
+        reject_run_field(source, std::string(key.str()), value,
+                         "a program's run file ([objective]) holds only [objective], [ga], [[parameters]] and "
+                         "[run]; a protocol's keys belong to a simulator run");
+    file.program = parse_program_toml(toml_text, source);
+    file.ga = parse_ga_config(toml_text, source, /*program_names=*/true);
+  } else {
+    file.protocol = fitness::parse_run_protocol(toml_text, source);
+    file.ga = parse_ga_config(toml_text, source);
+  }
   const toml::node* node = root.get("run");
   if (node == nullptr) return file;
   const toml::table* run = node->as_table();
@@ -648,15 +740,21 @@ RunConfigFile parse_run_config(std::string_view toml_text, const std::string& so
   if (const toml::node* engine = run->get("engine")) {
     if (!engine->is_string()) reject_run_field(source, "run.engine", *engine, "must be a string (robot, model, ssa)");
     file.engine = engine->as_string()->get();
+    if (file.program.has_value() != (*file.engine == kProgramEngine))
+      reject_run_field(source, "run.engine", *engine,
+                       file.program ? "must be \"program\" in a file with an [objective] table"
+                                    : "\"program\" needs an [objective] table (the program to run)");
   }
+  // A program's runs share their seeds across a generation, as common random numbers do.
+  const bool common_random_numbers = file.program.has_value() || file.protocol.common_random_numbers;
   if (const toml::node* dedup = run->get("deduplicate")) {
     if (!dedup->is_boolean()) reject_run_field(source, "run.deduplicate", *dedup, "must be true or false");
     file.deduplicate = dedup->as_boolean()->get();
-    if (*file.deduplicate != file.protocol.common_random_numbers)
+    if (*file.deduplicate != common_random_numbers)
       reject_run_field(source, "run.deduplicate", *dedup,
                        fmt::format("disagrees with common_random_numbers = {}: equal genotypes are "
                                    "evaluated once exactly when every genotype sees the same trials",
-                                   file.protocol.common_random_numbers));
+                                   common_random_numbers));
   }
   return file;
 }
@@ -694,13 +792,14 @@ StoredRun read_stored_run(const std::string& out_dir) {
   if (!has_checkpoint(out_dir))
     throw std::runtime_error("no checkpoint.json in " + out_dir + " to resume; run without --resume");
   const Checkpoint c = read_checkpoint(out_dir);
-  return {parse_ga_config(c.ga_toml, out_dir + "/checkpoint.json"), c.seed, c.protocol_toml, c.engine,
-          c.state.generation};
+  return {parse_ga_config(c.ga_toml, out_dir + "/checkpoint.json", c.engine == kProgramEngine), c.seed, c.protocol_toml,
+          c.engine, c.state.generation};
 }
 
 StoredRun parse_stored_run(std::string_view checkpoint_text, const std::string& path) {
   const Checkpoint c = parse_checkpoint(checkpoint_text, path);
-  return {parse_ga_config(c.ga_toml, path), c.seed, c.protocol_toml, c.engine, c.state.generation};
+  return {parse_ga_config(c.ga_toml, path, c.engine == kProgramEngine), c.seed, c.protocol_toml, c.engine,
+          c.state.generation};
 }
 
 fitness::Candidate parse_best_json(std::string_view text, const std::string& path, const GaConfig& space) {

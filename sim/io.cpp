@@ -207,6 +207,22 @@ FileLock::~FileLock() {
   ::close(fd_);
 }
 
+std::string toml_string(std::string_view text) {
+  std::string out = "\"";
+  for (const char ch : text) {
+    const auto byte = static_cast<unsigned char>(ch);
+    if (ch == '"' || ch == '\\') {
+      out += '\\';
+      out += ch;
+    } else if (byte < 0x20 || byte == 0x7f) {
+      out += fmt::format("\\u{:04x}", byte);
+    } else {
+      out += ch;
+    }
+  }
+  return out + "\"";
+}
+
 std::string one_line(std::string_view text) {
   std::string out(text);
   for (char& ch : out)

@@ -37,6 +37,9 @@ void require_writable_dir(const std::string& dir, const std::string& flag);
 // `text` with every line break replaced by a space: parser messages (toml++'s span lines) become
 // the one line the CLI prints per error.
 std::string one_line(std::string_view text);
+// `text` as a TOML basic string: in double quotes, with quotes, backslashes and control characters
+// escaped (\uXXXX), so that any text reads back as itself.
+std::string toml_string(std::string_view text);
 
 // `data` as one gzip member (zlib's deflate, level 6, no file name, mtime 0: the same input gives
 // the same bytes).

@@ -42,23 +42,6 @@ void require_range(const std::string& field, double v, double lo, double hi) {
   if (v < lo || v > hi) fail(field, num(v), fmt::format("must be in [{}, {}]", lo, hi));
 }
 
-// A TOML basic string: quotes, backslashes and control characters escaped.
-std::string toml_string(const std::string& text) {
-  std::string out = "\"";
-  for (const char ch : text) {
-    const auto u = static_cast<unsigned char>(ch);
-    if (ch == '"' || ch == '\\') {
-      out += '\\';
-      out += ch;
-    } else if (u < 0x20 || u == 0x7f) {
-      out += fmt::format("\\u{:04x}", u);
-    } else {
-      out += ch;
-    }
-  }
-  return out + "\"";
-}
-
 const char* to_string(DensityMode mode) { return mode == DensityMode::events_max ? "events_max" : "fixed_reference"; }
 const char* to_string(LeaveUnit unit) { return unit == LeaveUnit::per_second ? "second" : "decision"; }
 const char* to_string(Placement p) { return p == Placement::outside_resources ? "outside_resources" : "anywhere"; }

@@ -20,12 +20,15 @@
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
+#include <toml++/toml.h>
 #include <unistd.h>
 
 #include "experiments/commands/commands.h"
 #include "experiments/commands/common.h"
+#include "experiments/commands/objective_flags.h"
 #include "fitness/evaluator.h"
 #include "fitness/protocol.h"
+#include "ga/command_objective.h"
 #include "ga/config.h"
 #include "ga/progress.h"
 #include "ga/run.h"
@@ -107,7 +110,8 @@ ga::BestSoFar best_in_generations_csv(const std::string& out_dir) {
 }
 
 struct EvolveOptions {
-  ProtocolFlags common;  // PROTOCOL.toml (or a run's config.toml), --trials, --seed, ...
+  ProtocolFlags common;      // PROTOCOL.toml (or a run's config.toml), --trials, --seed, ...
+  ObjectiveFlags objective;  // --objective-command: a program in place of the simulator
   std::string out;
   std::optional<int> generations, population, held_out_trials, reevaluate_top, hall_of_fame;
   std::optional<double> elite_fraction, parent_fraction, mutation_probability, reinit_probability, sigma_theta,
@@ -162,8 +166,24 @@ void apply_ga_flags(const EvolveOptions& o, ga::GaConfig& config) {
     if (o.*f.option) config.*f.field = *(o.*f.option);
 }
 
+// Held-out runs per finalist for a program when nothing sets them: a program's run may take
+// minutes (an ARGoS experiment), where the simulator's 1000 per variant take seconds.
+constexpr int kProgramHeldOutRuns = 100;
+
+// Whether the TOML file at `path` sets [ga] `key` itself.
+bool file_sets_ga_key(const std::string& path, const char* key) {
+  try {
+    const toml::table root = toml::parse(sim::read_file(path, sim::kMaxSettingsBytes), path);
+    const toml::table* ga = root["ga"].as_table();
+    return ga != nullptr && ga->contains(key);
+  } catch (const toml::parse_error&) {
+    return false;  // command_space has refused it already, naming the file
+  }
+}
+
 void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
   validate(o.common);
+  check_objective_flags(o.objective, o.common, cmd);
   const bool seed_given = cmd.count("--seed") > 0;
   const bool protocol_given = !o.common.protocol_path.empty() || o.common.trials.has_value();
   ga::RunSpec spec;
@@ -178,30 +198,57 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
   spec.engine = o.common.engine;
   const bool engine_given = cmd.count("--engine") > 0;
   fitness::Protocol protocol;
+  // --objective-command, a program run's config.toml ([objective]) or a stored program run: the
+  // program is the objective, over the space of --space (θ and ρ alone without it).
+  std::optional<ga::ProgramObjective> program;
+  if (o.objective.given()) program = ga::ProgramObjective{o.objective.command, o.objective.trials, o.objective.timeout};
   // A PROTOCOL file may be a run's config.toml: its [ga] and [run] are the settings (flags
   // given override them), so the file a run writes repeats the run.
   std::optional<ga::RunConfigFile> file;
   if (!o.common.protocol_path.empty()) {
-    validate(o.common);
     file = ga::parse_run_config(sim::read_file(o.common.protocol_path, sim::kMaxSettingsBytes), o.common.protocol_path);
-    if (o.common.trials) fitness::override_trials(file->protocol, *o.common.trials);
-    fitness::validate(file->protocol);
+    if (file->program) {
+      if (o.common.trials)
+        throw std::invalid_argument(fmt::format(
+            "--trials and {}: it is a program's run ([objective]); its runs per evaluation are objective.trials",
+            o.common.protocol_path));
+      if (engine_given)
+        throw std::invalid_argument(fmt::format(
+            "--engine and {}: it is a program's run ([objective]); the program is the engine", o.common.protocol_path));
+      program = file->program;
+    } else {
+      if (o.common.trials) fitness::override_trials(file->protocol, *o.common.trials);
+      fitness::validate(file->protocol);
+    }
   }
   if (o.resume) {
     // The stored run is the configuration. Flags given again must agree with it (the run loop
     // checks), except --generations, which may extend the run, and --threads.
     const ga::StoredRun stored = ga::read_stored_run(o.out);
-    spec.ga = file ? file->ga : stored.ga;
+    const bool stored_program = stored.engine == ga::kProgramEngine;
+    if (stored_program && !program && (protocol_given || engine_given))
+      throw std::invalid_argument(fmt::format(
+          "{} is a program's run (--objective-command): PROTOCOL, --trials and --engine do not apply; resume it "
+          "with: swarmtune evolve --out {} --resume",
+          o.out, o.out));
+    if (stored_program && !program) program = ga::parse_program_toml(stored.protocol_toml, o.out + "/checkpoint.json");
+    spec.ga = file ? file->ga : !o.objective.space.empty() ? command_space(o.objective) : stored.ga;
     if (!seed_given) spec.seed = file && file->seed ? *file->seed : stored.seed;
     if (!engine_given) spec.engine = file && file->engine ? *file->engine : stored.engine;
-    protocol = file             ? file->protocol
-               : protocol_given ? resolve_protocol(o.common)
-                                : fitness::parse_protocol(stored.protocol_toml, o.out + "/checkpoint.json");
+    if (!program)
+      protocol = file             ? file->protocol
+                 : protocol_given ? resolve_protocol(o.common)
+                                  : fitness::parse_protocol(stored.protocol_toml, o.out + "/checkpoint.json");
   } else if (file) {
     protocol = file->protocol;
     spec.ga = file->ga;
     if (!seed_given && file->seed) spec.seed = *file->seed;
     if (!engine_given && file->engine) spec.engine = *file->engine;
+  } else if (program) {
+    spec.ga = command_space(o.objective);
+    // Unless --held-out-trials or the --space file's [ga] says otherwise.
+    if (!o.held_out_trials && !(!o.objective.space.empty() && file_sets_ga_key(o.objective.space, "held_out_trials")))
+      spec.ga.held_out_trials = kProgramHeldOutRuns;
   } else {
     protocol = resolve_protocol(o.common);
   }
@@ -221,24 +268,42 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
   }
   if (!o.sigmas.empty()) ga::apply_sigmas(spec.ga, o.sigmas, "--sigma");
   ga::validate(spec.ga);
-  spec.protocol_toml = fitness::protocol_to_toml(protocol);
-  spec.deduplicate = protocol.common_random_numbers;
+  // Named as given: the flag, or the [ga] key of the file it came from.
+  check_int_flag(o.held_out_trials ? "--held-out-trials" : "ga.held_out_trials", spec.ga.held_out_trials, 1,
+                 program ? 10'000 : 1'000'000,
+                 program ? "held-out runs of the program per finalist" : "held-out trials per variant");
 
   fitness::Protocol held_protocol = protocol;
-  // Named as given: the flag, or the [ga] key of the file it came from.
-  check_int_flag(o.held_out_trials ? "--held-out-trials" : "ga.held_out_trials", spec.ga.held_out_trials, 1, 1'000'000,
-                 "held-out trials per variant");
-  fitness::override_trials(held_protocol, spec.ga.held_out_trials);
-  fitness::EvaluatorOptions options = evaluator_options(o.common);
-  options.seed = spec.seed;
-  options.engine = spec.engine;  // the stored run's on --resume
-  const sim::Engine engine = make_engine(spec.engine);
-  // SIGTERM (what a scheduler sends before it kills) stops a batch between trials, on every MPI
-  // rank: a training generation is then dropped (the checkpoint before it kept), the held-out
-  // stage redone on resume. Ctrl-C lets the generation or the stage finish, as documented.
-  options.stop_requested = [] { return interrupted_signal() == SIGTERM; };
-  fitness::Evaluator training(engine, protocol, options);
-  fitness::Evaluator held_out(engine, held_protocol, options);
+  std::unique_ptr<fitness::Evaluator> training, held_out;  // the simulator's, when it is the objective
+  ga::Objective training_objective, held_out_objective;
+  if (program) {
+    spec.engine = ga::kProgramEngine;
+    spec.protocol_toml = ga::program_toml(*program);
+    spec.deduplicate = true;  // every candidate of a generation meets the same seeds
+    training_objective = ga::command_objective(
+        {program->command, program->trials, program->timeout, o.common.threads, spec.seed, sim::Stream::trial});
+    held_out_objective = ga::command_objective({program->command, spec.ga.held_out_trials, program->timeout,
+                                                o.common.threads, spec.seed, sim::Stream::held_out});
+  } else {
+    spec.protocol_toml = fitness::protocol_to_toml(protocol);
+    spec.deduplicate = protocol.common_random_numbers;
+    fitness::override_trials(held_protocol, spec.ga.held_out_trials);
+    fitness::EvaluatorOptions options = evaluator_options(o.common);
+    options.seed = spec.seed;
+    options.engine = spec.engine;  // the stored run's on --resume
+    const sim::Engine engine = make_engine(spec.engine);
+    // SIGTERM (what a scheduler sends before it kills) stops a batch between trials, on every MPI
+    // rank: a training generation is then dropped (the checkpoint before it kept), the held-out
+    // stage redone on resume. Ctrl-C lets the generation or the stage finish, as documented.
+    options.stop_requested = [] { return interrupted_signal() == SIGTERM; };
+    training = std::make_unique<fitness::Evaluator>(engine, protocol, options);
+    held_out = std::make_unique<fitness::Evaluator>(engine, held_protocol, options);
+    training_objective = ga::evaluator_objective(*training);
+    held_out_objective = ga::evaluator_objective(*held_out, sim::Stream::held_out);
+  }
+  // Simulations (or runs of the program) per evaluation, in training and in the held-out stage.
+  const long per_evaluation = program ? program->trials : fitness::total_trials(protocol);
+  const long per_held_out = program ? spec.ga.held_out_trials : fitness::total_trials(held_protocol);
 
   const bool terminal = ::isatty(STDERR_FILENO) != 0;
   std::unique_ptr<LiveBar> bar;
@@ -246,7 +311,7 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
   hooks.stop_requested = [] { return interrupted_signal() != 0; };
   ga::BestSoFar best_so_far = o.resume ? best_in_generations_csv(o.out) : ga::BestSoFar{};
   // The final stage's cost, so that the ETA covers it too: the finalists on the held-out trials.
-  const long held_out_simulations = static_cast<long>(spec.ga.reevaluate_top) * fitness::total_trials(held_protocol);
+  const long held_out_simulations = static_cast<long>(spec.ga.reevaluate_top) * per_held_out;
   double simulations_per_second = 0.0;
   hooks.on_generation = [&](const ga::GenerationReport& report) {
     // Invalid evaluations score nothing; say why, or a search that sees only NaN looks fine.
@@ -268,14 +333,14 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
     if (bar) bar->finish();
     held_out_start = std::chrono::steady_clock::now();
     if (o.quiet) return;
-    const long sims = static_cast<long>(candidates) * fitness::total_trials(held_protocol);
-    std::cerr << fmt::format(
-        "held-out stage: re-evaluating the best {} genotypes on {} held-out trials per "
-        "variant ({} simulations{})\n",
-        candidates, spec.ga.held_out_trials, sims,
-        simulations_per_second > 0
-            ? ", about " + ga::format_duration(static_cast<double>(sims) / simulations_per_second)
-            : std::string());
+    const long sims = static_cast<long>(candidates) * per_held_out;
+    std::cerr << fmt::format("held-out stage: re-evaluating the best {} genotypes on {} ({} {}{})\n", candidates,
+                             program ? fmt::format("{} held-out runs each", spec.ga.held_out_trials)
+                                     : fmt::format("{} held-out trials per variant", spec.ga.held_out_trials),
+                             sims, program ? "runs of the program" : "simulations",
+                             simulations_per_second > 0
+                                 ? ", about " + ga::format_duration(static_cast<double>(sims) / simulations_per_second)
+                                 : std::string());
   };
   hooks.on_held_out_progress = [&](int done, int total) {
     if (o.quiet) return;
@@ -287,26 +352,35 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
   };
 
   if (!o.quiet) {
+    const std::string engine_text =
+        program ? fmt::format(
+                      "the program '{}' (a simulation is one run of it, time-out {} s; held-out: {} runs per "
+                      "finalist, the best {})",
+                      program->command, program->timeout, spec.ga.held_out_trials, spec.ga.reevaluate_top)
+                : "engine " + spec.engine;
     std::cerr << fmt::format(
-        "evolve: {} genotypes × {} generations (numbered 0 to {}), {} simulations per "
-        "evaluation, engine {}, seed {}, into {}{}\n",
-        spec.ga.population, spec.ga.generations, spec.ga.generations - 1, fitness::total_trials(protocol), spec.engine,
-        spec.seed, spec.out_dir, o.resume ? " (resuming)" : "");
+        "evolve: {} genotypes × {} generations (numbered 0 to {}), {} {} per evaluation, {}, seed {}, into {}{}\n",
+        spec.ga.population, spec.ga.generations, spec.ga.generations - 1, per_evaluation,
+        program ? (per_evaluation == 1 ? "run" : "runs") : "simulations", engine_text, spec.seed, spec.out_dir,
+        o.resume ? " (resuming)" : "");
     if (!o.generations && !o.resume && spec.ga.generations == ga::GaConfig{}.generations)
-      std::cerr << fmt::format(
-          "evolve: no --generations given: the paper's {} (about an hour on 2 cores with "
-          "the paper's protocol); Ctrl-C stops after a generation, --resume continues\n",
-          spec.ga.generations);
+      std::cerr << (program ? fmt::format("evolve: no --generations given: the paper's {} (up to {} runs of the "
+                                          "program); Ctrl-C stops after a generation, --resume continues\n",
+                                          spec.ga.generations,
+                                          static_cast<long>(spec.ga.generations) * spec.ga.population * per_evaluation)
+                            : fmt::format("evolve: no --generations given: the paper's {} (about an hour on 2 cores "
+                                          "with the paper's protocol); Ctrl-C stops after a generation, --resume "
+                                          "continues\n",
+                                          spec.ga.generations));
     const std::uint64_t first = o.resume ? ga::read_stored_run(o.out).generations_done : 0;
     if (!terminal && first < static_cast<std::uint64_t>(spec.ga.generations))
-      std::cerr << fmt::format("evolve: generation {} running ({} genotypes × {} simulations)\n", first,
-                               spec.ga.population, fitness::total_trials(protocol))
+      std::cerr << fmt::format("evolve: generation {} running ({} genotypes × {} {})\n", first, spec.ga.population,
+                               per_evaluation, program ? "runs" : "simulations")
                 << std::flush;
   }
   install_interrupt_handler();
   if (terminal && !o.quiet) bar = std::make_unique<LiveBar>();
-  const ga::RunOutcome outcome = ga::run_evolution(spec, ga::evaluator_objective(training),
-                                                   ga::evaluator_objective(held_out, sim::Stream::held_out), hooks);
+  const ga::RunOutcome outcome = ga::run_evolution(spec, training_objective, held_out_objective, hooks);
   if (bar) bar->finish();
   if (outcome.was_complete) {
     const nlohmann::json best = nlohmann::json::parse(sim::read_file(spec.out_dir + "/best.json"), nullptr, false);
@@ -348,16 +422,17 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
   for (const fitness::Setting& setting : best.candidate.extra)
     extra += fmt::format(", {} = {:.5g}", setting.key, setting.value);
   // An invalid held-out evaluation has no fitness (best.json says null): say so, not 0.0000.
-  const std::string held = best.held_out.valid
-                               ? fmt::format("held-out fitness {:.4f}, 95% CI [{:.4f}, {:.4f}] over {} trials",
-                                             best.held_out.overall.fitness, best.held_out.overall.ci_low,
-                                             best.held_out.overall.ci_high, best.held_out.overall.trials)
-                               : fmt::format("held-out evaluation invalid ({})", sim::one_line(best.held_out.error));
+  const std::string held =
+      best.held_out.valid
+          ? fmt::format("held-out fitness {:.4f}, 95% CI [{:.4f}, {:.4f}] over {} {}", best.held_out.overall.fitness,
+                        best.held_out.overall.ci_low, best.held_out.overall.ci_high, best.held_out.overall.trials,
+                        program ? "runs" : "trials")
+          : fmt::format("held-out evaluation invalid ({})", sim::one_line(best.held_out.error));
   std::cout << fmt::format(
       "best: theta = {:.4f}, rho = {:.5g} (log10 rho = {:.3f}){}; {} (training fitness {:.4f}); {} training "
-      "simulations; {}/best.json\n",
+      "{}; {}/best.json\n",
       best.candidate.theta, best.candidate.rho, std::log10(best.candidate.rho), extra, held, best.training_fitness,
-      outcome.simulations, spec.out_dir);
+      outcome.simulations, program ? "runs of the program" : "simulations", spec.out_dir);
 }
 
 }  // namespace
@@ -367,6 +442,7 @@ void add_evolve(CLI::App& app) {
   CLI::App* cmd =
       app.add_subcommand("evolve", "tune (theta, rho) with the paper's generational GA; resumable run directory");
   add_protocol_flags(*cmd, options->common);
+  add_objective_flags(*cmd, options->objective);
   cmd->get_option("protocol")
       ->description(
           "PROTOCOL.toml, or a run's config.toml (its [ga] and [run] as the settings; flags override "

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -175,6 +176,66 @@ TEST(ObjectiveCommandCli, RefineAndCompareTuneAProgramsParametersByName) {
   ASSERT_EQ(c.status, 0) << c.output;
   EXPECT_THAT(slurp(cmp / "compare.json"), HasSubstr("\"engine\": \"program\""));
   EXPECT_THAT(c.output, HasSubstr("held-out simulations"));
+}
+
+// evolve --objective-command: the GA on a program, its run folder resumable to the same bytes, its
+// config.toml repeating the run, and a resume that changes the objective refused.
+TEST(ObjectiveCommandCli, EvolveTunesAProgramAndAStoppedRunResumesToTheSameBytes) {
+  if (!have_binary()) GTEST_SKIP() << "swarmtune not built";
+  const std::string program = std::string(SWARMTUNE_SOURCE_DIR) + "/experiments/objective/example.py";
+  const std::string space = std::string(SWARMTUNE_SOURCE_DIR) + "/experiments/objective/space.toml";
+  const std::string flags = "evolve --objective-command '" + program + "' --space '" + space +
+                            "' --population 12 --held-out-trials 3 --reevaluate-top 3 --hall-of-fame 2 --quiet ";
+  const fs::path dir = scratch("objective_evolve");
+  const Result whole = run(flags + "--generations 5 --threads 2 --out " + (dir / "whole").string());
+  ASSERT_EQ(whole.status, 0) << whole.output;
+  EXPECT_THAT(whole.output, HasSubstr("over 3 runs"));
+  EXPECT_THAT(whole.output, HasSubstr("training runs of the program"));
+  const std::string best = slurp(dir / "whole" / "best.json");
+  EXPECT_THAT(best, HasSubstr("\"engine\": \"program\""));
+  EXPECT_THAT(best, HasSubstr("\"gain\": "));
+  EXPECT_THAT(best, Not(HasSubstr("\"n\": ")));  // no simulator counts for a program
+  const std::string config = slurp(dir / "whole" / "config.toml");
+  EXPECT_THAT(config, HasSubstr("[objective]"));
+  EXPECT_THAT(config, HasSubstr("engine = \"program\""));
+  // The GA climbs the hill: its answer's held-out fitness is above generation 0's mean.
+  std::istringstream csv(slurp(dir / "whole" / "generations.csv"));
+  std::string header, first;
+  std::getline(csv, header);
+  std::getline(csv, first);
+  const auto fields = [](const std::string& line) {
+    std::vector<std::string> out;
+    std::istringstream in(line);
+    for (std::string f; std::getline(in, f, ',');) out.push_back(f);
+    return out;
+  };
+  const std::vector<std::string> names = fields(header), values = fields(first);
+  const auto mean_at = std::find(names.begin(), names.end(), "mean_fitness");
+  ASSERT_NE(mean_at, names.end()) << header;
+  const double first_mean = std::stod(values.at(static_cast<std::size_t>(mean_at - names.begin())));
+  const double answer = std::stod(best.substr(best.find("\"fitness\": ") + 11));
+  EXPECT_GT(answer, first_mean + 0.1) << best;
+
+  const fs::path part = dir / "part";
+  ASSERT_EQ(run(flags + "--generations 2 --out " + part.string()).status, 0);
+  const Result resumed = run("evolve --out " + part.string() + " --resume --generations 5 --threads 1 --quiet");
+  ASSERT_EQ(resumed.status, 0) << resumed.output;
+  EXPECT_EQ(slurp(part / "evaluations.jsonl"), slurp(dir / "whole" / "evaluations.jsonl"));
+  EXPECT_EQ(slurp(part / "best.json"), best);
+  const Result again =
+      run("evolve '" + (dir / "whole" / "config.toml").string() + "' --quiet --out " + (dir / "again").string());
+  ASSERT_EQ(again.status, 0) << again.output;
+  EXPECT_EQ(slurp(dir / "again" / "evaluations.jsonl"), slurp(dir / "whole" / "evaluations.jsonl"));
+
+  const Result other = run("evolve --out " + part.string() + " --resume --generations 6 --objective-command '" +
+                           program + "' --objective-trials 2");
+  EXPECT_EQ(other.status, 2) << other.output;
+  EXPECT_THAT(other.output, HasSubstr("was run with another objective"));
+  const Result trials = run("evolve --out " + part.string() + " --resume --trials 3");
+  EXPECT_EQ(trials.status, 2) << trials.output;
+  EXPECT_THAT(trials.output, HasSubstr("is a program's run (--objective-command)"));
+  const Result simulator = run("evolve --out " + (dir / "whole").string() + " --resume --engine model");
+  EXPECT_EQ(simulator.status, 2) << simulator.output;
 }
 
 TEST(ObjectiveCommandCli, WhatCannotGoWithAProgramIsRefusedNamingIt) {

@@ -323,6 +323,57 @@ TEST(RunConfig, EveryBadRunOrGaFieldIsNamedWithItsValue) {
   EXPECT_NE(e.find("unknown key ga.populaton"), std::string::npos) << e;
 }
 
+// evolve --objective-command: a program's run folder records its [objective] table in place of a
+// protocol, and its config.toml repeats the run (the command's quotes and backslashes intact).
+TEST(RunConfig, AProgramsConfigTomlReadsBackToTheSameObjectiveAndSpace) {
+  RunSpec spec;
+  spec.ga = parse_ga_config("[[parameters]]\nname = \"gain\"\nrange = [0.5, 5.0]\ndefault = 1.0\n", "space.toml",
+                            /*program_names=*/true);
+  spec.ga.population = 12;
+  spec.ga.held_out_trials = 7;
+  spec.engine = kProgramEngine;
+  const ProgramObjective program{R"(./run "a b" --dir C:\x)", 3, 2.5};
+  spec.protocol_toml = program_toml(program);
+  const std::string text = config_toml(spec);
+  const RunConfigFile file = parse_run_config(text, "config.toml");
+  ASSERT_TRUE(file.program.has_value());
+  EXPECT_EQ(file.program->command, program.command);
+  EXPECT_EQ(file.program->trials, 3);
+  EXPECT_EQ(file.program->timeout, 2.5);
+  EXPECT_EQ(file.engine, "program");
+  EXPECT_EQ(to_toml(file.ga), to_toml(spec.ga));
+  ASSERT_EQ(file.ga.extra_parameters.size(), 1u);
+  EXPECT_EQ(file.ga.extra_parameters[0].name, "gain");
+  EXPECT_THAT(text, ::testing::HasSubstr("held_out_trials = 7               # runs of the program per finalist"));
+  // The same objective read from the checkpoint's text alone.
+  const ProgramObjective again = parse_program_toml(spec.protocol_toml, "checkpoint.json");
+  EXPECT_EQ(again.command, program.command);
+}
+
+TEST(RunConfig, EveryBadObjectiveFieldIsNamedWithItsValue) {
+  const auto error = [](const std::string& text) { return run_config_error(text); };
+  std::string e = error("[objective]\ncommand = \"\"\n");
+  EXPECT_THAT(e, ::testing::HasSubstr("config.toml: objective.command: must be the program to run"));
+  e = error("[objective]\ncommand = \"x\"\ntrials = 0\n");
+  EXPECT_THAT(e, ::testing::HasSubstr("objective.trials = 0: must be a whole number in [1, 10000]"));
+  e = error("[objective]\ncommand = \"x\"\ntrials = 2.5\n");
+  EXPECT_THAT(e, ::testing::HasSubstr("objective.trials = 2.5"));
+  e = error("[objective]\ncommand = \"x\"\ntimeout = 0.001\n");
+  EXPECT_THAT(e, ::testing::HasSubstr("objective.timeout = 0.001: must be a number of seconds in [0.01, 604800]"));
+  e = error("[objective]\ncommand = \"x\"\ntimeout = nan\n");
+  EXPECT_THAT(e, ::testing::HasSubstr("objective.timeout = nan"));
+  e = error("[objective]\ncommand = \"x\"\nruns = 3\n");
+  EXPECT_THAT(e, ::testing::HasSubstr("objective.runs = 3: unknown key"));
+  e = error("[objective]\ncommand = \"x\"\n[[variants]]\nname = \"a\"\n");
+  EXPECT_THAT(e, ::testing::HasSubstr("variants = (an array): a program's run file ([objective]) holds only"));
+  e = error("[objective]\ncommand = \"x\"\n[run]\nengine = \"robot\"\n");
+  EXPECT_THAT(e, ::testing::HasSubstr("run.engine = 'robot': must be \"program\" in a file with an [objective] table"));
+  e = error(std::string(fitness::paper_protocol_toml()) + "\n[run]\nengine = \"program\"\n");
+  EXPECT_THAT(e, ::testing::HasSubstr("\"program\" needs an [objective] table"));
+  e = error("[objective]\ncommand = \"x\"\n[[parameters]]\nname = \"9lives\"\nrange = [0.0, 1.0]\ndefault = 0.5\n");
+  EXPECT_THAT(e, ::testing::HasSubstr("a program's parameter name"));
+}
+
 TEST(Progress, BarAndLineShowGenerationBestRateAndEta) {
   ProgressView v;
   v.done = 25;

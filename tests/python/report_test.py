@@ -123,7 +123,7 @@ class Resources(HTMLParser):
 class Report(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        cls.dir = {k: os.path.join(WORK, k) for k in ("evolve", "refine", "compare", "land")}
+        cls.dir = {k: os.path.join(WORK, k) for k in ("evolve", "refine", "compare", "land", "program")}
         swarmtune("evolve", PROTOCOL, "--trials", "1", "--population", "6", "--generations", "3",
                   "--held-out-trials", "2", "--reevaluate-top", "3", "--hall-of-fame", "3", "--quiet",
                   "--out", cls.dir["evolve"])
@@ -139,9 +139,17 @@ class Report(unittest.TestCase):
         cls.land_csv = os.path.join(cls.dir["land"], "landscape.csv")
         swarmtune("landscape", PROTOCOL, "--theta", "0:1:3", "--log-rho", "0:9:4", "--trials", "1",
                   "--out", cls.land_csv)
+        # evolve --objective-command: a program (experiments/objective/example.py) as the objective.
+        objective = os.path.join(SOURCE, "experiments", "objective")
+        swarmtune("evolve", "--objective-command", os.path.join(objective, "example.py"), "--space",
+                  os.path.join(objective, "space.toml"), "--population", "6", "--generations", "2",
+                  "--held-out-trials", "2", "--reevaluate-top", "3", "--hall-of-fame", "3", "--quiet",
+                  "--out", cls.dir["program"])
+        with open(os.path.join(cls.dir["program"], "best.json")) as f:
+            cls.program_best = json.load(f)
         cls.pages, cls.doms = {}, {}
         runs = {"evolve": [cls.dir["evolve"], "--landscape", cls.land_csv], "refine": [cls.dir["refine"]],
-                "compare": [cls.dir["compare"]], "land": [cls.land_csv]}
+                "compare": [cls.dir["compare"]], "land": [cls.land_csv], "program": [cls.dir["program"]]}
         for kind, argv in runs.items():
             done = report(*argv)
             if done.returncode != 0:
@@ -173,7 +181,8 @@ class Report(unittest.TestCase):
     def test_every_chart_is_drawn_by_plotly(self):
         expected = {"evolve": {"fitness", "population", "genes", "held-out"},
                     "refine": {"refine-curve", "refine-points"},
-                    "compare": {"compare-curve", "compare-answers"}, "land": {"landscape"}}
+                    "compare": {"compare-curve", "compare-answers"}, "land": {"landscape"},
+                    "program": {"fitness", "population", "genes", "held-out"}}
         for kind, dom in self.doms.items():
             names = self.charts(kind)
             self.assertEqual(set(names), expected[kind], kind)
@@ -219,6 +228,22 @@ class Report(unittest.TestCase):
 
     def test_evolve_links_its_replay(self):
         self.assertRegex(self.doms["evolve"], r"<a id=\"replay-link\" href=\"replay\.html\">")
+
+    def test_a_programs_evolve_page_speaks_of_its_program_not_the_simulator(self):
+        text = self.doms["program"]
+        for key in ("theta", "rho", "fitness"):
+            self.assertEqual(float(element(text, f"answer-{key}")[0]), self.program_best[key], key)
+        self.assertIn("example.py</code> (--objective-command)", text)
+        self.assertIn("fitness (the program's last line)", text)  # the fitness axis
+        self.assertNotIn("n·(1−s/T)·(d/T)·c", text)
+        self.assertNotIn("The answer's replay", text)  # a replay is the simulator's
+        self.assertNotIn("the paper's θ = 1, ρ = 600", text)
+        table = re.search(r"<table id=\"hall-of-fame\">(.*?)</table>", text, re.S).group(1)
+        header = re.search(r"<tr>(.*?)</tr>", table, re.S).group(1)
+        self.assertIn("<th>gain</th>", header)  # the program's further parameter
+        self.assertIn("<th>runs</th>", header)
+        self.assertNotIn("<th>n</th>", header)
+        self.assertEqual(table.count("<tr>") - 1, len(self.program_best["hall_of_fame"]))
 
     def test_refine_curve_equals_evaluations_csv(self):
         rows = read_csv(os.path.join(self.dir["refine"], "evaluations.csv"))
