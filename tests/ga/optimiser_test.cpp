@@ -64,10 +64,14 @@ Objective plateau_objective() {
 // Every optimiser that runs on a plain Objective: all but irace, which races over single trials
 // through OptimiseRequest::per_instance, needs R and at least 96 experiments
 // (tests/ga/irace_optimiser_test.cpp).
+// The in-process optimisers. The child-process tuners (irace in R, Optuna in Python) have tests of
+// their own at budgets they can afford (irace_optimiser_test.cpp, optuna_optimiser_test.cpp):
+// Optuna's TPE, whose cost per trial grows with the trials before it, took two minutes alone at
+// this file's 1500 evaluations.
 std::vector<std::string> plain_optimisers() {
   std::vector<std::string> names;
   for (const std::string& name : optimiser_names())
-    if (name != "irace") names.push_back(name);
+    if (name != "irace" && !name.starts_with("optuna-")) names.push_back(name);
   return names;
 }
 
