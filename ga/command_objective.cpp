@@ -154,13 +154,15 @@ CommandRun run_command(const std::string& command_line, double timeout) {
   return r;
 }
 
-Objective command_objective(const CommandObjective& c) {
-  validate(c);
-  return [c](std::span<const fitness::Candidate> candidates, std::uint64_t round) {
-    const std::size_t runs = static_cast<std::size_t>(c.trials);
-    std::vector<CommandRun> results(candidates.size() * runs);
-    std::vector<std::uint64_t> seeds(runs);
-    for (std::size_t k = 0; k < runs; ++k) seeds[k] = sim::derive_seed(c.seed, {sim::stream_id(c.purpose), round, k});
+namespace {
+
+// Every candidate run once per seed, in parallel; candidate i's evaluation is the mean of its runs.
+std::vector<fitness::Evaluation> run_candidates(const CommandObjective& c,
+                                                std::span<const fitness::Candidate> candidates,
+                                                const std::vector<std::uint64_t>& seeds) {
+  const std::size_t runs = seeds.size();
+  std::vector<CommandRun> results(candidates.size() * runs);
+  {
     tbb::task_arena arena(c.threads > 0 ? c.threads : tbb::task_arena::automatic);
     arena.execute([&] {
       tbb::parallel_for(
@@ -174,30 +176,52 @@ Objective command_objective(const CommandObjective& c) {
             }
           });
     });
-    std::vector<fitness::Evaluation> out(candidates.size());
-    for (std::size_t i = 0; i < candidates.size(); ++i) {
-      fitness::Evaluation& e = out[i];
-      e.candidate = candidates[i];
-      e.simulations = static_cast<long>(runs);
-      double sum = 0.0, sum2 = 0.0;
-      for (std::size_t k = 0; k < runs; ++k) {
-        const CommandRun& r = results[i * runs + k];
-        if (!r.ok && e.valid) {
-          e.valid = false;
-          e.error = fmt::format("run {} of {} (seed {}): {}", k + 1, runs, seeds[k], r.error);
-        }
-        sum += r.value;
-        sum2 += r.value * r.value;
+  }
+  std::vector<fitness::Evaluation> out(candidates.size());
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    fitness::Evaluation& e = out[i];
+    e.candidate = candidates[i];
+    e.simulations = static_cast<long>(runs);
+    double sum = 0.0, sum2 = 0.0;
+    for (std::size_t k = 0; k < runs; ++k) {
+      const CommandRun& r = results[i * runs + k];
+      if (!r.ok && e.valid) {
+        e.valid = false;
+        e.error = fmt::format("run {} of {} (seed {}): {}", k + 1, runs, seeds[k], r.error);
       }
-      const double n = static_cast<double>(runs);
-      const double mean = sum / n;
-      const double sd = runs > 1 ? std::sqrt(std::max(0.0, (sum2 - n * mean * mean) / (n - 1.0))) : 0.0;
-      e.overall.fitness = e.valid ? mean : 0.0;
-      e.overall.ci_low = e.valid ? mean - 1.96 * sd / std::sqrt(n) : 0.0;
-      e.overall.ci_high = e.valid ? mean + 1.96 * sd / std::sqrt(n) : 0.0;
-      e.overall.trials = static_cast<int>(runs);
+      sum += r.value;
+      sum2 += r.value * r.value;
     }
-    return out;
+    const double n = static_cast<double>(runs);
+    const double mean = sum / n;
+    const double sd = runs > 1 ? std::sqrt(std::max(0.0, (sum2 - n * mean * mean) / (n - 1.0))) : 0.0;
+    e.overall.fitness = e.valid ? mean : 0.0;
+    e.overall.ci_low = e.valid ? mean - 1.96 * sd / std::sqrt(n) : 0.0;
+    e.overall.ci_high = e.valid ? mean + 1.96 * sd / std::sqrt(n) : 0.0;
+    e.overall.trials = static_cast<int>(runs);
+  }
+  return out;
+}
+
+}  // namespace
+
+Objective command_objective(const CommandObjective& c) {
+  validate(c);
+  return [c](std::span<const fitness::Candidate> candidates, std::uint64_t round) {
+    std::vector<std::uint64_t> seeds(static_cast<std::size_t>(c.trials));
+    for (std::size_t k = 0; k < seeds.size(); ++k)
+      seeds[k] = sim::derive_seed(c.seed, {sim::stream_id(c.purpose), round, k});
+    return run_candidates(c, candidates, seeds);
+  };
+}
+
+InstanceObjective command_instance_objective(const CommandObjective& c) {
+  validate(c);
+  return [c](std::span<const fitness::Candidate> candidates, std::size_t instance) {
+    if (instance >= kProgramInstances)
+      throw std::out_of_range(
+          fmt::format("instance {}: a program has {} (0 to {})", instance, kProgramInstances, kProgramInstances - 1));
+    return run_candidates(c, candidates, {sim::derive_seed(c.seed, {sim::stream_id(c.purpose), 0, instance})});
   };
 }
 

@@ -36,6 +36,13 @@ struct CommandObjective {
 void validate(const CommandObjective& c);  // throws std::invalid_argument naming the field
 Objective command_objective(const CommandObjective& c);
 
+// For an optimiser that races over single runs (irace in `compare`): instance k is one run of the
+// program with the seed of run k of round 0 (so the first `trials` instances are the runs that a
+// round-0 evaluation averages over). Each candidate is run once; c.trials is not used. Instances
+// are [0, kProgramInstances).
+inline constexpr std::size_t kProgramInstances = 100;
+InstanceObjective command_instance_objective(const CommandObjective& c);
+
 // What one run printed and how it ended, for the objective and its tests.
 struct CommandRun {
   bool ok = false;

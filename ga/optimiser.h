@@ -91,7 +91,12 @@ struct OptimiseRequest {
   // instance k in [0, instances). Empty for the others; irace refuses a request without it.
   InstanceObjective per_instance;
   std::size_t instances = 0;
+  // What an invalid evaluation counts as where an optimiser must give it a number (irace's cost is
+  // −this): 0 for the paper's fitness, which lies in [0, 1]; a program's fitness has no floor, so
+  // compare --objective-command gives kWorstProgramFitness.
+  double invalid_fitness = 0.0;
 };
+inline constexpr double kWorstProgramFitness = -1e300;
 
 struct LogEntry {
   std::string phase;  // "ga" or the NLopt algorithm's name

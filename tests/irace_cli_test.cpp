@@ -216,6 +216,37 @@ TEST_F(IraceCli, CompareRunsIraceWithinTheBudgetRepeatablyAndAnswersInTheBox) {
   EXPECT_LE(summary["training_simulations"].get<long>(), 2 * 2 * 120);
 }
 
+// irace over a program (compare --objective-command): an experiment is one run of it, instance k
+// the seed of run k of round 0; a run that fails is the worst cost there is, not 0 (a program's
+// fitness has no floor). Here every valid run scores below 0 (−5 − θ, best at θ = 0) and θ > 0.5
+// fails: were a failure cost 0, irace would prefer it and answer θ > 0.5.
+TEST_F(IraceCli, CompareRacesAProgramsRunsAndRanksAFailingRunWorstOfAll) {
+  if (!have_irace()) GTEST_SKIP() << "Rscript with R's irace is not installed (Debian's r-cran-irace)";
+  const fs::path program = dir_ / "negative.sh";
+  std::ofstream(program) << "#!/bin/sh\n# $2 is theta: fails above 0.5, else fitness -5 - theta\n"
+                            "exec awk -v t=\"$2\" 'BEGIN { if (t > 0.5) exit 3; printf \"%.17g\\n\", -5 - t }'\n";
+  ::chmod(program.c_str(), 0755);
+  const Result r =
+      run("compare --objective-command '" + program.string() +
+          "' --optimisers irace --budget 150 --repeats 1 --held-out-trials 2 --seed 3 --out '" + dir("p") + "'");
+  ASSERT_EQ(r.status, 0) << r.output;
+  // evaluations.csv: optimiser,repeat,index,phase,round,theta,log10_rho,fitness,valid,simulations,cumulative
+  const auto experiments = rows_of(slurp(dir_ / "p" / "evaluations.csv"), "irace");
+  long last = 0, failed = 0;
+  for (const auto& e : experiments) {
+    EXPECT_EQ(e[9], "1");             // one run per experiment
+    EXPECT_LT(std::stol(e[4]), 100);  // the instance: one of the program's 100 seeds
+    failed += e[8] == "0";
+    last = std::stol(e[10]);
+  }
+  EXPECT_GE(experiments.size(), 96u);
+  EXPECT_LE(last, 150);
+  EXPECT_GT(failed, 0) << "irace never tried theta > 0.5: the test shows nothing";
+  const auto answers = rows_of(slurp(dir_ / "p" / "runs.csv"), "irace");
+  ASSERT_FALSE(answers.empty());
+  EXPECT_LE(std::stod(answers.back()[6]), 0.5) << "irace's final elite is in the failing half";
+}
+
 TEST_F(IraceCli, CompareRefusesABudgetBelowIracesMinimumAndAMissingRscript) {
   const Result small = run("compare '" + kProtocol + "' --optimisers irace --budget 95 --out '" + dir("s") + "'");
   EXPECT_NE(small.status, 0);

@@ -176,10 +176,6 @@ void run_compare(const CompareOptions& o) {
   const ga::OptimiserOptions options =
       optimiser_options(o.optimiser, protocol, program ? command_space(o.objective) : resolve_space(o.common));
   const std::vector<std::string> names = split_list_flag("--optimisers", o.optimisers);
-  if (program && std::find(names.begin(), names.end(), "irace") != names.end())
-    throw std::invalid_argument(
-        "--optimisers irace and --objective-command: irace races over the simulator's single trials; for a program, "
-        "run irace itself with the program as its target runner");
   std::vector<ga::Optimiser> optimisers;
   for (const std::string& name : names) optimisers.push_back(ga::make_optimiser(name, options));
   check_int_flag("--repeats", o.repeats, 1, 100000);
@@ -266,9 +262,17 @@ void run_compare(const CompareOptions& o) {
             request.simulations_per_evaluation = cost;
             request.seed = seeds.optimiser;
             request.start = starts[static_cast<std::size_t>(job.repeat)];
-            // irace races over single training trials: the same trials, one at a time.
-            request.per_instance = ga::instance_objective(engine, protocol, seeds.training);
-            request.instances = ga::irace_instances(protocol).size();
+            // irace races over single training trials: the same trials, one at a time; over a
+            // program's single runs, instance k the seed of run k of round 0.
+            if (program) {
+              request.per_instance = ga::command_instance_objective(
+                  {o.objective.command, 1, o.objective.timeout, 1, seeds.training, sim::Stream::trial});
+              request.instances = ga::kProgramInstances;
+              request.invalid_fitness = ga::kWorstProgramFitness;
+            } else {
+              request.per_instance = ga::instance_objective(engine, protocol, seeds.training);
+              request.instances = ga::irace_instances(protocol).size();
+            }
             const std::size_t which =
                 static_cast<std::size_t>(std::find(names.begin(), names.end(), job.optimiser) - names.begin());
             const std::string stem = (journals / fmt::format("{}-r{}", job.optimiser, job.repeat)).string();

@@ -21,8 +21,9 @@
 // would be a bug and ends the run with an error. Below kIraceMinExperiments (irace's own minimum
 // for two real parameters) the request is refused before R starts.
 //
-// Cost: −fitness of that one trial (0, the worst, when the simulation was invalid), as
-// swarmtune irace-runner prints it; deterministic = 1, since an instance is a fixed trial.
+// Cost: −fitness of that one trial (−request.invalid_fitness when the simulation was invalid: 0,
+// the worst of the paper's fitness, as swarmtune irace-runner prints it; for a program, 1e300);
+// deterministic = 1, since an instance is a fixed trial (a fixed seed of a program's run).
 //
 // Answers: irace's answer is its elite, not its best single-trial experiment, so the run gives
 // run.answers: after iteration i, the elite irace names for it (iterationElites[i]), at the
@@ -226,7 +227,7 @@ void irace_phase(const OptimiserOptions& options, Ledger& ledger, OptimiserRun& 
         for (std::size_t m = 0; m < members.size(); ++m) {
           const std::size_t j = members[m];
           const LogEntry& e = run.log[first_entry + m];
-          costs[j] = e.valid ? 0.0 - e.fitness : 0.0;  // 0 for fitness 0, not −0
+          costs[j] = 0.0 - (e.valid ? e.fitness : request.invalid_fitness);  // 0 for fitness 0, not −0
           configurations[batch_configuration[j]].experiments.push_back(first_entry + m);
           done[j] = true;
         }
@@ -269,7 +270,7 @@ void irace_phase(const OptimiserOptions& options, Ledger& ledger, OptimiserRun& 
     for (std::size_t k : c->second.experiments)
       if (static_cast<long>(k) < it.experiments) {
         const LogEntry& e = run.log[k];
-        sum += e.valid ? e.fitness : 0.0;  // irace saw cost 0 for an invalid one
+        sum += e.valid ? e.fitness : request.invalid_fitness;  // what irace saw for an invalid one
         ++count;
       }
     LogEntry answer;

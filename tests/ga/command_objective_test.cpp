@@ -67,6 +67,30 @@ TEST(CommandObjective, SeedsAreCommonToARoundsCandidatesAndDifferAcrossRoundsAnd
   EXPECT_EQ(command_objective(c)(named, 0)[0].overall.fitness, 2.5);
 }
 
+// irace's instances of a program (compare --optimisers irace): instance k is one run with the seed
+// of run k of round 0, so the first `trials` instances average to a round-0 evaluation.
+TEST(CommandObjective, InstanceKIsRunKOfRoundZero) {
+  CommandObjective c;
+  c.command = "sh -c 'echo $6' x";
+  c.trials = 3;
+  c.seed = 9;
+  const std::vector<fitness::Candidate> two = {{0.2, 10.0, {}}, {0.9, 5000.0, {}}};
+  const double round_zero = command_objective(c)(two, 0)[0].overall.fitness;
+  const InstanceObjective instances = command_instance_objective(c);
+  double sum = 0.0;
+  for (std::size_t k = 0; k < 3; ++k) {
+    const std::vector<fitness::Evaluation> e = instances(two, k);
+    ASSERT_EQ(e.size(), 2u);
+    EXPECT_EQ(e[0].simulations, 1);  // one run, whatever c.trials says
+    EXPECT_EQ(e[0].overall.fitness, e[1].overall.fitness);
+    EXPECT_EQ(e[0].overall.fitness,
+              static_cast<double>(sim::derive_seed(9, {sim::stream_id(sim::Stream::trial), 0, k})));
+    sum += e[0].overall.fitness;
+  }
+  EXPECT_DOUBLE_EQ(sum / 3.0, round_zero);
+  EXPECT_THROW(instances(two, kProgramInstances), std::out_of_range);
+}
+
 TEST(CommandObjective, AFailingRunMakesTheEvaluationInvalidNamingTheRunAndSeed) {
   CommandObjective c;
   c.command = "sh -c 'echo broken >&2; exit 4' x";

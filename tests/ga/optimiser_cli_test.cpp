@@ -255,10 +255,6 @@ TEST(ObjectiveCommandCli, WhatCannotGoWithAProgramIsRefusedNamingIt) {
   const Result bad_name = run(base + "--objective-command true --space '" + (dir / "bad.toml").string() + "'");
   EXPECT_EQ(bad_name.status, 2);
   EXPECT_THAT(bad_name.output, HasSubstr("a program's parameter name"));
-  const Result irace =
-      run("compare --objective-command true --optimisers irace,ga --budget 200 --out " + (dir / "c").string());
-  EXPECT_EQ(irace.status, 2);
-  EXPECT_THAT(irace.output, HasSubstr("--optimisers irace and --objective-command"));
   // A program that fails makes its evaluations invalid, naming why; nothing crashes.
   const Result failing = run(base + "--objective-command 'echo no >&2; exit 5' --held-out-trials 0");
   EXPECT_EQ(failing.status, 2) << failing.output;
