@@ -368,9 +368,9 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
                                           "program); Ctrl-C stops after a generation, --resume continues\n",
                                           spec.ga.generations,
                                           static_cast<long>(spec.ga.generations) * spec.ga.population * per_evaluation)
-                            : fmt::format("evolve: no --generations given: the paper's {} (about an hour on 2 cores "
-                                          "with the paper's protocol); Ctrl-C stops after a generation, --resume "
-                                          "continues\n",
+                            : fmt::format("evolve: no --generations given: the paper's {} (hours on 2 cores with the "
+                                          "paper's protocol: 3.9 h for results/heldout/ga-seed1); Ctrl-C stops after "
+                                          "a generation, --resume continues\n",
                                           spec.ga.generations));
     const std::uint64_t first = o.resume ? ga::read_stored_run(o.out).generations_done : 0;
     if (!terminal && first < static_cast<std::uint64_t>(spec.ga.generations))
