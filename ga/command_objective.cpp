@@ -69,8 +69,14 @@ void validate(const CommandObjective& c) {
 CommandRun run_command(const std::string& command_line, double timeout) {
   CommandRun r;
   int out[2], err[2];
-  if (::pipe2(out, O_CLOEXEC) != 0 || ::pipe2(err, O_CLOEXEC) != 0) {
+  if (::pipe2(out, O_CLOEXEC) != 0) {
     r.error = fmt::format("cannot make a pipe: {}", std::strerror(errno));
+    return r;
+  }
+  if (::pipe2(err, O_CLOEXEC) != 0) {
+    r.error = fmt::format("cannot make a pipe: {}", std::strerror(errno));
+    ::close(out[0]);  // the first pipe is made: not left open
+    ::close(out[1]);
     return r;
   }
   posix_spawn_file_actions_t actions;

@@ -2,7 +2,12 @@
 // a fitness or a clear reason, a run past its time-out is killed promptly, and the seeds are the
 // same for every candidate of a round (common random numbers), other across rounds and streams.
 
+#include <fcntl.h>
+#include <sys/resource.h>
+
+#include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -65,6 +70,38 @@ TEST(CommandObjective, SeedsAreCommonToARoundsCandidatesAndDifferAcrossRoundsAnd
   c.trials = 1;
   const std::vector<fitness::Candidate> named = {{0.2, 10.0, {{"gain", 2.5}}}};
   EXPECT_EQ(command_objective(c)(named, 0)[0].overall.fitness, 2.5);
+}
+
+// With file descriptors for one pipe but not two, run_command says so and leaves none open: the
+// soft descriptor limit is lowered to just above the second free slot, then restored.
+std::vector<int> open_descriptors() {
+  std::vector<int> fds;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc/self/fd"))
+    fds.push_back(std::stoi(entry.path().filename().string()));
+  return fds;  // the iterator's own descriptor included, closed again by now
+}
+
+TEST(CommandObjective, APipeThatCannotBeMadeIsAnErrorAndLeaksNoDescriptor) {
+  std::vector<int> fds = open_descriptors();
+  // Only the descriptors still open (the iterator's is closed by now).
+  std::erase_if(fds, [](int fd) { return ::fcntl(fd, F_GETFD) == -1; });
+  std::sort(fds.begin(), fds.end());
+  int limit = 0, free_slots = 0;
+  for (int fd = 0; free_slots < 2; ++fd, limit = fd)
+    if (!std::binary_search(fds.begin(), fds.end(), fd)) ++free_slots;
+  rlimit saved{};
+  ASSERT_EQ(::getrlimit(RLIMIT_NOFILE, &saved), 0);
+  rlimit low = saved;
+  low.rlim_cur = static_cast<rlim_t>(limit);  // two free slots below it: one pipe, not two
+  ASSERT_EQ(::setrlimit(RLIMIT_NOFILE, &low), 0);
+  const CommandRun r = run_command("echo 1", 5.0);
+  ASSERT_EQ(::setrlimit(RLIMIT_NOFILE, &saved), 0);
+  EXPECT_FALSE(r.ok);
+  EXPECT_THAT(r.error, HasSubstr("cannot make a pipe"));
+  std::vector<int> after = open_descriptors();
+  std::erase_if(after, [](int fd) { return ::fcntl(fd, F_GETFD) == -1; });
+  std::sort(after.begin(), after.end());
+  EXPECT_EQ(after, fds) << "a descriptor was left open";
 }
 
 // irace's instances of a program (compare --optimisers irace): instance k is one run with the seed
