@@ -81,7 +81,21 @@ std::vector<int> open_descriptors() {
   return fds;  // the iterator's own descriptor included, closed again by now
 }
 
+// The sanitizers' own checks open pipes too (UBSan's vptr check probes memory through one), so
+// under them a descriptor limit this low breaks the sanitizer, not the code: the test runs in the
+// plain build (the README's test command, CI's first stage) only.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define SWARMTUNE_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || __has_feature(undefined_behavior_sanitizer)
+#define SWARMTUNE_SANITIZED 1
+#endif
+#endif
+
 TEST(CommandObjective, APipeThatCannotBeMadeIsAnErrorAndLeaksNoDescriptor) {
+#ifdef SWARMTUNE_SANITIZED
+  GTEST_SKIP() << "under a sanitizer, whose own checks need descriptors the test takes away";
+#endif
   std::vector<int> fds = open_descriptors();
   // Only the descriptors still open (the iterator's is closed by now).
   std::erase_if(fds, [](int fd) { return ::fcntl(fd, F_GETFD) == -1; });
