@@ -20,6 +20,8 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include "sim/io.h"
+
 extern char** environ;
 
 namespace swarmtune::ga {
@@ -43,11 +45,9 @@ std::string last_line(const std::string& out) {
 }
 
 std::string one_line_tail(const std::string& err) {
-  std::string t = err;
-  for (char& ch : t)
-    if (ch == '\n' || ch == '\r') ch = ' ';
+  std::string t = sim::one_line(err);
   const std::size_t start = t.find_first_not_of(' ');
-  t = start == std::string::npos ? "" : t.substr(start);
+  t = start == std::string::npos ? "" : t.substr(start, t.find_last_not_of(' ') - start + 1);
   if (t.size() > 300) t = "..." + t.substr(t.size() - 300);
   return t;
 }

@@ -21,6 +21,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <sstream>
 #include <string>
 #include <thread>
 
@@ -319,6 +320,70 @@ TEST_F(Hardening2Cli, AGarbageLandscapeCellForCompareIsNamedByLineAndColumn) {
           " --out " + path("c")),
       {"--landscape " + (dir_ / "l.csv").string() + ": line 4, column 3 (theta) = '0.5x': must be a finite number"},
       "garbage cell");
+}
+
+TEST_F(Hardening2Cli, HeldOutTrialsOutOfRangeAreNamedByTheFlagOrByTheFileAndKey) {
+  expect_refused(run("evolve --engine model --population 4 --generations 1 --trials 1 --held-out-trials 6000000 "
+                     "--out " +
+                     path("flag")),
+                 {"--held-out-trials = 6000000: must be in [1, 1000000]"}, "flag");
+  // The same number from a --space file's [ga] names the file and the key, not a flag never given.
+  const std::string space = (dir_ / "space.toml").string();
+  std::ofstream(space) << "[ga]\nheld_out_trials = 6000000\n"
+                       << slurp(fs::path(SWARMTUNE_SOURCE_DIR) / "experiments/objective/space.toml");
+  expect_refused(run("evolve --objective-command true --space '" + space + "' --out " + path("file")),
+                 {space + ": ga.held_out_trials = 6000000: must be in [1, 10000]"}, "file");
+}
+
+// A program that fails on one held-out run: evolve and compare must not show that point as a
+// number it never had. Valid fitness here is gain - 10 < 0, so 0 would rank the failed point first.
+TEST_F(Hardening2Cli, AnInvalidHeldOutEvaluationIsSaidAndNeverRanksAboveAValidOne) {
+  const std::string program = (dir_ / "objective.sh").string();
+  const auto write_program = [&](int failing_run) {
+    std::ofstream(program) << "#!/bin/sh\n"
+                           << "n=$(cat '" << (dir_ / "count").string() << "' 2>/dev/null || echo 0)\n"
+                           << "echo $((n + 1)) > '" << (dir_ / "count").string() << "'\n"
+                           << "while [ $# -gt 0 ]; do [ \"$1\" = --gain ] && g=$2; shift; done\n"
+                           << "if [ \"$n\" -eq " << failing_run << " ]; then echo 'run refused' >&2; exit 3; fi\n"
+                           << "awk \"BEGIN { print $g - 10 }\"\n";
+    fs::permissions(program, fs::perms::owner_all);
+    fs::remove(dir_ / "count");
+  };
+  const std::string space = fs::path(SWARMTUNE_SOURCE_DIR) / "experiments/objective/space.toml";
+  // evolve: 4 training runs, then the finalist's first held-out run fails.
+  write_program(4);
+  const Result evolved = run("evolve --objective-command '" + program + "' --space '" + space +
+                             "' --population 4 --generations 1 --held-out-trials 2 --reevaluate-top 1 "
+                             "--hall-of-fame 1 --threads 1 --out " +
+                             path("evolve"));
+  ASSERT_EQ(evolved.status, 0) << evolved.output;
+  EXPECT_THAT(evolved.output, HasSubstr("held-out evaluation invalid (run 1 of 2 (seed "));
+  EXPECT_THAT(evolved.output, HasSubstr("exit status 3; stderr: run refused)"));
+  EXPECT_THAT(evolved.output, Not(HasSubstr("held-out fitness")));
+  EXPECT_THAT(slurp(dir_ / "evolve" / "best.json"), HasSubstr("\"fitness\": null"));
+
+  // compare: 2 × 12 training runs, then the first held-out run fails.
+  write_program(24);
+  const Result compared = run("compare --objective-command '" + program + "' --space '" + space +
+                              "' --optimisers LN_SBPLX,LN_COBYLA --budget 12 --repeats 1 --held-out-trials 2 "
+                              "--threads 1 --out " +
+                              path("compare"));
+  ASSERT_EQ(compared.status, 0) << compared.output;
+  EXPECT_THAT(compared.output, HasSubstr("held-out points are invalid evaluations, counted as fitness -"));
+  EXPECT_THAT(compared.output, HasSubstr("the lowest valid held-out fitness here"));
+  std::istringstream runs(slurp(dir_ / "compare" / "runs.csv"));
+  std::string line;
+  std::getline(runs, line);
+  ASSERT_THAT(line, HasSubstr(",held_out_fitness,in_region"));
+  int rows = 0;
+  while (std::getline(runs, line)) {
+    // held_out_fitness is the second field from the end.
+    const std::size_t last = line.rfind(',');
+    const std::string held = line.substr(line.rfind(',', last - 1) + 1, last - line.rfind(',', last - 1) - 1);
+    EXPECT_LT(std::stod(held), 0.0) << line;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 8);  // 2 optimisers × 4 checkpoints
 }
 
 }  // namespace

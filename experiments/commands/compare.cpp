@@ -342,6 +342,7 @@ void run_compare(const CompareOptions& o) {
       points.size(), held_cost);
   const auto held_started = std::chrono::steady_clock::now();
   std::vector<double> held_fitness;
+  std::vector<bool> held_valid;
   std::size_t invalid = 0;
   std::string first_invalid;
   constexpr std::size_t kChunk = 16;
@@ -352,16 +353,30 @@ void run_compare(const CompareOptions& o) {
                 : held_out.evaluate(std::span(points).subspan(first, last - first), 0, sim::Stream::held_out);
     for (const fitness::Evaluation& e : scored) {
       held_fitness.push_back(e.overall.fitness);
+      held_valid.push_back(e.valid);
       if (!e.valid && invalid++ == 0) first_invalid = e.error;
     }
     std::cerr << fmt::format("  {}/{} points\n", last, points.size());
   }
-  // An invalid point scores 0 in the tables below: say so, or a median of 0 looks like a result.
+  // A point without a held-out fitness (an invalid evaluation, or no best-so-far yet at a
+  // checkpoint) must rank with the worst. The simulator's fitness is a proportion, so that is 0; a
+  // program's may be any number (negative included), so there it is the lowest valid held-out
+  // fitness of the comparison: 0 would rank a failed point above every valid one.
+  std::optional<double> lowest;
+  for (std::size_t i = 0; i < held_fitness.size(); ++i)
+    if (held_valid[i]) lowest = std::min(lowest.value_or(held_fitness[i]), held_fitness[i]);
+  const double floor_fitness = program ? lowest.value_or(0.0) : 0.0;
+  for (std::size_t i = 0; i < held_fitness.size(); ++i)
+    if (!held_valid[i]) held_fitness[i] = floor_fitness;
+  // Say so, or a median of that number looks like a result.
   if (invalid > 0)
     std::cerr << fmt::format(
-        "compare: warning: {} of {} held-out points are invalid evaluations, counted as fitness "
-        "0 ({})\n",
-        invalid, points.size(), sim::one_line(first_invalid));
+        "compare: warning: {} of {} held-out points are invalid evaluations, counted as fitness {:.6g}{} ({})\n",
+        invalid, points.size(), floor_fitness,
+        !program ? ""
+        : lowest ? ", the lowest valid held-out fitness here, so that they rank with the worst"
+                 : " (no held-out point is valid: the tables below rank nothing)",
+        sim::one_line(first_invalid));
   const double held_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - held_started).count();
 
   // ---- tables -------------------------------------------------------------------------------
@@ -371,10 +386,10 @@ void run_compare(const CompareOptions& o) {
       extra_names(options.ga) + ",training_fitness,held_out_fitness,in_region\n";
   std::string log_csv = "optimiser,repeat,index,phase,round,theta,log10_rho" + extra_names(options.ga) +
                         ",fitness,valid,simulations,cumulative\n";
-  // value[optimiser][checkpoint][repeat]: held-out fitness of the best-so-far (0 if none yet).
+  // value[optimiser][checkpoint][repeat]: held-out fitness of the best-so-far (the floor if none yet).
   std::vector<std::vector<std::vector<double>>> value(
-      names.size(), std::vector<std::vector<double>>(checkpoints.size(),
-                                                     std::vector<double>(static_cast<std::size_t>(o.repeats), 0.0)));
+      names.size(), std::vector<std::vector<double>>(
+                        checkpoints.size(), std::vector<double>(static_cast<std::size_t>(o.repeats), floor_fitness)));
   std::vector<std::vector<double>> to_region(names.size());  // sims; ∞ when never reached
   std::vector<std::vector<bool>> final_region(names.size());
   std::vector<std::vector<double>> final_theta(names.size()), final_log_rho(names.size());

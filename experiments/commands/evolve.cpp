@@ -205,6 +205,7 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
   // A PROTOCOL file may be a run's config.toml: its [ga] and [run] are the settings (flags
   // given override them), so the file a run writes repeats the run.
   std::optional<ga::RunConfigFile> file;
+  std::string ga_from;  // the file the [ga] settings came from, to name it in a refusal
   if (!o.common.protocol_path.empty()) {
     file = ga::parse_run_config(sim::read_file(o.common.protocol_path, sim::kMaxSettingsBytes), o.common.protocol_path);
     if (file->program) {
@@ -233,6 +234,9 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
           o.out, o.out));
     if (stored_program && !program) program = ga::parse_program_toml(stored.protocol_toml, o.out + "/checkpoint.json");
     spec.ga = file ? file->ga : !o.objective.space.empty() ? command_space(o.objective) : stored.ga;
+    ga_from = file                         ? o.common.protocol_path
+              : !o.objective.space.empty() ? o.objective.space
+                                           : o.out + "/checkpoint.json";
     if (!seed_given) spec.seed = file && file->seed ? *file->seed : stored.seed;
     if (!engine_given) spec.engine = file && file->engine ? *file->engine : stored.engine;
     if (!program)
@@ -242,10 +246,12 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
   } else if (file) {
     protocol = file->protocol;
     spec.ga = file->ga;
+    ga_from = o.common.protocol_path;
     if (!seed_given && file->seed) spec.seed = *file->seed;
     if (!engine_given && file->engine) spec.engine = *file->engine;
   } else if (program) {
     spec.ga = command_space(o.objective);
+    ga_from = o.objective.space;
     // Unless --held-out-trials or the --space file's [ga] says otherwise.
     if (!o.held_out_trials && !(!o.objective.space.empty() && file_sets_ga_key(o.objective.space, "held_out_trials")))
       spec.ga.held_out_trials = kProgramHeldOutRuns;
@@ -269,8 +275,10 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
   if (!o.sigmas.empty()) ga::apply_sigmas(spec.ga, o.sigmas, "--sigma");
   ga::validate(spec.ga);
   // Named as given: the flag, or the [ga] key of the file it came from.
-  check_int_flag(o.held_out_trials ? "--held-out-trials" : "ga.held_out_trials", spec.ga.held_out_trials, 1,
-                 program ? 10'000 : 1'000'000,
+  check_int_flag(o.held_out_trials ? std::string("--held-out-trials")
+                 : ga_from.empty() ? std::string("ga.held_out_trials")
+                                   : ga_from + ": ga.held_out_trials",
+                 spec.ga.held_out_trials, 1, program ? 10'000 : 1'000'000,
                  program ? "held-out runs of the program per finalist" : "held-out trials per variant");
 
   fitness::Protocol held_protocol = protocol;
