@@ -386,4 +386,16 @@ TEST_F(Hardening2Cli, AnInvalidHeldOutEvaluationIsSaidAndNeverRanksAboveAValidOn
   EXPECT_EQ(rows, 8);  // 2 optimisers × 4 checkpoints
 }
 
+// The command line that started a run, given again with --resume, resumes it: the finalist counts
+// a small population shrank at the start are the stored ones, not a flag never given.
+TEST_F(Hardening2Cli, TheOriginalCommandLinePlusResumeResumes) {
+  const std::string start =
+      "evolve --engine model --population 8 --trials 1 --held-out-trials 1 --threads 1 --quiet --out " + path("run");
+  ASSERT_EQ(run(start + " --generations 1").status, 0);
+  const Result resumed = run(start + " --generations 2 --resume");
+  EXPECT_EQ(resumed.status, 0) << resumed.output;
+  EXPECT_THAT(resumed.output, Not(HasSubstr("reevaluate_top")));
+  EXPECT_THAT(slurp(dir_ / "run" / "checkpoint.json"), HasSubstr("\"next_generation\": 2"));
+}
+
 }  // namespace
