@@ -37,6 +37,15 @@ inline Scenario table1_100() {
   return s;
 }
 
+// The same on the calibrated readings (the cell path's proximity count included), 1 h: the
+// figures' large groups (Figures 4C, 4D and 5C at N >= 50) run on these.
+inline Scenario table1_100_calibrated() {
+  Scenario s = table1_100();
+  swarmtune::sim::apply_readings(s, "calibrated");
+  s.duration = 3600.0;
+  return s;
+}
+
 // 1000 robots: Table 1's 100-robot set-up with every length scaled by √10 (same density), 1 h.
 inline Scenario swarm_1000() {
   Scenario s = table1_100();

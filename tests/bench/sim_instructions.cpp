@@ -50,11 +50,12 @@ int main(int argc, char** argv) {
   else if (name == "fig4a-calibrated-shared-first")
     scenario = swarmtune::bench::fig4a_calibrated(), rules = swarmtune::bench::generation_rules(true);
   else if (name == "table1") scenario = swarmtune::bench::table1_100();
+  else if (name == "table1-calibrated") scenario = swarmtune::bench::table1_100_calibrated();
   else if (name == "n1000") scenario = swarmtune::bench::swarm_1000();
   else {
     std::fprintf(stderr,
                  "sim_instructions: unknown set-up '%s' (allowed: fig4a, fig4a-shared-first, fig4a-shared-plateau, "
-                 "fig4a-calibrated, fig4a-calibrated-shared-first, table1, n1000)\n",
+                 "fig4a-calibrated, fig4a-calibrated-shared-first, table1, table1-calibrated, n1000)\n",
                  name.c_str());
     return 2;
   }
