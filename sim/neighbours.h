@@ -1,6 +1,6 @@
 #pragma once
-// Who is near whom, for one control step: the cell lists (rebuilt each step by a counting
-// sort), the neighbours within interaction range of a robot, the swept disc that stops a
+// Who is near whom, for one control step: the cell lists (built once by a counting sort, then
+// kept up to date robot by robot), the neighbours within interaction range of a robot, the swept disc that stops a
 // forward move at first contact, and collisions counted by proximity. Internal to the
 // simulator (sim/step.cpp); the functions the step calls per robot are forced inline, since the
 // step loop is instantiated twice (step and simulate_shared) and a call per robot-step costs.
@@ -28,10 +28,31 @@ inline std::int32_t steps_out_of_reach(const World& world, double distance, doub
   return q > 0.0 ? static_cast<std::int32_t>(q) : 0;  // truncation = floor for q ≥ 0
 }
 
-// Cell of every robot and the robots of every cell, from the positions at the start of the step.
+// The cell of point (x, y): the grid is row-major, clamped at its edges.
+[[gnu::always_inline]] inline std::int32_t cell_of(const World& world, double inv_cell, double x, double y) {
+  const int g = world.grid_n;
+  const int cx = std::clamp(static_cast<int>((x - world.grid_origin) * inv_cell), 0, g - 1);
+  const int cy = std::clamp(static_cast<int>((y - world.grid_origin) * inv_cell), 0, g - 1);
+  return cy * g + cx;
+}
+
+// How far point (x, y) of cell (cx, cy) is from the edges of the 3×3 block of cells around it: a
+// robot binned outside the block is at least this far away. A side with no cells beyond it
+// bounds nothing.
+[[gnu::always_inline]] inline double distance_outside_block(const World& world, int cx, int cy, double x, double y) {
+  const int g = world.grid_n;
+  const double inf = std::numeric_limits<double>::infinity();
+  const double left = world.grid_origin + (cx - 1) * world.cell;
+  const double bottom = world.grid_origin + (cy - 1) * world.cell;
+  return std::min({cx >= 2 ? x - left : inf, cx + 2 < g ? left + 3.0 * world.cell - x : inf, cy >= 2 ? y - bottom : inf,
+                   cy + 2 < g ? bottom + 3.0 * world.cell - y : inf});
+}
+
+// Cell of every robot and the robots of every cell, from the positions at the start of the step,
+// by a counting sort: cell c holds cell_items[cell_start[c], cell_start[c + 1]), in increasing
+// robot order.
 inline void build_grid(const World& world, Swarm& w) {
   const std::size_t n = w.x.size();
-  const int g = world.grid_n;
   const double inv = 1.0 / world.cell;
   std::int32_t* __restrict start = w.cell_start.data();
   std::int32_t* __restrict cursor = w.cell_cursor.data();
@@ -40,9 +61,7 @@ inline void build_grid(const World& world, Swarm& w) {
   const std::size_t cells = w.cell_cursor.size();
   std::fill(start, start + cells + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
-    const int cx = std::clamp(static_cast<int>((w.x[i] - world.grid_origin) * inv), 0, g - 1);
-    const int cy = std::clamp(static_cast<int>((w.y[i] - world.grid_origin) * inv), 0, g - 1);
-    const int cellid = cy * g + cx;
+    const std::int32_t cellid = cell_of(world, inv, w.x[i], w.y[i]);
     robot_cell[i] = cellid;
     ++start[static_cast<std::size_t>(cellid) + 1];
   }
@@ -55,6 +74,51 @@ inline void build_grid(const World& world, Swarm& w) {
   }
   for (std::size_t i = 0; i < n; ++i)
     items[cursor[static_cast<std::size_t>(robot_cell[i])]++] = static_cast<std::int32_t>(i);
+  w.grid_ready = true;
+}
+
+// Robot r from cell a to cell b, keeping the layout build_grid makes: the items between the two
+// cells shift by one slot, the starts between them by one, and r goes into b at its place in
+// robot order. A move to a neighbouring cell touches a few entries (one row of starts for a move
+// across rows), where a rebuild touches every cell.
+inline void move_between_cells(Swarm& w, std::int32_t r, std::int32_t a, std::int32_t b) {
+  std::int32_t* __restrict start = w.cell_start.data();
+  std::int32_t* __restrict items = w.cell_items.data();
+  std::int32_t pos = start[a];
+  while (items[pos] != r) ++pos;
+  if (a < b) {
+    const std::int32_t end = start[b];  // the slot before it is free once everything shifts down
+    for (std::int32_t k = pos; k + 1 < end; ++k) items[k] = items[k + 1];
+    for (std::int32_t c = a + 1; c <= b; ++c) --start[c];
+    std::int32_t q = end - 1;
+    for (; q + 1 < start[b + 1] && items[q + 1] < r; ++q) items[q] = items[q + 1];
+    items[q] = r;
+  } else {
+    const std::int32_t end = start[b + 1];  // the slot there is free once everything shifts up
+    for (std::int32_t k = pos; k > end; --k) items[k] = items[k - 1];
+    for (std::int32_t c = b + 1; c <= a; ++c) ++start[c];
+    std::int32_t q = end;
+    for (; q > start[b] && items[q - 1] > r; --q) items[q] = items[q - 1];
+    items[q] = r;
+  }
+}
+
+// The cells from the positions at the start of the step, as build_grid would make them: built
+// once, then only the robots that changed cell since the last step are moved (a robot moves at
+// most max_move a step, far less than a cell, so few do).
+[[gnu::noinline]] inline void update_grid(const World& world, Swarm& w) {
+  if (!w.grid_ready) {
+    build_grid(world, w);
+    return;
+  }
+  const double inv = 1.0 / world.cell;
+  const std::size_t n = w.x.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int32_t cellid = cell_of(world, inv, w.x[i], w.y[i]);
+    if (cellid == w.robot_cell[i]) continue;
+    move_between_cells(w, static_cast<std::int32_t>(i), w.robot_cell[i], cellid);
+    w.robot_cell[i] = cellid;
+  }
 }
 
 // Robots within `world.interaction` of robot i (their current positions), into w.nx / w.ny, in
@@ -142,13 +206,8 @@ inline void build_grid(const World& world, Swarm& w) {
     }
     // A robot outside the 3×3 block started this step beyond one of the block's edges (cells are
     // binned from start-of-step positions, robot i has not moved yet) and has moved at most
-    // max_move since; a side with no cells beyond it bounds nothing.
-    const double inf = std::numeric_limits<double>::infinity();
-    const double left = world.grid_origin + (cx - 1) * world.cell;
-    const double bottom = world.grid_origin + (cy - 1) * world.cell;
-    const double to_edge = std::min({cx >= 2 ? xi - left : inf, cx + 2 < g ? left + 3.0 * world.cell - xi : inf,
-                                     cy >= 2 ? yi - bottom : inf, cy + 2 < g ? bottom + 3.0 * world.cell - yi : inf});
-    const double outside = std::max(0.0, to_edge - world.max_move);
+    // max_move since.
+    const double outside = std::max(0.0, distance_outside_block(world, cx, cy, xi, yi) - world.max_move);
     nearest2 = std::min(nearest2, outside * outside);
   }
   nearest = std::sqrt(nearest2);
@@ -192,8 +251,10 @@ inline void build_grid(const World& world, Swarm& w) {
 // range at robot i's previous step too. Robots at their resource only: the list of a robot in
 // Explore is emptied, so that arriving counts whoever is already close. The candidates are every
 // robot (scan) or the 3×3 block of cells (the cells are at least 2r + IR range + 2·max_move wide,
-// so they hold everyone within count range of robot i); counted in increasing index order, so
-// the count never depends on the order in which they are found.
+// so they hold everyone within count range of robot i). The list is a set: the count asks only
+// whether each robot now in range was in it, so its order (index order from the scan, block order
+// from the cells) never matters, and the cells' list is not sorted. Its `contact_slots` room is
+// an area bound on the hard discs that fit in range, which the cap below never reaches.
 inline void count_contacts(const World& world, Swarm& w, std::size_t i) {
   const std::size_t n = w.x.size();
   const auto slots = static_cast<std::size_t>(world.contact_slots);
@@ -202,18 +263,35 @@ inline void count_contacts(const World& world, Swarm& w, std::size_t i) {
   std::array<std::int32_t, 64> now;  // only the first `count` are read: no need to clear it
   int count = 0;
   const double xi = w.x[i], yi = w.y[i];
-  const auto consider = [&](std::size_t j) {
-    const double dx = w.x[j] - xi, dy = w.y[j] - yi;
-    const double d2 = dx * dx + dy * dy;
-    if (j != i && d2 < world.count_reach2 && count < static_cast<int>(slots))
-      now[static_cast<std::size_t>(count++)] = static_cast<std::int32_t>(j);
-  };
   if (!world.use_grid) {
     const double* __restrict px = w.x.data();
     const double* __restrict py = w.y.data();
     const double reach2 = world.count_reach2;
     double nearest2 = std::numeric_limits<double>::infinity();
-    for (std::size_t j = 0; j < n; ++j) {
+    std::size_t j = 0;
+#if defined(__SSE2__)
+    // Two robots per instruction, as in gather_neighbours: d2 = 0 only for robot i itself, the
+    // minimum is exact in any order, and the few in range are kept in increasing index order.
+    const __m128d vxi = _mm_set1_pd(xi), vyi = _mm_set1_pd(yi);
+    const __m128d vreach2 = _mm_set1_pd(reach2), vzero = _mm_setzero_pd();
+    const __m128d vinf = _mm_set1_pd(std::numeric_limits<double>::infinity());
+    __m128d vnear = vinf;
+    for (; j + 2 <= n; j += 2) {
+      const __m128d dx = _mm_sub_pd(_mm_loadu_pd(px + j), vxi);
+      const __m128d dy = _mm_sub_pd(_mm_loadu_pd(py + j), vyi);
+      const __m128d d2 = _mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy));
+      const __m128d other = _mm_cmpgt_pd(d2, vzero);
+      vnear = _mm_min_pd(vnear, _mm_or_pd(_mm_and_pd(other, d2), _mm_andnot_pd(other, vinf)));
+      const int mask = _mm_movemask_pd(_mm_and_pd(other, _mm_cmplt_pd(d2, vreach2)));
+      if (mask == 0) continue;
+      if ((mask & 1) != 0 && count < static_cast<int>(slots))
+        now[static_cast<std::size_t>(count++)] = static_cast<std::int32_t>(j);
+      if ((mask & 2) != 0 && count < static_cast<int>(slots))
+        now[static_cast<std::size_t>(count++)] = static_cast<std::int32_t>(j + 1);
+    }
+    nearest2 = std::min(_mm_cvtsd_f64(vnear), _mm_cvtsd_f64(_mm_unpackhi_pd(vnear, vnear)));
+#endif
+    for (; j < n; ++j) {
       const double dx = px[j] - xi, dy = py[j] - yi;
       const double d2 = dx * dx + dy * dy;
       if (j == i) continue;
@@ -232,11 +310,23 @@ inline void count_contacts(const World& world, Swarm& w, std::size_t i) {
     const int cellid = w.robot_cell[i];
     const int cx = cellid % g, cy = cellid / g;
     const int x0 = std::max(0, cx - 1), x1 = std::min(g - 1, cx + 1);
-    for (int yy = std::max(0, cy - 1); yy <= std::min(g - 1, cy + 1); ++yy)
-      for (std::int32_t k = w.cell_start[static_cast<std::size_t>(yy * g + x0)];
-           k < w.cell_start[static_cast<std::size_t>(yy * g + x1 + 1)]; ++k)
-        consider(static_cast<std::size_t>(w.cell_items[static_cast<std::size_t>(k)]));
-    std::sort(now.begin(), now.begin() + count);
+    const double* __restrict px = w.x.data();
+    const double* __restrict py = w.y.data();
+    const std::int32_t* __restrict start = w.cell_start.data();
+    const std::int32_t* __restrict items = w.cell_items.data();
+    const double reach2 = world.count_reach2;
+    for (int yy = std::max(0, cy - 1); yy <= std::min(g - 1, cy + 1); ++yy) {
+      const std::int32_t end = start[yy * g + x1 + 1];
+      for (std::int32_t k = start[yy * g + x0]; k < end; ++k) {
+        const auto j = static_cast<std::size_t>(items[k]);
+        const double dx = px[j] - xi, dy = py[j] - yi;
+        const double d2 = dx * dx + dy * dy;
+        if (j != i && d2 < reach2 && count < static_cast<int>(slots))
+          now[static_cast<std::size_t>(count++)] = static_cast<std::int32_t>(j);
+      }
+    }
+    // No skip here: on the cells, tracking the nearest robot for it cost more than the 17 % of
+    // counts it saved at 100 robots (results/PERFORMANCE.md).
   }
   if (world.scenario.controller.count_walls && xi * xi + yi * yi > world.count_wall_reach * world.count_wall_reach &&
       count < static_cast<int>(slots))

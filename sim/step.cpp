@@ -77,7 +77,6 @@ void enter_stay(const World& world, Swarm& w, std::size_t i, int resource) {
 
 namespace {
 
-using detail::build_grid;
 using detail::count_contacts;
 using detail::enter_stay;
 using detail::gather_neighbours;
@@ -87,6 +86,7 @@ using detail::start_run;
 using detail::start_turn;
 using detail::start_u_turn;
 using detail::sweep;
+using detail::update_grid;
 
 // Front sensors (17°, 50°, 310°, 343°): the ones that see what a forward run would hit.
 constexpr int kFrontLeft0 = 0, kFrontLeft1 = 1, kFrontRight1 = 6, kFrontRight0 = 7;
@@ -356,7 +356,7 @@ template <class Leaves>
 template <class Leaves>
 void step_with(const World& world, Swarm& w, Rng& rng, Leaves&& leaves) {
   const StepConstants k(world);
-  if (world.use_grid) build_grid(world, w);
+  if (world.use_grid) update_grid(world, w);
   if (k.count_by_proximity) count_collisions(world, w);
   const StepArrays a(w);
   const std::size_t n = w.x.size();

@@ -98,14 +98,15 @@ struct Swarm {
   std::vector<std::int8_t> ground;          // last ground reading: resource index or -1
   std::vector<std::int8_t> home;            // resource of Stay / BackToResource, -1 none
   std::vector<std::int8_t> leaving;         // resource just left and ignored, -1 none
-  // Proximity collisions only: who was in count range at the last step, contact_slots entries
+  // Proximity collisions only: who was in count range at the last count, contact_slots entries
   // per robot (robot indices; the robot count itself stands for the wall), and how many.
   std::vector<std::int32_t> contacts;
   std::vector<std::uint8_t> contact_count;
   std::vector<std::int32_t> count_quiet;  // steps during which nobody can come within count range
 
-  // Cell lists, rebuilt each step (counting sort, no allocation).
+  // Cell lists (sim/neighbours.h): built on the first step, then kept up to date.
   std::vector<std::int32_t> cell_start, cell_cursor, cell_items, robot_cell;
+  bool grid_ready = false;
   // Scratch for one robot's neighbourhood: positions, squared distances, indices.
   std::vector<double> nx, ny, nd2, scratch;
   std::vector<std::int32_t> kept;

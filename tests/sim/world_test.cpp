@@ -14,6 +14,7 @@
 
 #include <gtest/gtest.h>
 
+#include "sim/neighbours.h"
 #include "sim/rng.h"
 #include "sim/scenario.h"
 #include "sim/trace.h"
@@ -135,6 +136,37 @@ TEST(HardDiscs, CellListsAndAllPairsScanGiveTheSameRun) {
     }
   }
   EXPECT_EQ(a.swarm.robot_events, b.swarm.robot_events);
+}
+
+TEST(HardDiscs, CellListsKeptUpToDateEqualARebuildAfterEveryStep) {
+  // update_grid moves only the robots that changed cell; its cells must be exactly the ones a
+  // counting sort from scratch makes (each cell's robots in increasing order: the order in which
+  // readings are summed). Also after robots jump across the arena between steps, as tests and
+  // set-ups place them.
+  Scenario sc = dense_figure4a(200);
+  LiveRun run = start(sc, 5);
+  ASSERT_TRUE(run.world.use_grid);
+  Rng jumps(99);
+  long changed = 0;
+  for (long k = 1; k <= 600; ++k) {
+    const std::vector<std::int32_t> cells_before = run.swarm.robot_cell;
+    if (k % 100 == 0) {
+      // Swap two robots' positions: both change cell (unless they share one) by many rows.
+      const auto a = static_cast<std::size_t>(jumps.uniform() * 200.0);
+      const auto b = static_cast<std::size_t>(jumps.uniform() * 200.0);
+      std::swap(run.swarm.x[a], run.swarm.x[b]);
+      std::swap(run.swarm.y[a], run.swarm.y[b]);
+    }
+    detail::update_grid(run.world, run.swarm);
+    Swarm rebuilt = run.swarm;
+    detail::build_grid(run.world, rebuilt);
+    ASSERT_EQ(run.swarm.robot_cell, rebuilt.robot_cell) << "step " << k;
+    ASSERT_EQ(run.swarm.cell_start, rebuilt.cell_start) << "step " << k;
+    ASSERT_EQ(run.swarm.cell_items, rebuilt.cell_items) << "step " << k;
+    for (std::size_t i = 0; i < cells_before.size(); ++i) changed += cells_before[i] != run.swarm.robot_cell[i];
+    step(run.world, run.swarm, run.rng);
+  }
+  EXPECT_GT(changed, 200);  // the incremental path was exercised, not only the first build
 }
 
 // Sensing off (threshold out of reach), so nothing but the hard-disc sweep stops a straight run.
