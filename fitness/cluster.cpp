@@ -225,17 +225,20 @@ class MpiDistributor final : public Distributor {
       all_threads += threads[static_cast<std::size_t>(r)] = static_cast<std::size_t>(
           batch.threads > 0 ? batch.threads : std::max(1, hardware_[static_cast<std::size_t>(r)]));
 
-    // Guided chunks: a rank gets its share of half of what is left, at least one job per
-    // thread, so chunks shrink towards the end and the last ones finish together.
+    // Guided chunks of whole trials (jobs are numbered trial-major, so a trial is the batch's
+    // candidates side by side, which share one run): a rank gets its share of half of the trials
+    // left, at least one per thread, so chunks shrink towards the end and the last ones finish
+    // together.
+    const std::size_t per_trial = std::max<std::size_t>(1, batch.candidates.size());
     std::mutex take_mutex;
     std::size_t next = 0;
     bool stop = false;
     const auto take = [&](int r) -> std::pair<std::size_t, std::size_t> {
       std::lock_guard guard(take_mutex);
-      const std::size_t left = jobs - next, t = threads[static_cast<std::size_t>(r)];
+      const std::size_t left = (jobs - next) / per_trial, t = threads[static_cast<std::size_t>(r)];
       if (stop || left == 0) return {next, 0};
       const std::size_t share = (left * t + 2 * all_threads - 1) / (2 * all_threads);
-      const std::size_t count = std::min(left, std::max(t, share));
+      const std::size_t count = std::min(left, std::max(t, share)) * per_trial;
       const std::size_t first = next;
       next += count;
       return {first, count};

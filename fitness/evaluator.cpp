@@ -113,7 +113,7 @@ Evaluator::Evaluator(sim::Engine engine, Protocol protocol, EvaluatorOptions opt
 
 BatchPlan::BatchPlan(const Protocol& protocol, std::span<const Candidate> candidates, std::uint64_t seed,
                      std::uint64_t round, sim::Stream purpose)
-    : protocol_(&protocol) {
+    : protocol_(&protocol), candidates_(candidates.size()) {
   const std::size_t n_variants = protocol.variants.size();
   // first[v]: flat trial index of variant v's trial 0 within one candidate (variant-major).
   first_.assign(n_variants + 1, 0);
@@ -151,7 +151,7 @@ BatchPlan::BatchPlan(const Protocol& protocol, std::span<const Candidate> candid
   for (std::size_t v = 0; v < n_variants; ++v)
     for (std::size_t t = first_[v]; t < first_[v + 1]; ++t) variant_of_[t] = v;
   for (std::size_t j = 0; j < jobs; ++j) {
-    const std::size_t c = j / per_candidate, t = j % per_candidate, v = variant_of_[t];
+    const std::size_t c = candidate_of(j), t = trial_of(j), v = variant_of_[t];
     const int trial = static_cast<int>(t - first_[v]);
     seeds_[j] = protocol.common_random_numbers ? trial_seed(seed, purpose, round, v, trial)
                                                : trial_seed(seed, purpose, round, v, trial, c);
@@ -161,7 +161,7 @@ BatchPlan::BatchPlan(const Protocol& protocol, std::span<const Candidate> candid
 JobResult BatchPlan::run(const sim::Engine& engine, std::size_t j) const { return result_of(j, &engine, nullptr); }
 
 JobResult BatchPlan::result_of(std::size_t j, const sim::Engine* engine, const sim::OccupancyTrace* given) const {
-  const std::size_t t = j % per_candidate(), v = variant_of_[t], s = slot(j);
+  const std::size_t t = trial_of(j), v = variant_of_[t], s = slot(j);
   const sim::Scenario& scenario = scenarios_[s];
   JobResult job;
   try {
@@ -192,8 +192,8 @@ std::vector<std::vector<std::size_t>> BatchPlan::units(const sim::Engine& engine
   const bool share = engine.run_shared && protocol_->common_random_numbers && per > 0;
   std::vector<std::size_t> unit_of_trial(share ? per : 0, SIZE_MAX);
   for (std::size_t j = first; j < first + count; ++j) {
-    const std::size_t t = j % per;
-    if (!share || !shares_[j / per] || !scenario_errors_[slot(j)].empty()) {
+    const std::size_t t = trial_of(j);
+    if (!share || !shares_[candidate_of(j)] || !scenario_errors_[slot(j)].empty()) {
       out.push_back({j});
     } else if (unit_of_trial[t] == SIZE_MAX) {
       unit_of_trial[t] = out.size();
@@ -265,7 +265,7 @@ std::vector<Evaluation> BatchPlan::reduce(std::span<const Candidate> candidates,
     e.trials.reserve(per);
     std::vector<bool> failed(n_variants, false);
     for (std::size_t t = 0; t < per; ++t) {
-      JobResult& job = results[c * per + t];
+      JobResult& job = results[this->job(c, t)];
       if (!job.error.empty()) {
         failed[variant_of_[t]] = true;
         if (e.valid) e.error = job.error;  // the first failure in trial order

@@ -80,10 +80,12 @@ struct JobResult {
   std::string error;  // empty = fine
 };
 
-// A batch laid out as jobs: candidate c's trial t of variant v is job
-// c · per_candidate + first[v] + t (variant-major within a candidate). Everything a job needs —
-// its scenario and seed — follows from the protocol, the candidates and (seed, round, purpose),
-// so any process holding those runs job j identically.
+// A batch laid out as jobs, trial-major: candidate c's trial k (k = first[v] + t for trial t of
+// variant v, variant-major within a candidate) is job k · candidates + c, so the candidates of
+// one trial are neighbours and any range of jobs that spans a trial (an MPI chunk, say) holds all
+// of its candidates, which share one run. Everything a job needs — its scenario and seed — follows
+// from the protocol, the candidates and (seed, round, purpose), so any process holding those runs
+// job j identically.
 class BatchPlan {
  public:
   BatchPlan(const Protocol& protocol, std::span<const Candidate> candidates, std::uint64_t seed, std::uint64_t round,
@@ -91,6 +93,8 @@ class BatchPlan {
 
   std::size_t jobs() const { return seeds_.size(); }
   std::size_t per_candidate() const { return variant_of_.size(); }
+  // The job of candidate c's trial k (k in [0, per_candidate())).
+  std::size_t job(std::size_t candidate, std::size_t trial) const { return trial * candidates_ + candidate; }
   // Runs job j on `engine`; never throws (a failure is the result's error).
   JobResult run(const sim::Engine& engine, std::size_t j) const;
   // Jobs [first, first + out.size()) on `threads` TBB threads (0 = all), result k into out[k].
@@ -106,6 +110,7 @@ class BatchPlan {
 
  private:
   const Protocol* protocol_;
+  std::size_t candidates_ = 0;
   std::vector<std::size_t> first_;        // first[v], and first[n_variants] = per_candidate
   std::vector<std::size_t> variant_of_;   // per trial index within a candidate
   std::vector<sim::Scenario> scenarios_;  // per (candidate, variant)
@@ -115,10 +120,11 @@ class BatchPlan {
   std::vector<std::string> scenario_errors_;
   std::vector<bool> shares_;  // per candidate: no further settings, so it may share
 
-  // Job j's (candidate, variant) index into scenarios_ and scenario_errors_.
-  std::size_t slot(std::size_t j) const {
-    return (j / per_candidate()) * (first_.size() - 1) + variant_of_[j % per_candidate()];
-  }
+  // Job j's candidate, its trial within the candidate, and its (candidate, variant) index into
+  // scenarios_ and scenario_errors_.
+  std::size_t candidate_of(std::size_t j) const { return j % candidates_; }
+  std::size_t trial_of(std::size_t j) const { return j / candidates_; }
+  std::size_t slot(std::size_t j) const { return candidate_of(j) * (first_.size() - 1) + variant_of_[trial_of(j)]; }
 
   // Jobs [first, first + count) grouped into units of work, each a single job or one trial's jobs.
   std::vector<std::vector<std::size_t>> units(const sim::Engine& engine, std::size_t first, std::size_t count) const;

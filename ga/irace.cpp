@@ -64,13 +64,13 @@ IraceInstance parse_instance(const fitness::Protocol& protocol, std::string_view
 
 IraceCost instance_cost(const sim::Engine& engine, const fitness::Protocol& protocol, std::uint64_t seed,
                         const fitness::Candidate& candidate, const IraceInstance& instance) {
-  // The evaluator's own layout and seeds: job first[v] + t of one candidate's batch, round 0.
+  // The evaluator's own layout and seeds: trial first[v] + t of one candidate's batch, round 0.
   const fitness::Candidate candidates[] = {candidate};
   const fitness::BatchPlan plan(protocol, candidates, seed, 0, sim::Stream::trial);
   std::size_t job = 0;
   for (std::size_t v = 0; v < instance.variant; ++v) job += static_cast<std::size_t>(protocol.variants[v].trials);
   job += static_cast<std::size_t>(instance.trial);
-  const fitness::JobResult result = plan.run(engine, job);
+  const fitness::JobResult result = plan.run(engine, plan.job(0, job));
   if (!result.error.empty()) return {0.0, false, result.error};
   const fitness::TrialRecord records[] = {result.record};
   return {0.0 - fitness::paper_fitness(records).fitness, true, {}};  // 0 for fitness 0, not -0
@@ -88,7 +88,7 @@ std::vector<IraceInstance> irace_instances(const fitness::Protocol& protocol) {
 
 InstanceObjective instance_objective(sim::Engine engine, fitness::Protocol protocol, std::uint64_t seed) {
   const std::vector<IraceInstance> instances = irace_instances(protocol);
-  // job_of[k]: instance k's job within one candidate's batch (first[v] + t, round 0).
+  // job_of[k]: instance k's trial within one candidate's batch (first[v] + t, round 0).
   std::vector<std::size_t> job_of;
   for (const IraceInstance& instance : instances) {
     std::size_t job = 0;
@@ -106,7 +106,7 @@ InstanceObjective instance_objective(sim::Engine engine, fitness::Protocol proto
       fitness::Evaluation& e = out[c];
       e.candidate = candidates[c];
       e.simulations = 1;
-      fitness::JobResult result = plan.run(engine, c * plan.per_candidate() + job_of[instance]);
+      fitness::JobResult result = plan.run(engine, plan.job(c, job_of[instance]));
       if (!result.error.empty()) {
         e.valid = false;
         e.error = std::move(result.error);
