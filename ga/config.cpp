@@ -38,14 +38,13 @@ int rounded_count(double fraction, int population) {
   return static_cast<int>(std::floor(fraction * population + 0.5 + 1e-9));
 }
 
-// TOML float: always with a '.' or an exponent, so it reads back as a float.
+}  // namespace
+
 std::string toml_real(double value) {
   std::string text = fmt::format("{}", value);
   if (text.find_first_of(".eEn") == std::string::npos) text += ".0";
   return text;
 }
-
-}  // namespace
 
 int elite_count(const GaConfig& config) { return rounded_count(config.elite_fraction, config.population); }
 

@@ -53,6 +53,9 @@ int parent_count(const GaConfig& config);  // round(parent_fraction × populatio
 // keys keep their defaults; a [[parameters]] array, see ga/space.h, declares the space).
 // `source` names the text in error messages.
 std::string to_toml(const GaConfig& config);
+// A TOML float, shortest round-trip, always with a '.' or an exponent so that it reads back as a
+// float (3 is written 3.0).
+std::string toml_real(double value);
 // `program_names`: the space is an external program's (--objective-command), so its
 // parameters may have any name is_program_name() accepts, not only scenario settings.
 GaConfig parse_ga_config(std::string_view toml_text, const std::string& source, bool program_names = false);

@@ -376,6 +376,18 @@ Json hall_json(const HallOfFameEntry& h, bool simulated) {
   throw std::invalid_argument(fmt::format("{}: {} = {}: {}", source, field, shown.str(), allowed));
 }
 
+// A settings file's text as a TOML table; a syntax error names the file.
+toml::table parse_table(std::string_view toml_text, const std::string& source) {
+  try {
+    return toml::parse(toml_text, source);
+  } catch (const toml::parse_error& e) {
+    throw std::invalid_argument(fmt::format("{}: {}", source, sim::one_line(e.description())));
+  }
+}
+
+// The [objective] table of a program's run (program_toml's inverse), every field checked.
+ProgramObjective program_from(const toml::table& root, const std::string& source);
+
 // The stored protocol text against the resolved one, by value: a checkpoint written by another
 // version of protocol_to_toml (other number formatting, another key order) still matches.
 std::string engine_phrase(const std::string& engine) {
@@ -624,8 +636,6 @@ void RunFolder::write_best(const RunOutcome& outcome, std::size_t reevaluated) {
 // ---- The run's files, read by other commands ----
 
 std::string program_toml(const ProgramObjective& p) {
-  std::string timeout = fmt::format("{}", p.timeout);  // a TOML float, shortest round-trip
-  if (timeout.find_first_of(".eEn") == std::string::npos) timeout += ".0";
   // Comments in the column the [ga] table's use.
   const auto line = [](std::string key_value, std::string_view comment) {
     key_value.resize(std::max<std::size_t>(key_value.size() + 1, 34), ' ');
@@ -634,16 +644,16 @@ std::string program_toml(const ProgramObjective& p) {
   return line("[objective]", "any program as the objective (evolve --objective-command)") +
          "command = " + sim::toml_string(p.command) + "\n" +
          line(fmt::format("trials = {}", p.trials), "runs per evaluation in training; the fitness is their mean") +
-         line("timeout = " + timeout, "seconds a run may take before it is killed");
+         line("timeout = " + toml_real(p.timeout), "seconds a run may take before it is killed");
 }
 
 ProgramObjective parse_program_toml(std::string_view toml_text, const std::string& source) {
-  toml::table root;
-  try {
-    root = toml::parse(toml_text, source);
-  } catch (const toml::parse_error& e) {
-    throw std::invalid_argument(fmt::format("{}: {}", source, sim::one_line(e.description())));
-  }
+  return program_from(parse_table(toml_text, source), source);
+}
+
+namespace {
+
+ProgramObjective program_from(const toml::table& root, const std::string& source) {
   const toml::node* node = root.get("objective");
   if (node == nullptr) throw std::invalid_argument(fmt::format("{}: no [objective] table", source));
   const toml::table* table = node->as_table();
@@ -673,6 +683,8 @@ ProgramObjective parse_program_toml(std::string_view toml_text, const std::strin
   return p;
 }
 
+}  // namespace
+
 std::string config_toml(const RunSpec& spec) {
   std::string out = "# swarmtune evolve: the resolved configuration of this run\n";
   // A program's [objective] table is written as program_toml made it, comments included.
@@ -693,12 +705,7 @@ std::string config_toml(const RunSpec& spec) {
 
 RunConfigFile parse_run_config(std::string_view toml_text, const std::string& source) {
   RunConfigFile file;
-  toml::table root;
-  try {
-    root = toml::parse(toml_text, source);
-  } catch (const toml::parse_error& e) {
-    throw std::invalid_argument(fmt::format("{}: {}", source, sim::one_line(e.description())));
-  }
+  const toml::table root = parse_table(toml_text, source);
   if (root.contains("objective")) {
     // A program's run: [objective], the space ([ga], [[parameters]]) and [run]; no protocol.
     for (const auto& [key, value] : root)
@@ -706,7 +713,7 @@ RunConfigFile parse_run_config(std::string_view toml_text, const std::string& so
         reject_run_field(source, std::string(key.str()), value,
                          "a program's run file ([objective]) holds only [objective], [ga], [[parameters]] and "
                          "[run]; a protocol's keys belong to a simulator run");
-    file.program = parse_program_toml(toml_text, source);
+    file.program = program_from(root, source);
     file.ga = parse_ga_config(toml_text, source, /*program_names=*/true);
   } else {
     file.protocol = fitness::parse_run_protocol(toml_text, source);

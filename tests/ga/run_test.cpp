@@ -351,27 +351,26 @@ TEST(RunConfig, AProgramsConfigTomlReadsBackToTheSameObjectiveAndSpace) {
 }
 
 TEST(RunConfig, EveryBadObjectiveFieldIsNamedWithItsValue) {
-  const auto error = [](const std::string& text) { return run_config_error(text); };
-  std::string e = error("[objective]\ncommand = \"\"\n");
-  EXPECT_THAT(e, ::testing::HasSubstr("config.toml: objective.command: must be the program to run"));
-  e = error("[objective]\ncommand = \"x\"\ntrials = 0\n");
-  EXPECT_THAT(e, ::testing::HasSubstr("objective.trials = 0: must be a whole number in [1, 10000]"));
-  e = error("[objective]\ncommand = \"x\"\ntrials = 2.5\n");
-  EXPECT_THAT(e, ::testing::HasSubstr("objective.trials = 2.5"));
-  e = error("[objective]\ncommand = \"x\"\ntimeout = 0.001\n");
-  EXPECT_THAT(e, ::testing::HasSubstr("objective.timeout = 0.001: must be a number of seconds in [0.01, 604800]"));
-  e = error("[objective]\ncommand = \"x\"\ntimeout = nan\n");
-  EXPECT_THAT(e, ::testing::HasSubstr("objective.timeout = nan"));
-  e = error("[objective]\ncommand = \"x\"\nruns = 3\n");
-  EXPECT_THAT(e, ::testing::HasSubstr("objective.runs = 3: unknown key"));
-  e = error("[objective]\ncommand = \"x\"\n[[variants]]\nname = \"a\"\n");
-  EXPECT_THAT(e, ::testing::HasSubstr("variants = (an array): a program's run file ([objective]) holds only"));
-  e = error("[objective]\ncommand = \"x\"\n[run]\nengine = \"robot\"\n");
-  EXPECT_THAT(e, ::testing::HasSubstr("run.engine = 'robot': must be \"program\" in a file with an [objective] table"));
-  e = error(std::string(fitness::paper_protocol_toml()) + "\n[run]\nengine = \"program\"\n");
-  EXPECT_THAT(e, ::testing::HasSubstr("\"program\" needs an [objective] table"));
-  e = error("[objective]\ncommand = \"x\"\n[[parameters]]\nname = \"9lives\"\nrange = [0.0, 1.0]\ndefault = 0.5\n");
-  EXPECT_THAT(e, ::testing::HasSubstr("a program's parameter name"));
+  const std::string program = "[objective]\ncommand = \"x\"\n";
+  const struct {
+    std::string text, expected;
+  } cases[] = {
+      {"[objective]\ncommand = \"\"\n", "config.toml: objective.command: must be the program to run"},
+      {program + "trials = 0\n", "objective.trials = 0: must be a whole number in [1, 10000]"},
+      {program + "trials = 2.5\n", "objective.trials = 2.5"},
+      {program + "timeout = 0.001\n", "objective.timeout = 0.001: must be a number of seconds in [0.01, 604800]"},
+      {program + "timeout = nan\n", "objective.timeout = nan"},
+      {program + "runs = 3\n", "objective.runs = 3: unknown key"},
+      {program + "[[variants]]\nname = \"a\"\n",
+       "variants = (an array): a program's run file ([objective]) holds only"},
+      {program + "[run]\nengine = \"robot\"\n",
+       "run.engine = 'robot': must be \"program\" in a file with an [objective] table"},
+      {std::string(fitness::paper_protocol_toml()) + "\n[run]\nengine = \"program\"\n",
+       "\"program\" needs an [objective] table"},
+      {program + "[[parameters]]\nname = \"9lives\"\nrange = [0.0, 1.0]\ndefault = 0.5\n",
+       "a program's parameter name"},
+  };
+  for (const auto& c : cases) EXPECT_THAT(run_config_error(c.text), ::testing::HasSubstr(c.expected)) << c.text;
 }
 
 TEST(Progress, BarAndLineShowGenerationBestRateAndEta) {
