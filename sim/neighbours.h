@@ -121,6 +121,28 @@ inline void move_between_cells(Swarm& w, std::int32_t r, std::int32_t a, std::in
   }
 }
 
+#if defined(__SSE2__)
+// Two robots per instruction, for a scan over the whole group from robot i at (x, y): the
+// squared distances of robots j and j + 1 (stored at d2s + j with kStore), the running minimum
+// over the others into `nearest` (d2 = 0 only for robot i itself, since hard discs never
+// coincide; min is exact in any order: no NaNs, no ties it could break differently), and as the
+// result a 2-bit mask of those within `reach2`, bit 0 for robot j. `zero` and `inf` are 0 and +∞
+// in both lanes, made once by the caller (a zero made here costs an instruction per pair).
+template <bool kStore>
+[[gnu::always_inline]] inline int scan_pair(__m128d x, __m128d y, __m128d reach2, __m128d zero, __m128d inf,
+                                            const double* __restrict px, const double* __restrict py, std::size_t j,
+                                            double* __restrict d2s, __m128d& nearest) {
+  const __m128d dx = _mm_sub_pd(_mm_loadu_pd(px + j), x);
+  const __m128d dy = _mm_sub_pd(_mm_loadu_pd(py + j), y);
+  const __m128d d2 = _mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy));
+  if constexpr (kStore) _mm_storeu_pd(d2s + j, d2);
+  const __m128d other = _mm_cmpgt_pd(d2, zero);
+  nearest = _mm_min_pd(nearest, _mm_or_pd(_mm_and_pd(other, d2), _mm_andnot_pd(other, inf)));
+  return _mm_movemask_pd(_mm_and_pd(other, _mm_cmplt_pd(d2, reach2)));
+}
+inline double lane_min(__m128d v) { return std::min(_mm_cvtsd_f64(v), _mm_cvtsd_f64(_mm_unpackhi_pd(v, v))); }
+#endif
+
 // Robots within `world.interaction` of robot i (their current positions), into w.nx / w.ny, in
 // increasing index order (scan) or block order (cells): the order in which their readings are
 // summed. Also reports a lower bound on the distance to the nearest other robot anywhere.
@@ -143,27 +165,19 @@ inline void move_between_cells(Swarm& w, std::int32_t r, std::int32_t a, std::in
     std::int32_t* __restrict kept = w.kept.data();
     std::size_t j = 0;
 #if defined(__SSE2__)
-    // Two robots per instruction: the squared distances, the minimum over the others (exact in
-    // any order: no NaNs, no ties that min could break differently) and a 2-bit mask of those
-    // within reach, whose bits keep the two indices in increasing order, branch-free.
-    const __m128d vxi = _mm_set1_pd(xi), vyi = _mm_set1_pd(yi);
-    const __m128d vreach2 = _mm_set1_pd(reach2), vzero = _mm_setzero_pd();
-    const __m128d vinf = _mm_set1_pd(std::numeric_limits<double>::infinity());
+    // Two robots per instruction (scan_pair); the mask's bits keep the two indices in increasing
+    // order, branch-free.
+    const __m128d vxi = _mm_set1_pd(xi), vyi = _mm_set1_pd(yi), vreach2 = _mm_set1_pd(reach2);
+    const __m128d vzero = _mm_setzero_pd(), vinf = _mm_set1_pd(std::numeric_limits<double>::infinity());
     __m128d vnear = vinf;
     for (; j + 2 <= n; j += 2) {
-      const __m128d dx = _mm_sub_pd(_mm_loadu_pd(px + j), vxi);
-      const __m128d dy = _mm_sub_pd(_mm_loadu_pd(py + j), vyi);
-      const __m128d d2 = _mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy));
-      _mm_storeu_pd(d2s + j, d2);
-      const __m128d other = _mm_cmpgt_pd(d2, vzero);
-      vnear = _mm_min_pd(vnear, _mm_or_pd(_mm_and_pd(other, d2), _mm_andnot_pd(other, vinf)));
-      const int mask = _mm_movemask_pd(_mm_and_pd(other, _mm_cmplt_pd(d2, vreach2)));
+      const int mask = scan_pair<true>(vxi, vyi, vreach2, vzero, vinf, px, py, j, d2s, vnear);
       kept[count] = static_cast<std::int32_t>(j);
       count += mask & 1;
       kept[count] = static_cast<std::int32_t>(j + 1);
       count += mask >> 1;
     }
-    nearest2 = std::min(_mm_cvtsd_f64(vnear), _mm_cvtsd_f64(_mm_unpackhi_pd(vnear, vnear)));
+    nearest2 = lane_min(vnear);
 #endif
     for (; j < n; ++j) {
       const double dx = px[j] - xi, dy = py[j] - yi;
@@ -270,26 +284,19 @@ inline void count_contacts(const World& world, Swarm& w, std::size_t i) {
     double nearest2 = std::numeric_limits<double>::infinity();
     std::size_t j = 0;
 #if defined(__SSE2__)
-    // Two robots per instruction, as in gather_neighbours: d2 = 0 only for robot i itself, the
-    // minimum is exact in any order, and the few in range are kept in increasing index order.
-    const __m128d vxi = _mm_set1_pd(xi), vyi = _mm_set1_pd(yi);
-    const __m128d vreach2 = _mm_set1_pd(reach2), vzero = _mm_setzero_pd();
-    const __m128d vinf = _mm_set1_pd(std::numeric_limits<double>::infinity());
+    // Two robots per instruction (scan_pair); the few in range kept in increasing index order.
+    const __m128d vxi = _mm_set1_pd(xi), vyi = _mm_set1_pd(yi), vreach2 = _mm_set1_pd(reach2);
+    const __m128d vzero = _mm_setzero_pd(), vinf = _mm_set1_pd(std::numeric_limits<double>::infinity());
     __m128d vnear = vinf;
     for (; j + 2 <= n; j += 2) {
-      const __m128d dx = _mm_sub_pd(_mm_loadu_pd(px + j), vxi);
-      const __m128d dy = _mm_sub_pd(_mm_loadu_pd(py + j), vyi);
-      const __m128d d2 = _mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy));
-      const __m128d other = _mm_cmpgt_pd(d2, vzero);
-      vnear = _mm_min_pd(vnear, _mm_or_pd(_mm_and_pd(other, d2), _mm_andnot_pd(other, vinf)));
-      const int mask = _mm_movemask_pd(_mm_and_pd(other, _mm_cmplt_pd(d2, vreach2)));
+      const int mask = scan_pair<false>(vxi, vyi, vreach2, vzero, vinf, px, py, j, nullptr, vnear);
       if (mask == 0) continue;
       if ((mask & 1) != 0 && count < static_cast<int>(slots))
         now[static_cast<std::size_t>(count++)] = static_cast<std::int32_t>(j);
       if ((mask & 2) != 0 && count < static_cast<int>(slots))
         now[static_cast<std::size_t>(count++)] = static_cast<std::int32_t>(j + 1);
     }
-    nearest2 = std::min(_mm_cvtsd_f64(vnear), _mm_cvtsd_f64(_mm_unpackhi_pd(vnear, vnear)));
+    nearest2 = lane_min(vnear);
 #endif
     for (; j < n; ++j) {
       const double dx = px[j] - xi, dy = py[j] - yi;
