@@ -124,24 +124,49 @@ inline void move_between_cells(Swarm& w, std::int32_t r, std::int32_t a, std::in
 #if defined(__SSE2__)
 // Two robots per instruction, for a scan over the whole group from robot i at (x, y): the
 // squared distances of robots j and j + 1 (stored at d2s + j with kStore), the running minimum
-// over the others into `nearest` (d2 = 0 only for robot i itself, since hard discs never
-// coincide; min is exact in any order: no NaNs, no ties it could break differently), and as the
-// result a 2-bit mask of those within `reach2`, bit 0 for robot j. `zero` and `inf` are 0 and +∞
-// in both lanes, made once by the caller (a zero made here costs an instruction per pair).
-template <bool kStore>
-[[gnu::always_inline]] inline int scan_pair(__m128d x, __m128d y, __m128d reach2, __m128d zero, __m128d inf,
-                                            const double* __restrict px, const double* __restrict py, std::size_t j,
-                                            double* __restrict d2s, __m128d& nearest) {
-  const __m128d dx = _mm_sub_pd(_mm_loadu_pd(px + j), x);
-  const __m128d dy = _mm_sub_pd(_mm_loadu_pd(py + j), y);
-  const __m128d d2 = _mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy));
-  if constexpr (kStore) _mm_storeu_pd(d2s + j, d2);
-  const __m128d other = _mm_cmpgt_pd(d2, zero);
-  nearest = _mm_min_pd(nearest, _mm_or_pd(_mm_and_pd(other, d2), _mm_andnot_pd(other, inf)));
-  return _mm_movemask_pd(_mm_and_pd(other, _mm_cmplt_pd(d2, reach2)));
-}
-inline double lane_min(__m128d v) { return std::min(_mm_cvtsd_f64(v), _mm_cvtsd_f64(_mm_unpackhi_pd(v, v))); }
+// over the others (d2 = 0 only for robot i itself, since hard discs never coincide; min is exact
+// in any order: no NaNs, no ties it could break differently), and from scan() a 2-bit mask of
+// those within `reach2`, bit 0 for robot j.
+struct PairScan {
+  __m128d x, y, reach2, zero, inf, nearest;
+  PairScan(double xi, double yi, double reach2_)
+      : x(_mm_set1_pd(xi)),
+        y(_mm_set1_pd(yi)),
+        reach2(_mm_set1_pd(reach2_)),
+        zero(_mm_setzero_pd()),
+        inf(_mm_set1_pd(std::numeric_limits<double>::infinity())),
+        nearest(inf) {}
+  template <bool kStore>
+  [[gnu::always_inline]] int scan(const double* __restrict px, const double* __restrict py, std::size_t j,
+                                  double* __restrict d2s) {
+    const __m128d dx = _mm_sub_pd(_mm_loadu_pd(px + j), x);
+    const __m128d dy = _mm_sub_pd(_mm_loadu_pd(py + j), y);
+    const __m128d d2 = _mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy));
+    if constexpr (kStore) _mm_storeu_pd(d2s + j, d2);
+    const __m128d other = _mm_cmpgt_pd(d2, zero);
+    nearest = _mm_min_pd(nearest, _mm_or_pd(_mm_and_pd(other, d2), _mm_andnot_pd(other, inf)));
+    return _mm_movemask_pd(_mm_and_pd(other, _mm_cmplt_pd(d2, reach2)));
+  }
+  double nearest2() const { return std::min(_mm_cvtsd_f64(nearest), _mm_cvtsd_f64(_mm_unpackhi_pd(nearest, nearest))); }
+};
 #endif
+
+// f(j) for every robot j binned in the 3×3 block of cells around robot i's cell, robot i
+// included. The block's cells of one row are contiguous in row-major order, and so are their
+// robots in cell_items: one range per row, in the same order as cell by cell.
+template <class F>
+[[gnu::always_inline]] inline void for_each_in_block(const World& world, const Swarm& w, std::size_t i, F&& f) {
+  const int g = world.grid_n;
+  const int cellid = w.robot_cell[i];
+  const int cx = cellid % g, cy = cellid / g;
+  const int x0 = std::max(0, cx - 1), x1 = std::min(g - 1, cx + 1);
+  const std::int32_t* __restrict start = w.cell_start.data();
+  const std::int32_t* __restrict items = w.cell_items.data();
+  for (int yy = std::max(0, cy - 1); yy <= std::min(g - 1, cy + 1); ++yy) {
+    const std::int32_t end = start[yy * g + x1 + 1];
+    for (std::int32_t k = start[yy * g + x0]; k < end; ++k) f(static_cast<std::size_t>(items[k]));
+  }
+}
 
 // Robots within `world.interaction` of robot i (their current positions), into w.nx / w.ny, in
 // increasing index order (scan) or block order (cells): the order in which their readings are
@@ -165,19 +190,17 @@ inline double lane_min(__m128d v) { return std::min(_mm_cvtsd_f64(v), _mm_cvtsd_
     std::int32_t* __restrict kept = w.kept.data();
     std::size_t j = 0;
 #if defined(__SSE2__)
-    // Two robots per instruction (scan_pair); the mask's bits keep the two indices in increasing
+    // Two robots per instruction (PairScan); the mask's bits keep the two indices in increasing
     // order, branch-free.
-    const __m128d vxi = _mm_set1_pd(xi), vyi = _mm_set1_pd(yi), vreach2 = _mm_set1_pd(reach2);
-    const __m128d vzero = _mm_setzero_pd(), vinf = _mm_set1_pd(std::numeric_limits<double>::infinity());
-    __m128d vnear = vinf;
+    PairScan pairs(xi, yi, reach2);
     for (; j + 2 <= n; j += 2) {
-      const int mask = scan_pair<true>(vxi, vyi, vreach2, vzero, vinf, px, py, j, d2s, vnear);
+      const int mask = pairs.scan<true>(px, py, j, d2s);
       kept[count] = static_cast<std::int32_t>(j);
       count += mask & 1;
       kept[count] = static_cast<std::int32_t>(j + 1);
       count += mask >> 1;
     }
-    nearest2 = lane_min(vnear);
+    nearest2 = pairs.nearest2();
 #endif
     for (; j < n; ++j) {
       const double dx = px[j] - xi, dy = py[j] - yi;
@@ -195,29 +218,17 @@ inline double lane_min(__m128d v) { return std::min(_mm_cvtsd_f64(v), _mm_cvtsd_
       nd2[k] = d2s[m];
     }
   } else {
-    const int g = world.grid_n;
-    const int cellid = w.robot_cell[i];
-    const int cx = cellid % g;
-    const int cy = cellid / g;
-    // The block's cells of one row are contiguous in row-major order, and so are their robots
-    // in cell_items: one range per row, in the same order as cell by cell.
-    const int x0 = std::max(0, cx - 1), x1 = std::min(g - 1, cx + 1);
-    const std::int32_t* __restrict start = w.cell_start.data();
-    const std::int32_t* __restrict items = w.cell_items.data();
-    for (int yy = std::max(0, cy - 1); yy <= std::min(g - 1, cy + 1); ++yy) {
-      const std::int32_t end = start[yy * g + x1 + 1];
-      for (std::int32_t k = start[yy * g + x0]; k < end; ++k) {
-        const auto j = static_cast<std::size_t>(items[k]);
-        const double dx = px[j] - xi, dy = py[j] - yi;
-        const double d2 = dx * dx + dy * dy;
-        nx[count] = px[j];
-        ny[count] = py[j];
-        nd2[count] = d2;
-        const bool other = d2 > 0.0;
-        count += (other & (d2 < reach2)) ? 1 : 0;
-        nearest2 = other && d2 < nearest2 ? d2 : nearest2;
-      }
-    }
+    for_each_in_block(world, w, i, [&](std::size_t j) {
+      const double dx = px[j] - xi, dy = py[j] - yi;
+      const double d2 = dx * dx + dy * dy;
+      nx[count] = px[j];
+      ny[count] = py[j];
+      nd2[count] = d2;
+      const bool other = d2 > 0.0;
+      count += (other & (d2 < reach2)) ? 1 : 0;
+      nearest2 = other && d2 < nearest2 ? d2 : nearest2;
+    });
+    const int cx = w.robot_cell[i] % world.grid_n, cy = w.robot_cell[i] / world.grid_n;
     // A robot outside the 3×3 block started this step beyond one of the block's edges (cells are
     // binned from start-of-step positions, robot i has not moved yet) and has moved at most
     // max_move since.
@@ -284,19 +295,17 @@ inline void count_contacts(const World& world, Swarm& w, std::size_t i) {
     double nearest2 = std::numeric_limits<double>::infinity();
     std::size_t j = 0;
 #if defined(__SSE2__)
-    // Two robots per instruction (scan_pair); the few in range kept in increasing index order.
-    const __m128d vxi = _mm_set1_pd(xi), vyi = _mm_set1_pd(yi), vreach2 = _mm_set1_pd(reach2);
-    const __m128d vzero = _mm_setzero_pd(), vinf = _mm_set1_pd(std::numeric_limits<double>::infinity());
-    __m128d vnear = vinf;
+    // Two robots per instruction (PairScan); the few in range kept in increasing index order.
+    PairScan pairs(xi, yi, reach2);
     for (; j + 2 <= n; j += 2) {
-      const int mask = scan_pair<false>(vxi, vyi, vreach2, vzero, vinf, px, py, j, nullptr, vnear);
+      const int mask = pairs.scan<false>(px, py, j, nullptr);
       if (mask == 0) continue;
       if ((mask & 1) != 0 && count < static_cast<int>(slots))
         now[static_cast<std::size_t>(count++)] = static_cast<std::int32_t>(j);
       if ((mask & 2) != 0 && count < static_cast<int>(slots))
         now[static_cast<std::size_t>(count++)] = static_cast<std::int32_t>(j + 1);
     }
-    nearest2 = lane_min(vnear);
+    nearest2 = pairs.nearest2();
 #endif
     for (; j < n; ++j) {
       const double dx = px[j] - xi, dy = py[j] - yi;
@@ -313,25 +322,15 @@ inline void count_contacts(const World& world, Swarm& w, std::size_t i) {
       w.count_quiet[i] = steps_out_of_reach(world, std::sqrt(nearest2), std::sqrt(world.count_reach2), 1.0);
     }
   } else {
-    const int g = world.grid_n;
-    const int cellid = w.robot_cell[i];
-    const int cx = cellid % g, cy = cellid / g;
-    const int x0 = std::max(0, cx - 1), x1 = std::min(g - 1, cx + 1);
     const double* __restrict px = w.x.data();
     const double* __restrict py = w.y.data();
-    const std::int32_t* __restrict start = w.cell_start.data();
-    const std::int32_t* __restrict items = w.cell_items.data();
     const double reach2 = world.count_reach2;
-    for (int yy = std::max(0, cy - 1); yy <= std::min(g - 1, cy + 1); ++yy) {
-      const std::int32_t end = start[yy * g + x1 + 1];
-      for (std::int32_t k = start[yy * g + x0]; k < end; ++k) {
-        const auto j = static_cast<std::size_t>(items[k]);
-        const double dx = px[j] - xi, dy = py[j] - yi;
-        const double d2 = dx * dx + dy * dy;
-        if (j != i && d2 < reach2 && count < static_cast<int>(slots))
-          now[static_cast<std::size_t>(count++)] = static_cast<std::int32_t>(j);
-      }
-    }
+    for_each_in_block(world, w, i, [&](std::size_t j) {
+      const double dx = px[j] - xi, dy = py[j] - yi;
+      const double d2 = dx * dx + dy * dy;
+      if (j != i && d2 < reach2 && count < static_cast<int>(slots))
+        now[static_cast<std::size_t>(count++)] = static_cast<std::int32_t>(j);
+    });
     // No skip here: on the cells, tracking the nearest robot for it cost more than the 17 % of
     // counts it saved at 100 robots (results/PERFORMANCE.md).
   }
