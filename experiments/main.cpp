@@ -41,10 +41,11 @@ int main(int argc, char** argv) {
     return cli::kExitError;
   };
   try {
-    // Under mpirun: ranks other than 0 only run simulations that rank 0 hands out; rank 0 runs
+    // Under mpirun: ranks other than 0 only run the simulations (or a program's runs) that rank 0
+    // hands out; rank 0 runs
     // the command (fitness/cluster.h). Without mpirun this is one process, as always.
     swarmtune::fitness::Cluster cluster(argc, argv);
-    if (cluster.is_worker()) return cluster.serve(cli::make_engine);
+    if (cluster.is_worker()) return cluster.serve(cli::make_engine, cli::program_jobs);
     cli::use_distributor(cluster.distributor());
     if (!args.empty() && args[0] == "help") {
       std::cout << cli::help_text(app, {args.begin() + 1, args.end()});

@@ -65,7 +65,7 @@ Cluster::Cluster(int&, char**&) {
 Cluster::~Cluster() = default;
 Distributor* Cluster::distributor() { return nullptr; }
 Cluster::Traffic Cluster::traffic() const { return {}; }
-int Cluster::serve(const EngineFactory&) { return 0; }
+int Cluster::serve(const EngineFactory&, const ProgramJobsFactory&) { return 0; }
 
 #else
 
@@ -207,7 +207,7 @@ class MpiDistributor final : public Distributor {
         context_(static_cast<std::size_t>(size)),
         batch_(static_cast<std::size_t>(size), 0) {}
 
-  std::vector<JobResult> run(const Batch& batch, const BatchPlan& plan, const sim::Engine& engine) override {
+  std::vector<JobResult> run(const Batch& batch, const Jobs& plan) override {
     std::lock_guard lock(mutex_);
     const std::uint64_t id = ++last_batch_;
     const std::size_t jobs = plan.jobs();
@@ -229,7 +229,7 @@ class MpiDistributor final : public Distributor {
     // candidates side by side, which share one run): a rank gets its share of half of the trials
     // left, at least one per thread, so chunks shrink towards the end and the last ones finish
     // together.
-    const std::size_t per_trial = std::max<std::size_t>(1, batch.candidates.size());
+    const std::size_t per_trial = std::max<std::size_t>(1, plan.jobs_per_trial());
     std::mutex take_mutex;
     std::size_t next = 0;
     bool stop = false;
@@ -315,8 +315,7 @@ class MpiDistributor final : public Distributor {
       local.emplace([&] {
         try {
           for (auto [first, count] = take(0); count > 0; std::tie(first, count) = take(0))
-            plan.run_range(engine, first, std::span(results).subspan(first, count), batch.threads,
-                           batch.stop_requested);
+            plan.run_range(first, std::span(results).subspan(first, count), batch.threads, batch.stop_requested);
         } catch (...) {
           local_error = std::current_exception();
           halt();
@@ -393,14 +392,28 @@ class MpiDistributor final : public Distributor {
   }
 };
 
+// A simulator batch as a worker holds it: the plan and the engine it runs on.
+struct WorkerBatch final : Jobs {
+  BatchPlan plan;
+  EngineJobs on_engine;
+  WorkerBatch(const Protocol& protocol, const sim::Engine& engine, const wire::Batch& b)
+      : plan(protocol, b.candidates, b.seed, b.round, static_cast<sim::Stream>(b.purpose)), on_engine(plan, engine) {}
+  std::size_t jobs() const override { return on_engine.jobs(); }
+  std::size_t jobs_per_trial() const override { return on_engine.jobs_per_trial(); }
+  void run_range(std::size_t first, std::span<JobResult> out, int threads,
+                 const std::function<bool()>& stop) const override {
+    on_engine.run_range(first, out, threads, stop);
+  }
+};
+
 // What a worker holds between messages.
 struct WorkerState {
   wire::Context context;
-  std::unique_ptr<Protocol> protocol;
+  std::unique_ptr<Protocol> protocol;  // a simulator engine's (none for a program)
   sim::Engine engine;
   std::string context_error;  // why the context could not be used, or ""
   std::uint64_t batch = 0;
-  std::unique_ptr<BatchPlan> plan;
+  std::unique_ptr<Jobs> plan;
   std::string batch_error;
 };
 
@@ -452,7 +465,7 @@ Cluster::Traffic Cluster::traffic() const {
   return state_ && state_->distributor ? state_->distributor->traffic() : Traffic{};
 }
 
-int Cluster::serve(const EngineFactory& make_engine) {
+int Cluster::serve(const EngineFactory& make_engine, const ProgramJobsFactory& make_program) {
   if (!is_worker()) return 0;
   WorkerState s;
   for (;;) {
@@ -466,8 +479,13 @@ int Cluster::serve(const EngineFactory& make_engine) {
         s.context_error.clear();
         try {
           s.context = wire::decode_context(m.bytes);
-          s.protocol = std::make_unique<Protocol>(parse_protocol(s.context.protocol_toml, "the protocol rank 0 sent"));
-          s.engine = make_engine(s.context.engine);
+          if (s.context.engine == kProgramJobs) {
+            if (!make_program) throw std::runtime_error("this binary's workers cannot run a program's batches");
+          } else {
+            s.protocol =
+                std::make_unique<Protocol>(parse_protocol(s.context.protocol_toml, "the protocol rank 0 sent"));
+            s.engine = make_engine(s.context.engine);
+          }
         } catch (const std::exception& e) {
           s.context_error = e.what();
         }
@@ -479,9 +497,13 @@ int Cluster::serve(const EngineFactory& make_engine) {
           const wire::Batch b = wire::decode_batch(m.bytes);
           s.batch = b.id;
           if (s.context_error.empty()) {
-            if (!s.protocol) throw std::runtime_error("a batch came before any protocol");
-            s.plan = std::make_unique<BatchPlan>(*s.protocol, b.candidates, b.seed, b.round,
-                                                 static_cast<sim::Stream>(b.purpose));
+            if (s.context.engine == kProgramJobs) {
+              s.plan = make_program(s.context.protocol_toml, b.candidates, b.seed, b.round,
+                                    static_cast<sim::Stream>(b.purpose));
+            } else {
+              if (!s.protocol) throw std::runtime_error("a batch came before any protocol");
+              s.plan = std::make_unique<WorkerBatch>(*s.protocol, s.engine, b);
+            }
           }
         } catch (const std::exception& e) {
           s.batch_error = e.what();
@@ -517,7 +539,7 @@ int Cluster::serve(const EngineFactory& make_engine) {
                   }
                 }
               });
-              s.plan->run_range(s.engine, w.first, r.jobs, s.context.threads, [&] { return cancelled.load(); });
+              s.plan->run_range(w.first, r.jobs, s.context.threads, [&] { return cancelled.load(); });
             }
             if (cancelled || take_cancel(w.batch)) {
               send(wire::encode_text("cancelled by rank 0"), 0, kFailed);

@@ -1,6 +1,7 @@
 #pragma once
 // The MPI backend. `mpirun -np K swarmtune COMMAND ...` runs COMMAND on rank 0 (the optimiser,
-// the files, the output) and the simulations of every batch on all K ranks, rank 0 included,
+// the files, the output) and the simulations of every batch (or a program's runs, with
+// --objective-command) on all K ranks, rank 0 included,
 // each rank on its own TBB threads. A batch's jobs — (candidate, variant, trial) indices of a
 // fitness::BatchPlan — are handed out in chunks that shrink as the batch drains (a rank asks for
 // more when it is done, so a slow node takes fewer), and every result comes back to its index:
@@ -25,6 +26,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <span>
 #include <string>
 
 #include "fitness/evaluator.h"
@@ -34,6 +36,13 @@ namespace swarmtune::fitness {
 
 // Engines by the name EvaluatorOptions::engine carries; throws for an unknown one.
 using EngineFactory = std::function<sim::Engine(const std::string& name)>;
+// A batch's jobs whose engine is "program" (ga/command_objective.h), from the [objective] table
+// rank 0 sent (the Distributor::Batch's protocol_toml), the candidates and the batch's seed,
+// round and stream; throws for a table it cannot use.
+using ProgramJobsFactory =
+    std::function<std::unique_ptr<Jobs>(const std::string& objective_toml, std::span<const Candidate> candidates,
+                                        std::uint64_t seed, std::uint64_t round, sim::Stream purpose)>;
+inline constexpr const char* kProgramJobs = "program";
 
 class Cluster {
  public:
@@ -53,8 +62,9 @@ class Cluster {
   Distributor* distributor();
 
   // A worker rank's whole life: run the chunks rank 0 sends until it says stop; returns the
-  // process's exit code.
-  int serve(const EngineFactory& make_engine);
+  // process's exit code. Batches of the engine kProgramJobs are made by `make_program` (without
+  // it, such a batch fails with one message).
+  int serve(const EngineFactory& make_engine, const ProgramJobsFactory& make_program = {});
 
   static bool built_with_mpi();
 

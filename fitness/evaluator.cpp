@@ -295,7 +295,7 @@ std::vector<Evaluation> Evaluator::evaluate(std::span<const Candidate> candidate
     if (protocol_toml_.empty()) protocol_toml_ = protocol_to_toml(protocol_);
     const Distributor::Batch batch{options_.engine, protocol_toml_, candidates,       options_.seed,
                                    round,           purpose,        options_.threads, options_.stop_requested};
-    results = options_.distributor->run(batch, plan, engine_);
+    results = options_.distributor->run(batch, EngineJobs(plan, engine_));
   } else {
     results.resize(plan.jobs());
     plan.run_range(engine_, 0, results, options_.threads, options_.stop_requested);

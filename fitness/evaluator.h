@@ -4,6 +4,8 @@
 // candidate's index only when common random numbers are off — so the results are byte-identical
 // at any thread count.
 
+#include <algorithm>
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -77,7 +79,24 @@ std::uint64_t trial_seed(std::uint64_t master, sim::Stream purpose, std::uint64_
 // for run_duration). What an MPI rank sends back, slot by slot.
 struct JobResult {
   TrialRecord record;
-  std::string error;  // empty = fine
+  double value = 0.0;  // a program's fitness (ga/command_objective.h); 0 for a simulation
+  std::string error;   // empty = fine
+};
+
+// Jobs that any process holding the same inputs runs identically, each into its own result slot:
+// a BatchPlan's simulations on an engine (EngineJobs), or the runs of a program
+// (ga/command_objective.h). What the MPI backend hands out in chunks.
+class Jobs {
+ public:
+  virtual ~Jobs() = default;
+  virtual std::size_t jobs() const = 0;
+  // The jobs of one trial, side by side: a chunk for an MPI rank is a whole number of them.
+  virtual std::size_t jobs_per_trial() const { return 1; }
+  // Jobs [first, first + out.size()) on `threads` TBB threads (0 = all), result k into out[k].
+  // `stop` (may be empty) is asked before each unit of work; once true, the rest are skipped and
+  // their results say so.
+  virtual void run_range(std::size_t first, std::span<JobResult> out, int threads,
+                         const std::function<bool()>& stop) const = 0;
 };
 
 // A batch laid out as jobs, trial-major: candidate c's trial k (k = first[v] + t for trial t of
@@ -92,6 +111,7 @@ class BatchPlan {
             sim::Stream purpose);
 
   std::size_t jobs() const { return seeds_.size(); }
+  std::size_t candidates() const { return candidates_; }
   std::size_t per_candidate() const { return variant_of_.size(); }
   // The job of candidate c's trial k (k in [0, per_candidate())).
   std::size_t job(std::size_t candidate, std::size_t trial) const { return trial * candidates_ + candidate; }
@@ -134,15 +154,33 @@ class BatchPlan {
   JobResult result_of(std::size_t j, const sim::Engine* engine, const sim::OccupancyTrace* given) const;
 };
 
+// A BatchPlan's jobs on an engine (both must outlive it); a trial is the plan's candidates.
+class EngineJobs final : public Jobs {
+ public:
+  EngineJobs(const BatchPlan& plan, const sim::Engine& engine) : plan_(plan), engine_(engine) {}
+  std::size_t jobs() const override { return plan_.jobs(); }
+  std::size_t jobs_per_trial() const override { return std::max<std::size_t>(1, plan_.candidates()); }
+  void run_range(std::size_t first, std::span<JobResult> out, int threads,
+                 const std::function<bool()>& stop) const override {
+    plan_.run_range(engine_, first, out, threads, stop);
+  }
+
+ private:
+  const BatchPlan& plan_;
+  const sim::Engine& engine_;
+};
+
 // Where a batch runs when it leaves this process: rank 0's side of the MPI backend
-// (fitness/cluster.h). run() hands the plan's jobs out over the ranks, this one included, and
-// returns every result at its index; it throws (naming the rank) when a rank fails.
+// (fitness/cluster.h). run() hands the jobs out over the ranks, this one included, and returns
+// every result at its index; it throws (naming the rank) when a rank fails. The other ranks make
+// the same jobs from the batch: a simulator engine's BatchPlan from the protocol, or, for the
+// engine "program", a program's runs from its [objective] table (Cluster::serve).
 class Distributor {
  public:
   virtual ~Distributor() = default;
   struct Batch {
-    const std::string& engine;         // engine name, for the other ranks
-    const std::string& protocol_toml;  // protocol_to_toml of the plan's protocol
+    const std::string& engine;         // engine name, for the other ranks ("program": a program's runs)
+    const std::string& protocol_toml;  // protocol_to_toml of the plan's protocol, or a program's [objective]
     std::span<const Candidate> candidates;
     std::uint64_t seed, round;
     sim::Stream purpose;
@@ -151,7 +189,7 @@ class Distributor {
     // jobs, cancels the chunks in flight, waits for every rank to answer and throws Stopped.
     const std::function<bool()>& stop_requested;
   };
-  virtual std::vector<JobResult> run(const Batch& batch, const BatchPlan& plan, const sim::Engine& engine) = 0;
+  virtual std::vector<JobResult> run(const Batch& batch, const Jobs& jobs) = 0;
 };
 
 class Evaluator {

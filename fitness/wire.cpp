@@ -13,7 +13,7 @@ namespace {
 // The fewest bytes one item takes on the wire: a length is accepted only if that many items
 // could fit in what is left of the message, so a corrupt length never becomes a huge allocation.
 // A candidate: θ, ρ and the count of its further settings; a setting: its key's length and value.
-constexpr std::size_t kCandidateBytes = 8 + 8 + 8, kSettingBytes = 8 + 8, kJobBytes = 4 + 3 * 8 + 1 + 4 + 8 + 8,
+constexpr std::size_t kCandidateBytes = 8 + 8 + 8, kSettingBytes = 8 + 8, kJobBytes = 4 + 3 * 8 + 1 + 4 + 8 + 8 + 8,
                       kCountBytes = 8;
 
 class Writer {
@@ -113,8 +113,8 @@ Bytes encode(const Work& k) {
   return w.take();
 }
 
-// Per job: the record's fields, its final counts, the error text (usually empty). About 70 bytes
-// for the paper's two-resource trials.
+// Per job: the record's fields, its final counts, a program's value, the error text (usually
+// empty). About 80 bytes for the paper's two-resource trials.
 Bytes encode(const Results& r) {
   Writer w;
   w.put(r.batch);
@@ -130,6 +130,7 @@ Bytes encode(const Results& r) {
     w.put<std::int32_t>(t.episodes);
     w.put<std::uint64_t>(t.final_counts.size());
     for (double v : t.final_counts) w.put(v);
+    w.put(job.value);
     w.text(job.error);
   }
   return w.take();
@@ -198,6 +199,7 @@ Results decode_results(std::span<const std::byte> bytes) {
     t.episodes = r.get<std::int32_t>();
     t.final_counts.resize(r.count(kCountBytes));
     for (double& v : t.final_counts) v = r.get<double>();
+    job.value = r.get<double>();
     job.error = r.text();
   }
   r.end();

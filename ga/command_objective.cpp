@@ -20,6 +20,8 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include "fitness/cluster.h"
+#include "ga/run.h"
 #include "sim/io.h"
 
 extern char** environ;
@@ -162,26 +164,78 @@ CommandRun run_command(const std::string& command_line, double timeout) {
 
 namespace {
 
-// Every candidate run once per seed, in parallel; candidate i's evaluation is the mean of its runs.
-std::vector<fitness::Evaluation> run_candidates(const CommandObjective& c,
-                                                std::span<const fitness::Candidate> candidates,
-                                                const std::vector<std::uint64_t>& seeds) {
-  const std::size_t runs = seeds.size();
-  std::vector<CommandRun> results(candidates.size() * runs);
-  {
-    tbb::task_arena arena(c.threads > 0 ? c.threads : tbb::task_arena::automatic);
+// The seeds of runs [first, first + runs) of round `round`: the same for every candidate.
+std::vector<std::uint64_t> run_seeds(const CommandObjective& c, std::uint64_t round, std::size_t first,
+                                     std::size_t runs) {
+  std::vector<std::uint64_t> seeds(runs);
+  for (std::size_t k = 0; k < runs; ++k)
+    seeds[k] = sim::derive_seed(c.seed, {sim::stream_id(c.purpose), round, first + k});
+  return seeds;
+}
+
+// Run k of candidate i, for every candidate and seed: job k · candidates + i (trial-major).
+class CommandJobs final : public fitness::Jobs {
+ public:
+  CommandJobs(const CommandObjective& c, std::span<const fitness::Candidate> candidates,
+              std::vector<std::uint64_t> seeds)
+      : c_(c), candidates_(candidates.begin(), candidates.end()), seeds_(std::move(seeds)) {}
+
+  std::size_t jobs() const override { return candidates_.size() * seeds_.size(); }
+
+  void run_range(std::size_t first, std::span<fitness::JobResult> out, int threads,
+                 const std::function<bool()>& stop) const override {
+    tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
     arena.execute([&] {
       tbb::parallel_for(
-          tbb::blocked_range<std::size_t>(0, results.size(), 1), [&](const tbb::blocked_range<std::size_t>& range) {
-            for (std::size_t j = range.begin(); j != range.end(); ++j) {
-              const fitness::Candidate& x = candidates[j / runs];
-              std::string line = fmt::format("{} --theta {:.17g} --rho {:.17g}", c.command, x.theta, x.rho);
-              for (const fitness::Setting& s : x.extra) line += fmt::format(" --{} {:.17g}", s.key, s.value);
-              line += fmt::format(" --seed {}", seeds[j % runs]);
-              results[j] = run_command(line, c.timeout);
+          tbb::blocked_range<std::size_t>(0, out.size(), 1), [&](const tbb::blocked_range<std::size_t>& range) {
+            for (std::size_t k = range.begin(); k != range.end(); ++k) {
+              if (stop && stop()) {
+                out[k].error = "stopped before it ran";
+                continue;
+              }
+              const std::size_t j = first + k;
+              const CommandRun r =
+                  run_command(line(candidates_[j % candidates_.size()], seeds_[j / candidates_.size()]), c_.timeout);
+              out[k].value = r.value;
+              out[k].error = r.ok ? std::string() : r.error;
             }
           });
     });
+  }
+
+ private:
+  // One run's command line: the parameters by name (values %.17g), then the seed.
+  std::string line(const fitness::Candidate& x, std::uint64_t seed) const {
+    std::string text = fmt::format("{} --theta {:.17g} --rho {:.17g}", c_.command, x.theta, x.rho);
+    for (const fitness::Setting& s : x.extra) text += fmt::format(" --{} {:.17g}", s.key, s.value);
+    return text + fmt::format(" --seed {}", seed);
+  }
+
+  CommandObjective c_;
+  std::vector<fitness::Candidate> candidates_;
+  std::vector<std::uint64_t> seeds_;
+};
+
+// Every candidate run once per seed, in parallel (over the MPI ranks when c has a distributor and
+// the seeds are round `round`'s first runs, which a worker can make again); candidate i's
+// evaluation is the mean of its runs.
+std::vector<fitness::Evaluation> run_candidates(const CommandObjective& c,
+                                                std::span<const fitness::Candidate> candidates,
+                                                const std::vector<std::uint64_t>& seeds, std::uint64_t round,
+                                                bool distribute) {
+  const std::size_t runs = seeds.size();
+  const CommandJobs jobs(c, candidates, seeds);
+  std::vector<fitness::JobResult> results;
+  if (distribute && c.distributor != nullptr && jobs.jobs() > 0) {
+    const std::string engine = fitness::kProgramJobs;
+    const std::string objective = program_toml({c.command, static_cast<int>(runs), c.timeout});
+    const std::function<bool()> no_stop;
+    const fitness::Distributor::Batch batch{engine, objective, candidates, c.seed,
+                                            round,  c.purpose, c.threads,  no_stop};
+    results = c.distributor->run(batch, jobs);
+  } else {
+    results.resize(jobs.jobs());
+    jobs.run_range(0, results, c.threads, {});
   }
   std::vector<fitness::Evaluation> out(candidates.size());
   for (std::size_t i = 0; i < candidates.size(); ++i) {
@@ -190,8 +244,8 @@ std::vector<fitness::Evaluation> run_candidates(const CommandObjective& c,
     e.simulations = static_cast<long>(runs);
     double sum = 0.0, sum2 = 0.0;
     for (std::size_t k = 0; k < runs; ++k) {
-      const CommandRun& r = results[i * runs + k];
-      if (!r.ok && e.valid) {
+      const fitness::JobResult& r = results[k * candidates.size() + i];
+      if (!r.error.empty() && e.valid) {
         e.valid = false;
         e.error = fmt::format("run {} of {} (seed {}): {}", k + 1, runs, seeds[k], r.error);
       }
@@ -211,13 +265,17 @@ std::vector<fitness::Evaluation> run_candidates(const CommandObjective& c,
 
 }  // namespace
 
+std::unique_ptr<fitness::Jobs> command_jobs(const CommandObjective& c, std::span<const fitness::Candidate> candidates,
+                                            std::uint64_t round) {
+  validate(c);
+  return std::make_unique<CommandJobs>(c, candidates, run_seeds(c, round, 0, static_cast<std::size_t>(c.trials)));
+}
+
 Objective command_objective(const CommandObjective& c) {
   validate(c);
   return [c](std::span<const fitness::Candidate> candidates, std::uint64_t round) {
-    std::vector<std::uint64_t> seeds(static_cast<std::size_t>(c.trials));
-    for (std::size_t k = 0; k < seeds.size(); ++k)
-      seeds[k] = sim::derive_seed(c.seed, {sim::stream_id(c.purpose), round, k});
-    return run_candidates(c, candidates, seeds);
+    return run_candidates(c, candidates, run_seeds(c, round, 0, static_cast<std::size_t>(c.trials)), round,
+                          /*distribute=*/true);
   };
 }
 
@@ -227,7 +285,7 @@ InstanceObjective command_instance_objective(const CommandObjective& c) {
     if (instance >= kProgramInstances)
       throw std::out_of_range(
           fmt::format("instance {}: a program has {} (0 to {})", instance, kProgramInstances, kProgramInstances - 1));
-    return run_candidates(c, candidates, {sim::derive_seed(c.seed, {sim::stream_id(c.purpose), 0, instance})});
+    return run_candidates(c, candidates, run_seeds(c, 0, instance, 1), 0, /*distribute=*/false);
   };
 }
 

@@ -17,8 +17,11 @@
 // parallel on `threads` (0 = all), each in its own process.
 
 #include <cstdint>
+#include <memory>
+#include <span>
 #include <string>
 
+#include "fitness/evaluator.h"
 #include "ga/objective.h"
 #include "sim/rng.h"
 
@@ -31,10 +34,19 @@ struct CommandObjective {
   int threads = 0;
   std::uint64_t seed = 1;
   sim::Stream purpose = sim::Stream::trial;
+  // Under mpirun, rank 0's distributor: each evaluation's runs go out over the ranks (each rank
+  // runs its share on its own `threads`), with the same results as in one process. nullptr: here.
+  fitness::Distributor* distributor = nullptr;
 };
 
 void validate(const CommandObjective& c);  // throws std::invalid_argument naming the field
 Objective command_objective(const CommandObjective& c);
+
+// One round's runs of `candidates` as jobs, trial-major (run k of candidate i is job
+// k · candidates + i), each result's value the run's fitness: what command_objective hands to the
+// distributor, and what a worker rank makes from the batch it is sent (c.distributor unused).
+std::unique_ptr<fitness::Jobs> command_jobs(const CommandObjective& c, std::span<const fitness::Candidate> candidates,
+                                            std::uint64_t round);
 
 // For an optimiser that races over single runs (irace in `compare`): instance k is one run of the
 // program with the seed of run k of round 0 (so the first `trials` instances are the runs that a

@@ -158,6 +158,43 @@ TEST_F(MpiCli, RefineAndCompareOnThreeRanksWriteTheSingleProcessFiles) {
     EXPECT_EQ(slurp(dir_ / "c1" / f), slurp(dir_ / "c3" / f)) << f;
 }
 
+// A program as the objective (--objective-command): its runs go out over the ranks like a
+// simulator's batch, and every file is the single process's. The program logs the rank that ran
+// it (Open MPI's OMPI_COMM_WORLD_RANK, inherited from the rank's process), so the test also sees
+// that the workers, not only rank 0, ran some.
+TEST_F(MpiCli, AProgramsRunsGoOverTheRanksAndWriteTheSingleProcessFiles) {
+  const fs::path program = dir_ / "objective.sh";
+  write(program,
+        "#!/bin/sh\n"
+        "echo \"${OMPI_COMM_WORLD_RANK:-none}\" >> '" +
+            (dir_ / "ranks.log").string() +
+            "'\n"
+            "exec '" +
+            std::string(SWARMTUNE_SOURCE_DIR) + "/experiments/objective/example.py' \"$@\"\n");
+  fs::permissions(program, fs::perms::owner_all);
+  const std::string space = std::string(SWARMTUNE_SOURCE_DIR) + "/experiments/objective/space.toml";
+  const std::string flags = "evolve --objective-command '" + program.string() + "' --space '" + space +
+                            "' --population 8 --generations 2 --objective-trials 2 --held-out-trials 3 "
+                            "--reevaluate-top 2 --hall-of-fame 1 --seed 4 --quiet ";
+  const Result one = run(flags + "--threads 1 --out '" + (dir_ / "one").string() + "'");
+  ASSERT_EQ(one.status, 0) << one.output;
+  fs::remove(dir_ / "ranks.log");
+  const Result three = mpirun(flags + "--threads 1 --out '" + (dir_ / "mpi").string() + "'");
+  ASSERT_EQ(three.status, 0) << three.output;
+  expect_same_run(dir_ / "one", dir_ / "mpi");
+  const std::string ranks = slurp(dir_ / "ranks.log");
+  for (const char* rank : {"0\n", "1\n", "2\n"}) EXPECT_NE(ranks.find(rank), std::string::npos) << ranks;
+
+  // refine and compare on a program, over the ranks, write the single process's files too.
+  const std::string refine =
+      "refine --objective-command '" + program.string() + "' --space '" + space +
+      "' --algorithm LN_SBPLX --theta 0.5 --rho 1000 --budget 20 --held-out-trials 3 --threads 1 --out ";
+  ASSERT_EQ(run(refine + "'" + (dir_ / "r1").string() + "'").status, 0);
+  const Result r = mpirun(refine + "'" + (dir_ / "r3").string() + "'");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(slurp(dir_ / "r1" / "evaluations.csv"), slurp(dir_ / "r3" / "evaluations.csv"));
+}
+
 // A simulation that fails on a worker (resources that random placement cannot fit, which only
 // running the trial finds) is the same invalid evaluation, with the same one-line error and exit
 // code, as in one process; and the job ends instead of hanging.

@@ -13,6 +13,8 @@
 #include <fmt/format.h>
 #include <tbb/task_arena.h>
 
+#include "ga/command_objective.h"
+#include "ga/run.h"
 #include "ga/space.h"
 #include "sim/io.h"
 #include "sim/model/engine.h"
@@ -187,6 +189,15 @@ fitness::EvaluatorOptions evaluator_options(const ProtocolFlags& flags) {
 }
 
 void use_distributor(fitness::Distributor* distributor) { g_distributor = distributor; }
+
+fitness::Distributor* distributor() { return g_distributor; }
+
+std::unique_ptr<fitness::Jobs> program_jobs(const std::string& objective_toml,
+                                            std::span<const fitness::Candidate> candidates, std::uint64_t seed,
+                                            std::uint64_t round, sim::Stream purpose) {
+  const ga::ProgramObjective p = ga::parse_program_toml(objective_toml, "the objective rank 0 sent");
+  return ga::command_jobs({p.command, p.trials, p.timeout, 0, seed, purpose}, candidates, round);
+}
 
 std::vector<std::string> engine_names() {
   std::vector<std::string> names;

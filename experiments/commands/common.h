@@ -7,6 +7,7 @@
 #include <initializer_list>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -46,6 +47,12 @@ ga::GaConfig resolve_space(const ProtocolFlags& flags);
 fitness::EvaluatorOptions evaluator_options(const ProtocolFlags& flags);
 // Called once by main(): the MPI job's distributor on rank 0, or nullptr (one process).
 void use_distributor(fitness::Distributor* distributor);
+// That distributor (nullptr in one process), for objectives that are not an Evaluator's.
+fitness::Distributor* distributor();
+// A worker rank's jobs for a batch of a program's runs (fitness::Cluster::serve).
+std::unique_ptr<fitness::Jobs> program_jobs(const std::string& objective_toml,
+                                            std::span<const fitness::Candidate> candidates, std::uint64_t seed,
+                                            std::uint64_t round, sim::Stream purpose);
 
 // Engines by name: "robot" is the e-puck simulator. Unknown names throw, listing the valid ones.
 std::vector<std::string> engine_names();

@@ -288,10 +288,10 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
     spec.engine = ga::kProgramEngine;
     spec.protocol_toml = ga::program_toml(*program);
     spec.deduplicate = true;  // every candidate of a generation meets the same seeds
-    training_objective = ga::command_objective(
-        {program->command, program->trials, program->timeout, o.common.threads, spec.seed, sim::Stream::trial});
+    training_objective = ga::command_objective({program->command, program->trials, program->timeout, o.common.threads,
+                                                spec.seed, sim::Stream::trial, distributor()});
     held_out_objective = ga::command_objective({program->command, spec.ga.held_out_trials, program->timeout,
-                                                o.common.threads, spec.seed, sim::Stream::held_out});
+                                                o.common.threads, spec.seed, sim::Stream::held_out, distributor()});
   } else {
     spec.protocol_toml = fitness::protocol_to_toml(protocol);
     spec.deduplicate = protocol.common_random_numbers;

@@ -46,7 +46,7 @@ ga::GaConfig command_space(const ObjectiveFlags& flags) {
 
 ga::Objective program_objective(const ObjectiveFlags& flags, std::uint64_t seed, int threads, sim::Stream purpose,
                                 int trials) {
-  return ga::command_objective({flags.command, trials, flags.timeout, threads, seed, purpose});
+  return ga::command_objective({flags.command, trials, flags.timeout, threads, seed, purpose, distributor()});
 }
 
 nlohmann::json objective_settings(const ObjectiveFlags& flags) {

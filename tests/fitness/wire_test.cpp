@@ -41,6 +41,7 @@ Results some_results() {
   b.record.run_duration = 60.0;
   b.record.start = std::numeric_limits<double>::denorm_min();
   b.error = "variant tight trial 0 (seed 0x1): could not place";
+  b.value = -0.1;  // a program's fitness (not a short decimal: every bit must come back)
   r.jobs = {a, b};
   return r;
 }
@@ -63,6 +64,7 @@ TEST(Wire, ResultsComeBackBitForBit) {
     EXPECT_EQ(x.final_counts, y.final_counts);
     EXPECT_EQ(x.episodes, y.episodes);
     EXPECT_EQ(r.jobs[k].error, back.jobs[k].error);
+    EXPECT_TRUE(same_bits(r.jobs[k].value, back.jobs[k].value));
   }
 }
 
