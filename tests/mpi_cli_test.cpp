@@ -193,6 +193,14 @@ TEST_F(MpiCli, AProgramsRunsGoOverTheRanksAndWriteTheSingleProcessFiles) {
   const Result r = mpirun(refine + "'" + (dir_ / "r3").string() + "'");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_EQ(slurp(dir_ / "r1" / "evaluations.csv"), slurp(dir_ / "r3" / "evaluations.csv"));
+  const std::string compare = "compare --objective-command '" + program.string() + "' --space '" + space +
+                              "' --optimisers ga,LN_SBPLX --budget 24 --repeats 2 --held-out-trials 2 "
+                              "--checkpoints 2 --threads 2 --out ";
+  ASSERT_EQ(run(compare + "'" + (dir_ / "c1").string() + "'").status, 0);
+  const Result c = mpirun(compare + "'" + (dir_ / "c3").string() + "'");
+  ASSERT_EQ(c.status, 0) << c.output;
+  for (const char* f : {"runs.csv", "evaluations.csv", "curve.csv", "table.csv", "tests.csv"})
+    EXPECT_EQ(slurp(dir_ / "c1" / f), slurp(dir_ / "c3" / f)) << f;
 }
 
 // A simulation that fails on a worker (resources that random placement cannot fit, which only
