@@ -6,6 +6,7 @@ Needs Debian's matplotlib: run with /usr/bin/python3 (the python3 on PATH may la
 import csv
 import json
 import math
+import os
 import sys
 from pathlib import Path
 
@@ -13,6 +14,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 
 COLOURS = {"target": "tab:red", "large": "tab:blue", "small": "tab:green", "outside": "0.5"}
 STYLES = {"paper": "-", "ga": "--"}
@@ -328,7 +330,22 @@ def target_size(d):
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     import plot_fidelity  # noqa: E402  (the pairwise picture lives there)
 
-    plot_fidelity.target_size(str(d / "target_size_pairs.csv"), str(d / "target_size.png"))
+    return plot_fidelity.target_size(str(d / "target_size_pairs.csv"), str(d / "target_size.png"))
+
+
+def plotted_values(fig):
+    """What the figure draws, for tests: every line's and every image's numbers, axes by axes
+    (NaN as null). Written to $SWARMTUNE_PLOT_VALUES when it is set."""
+    def clean(values):
+        return [None if not math.isfinite(float(v)) else float(v) for v in values]
+    out = {"lines": [], "images": []}
+    for i, ax in enumerate(fig.axes):
+        for line in ax.get_lines():
+            out["lines"].append({"axes": i, "label": str(line.get_label()),
+                                 "x": clean(line.get_xdata()), "y": clean(line.get_ydata())})
+        for image in ax.get_images():
+            out["images"].append({"axes": i, "values": clean(np.ma.filled(image.get_array(), math.nan).ravel())})
+    return out
 
 
 def main():
@@ -348,12 +365,14 @@ def main():
     elif name == "fig1":
         fig = fig1(d)
     elif name == "target-size":
-        target_size(d)
-        return
+        fig = target_size(d)
     else:
         sys.exit(f"unknown experiment {name}")
-    fig.savefig(d / f"{name}.png", dpi=110)
-    print(f"wrote {d / (name + '.png')}")
+    if name != "target-size":  # plot_fidelity has written that one
+        fig.savefig(d / f"{name}.png", dpi=110)
+        print(f"wrote {d / (name + '.png')}")
+    if os.environ.get("SWARMTUNE_PLOT_VALUES"):
+        Path(os.environ["SWARMTUNE_PLOT_VALUES"]).write_text(json.dumps(plotted_values(fig)))
 
 
 if __name__ == "__main__":

@@ -120,6 +120,7 @@ def target_size(pairs_csv, out):
         ax.set_title(f"N = {n}: share of trials the row radius\nis chosen when offered with the column one", fontsize=10)
         fig.colorbar(im, ax=ax, fraction=0.046)
     save(fig, out)
+    return fig
 
 
 def main():

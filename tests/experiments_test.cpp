@@ -2,6 +2,7 @@
 // the CSV and summary.json it promises, with sane contents (shares in [0, 1], columns present,
 // the same bytes at 1 and 2 threads, a rerun reuses the finished points). Plus the bad flags.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -186,17 +187,75 @@ TEST_F(Experiment, Fig1DelegatesToTheModel) {
   EXPECT_EQ(csv.rows.size(), 5u);
 }
 
-TEST_F(Experiment, PlotScriptDrawsEveryQuickExperiment) {
+// Every number a figure draws, from the plot script's $SWARMTUNE_PLOT_VALUES file: the y values of
+// its lines and the cells of its images.
+std::vector<double> plotted_numbers(const fs::path& values) {
+  const nlohmann::json j = nlohmann::json::parse(slurp(values));
+  std::vector<double> out;
+  for (const auto& line : j.at("lines"))
+    for (const auto& y : line.at("y"))
+      if (!y.is_null()) out.push_back(y.get<double>());
+  for (const auto& image : j.at("images"))
+    for (const auto& v : image.at("values"))
+      if (!v.is_null()) out.push_back(v.get<double>());
+  return out;
+}
+
+// Each finite value of the table is drawn: some line or image cell holds it (to rounding).
+void expect_drawn(const std::vector<double>& drawn, const std::vector<double>& table, const std::string& what) {
+  int finite = 0;
+  for (double v : table) {
+    if (!std::isfinite(v)) continue;
+    ++finite;
+    const bool found = std::any_of(drawn.begin(), drawn.end(),
+                                   [v](double d) { return std::fabs(d - v) <= 1e-12 * std::max(1.0, std::fabs(v)); });
+    EXPECT_TRUE(found) << what << ": " << v << " is in the table but not in the picture";
+  }
+  EXPECT_GT(finite, 0) << what << ": nothing to compare";
+}
+
+// Column `name` of the table's rows; the time courses draw the robots on the resources, so their
+// "outside" series (in the table too) is left out.
+std::vector<double> column(const Csv& csv, const std::string& name) {
+  std::vector<double> out;
+  for (const auto& row : csv.rows)
+    if (!row.contains("series") || row.at("series") != "outside") out.push_back(num(row.at(name)));
+  return out;
+}
+
+TEST_F(Experiment, PlotScriptDrawsEveryQuickExperimentsTableValues) {
   if (std::system("/usr/bin/python3 -c 'import matplotlib' > /dev/null 2>&1") != 0)
     GTEST_SKIP() << "/usr/bin/python3 has no matplotlib";
-  for (const std::string name : {"fig4ab", "fig5ab", "fig4c", "fig4d", "fig5c", "table1", "fig1"}) {
+  // The table and column each picture is drawn from (Figure 4C: its inset's shares).
+  const std::map<std::string, std::pair<std::string, std::string>> drawn_from = {
+      {"fig4ab", {"fig4ab.csv", "median"}},     {"fig5ab", {"fig5ab.csv", "median"}},
+      {"fig4c", {"fig4c_inset.csv", "share"}},  {"fig4d", {"fig4d.csv", "median_s"}},
+      {"fig5c", {"fig5c.csv", "median_s"}},     {"table1", {"table1.csv", "search_share_median"}},
+      {"fig1", {"fig1.csv", "share_resource1"}}};
+  for (const auto& [name, from] : drawn_from) {
+    const fs::path values = dir_ / (name + "_values.json");
+    ::setenv("SWARMTUNE_PLOT_VALUES", values.c_str(), 1);
     const Result r = quick(name, name, "--plot");
+    ::unsetenv("SWARMTUNE_PLOT_VALUES");
     ASSERT_EQ(r.status, 0) << name << ": " << r.output;
     EXPECT_GT(fs::file_size(dir_ / name / (name + ".png")), 1000u) << name;
+    ASSERT_TRUE(fs::exists(values)) << name;
+    expect_drawn(plotted_numbers(values), column(read_csv(dir_ / name / from.first), from.second),
+                 name + " " + from.first + " " + from.second);
   }
+  const fs::path values = dir_ / "target_size_values.json";
+  ::setenv("SWARMTUNE_PLOT_VALUES", values.c_str(), 1);
   const Result t = quick("target-size", "target-size", "--plot");
+  ::unsetenv("SWARMTUNE_PLOT_VALUES");
   ASSERT_EQ(t.status, 0) << t.output;
   EXPECT_GT(fs::file_size(dir_ / "target-size" / "target_size.png"), 1000u);
+  // Its heatmap: the share of trials each radius of a pair is chosen.
+  std::vector<double> shares;
+  for (const auto& row : read_csv(dir_ / "target-size" / "target_size_pairs.csv").rows) {
+    shares.push_back(num(row.at("wins_a")) / num(row.at("trials")));
+    shares.push_back(num(row.at("wins_b")) / num(row.at("trials")));
+  }
+  expect_drawn(plotted_numbers(values), shares, "target-size target_size_pairs.csv wins / trials");
   // A table without the columns the picture needs is named, not drawn as a flat line.
   { std::ofstream(dir_ / "fig1" / "fig1.csv") << "robots,ratio,share1\n10,0.1,1\n"; }
   const Result wrong = swarmtune::test::shell("/usr/bin/python3 '" + std::string(SWARMTUNE_SOURCE_DIR) +
