@@ -113,12 +113,35 @@ inline void move_between_cells(Swarm& w, std::int32_t r, std::int32_t a, std::in
   }
   const double inv = 1.0 / world.cell;
   const std::size_t n = w.x.size();
-  for (std::size_t i = 0; i < n; ++i) {
+  const auto update = [&](std::size_t i) {
     const std::int32_t cellid = cell_of(world, inv, w.x[i], w.y[i]);
-    if (cellid == w.robot_cell[i]) continue;
+    if (cellid == w.robot_cell[i]) return;
     move_between_cells(w, static_cast<std::int32_t>(i), w.robot_cell[i], cellid);
     w.robot_cell[i] = cellid;
+  };
+  std::size_t i = 0;
+#if defined(__SSE2__)
+  // Two robots per instruction, to find the pairs where neither changed cell (most of them). The
+  // clamp is taken on the scaled coordinate before truncation: for finite values that gives
+  // cell_of's cell exactly (truncating v in [0, g - 1] is the same either way; below 0 both give
+  // 0, from g - 1 on both give g - 1), and the cell index cy·g + cx is exact in a double.
+  const double* __restrict px = w.x.data();
+  const double* __restrict py = w.y.data();
+  const std::int32_t* __restrict robot_cell = w.robot_cell.data();
+  const __m128d origin = _mm_set1_pd(world.grid_origin), vinv = _mm_set1_pd(inv), zero = _mm_setzero_pd();
+  const __m128d last = _mm_set1_pd(world.grid_n - 1.0), side = _mm_set1_pd(world.grid_n);
+  for (; i + 2 <= n; i += 2) {
+    const __m128d fx = _mm_min_pd(_mm_max_pd(_mm_mul_pd(_mm_sub_pd(_mm_loadu_pd(px + i), origin), vinv), zero), last);
+    const __m128d fy = _mm_min_pd(_mm_max_pd(_mm_mul_pd(_mm_sub_pd(_mm_loadu_pd(py + i), origin), vinv), zero), last);
+    const __m128d cx = _mm_cvtepi32_pd(_mm_cvttpd_epi32(fx)), cy = _mm_cvtepi32_pd(_mm_cvttpd_epi32(fy));
+    const __m128i cells = _mm_cvttpd_epi32(_mm_add_pd(_mm_mul_pd(cy, side), cx));
+    const __m128i held = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(robot_cell + i));
+    if ((_mm_movemask_epi8(_mm_cmpeq_epi32(cells, held)) & 0xFF) == 0xFF) continue;
+    update(i);
+    update(i + 1);
   }
+#endif
+  for (; i < n; ++i) update(i);
 }
 
 #if defined(__SSE2__)
