@@ -12,6 +12,7 @@ swarmtune_defaults(swarmtune_analysis)
 # the Python module and the MPI backend call the same functions.
 add_library(swarmtune_paper
   paper/runs.cpp
+  paper/point_trials.cpp
   paper/figures.cpp
   paper/target_size.cpp
   paper/calibration.cpp

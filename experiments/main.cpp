@@ -10,6 +10,7 @@
 #include "experiments/commands/commands.h"
 #include "experiments/commands/common.h"
 #include "experiments/commands/usage.h"
+#include "experiments/paper/point_trials.h"
 #include "fitness/cluster.h"
 
 int main(int argc, char** argv) {
@@ -45,7 +46,14 @@ int main(int argc, char** argv) {
     // hands out; rank 0 runs
     // the command (fitness/cluster.h). Without mpirun this is one process, as always.
     swarmtune::fitness::Cluster cluster(argc, argv);
-    if (cluster.is_worker()) return cluster.serve(cli::make_engine, cli::program_jobs);
+    if (cluster.is_worker()) {
+      // A figure point's trials are all in the text rank 0 sent (experiments/paper/point_trials.h).
+      const auto point_jobs = [](const std::string& text, auto&&...) {
+        return swarmtune::paper::point_trial_jobs(text);
+      };
+      return cluster.serve(cli::make_engine, {{swarmtune::fitness::kProgramJobs, cli::program_jobs},
+                                              {swarmtune::fitness::kPointJobs, point_jobs}});
+    }
     cli::use_distributor(cluster.distributor());
     if (!args.empty() && args[0] == "help") {
       std::cout << cli::help_text(app, {args.begin() + 1, args.end()});

@@ -65,7 +65,7 @@ Cluster::Cluster(int&, char**&) {
 Cluster::~Cluster() = default;
 Distributor* Cluster::distributor() { return nullptr; }
 Cluster::Traffic Cluster::traffic() const { return {}; }
-int Cluster::serve(const EngineFactory&, const ProgramJobsFactory&) { return 0; }
+int Cluster::serve(const EngineFactory&, const JobKinds&) { return 0; }
 
 #else
 
@@ -371,6 +371,8 @@ class MpiDistributor final : public Distributor {
     return traffic_;
   }
 
+  std::uint64_t jobs_remote() override { return traffic().jobs_remote; }
+
   void stop_workers() {
     std::lock_guard lock(mutex_);
     for (int w = 1; w < size_; ++w) send({}, w, kStop);
@@ -465,7 +467,7 @@ Cluster::Traffic Cluster::traffic() const {
   return state_ && state_->distributor ? state_->distributor->traffic() : Traffic{};
 }
 
-int Cluster::serve(const EngineFactory& make_engine, const ProgramJobsFactory& make_program) {
+int Cluster::serve(const EngineFactory& make_engine, const JobKinds& kinds) {
   if (!is_worker()) return 0;
   WorkerState s;
   for (;;) {
@@ -479,8 +481,11 @@ int Cluster::serve(const EngineFactory& make_engine, const ProgramJobsFactory& m
         s.context_error.clear();
         try {
           s.context = wire::decode_context(m.bytes);
-          if (s.context.engine == kProgramJobs) {
-            if (!make_program) throw std::runtime_error("this binary's workers cannot run a program's batches");
+          if (kinds.contains(s.context.engine)) {
+            // made per batch
+          } else if (s.context.engine == kProgramJobs || s.context.engine == kPointJobs) {
+            throw std::runtime_error(
+                fmt::format("this binary's workers cannot run batches of kind '{}'", s.context.engine));
           } else {
             s.protocol =
                 std::make_unique<Protocol>(parse_protocol(s.context.protocol_toml, "the protocol rank 0 sent"));
@@ -497,8 +502,8 @@ int Cluster::serve(const EngineFactory& make_engine, const ProgramJobsFactory& m
           const wire::Batch b = wire::decode_batch(m.bytes);
           s.batch = b.id;
           if (s.context_error.empty()) {
-            if (s.context.engine == kProgramJobs) {
-              s.plan = make_program(s.context.protocol_toml, b.candidates, b.seed, b.round,
+            if (const auto kind = kinds.find(s.context.engine); kind != kinds.end()) {
+              s.plan = kind->second(s.context.protocol_toml, b.candidates, b.seed, b.round,
                                     static_cast<sim::Stream>(b.purpose));
             } else {
               if (!s.protocol) throw std::runtime_error("a batch came before any protocol");

@@ -25,6 +25,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <span>
 #include <string>
@@ -36,13 +37,16 @@ namespace swarmtune::fitness {
 
 // Engines by the name EvaluatorOptions::engine carries; throws for an unknown one.
 using EngineFactory = std::function<sim::Engine(const std::string& name)>;
-// A batch's jobs whose engine is "program" (ga/command_objective.h), from the [objective] table
-// rank 0 sent (the Distributor::Batch's protocol_toml), the candidates and the batch's seed,
-// round and stream; throws for a table it cannot use.
-using ProgramJobsFactory =
-    std::function<std::unique_ptr<Jobs>(const std::string& objective_toml, std::span<const Candidate> candidates,
-                                        std::uint64_t seed, std::uint64_t round, sim::Stream purpose)>;
+// Jobs that are not a simulator engine's batch, by the name a Distributor::Batch's `engine`
+// carries: kProgramJobs, a program's runs (ga/command_objective.h), from the [objective] table rank
+// 0 sent; kPointJobs, one point's trials of a figure (experiments/paper/point_trials.h). Each is
+// made from the batch's text (its protocol_toml), the candidates and the batch's seed, round and
+// stream, and throws for a text it cannot use.
+using JobsFactory = std::function<std::unique_ptr<Jobs>(const std::string& text, std::span<const Candidate> candidates,
+                                                        std::uint64_t seed, std::uint64_t round, sim::Stream purpose)>;
+using JobKinds = std::map<std::string, JobsFactory, std::less<>>;
 inline constexpr const char* kProgramJobs = "program";
+inline constexpr const char* kPointJobs = "paper-point";
 
 class Cluster {
  public:
@@ -62,9 +66,10 @@ class Cluster {
   Distributor* distributor();
 
   // A worker rank's whole life: run the chunks rank 0 sends until it says stop; returns the
-  // process's exit code. Batches of the engine kProgramJobs are made by `make_program` (without
-  // it, such a batch fails with one message).
-  int serve(const EngineFactory& make_engine, const ProgramJobsFactory& make_program = {});
+  // process's exit code. A batch whose engine names one of `kinds` is made by its factory; any
+  // other is a simulator engine's (`make_engine`) batch of a protocol. A kind this binary's
+  // workers lack fails with one message naming it.
+  int serve(const EngineFactory& make_engine, const JobKinds& kinds = {});
 
   static bool built_with_mpi();
 

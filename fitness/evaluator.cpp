@@ -229,29 +229,32 @@ void BatchPlan::run_unit(const sim::Engine& engine, std::span<const std::size_t>
   for (std::size_t j : unit) out[j - first] = run(engine, j);
 }
 
-void BatchPlan::run_range(const sim::Engine& engine, std::size_t first, std::span<JobResult> out, int threads,
-                          const std::function<bool()>& stop) const {
-  const std::vector<std::vector<std::size_t>> work = units(engine, first, out.size());
-  // Grain 1: a unit costs milliseconds or more, so scheduling one at a time is free and balances
-  // best. Each unit writes only its own jobs' slots, so the results do not depend on the order.
+void run_units(std::size_t units, int threads, const std::function<bool()>& stop,
+               const std::function<void(std::size_t)>& run, const std::function<void(std::size_t)>& skip) {
   tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
   char spawned = 0, joined = 0;  // addresses for the TSan edges only
   happens_before(&spawned);
   arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, work.size(), 1),
-                      [&](const tbb::blocked_range<std::size_t>& range) {
-                        happens_after(&spawned);
-                        for (std::size_t u = range.begin(); u != range.end(); ++u) {
-                          if (stop && stop()) {
-                            for (std::size_t j : work[u]) out[j - first].error = "stopped before it ran";
-                            continue;
-                          }
-                          run_unit(engine, work[u], first, out);
-                        }
-                        happens_before(&joined);
-                      });
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, units, 1), [&](const tbb::blocked_range<std::size_t>& range) {
+      happens_after(&spawned);
+      for (std::size_t u = range.begin(); u != range.end(); ++u) {
+        if (stop && stop()) skip(u);
+        else run(u);
+      }
+      happens_before(&joined);
+    });
   });
   happens_after(&joined);
+}
+
+void BatchPlan::run_range(const sim::Engine& engine, std::size_t first, std::span<JobResult> out, int threads,
+                          const std::function<bool()>& stop) const {
+  const std::vector<std::vector<std::size_t>> work = units(engine, first, out.size());
+  run_units(
+      work.size(), threads, stop, [&](std::size_t u) { run_unit(engine, work[u], first, out); },
+      [&](std::size_t u) {
+        for (std::size_t j : work[u]) out[j - first].error = "stopped before it ran";
+      });
 }
 
 std::vector<Evaluation> BatchPlan::reduce(std::span<const Candidate> candidates, std::vector<JobResult> results) const {

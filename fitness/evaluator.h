@@ -170,6 +170,14 @@ class EngineJobs final : public Jobs {
   const sim::Engine& engine_;
 };
 
+// Units [0, units) of work on `threads` TBB threads (0 = all), handed out one at a time (a unit
+// costs milliseconds or more, so that is free and balances best). `stop` (may be empty) is asked
+// before each: once true, skip(u) is called instead of run(u). Each unit must write only its own
+// result slots, so that nothing depends on the order or the thread count. What every Jobs' run_range
+// is made of.
+void run_units(std::size_t units, int threads, const std::function<bool()>& stop,
+               const std::function<void(std::size_t)>& run, const std::function<void(std::size_t)>& skip);
+
 // Where a batch runs when it leaves this process: rank 0's side of the MPI backend
 // (fitness/cluster.h). run() hands the jobs out over the ranks, this one included, and returns
 // every result at its index; it throws (naming the rank) when a rank fails. The other ranks make
@@ -190,6 +198,8 @@ class Distributor {
     const std::function<bool()>& stop_requested;
   };
   virtual std::vector<JobResult> run(const Batch& batch, const Jobs& jobs) = 0;
+  // The jobs handed to other ranks so far, over every batch (for progress lines).
+  virtual std::uint64_t jobs_remote() = 0;
 };
 
 class Evaluator {

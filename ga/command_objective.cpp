@@ -16,9 +16,6 @@
 #include <vector>
 
 #include <fmt/format.h>
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
 
 #include "fitness/cluster.h"
 #include "ga/run.h"
@@ -184,23 +181,16 @@ class CommandJobs final : public fitness::Jobs {
 
   void run_range(std::size_t first, std::span<fitness::JobResult> out, int threads,
                  const std::function<bool()>& stop) const override {
-    tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
-    arena.execute([&] {
-      tbb::parallel_for(
-          tbb::blocked_range<std::size_t>(0, out.size(), 1), [&](const tbb::blocked_range<std::size_t>& range) {
-            for (std::size_t k = range.begin(); k != range.end(); ++k) {
-              if (stop && stop()) {
-                out[k].error = "stopped before it ran";
-                continue;
-              }
-              const std::size_t j = first + k;
-              const CommandRun r =
-                  run_command(line(candidates_[j % candidates_.size()], seeds_[j / candidates_.size()]), c_.timeout);
-              out[k].value = r.value;
-              out[k].error = r.ok ? std::string() : r.error;
-            }
-          });
-    });
+    fitness::run_units(
+        out.size(), threads, stop,
+        [&](std::size_t k) {
+          const std::size_t j = first + k;
+          const CommandRun r =
+              run_command(line(candidates_[j % candidates_.size()], seeds_[j / candidates_.size()]), c_.timeout);
+          out[k].value = r.value;
+          out[k].error = r.ok ? std::string() : r.error;
+        },
+        [&](std::size_t k) { out[k].error = "stopped before it ran"; });
   }
 
  private:

@@ -203,6 +203,28 @@ TEST_F(MpiCli, AProgramsRunsGoOverTheRanksAndWriteTheSingleProcessFiles) {
     EXPECT_EQ(slurp(dir_ / "c1" / f), slurp(dir_ / "c3" / f)) << f;
 }
 
+// The figures whose points are batches of trials (4C's choices, 4D's and 5C's times) send each
+// point's trials over the ranks: every file they write is the single process's, and the progress
+// lines say that other ranks ran some of them.
+TEST_F(MpiCli, FigurePointsGoOverTheRanksAndWriteTheSingleProcessFiles) {
+  for (const char* name : {"fig4c", "fig4d", "fig5c"}) {
+    const std::string flags = std::string("experiment ") + name + " --quick --seed 3 --threads 1 --out ";
+    const fs::path one = dir_ / (std::string(name) + "-one"), three = dir_ / (std::string(name) + "-mpi");
+    const Result a = run(flags + "'" + one.string() + "'");
+    ASSERT_EQ(a.status, 0) << a.output;
+    const Result b = mpirun(flags + "'" + three.string() + "'");
+    ASSERT_EQ(b.status, 0) << b.output;
+    EXPECT_THAT(a.output, ::testing::Not(::testing::HasSubstr("on other ranks")));
+    EXPECT_THAT(b.output, ::testing::ContainsRegex("runs, [1-9][0-9]* on other ranks"));
+    std::vector<std::string> files;
+    for (const fs::directory_entry& e : fs::directory_iterator(one)) {
+      files.push_back(e.path().filename().string());
+      EXPECT_EQ(slurp(e.path()), slurp(three / e.path().filename())) << name << ": " << files.back();
+    }
+    EXPECT_GE(files.size(), 3u) << name;  // a point table, its settings record, summary.json
+  }
+}
+
 // A simulation that fails on a worker (resources that random placement cannot fit, which only
 // running the trial finds) is the same invalid evaluation, with the same one-line error and exit
 // code, as in one process; and the job ends instead of hanging.

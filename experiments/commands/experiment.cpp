@@ -88,6 +88,7 @@ void run_experiment(const ExperimentFlags& f) {
                          .seed = f.seed,
                          .sets = {},
                          .params_from = f.params_from,
+                         .distributor = distributor(),
                          .command = {},
                          .settings = paper::Settings(config, f.quick)};
   // The readings every scenario runs on: --readings, else the default set (sim/readings.h), which

@@ -16,6 +16,7 @@
 
 #include "experiments/analysis/run.h"
 #include "experiments/analysis/stats.h"
+#include "experiments/paper/point_trials.h"
 #include "experiments/paper/runs.h"
 #include "fitness/choice.h"
 #include "sim/model/figure1.h"
@@ -268,15 +269,11 @@ ChoicePoint choice_point(Context& c, PointTable& table, const sim::Scenario& bas
     p.ties = std::stoi((*row)[table.column("ties")]);
   } else {
     Progress progress(c.name, what, static_cast<std::size_t>(trials));
-    const std::vector<int> chosen = run_batch<int>(
-        c.threads, static_cast<std::size_t>(trials),
-        [&](std::size_t i) {
-          const sim::OccupancyTrace tr = analysis::simulate_until(
-              scenario, trial_seed(c, {static_cast<std::uint64_t>(base.robots), ratio_key(ratio), i}), {});
-          return chosen_at_end({tr.counts.data() + tr.counts.size() - tr.columns(), tr.columns()}, tr.resources);
-        },
-        progress);
-    for (int ch : chosen) (ch == target ? p.target : ch == other ? p.other : p.ties) += 1;
+    const PointTrials point{scenario, trial_seed(c, {static_cast<std::uint64_t>(base.robots), ratio_key(ratio)}),
+                            trials,   Outcome::chosen,
+                            target,   other};
+    for (double ch : run_point(point, c.threads, c.distributor, progress))
+      (ch == target ? p.target : ch == other ? p.other : p.ties) += 1;
   }
   p.share = static_cast<double>(p.target) / trials;
   p.p = analysis::binomial_test(p.target, p.target + p.other);
@@ -471,24 +468,13 @@ void run_timed(Context& c, TimedSweep kind) {
       if (const auto* row = table.find(key)) {
         times = split_values((*row)[table.column("times_s")]);
       } else {
-        const double half = 0.5 * n;
-        const auto ti = static_cast<std::size_t>(1 + target), oi = static_cast<std::size_t>(1 + other);
-        const analysis::StopRule stop =
-            kind.adaptation
-                ? analysis::StopRule(
-                      [=](std::span<const double> s_row, double t) { return t >= appears && s_row[ti] > s_row[oi]; })
-                : analysis::StopRule([=](std::span<const double> s_row, double) { return s_row[ti] > half; });
         Progress progress(c.name, fmt::format("[{}] N = {}, cap {:g} s", set.label, n, scenario.duration),
                           static_cast<std::size_t>(trials));
-        times = run_batch<double>(
-            c.threads, static_cast<std::size_t>(trials),
-            [&](std::size_t i) {
-              const sim::OccupancyTrace tr =
-                  analysis::simulate_until(scenario, trial_seed(c, {static_cast<std::uint64_t>(n), i}), stop);
-              const std::span<const double> last(tr.counts.data() + tr.counts.size() - tr.columns(), tr.columns());
-              return stop(last, tr.times.back()) ? tr.times.back() - appears : kInf;
-            },
-            progress);
+        const PointTrials point{scenario, trial_seed(c, {static_cast<std::uint64_t>(n)}),
+                                trials,   kind.adaptation ? Outcome::adaptation_time : Outcome::decision_time,
+                                target,   other,
+                                appears};
+        times = run_point(point, c.threads, c.distributor, progress);
       }
       const analysis::MedianCi ci = analysis::median_ci(times, level);
       int reached = 0;

@@ -240,9 +240,15 @@ void Progress::finish() {
   print(done_.load());
 }
 
-void Progress::print(std::size_t done) {
+void Progress::finish_elsewhere(std::size_t remote) {
+  std::lock_guard lock(mutex_);
+  done_ = total_;
+  print(total_, fmt::format(", {} on other ranks", remote));
+}
+
+void Progress::print(std::size_t done, const std::string& where) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  fmt::print(stderr, "{}: {}: {}/{} runs, {:.1f} s\n", name_, what_, done, total_, seconds);
+  fmt::print(stderr, "{}: {}: {}/{} runs{}, {:.1f} s\n", name_, what_, done, total_, where, seconds);
 }
 
 std::string cell(double value) {

@@ -22,10 +22,7 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
-
+#include "fitness/evaluator.h"
 #include "sim/scenario.h"
 
 namespace swarmtune::paper {
@@ -76,7 +73,10 @@ struct Context {
   std::uint64_t seed = 1;
   std::vector<ParamSet> sets;
   std::string params_from;  // "" = none given
-  std::string command;      // the command line that regenerates this, for summary.json
+  // Under mpirun, rank 0's: the trials of Figures 4C, 4D and 5C go out over the ranks
+  // (point_trials.h). nullptr: every run in this process.
+  fitness::Distributor* distributor = nullptr;
+  std::string command;  // the command line that regenerates this, for summary.json
   Settings settings;
 };
 
@@ -109,9 +109,11 @@ class Progress {
   Progress(std::string name, std::string what, std::size_t total);
   void tick();
   void finish();
+  // All `total` runs done, `remote` of them on other MPI ranks (said on the line).
+  void finish_elsewhere(std::size_t remote);
 
  private:
-  void print(std::size_t done);
+  void print(std::size_t done, const std::string& where = "");
   std::string name_, what_;
   std::size_t total_;
   std::atomic<std::size_t> done_{0};
@@ -124,15 +126,13 @@ class Progress {
 template <class R>
 std::vector<R> run_batch(int threads, std::size_t n, const std::function<R(std::size_t)>& job, Progress& progress) {
   std::vector<R> out(n);
-  tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
-  arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1), [&](const tbb::blocked_range<std::size_t>& r) {
-      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+  fitness::run_units(
+      n, threads, {},
+      [&](std::size_t i) {
         out[i] = job(i);
         progress.tick();
-      }
-    });
-  });
+      },
+      [](std::size_t) {});
   progress.finish();
   return out;
 }

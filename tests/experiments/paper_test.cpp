@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "experiments/paper/point_trials.h"
 #include "experiments/paper/runs.h"
 #include "sim/io.h"
 
@@ -255,6 +256,57 @@ TEST(PaperSummary, EverySummaryOpensWithWhatRegeneratesIt) {
   EXPECT_EQ(s["settings"]["trials"], 3);
   ASSERT_EQ(s["parameter_sets"].size(), 1u);
   EXPECT_EQ(s["parameter_sets"][0]["rho"], 600.0);
+}
+
+// A figure point's trials rebuilt from their text (what an MPI worker does) are the same
+// trials: every outcome's numbers equal the ones run here, on any thread count.
+TEST(PointTrials, ItsTextRebuildsTheSameTrials) {
+  sim::Scenario scenario = sim::figure4a_scenario();
+  scenario.duration = 900.0;
+  const int target = scenario.target_index(), other = 1 - target;
+  for (const Outcome outcome : {Outcome::chosen, Outcome::decision_time, Outcome::adaptation_time}) {
+    PointTrials point{scenario, 77, 6, outcome, target, other, outcome == Outcome::adaptation_time ? 100.0 : 0.0};
+    if (outcome == Outcome::adaptation_time) {
+      point.scenario.resources[static_cast<std::size_t>(target)].appears_at = 100.0;
+      point.scenario.duration = 3600.0;
+    }
+    std::vector<double> here;
+    for (std::size_t i = 0; i < 6; ++i) here.push_back(run_trial(point, i));
+    Progress progress("test", "point", 6);
+    EXPECT_EQ(run_point(point, 2, nullptr, progress), here);
+    const std::unique_ptr<fitness::Jobs> jobs = point_trial_jobs(point_trials_text(point));
+    ASSERT_EQ(jobs->jobs(), 6u);
+    std::vector<fitness::JobResult> rebuilt(4);
+    jobs->run_range(2, rebuilt, 1, {});
+    for (std::size_t k = 0; k < rebuilt.size(); ++k) {
+      EXPECT_EQ(rebuilt[k].error, "");
+      EXPECT_EQ(rebuilt[k].value, here[2 + k]) << static_cast<int>(outcome) << " trial " << 2 + k;
+    }
+    // Different trials differ somewhere (the seeds reach the runs).
+    EXPECT_GT(std::set<double>(here.begin(), here.end()).size(), 1u) << static_cast<int>(outcome);
+  }
+}
+
+TEST(PointTrials, ADamagedTextIsRefusedNamingTheField) {
+  const PointTrials point{sim::figure4a_scenario(), 1, 3, Outcome::chosen, 0, 1, 0.0};
+  const std::string good = point_trials_text(point);
+  const auto refused = [&](const std::string& from, const std::string& to) {
+    std::string text = good;
+    const std::size_t at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+    try {
+      (void)parse_point_trials(text, "the point");
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_THAT(refused("\"outcome\":\"chosen\"", "\"outcome\":\"mode\""), HasSubstr("the point: outcome = 'mode'"));
+  EXPECT_THAT(refused("\"other\":1", "\"other\":7"), HasSubstr("other = 7: must be a resource index in [0, 2)"));
+  EXPECT_THAT(refused("\"trials\":3", "\"trials\":-3"), HasSubstr("trials = -3"));
+  EXPECT_THAT(refused("\"seed\":1", "\"seeds\":1"), HasSubstr("no 'seed'"));
+  EXPECT_THAT(refused("{", "["), HasSubstr("not a JSON object"));
 }
 
 }  // namespace
