@@ -288,10 +288,9 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
     spec.engine = ga::kProgramEngine;
     spec.protocol_toml = ga::program_toml(*program);
     spec.deduplicate = true;  // every candidate of a generation meets the same seeds
-    training_objective = ga::command_objective({program->command, program->trials, program->timeout, o.common.threads,
-                                                spec.seed, sim::Stream::trial, distributor()});
-    held_out_objective = ga::command_objective({program->command, spec.ga.held_out_trials, program->timeout,
-                                                o.common.threads, spec.seed, sim::Stream::held_out, distributor()});
+    training_objective = program_objective(*program, spec.seed, o.common.threads, sim::Stream::trial, program->trials);
+    held_out_objective =
+        program_objective(*program, spec.seed, o.common.threads, sim::Stream::held_out, spec.ga.held_out_trials);
   } else {
     spec.protocol_toml = fitness::protocol_to_toml(protocol);
     spec.deduplicate = protocol.common_random_numbers;

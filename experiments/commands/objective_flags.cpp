@@ -44,9 +44,14 @@ ga::GaConfig command_space(const ObjectiveFlags& flags) {
                              /*program_names=*/true);
 }
 
+ga::Objective program_objective(const ga::ProgramObjective& program, std::uint64_t seed, int threads,
+                                sim::Stream purpose, int trials) {
+  return ga::command_objective({program.command, trials, program.timeout, threads, seed, purpose, distributor()});
+}
+
 ga::Objective program_objective(const ObjectiveFlags& flags, std::uint64_t seed, int threads, sim::Stream purpose,
                                 int trials) {
-  return ga::command_objective({flags.command, trials, flags.timeout, threads, seed, purpose, distributor()});
+  return program_objective({flags.command, flags.trials, flags.timeout}, seed, threads, purpose, trials);
 }
 
 nlohmann::json objective_settings(const ObjectiveFlags& flags) {

@@ -11,6 +11,7 @@
 #include "experiments/commands/common.h"
 #include "ga/command_objective.h"
 #include "ga/config.h"
+#include "ga/run.h"
 
 namespace swarmtune::cli {
 
@@ -28,7 +29,11 @@ void add_objective_flags(CLI::App& command, ObjectiveFlags& flags);
 void check_objective_flags(const ObjectiveFlags& flags, const ProtocolFlags& protocol, const CLI::App& command);
 // The space of --space (any parameter names), or θ and ρ alone.
 ga::GaConfig command_space(const ObjectiveFlags& flags);
-// The objective on `purpose`'s stream of master seed `seed`, `trials` runs per evaluation.
+// The program's objective on `purpose`'s stream of master seed `seed`, `trials` runs per
+// evaluation; under mpirun its runs go out over the ranks (distributor()).
+ga::Objective program_objective(const ga::ProgramObjective& program, std::uint64_t seed, int threads,
+                                sim::Stream purpose, int trials);
+// The same for the program of --objective-command.
 ga::Objective program_objective(const ObjectiveFlags& flags, std::uint64_t seed, int threads, sim::Stream purpose,
                                 int trials);
 // What a resume must find the same.
