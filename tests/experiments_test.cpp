@@ -151,6 +151,57 @@ TEST_F(Experiment, Fig4cSharesAreFractionsAndARerunReusesEveryPoint) {
   EXPECT_THAT(again.output, ::testing::Not(HasSubstr("runs,"))) << "no simulation ran the second time";
 }
 
+// --shard I/N runs every point's trials i = I mod N into one file; --merge-trials joins the N
+// files and writes what one process writes. A missing or foreign shard, or a damaged line, is
+// one error naming it.
+TEST_F(Experiment, ShardsJoinedByMergeTrialsWriteTheSingleProcessFiles) {
+  for (const std::string name : {"fig4c", "fig4d", "fig5c"}) {
+    const std::string flags = "experiment " + name + " --quick --seed 3 --threads 1 --out ";
+    ASSERT_EQ(run(flags + "'" + (dir_ / (name + "-one")).string() + "'").status, 0);
+    std::string files;
+    for (int i = 0; i < 3; ++i) {
+      const Result shard =
+          run(flags + "'" + (dir_ / (name + "-shards")).string() + "' --shard " + std::to_string(i) + "/3");
+      ASSERT_EQ(shard.status, 0) << shard.output;
+      const fs::path file = dir_ / (name + "-shards") / (name + ".trials-" + std::to_string(i) + "-of-3.jsonl");
+      EXPECT_THAT(shard.output, HasSubstr("wrote " + file.string()));
+      files += " '" + file.string() + "'";
+    }
+    // Only the shard files are left: the scratch folders the figure ran in are gone.
+    EXPECT_EQ(std::distance(fs::directory_iterator(dir_ / (name + "-shards")), fs::directory_iterator()), 3) << name;
+    const Result merged = run(flags + "'" + (dir_ / (name + "-merged")).string() + "' --merge-trials" + files);
+    ASSERT_EQ(merged.status, 0) << merged.output;
+    EXPECT_THAT(merged.output, HasSubstr("from the shard files"));
+    int compared = 0;
+    for (const fs::directory_entry& e : fs::directory_iterator(dir_ / (name + "-one"))) {
+      EXPECT_EQ(slurp(e.path()), slurp(dir_ / (name + "-merged") / e.path().filename())) << name << ": " << e.path();
+      ++compared;
+    }
+    EXPECT_GE(compared, 3) << name;
+  }
+  const std::string shards = (dir_ / "fig4d-shards").string();
+  const std::string two =
+      " --merge-trials '" + shards + "/fig4d.trials-0-of-3.jsonl' '" + shards + "/fig4d.trials-1-of-3.jsonl'";
+  const Result missing = run("experiment fig4d --quick --seed 3 --out '" + (dir_ / "m1").string() + "'" + two);
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_THAT(missing.output,
+              HasSubstr("--merge-trials: the shard files hold 3 of the 4 trials of fig4d: [paper] N = 10"));
+  const Result foreign = run("experiment fig4d --quick --seed 4 --out '" + (dir_ / "m2").string() + "'" + two + " '" +
+                             shards + "/fig4d.trials-2-of-3.jsonl'");
+  EXPECT_EQ(foreign.status, 2);
+  EXPECT_THAT(foreign.output, HasSubstr("hold 0 of the 4 trials"));
+  std::string text = slurp(dir_ / "fig4d-shards/fig4d.trials-2-of-3.jsonl");
+  text.replace(text.find("\"values\":[\""), 11, "\"values\":[\"x");
+  std::ofstream(dir_ / "bad.jsonl") << text;
+  const Result bad = run("experiment fig4d --quick --seed 3 --out '" + (dir_ / "m3").string() + "' --merge-trials '" +
+                         (dir_ / "bad.jsonl").string() + "'");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_THAT(bad.output, ::testing::ContainsRegex("bad.jsonl: line 1: values\\[0\\] = 'x[^']*': not a number"));
+  const Result table = run("experiment table1 --quick --shard 0/2 --out '" + (dir_ / "m4").string() + "'");
+  EXPECT_EQ(table.status, 2);
+  EXPECT_THAT(table.output, HasSubstr("--shard: table1 splits only fig4c, fig4d and fig5c"));
+}
+
 TEST_F(Experiment, Fig4dAndFig5cWriteOneRowPerGroupSizeWithCensoring) {
   for (const std::string name : {"fig4d", "fig5c"}) {
     const Result r = quick(name, name);

@@ -1,5 +1,5 @@
 // swarmtune experiment NAME [--quick] [--out DIR] [--threads J] [--seed S] [--readings NAME] [--theta T --rho R]
-//                           [--params-from best.json] [--config FILE]
+//                           [--params-from best.json] [--config FILE] [--shard I/N | --merge-trials FILE...]
 // The paper's Results, one NAME per figure (experiments/runs/NAME.toml holds its settings).
 
 #include <cmath>
@@ -20,6 +20,8 @@
 #include "experiments/commands/commands.h"
 #include "experiments/commands/common.h"
 #include "experiments/commands/data_dir.h"
+#include "experiments/commands/landscape_shard.h"
+#include "experiments/paper/point_trials.h"
 #include "experiments/paper/runs.h"
 #include "sim/io.h"
 #include "sim/readings.h"
@@ -44,8 +46,13 @@ struct ExperimentFlags {
   std::string config;
   bool plot = false;
   std::string targets = "paper";
-  std::string targets_from;  // empty: the shipped results/target-size/summary.json
+  std::string targets_from;               // empty: the shipped results/target-size/summary.json
+  std::string shard;                      // "" = the whole run
+  std::vector<std::string> merge_trials;  // shard files
 };
+
+// The experiments whose points are batches of trials (point_trials.h), which --shard splits.
+bool shards(const std::string& name) { return name == "fig4c" || name == "fig4d" || name == "fig5c"; }
 
 std::string quote(const std::string& s) {
   std::string out = "'";
@@ -126,6 +133,32 @@ void run_experiment(const ExperimentFlags& f) {
     const std::map<int, double> scale = paper::derived_radius_scale(targets_from);
     for (paper::ParamSet& set : context.sets) set.radius_scale = scale, set.radius_scale_source = targets_from;
   }
+  if (!f.shard.empty() || !f.merge_trials.empty()) {
+    if (!shards(f.name))
+      throw std::invalid_argument(
+          fmt::format("{}: {} splits only fig4c, fig4d and fig5c (the others take seconds to "
+                      "minutes in one process)",
+                      f.shard.empty() ? "--merge-trials" : "--shard", f.name));
+    if (!f.shard.empty() && !f.merge_trials.empty())
+      throw std::invalid_argument("--shard and --merge-trials: a shard runs trials, the merge joins them; give one");
+  }
+  if (!f.shard.empty()) {
+    const Shard shard = parse_shard(f.shard);
+    if (shard.count < 2)
+      throw std::invalid_argument(
+          fmt::format("--shard = \"{}\": N must be at least 2 (without --shard the run is "
+                      "whole)",
+                      f.shard));
+    if (f.plot) throw std::invalid_argument("--shard and --plot: a shard draws nothing; plot the merged run");
+    context.shard_index = shard.index;
+    context.shard_count = shard.count;
+    context.trials = std::make_shared<paper::TrialStore>();
+  }
+  if (!f.merge_trials.empty()) {
+    context.trials = std::make_shared<paper::TrialStore>();
+    for (const std::string& file : f.merge_trials)
+      context.trials->read_shard(sim::read_file(file, sim::kMaxSettingsBytes), file);
+  }
   context.command = fmt::format("swarmtune experiment {}{}{}{}{}{}{}", f.name, f.quick ? " --quick" : "",
                                 f.seed != 1 ? fmt::format(" --seed {}", f.seed) : "",
                                 readings.empty() || readings == sim::kDefaultReadings ? "" : " --readings " + readings,
@@ -135,6 +168,22 @@ void run_experiment(const ExperimentFlags& f) {
   fmt::print(stderr, "{}: settings from {}{}, writing into {}\n", f.name, config.string(), f.quick ? " [quick]" : "",
              context.out.string());
   sim::require_writable_dir(context.out.string(), "--out");  // a file or a device there: refused before any run
+  if (context.shard_count > 1) {
+    // The figure runs in a scratch folder (its partial points are not a result), and this
+    // shard's trials go into one file beside it for --merge-trials.
+    const std::filesystem::path out = context.out;
+    const std::string tag = fmt::format("{}-of-{}", context.shard_index, context.shard_count);
+    context.out = out / (".shard-" + tag + "-scratch");
+    std::filesystem::remove_all(context.out);
+    std::filesystem::create_directories(context.out);
+    experiment->run(context);
+    std::filesystem::remove_all(context.out);
+    const std::filesystem::path file = out / fmt::format("{}.trials-{}.jsonl", f.name, tag);
+    paper::write_text(file, context.trials->shard_text(context.shard_index, context.shard_count));
+    fmt::print("{}: shard {}/{}: wrote {} ({} points; join the shards with --merge-trials)\n", f.name,
+               context.shard_index, context.shard_count, file.string(), context.trials->points());
+    return;
+  }
   experiment->run(context);
   fmt::print("{}: wrote {}\n", f.name, context.out.string());
   if (f.plot) {
@@ -177,6 +226,14 @@ void add_experiment(CLI::App& app) {
                   "summary.json of experiment target-size, for --targets derived "
                   "(default: the committed results/target-size/summary.json, wherever the command is run from)");
   cmd->add_flag("--plot", f->plot, "then draw NAME.png with experiments/plot_experiments.py (/usr/bin/python3)");
+  cmd->add_option("--shard", f->shard,
+                  "I/N: fig4c, fig4d, fig5c only: run trial i of every point where i mod N = I (one of N independent "
+                  "processes, e.g. a Slurm job array) into OUT/NAME.trials-I-of-N.jsonl; join them with "
+                  "--merge-trials");
+  cmd->add_option("--merge-trials", f->merge_trials,
+                  "the N shard files of --shard: the figure takes every point's trials from them (none is run) and "
+                  "writes the files one process would; give the flags the shards were given")
+      ->expected(1, -1);
   cmd->callback([f] { run_experiment(*f); });
 }
 

@@ -272,12 +272,12 @@ ChoicePoint choice_point(Context& c, PointTable& table, const sim::Scenario& bas
     const PointTrials point{scenario, trial_seed(c, {static_cast<std::uint64_t>(base.robots), ratio_key(ratio)}),
                             trials,   Outcome::chosen,
                             target,   other};
-    for (double ch : run_point(point, c.threads, c.distributor, progress))
-      (ch == target ? p.target : ch == other ? p.other : p.ties) += 1;
+    for (double ch : point_numbers(c, point, progress)) (ch == target ? p.target : ch == other ? p.other : p.ties) += 1;
   }
   p.share = static_cast<double>(p.target) / trials;
   p.p = analysis::binomial_test(p.target, p.target + p.other);
-  p.discriminates = p.p < alpha && p.target > p.other;
+  // A shard holds a share of the trials, so it scans every ratio (Context::shard_count).
+  p.discriminates = p.p < alpha && p.target > p.other && c.shard_count == 1;
   std::vector<std::string> row = key;
   for (const std::string& v : {cell(scenario.resources[static_cast<std::size_t>(other)].radius),
                                std::to_string(p.target), std::to_string(p.other), std::to_string(p.ties), cell(p.share),
@@ -474,7 +474,7 @@ void run_timed(Context& c, TimedSweep kind) {
                                 trials,   kind.adaptation ? Outcome::adaptation_time : Outcome::decision_time,
                                 target,   other,
                                 appears};
-        times = run_point(point, c.threads, c.distributor, progress);
+        times = point_numbers(c, point, progress);
       }
       const analysis::MedianCi ci = analysis::median_ci(times, level);
       int reached = 0;

@@ -1,6 +1,8 @@
 #include "experiments/paper/point_trials.h"
 
+#include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <limits>
 #include <stdexcept>
@@ -94,8 +96,144 @@ std::vector<double> run_point(const PointTrials& point, int threads, fitness::Di
     if (!results[i].error.empty()) throw std::runtime_error(results[i].error);
     out[i] = results[i].value;
   }
-  progress.finish_elsewhere(remote);
+  progress.finish_all(fmt::format(", {} on other ranks", remote));
   return out;
+}
+
+std::vector<double> point_numbers(const Context& c, const PointTrials& point, Progress& progress) {
+  const auto n = static_cast<std::size_t>(point.trials);
+  if (!c.trials) return run_point(point, c.threads, c.distributor, progress);
+  const std::string text = point_trials_text(point);
+  if (c.shard_count == 1) {
+    std::size_t found = 0;
+    std::vector<double> out = c.trials->find(text, n, &found);
+    if (out.size() != n || n == 0)
+      throw std::invalid_argument(fmt::format(
+          "--merge-trials: the shard files hold {} of the {} trials of {}: {} (a shard missing or stopped, or "
+          "shards made with other settings, flags or seed)",
+          found, n, c.name, progress.what()));
+    progress.finish_all(", from the shard files");
+    return out;
+  }
+  // This shard's trials: i = I, I + N, ...
+  const auto first = static_cast<std::size_t>(c.shard_index), stride = static_cast<std::size_t>(c.shard_count);
+  const std::size_t own = n > first ? (n - first + stride - 1) / stride : 0;
+  std::vector<double> mine(own);
+  fitness::run_units(
+      own, c.threads, {},
+      [&](std::size_t k) {
+        mine[k] = run_trial(point, first + k * stride);
+        progress.tick();
+      },
+      [](std::size_t) {});
+  progress.finish();
+  std::vector<double> out(n, std::numeric_limits<double>::quiet_NaN());
+  for (std::size_t k = 0; k < own; ++k) {
+    out[first + k * stride] = mine[k];
+    c.trials->add(text, first + k * stride, mine[k], "this shard");
+  }
+  c.trials->add_point(text, n);
+  return out;
+}
+
+void TrialStore::add_point(const std::string& point, std::size_t trials) {
+  const auto [at, fresh] = trials_.emplace(point, trials);
+  if (!fresh && at->second != trials)
+    throw std::invalid_argument(fmt::format("a point given {} and {} trials", at->second, trials));
+  points_[point];
+}
+
+void TrialStore::add(const std::string& point, std::size_t trial, double value, const std::string& source) {
+  auto& values = points_[point];
+  const auto [at, fresh] = values.emplace(trial, value);
+  // Bit for bit: the same trial of the same point always gives the same number.
+  if (!fresh && !(std::isnan(at->second) && std::isnan(value)) && at->second != value)
+    throw std::invalid_argument(fmt::format("{}: trial {} of a point is {} there but {} in another shard file", source,
+                                            trial, cell(value), cell(at->second)));
+}
+
+std::vector<double> TrialStore::find(const std::string& point, std::size_t trials, std::size_t* found) const {
+  *found = 0;
+  const auto it = points_.find(point);
+  if (it == points_.end()) return {};
+  std::vector<double> out;
+  for (std::size_t i = 0; i < trials; ++i) {
+    const auto v = it->second.find(i);
+    if (v != it->second.end()) ++*found, out.push_back(v->second);
+  }
+  if (*found != trials) out.clear();
+  return out;
+}
+
+std::string TrialStore::shard_text(int index, int count) const {
+  std::string out;
+  for (const auto& [point, values] : points_) {
+    const auto t = trials_.find(point);
+    const std::size_t trials = t == trials_.end() ? values.size() : t->second;
+    Json cells = Json::array();
+    for (std::size_t i = static_cast<std::size_t>(index); i < trials; i += static_cast<std::size_t>(count)) {
+      const auto v = values.find(i);
+      if (v == values.end()) throw std::logic_error("TrialStore::shard_text: a shard's trial was not run");
+      cells.push_back(cell(v->second));
+    }
+    out += Json{{"point", point}, {"shard", fmt::format("{}/{}", index, count)}, {"trials", trials}, {"values", cells}}
+               .dump() +
+           "\n";
+  }
+  return out;
+}
+
+void TrialStore::read_shard(std::string_view text, const std::string& source) {
+  std::size_t line_no = 0, start = 0;
+  while (start < text.size()) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string_view::npos) end = text.size();
+    const std::string_view line = text.substr(start, end - start);
+    start = end + 1;
+    ++line_no;
+    if (line.empty()) continue;
+    const std::string where = fmt::format("{}: line {}", source, line_no);
+    const Json j = Json::parse(line, nullptr, false);
+    if (j.is_discarded() || !j.is_object() || !j.contains("point") || !j["point"].is_string() || !j.contains("shard") ||
+        !j["shard"].is_string() || !j.contains("trials") || !j["trials"].is_number_unsigned() ||
+        !j.contains("values") || !j["values"].is_array())
+      throw std::invalid_argument(
+          fmt::format("{}: not a shard line (a JSON object with point, shard, trials and values)", where));
+    const std::string shard = j["shard"].get<std::string>();
+    int index = -1, count = 0;
+    char tail = 0;
+    if (std::sscanf(shard.c_str(), "%d/%d%c", &index, &count, &tail) != 2 || count < 1 || index < 0 || index >= count)
+      throw std::invalid_argument(fmt::format("{}: shard = '{}': must be I/N with 0 <= I < N", where, shard));
+    const auto trials = j["trials"].get<std::uint64_t>();
+    if (trials > 10'000'000)
+      throw std::invalid_argument(fmt::format("{}: trials = {}: at most 10000000", where, trials));
+    const std::string point = j["point"].get<std::string>();
+    const auto& values = j["values"];
+    const std::size_t expected =
+        trials > static_cast<std::uint64_t>(index) ? (trials - static_cast<std::size_t>(index) + count - 1) / count : 0;
+    if (values.size() != expected)
+      throw std::invalid_argument(fmt::format("{}: values: {} numbers, but shard {} of {} trials has {}", where,
+                                              values.size(), shard, trials, expected));
+    try {
+      add_point(point, trials);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(fmt::format("{}: {}", where, e.what()));
+    }
+    for (std::size_t k = 0; k < values.size(); ++k) {
+      if (!values[k].is_string())
+        throw std::invalid_argument(fmt::format("{}: values[{}]: not a number in cell form", where, k));
+      const std::string& cell_text = values[k].get_ref<const std::string&>();
+      double v = 0.0;
+      if (cell_text == "inf" || cell_text == "-inf") {
+        v = parse_cell(cell_text);
+      } else {
+        const auto [end, ec] = std::from_chars(cell_text.data(), cell_text.data() + cell_text.size(), v);
+        if (ec != std::errc{} || end != cell_text.data() + cell_text.size() || !std::isfinite(v))
+          throw std::invalid_argument(fmt::format("{}: values[{}] = '{}': not a number", where, k, cell_text));
+      }
+      add(point, static_cast<std::size_t>(index) + k * static_cast<std::size_t>(count), v, where);
+    }
+  }
 }
 
 std::string point_trials_text(const PointTrials& p) {

@@ -6,6 +6,7 @@
 // figure's files are the bytes of one process at any rank and thread count.
 
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <span>
 #include <string>
@@ -20,6 +21,7 @@
 namespace swarmtune::paper {
 
 class Progress;
+struct Context;
 
 // What a trial reports.
 enum class Outcome {
@@ -46,6 +48,40 @@ double run_trial(const PointTrials& point, std::size_t i);
 // `threads` TBB threads (0 = all) here. Ticks `progress` per trial run here and finishes it.
 std::vector<double> run_point(const PointTrials& point, int threads, fitness::Distributor* distributor,
                               Progress& progress);
+
+// What a figure runs for a point: run_point, or under --shard its shard's trials alone (into
+// context.trials; the others are NaN), or under --merge-trials the point's trials from
+// context.trials (std::invalid_argument naming the point when any is missing there).
+std::vector<double> point_numbers(const Context& context, const PointTrials& point, Progress& progress);
+
+// `experiment --shard I/N` and `--merge-trials`: the points' trials split over N independent
+// processes (a Slurm job array, no MPI), then joined. Shard I runs trial i of every point where
+// i mod N = I and keeps its numbers here; the merge reads every shard's back and the figure takes
+// each point's trials from them instead of running them, so its files are one process's.
+// A point is known by its point_trials_text, so trials made with other settings, readings or
+// seeds never stand in for a point's own.
+class TrialStore {
+ public:
+  // Trial `trial`'s number of `point`; throws std::invalid_argument naming `source` when the
+  // store holds another number for it.
+  void add(const std::string& point, std::size_t trial, double value, const std::string& source);
+  // That `point` has `trials` trials (a shard may run none of them); throws for another count.
+  void add_point(const std::string& point, std::size_t trials);
+  // All `trials` numbers of `point` in trial order, or an empty vector with *found set to how
+  // many the store holds.
+  std::vector<double> find(const std::string& point, std::size_t trials, std::size_t* found) const;
+  // One JSON line per point: {"point": text, "shard": "I/N", "trials": n, "values": [cell...]},
+  // values for trials I, I + N, ... in order (cell() form: inf for a run that never reached its event).
+  std::string shard_text(int index, int count) const;
+  // A shard file's lines into the store; throws std::invalid_argument naming `source`, the line
+  // and the field for a damaged one.
+  void read_shard(std::string_view text, const std::string& source);
+  std::size_t points() const { return points_.size(); }
+
+ private:
+  std::map<std::string, std::map<std::size_t, double>, std::less<>> points_;
+  std::map<std::string, std::size_t, std::less<>> trials_;  // per point, its trial count
+};
 
 // The text a worker rebuilds a point from (JSON: the scenario as TOML, numbers exact), and back;
 // parse_point_trials throws std::invalid_argument naming `source` and what is wrong.

@@ -240,10 +240,10 @@ void Progress::finish() {
   print(done_.load());
 }
 
-void Progress::finish_elsewhere(std::size_t remote) {
+void Progress::finish_all(const std::string& note) {
   std::lock_guard lock(mutex_);
   done_ = total_;
-  print(total_, fmt::format(", {} on other ranks", remote));
+  print(total_, note);
 }
 
 void Progress::print(std::size_t done, const std::string& where) {

@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <span>
 #include <string>
@@ -26,6 +27,8 @@
 #include "sim/scenario.h"
 
 namespace swarmtune::paper {
+
+class TrialStore;  // point_trials.h
 
 // A run file's settings: the top-level keys, with --quick's [quick] table laid over them.
 // Every getter names the file and key when the key is missing or of the wrong type.
@@ -76,6 +79,12 @@ struct Context {
   // Under mpirun, rank 0's: the trials of Figures 4C, 4D and 5C go out over the ranks
   // (point_trials.h). nullptr: every run in this process.
   fitness::Distributor* distributor = nullptr;
+  // --shard I/N (shard_count > 1): only trial i of every point of Figures 4C, 4D and 5C where
+  // i mod N = I is run, into `trials`; what the figure makes of the partial points is not its
+  // result (the command writes it nowhere), and Figure 4C's scans run to their last ratio.
+  // --merge-trials (shard_count 1, `trials` set): every point's trials are taken from `trials`.
+  int shard_index = 0, shard_count = 1;
+  std::shared_ptr<TrialStore> trials;
   std::string command;  // the command line that regenerates this, for summary.json
   Settings settings;
 };
@@ -109,8 +118,9 @@ class Progress {
   Progress(std::string name, std::string what, std::size_t total);
   void tick();
   void finish();
-  // All `total` runs done, `remote` of them on other MPI ranks (said on the line).
-  void finish_elsewhere(std::size_t remote);
+  const std::string& what() const { return what_; }
+  // All `total` runs done, with `note` after the count (", 12 on other ranks").
+  void finish_all(const std::string& note);
 
  private:
   void print(std::size_t done, const std::string& where = "");
