@@ -10,7 +10,7 @@ seconds=${2:-30}
 here="$(cd "$(dirname "$0")" && pwd)"
 scratch=$(mktemp -d "${TMPDIR:-/tmp}/swarmtune-fuzz.XXXXXX")
 status=0
-for name in scenario protocol checkpoint landscape table; do
+for name in scenario protocol checkpoint landscape table shard; do
   work="$scratch/$name"
   mkdir -p "$work/corpus" "$work/artifacts"
   cp "$here/corpus/$name"/* "$work/corpus/"
