@@ -71,25 +71,17 @@ double run_trial(const PointTrials& p, std::size_t i) {
 std::vector<double> run_point(const PointTrials& point, int threads, fitness::Distributor* distributor,
                               Progress& progress) {
   const auto n = static_cast<std::size_t>(point.trials);
-  std::vector<double> out(n);
-  if (distributor == nullptr) {
-    fitness::run_units(
-        n, threads, {},
-        [&](std::size_t i) {
-          out[i] = run_trial(point, i);
-          progress.tick();
-        },
-        [](std::size_t) {});
-    progress.finish();
-    return out;
-  }
+  if (distributor == nullptr)
+    return run_batch<double>(
+        threads, n, [&](std::size_t i) { return run_trial(point, i); }, progress);
   const PointTrialJobs jobs(point);
-  const std::string engine = kPointTrialJobs, text = point_trials_text(point);
+  const std::string engine = fitness::kPointJobs, text = point_trials_text(point);
   const std::function<bool()> no_stop;
   const fitness::Distributor::Batch batch{engine, text, {}, point.seed, 0, sim::Stream::trial, threads, no_stop};
   const std::uint64_t remote_before = distributor->jobs_remote();
   const std::vector<fitness::JobResult> results = distributor->run(batch, jobs);
   const std::uint64_t remote = distributor->jobs_remote() - remote_before;
+  std::vector<double> out(n);
   for (std::size_t i = 0; i < n; ++i) {
     // A trial fails only as a simulation does in one process (an invalid scenario), which the
     // figures report by throwing.
@@ -107,7 +99,7 @@ std::vector<double> point_numbers(const Context& c, const PointTrials& point, Pr
   if (c.shard_count == 1) {
     std::size_t found = 0;
     std::vector<double> out = c.trials->find(text, n, &found);
-    if (out.size() != n || n == 0)
+    if (found != n)
       throw std::invalid_argument(fmt::format(
           "--merge-trials: the shard files hold {} of the {} trials of {}: {} (a shard missing or stopped, or "
           "shards made with other settings, flags or seed)",
@@ -117,37 +109,34 @@ std::vector<double> point_numbers(const Context& c, const PointTrials& point, Pr
   }
   // This shard's trials: i = I, I + N, ...
   const auto first = static_cast<std::size_t>(c.shard_index), stride = static_cast<std::size_t>(c.shard_count);
-  const std::size_t own = n > first ? (n - first + stride - 1) / stride : 0;
-  std::vector<double> mine(own);
-  fitness::run_units(
-      own, c.threads, {},
-      [&](std::size_t k) {
-        mine[k] = run_trial(point, first + k * stride);
-        progress.tick();
-      },
-      [](std::size_t) {});
-  progress.finish();
+  const std::vector<double> mine = run_batch<double>(
+      c.threads, shard_trials(n, first, stride), [&](std::size_t k) { return run_trial(point, first + k * stride); },
+      progress);
   std::vector<double> out(n, std::numeric_limits<double>::quiet_NaN());
-  for (std::size_t k = 0; k < own; ++k) {
+  c.trials->add_point(text, n);
+  for (std::size_t k = 0; k < mine.size(); ++k) {
     out[first + k * stride] = mine[k];
     c.trials->add(text, first + k * stride, mine[k], "this shard");
   }
-  c.trials->add_point(text, n);
   return out;
 }
 
+std::size_t shard_trials(std::size_t trials, std::size_t index, std::size_t count) {
+  return trials > index ? (trials - index + count - 1) / count : 0;
+}
+
 void TrialStore::add_point(const std::string& point, std::size_t trials) {
-  const auto [at, fresh] = trials_.emplace(point, trials);
-  if (!fresh && at->second != trials)
-    throw std::invalid_argument(fmt::format("a point given {} and {} trials", at->second, trials));
-  points_[point];
+  const auto [at, fresh] = points_.emplace(point, Point{trials, {}});
+  if (!fresh && at->second.trials != trials)
+    throw std::invalid_argument(fmt::format("a point given {} and {} trials", at->second.trials, trials));
 }
 
 void TrialStore::add(const std::string& point, std::size_t trial, double value, const std::string& source) {
-  auto& values = points_[point];
-  const auto [at, fresh] = values.emplace(trial, value);
+  const auto p = points_.find(point);
+  if (p == points_.end()) throw std::logic_error("TrialStore::add: a trial of a point never added");
+  const auto [at, fresh] = p->second.values.emplace(trial, value);
   // Bit for bit: the same trial of the same point always gives the same number.
-  if (!fresh && !(std::isnan(at->second) && std::isnan(value)) && at->second != value)
+  if (!fresh && at->second != value)
     throw std::invalid_argument(fmt::format("{}: trial {} of a point is {} there but {} in another shard file", source,
                                             trial, cell(value), cell(at->second)));
 }
@@ -158,8 +147,8 @@ std::vector<double> TrialStore::find(const std::string& point, std::size_t trial
   if (it == points_.end()) return {};
   std::vector<double> out;
   for (std::size_t i = 0; i < trials; ++i) {
-    const auto v = it->second.find(i);
-    if (v != it->second.end()) ++*found, out.push_back(v->second);
+    const auto v = it->second.values.find(i);
+    if (v != it->second.values.end()) ++*found, out.push_back(v->second);
   }
   if (*found != trials) out.clear();
   return out;
@@ -167,18 +156,17 @@ std::vector<double> TrialStore::find(const std::string& point, std::size_t trial
 
 std::string TrialStore::shard_text(int index, int count) const {
   std::string out;
-  for (const auto& [point, values] : points_) {
-    const auto t = trials_.find(point);
-    const std::size_t trials = t == trials_.end() ? values.size() : t->second;
+  for (const auto& [point, p] : points_) {
     Json cells = Json::array();
-    for (std::size_t i = static_cast<std::size_t>(index); i < trials; i += static_cast<std::size_t>(count)) {
-      const auto v = values.find(i);
-      if (v == values.end()) throw std::logic_error("TrialStore::shard_text: a shard's trial was not run");
+    for (std::size_t i = static_cast<std::size_t>(index); i < p.trials; i += static_cast<std::size_t>(count)) {
+      const auto v = p.values.find(i);
+      if (v == p.values.end()) throw std::logic_error("TrialStore::shard_text: a shard's trial was not run");
       cells.push_back(cell(v->second));
     }
-    out += Json{{"point", point}, {"shard", fmt::format("{}/{}", index, count)}, {"trials", trials}, {"values", cells}}
-               .dump() +
-           "\n";
+    out +=
+        Json{{"point", point}, {"shard", fmt::format("{}/{}", index, count)}, {"trials", p.trials}, {"values", cells}}
+            .dump() +
+        "\n";
   }
   return out;
 }
@@ -209,8 +197,7 @@ void TrialStore::read_shard(std::string_view text, const std::string& source) {
       throw std::invalid_argument(fmt::format("{}: trials = {}: at most 10000000", where, trials));
     const std::string point = j["point"].get<std::string>();
     const auto& values = j["values"];
-    const std::size_t expected =
-        trials > static_cast<std::uint64_t>(index) ? (trials - static_cast<std::size_t>(index) + count - 1) / count : 0;
+    const std::size_t expected = shard_trials(trials, static_cast<std::size_t>(index), static_cast<std::size_t>(count));
     if (values.size() != expected)
       throw std::invalid_argument(fmt::format("{}: values: {} numbers, but shard {} of {} trials has {}", where,
                                               values.size(), shard, trials, expected));
@@ -227,8 +214,8 @@ void TrialStore::read_shard(std::string_view text, const std::string& source) {
       if (cell_text == "inf" || cell_text == "-inf") {
         v = parse_cell(cell_text);
       } else {
-        const auto [end, ec] = std::from_chars(cell_text.data(), cell_text.data() + cell_text.size(), v);
-        if (ec != std::errc{} || end != cell_text.data() + cell_text.size() || !std::isfinite(v))
+        const auto [stop, ec] = std::from_chars(cell_text.data(), cell_text.data() + cell_text.size(), v);
+        if (ec != std::errc{} || stop != cell_text.data() + cell_text.size() || !std::isfinite(v))
           throw std::invalid_argument(fmt::format("{}: values[{}] = '{}': not a number", where, k, cell_text));
       }
       add(point, static_cast<std::size_t>(index) + k * static_cast<std::size_t>(count), v, where);

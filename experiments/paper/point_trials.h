@@ -62,11 +62,11 @@ std::vector<double> point_numbers(const Context& context, const PointTrials& poi
 // seeds never stand in for a point's own.
 class TrialStore {
  public:
-  // Trial `trial`'s number of `point`; throws std::invalid_argument naming `source` when the
-  // store holds another number for it.
-  void add(const std::string& point, std::size_t trial, double value, const std::string& source);
   // That `point` has `trials` trials (a shard may run none of them); throws for another count.
   void add_point(const std::string& point, std::size_t trials);
+  // Trial `trial`'s number of `point` (added first); throws std::invalid_argument naming `source`
+  // when the store holds another number for it.
+  void add(const std::string& point, std::size_t trial, double value, const std::string& source);
   // All `trials` numbers of `point` in trial order, or an empty vector with *found set to how
   // many the store holds.
   std::vector<double> find(const std::string& point, std::size_t trials, std::size_t* found) const;
@@ -79,18 +79,23 @@ class TrialStore {
   std::size_t points() const { return points_.size(); }
 
  private:
-  std::map<std::string, std::map<std::size_t, double>, std::less<>> points_;
-  std::map<std::string, std::size_t, std::less<>> trials_;  // per point, its trial count
+  struct Point {
+    std::size_t trials = 0;
+    std::map<std::size_t, double> values;  // by trial
+  };
+  std::map<std::string, Point, std::less<>> points_;
 };
+
+// How many of `trials` trials shard I of N runs (trials I, I + N, ...).
+std::size_t shard_trials(std::size_t trials, std::size_t index, std::size_t count);
 
 // The text a worker rebuilds a point from (JSON: the scenario as TOML, numbers exact), and back;
 // parse_point_trials throws std::invalid_argument naming `source` and what is wrong.
 std::string point_trials_text(const PointTrials& point);
 PointTrials parse_point_trials(std::string_view text, const std::string& source);
 
-// The name a distributor's batch of point trials carries (fitness::Distributor::Batch::engine),
-// and the jobs a worker makes from the text rank 0 sent (one job per trial).
-inline constexpr const char* kPointTrialJobs = fitness::kPointJobs;
+// The jobs a worker makes from the text rank 0 sent in a batch of kind fitness::kPointJobs (one
+// job per trial).
 std::unique_ptr<fitness::Jobs> point_trial_jobs(const std::string& text);
 
 }  // namespace swarmtune::paper

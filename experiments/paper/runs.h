@@ -84,7 +84,7 @@ struct Context {
   // result (the command writes it nowhere), and Figure 4C's scans run to their last ratio.
   // --merge-trials (shard_count 1, `trials` set): every point's trials are taken from `trials`.
   int shard_index = 0, shard_count = 1;
-  std::shared_ptr<TrialStore> trials;
+  std::shared_ptr<TrialStore> trials{};
   std::string command;  // the command line that regenerates this, for summary.json
   Settings settings;
 };
