@@ -211,28 +211,36 @@ template <class F>
     const std::size_t n = w.x.size();
     double* __restrict d2s = w.scratch.data();
     std::int32_t* __restrict kept = w.kept.data();
-    std::size_t j = 0;
-#if defined(__SSE2__)
-    // Two robots per instruction (PairScan); the mask's bits keep the two indices in increasing
-    // order, branch-free.
-    PairScan pairs(xi, yi, reach2);
-    for (; j + 2 <= n; j += 2) {
-      const int mask = pairs.scan<true>(px, py, j, d2s);
-      kept[count] = static_cast<std::int32_t>(j);
-      count += mask & 1;
-      kept[count] = static_cast<std::int32_t>(j + 1);
-      count += mask >> 1;
-    }
-    nearest2 = pairs.nearest2();
+#if SWARMTUNE_WIDE_AVX2
+    const bool wide = world.vectors == Vectors::avx2;
+    if (wide) count = scan_within_avx2(px, py, n, xi, yi, reach2, static_cast<int>(n), d2s, kept, nearest2);
+#else
+    constexpr bool wide = false;
 #endif
-    for (; j < n; ++j) {
-      const double dx = px[j] - xi, dy = py[j] - yi;
-      const double d2 = dx * dx + dy * dy;
-      d2s[j] = d2;
-      kept[count] = static_cast<std::int32_t>(j);
-      const bool other = d2 > 0.0;
-      count += (other & (d2 < reach2)) ? 1 : 0;
-      nearest2 = other && d2 < nearest2 ? d2 : nearest2;
+    if (!wide) {
+      std::size_t j = 0;
+#if defined(__SSE2__)
+      // Two robots per instruction (PairScan); the mask's bits keep the two indices in increasing
+      // order, branch-free.
+      PairScan pairs(xi, yi, reach2);
+      for (; j + 2 <= n; j += 2) {
+        const int mask = pairs.scan<true>(px, py, j, d2s);
+        kept[count] = static_cast<std::int32_t>(j);
+        count += mask & 1;
+        kept[count] = static_cast<std::int32_t>(j + 1);
+        count += mask >> 1;
+      }
+      nearest2 = pairs.nearest2();
+#endif
+      for (; j < n; ++j) {
+        const double dx = px[j] - xi, dy = py[j] - yi;
+        const double d2 = dx * dx + dy * dy;
+        d2s[j] = d2;
+        kept[count] = static_cast<std::int32_t>(j);
+        const bool other = d2 > 0.0;
+        count += (other & (d2 < reach2)) ? 1 : 0;
+        nearest2 = other && d2 < nearest2 ? d2 : nearest2;
+      }
     }
     for (int k = 0; k < count; ++k) {
       const auto m = static_cast<std::size_t>(kept[k]);
@@ -316,27 +324,37 @@ inline void count_contacts(const World& world, Swarm& w, std::size_t i) {
     const double* __restrict py = w.y.data();
     const double reach2 = world.count_reach2;
     double nearest2 = std::numeric_limits<double>::infinity();
-    std::size_t j = 0;
-#if defined(__SSE2__)
-    // Two robots per instruction (PairScan); the few in range kept in increasing index order.
-    PairScan pairs(xi, yi, reach2);
-    for (; j + 2 <= n; j += 2) {
-      const int mask = pairs.scan<false>(px, py, j, nullptr);
-      if (mask == 0) continue;
-      if ((mask & 1) != 0 && count < static_cast<int>(slots))
-        now[static_cast<std::size_t>(count++)] = static_cast<std::int32_t>(j);
-      if ((mask & 2) != 0 && count < static_cast<int>(slots))
-        now[static_cast<std::size_t>(count++)] = static_cast<std::int32_t>(j + 1);
-    }
-    nearest2 = pairs.nearest2();
+#if SWARMTUNE_WIDE_AVX2
+    const bool wide = world.vectors == Vectors::avx2;
+    if (wide)
+      count =
+          scan_within_avx2(px, py, n, xi, yi, reach2, static_cast<int>(slots), w.scratch.data(), now.data(), nearest2);
+#else
+    constexpr bool wide = false;
 #endif
-    for (; j < n; ++j) {
-      const double dx = px[j] - xi, dy = py[j] - yi;
-      const double d2 = dx * dx + dy * dy;
-      if (j == i) continue;
-      nearest2 = std::min(nearest2, d2);
-      if (d2 < reach2 && count < static_cast<int>(slots))
-        now[static_cast<std::size_t>(count++)] = static_cast<std::int32_t>(j);
+    if (!wide) {
+      std::size_t j = 0;
+#if defined(__SSE2__)
+      // Two robots per instruction (PairScan); the few in range kept in increasing index order.
+      PairScan pairs(xi, yi, reach2);
+      for (; j + 2 <= n; j += 2) {
+        const int mask = pairs.scan<false>(px, py, j, nullptr);
+        if (mask == 0) continue;
+        if ((mask & 1) != 0 && count < static_cast<int>(slots))
+          now[static_cast<std::size_t>(count++)] = static_cast<std::int32_t>(j);
+        if ((mask & 2) != 0 && count < static_cast<int>(slots))
+          now[static_cast<std::size_t>(count++)] = static_cast<std::int32_t>(j + 1);
+      }
+      nearest2 = pairs.nearest2();
+#endif
+      for (; j < n; ++j) {
+        const double dx = px[j] - xi, dy = py[j] - yi;
+        const double d2 = dx * dx + dy * dy;
+        if (j == i) continue;
+        nearest2 = std::min(nearest2, d2);
+        if (d2 < reach2 && count < static_cast<int>(slots))
+          now[static_cast<std::size_t>(count++)] = static_cast<std::int32_t>(j);
+      }
     }
     // Nobody in range (and the wall not counted): two robots close in by at most 2·max_move per
     // step, so nobody can come within count range for (d − reach)/(2·max_move) steps, one less

@@ -1,0 +1,43 @@
+#pragma once
+// Wider vectors where the CPU has them. The neighbour scan (the gather and the proximity count of
+// a group small enough to scan whole, sim/neighbours.h) has a second path in AVX2, four robots per
+// instruction, chosen once at run time; the baseline path (SSE2, part of every x86-64) stays the
+// reference. Both give the same bytes: the same IEEE products and sums in the same lanes, no fused
+// multiply-add, and a minimum that is exact in any order (tests/sim/wide_test.cpp, and the golden
+// hashes on every path in tests/sim/golden_test.cpp).
+
+#include <cstddef>
+#include <cstdint>
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define SWARMTUNE_WIDE_AVX2 1
+#else
+#define SWARMTUNE_WIDE_AVX2 0
+#endif
+
+namespace swarmtune::sim {
+
+enum class Vectors : std::uint8_t { baseline = 0, avx2 = 1 };
+
+const char* to_string(Vectors vectors);
+// The widest path this CPU runs.
+Vectors best_vectors();
+// The path that worlds made from now on use: best_vectors() unless set_vectors chose another.
+Vectors vectors();
+// For tests and benchmarks that compare the paths. Throws std::invalid_argument for a path this
+// CPU cannot run.
+void set_vectors(Vectors vectors);
+
+namespace detail {
+
+#if SWARMTUNE_WIDE_AVX2
+// The robots j < n with 0 < d² < reach2 from (xi, yi), d² = (px[j] − xi)² + (py[j] − yi)², into
+// kept in increasing order (the first `cap` of them); d² of every j into d2s; the smallest d² > 0
+// into nearest2 (infinity if none). Returns how many were kept. The AVX2 twin of the scan in
+// sim/neighbours.h; call it only where best_vectors() is avx2.
+int scan_within_avx2(const double* px, const double* py, std::size_t n, double xi, double yi, double reach2, int cap,
+                     double* d2s, std::int32_t* kept, double& nearest2);
+#endif
+
+}  // namespace detail
+}  // namespace swarmtune::sim
