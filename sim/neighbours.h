@@ -11,6 +11,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <utility>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -191,6 +192,48 @@ template <class F>
   }
 }
 
+// Robot i's neighbour list (world.use_lists, on the cells only): everyone now within list_reach
+// of it, from the 5×5 block of cells around its cell (World's constructor sizes the reach so that
+// the block holds them all). On a scan of the whole group a list saved nothing at 10 robots
+// against the AVX2 scan (results/PERFORMANCE.md).
+[[gnu::noinline]] inline void build_list(const World& world, Swarm& w, std::size_t i) {
+  const int g = world.grid_n;
+  const int cellid = w.robot_cell[i];
+  const int cx = cellid % g, cy = cellid / g;
+  const int x0 = std::max(0, cx - 2), x1 = std::min(g - 1, cx + 2);
+  const std::int32_t* __restrict start = w.cell_start.data();
+  const std::int32_t* __restrict items = w.cell_items.data();
+  const double* __restrict px = w.x.data();
+  const double* __restrict py = w.y.data();
+  const double xi = px[i], yi = py[i], reach2 = world.list_reach2;
+  const auto slots = static_cast<std::size_t>(world.list_slots);
+  std::int32_t* __restrict list = w.list.data() + i * slots;
+  std::size_t size = 0;
+  for (int yy = std::max(0, cy - 2); yy <= std::min(g - 1, cy + 2); ++yy) {
+    const std::int32_t end = start[yy * g + x1 + 1];
+    for (std::int32_t k = start[yy * g + x0]; k < end; ++k) {
+      const auto j = static_cast<std::size_t>(items[k]);
+      const double dx = px[j] - xi, dy = py[j] - yi;
+      if (j != i && dx * dx + dy * dy < reach2 && size < slots) list[size++] = items[k];
+    }
+  }
+  w.list_size[i] = static_cast<std::int32_t>(size);
+  w.list_built[i] = w.step;
+}
+
+// The robots of robot i's list (built again first when it is too old), as f(j): everyone within
+// interaction of robot i is among them. Returns a lower bound on the distance of everyone else,
+// who was at least list_reach away when it was built and has closed in by at most 2·max_move a
+// step since.
+template <class F>
+[[gnu::always_inline]] inline double for_each_listed(const World& world, Swarm& w, std::size_t i, F&& f) {
+  if (w.step - w.list_built[i] > world.list_steps) build_list(world, w, i);
+  const std::int32_t* __restrict list = w.list.data() + i * static_cast<std::size_t>(world.list_slots);
+  const std::int32_t size = w.list_size[i];
+  for (std::int32_t k = 0; k < size; ++k) f(static_cast<std::size_t>(list[k]));
+  return world.list_reach - 2.0 * world.max_move * static_cast<double>(w.step - w.list_built[i]);
+}
+
 // Robots within `world.interaction` of robot i (their current positions), into w.nx / w.ny, in
 // increasing index order (scan) or block order (cells): the order in which their readings are
 // summed. Also reports a lower bound on the distance to the nearest other robot anywhere.
@@ -248,6 +291,29 @@ template <class F>
       ny[k] = py[m];
       nd2[k] = d2s[m];
     }
+  } else if (world.use_lists) {
+    // The list's robots within reach, in the order the block of cells gives them (by cell, and by
+    // index within a cell), by insertion: there are a few.
+    std::int32_t* __restrict kept = w.kept.data();
+    const std::int32_t* __restrict robot_cell = w.robot_cell.data();
+    const double rest = for_each_listed(world, w, i, [&](std::size_t j) {
+      const double dx = px[j] - xi, dy = py[j] - yi;
+      const double d2 = dx * dx + dy * dy;
+      nearest2 = std::min(nearest2, d2);
+      if (d2 >= reach2) return;
+      const auto key = [&](std::int32_t r) { return std::pair(robot_cell[r], r); };
+      int k = count++;
+      for (; k > 0 && key(kept[k - 1]) > key(static_cast<std::int32_t>(j)); --k) kept[k] = kept[k - 1];
+      kept[k] = static_cast<std::int32_t>(j);
+    });
+    for (int k = 0; k < count; ++k) {
+      const auto j = static_cast<std::size_t>(kept[k]);
+      const double dx = px[j] - xi, dy = py[j] - yi;
+      nx[k] = px[j];
+      ny[k] = py[j];
+      nd2[k] = dx * dx + dy * dy;
+    }
+    nearest2 = std::min(nearest2, rest * rest);
   } else {
     for_each_in_block(world, w, i, [&](std::size_t j) {
       const double dx = px[j] - xi, dy = py[j] - yi;
@@ -366,12 +432,21 @@ inline void count_contacts(const World& world, Swarm& w, std::size_t i) {
     const double* __restrict px = w.x.data();
     const double* __restrict py = w.y.data();
     const double reach2 = world.count_reach2;
-    for_each_in_block(world, w, i, [&](std::size_t j) {
+    const auto add = [&](std::size_t j) {
       const double dx = px[j] - xi, dy = py[j] - yi;
       const double d2 = dx * dx + dy * dy;
       if (j != i && d2 < reach2 && count < static_cast<int>(slots))
         now[static_cast<std::size_t>(count++)] = static_cast<std::int32_t>(j);
-    });
+    };
+    // A list built in an earlier step holds everyone within count range: they were within
+    // list_reach when it was built, less at most 2·max_move per step since, which stays at least
+    // interaction ≥ the count range (world.count_by_list). An older list is not built here.
+    if (world.count_by_list && w.step - w.list_built[i] <= world.list_steps) {
+      const std::int32_t* __restrict list = w.list.data() + i * static_cast<std::size_t>(world.list_slots);
+      for (std::int32_t k = 0; k < w.list_size[i]; ++k) add(static_cast<std::size_t>(list[k]));
+    } else {
+      for_each_in_block(world, w, i, add);
+    }
     // No skip here: on the cells, tracking the nearest robot for it cost more than the 17 % of
     // counts it saved at 100 robots (results/PERFORMANCE.md).
   }

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -87,6 +88,21 @@ World::World(const Scenario& sc, std::vector<PlacedResource> placed)
   grid_origin = -sc.arena_radius;
   // Below ~48 robots a scan over all of them costs less than maintaining the cells.
   use_grid = sc.robots > 48 && grid_n > 3;
+  // A neighbour list of radius interaction + 2·max_move·(list_steps + ½) holds, for list_steps
+  // steps, everyone who can come within interaction (two robots close in by at most 2·max_move a
+  // step; the half step is slack against rounding). It is built from the 5×5 block of cells,
+  // which holds everyone within 2·cell − max_move of a robot (binned at the start of the step,
+  // moved at most max_move since): as many steps as fit, up to kListSteps.
+  constexpr int kListSteps = 5;  // of 2 to 9 at Table 1's 100 robots, 5 did least work
+  const double fit = std::floor((2.0 * cell - max_move - interaction) * inv_close_in - 0.5);
+  list_steps = use_grid ? static_cast<int>(std::clamp(fit, 0.0, static_cast<double>(kListSteps))) : 0;
+  use_lists = list_steps > 0;
+  if (use_lists) {
+    list_reach = interaction + 2.0 * max_move * (list_steps + 0.5);
+    list_reach2 = list_reach * list_reach;
+    list_slots = static_cast<int>(std::floor((list_reach + r) * (list_reach + r) / (r * r))) + 1;
+    count_by_list = contact_slots > 0 && count_reach2 <= interaction * interaction;
+  }
   noise_gain = 1.0 + kNoiseBound * sc.sensors.ir_noise;
   const double watch = std::max(0.0, sc.arena_radius - r - ir.range());
   wall_watch2 = watch * watch;
@@ -175,6 +191,9 @@ Swarm allocate(const World& world, std::size_t n) {
   w.cell_cursor.assign(cells, 0);
   w.cell_items.assign(n, 0);
   w.robot_cell.assign(n, 0);
+  w.list.assign(world.use_lists ? n * static_cast<std::size_t>(world.list_slots) : 0, 0);
+  w.list_size.assign(world.use_lists ? n : 0, 0);
+  w.list_built.assign(world.use_lists ? n : 0, std::numeric_limits<long>::min() / 2);  // none built yet
   // Hard discs: at most ~ (interaction / r)² others fit within the interaction distance.
   w.scratch.assign(n, 0.0);
   w.kept.assign(n, 0);

@@ -72,6 +72,14 @@ struct World {
   int grid_n = 1;             // cells per side
   double cell = 1.0;          // m
   double grid_origin = -1.0;  // m
+  // Neighbour lists on the cells (sim/neighbours.h): a robot's list holds everyone within
+  // list_reach of it when built, and answers its gathers for list_steps steps after that.
+  bool use_lists = false;
+  int list_steps = 0;
+  double list_reach = 0.0;  // m
+  double list_reach2 = 0.0;
+  int list_slots = 0;          // the most robots a list can hold (an area bound, as for contact_slots)
+  bool count_by_list = false;  // the proximity count may read the lists (count range ≤ interaction)
 
   IrResponse ir;
   SensorGeometry geometry;
@@ -109,6 +117,10 @@ struct Swarm {
   // Cell lists (sim/neighbours.h): built on the first step, then kept up to date.
   std::vector<std::int32_t> cell_start, cell_cursor, cell_items, robot_cell;
   bool grid_ready = false;
+  // Neighbour lists (world.use_lists): list_slots entries per robot, how many, and the step each
+  // was built at (a list older than world.list_steps is built again before it is used).
+  std::vector<std::int32_t> list, list_size;
+  std::vector<long> list_built;
   // Scratch for one robot's neighbourhood: positions, squared distances, indices.
   std::vector<double> nx, ny, nd2, scratch;
   std::vector<std::int32_t> kept;

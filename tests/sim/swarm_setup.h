@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 
 #include "sim/world.h"
 
@@ -15,6 +16,7 @@ inline void forget_skips(Swarm& w) {
   std::fill(w.quiet.begin(), w.quiet.end(), 0);
   std::fill(w.ground_quiet.begin(), w.ground_quiet.end(), 0);
   std::fill(w.count_quiet.begin(), w.count_quiet.end(), 0);
+  std::fill(w.list_built.begin(), w.list_built.end(), std::numeric_limits<long>::min() / 2);
 }
 
 // Robot i at (x, y), heading `heading` radians, on a straight run long enough to outlast the test.

@@ -116,6 +116,37 @@ TEST(HardDiscs, UseGridOnlyForLargeSwarms) {
   EXPECT_NEAR(big.cell * big.grid_n, 2.0 * sc.arena_radius, 1e-12);
 }
 
+TEST(HardDiscs, NeighbourListsRunOnTheCellsAndReachNoFartherThanTheirBlock) {
+  Scenario sc = figure4a_scenario();
+  Rng rng(1);
+  const World small = make_world(sc, rng);  // 10 robots: the scan, no lists
+  EXPECT_FALSE(small.use_lists);
+  EXPECT_EQ(small.list_steps, 0);
+  sc.robots = 100;
+  sc.arena_radius = 2.312;
+  sc.resources[0].radius = 0.578;
+  sc.resources[1].radius = 1.8 * 0.578;
+  const World big = make_world(sc, rng);
+  ASSERT_TRUE(big.use_lists);
+  EXPECT_EQ(big.list_steps, 5);
+  // Held for list_steps steps with half a step to spare, and inside the 5×5 block of cells.
+  EXPECT_NEAR(big.list_reach, big.interaction + 2.0 * big.max_move * 5.5, 1e-12);
+  EXPECT_LE(big.list_reach + big.max_move, 2.0 * big.cell);
+  // The area bound on how many hard discs fit within the reach (plus one).
+  const double r = sc.robot.body_radius;
+  EXPECT_EQ(big.list_slots, static_cast<int>(std::floor((big.list_reach + r) * (big.list_reach + r) / (r * r))) + 1);
+  EXPECT_FALSE(big.count_by_list);  // no proximity count on these readings
+  sc.controller.count_range = 0.02;
+  EXPECT_TRUE(make_world(sc, rng).count_by_list);
+  // A denser grid of smaller cells: as many steps as the block holds, never more.
+  sc.robots = 400;
+  const World dense = make_world(sc, rng);
+  ASSERT_TRUE(dense.use_lists);
+  EXPECT_LE(dense.list_reach + dense.max_move, 2.0 * dense.cell);
+  const double one_more = dense.interaction + 2.0 * dense.max_move * (dense.list_steps + 1.5);
+  EXPECT_TRUE(dense.list_steps == 5 || one_more + dense.max_move > 2.0 * dense.cell);
+}
+
 TEST(HardDiscs, CellListsAndAllPairsScanGiveTheSameRun) {
   // The grid is an acceleration only: the same world stepped with use_grid off must produce
   // the same trajectories, bit for bit. Neighbour order differs between the paths, but it only
