@@ -102,6 +102,69 @@ template <class Index>
   return count;
 }
 
+// The four sensors' axes and positions in lanes; then, neighbour by neighbour in order, each
+// lane's term of read_proximity's sum (the same tests, the response's table interpolation through
+// gathers, the aperture factor), added where the scalar loop would add it: a lane that skips adds
+// +0, which leaves a sum of non-negative terms unchanged. The wall and the noise are the scalar
+// tail's (finish_reading), sensor by sensor, so the draws come in the same order.
+[[gnu::target("avx2")]] void read_four_avx2(const SensorGeometry& g, const IrResponse& response, double x, double y,
+                                            double c, double s, const double* ox, const double* oy, int count,
+                                            Rng* noise_rng, ProximityReadings& out, const std::array<int, 4>& sensors) {
+  const double r = g.body_radius;
+  const double reach = response.range();
+  const bool wall_in_range = x * x + y * y >= g.wall_clear2;
+  const auto k = [&](int l) { return static_cast<std::size_t>(sensors[static_cast<std::size_t>(l)]); };
+  const __m256d cb = _mm256_setr_pd(g.cb[k(0)], g.cb[k(1)], g.cb[k(2)], g.cb[k(3)]);
+  const __m256d sb = _mm256_setr_pd(g.sb[k(0)], g.sb[k(1)], g.sb[k(2)], g.sb[k(3)]);
+  const __m256d vc = _mm256_set1_pd(c), vs = _mm256_set1_pd(s), vr = _mm256_set1_pd(r);
+  const __m256d ux = _mm256_sub_pd(_mm256_mul_pd(vc, cb), _mm256_mul_pd(vs, sb));
+  const __m256d uy = _mm256_add_pd(_mm256_mul_pd(vs, cb), _mm256_mul_pd(vc, sb));
+  const __m256d px = _mm256_add_pd(_mm256_set1_pd(x), _mm256_mul_pd(vr, ux));
+  const __m256d py = _mm256_add_pd(_mm256_set1_pd(y), _mm256_mul_pd(vr, uy));
+  const double far = reach + r;
+  const __m256d far2 = _mm256_set1_pd(far * far), cos_aperture = _mm256_set1_pd(g.cos_aperture);
+  const __m256d open = _mm256_set1_pd(1.0 - g.cos_aperture), range = _mm256_set1_pd(reach);
+  const __m256d inv_step = _mm256_set1_pd(response.inv_step()), zero = _mm256_setzero_pd();
+  const __m256d every = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+  const double* const table = response.table();
+  __m256d sum = zero;
+  for (int j = 0; j < count; ++j) {
+    const __m256d wx = _mm256_sub_pd(_mm256_set1_pd(ox[j]), px);
+    const __m256d wy = _mm256_sub_pd(_mm256_set1_pd(oy[j]), py);
+    const __m256d dist2 = _mm256_add_pd(_mm256_mul_pd(wx, wx), _mm256_mul_pd(wy, wy));
+    const __m256d near = _mm256_cmp_pd(dist2, far2, _CMP_NGE_UQ);  // not dist2 >= far²
+    if (_mm256_movemask_pd(near) == 0) continue;
+    const __m256d dist = _mm256_sqrt_pd(dist2);
+    const __m256d along = _mm256_add_pd(_mm256_mul_pd(wx, ux), _mm256_mul_pd(wy, uy));
+    const __m256d seen = _mm256_and_pd(near, _mm256_cmp_pd(along, _mm256_mul_pd(dist, cos_aperture), _CMP_NLE_UQ));
+    if (_mm256_movemask_pd(seen) == 0) continue;
+    // response(dist − r): 0 from the range on; below it the table, at index 0 in the lanes that
+    // read nothing, so that every gather stays inside the table.
+    const __m256d d = _mm256_sub_pd(dist, vr);
+    const __m256d in_range = _mm256_cmp_pd(d, range, _CMP_NGE_UQ);  // not d >= range
+    const __m256d clamped = _mm256_blendv_pd(d, zero, _mm256_cmp_pd(d, zero, _CMP_LT_OQ));
+    const __m256d u = _mm256_and_pd(_mm256_mul_pd(clamped, inv_step), _mm256_and_pd(seen, in_range));
+    const __m128i cell = _mm256_cvttpd_epi32(u);
+    const __m256d f = _mm256_sub_pd(u, _mm256_cvtepi32_pd(cell));
+    const __m256d lo = _mm256_mask_i32gather_pd(zero, table, cell, every, 8);
+    const __m256d hi = _mm256_mask_i32gather_pd(zero, table + 1, cell, every, 8);
+    const __m256d reading = _mm256_and_pd(_mm256_add_pd(lo, _mm256_mul_pd(f, _mm256_sub_pd(hi, lo))), in_range);
+    // aperture_factor(along / dist): 0 where cos α ≤ cos a.
+    const __m256d cos_alpha = _mm256_div_pd(along, dist);
+    const __m256d factor = _mm256_andnot_pd(_mm256_cmp_pd(cos_alpha, cos_aperture, _CMP_LE_OQ),
+                                            _mm256_div_pd(_mm256_sub_pd(cos_alpha, cos_aperture), open));
+    sum = _mm256_add_pd(sum, _mm256_and_pd(_mm256_mul_pd(reading, factor), seen));
+  }
+  alignas(32) double from_robots[4], ax[4], ay[4], sx[4], sy[4];
+  _mm256_store_pd(from_robots, sum);
+  _mm256_store_pd(ax, ux);
+  _mm256_store_pd(ay, uy);
+  _mm256_store_pd(sx, px);
+  _mm256_store_pd(sy, py);
+  for (int l = 0; l < 4; ++l)
+    finish_reading(g, response, k(l), sx[l], sy[l], ax[l], ay[l], wall_in_range, from_robots[l], noise_rng, out);
+}
+
 }  // namespace detail
 #endif
 

@@ -1,13 +1,18 @@
 #pragma once
 // Wider vectors where the CPU has them. The neighbour scan (the gather and the proximity count of
-// a group small enough to scan whole, sim/neighbours.h) has a second path in AVX2, four robots per
+// a group small enough to scan whole, sim/neighbours.h) and the front IR sensors' sums over the
+// neighbours (sim/sensors.h) have a second path in AVX2, four robots or four sensors per
 // instruction, chosen once at run time; the baseline path (SSE2, part of every x86-64) stays the
 // reference. Both give the same bytes: the same IEEE products and sums in the same lanes, no fused
 // multiply-add, and a minimum that is exact in any order (tests/sim/wide_test.cpp, and the golden
 // hashes on every path in tests/sim/golden_test.cpp).
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
+
+#include "sim/rng.h"
+#include "sim/sensors.h"
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define SWARMTUNE_WIDE_AVX2 1
@@ -37,6 +42,12 @@ namespace detail {
 // sim/neighbours.h; call it only where best_vectors() is avx2.
 int scan_within_avx2(const double* px, const double* py, std::size_t n, double xi, double yi, double reach2, int cap,
                      double* d2s, std::int32_t* kept, double& nearest2);
+
+// read_proximity(geometry, response, x, y, c, s, ox, oy, count, noise_rng, out, sensors) for four
+// sensors, one per lane: the same readings and the same noise draws in the same order.
+void read_four_avx2(const SensorGeometry& geometry, const IrResponse& response, double x, double y, double c, double s,
+                    const double* ox, const double* oy, int count, Rng* noise_rng, ProximityReadings& out,
+                    const std::array<int, 4>& sensors);
 #endif
 
 }  // namespace detail

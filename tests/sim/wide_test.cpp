@@ -1,14 +1,19 @@
-// The AVX2 neighbour scan (sim/wide.h) against the plain loop it stands for: the same kept
-// indices in the same order, the same squared distances and the same nearest one, bit for bit.
+// The AVX2 paths (sim/wide.h) against the code they stand for: the neighbour scan against the
+// plain loop (the same kept indices in the same order, the same squared distances and the same
+// nearest one) and the four front sensors against read_proximity, bit for bit.
 
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <limits>
 #include <vector>
 
 #include "sim/rng.h"
+#include "sim/scenario.h"
+#include "sim/sensors.h"
 #include "sim/wide.h"
 
 namespace swarmtune::sim {
@@ -84,6 +89,54 @@ TEST(Wide, TheAvx2ScanEqualsThePlainLoopForEverySizeAndCap) {
   EXPECT_GT(kept_any, 100);
   EXPECT_GT(capped, 20);
   EXPECT_EQ(checked, 16 * 40);
+}
+
+// Four front sensors of a robot among neighbours at every distance and bearing (in range, beyond
+// it, inside the cone, outside, behind), near the wall and away from it, noise on and off: the
+// AVX2 readings are the scalar ones bit for bit, and the noise stream is left where the scalar
+// path leaves it.
+TEST(Wide, TheAvx2FrontReadingsEqualTheScalarOnesAndDrawTheSameNoise) {
+  if (best_vectors() != Vectors::avx2) GTEST_SKIP() << "this CPU has no AVX2";
+  Rng rng(11);
+  int nonzero = 0, wall_seen = 0, compared = 0;
+  for (const double noise : {0.0, 0.1}) {
+    Scenario sc = figure4a_scenario();
+    sc.sensors.ir_noise = noise;
+    const SensorGeometry g(sc);
+    const IrResponse response(sc.sensors);
+    const std::array<int, 4> front = {0, 1, 6, 7};
+    for (int trial = 0; trial < 400; ++trial) {
+      const double radius = (sc.arena_radius - g.body_radius) * std::sqrt(rng.uniform());
+      const double bearing = 2.0 * 3.141592653589793 * rng.uniform();
+      const double x = radius * std::cos(bearing), y = radius * std::sin(bearing);
+      const double heading = 2.0 * 3.141592653589793 * rng.uniform();
+      const double c = std::cos(heading), s = std::sin(heading);
+      const int count = static_cast<int>(rng.uniform() * 7.0);
+      std::vector<double> ox(static_cast<std::size_t>(count)), oy(static_cast<std::size_t>(count));
+      for (std::size_t j = 0; j < ox.size(); ++j) {
+        const double d = 2.0 * g.body_radius + 1.3 * response.range() * rng.uniform();  // some beyond reach
+        const double a = 2.0 * 3.141592653589793 * rng.uniform();
+        ox[j] = x + d * std::cos(a);
+        oy[j] = y + d * std::sin(a);
+      }
+      Rng scalar_noise(static_cast<std::uint64_t>(trial) + 1), wide_noise(static_cast<std::uint64_t>(trial) + 1);
+      ProximityReadings want, got;
+      read_proximity(g, response, x, y, c, s, ox.data(), oy.data(), count, &scalar_noise, want, front);
+      detail::read_four_avx2(g, response, x, y, c, s, ox.data(), oy.data(), count, &wide_noise, got, front);
+      for (int k : front) {
+        const auto u = static_cast<std::size_t>(k);
+        EXPECT_TRUE(same_bits(got.robots[u], want.robots[u])) << "trial " << trial << ", sensor " << k;
+        EXPECT_TRUE(same_bits(got.wall[u], want.wall[u])) << "trial " << trial << ", sensor " << k;
+        nonzero += want.robots[u] > 0.0;
+        wall_seen += want.wall[u] > 0.0;
+      }
+      EXPECT_EQ(wide_noise.next(), scalar_noise.next()) << "trial " << trial << ": the noise draws differ";
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 800);
+  EXPECT_GT(nonzero, 200);  // the readings were not all zero
+  EXPECT_GT(wall_seen, 10);
 }
 #endif
 
