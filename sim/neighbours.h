@@ -121,6 +121,21 @@ inline void move_between_cells(Swarm& w, std::int32_t r, std::int32_t a, std::in
     w.robot_cell[i] = cellid;
   };
   std::size_t i = 0;
+#if SWARMTUNE_WIDE_AVX2
+  const bool wide = world.vectors == Vectors::avx2;
+  if (wide) {
+    // Four robots per instruction: only the robots that changed cell, and the last few, go
+    // through the scalar update, in index order.
+    for (;;) {
+      i = first_moved_avx2(w.x.data(), w.y.data(), w.robot_cell.data(), i, n, world.grid_origin, inv,
+                           world.grid_n - 1.0, world.grid_n);
+      if (i + 4 > n) break;
+      update(i++);
+    }
+  }
+#else
+  constexpr bool wide = false;
+#endif
 #if defined(__SSE2__)
   // Two robots per instruction, to find the pairs where neither changed cell (most of them). The
   // clamp is taken on the scaled coordinate before truncation: for finite values that gives
@@ -131,7 +146,7 @@ inline void move_between_cells(Swarm& w, std::int32_t r, std::int32_t a, std::in
   const std::int32_t* __restrict robot_cell = w.robot_cell.data();
   const __m128d origin = _mm_set1_pd(world.grid_origin), vinv = _mm_set1_pd(inv), zero = _mm_setzero_pd();
   const __m128d last = _mm_set1_pd(world.grid_n - 1.0), side = _mm_set1_pd(world.grid_n);
-  for (; i + 2 <= n; i += 2) {
+  for (; !wide && i + 2 <= n; i += 2) {
     const __m128d fx = _mm_min_pd(_mm_max_pd(_mm_mul_pd(_mm_sub_pd(_mm_loadu_pd(px + i), origin), vinv), zero), last);
     const __m128d fy = _mm_min_pd(_mm_max_pd(_mm_mul_pd(_mm_sub_pd(_mm_loadu_pd(py + i), origin), vinv), zero), last);
     const __m128d cx = _mm_cvtepi32_pd(_mm_cvttpd_epi32(fx)), cy = _mm_cvtepi32_pd(_mm_cvttpd_epi32(fy));

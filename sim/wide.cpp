@@ -102,6 +102,29 @@ template <class Index>
   return count;
 }
 
+// update_grid's check (sim/neighbours.h), four robots at a time: the clamp taken on the scaled
+// coordinate before truncation gives cell_of's cell exactly, as its SSE2 pairs say.
+[[gnu::target("avx2")]] std::size_t first_moved_avx2(const double* __restrict px, const double* __restrict py,
+                                                     const std::int32_t* __restrict robot_cell, std::size_t from,
+                                                     std::size_t n, double origin, double inv, double last,
+                                                     double side) {
+  const __m256d vorigin = _mm256_set1_pd(origin), vinv = _mm256_set1_pd(inv), zero = _mm256_setzero_pd();
+  const __m256d vlast = _mm256_set1_pd(last), vside = _mm256_set1_pd(side);
+  std::size_t i = from;
+  for (; i + 4 <= n; i += 4) {
+    const __m256d fx =
+        _mm256_min_pd(_mm256_max_pd(_mm256_mul_pd(_mm256_sub_pd(_mm256_loadu_pd(px + i), vorigin), vinv), zero), vlast);
+    const __m256d fy =
+        _mm256_min_pd(_mm256_max_pd(_mm256_mul_pd(_mm256_sub_pd(_mm256_loadu_pd(py + i), vorigin), vinv), zero), vlast);
+    const __m256d cx = _mm256_cvtepi32_pd(_mm256_cvttpd_epi32(fx)), cy = _mm256_cvtepi32_pd(_mm256_cvttpd_epi32(fy));
+    const __m128i cells = _mm256_cvttpd_epi32(_mm256_add_pd(_mm256_mul_pd(cy, vside), cx));
+    const __m128i held = _mm_loadu_si128(reinterpret_cast<const __m128i*>(robot_cell + i));
+    const int same = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(cells, held)));
+    if (same != 0xF) return i + static_cast<std::size_t>(__builtin_ctz(static_cast<unsigned>(~same)));
+  }
+  return i;
+}
+
 // The four sensors' axes and positions in lanes; then, neighbour by neighbour in order, each
 // lane's term of read_proximity's sum (the same tests, the response's table interpolation through
 // gathers, the aperture factor), added where the scalar loop would add it: a lane that skips adds
