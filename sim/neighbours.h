@@ -471,7 +471,7 @@ inline void count_contacts(const World& world, Swarm& w, std::size_t i) {
   int fresh = 0;
   for (int k = 0; k < count; ++k)
     fresh += std::find(before, before + had, now[static_cast<std::size_t>(k)]) == before + had;
-  w.events[i] += fresh;
+  w.robot[i].events += fresh;
   for (int k = 0; k < count; ++k) before[k] = now[static_cast<std::size_t>(k)];  // a few: no memmove call
   w.contact_count[i] = static_cast<std::uint8_t>(count);
 }

@@ -34,23 +34,23 @@ long to_steps(double seconds, double dt) { return std::lround(seconds / dt); }
 void start_rotation(Swarm& w, std::size_t i, Motion motion, double angle, int steps) {
   // `angle` signed (counter-clockwise positive), spread evenly over `steps` control steps.
   const double per_step = angle / steps;
-  w.motion[i] = motion;
-  w.motion_left[i] = steps;
-  w.rc[i] = std::cos(per_step);
-  w.rs[i] = std::sin(per_step);
+  w.robot[i].motion = motion;
+  w.robot[i].motion_left = steps;
+  w.robot[i].rc = std::cos(per_step);
+  w.robot[i].rs = std::sin(per_step);
 }
 
 void start_run(const World& world, Swarm& w, std::size_t i, Rng& rng) {
   // A straight run of exponentially distributed length; renormalise the heading, which drifts
   // by rounding during turns.
-  const double norm = 1.0 / std::sqrt(w.c[i] * w.c[i] + w.s[i] * w.s[i]);
-  w.c[i] *= norm;
-  w.s[i] *= norm;
-  w.motion[i] = Motion::forward;
+  const double norm = 1.0 / std::sqrt(w.robot[i].c * w.robot[i].c + w.robot[i].s * w.robot[i].s);
+  w.robot[i].c *= norm;
+  w.robot[i].s *= norm;
+  w.robot[i].motion = Motion::forward;
   const long steps = std::max(1L, to_steps(rng.exponential(world.scenario.controller.mean_run_duration), world.dt));
-  w.motion_left[i] = static_cast<std::int32_t>(std::min(steps, 1L << 30));
-  w.rc[i] = 1.0;
-  w.rs[i] = 0.0;
+  w.robot[i].motion_left = static_cast<std::int32_t>(std::min(steps, 1L << 30));
+  w.robot[i].rc = 1.0;
+  w.robot[i].rs = 0.0;
 }
 
 void start_turn(const World& world, Swarm& w, std::size_t i, Rng& rng) {
@@ -67,10 +67,10 @@ void start_u_turn(const World& world, Swarm& w, std::size_t i, Rng& rng) {
 }
 
 void enter_stay(const World& world, Swarm& w, std::size_t i, int resource) {
-  w.state[i] = State::stay;
-  w.home[i] = static_cast<std::int8_t>(resource);
-  w.decision_left[i] = world.decision_steps;
-  w.events[i] = 0;
+  w.robot[i].state = State::stay;
+  w.robot[i].home = static_cast<std::int8_t>(resource);
+  w.robot[i].decision_left = world.decision_steps;
+  w.robot[i].events = 0;
 }
 
 }  // namespace detail
@@ -113,48 +113,15 @@ constexpr std::array<int, 4> kFrontSensors = {kFrontLeft0, kFrontLeft1, kFrontRi
   return found;
 }
 
-// The per-robot arrays a step reads and writes, through local pointers: the int8 fields are
-// character types, which may alias anything, so through the vectors every store to one would make
-// the compiler reload every other. Taken once per step.
+// The per-robot arrays a step reads and writes, through local pointers taken once per step: the
+// int8 fields are character types, which may alias anything, so through the vectors every store
+// to one would make the compiler reload every other.
 struct StepArrays {
   explicit StepArrays(Swarm& w)
-      : x(w.x.data()),
-        y(w.y.data()),
-        hc(w.c.data()),
-        hs(w.s.data()),
-        state(w.state.data()),
-        motion(w.motion.data()),
-        motion_left(w.motion_left.data()),
-        quiet_left(w.quiet.data()),
-        ground_quiet(w.ground_quiet.data()),
-        ground_seen(w.ground.data()),
-        home(w.home.data()),
-        leaving(w.leaving.data()),
-        decision_left(w.decision_left.data()),
-        back_left(w.back_left.data()),
-        events(w.events.data()),
-        rot_c(w.rc.data()),
-        rot_s(w.rs.data()),
-        nx(w.nx.data()),
-        ny(w.ny.data()),
-        nd2(w.nd2.data()) {}
+      : x(w.x.data()), y(w.y.data()), robot(w.robot.data()), nx(w.nx.data()), ny(w.ny.data()), nd2(w.nd2.data()) {}
   double* const x;
   double* const y;
-  double* const hc;
-  double* const hs;
-  State* const state;
-  Motion* const motion;
-  std::int32_t* const motion_left;
-  std::int32_t* const quiet_left;
-  std::int32_t* const ground_quiet;
-  std::int8_t* const ground_seen;
-  std::int8_t* const home;
-  std::int8_t* const leaving;
-  std::int32_t* const decision_left;
-  std::int32_t* const back_left;
-  std::int32_t* const events;
-  const double* const rot_c;
-  const double* const rot_s;
+  RobotState* const robot;
   const double* const nx;
   const double* const ny;
   const double* const nd2;
@@ -191,7 +158,7 @@ struct StepConstants {
 void count_collisions(const World& world, Swarm& w) {
   std::int32_t* const quiet = w.count_quiet.data();
   for (std::size_t i = 0; i < w.x.size(); ++i) {
-    if (w.state[i] == State::explore) {
+    if (w.robot[i].state == State::explore) {
       w.contact_count[i] = 0;
       quiet[i] = 0;
     } else if (quiet[i] > 0) {
@@ -207,14 +174,15 @@ void count_collisions(const World& world, Swarm& w) {
 // clearance to the nearest resource edge (or a resource appears).
 [[gnu::always_inline]] inline int read_ground(const World& world, const StepConstants& k, const StepArrays& a,
                                               std::size_t i, long now) {
-  if (a.ground_quiet[i] > 0) {
-    --a.ground_quiet[i];
-    return a.ground_seen[i];
+  if (a.robot[i].ground_quiet > 0) {
+    --a.robot[i].ground_quiet;
+    return a.robot[i].ground;
   }
   std::int32_t quiet_steps = 0;
-  const int g = ground_reading(world, a.x[i] + k.ground * a.hc[i], a.y[i] + k.ground * a.hs[i], now, quiet_steps);
-  a.ground_seen[i] = static_cast<std::int8_t>(g);
-  a.ground_quiet[i] = quiet_steps;
+  const int g =
+      ground_reading(world, a.x[i] + k.ground * a.robot[i].c, a.y[i] + k.ground * a.robot[i].s, now, quiet_steps);
+  a.robot[i].ground = static_cast<std::int8_t>(g);
+  a.robot[i].ground_quiet = quiet_steps;
   return g;
 }
 
@@ -223,22 +191,22 @@ void count_collisions(const World& world, Swarm& w) {
 template <class Leaves>
 [[gnu::always_inline]] inline void decide(const World& world, Swarm& w, const StepArrays& a, std::size_t i, int g,
                                           Rng& rng, Leaves& leaves) {
-  switch (a.state[i]) {
+  switch (a.robot[i].state) {
     case State::explore:
-      if (a.leaving[i] >= 0 && g != a.leaving[i]) a.leaving[i] = -1;  // off the resource it left
-      if (a.leaving[i] < 0 && g >= 0) enter_stay(world, w, i, g);
+      if (a.robot[i].leaving >= 0 && g != a.robot[i].leaving) a.robot[i].leaving = -1;  // off the resource it left
+      if (a.robot[i].leaving < 0 && g >= 0) enter_stay(world, w, i, g);
       break;
     case State::stay:
       // The 30 s window runs on the clock while the robot is at its resource, Stay and
       // BackToResource alike; a decision that falls due during BackToResource is taken on
       // the first step back in Stay.
-      --a.decision_left[i];
-      if (g != a.home[i]) {
-        a.state[i] = State::back_to_resource;
-        a.back_left[i] = world.back_steps;
+      --a.robot[i].decision_left;
+      if (g != a.robot[i].home) {
+        a.robot[i].state = State::back_to_resource;
+        a.robot[i].back_left = world.back_steps;
         start_u_turn(world, w, i, rng);
-      } else if (a.decision_left[i] <= 0) {
-        const int events = a.events[i];
+      } else if (a.robot[i].decision_left <= 0) {
+        const int events = a.robot[i].events;
         const double density = density_estimate(world.scenario.controller, world.e_max, events);
         ++w.decisions;
         w.sum_events += events;
@@ -246,12 +214,12 @@ template <class Leaves>
         w.sum_density += density;
         if (leaves(density, rng.uniform())) {
           ++w.leaves;
-          a.state[i] = State::explore;
-          a.leaving[i] = a.home[i];
-          a.home[i] = -1;
+          a.robot[i].state = State::explore;
+          a.robot[i].leaving = a.robot[i].home;
+          a.robot[i].home = -1;
         } else {
-          a.decision_left[i] = world.decision_steps;
-          a.events[i] = 0;
+          a.robot[i].decision_left = world.decision_steps;
+          a.robot[i].events = 0;
         }
       }
       break;
@@ -260,13 +228,13 @@ template <class Leaves>
       // resource again" (Materials and Methods): the ground sensor is read only once the
       // U-turn is complete, so a robot that stepped off the rim always ends up facing back
       // into the resource instead of driving off along the rim.
-      --a.decision_left[i];
-      if (g == a.home[i] && a.motion[i] != Motion::u_turn) {
-        a.state[i] = State::stay;
+      --a.robot[i].decision_left;
+      if (g == a.robot[i].home && a.robot[i].motion != Motion::u_turn) {
+        a.robot[i].state = State::stay;
         start_run(world, w, i, rng);
-      } else if (--a.back_left[i] <= 0) {
-        a.state[i] = State::explore;
-        a.home[i] = -1;
+      } else if (--a.robot[i].back_left <= 0) {
+        a.robot[i].state = State::explore;
+        a.robot[i].home = -1;
         start_run(world, w, i, rng);
       }
       break;
@@ -279,16 +247,16 @@ template <class Leaves>
 [[gnu::always_inline]] inline int sense_front(const World& world, const StepConstants& k, Swarm& w, const StepArrays& a,
                                               std::size_t i, Rng& rng, ProximityReadings& prox) {
   int count = 0;
-  const bool quiet = a.quiet_left[i] > 0;  // counts time, whatever the robot is doing
-  if (quiet) --a.quiet_left[i];
-  if (a.motion[i] != Motion::forward) return count;
+  const bool quiet = a.robot[i].quiet > 0;  // counts time, whatever the robot is doing
+  if (quiet) --a.robot[i].quiet;
+  if (a.robot[i].motion != Motion::forward) return count;
   // Two robots close in by at most 2·max_move per step, so a robot whose nearest neighbour
   // was d away cannot meet anyone within `interaction` for (d − interaction)/(2·max_move)
   // steps: skip the search until then (exact, not an approximation).
   if (!quiet) {
     double nearest = 0.0;
     count = gather_neighbours(world, w, i, nearest);
-    a.quiet_left[i] = detail::steps_out_of_reach(world, nearest, world.interaction, 0.0);
+    a.robot[i].quiet = detail::steps_out_of_reach(world, nearest, world.interaction, 0.0);
   }
   bool avoid = false;
   // Sensing is skipped only where no front reading could pass the threshold, noise
@@ -303,12 +271,12 @@ template <class Leaves>
   if (bound * k.noise_gain > k.threshold) {
 #if SWARMTUNE_WIDE_AVX2
     if (world.vectors == Vectors::avx2)
-      detail::read_four_avx2(world.geometry, world.ir, a.x[i], a.y[i], a.hc[i], a.hs[i], a.nx, a.ny, count, &rng, prox,
-                             kFrontSensors);
+      detail::read_four_avx2(world.geometry, world.ir, a.x[i], a.y[i], a.robot[i].c, a.robot[i].s, a.nx, a.ny, count,
+                             &rng, prox, kFrontSensors);
     else
 #endif
-      read_proximity(world.geometry, world.ir, a.x[i], a.y[i], a.hc[i], a.hs[i], a.nx, a.ny, count, &rng, prox,
-                     kFrontSensors);
+      read_proximity(world.geometry, world.ir, a.x[i], a.y[i], a.robot[i].c, a.robot[i].s, a.nx, a.ny, count, &rng,
+                     prox, kFrontSensors);
     int best = kFrontLeft0;
     for (int s : {kFrontLeft1, kFrontRight1, kFrontRight0})
       if (prox.total(s) > prox.total(best)) best = s;
@@ -319,7 +287,7 @@ template <class Leaves>
       if (by_robot) ++w.robot_events;
       else ++w.wall_events;
       // A collision for D, unless collisions are counted by proximity (count_collisions).
-      if (!k.count_by_proximity && (by_robot || k.count_walls)) ++a.events[i];
+      if (!k.count_by_proximity && (by_robot || k.count_walls)) ++a.robot[i].events;
       const double left = prox.total(kFrontLeft0) + prox.total(kFrontLeft1);
       const double right = prox.total(kFrontRight0) + prox.total(kFrontRight1);
       const double sign = left > right ? -1.0 : 1.0;  // obstacle on the left: turn clockwise
@@ -327,7 +295,7 @@ template <class Leaves>
       start_rotation(w, i, Motion::avoid, sign * angle, world.avoid_steps);
     }
   }
-  if (!avoid && --a.motion_left[i] <= 0) start_turn(world, w, i, rng);
+  if (!avoid && --a.robot[i].motion_left <= 0) start_turn(world, w, i, rng);
   return count;
 }
 
@@ -335,21 +303,21 @@ template <class Leaves>
 // one step of the current turn, ending it when its steps are done.
 [[gnu::always_inline]] inline void move(const World& world, const StepConstants& k, Swarm& w, const StepArrays& a,
                                         std::size_t i, int count, Rng& rng) {
-  if (a.motion[i] == Motion::forward) {
-    const double ddx = k.move * a.hc[i];
-    const double ddy = k.move * a.hs[i];
+  if (a.robot[i].motion == Motion::forward) {
+    const double ddx = k.move * a.robot[i].c;
+    const double ddy = k.move * a.robot[i].s;
     const double t = sweep(world, w, count, a.x[i], a.y[i], ddx, ddy);
     a.x[i] += t * ddx;
     a.y[i] += t * ddy;
     return;
   }
-  const double c0 = a.hc[i];
-  a.hc[i] = c0 * a.rot_c[i] - a.hs[i] * a.rot_s[i];
-  a.hs[i] = a.hs[i] * a.rot_c[i] + c0 * a.rot_s[i];
-  if (a.motion[i] != Motion::spin && --a.motion_left[i] <= 0) {
-    if (a.motion[i] == Motion::u_turn) {
-      a.motion[i] = Motion::spin;  // keep turning the same way until the resource shows
-      a.motion_left[i] = -1;
+  const double c0 = a.robot[i].c;
+  a.robot[i].c = c0 * a.robot[i].rc - a.robot[i].s * a.robot[i].rs;
+  a.robot[i].s = a.robot[i].s * a.robot[i].rc + c0 * a.robot[i].rs;
+  if (a.robot[i].motion != Motion::spin && --a.robot[i].motion_left <= 0) {
+    if (a.robot[i].motion == Motion::u_turn) {
+      a.robot[i].motion = Motion::spin;  // keep turning the same way until the resource shows
+      a.robot[i].motion_left = -1;
     } else {
       start_run(world, w, i, rng);
     }
@@ -390,7 +358,7 @@ void record_sample(const World& world, const Swarm& w, OccupancyTrace& trace) {
 void record_poses(const World& world, const Swarm& w, std::vector<PoseSample>& poses) {
   const double t = static_cast<double>(w.step) * world.dt;
   for (std::size_t i = 0; i < w.x.size(); ++i)
-    poses.push_back({t, static_cast<int>(i), w.x[i], w.y[i], std::atan2(w.s[i], w.c[i]), w.state[i]});
+    poses.push_back({t, static_cast<int>(i), w.x[i], w.y[i], std::atan2(w.robot[i].s, w.robot[i].c), w.robot[i].state});
 }
 
 // An empty trace of `world`'s run, its storage reserved for every sample.
@@ -411,8 +379,8 @@ OccupancyTrace empty_trace(const World& world) {
 // start of a step with its window at most one step from running out (the state machine moves a
 // robot into Stay only with a fresh window, or from BackToResource, which decides a step later).
 bool decision_due(const Swarm& w) {
-  for (std::size_t i = 0; i < w.state.size(); ++i)
-    if (w.state[i] == State::stay && w.decision_left[i] <= 1) return true;
+  for (const RobotState& r : w.robot)
+    if (r.state == State::stay && r.decision_left <= 1) return true;
   return false;
 }
 

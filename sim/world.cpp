@@ -168,21 +168,7 @@ Swarm allocate(const World& world, std::size_t n) {
   Swarm w;
   w.x.assign(n, 0.0);
   w.y.assign(n, 0.0);
-  w.c.assign(n, 1.0);
-  w.s.assign(n, 0.0);
-  w.rc.assign(n, 1.0);
-  w.rs.assign(n, 0.0);
-  w.state.assign(n, State::explore);
-  w.motion.assign(n, Motion::forward);
-  w.motion_left.assign(n, 1);
-  w.decision_left.assign(n, 0);
-  w.back_left.assign(n, 0);
-  w.events.assign(n, 0);
-  w.quiet.assign(n, 0);
-  w.ground_quiet.assign(n, 0);
-  w.ground.assign(n, -1);
-  w.home.assign(n, -1);
-  w.leaving.assign(n, -1);
+  w.robot.assign(n, RobotState{});
   w.contacts.assign(n * static_cast<std::size_t>(world.contact_slots), 0);
   w.contact_count.assign(world.contact_slots > 0 ? n : 0, 0);
   w.count_quiet.assign(world.contact_slots > 0 ? n : 0, 0);
@@ -235,8 +221,8 @@ void place_robots(const World& world, Swarm& w, double cx, double cy, double rea
         w.x[i] = px;
         w.y[i] = py;
         const double h = 2.0 * kPi * prng.uniform();
-        w.c[i] = std::cos(h);
-        w.s[i] = std::sin(h);
+        w.robot[i].c = std::cos(h);
+        w.robot[i].s = std::sin(h);
       }
     }
   }

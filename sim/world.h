@@ -1,6 +1,7 @@
 #pragma once
 // The robot simulator. `World` is fixed for one run (the scenario plus where its resources were
-// placed, and everything derived from them); `Swarm` is the mutable state, one array per field.
+// placed, and everything derived from them); `Swarm` is the mutable state: the positions as arrays
+// (the neighbour scans read them for every robot) and one RobotState record per robot for the rest.
 // `step(world, swarm, rng)` advances every robot by one control step (MuJoCo's model/data split).
 
 #include <array>
@@ -92,22 +93,29 @@ struct World {
 // random placement fails.
 World make_world(const Scenario& scenario, Rng& placement_rng);
 
+// The control state of one robot: its heading, the motion under way and the controller's
+// counters. One record per robot, so that the step reaches all of a robot's fields through one
+// pointer (the positions, which the neighbour scans read for every robot, stay arrays of their own).
+struct RobotState {
+  double c = 1.0, s = 0.0;         // heading unit vector
+  double rc = 1.0, rs = 0.0;       // per-step rotation of the current motion (cos, sin)
+  std::int32_t motion_left = 1;    // steps left in the current motion (-1: open-ended)
+  std::int32_t decision_left = 0;  // steps to the next leave decision (Stay)
+  std::int32_t back_left = 0;      // steps before BackToResource gives up
+  std::int32_t events = 0;         // collision events in the current window
+  std::int32_t quiet = 0;          // steps during which nobody can be within reach
+  std::int32_t ground_quiet = 0;   // steps during which the ground reading holds
+  State state = State::explore;
+  Motion motion = Motion::forward;
+  std::int8_t ground = -1;   // last ground reading: resource index or -1
+  std::int8_t home = -1;     // resource of Stay / BackToResource, -1 none
+  std::int8_t leaving = -1;  // resource just left and ignored, -1 none
+};
+
 struct Swarm {
   // Hot state, one entry per robot.
-  std::vector<double> x, y;    // m
-  std::vector<double> c, s;    // heading unit vector
-  std::vector<double> rc, rs;  // per-step rotation of the current motion (cos, sin)
-  std::vector<State> state;
-  std::vector<Motion> motion;
-  std::vector<std::int32_t> motion_left;    // steps left in the current motion (-1: open-ended)
-  std::vector<std::int32_t> decision_left;  // steps to the next leave decision (Stay)
-  std::vector<std::int32_t> back_left;      // steps before BackToResource gives up
-  std::vector<std::int32_t> events;         // collision events in the current window
-  std::vector<std::int32_t> quiet;          // steps during which nobody can be within reach
-  std::vector<std::int32_t> ground_quiet;   // steps during which the ground reading holds
-  std::vector<std::int8_t> ground;          // last ground reading: resource index or -1
-  std::vector<std::int8_t> home;            // resource of Stay / BackToResource, -1 none
-  std::vector<std::int8_t> leaving;         // resource just left and ignored, -1 none
+  std::vector<double> x, y;  // m
+  std::vector<RobotState> robot;
   // Proximity collisions only: who was in count range at the last count, contact_slots entries
   // per robot (robot indices; the robot count itself stands for the wall), and how many.
   std::vector<std::int32_t> contacts;

@@ -48,21 +48,21 @@ Swarm lone_swarm(const World& world, std::uint64_t seed = 1) {
 void pose(Swarm& w, double x, double y, double heading) {
   w.x[0] = x;
   w.y[0] = y;
-  w.c[0] = std::cos(heading);
-  w.s[0] = std::sin(heading);
+  w.robot[0].c = std::cos(heading);
+  w.robot[0].s = std::sin(heading);
 }
 
 // A straight run that will not end by itself during the test.
 void long_run(Swarm& w) {
-  w.motion[0] = Motion::forward;
-  w.motion_left[0] = 100000;
-  w.rc[0] = 1.0;
-  w.rs[0] = 0.0;
+  w.robot[0].motion = Motion::forward;
+  w.robot[0].motion_left = 100000;
+  w.robot[0].rc = 1.0;
+  w.robot[0].rs = 0.0;
 }
 
 int ground(const World& world, const Swarm& w) {
   const double g = world.scenario.sensors.ground_offset;
-  return resource_at(world, w.x[0] + g * w.c[0], w.y[0] + g * w.s[0], w.step);
+  return resource_at(world, w.x[0] + g * w.robot[0].c, w.y[0] + g * w.robot[0].s, w.step);
 }
 
 TEST(Controller, DerivedStepCountsFollowTheScenario) {
@@ -76,24 +76,24 @@ TEST(Controller, DerivedStepCountsFollowTheScenario) {
 TEST(Controller, ExploreEntersStayWhenTheGroundSensorReachesAResource) {
   const World world = lone_world();
   Swarm w = lone_swarm(world);
-  w.state[0] = State::explore;
-  w.home[0] = -1;
+  w.robot[0].state = State::explore;
+  w.robot[0].home = -1;
   pose(w, -0.355, 0.0, 0.0);  // ground sensor at −0.325, heading for the resource's edge at −0.25
   long_run(w);
   Rng rng(10);
   bool was_on = false;
-  for (int k = 0; k < 30 && w.state[0] == State::explore; ++k) {
+  for (int k = 0; k < 30 && w.robot[0].state == State::explore; ++k) {
     was_on = ground(world, w) == 0;
     step(world, w, rng);
     if (!was_on) {
-      ASSERT_EQ(w.state[0], State::explore) << "entered Stay before the sensor saw the resource, step " << k;
+      ASSERT_EQ(w.robot[0].state, State::explore) << "entered Stay before the sensor saw the resource, step " << k;
     }
   }
-  ASSERT_EQ(w.state[0], State::stay);
+  ASSERT_EQ(w.robot[0].state, State::stay);
   EXPECT_TRUE(was_on) << "the step that entered Stay began with the ground sensor on the resource";
-  EXPECT_EQ(w.home[0], 0);
-  EXPECT_EQ(w.decision_left[0], world.decision_steps);
-  EXPECT_EQ(w.events[0], 0);
+  EXPECT_EQ(w.robot[0].home, 0);
+  EXPECT_EQ(w.robot[0].decision_left, world.decision_steps);
+  EXPECT_EQ(w.robot[0].events, 0);
   // The ground sensor is 3 cm ahead: the centre is still off the resource when it enters.
   EXPECT_GT(std::hypot(w.x[0], w.y[0]), 0.25);
 }
@@ -104,20 +104,20 @@ TEST(Controller, ExploreIgnoresAResourceUntilItAppears) {
   Rng prng(1), rng(2);
   const World world = make_world(sc, prng);
   Swarm w = make_swarm_on_resource(world, 0, 1, prng, rng);
-  w.state[0] = State::explore;
-  w.home[0] = -1;
+  w.robot[0].state = State::explore;
+  w.robot[0].home = -1;
   pose(w, 0.0, 0.0, 0.0);
-  w.motion[0] = Motion::spin;  // turn on the spot, so the ground sensor stays over the resource
-  w.motion_left[0] = -1;
-  w.rc[0] = std::cos(0.1);
-  w.rs[0] = std::sin(0.1);
+  w.robot[0].motion = Motion::spin;  // turn on the spot, so the ground sensor stays over the resource
+  w.robot[0].motion_left = -1;
+  w.robot[0].rc = std::cos(0.1);
+  w.robot[0].rs = std::sin(0.1);
   for (int k = 0; k < 10; ++k) {
     step(world, w, rng);
-    ASSERT_EQ(w.state[0], State::explore) << "the resource does not exist yet at step " << k;
+    ASSERT_EQ(w.robot[0].state, State::explore) << "the resource does not exist yet at step " << k;
   }
   step(world, w, rng);  // w.step was 10 at the start of this one
-  EXPECT_EQ(w.state[0], State::stay);
-  EXPECT_EQ(w.home[0], 0);
+  EXPECT_EQ(w.robot[0].state, State::stay);
+  EXPECT_EQ(w.robot[0].home, 0);
 }
 
 TEST(Controller, StayTurnsBackWhenTheGroundSensorLeavesTheResource) {
@@ -126,20 +126,20 @@ TEST(Controller, StayTurnsBackWhenTheGroundSensorLeavesTheResource) {
   // At the edge heading outward: centre 0.221 m, ground sensor at 0.251 m, just off.
   pose(w, 0.221, 0.0, 0.0);
   long_run(w);
-  ASSERT_EQ(w.state[0], State::stay);
+  ASSERT_EQ(w.robot[0].state, State::stay);
   ASSERT_EQ(ground(world, w), -1);
   Rng rng(3);
   step(world, w, rng);
-  EXPECT_EQ(w.state[0], State::back_to_resource);
-  EXPECT_EQ(w.motion[0], Motion::u_turn);
-  EXPECT_EQ(w.home[0], 0) << "BackToResource remembers where it was";
-  EXPECT_EQ(w.back_left[0], world.back_steps);
+  EXPECT_EQ(w.robot[0].state, State::back_to_resource);
+  EXPECT_EQ(w.robot[0].motion, Motion::u_turn);
+  EXPECT_EQ(w.robot[0].home, 0) << "BackToResource remembers where it was";
+  EXPECT_EQ(w.robot[0].back_left, world.back_steps);
   // A U-turn of π at the spin rate, of which this step already turned one part; the centre stays.
   const int u_steps = static_cast<int>(std::ceil(kPi / (world.spin_rate * world.dt)));
-  EXPECT_EQ(w.motion_left[0], u_steps - 1);
+  EXPECT_EQ(w.robot[0].motion_left, u_steps - 1);
   EXPECT_EQ(w.x[0], 0.221);
   EXPECT_EQ(w.y[0], 0.0);
-  EXPECT_NEAR(std::fabs(std::atan2(w.s[0], w.c[0])), kPi / u_steps, 1e-12);
+  EXPECT_NEAR(std::fabs(std::atan2(w.robot[0].s, w.robot[0].c)), kPi / u_steps, 1e-12);
 }
 
 TEST(Controller, BackToResourceCompletesTheUTurnBeforeItCanStayAgain) {
@@ -150,37 +150,38 @@ TEST(Controller, BackToResourceCompletesTheUTurnBeforeItCanStayAgain) {
   Swarm w = lone_swarm(world);
   pose(w, 0.221, 0.0, 0.0);
   long_run(w);
-  w.decision_left[0] = 123;
+  w.robot[0].decision_left = 123;
   Rng rng(4);
   step(world, w, rng);
-  ASSERT_EQ(w.state[0], State::back_to_resource);
-  double turned = std::fabs(std::atan2(w.s[0], w.c[0]));
+  ASSERT_EQ(w.robot[0].state, State::back_to_resource);
+  double turned = std::fabs(std::atan2(w.robot[0].s, w.robot[0].c));
   int steps = 1;
   bool saw_resource_while_turning = false;
-  while (w.state[0] == State::back_to_resource && steps < 100) {
+  while (w.robot[0].state == State::back_to_resource && steps < 100) {
     saw_resource_while_turning = saw_resource_while_turning || ground(world, w) == 0;
-    const double before = std::atan2(w.s[0], w.c[0]);
+    const double before = std::atan2(w.robot[0].s, w.robot[0].c);
     step(world, w, rng);
     ++steps;
-    double delta = std::atan2(w.s[0], w.c[0]) - before;
+    double delta = std::atan2(w.robot[0].s, w.robot[0].c) - before;
     if (delta > kPi) delta -= 2.0 * kPi;
     if (delta < -kPi) delta += 2.0 * kPi;
-    if (w.state[0] == State::back_to_resource) {
+    if (w.robot[0].state == State::back_to_resource) {
       turned += std::fabs(delta);
       ASSERT_EQ(w.x[0], 0.221) << "BackToResource turns on the spot";
     }
   }
   ASSERT_TRUE(saw_resource_while_turning) << "the test needs the ground sensor back on the resource mid-turn";
-  ASSERT_EQ(w.state[0], State::stay);
+  ASSERT_EQ(w.robot[0].state, State::stay);
   EXPECT_GE(turned, kPi - 1e-9) << "it turned only " << turned << " rad before Stay";
   EXPECT_LE(turned, kPi + 1e-9) << "the resource was under the sensor when the U-turn ended";
-  EXPECT_EQ(w.home[0], 0);
+  EXPECT_EQ(w.robot[0].home, 0);
   // Back on the resource it resumes its random walk (a straight run, or a turn if that run was
   // drawn one step long).
-  EXPECT_TRUE(w.motion[0] == Motion::forward || w.motion[0] == Motion::turn) << int(w.motion[0]);
+  EXPECT_TRUE(w.robot[0].motion == Motion::forward || w.robot[0].motion == Motion::turn) << int(w.robot[0].motion);
   // The window runs on the clock at the resource: every step of the excursion counted and the
   // excursion did not restart it.
-  EXPECT_EQ(w.decision_left[0], 123 - steps) << "a short excursion neither restarts nor pauses the decision window";
+  EXPECT_EQ(w.robot[0].decision_left, 123 - steps)
+      << "a short excursion neither restarts nor pauses the decision window";
 }
 
 TEST(Controller, BackToResourceGivesUpAfterTheTimeout) {
@@ -190,20 +191,21 @@ TEST(Controller, BackToResourceGivesUpAfterTheTimeout) {
   long_run(w);
   Rng rng(5);
   step(world, w, rng);
-  ASSERT_EQ(w.state[0], State::back_to_resource);
+  ASSERT_EQ(w.robot[0].state, State::back_to_resource);
   // Carried away from the resource (as if pushed): it turns on the spot and never sees it again.
   pose(w, 0.6, 0.5, 0.0);
   int steps = 0;
-  while (w.state[0] == State::back_to_resource && steps < 1000) {
-    ASSERT_NE(w.motion[0], Motion::forward) << "BackToResource only turns, step " << steps;
+  while (w.robot[0].state == State::back_to_resource && steps < 1000) {
+    ASSERT_NE(w.robot[0].motion, Motion::forward) << "BackToResource only turns, step " << steps;
     step(world, w, rng);
     ++steps;
   }
   // back_left = 50 is set on the transition step and counts down once per later step.
   EXPECT_EQ(steps, world.back_steps);
-  EXPECT_EQ(w.state[0], State::explore);
-  EXPECT_EQ(w.home[0], -1);
-  EXPECT_TRUE(w.motion[0] == Motion::forward || w.motion[0] == Motion::turn) << "Explore starts a random walk";
+  EXPECT_EQ(w.robot[0].state, State::explore);
+  EXPECT_EQ(w.robot[0].home, -1);
+  EXPECT_TRUE(w.robot[0].motion == Motion::forward || w.robot[0].motion == Motion::turn)
+      << "Explore starts a random walk";
 }
 
 TEST(Controller, UTurnBecomesASpinInTheSameDirection) {
@@ -213,16 +215,16 @@ TEST(Controller, UTurnBecomesASpinInTheSameDirection) {
   long_run(w);
   Rng rng(6);
   step(world, w, rng);
-  ASSERT_EQ(w.motion[0], Motion::u_turn);
-  const double turn = w.rs[0];
+  ASSERT_EQ(w.robot[0].motion, Motion::u_turn);
+  const double turn = w.robot[0].rs;
   pose(w, 0.6, 0.5, 0.0);  // off the resource, so it keeps turning
   const int u_steps = static_cast<int>(std::ceil(kPi / (world.spin_rate * world.dt)));
   for (int k = 1; k < u_steps; ++k) step(world, w, rng);
-  EXPECT_EQ(w.motion[0], Motion::spin);
-  EXPECT_EQ(w.motion_left[0], -1);
-  EXPECT_EQ(w.rs[0], turn) << "same direction of rotation";
+  EXPECT_EQ(w.robot[0].motion, Motion::spin);
+  EXPECT_EQ(w.robot[0].motion_left, -1);
+  EXPECT_EQ(w.robot[0].rs, turn) << "same direction of rotation";
   step(world, w, rng);
-  EXPECT_EQ(w.motion[0], Motion::spin);
+  EXPECT_EQ(w.robot[0].motion, Motion::spin);
 }
 
 TEST(Controller, StayLeavesAtADecisionWhenAloneWithThetaOne) {
@@ -230,13 +232,13 @@ TEST(Controller, StayLeavesAtADecisionWhenAloneWithThetaOne) {
   Swarm w = lone_swarm(world);
   pose(w, 0.0, 0.0, 0.3);
   long_run(w);
-  w.decision_left[0] = 1;
-  w.events[0] = 0;
+  w.robot[0].decision_left = 1;
+  w.robot[0].events = 0;
   Rng rng(7);
   step(world, w, rng);
-  EXPECT_EQ(w.state[0], State::explore);
-  EXPECT_EQ(w.home[0], -1);
-  EXPECT_EQ(w.leaving[0], 0) << "it ignores the resource it just left";
+  EXPECT_EQ(w.robot[0].state, State::explore);
+  EXPECT_EQ(w.robot[0].home, -1);
+  EXPECT_EQ(w.robot[0].leaving, 0) << "it ignores the resource it just left";
   EXPECT_EQ(w.decisions, 1);
   EXPECT_EQ(w.leaves, 1);
 }
@@ -246,15 +248,15 @@ TEST(Controller, StayNeverLeavesWithThetaZero) {
   Swarm w = lone_swarm(world);
   pose(w, 0.0, 0.0, 0.3);
   long_run(w);
-  w.decision_left[0] = 1;
-  w.events[0] = 5;
+  w.robot[0].decision_left = 1;
+  w.robot[0].events = 5;
   Rng rng(8);
   step(world, w, rng);
-  EXPECT_EQ(w.state[0], State::stay);
+  EXPECT_EQ(w.robot[0].state, State::stay);
   EXPECT_EQ(w.decisions, 1);
   EXPECT_EQ(w.leaves, 0);
-  EXPECT_EQ(w.decision_left[0], world.decision_steps) << "a new window starts";
-  EXPECT_EQ(w.events[0], 0) << "and its collision count restarts";
+  EXPECT_EQ(w.robot[0].decision_left, world.decision_steps) << "a new window starts";
+  EXPECT_EQ(w.robot[0].events, 0) << "and its collision count restarts";
   EXPECT_DOUBLE_EQ(w.sum_events, 5.0);
   EXPECT_DOUBLE_EQ(w.sum_density, density_estimate(world.scenario.controller, world.e_max, 5));
   EXPECT_DOUBLE_EQ(w.sum_density, 5.0 / ControllerParams{}.c_ref) << "the default convention: events / c_ref";
@@ -263,44 +265,44 @@ TEST(Controller, StayNeverLeavesWithThetaZero) {
 TEST(Controller, ALeavingRobotIgnoresItsResourceUntilItIsOffIt) {
   const World world = lone_world();
   Swarm w = lone_swarm(world);
-  w.state[0] = State::explore;
-  w.home[0] = -1;
-  w.leaving[0] = 0;
+  w.robot[0].state = State::explore;
+  w.robot[0].home = -1;
+  w.robot[0].leaving = 0;
   pose(w, 0.005, 0.0, 0.0);  // near the centre, heading for the edge at +0.25 m
   long_run(w);
   Rng rng(9);
   int on_steps = 0;
   while (ground(world, w) == 0) {
     step(world, w, rng);
-    ASSERT_EQ(w.state[0], State::explore) << "re-entered Stay on the resource it left, step " << on_steps;
+    ASSERT_EQ(w.robot[0].state, State::explore) << "re-entered Stay on the resource it left, step " << on_steps;
     ASSERT_LT(++on_steps, 100);
   }
   // Ground sensor at 0.035 + 0.01·k m before step k: on the resource for k = 0..21.
   EXPECT_EQ(on_steps, 22);
   step(world, w, rng);  // this step begins with the ground sensor off: the flag clears
-  EXPECT_EQ(w.leaving[0], -1);
-  EXPECT_EQ(w.state[0], State::explore);
+  EXPECT_EQ(w.robot[0].leaving, -1);
+  EXPECT_EQ(w.robot[0].state, State::explore);
   // Facing back, the same resource is an ordinary one again.
   pose(w, w.x[0], w.y[0], kPi);
   long_run(w);
-  for (int k = 0; k < 5 && w.state[0] == State::explore; ++k) step(world, w, rng);
-  EXPECT_EQ(w.state[0], State::stay);
-  EXPECT_EQ(w.home[0], 0);
+  for (int k = 0; k < 5 && w.robot[0].state == State::explore; ++k) step(world, w, rng);
+  EXPECT_EQ(w.robot[0].state, State::stay);
+  EXPECT_EQ(w.robot[0].home, 0);
 }
 
 TEST(Controller, ALeavingRobotStopsAtAnotherResource) {
   const World world = lone_world();
   Swarm w = lone_swarm(world);
-  w.state[0] = State::explore;
-  w.home[0] = -1;
-  w.leaving[0] = 0;         // it left resource 0 ...
+  w.robot[0].state = State::explore;
+  w.robot[0].home = -1;
+  w.robot[0].leaving = 0;   // it left resource 0 ...
   pose(w, -0.7, 0.0, 0.0);  // ... but is on resource 1
   long_run(w);
   Rng rng(10);
   step(world, w, rng);
-  EXPECT_EQ(w.state[0], State::stay);
-  EXPECT_EQ(w.home[0], 1);
-  EXPECT_EQ(w.leaving[0], -1);
+  EXPECT_EQ(w.robot[0].state, State::stay);
+  EXPECT_EQ(w.robot[0].home, 1);
+  EXPECT_EQ(w.robot[0].leaving, -1);
 }
 
 TEST(Controller, ARobotAloneLeavesAtItsFirstDecisionWithThetaOne) {
@@ -318,15 +320,15 @@ TEST(Controller, ARobotAloneLeavesAtItsFirstDecisionWithThetaOne) {
     const World world = make_world(sc, prng);
     Swarm w = make_swarm_on_resource(world, 0, 1, prng, rng);
     int at_resource = 0, expected = 0, excursions = 0;
-    while (w.state[0] != State::explore && at_resource < 5000) {
-      const bool in_stay = w.state[0] == State::stay;
+    while (w.robot[0].state != State::explore && at_resource < 5000) {
+      const bool in_stay = w.robot[0].state == State::stay;
       ++at_resource;
       step(world, w, rng);
-      const bool turned_back = in_stay && w.state[0] == State::back_to_resource;
+      const bool turned_back = in_stay && w.robot[0].state == State::back_to_resource;
       excursions += turned_back ? 1 : 0;
       if (expected == 0 && at_resource >= world.decision_steps && in_stay && !turned_back) expected = at_resource;
     }
-    ASSERT_EQ(w.state[0], State::explore) << "seed " << seed;
+    ASSERT_EQ(w.robot[0].state, State::explore) << "seed " << seed;
     EXPECT_EQ(at_resource, expected) << "seed " << seed << ", " << excursions << " excursions";
     EXPECT_GE(at_resource, world.decision_steps);
     EXPECT_EQ(w.decisions, 1) << "seed " << seed;
@@ -339,13 +341,13 @@ TEST(Controller, ARobotSpinningOnItsResourceLeavesAfterExactlyDecisionSteps) {
   const World world = lone_world();
   Swarm w = lone_swarm(world);
   pose(w, 0.0, 0.0, 0.0);
-  w.motion[0] = Motion::spin;
-  w.motion_left[0] = -1;
-  w.rc[0] = std::cos(0.2);
-  w.rs[0] = std::sin(0.2);
+  w.robot[0].motion = Motion::spin;
+  w.robot[0].motion_left = -1;
+  w.robot[0].rc = std::cos(0.2);
+  w.robot[0].rs = std::sin(0.2);
   Rng rng(11);
   int steps = 0;
-  while (w.state[0] == State::stay && steps < 1000) {
+  while (w.robot[0].state == State::stay && steps < 1000) {
     step(world, w, rng);
     ++steps;
   }
@@ -385,16 +387,16 @@ TEST(Controller, StaysOnTheHighestResourceIndexAndRejectsMore) {
   Swarm w = make_swarm(world, prng, rng);
   const PlacedResource& last = world.resources[126];
   pose(w, last.x - 0.03, last.y, 0.0);  // ground sensor on the centre of resource 126
-  w.motion[0] = Motion::spin;
-  w.motion_left[0] = -1;
-  w.rc[0] = std::cos(0.05);
-  w.rs[0] = std::sin(0.05);
+  w.robot[0].motion = Motion::spin;
+  w.robot[0].motion_left = -1;
+  w.robot[0].rc = std::cos(0.05);
+  w.robot[0].rs = std::sin(0.05);
   ASSERT_EQ(ground(world, w), 126);
   step(world, w, rng);
-  ASSERT_EQ(w.state[0], State::stay);
-  EXPECT_EQ(w.home[0], 126);
+  ASSERT_EQ(w.robot[0].state, State::stay);
+  EXPECT_EQ(w.robot[0].home, 126);
   step(world, w, rng);
-  EXPECT_EQ(w.state[0], State::stay) << "it is still on its resource";
+  EXPECT_EQ(w.robot[0].state, State::stay) << "it is still on its resource";
 }
 
 // ---- obstacle avoidance and collision events ----
@@ -426,27 +428,27 @@ TEST(Avoidance, ARobotAheadStartsAManoeuvreAndCountsAnEvent) {
   park(c.w, 0, 0.0, 0.0, 0.0);
   park(c.w, 1, 0.09, 0.005, 0.0);  // 2 cm gap, slightly to the left, heading away
   step(c.world, c.w, c.rng);
-  EXPECT_EQ(c.w.motion[0], Motion::avoid);
-  EXPECT_EQ(c.w.events[0], 1);
+  EXPECT_EQ(c.w.robot[0].motion, Motion::avoid);
+  EXPECT_EQ(c.w.robot[0].events, 1);
   EXPECT_EQ(c.w.robot_events, 1);
   EXPECT_EQ(c.w.wall_events, 0);
-  EXPECT_LT(c.w.rs[0], 0.0) << "obstacle on the left: turn clockwise";
-  EXPECT_EQ(c.w.motion_left[0], c.world.avoid_steps - 1) << "one 1 s manoeuvre, one step already turned";
+  EXPECT_LT(c.w.robot[0].rs, 0.0) << "obstacle on the left: turn clockwise";
+  EXPECT_EQ(c.w.robot[0].motion_left, c.world.avoid_steps - 1) << "one 1 s manoeuvre, one step already turned";
   // The manoeuvre runs its course, then a straight run; one event, not one per step.
   for (int k = 1; k < c.world.avoid_steps; ++k) {
-    ASSERT_EQ(c.w.motion[0], Motion::avoid) << k;
+    ASSERT_EQ(c.w.robot[0].motion, Motion::avoid) << k;
     step(c.world, c.w, c.rng);
   }
-  EXPECT_NE(c.w.motion[0], Motion::avoid);
-  EXPECT_EQ(c.w.events[0], 1);
+  EXPECT_NE(c.w.robot[0].motion, Motion::avoid);
+  EXPECT_EQ(c.w.robot[0].events, 1);
 }
 
 TEST(Avoidance, TheWallStartsAManoeuvreButIsNoCollisionEvent) {
   Crowd c = crowd(1, 0.0);
   park(c.w, 0, 1.0 - 0.035 - 0.02, 0.0, 0.0);  // facing the wall, 2 cm from it
   step(c.world, c.w, c.rng);
-  EXPECT_EQ(c.w.motion[0], Motion::avoid);
-  EXPECT_EQ(c.w.events[0], 0) << "D counts encounters with robots only";
+  EXPECT_EQ(c.w.robot[0].motion, Motion::avoid);
+  EXPECT_EQ(c.w.robot[0].events, 0) << "D counts encounters with robots only";
   EXPECT_EQ(c.w.wall_events, 1);
   EXPECT_EQ(c.w.robot_events, 0);
 }
@@ -456,8 +458,8 @@ TEST(Avoidance, ARobotBehindIsIgnored) {
   park(c.w, 0, 0.0, 0.0, 0.0);
   park(c.w, 1, -0.075, 0.0, kPi);  // touching distance, behind, heading away
   step(c.world, c.w, c.rng);
-  EXPECT_EQ(c.w.motion[0], Motion::forward);
-  EXPECT_EQ(c.w.events[0], 0);
+  EXPECT_EQ(c.w.robot[0].motion, Motion::forward);
+  EXPECT_EQ(c.w.robot[0].events, 0);
 }
 
 TEST(Avoidance, SensingIsNeverSkippedWhenTheReadingsWouldTrigger) {
@@ -484,7 +486,7 @@ TEST(Avoidance, SensingIsNeverSkippedWhenTheReadingsWouldTrigger) {
   const double single = 2.0 * c.world.scenario.robot.body_radius + trigger_distance(c.world.scenario.sensors);
   ASSERT_GT(cc, single) << "each robot alone is beyond the single-obstacle trigger distance";
   step(c.world, c.w, c.rng);
-  EXPECT_EQ(c.w.motion[0], Motion::avoid);
+  EXPECT_EQ(c.w.robot[0].motion, Motion::avoid);
 }
 
 // ---- D and Q ----

@@ -63,16 +63,21 @@ std::uint64_t run_hash(const Scenario& scenario, std::uint64_t seed) {
   const Swarm& w = final_swarm;
   hash.values(w.x);
   hash.values(w.y);
-  hash.values(w.c);
-  hash.values(w.s);
-  hash.values(w.state);
-  hash.values(w.motion);
-  hash.values(w.motion_left);
-  hash.values(w.decision_left);
-  hash.values(w.back_left);
-  hash.values(w.events);
-  hash.values(w.home);
-  hash.values(w.leaving);
+  // Field by field, each over every robot (the bytes these hashes were taken over, when the
+  // fields were arrays of their own).
+  const auto field = [&](auto member) {
+    for (const RobotState& r : w.robot) hash.value(r.*member);
+  };
+  field(&RobotState::c);
+  field(&RobotState::s);
+  field(&RobotState::state);
+  field(&RobotState::motion);
+  field(&RobotState::motion_left);
+  field(&RobotState::decision_left);
+  field(&RobotState::back_left);
+  field(&RobotState::events);
+  field(&RobotState::home);
+  field(&RobotState::leaving);
   hash.value(w.decisions);
   hash.value(w.leaves);
   hash.value(w.sum_events);

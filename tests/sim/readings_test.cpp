@@ -158,11 +158,11 @@ struct Pair {
         swarm(make_swarm_on_resource(world, 0, 2, rng, rng)) {
     for (std::size_t i = 0; i < 2; ++i) {
       test::hold_straight(swarm, i, i == 0 ? 0.0 : 0.09, 0.0, 0.5 * 3.14159265);
-      swarm.motion[i] = Motion::turn;  // on the spot
-      swarm.motion_left[i] = 100000;
-      swarm.rc[i] = 1.0;
-      swarm.rs[i] = 0.0;
-      swarm.events[i] = 0;
+      swarm.robot[i].motion = Motion::turn;  // on the spot
+      swarm.robot[i].motion_left = 100000;
+      swarm.robot[i].rc = 1.0;
+      swarm.robot[i].rs = 0.0;
+      swarm.robot[i].events = 0;
     }
   }
 };
@@ -171,19 +171,19 @@ TEST(ProximityCollisions, ARobotInRangeCountsOncePerApproach) {
   Pair p(0.03);  // centres 0.09 m apart: 0.02 m between the bodies, within 0.03
   ASSERT_GT(p.world.contact_slots, 0);
   step(p.world, p.swarm, p.rng);
-  EXPECT_EQ(p.swarm.events[0], 1);
-  EXPECT_EQ(p.swarm.events[1], 1);
+  EXPECT_EQ(p.swarm.robot[0].events, 1);
+  EXPECT_EQ(p.swarm.robot[1].events, 1);
   for (int k = 0; k < 20; ++k) step(p.world, p.swarm, p.rng);
-  EXPECT_EQ(p.swarm.events[0], 1) << "still in range: the same approach";
+  EXPECT_EQ(p.swarm.robot[0].events, 1) << "still in range: the same approach";
   p.swarm.x[1] = 0.15;  // 0.08 m between the bodies: out of range
   test::forget_skips(p.swarm);
   step(p.world, p.swarm, p.rng);
-  EXPECT_EQ(p.swarm.events[0], 1);
+  EXPECT_EQ(p.swarm.robot[0].events, 1);
   p.swarm.x[1] = 0.09;  // back: a new approach
   test::forget_skips(p.swarm);
   step(p.world, p.swarm, p.rng);
-  EXPECT_EQ(p.swarm.events[0], 2);
-  EXPECT_EQ(p.swarm.events[1], 2);
+  EXPECT_EQ(p.swarm.robot[0].events, 2);
+  EXPECT_EQ(p.swarm.robot[1].events, 2);
 }
 
 // The count skips a robot nobody can reach yet (count_contacts' bound: two robots close in by at
@@ -201,7 +201,7 @@ TEST(ProximityCollisions, TheSkipOfRobotsNobodyCanReachCountsEveryApproachAtItsS
       if (!skips) test::forget_skips(p.swarm);
       step(p.world, p.swarm, p.rng);
       skipped = skipped || p.swarm.count_quiet[0] > 0;
-      events.push_back(p.swarm.events[0] + p.swarm.events[1]);
+      events.push_back(p.swarm.robot[0].events + p.swarm.robot[1].events);
     }
     return std::make_pair(events, skipped);
   };
@@ -216,7 +216,7 @@ TEST(ProximityCollisions, TheSkipOfRobotsNobodyCanReachCountsEveryApproachAtItsS
 TEST(ProximityCollisions, BeyondTheRangeNothingCountsAndAvoidanceNoLongerCounts) {
   Pair p(0.01);  // 0.02 m between the bodies: beyond 0.01
   for (int k = 0; k < 20; ++k) step(p.world, p.swarm, p.rng);
-  EXPECT_EQ(p.swarm.events[0], 0);
+  EXPECT_EQ(p.swarm.robot[0].events, 0);
   // With proximity counting an avoidance manoeuvre is no collision: a long run counts only
   // approaches, and fewer of them than the manoeuvres the present reading counts.
   Scenario present = figure4a_scenario(), proximity = present;
@@ -241,11 +241,12 @@ TEST(AvoidanceAngle, TheTurnStaysWithinTheGivenRange) {
   test::hold_straight(w, 0, 0.9, 0.0, 0.0);  // heading straight at the wall, 0.065 m away
   for (std::size_t i = 1; i < w.x.size(); ++i) w.x[i] = -0.5 + 0.08 * static_cast<double>(i), w.y[i] = -0.6;
   int guard = 0;
-  while (w.motion[0] != Motion::avoid && ++guard < 50) step(world, w, rng);
-  ASSERT_EQ(w.motion[0], Motion::avoid);
-  const double before = std::atan2(w.s[0], w.c[0]);
-  while (w.motion[0] == Motion::avoid) step(world, w, rng);
-  const double turned = std::fabs(std::remainder(std::atan2(w.s[0], w.c[0]) - before, 2.0 * 3.141592653589793));
+  while (w.robot[0].motion != Motion::avoid && ++guard < 50) step(world, w, rng);
+  ASSERT_EQ(w.robot[0].motion, Motion::avoid);
+  const double before = std::atan2(w.robot[0].s, w.robot[0].c);
+  while (w.robot[0].motion == Motion::avoid) step(world, w, rng);
+  const double turned =
+      std::fabs(std::remainder(std::atan2(w.robot[0].s, w.robot[0].c) - before, 2.0 * 3.141592653589793));
   // The heading read at the manoeuvre's first step already includes one step of the turn.
   EXPECT_NEAR(turned, 45.0 / 180.0 * 3.141592653589793 * (world.avoid_steps - 1) / world.avoid_steps, 1e-9);
 }

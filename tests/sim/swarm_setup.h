@@ -13,8 +13,7 @@ namespace swarmtune::sim::test {
 // A robot moved by hand breaks the bound the step's skips rest on (no robot moves more than
 // max_move in a step): forget every skip, so that the next step looks again.
 inline void forget_skips(Swarm& w) {
-  std::fill(w.quiet.begin(), w.quiet.end(), 0);
-  std::fill(w.ground_quiet.begin(), w.ground_quiet.end(), 0);
+  for (RobotState& r : w.robot) r.quiet = r.ground_quiet = 0;
   std::fill(w.count_quiet.begin(), w.count_quiet.end(), 0);
   std::fill(w.list_built.begin(), w.list_built.end(), std::numeric_limits<long>::min() / 2);
 }
@@ -24,12 +23,12 @@ inline void hold_straight(Swarm& w, std::size_t i, double x, double y, double he
   forget_skips(w);
   w.x[i] = x;
   w.y[i] = y;
-  w.c[i] = std::cos(heading);
-  w.s[i] = std::sin(heading);
-  w.motion[i] = Motion::forward;
-  w.motion_left[i] = 100000;
-  w.rc[i] = 1.0;
-  w.rs[i] = 0.0;
+  w.robot[i].c = std::cos(heading);
+  w.robot[i].s = std::sin(heading);
+  w.robot[i].motion = Motion::forward;
+  w.robot[i].motion_left = 100000;
+  w.robot[i].rc = 1.0;
+  w.robot[i].rs = 0.0;
 }
 
 }  // namespace swarmtune::sim::test

@@ -163,7 +163,7 @@ TEST(HardDiscs, CellListsAndAllPairsScanGiveTheSameRun) {
     for (std::size_t i = 0; i < a.swarm.x.size(); ++i) {
       ASSERT_EQ(a.swarm.x[i], b.swarm.x[i]) << "robot " << i << " step " << k;
       ASSERT_EQ(a.swarm.y[i], b.swarm.y[i]) << "robot " << i << " step " << k;
-      ASSERT_EQ(a.swarm.state[i], b.swarm.state[i]) << "robot " << i << " step " << k;
+      ASSERT_EQ(a.swarm.robot[i].state, b.swarm.robot[i].state) << "robot " << i << " step " << k;
     }
   }
   EXPECT_EQ(a.swarm.robot_events, b.swarm.robot_events);
@@ -218,10 +218,10 @@ TEST(HardDiscs, ARunIntoAnotherRobotStopsExactlyAtContact) {
   const double r = world.scenario.robot.body_radius;
   hold_straight(w, 0, -0.3, 0.01, 0.0);  // heading +x, slightly off-centre: a glancing contact
   hold_straight(w, 1, 0.0, 0.0, 0.0);
-  w.motion[1] = Motion::spin;  // robot 1 turns on the spot and never moves
-  w.motion_left[1] = -1;
-  w.rc[1] = std::cos(0.3);
-  w.rs[1] = std::sin(0.3);
+  w.robot[1].motion = Motion::spin;  // robot 1 turns on the spot and never moves
+  w.robot[1].motion_left = -1;
+  w.robot[1].rc = std::cos(0.3);
+  w.robot[1].rs = std::sin(0.3);
   for (int k = 0; k < 100; ++k) {
     step(world, w, rng);
     ASSERT_GE(std::hypot(w.x[0] - w.x[1], w.y[0] - w.y[1]), 2.0 * r - kGeomTol) << "step " << k;
@@ -300,8 +300,8 @@ TEST(Placement, RobotsStartApartOutsideTheResourcesInExplore) {
   const double r = sc.robot.body_radius;
   expect_hard_discs(run.world, run.swarm, 0);
   for (std::size_t i = 0; i < run.swarm.x.size(); ++i) {
-    EXPECT_EQ(run.swarm.state[i], State::explore);
-    EXPECT_NEAR(std::hypot(run.swarm.c[i], run.swarm.s[i]), 1.0, 1e-12);
+    EXPECT_EQ(run.swarm.robot[i].state, State::explore);
+    EXPECT_NEAR(std::hypot(run.swarm.robot[i].c, run.swarm.robot[i].s), 1.0, 1e-12);
     for (const PlacedResource& p : run.world.resources)
       EXPECT_GE(std::hypot(run.swarm.x[i] - p.x, run.swarm.y[i] - p.y), p.radius + r - 1e-12)
           << "robot " << i << " starts touching a resource";
@@ -317,9 +317,9 @@ TEST(Placement, RobotsOnAResourceStartInsideItInStay) {
   const PlacedResource& p = world.resources[0];
   expect_hard_discs(world, w, 0);
   for (std::size_t i = 0; i < w.x.size(); ++i) {
-    EXPECT_EQ(w.state[i], State::stay);
-    EXPECT_EQ(w.home[i], 0);
-    EXPECT_EQ(w.decision_left[i], world.decision_steps);
+    EXPECT_EQ(w.robot[i].state, State::stay);
+    EXPECT_EQ(w.robot[i].home, 0);
+    EXPECT_EQ(w.robot[i].decision_left, world.decision_steps);
     EXPECT_LE(std::hypot(w.x[i] - p.x, w.y[i] - p.y), p.radius - sc.robot.body_radius + 1e-12);
   }
 }
@@ -377,7 +377,8 @@ TEST(Simulate, SameSeedGivesIdenticalPosesAndFinalState) {
   EXPECT_EQ(poses_to_csv(pa), poses_to_csv(pb));
   EXPECT_EQ(fa.x, fb.x);
   EXPECT_EQ(fa.y, fb.y);
-  EXPECT_EQ(fa.state, fb.state);
+  ASSERT_EQ(fa.robot.size(), fb.robot.size());
+  for (std::size_t i = 0; i < fa.robot.size(); ++i) EXPECT_EQ(fa.robot[i].state, fb.robot[i].state) << "robot " << i;
   // One pose per robot at t = 0, 1, ..., 120 s.
   EXPECT_EQ(pa.size(), 121u * 10u);
   EXPECT_EQ(fa.step, 1200);
