@@ -190,18 +190,19 @@ struct PairScan {
 };
 #endif
 
-// f(j) for every robot j binned in the 3×3 block of cells around robot i's cell, robot i
-// included. The block's cells of one row are contiguous in row-major order, and so are their
-// robots in cell_items: one range per row, in the same order as cell by cell.
-template <class F>
+// f(j) for every robot j binned in the block of cells around robot i's cell, kHalf cells to each
+// side (3×3 for 1, 5×5 for 2), robot i included. The block's cells of one row are contiguous in
+// row-major order, and so are their robots in cell_items: one range per row, in the same order
+// as cell by cell.
+template <int kHalf = 1, class F>
 [[gnu::always_inline]] inline void for_each_in_block(const World& world, const Swarm& w, std::size_t i, F&& f) {
   const int g = world.grid_n;
   const int cellid = w.robot_cell[i];
   const int cx = cellid % g, cy = cellid / g;
-  const int x0 = std::max(0, cx - 1), x1 = std::min(g - 1, cx + 1);
+  const int x0 = std::max(0, cx - kHalf), x1 = std::min(g - 1, cx + kHalf);
   const std::int32_t* __restrict start = w.cell_start.data();
   const std::int32_t* __restrict items = w.cell_items.data();
-  for (int yy = std::max(0, cy - 1); yy <= std::min(g - 1, cy + 1); ++yy) {
+  for (int yy = std::max(0, cy - kHalf); yy <= std::min(g - 1, cy + kHalf); ++yy) {
     const std::int32_t end = start[yy * g + x1 + 1];
     for (std::int32_t k = start[yy * g + x0]; k < end; ++k) f(static_cast<std::size_t>(items[k]));
   }
@@ -212,26 +213,16 @@ template <class F>
 // the block holds them all). On a scan of the whole group a list saved nothing at 10 robots
 // against the AVX2 scan (results/PERFORMANCE.md).
 [[gnu::noinline]] inline void build_list(const World& world, Swarm& w, std::size_t i) {
-  const int g = world.grid_n;
-  const int cellid = w.robot_cell[i];
-  const int cx = cellid % g, cy = cellid / g;
-  const int x0 = std::max(0, cx - 2), x1 = std::min(g - 1, cx + 2);
-  const std::int32_t* __restrict start = w.cell_start.data();
-  const std::int32_t* __restrict items = w.cell_items.data();
   const double* __restrict px = w.x.data();
   const double* __restrict py = w.y.data();
   const double xi = px[i], yi = py[i], reach2 = world.list_reach2;
   const auto slots = static_cast<std::size_t>(world.list_slots);
   std::int32_t* __restrict list = w.list.data() + i * slots;
   std::size_t size = 0;
-  for (int yy = std::max(0, cy - 2); yy <= std::min(g - 1, cy + 2); ++yy) {
-    const std::int32_t end = start[yy * g + x1 + 1];
-    for (std::int32_t k = start[yy * g + x0]; k < end; ++k) {
-      const auto j = static_cast<std::size_t>(items[k]);
-      const double dx = px[j] - xi, dy = py[j] - yi;
-      if (j != i && dx * dx + dy * dy < reach2 && size < slots) list[size++] = items[k];
-    }
-  }
+  for_each_in_block<2>(world, w, i, [&](std::size_t j) {
+    const double dx = px[j] - xi, dy = py[j] - yi;
+    if (j != i && dx * dx + dy * dy < reach2 && size < slots) list[size++] = static_cast<std::int32_t>(j);
+  });
   w.list_size[i] = static_cast<std::int32_t>(size);
   w.list_built[i] = w.step;
 }
