@@ -6,7 +6,6 @@ add_library(swarmtune_sim
   sensors.cpp
   world.cpp
   step.cpp
-  wide.cpp
   calibrate.cpp
   capacity.cpp
   render.cpp

@@ -121,21 +121,6 @@ inline void move_between_cells(Swarm& w, std::int32_t r, std::int32_t a, std::in
     w.robot_cell[i] = cellid;
   };
   std::size_t i = 0;
-#if SWARMTUNE_WIDE_AVX2
-  const bool wide = world.vectors == Vectors::avx2;
-  if (wide) {
-    // Four robots per instruction: only the robots that changed cell, and the last few, go
-    // through the scalar update, in index order.
-    for (;;) {
-      i = first_moved_avx2(w.x.data(), w.y.data(), w.robot_cell.data(), i, n, world.grid_origin, inv,
-                           world.grid_n - 1.0, world.grid_n);
-      if (i + 4 > n) break;
-      update(i++);
-    }
-  }
-#else
-  constexpr bool wide = false;
-#endif
 #if defined(__SSE2__)
   // Two robots per instruction, to find the pairs where neither changed cell (most of them). The
   // clamp is taken on the scaled coordinate before truncation: for finite values that gives
@@ -146,7 +131,7 @@ inline void move_between_cells(Swarm& w, std::int32_t r, std::int32_t a, std::in
   const std::int32_t* __restrict robot_cell = w.robot_cell.data();
   const __m128d origin = _mm_set1_pd(world.grid_origin), vinv = _mm_set1_pd(inv), zero = _mm_setzero_pd();
   const __m128d last = _mm_set1_pd(world.grid_n - 1.0), side = _mm_set1_pd(world.grid_n);
-  for (; !wide && i + 2 <= n; i += 2) {
+  for (; i + 2 <= n; i += 2) {
     const __m128d fx = _mm_min_pd(_mm_max_pd(_mm_mul_pd(_mm_sub_pd(_mm_loadu_pd(px + i), origin), vinv), zero), last);
     const __m128d fy = _mm_min_pd(_mm_max_pd(_mm_mul_pd(_mm_sub_pd(_mm_loadu_pd(py + i), origin), vinv), zero), last);
     const __m128d cx = _mm_cvtepi32_pd(_mm_cvttpd_epi32(fx)), cy = _mm_cvtepi32_pd(_mm_cvttpd_epi32(fy));
@@ -210,8 +195,7 @@ template <int kHalf = 1, class F>
 
 // Robot i's neighbour list (world.use_lists, on the cells only): everyone now within list_reach
 // of it, from the 5×5 block of cells around its cell (World's constructor sizes the reach so that
-// the block holds them all). On a scan of the whole group a list saved nothing at 10 robots
-// against the AVX2 scan (results/PERFORMANCE.md).
+// the block holds them all). On a scan of the whole group a list saved nothing at 10 robots.
 [[gnu::noinline]] inline void build_list(const World& world, Swarm& w, std::size_t i) {
   const double* __restrict px = w.x.data();
   const double* __restrict py = w.y.data();
@@ -221,7 +205,11 @@ template <int kHalf = 1, class F>
   std::size_t size = 0;
   for_each_in_block<2>(world, w, i, [&](std::size_t j) {
     const double dx = px[j] - xi, dy = py[j] - yi;
-    if (j != i && dx * dx + dy * dy < reach2 && size < slots) list[size++] = static_cast<std::int32_t>(j);
+    // Written always and kept by advancing the size (branch-free: which robots are in reach is
+    // data the branch predictor cannot learn). The last slot is never kept, so the write stays
+    // inside the list; the area bound leaves it spare.
+    list[size] = static_cast<std::int32_t>(j);
+    size += (j != i) & (dx * dx + dy * dy < reach2) & (size + 1 < slots);
   });
   w.list_size[i] = static_cast<std::int32_t>(size);
   w.list_built[i] = w.step;
@@ -260,13 +248,10 @@ template <class F>
     const std::size_t n = w.x.size();
     double* __restrict d2s = w.scratch.data();
     std::int32_t* __restrict kept = w.kept.data();
-#if SWARMTUNE_WIDE_AVX2
-    const bool wide = world.vectors == Vectors::avx2;
-    if (wide) count = scan_within_avx2(px, py, n, xi, yi, reach2, static_cast<int>(n), d2s, kept, nearest2);
-#else
-    constexpr bool wide = false;
-#endif
-    if (!wide) {
+    // An AVX2 twin of this scan (four robots per instruction, behind a run-time CPU check) cut
+    // Figure 4A's instructions by 5 % but not its CPU time, and cost 3 % more CPU time on the
+    // calibrated readings (results/PERFORMANCE.md): it is not kept.
+    {
       std::size_t j = 0;
 #if defined(__SSE2__)
       // Two robots per instruction (PairScan); the mask's bits keep the two indices in increasing
@@ -306,12 +291,16 @@ template <class F>
       const double dx = px[j] - xi, dy = py[j] - yi;
       const double d2 = dx * dx + dy * dy;
       nearest2 = std::min(nearest2, d2);
-      if (d2 >= reach2) return;
-      const auto key = [&](std::int32_t r) { return std::pair(robot_cell[r], r); };
-      int k = count++;
-      for (; k > 0 && key(kept[k - 1]) > key(static_cast<std::int32_t>(j)); --k) kept[k] = kept[k - 1];
-      kept[k] = static_cast<std::int32_t>(j);
+      kept[count] = static_cast<std::int32_t>(j);  // kept by advancing the count: branch-free
+      count += d2 < reach2 ? 1 : 0;
     });
+    const auto key = [&](std::int32_t r) { return std::pair(robot_cell[r], r); };
+    for (int m = 1; m < count; ++m) {
+      const std::int32_t r = kept[m];
+      int k = m;
+      for (; k > 0 && key(kept[k - 1]) > key(r); --k) kept[k] = kept[k - 1];
+      kept[k] = r;
+    }
     for (int k = 0; k < count; ++k) {
       const auto j = static_cast<std::size_t>(kept[k]);
       const double dx = px[j] - xi, dy = py[j] - yi;
@@ -396,15 +385,7 @@ inline void count_contacts(const World& world, Swarm& w, std::size_t i) {
     const double* __restrict py = w.y.data();
     const double reach2 = world.count_reach2;
     double nearest2 = std::numeric_limits<double>::infinity();
-#if SWARMTUNE_WIDE_AVX2
-    const bool wide = world.vectors == Vectors::avx2;
-    if (wide)
-      count =
-          scan_within_avx2(px, py, n, xi, yi, reach2, static_cast<int>(slots), w.scratch.data(), now.data(), nearest2);
-#else
-    constexpr bool wide = false;
-#endif
-    if (!wide) {
+    {
       std::size_t j = 0;
 #if defined(__SSE2__)
       // Two robots per instruction (PairScan); the few in range kept in increasing index order.
@@ -438,11 +419,13 @@ inline void count_contacts(const World& world, Swarm& w, std::size_t i) {
     const double* __restrict px = w.x.data();
     const double* __restrict py = w.y.data();
     const double reach2 = world.count_reach2;
+    // Written always and kept by advancing the count, branch-free; the last slot is never kept by
+    // a robot (the area bound leaves it spare), so the write stays inside `now`.
     const auto add = [&](std::size_t j) {
       const double dx = px[j] - xi, dy = py[j] - yi;
       const double d2 = dx * dx + dy * dy;
-      if (j != i && d2 < reach2 && count < static_cast<int>(slots))
-        now[static_cast<std::size_t>(count++)] = static_cast<std::int32_t>(j);
+      now[static_cast<std::size_t>(count)] = static_cast<std::int32_t>(j);
+      count += (j != i) & (d2 < reach2) & (count + 1 < static_cast<int>(slots));
     };
     // A list built in an earlier step holds everyone within count range: they were within
     // list_reach when it was built, less at most 2·max_move per step since, which stays at least

@@ -122,7 +122,22 @@ void read_proximity(const SensorGeometry& g, const IrResponse& response, double 
       from_robots += response(dist - r) * aperture_factor(along / dist, g.cos_aperture);
     }
 
-    detail::finish_reading(g, response, k, px, py, ux, uy, wall_in_range, from_robots, noise_rng, out);
+    // The wall along the axis: |p + t·u| = R, the positive root (p is inside the arena).
+    double from_wall = 0.0;
+    if (wall_in_range) {
+      const double pu = px * ux + py * uy;
+      const double pp = px * px + py * py;
+      const double disc = pu * pu - (pp - g.arena_radius * g.arena_radius);
+      const double t = -pu + std::sqrt(std::max(0.0, disc));
+      if (t < reach) from_wall = response(t);
+    }
+
+    if (noise_rng && g.noise > 0.0) {
+      if (from_robots > 0.0) from_robots = std::max(0.0, from_robots * (1.0 + g.noise * bounded_normal(*noise_rng)));
+      if (from_wall > 0.0) from_wall = std::max(0.0, from_wall * (1.0 + g.noise * bounded_normal(*noise_rng)));
+    }
+    out.robots[k] = from_robots;
+    out.wall[k] = from_wall;
   }
 }
 

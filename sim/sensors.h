@@ -2,10 +2,7 @@
 // The e-puck's sensors: eight IR proximity sensors with a sampled distance → reading response,
 // and a ground sensor that says which resource lies under a point ahead of the centre.
 
-#include <algorithm>
 #include <array>
-#include <cmath>
-#include <cstddef>
 #include <span>
 #include <vector>
 
@@ -32,9 +29,6 @@ class IrResponse {
     return table_[i] + f * (table_[i + 1] - table_[i]);
   }
   double range() const { return range_; }  // m, reading is 0 from here on
-  // The resampled table and its inverse spacing, for the vector path (sim/wide.cpp).
-  const double* table() const { return table_.data(); }
-  double inv_step() const { return inv_step_; }
 
  private:
   std::vector<double> table_;
@@ -81,33 +75,6 @@ struct SensorGeometry {
   double wall_clear2 = 0.0;
   explicit SensorGeometry(const Scenario& scenario);
 };
-
-namespace detail {
-
-// The rest of sensor k's reading once the robots' sum `from_robots` is taken: the wall along its
-// axis u from its position p on the body edge, then the noise of both, robots first (the draws'
-// order), into out. Shared by read_proximity and its AVX2 twin (sim/wide.h).
-inline void finish_reading(const SensorGeometry& g, const IrResponse& response, std::size_t k, double px, double py,
-                           double ux, double uy, bool wall_in_range, double from_robots, Rng* noise_rng,
-                           ProximityReadings& out) {
-  // The wall along the axis: |p + t·u| = R, the positive root (p is inside the arena).
-  double from_wall = 0.0;
-  if (wall_in_range) {
-    const double pu = px * ux + py * uy;
-    const double pp = px * px + py * py;
-    const double disc = pu * pu - (pp - g.arena_radius * g.arena_radius);
-    const double t = -pu + std::sqrt(std::max(0.0, disc));
-    if (t < response.range()) from_wall = response(t);
-  }
-  if (noise_rng && g.noise > 0.0) {
-    if (from_robots > 0.0) from_robots = std::max(0.0, from_robots * (1.0 + g.noise * bounded_normal(*noise_rng)));
-    if (from_wall > 0.0) from_wall = std::max(0.0, from_wall * (1.0 + g.noise * bounded_normal(*noise_rng)));
-  }
-  out.robots[k] = from_robots;
-  out.wall[k] = from_wall;
-}
-
-}  // namespace detail
 
 // `sensors` lists which of the eight to compute (the others are left untouched).
 void read_proximity(const SensorGeometry& geometry, const IrResponse& response, double x, double y, double c, double s,

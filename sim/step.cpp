@@ -269,14 +269,8 @@ template <class Leaves>
   const double radius2 = a.x[i] * a.x[i] + a.y[i] * a.y[i];
   if (radius2 > k.wall_watch2) bound += world.ir(k.arena_radius - std::sqrt(radius2) - k.r);
   if (bound * k.noise_gain > k.threshold) {
-#if SWARMTUNE_WIDE_AVX2
-    if (world.vectors == Vectors::avx2)
-      detail::read_four_avx2(world.geometry, world.ir, a.x[i], a.y[i], a.robot[i].c, a.robot[i].s, a.nx, a.ny, count,
-                             &rng, prox, kFrontSensors);
-    else
-#endif
-      read_proximity(world.geometry, world.ir, a.x[i], a.y[i], a.robot[i].c, a.robot[i].s, a.nx, a.ny, count, &rng,
-                     prox, kFrontSensors);
+    read_proximity(world.geometry, world.ir, a.x[i], a.y[i], a.robot[i].c, a.robot[i].s, a.nx, a.ny, count, &rng, prox,
+                   kFrontSensors);
     int best = kFrontLeft0;
     for (int s : {kFrontLeft1, kFrontRight1, kFrontRight0})
       if (prox.total(s) > prox.total(best)) best = s;

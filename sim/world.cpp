@@ -32,7 +32,6 @@ const char* to_string(State state) {
 World::World(const Scenario& sc, std::vector<PlacedResource> placed)
     : scenario(sc), resources(std::move(placed)), ir(sc.sensors), geometry(sc) {
   dt = sc.control_step;
-  vectors = sim::vectors();
   steps = checked_steps("duration", sc.duration, dt);
   steps_per_sample = std::max(1L, checked_steps("sample_period", sc.sample_period, dt));
   decision_steps =

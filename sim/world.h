@@ -16,7 +16,6 @@
 #include "sim/scenario.h"
 #include "sim/sensors.h"
 #include "sim/trace.h"
-#include "sim/wide.h"
 
 namespace swarmtune::sim {
 
@@ -56,18 +55,17 @@ struct World {
   double count_wall_reach = 0.0;  // m: centre radius beyond which the wall is in range
   // The avoidance turn: angle = π · (avoid_lo + avoid_span · u), u uniform in [0, 1).
   double avoid_lo = 0.5, avoid_span = 0.5;
-  double arena_reach2 = 0.0;            // (R − r)²: squared distance the centre may reach
-  double contact2 = 0.0;                // (2r)²
-  double max_move = 0.0;                // m, the most a robot moves in one step (cruise speed · dt)
-  double inv_ground_step = 0.0;         // 1 / the most the ground point moves in one step
-  double inv_close_in = 0.0;            // 1 / (2·max_move): steps per metre two robots can close in
-  double interaction = 0.0;             // m, centre distance below which another robot can matter
-  double sweep_reach2 = 0.0;            // squared centre distance beyond which a move cannot touch a disc
-  double noise_gain = 1.0;              // the most sensor noise can multiply a reading by
-  double wall_watch2 = 0.0;             // squared centre radius beyond which the wall can be sensed
-  bool use_grid = true;                 // cell lists pay off only for larger swarms
-  Vectors vectors = Vectors::baseline;  // the neighbour scan's path (sim/wide.h): vectors() when made
-  std::vector<long> appear_step;        // per resource, first step at which it exists
+  double arena_reach2 = 0.0;      // (R − r)²: squared distance the centre may reach
+  double contact2 = 0.0;          // (2r)²
+  double max_move = 0.0;          // m, the most a robot moves in one step (cruise speed · dt)
+  double inv_ground_step = 0.0;   // 1 / the most the ground point moves in one step
+  double inv_close_in = 0.0;      // 1 / (2·max_move): steps per metre two robots can close in
+  double interaction = 0.0;       // m, centre distance below which another robot can matter
+  double sweep_reach2 = 0.0;      // squared centre distance beyond which a move cannot touch a disc
+  double noise_gain = 1.0;        // the most sensor noise can multiply a reading by
+  double wall_watch2 = 0.0;       // squared centre radius beyond which the wall can be sensed
+  bool use_grid = true;           // cell lists pay off only for larger swarms
+  std::vector<long> appear_step;  // per resource, first step at which it exists
 
   // Uniform grid over the arena's bounding square (cell lists).
   int grid_n = 1;             // cells per side

@@ -1,20 +1,17 @@
 // Instructions per robot-step of the simulator, for callgrind (this VM has no hardware counters):
 //   valgrind --tool=callgrind --collect-atstart=no --toggle-collect='*measured_runs*'
-//       ./build/tests/bench/sim_instructions fig4a 3 [baseline | avx2]
+//       ./build/tests/bench/sim_instructions fig4a 3
 // then Ir of the run ÷ the robot-steps this program prints. One untimed run first pays the
-// one-off start-up costs (the noise table), so only steady-state work is counted. The third
-// argument picks the neighbour scan's path (sim/wide.h); the default is the CPU's best.
+// one-off start-up costs (the noise table), so only steady-state work is counted.
 
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <cmath>
 #include <cstdlib>
-#include <exception>
 #include <string>
 #include <vector>
 
-#include "sim/wide.h"
 #include "sim/world.h"
 #include "tests/bench/bench_scenarios.h"
 
@@ -66,26 +63,12 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "sim_instructions: runs = %d (allowed: 1 to 1000)\n", runs);
     return 2;
   }
-  if (argc > 3) {
-    const std::string path = argv[3];
-    if (path != "baseline" && path != "avx2") {
-      std::fprintf(stderr, "sim_instructions: unknown path '%s' (allowed: baseline, avx2)\n", path.c_str());
-      return 2;
-    }
-    try {
-      swarmtune::sim::set_vectors(path == "avx2" ? swarmtune::sim::Vectors::avx2 : swarmtune::sim::Vectors::baseline);
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "sim_instructions: %s\n", e.what());
-      return 2;
-    }
-  }
   Scenario warm = scenario;
   warm.duration = 10.0;
   swarmtune::sim::simulate(warm, 1);  // outside measured_runs: not counted
   const double checksum = measured_runs(scenario, runs, rules);
   const double robot_steps = static_cast<double>(runs) * static_cast<double>(std::max<std::size_t>(1, rules.size())) *
                              scenario.robots * std::round(scenario.duration / scenario.control_step);
-  std::printf("%s: %d runs, %.0f robot-steps, %s path (checksum %g)\n", name.c_str(), runs, robot_steps,
-              swarmtune::sim::to_string(swarmtune::sim::vectors()), checksum);
+  std::printf("%s: %d runs, %.0f robot-steps (checksum %g)\n", name.c_str(), runs, robot_steps, checksum);
   return 0;
 }

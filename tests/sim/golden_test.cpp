@@ -14,7 +14,6 @@
 
 #include <cstdint>
 #include <cstdlib>
-#include <stdexcept>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -23,7 +22,6 @@
 
 #include "sim/readings.h"
 #include "sim/scenario.h"
-#include "sim/wide.h"
 #include "sim/world.h"
 
 namespace swarmtune::sim {
@@ -193,76 +191,6 @@ TEST(Golden, EveryTraceAndFinalStateIsBitIdenticalToTheReferenceEngine) {
   for (std::size_t k = 0; k < all.size(); ++k)
     EXPECT_EQ(run_hash(all[k].scenario, all[k].seed), kGolden[k])
         << all[k].name << " seed " << all[k].seed << " no longer runs bit-identically";
-}
-
-// The neighbour scan's paths (sim/wide.h), each set for the scope of one check.
-class VectorsFor {
- public:
-  explicit VectorsFor(Vectors path) : before_(vectors()) { set_vectors(path); }
-  ~VectorsFor() { set_vectors(before_); }
-  VectorsFor(const VectorsFor&) = delete;
-  VectorsFor& operator=(const VectorsFor&) = delete;
-
- private:
-  Vectors before_;
-};
-
-std::vector<Vectors> runnable_paths() {
-  std::vector<Vectors> paths = {Vectors::baseline};
-  if (best_vectors() == Vectors::avx2) paths.push_back(Vectors::avx2);
-  return paths;
-}
-
-TEST(Golden, EveryVectorPathGivesTheReferenceHashes) {
-  if (best_vectors() != Vectors::avx2) GTEST_SKIP() << "this CPU runs the baseline path only (the test above)";
-  const std::vector<Case> all = cases();
-  for (Vectors path : runnable_paths()) {
-    const VectorsFor scope(path);
-    for (std::size_t k = 0; k < all.size(); ++k)
-      EXPECT_EQ(run_hash(all[k].scenario, all[k].seed), kGolden[k])
-          << all[k].name << " seed " << all[k].seed << " on the " << to_string(path) << " path";
-  }
-}
-
-// The AVX2 scan takes four robots a block and the last one to three through masked lanes: every
-// group size from 1 to 13 covers every tail, on the present readings (the gather) and the
-// calibrated ones (the proximity count's scan as well).
-TEST(Golden, TheVectorPathsAgreeForEveryGroupSize) {
-  if (best_vectors() != Vectors::avx2) GTEST_SKIP() << "this CPU runs the baseline path only";
-  for (const std::string readings : {"present", "calibrated"}) {
-    for (int robots = 1; robots <= 13; ++robots) {
-      Scenario s = figure4a_scenario();
-      apply_readings(s, readings);
-      s.robots = robots;
-      s.duration = 600.0;
-      const auto seed = static_cast<std::uint64_t>(100 + robots);
-      std::uint64_t baseline = 0, wide = 0;
-      {
-        const VectorsFor scope(Vectors::baseline);
-        baseline = run_hash(s, seed);
-      }
-      {
-        const VectorsFor scope(Vectors::avx2);
-        wide = run_hash(s, seed);
-      }
-      EXPECT_EQ(wide, baseline) << readings << " readings, " << robots << " robots";
-    }
-  }
-}
-
-TEST(Golden, AWorldKeepsThePathItWasMadeWith) {
-  const VectorsFor scope(Vectors::baseline);
-  Rng placement(1);
-  const World world = make_world(figure4a_scenario(), placement);
-  EXPECT_EQ(world.vectors, Vectors::baseline);
-  if (best_vectors() == Vectors::avx2) {
-    set_vectors(Vectors::avx2);
-    EXPECT_EQ(world.vectors, Vectors::baseline);
-    Rng again(1);
-    EXPECT_EQ(make_world(figure4a_scenario(), again).vectors, Vectors::avx2);
-  } else {
-    EXPECT_THROW(set_vectors(Vectors::avx2), std::invalid_argument);
-  }
 }
 
 }  // namespace
