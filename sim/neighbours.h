@@ -195,7 +195,8 @@ template <int kHalf = 1, class F>
 
 // Robot i's neighbour list (world.use_lists, on the cells only): everyone now within list_reach
 // of it, from the 5×5 block of cells around its cell (World's constructor sizes the reach so that
-// the block holds them all). On a scan of the whole group a list saved nothing at 10 robots.
+// the block holds them all). On the scan of a group of 10, lists cost CPU time
+// (results/PERFORMANCE.md).
 [[gnu::noinline]] inline void build_list(const World& world, Swarm& w, std::size_t i) {
   const double* __restrict px = w.x.data();
   const double* __restrict py = w.y.data();
@@ -251,30 +252,28 @@ template <class F>
     // An AVX2 twin of this scan (four robots per instruction, behind a run-time CPU check) cut
     // Figure 4A's instructions by 5 % but not its CPU time, and cost 3 % more CPU time on the
     // calibrated readings (results/PERFORMANCE.md): it is not kept.
-    {
-      std::size_t j = 0;
+    std::size_t j = 0;
 #if defined(__SSE2__)
-      // Two robots per instruction (PairScan); the mask's bits keep the two indices in increasing
-      // order, branch-free.
-      PairScan pairs(xi, yi, reach2);
-      for (; j + 2 <= n; j += 2) {
-        const int mask = pairs.scan<true>(px, py, j, d2s);
-        kept[count] = static_cast<std::int32_t>(j);
-        count += mask & 1;
-        kept[count] = static_cast<std::int32_t>(j + 1);
-        count += mask >> 1;
-      }
-      nearest2 = pairs.nearest2();
+    // Two robots per instruction (PairScan); the mask's bits keep the two indices in increasing
+    // order, branch-free.
+    PairScan pairs(xi, yi, reach2);
+    for (; j + 2 <= n; j += 2) {
+      const int mask = pairs.scan<true>(px, py, j, d2s);
+      kept[count] = static_cast<std::int32_t>(j);
+      count += mask & 1;
+      kept[count] = static_cast<std::int32_t>(j + 1);
+      count += mask >> 1;
+    }
+    nearest2 = pairs.nearest2();
 #endif
-      for (; j < n; ++j) {
-        const double dx = px[j] - xi, dy = py[j] - yi;
-        const double d2 = dx * dx + dy * dy;
-        d2s[j] = d2;
-        kept[count] = static_cast<std::int32_t>(j);
-        const bool other = d2 > 0.0;
-        count += (other & (d2 < reach2)) ? 1 : 0;
-        nearest2 = other && d2 < nearest2 ? d2 : nearest2;
-      }
+    for (; j < n; ++j) {
+      const double dx = px[j] - xi, dy = py[j] - yi;
+      const double d2 = dx * dx + dy * dy;
+      d2s[j] = d2;
+      kept[count] = static_cast<std::int32_t>(j);
+      const bool other = d2 > 0.0;
+      count += (other & (d2 < reach2)) ? 1 : 0;
+      nearest2 = other && d2 < nearest2 ? d2 : nearest2;
     }
     for (int k = 0; k < count; ++k) {
       const auto m = static_cast<std::size_t>(kept[k]);
