@@ -216,14 +216,22 @@ template <int kHalf = 1, class F>
   w.list_built[i] = w.step;
 }
 
+// Whether robot i's list still holds everyone who can be within interaction of it, and its entries.
+inline bool list_fresh(const World& world, const Swarm& w, std::size_t i) {
+  return w.step - w.list_built[i] <= world.list_steps;
+}
+inline const std::int32_t* listed(const World& world, const Swarm& w, std::size_t i) {
+  return w.list.data() + i * static_cast<std::size_t>(world.list_slots);
+}
+
 // The robots of robot i's list (built again first when it is too old), as f(j): everyone within
 // interaction of robot i is among them. Returns a lower bound on the distance of everyone else,
 // who was at least list_reach away when it was built and has closed in by at most 2·max_move a
 // step since.
 template <class F>
 [[gnu::always_inline]] inline double for_each_listed(const World& world, Swarm& w, std::size_t i, F&& f) {
-  if (w.step - w.list_built[i] > world.list_steps) build_list(world, w, i);
-  const std::int32_t* __restrict list = w.list.data() + i * static_cast<std::size_t>(world.list_slots);
+  if (!list_fresh(world, w, i)) build_list(world, w, i);
+  const std::int32_t* __restrict list = listed(world, w, i);
   const std::int32_t size = w.list_size[i];
   for (std::int32_t k = 0; k < size; ++k) f(static_cast<std::size_t>(list[k]));
   return world.list_reach - 2.0 * world.max_move * static_cast<double>(w.step - w.list_built[i]);
@@ -384,29 +392,27 @@ inline void count_contacts(const World& world, Swarm& w, std::size_t i) {
     const double* __restrict py = w.y.data();
     const double reach2 = world.count_reach2;
     double nearest2 = std::numeric_limits<double>::infinity();
-    {
-      std::size_t j = 0;
+    std::size_t j = 0;
 #if defined(__SSE2__)
-      // Two robots per instruction (PairScan); the few in range kept in increasing index order.
-      PairScan pairs(xi, yi, reach2);
-      for (; j + 2 <= n; j += 2) {
-        const int mask = pairs.scan<false>(px, py, j, nullptr);
-        if (mask == 0) continue;
-        if ((mask & 1) != 0 && count < static_cast<int>(slots))
-          now[static_cast<std::size_t>(count++)] = static_cast<std::int32_t>(j);
-        if ((mask & 2) != 0 && count < static_cast<int>(slots))
-          now[static_cast<std::size_t>(count++)] = static_cast<std::int32_t>(j + 1);
-      }
-      nearest2 = pairs.nearest2();
+    // Two robots per instruction (PairScan); the few in range kept in increasing index order.
+    PairScan pairs(xi, yi, reach2);
+    for (; j + 2 <= n; j += 2) {
+      const int mask = pairs.scan<false>(px, py, j, nullptr);
+      if (mask == 0) continue;
+      if ((mask & 1) != 0 && count < static_cast<int>(slots))
+        now[static_cast<std::size_t>(count++)] = static_cast<std::int32_t>(j);
+      if ((mask & 2) != 0 && count < static_cast<int>(slots))
+        now[static_cast<std::size_t>(count++)] = static_cast<std::int32_t>(j + 1);
+    }
+    nearest2 = pairs.nearest2();
 #endif
-      for (; j < n; ++j) {
-        const double dx = px[j] - xi, dy = py[j] - yi;
-        const double d2 = dx * dx + dy * dy;
-        if (j == i) continue;
-        nearest2 = std::min(nearest2, d2);
-        if (d2 < reach2 && count < static_cast<int>(slots))
-          now[static_cast<std::size_t>(count++)] = static_cast<std::int32_t>(j);
-      }
+    for (; j < n; ++j) {
+      const double dx = px[j] - xi, dy = py[j] - yi;
+      const double d2 = dx * dx + dy * dy;
+      if (j == i) continue;
+      nearest2 = std::min(nearest2, d2);
+      if (d2 < reach2 && count < static_cast<int>(slots))
+        now[static_cast<std::size_t>(count++)] = static_cast<std::int32_t>(j);
     }
     // Nobody in range (and the wall not counted): two robots close in by at most 2·max_move per
     // step, so nobody can come within count range for (d − reach)/(2·max_move) steps, one less
@@ -429,8 +435,8 @@ inline void count_contacts(const World& world, Swarm& w, std::size_t i) {
     // A list built in an earlier step holds everyone within count range: they were within
     // list_reach when it was built, less at most 2·max_move per step since, which stays at least
     // interaction ≥ the count range (world.count_by_list). An older list is not built here.
-    if (world.count_by_list && w.step - w.list_built[i] <= world.list_steps) {
-      const std::int32_t* __restrict list = w.list.data() + i * static_cast<std::size_t>(world.list_slots);
+    if (world.count_by_list && list_fresh(world, w, i)) {
+      const std::int32_t* __restrict list = listed(world, w, i);
       for (std::int32_t k = 0; k < w.list_size[i]; ++k) add(static_cast<std::size_t>(list[k]));
     } else {
       for_each_in_block(world, w, i, add);

@@ -33,24 +33,26 @@ long to_steps(double seconds, double dt) { return std::lround(seconds / dt); }
 
 void start_rotation(Swarm& w, std::size_t i, Motion motion, double angle, int steps) {
   // `angle` signed (counter-clockwise positive), spread evenly over `steps` control steps.
+  RobotState& r = w.robot[i];
   const double per_step = angle / steps;
-  w.robot[i].motion = motion;
-  w.robot[i].motion_left = steps;
-  w.robot[i].rc = std::cos(per_step);
-  w.robot[i].rs = std::sin(per_step);
+  r.motion = motion;
+  r.motion_left = steps;
+  r.rc = std::cos(per_step);
+  r.rs = std::sin(per_step);
 }
 
 void start_run(const World& world, Swarm& w, std::size_t i, Rng& rng) {
   // A straight run of exponentially distributed length; renormalise the heading, which drifts
   // by rounding during turns.
-  const double norm = 1.0 / std::sqrt(w.robot[i].c * w.robot[i].c + w.robot[i].s * w.robot[i].s);
-  w.robot[i].c *= norm;
-  w.robot[i].s *= norm;
-  w.robot[i].motion = Motion::forward;
+  RobotState& r = w.robot[i];
+  const double norm = 1.0 / std::sqrt(r.c * r.c + r.s * r.s);
+  r.c *= norm;
+  r.s *= norm;
+  r.motion = Motion::forward;
   const long steps = std::max(1L, to_steps(rng.exponential(world.scenario.controller.mean_run_duration), world.dt));
-  w.robot[i].motion_left = static_cast<std::int32_t>(std::min(steps, 1L << 30));
-  w.robot[i].rc = 1.0;
-  w.robot[i].rs = 0.0;
+  r.motion_left = static_cast<std::int32_t>(std::min(steps, 1L << 30));
+  r.rc = 1.0;
+  r.rs = 0.0;
 }
 
 void start_turn(const World& world, Swarm& w, std::size_t i, Rng& rng) {
@@ -67,10 +69,11 @@ void start_u_turn(const World& world, Swarm& w, std::size_t i, Rng& rng) {
 }
 
 void enter_stay(const World& world, Swarm& w, std::size_t i, int resource) {
-  w.robot[i].state = State::stay;
-  w.robot[i].home = static_cast<std::int8_t>(resource);
-  w.robot[i].decision_left = world.decision_steps;
-  w.robot[i].events = 0;
+  RobotState& r = w.robot[i];
+  r.state = State::stay;
+  r.home = static_cast<std::int8_t>(resource);
+  r.decision_left = world.decision_steps;
+  r.events = 0;
 }
 
 }  // namespace detail
@@ -113,9 +116,9 @@ constexpr std::array<int, 4> kFrontSensors = {kFrontLeft0, kFrontLeft1, kFrontRi
   return found;
 }
 
-// The per-robot arrays a step reads and writes, through local pointers taken once per step: the
-// int8 fields are character types, which may alias anything, so through the vectors every store
-// to one would make the compiler reload every other.
+// The per-robot arrays a step reads and writes, through local pointers taken once per step:
+// RobotState's int8 fields are character types, which may alias anything, so through the vectors
+// every store to one would make the compiler reload the vectors' data pointers.
 struct StepArrays {
   explicit StepArrays(Swarm& w)
       : x(w.x.data()), y(w.y.data()), robot(w.robot.data()), nx(w.nx.data()), ny(w.ny.data()), nd2(w.nd2.data()) {}
@@ -174,15 +177,15 @@ void count_collisions(const World& world, Swarm& w) {
 // clearance to the nearest resource edge (or a resource appears).
 [[gnu::always_inline]] inline int read_ground(const World& world, const StepConstants& k, const StepArrays& a,
                                               std::size_t i, long now) {
-  if (a.robot[i].ground_quiet > 0) {
-    --a.robot[i].ground_quiet;
-    return a.robot[i].ground;
+  RobotState& r = a.robot[i];
+  if (r.ground_quiet > 0) {
+    --r.ground_quiet;
+    return r.ground;
   }
   std::int32_t quiet_steps = 0;
-  const int g =
-      ground_reading(world, a.x[i] + k.ground * a.robot[i].c, a.y[i] + k.ground * a.robot[i].s, now, quiet_steps);
-  a.robot[i].ground = static_cast<std::int8_t>(g);
-  a.robot[i].ground_quiet = quiet_steps;
+  const int g = ground_reading(world, a.x[i] + k.ground * r.c, a.y[i] + k.ground * r.s, now, quiet_steps);
+  r.ground = static_cast<std::int8_t>(g);
+  r.ground_quiet = quiet_steps;
   return g;
 }
 
@@ -191,22 +194,23 @@ void count_collisions(const World& world, Swarm& w) {
 template <class Leaves>
 [[gnu::always_inline]] inline void decide(const World& world, Swarm& w, const StepArrays& a, std::size_t i, int g,
                                           Rng& rng, Leaves& leaves) {
-  switch (a.robot[i].state) {
+  RobotState& r = a.robot[i];
+  switch (r.state) {
     case State::explore:
-      if (a.robot[i].leaving >= 0 && g != a.robot[i].leaving) a.robot[i].leaving = -1;  // off the resource it left
-      if (a.robot[i].leaving < 0 && g >= 0) enter_stay(world, w, i, g);
+      if (r.leaving >= 0 && g != r.leaving) r.leaving = -1;  // off the resource it left
+      if (r.leaving < 0 && g >= 0) enter_stay(world, w, i, g);
       break;
     case State::stay:
       // The 30 s window runs on the clock while the robot is at its resource, Stay and
       // BackToResource alike; a decision that falls due during BackToResource is taken on
       // the first step back in Stay.
-      --a.robot[i].decision_left;
-      if (g != a.robot[i].home) {
-        a.robot[i].state = State::back_to_resource;
-        a.robot[i].back_left = world.back_steps;
+      --r.decision_left;
+      if (g != r.home) {
+        r.state = State::back_to_resource;
+        r.back_left = world.back_steps;
         start_u_turn(world, w, i, rng);
-      } else if (a.robot[i].decision_left <= 0) {
-        const int events = a.robot[i].events;
+      } else if (r.decision_left <= 0) {
+        const int events = r.events;
         const double density = density_estimate(world.scenario.controller, world.e_max, events);
         ++w.decisions;
         w.sum_events += events;
@@ -214,12 +218,12 @@ template <class Leaves>
         w.sum_density += density;
         if (leaves(density, rng.uniform())) {
           ++w.leaves;
-          a.robot[i].state = State::explore;
-          a.robot[i].leaving = a.robot[i].home;
-          a.robot[i].home = -1;
+          r.state = State::explore;
+          r.leaving = r.home;
+          r.home = -1;
         } else {
-          a.robot[i].decision_left = world.decision_steps;
-          a.robot[i].events = 0;
+          r.decision_left = world.decision_steps;
+          r.events = 0;
         }
       }
       break;
@@ -228,13 +232,13 @@ template <class Leaves>
       // resource again" (Materials and Methods): the ground sensor is read only once the
       // U-turn is complete, so a robot that stepped off the rim always ends up facing back
       // into the resource instead of driving off along the rim.
-      --a.robot[i].decision_left;
-      if (g == a.robot[i].home && a.robot[i].motion != Motion::u_turn) {
-        a.robot[i].state = State::stay;
+      --r.decision_left;
+      if (g == r.home && r.motion != Motion::u_turn) {
+        r.state = State::stay;
         start_run(world, w, i, rng);
-      } else if (--a.robot[i].back_left <= 0) {
-        a.robot[i].state = State::explore;
-        a.robot[i].home = -1;
+      } else if (--r.back_left <= 0) {
+        r.state = State::explore;
+        r.home = -1;
         start_run(world, w, i, rng);
       }
       break;
@@ -246,17 +250,18 @@ template <class Leaves>
 // it gathered (into w.nx, w.ny, w.nd2), which the move's swept disc reuses.
 [[gnu::always_inline]] inline int sense_front(const World& world, const StepConstants& k, Swarm& w, const StepArrays& a,
                                               std::size_t i, Rng& rng, ProximityReadings& prox) {
+  RobotState& r = a.robot[i];
   int count = 0;
-  const bool quiet = a.robot[i].quiet > 0;  // counts time, whatever the robot is doing
-  if (quiet) --a.robot[i].quiet;
-  if (a.robot[i].motion != Motion::forward) return count;
+  const bool quiet = r.quiet > 0;  // counts time, whatever the robot is doing
+  if (quiet) --r.quiet;
+  if (r.motion != Motion::forward) return count;
   // Two robots close in by at most 2·max_move per step, so a robot whose nearest neighbour
   // was d away cannot meet anyone within `interaction` for (d − interaction)/(2·max_move)
   // steps: skip the search until then (exact, not an approximation).
   if (!quiet) {
     double nearest = 0.0;
     count = gather_neighbours(world, w, i, nearest);
-    a.robot[i].quiet = detail::steps_out_of_reach(world, nearest, world.interaction, 0.0);
+    r.quiet = detail::steps_out_of_reach(world, nearest, world.interaction, 0.0);
   }
   bool avoid = false;
   // Sensing is skipped only where no front reading could pass the threshold, noise
@@ -269,8 +274,7 @@ template <class Leaves>
   const double radius2 = a.x[i] * a.x[i] + a.y[i] * a.y[i];
   if (radius2 > k.wall_watch2) bound += world.ir(k.arena_radius - std::sqrt(radius2) - k.r);
   if (bound * k.noise_gain > k.threshold) {
-    read_proximity(world.geometry, world.ir, a.x[i], a.y[i], a.robot[i].c, a.robot[i].s, a.nx, a.ny, count, &rng, prox,
-                   kFrontSensors);
+    read_proximity(world.geometry, world.ir, a.x[i], a.y[i], r.c, r.s, a.nx, a.ny, count, &rng, prox, kFrontSensors);
     int best = kFrontLeft0;
     for (int s : {kFrontLeft1, kFrontRight1, kFrontRight0})
       if (prox.total(s) > prox.total(best)) best = s;
@@ -281,7 +285,7 @@ template <class Leaves>
       if (by_robot) ++w.robot_events;
       else ++w.wall_events;
       // A collision for D, unless collisions are counted by proximity (count_collisions).
-      if (!k.count_by_proximity && (by_robot || k.count_walls)) ++a.robot[i].events;
+      if (!k.count_by_proximity && (by_robot || k.count_walls)) ++r.events;
       const double left = prox.total(kFrontLeft0) + prox.total(kFrontLeft1);
       const double right = prox.total(kFrontRight0) + prox.total(kFrontRight1);
       const double sign = left > right ? -1.0 : 1.0;  // obstacle on the left: turn clockwise
@@ -289,7 +293,7 @@ template <class Leaves>
       start_rotation(w, i, Motion::avoid, sign * angle, world.avoid_steps);
     }
   }
-  if (!avoid && --a.robot[i].motion_left <= 0) start_turn(world, w, i, rng);
+  if (!avoid && --r.motion_left <= 0) start_turn(world, w, i, rng);
   return count;
 }
 
@@ -297,21 +301,22 @@ template <class Leaves>
 // one step of the current turn, ending it when its steps are done.
 [[gnu::always_inline]] inline void move(const World& world, const StepConstants& k, Swarm& w, const StepArrays& a,
                                         std::size_t i, int count, Rng& rng) {
-  if (a.robot[i].motion == Motion::forward) {
-    const double ddx = k.move * a.robot[i].c;
-    const double ddy = k.move * a.robot[i].s;
+  RobotState& r = a.robot[i];
+  if (r.motion == Motion::forward) {
+    const double ddx = k.move * r.c;
+    const double ddy = k.move * r.s;
     const double t = sweep(world, w, count, a.x[i], a.y[i], ddx, ddy);
     a.x[i] += t * ddx;
     a.y[i] += t * ddy;
     return;
   }
-  const double c0 = a.robot[i].c;
-  a.robot[i].c = c0 * a.robot[i].rc - a.robot[i].s * a.robot[i].rs;
-  a.robot[i].s = a.robot[i].s * a.robot[i].rc + c0 * a.robot[i].rs;
-  if (a.robot[i].motion != Motion::spin && --a.robot[i].motion_left <= 0) {
-    if (a.robot[i].motion == Motion::u_turn) {
-      a.robot[i].motion = Motion::spin;  // keep turning the same way until the resource shows
-      a.robot[i].motion_left = -1;
+  const double c0 = r.c;
+  r.c = c0 * r.rc - r.s * r.rs;
+  r.s = r.s * r.rc + c0 * r.rs;
+  if (r.motion != Motion::spin && --r.motion_left <= 0) {
+    if (r.motion == Motion::u_turn) {
+      r.motion = Motion::spin;  // keep turning the same way until the resource shows
+      r.motion_left = -1;
     } else {
       start_run(world, w, i, rng);
     }
