@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -178,7 +177,7 @@ Swarm allocate(const World& world, std::size_t n) {
   w.robot_cell.assign(n, 0);
   w.list.assign(world.use_lists ? n * static_cast<std::size_t>(world.list_slots) : 0, 0);
   w.list_size.assign(world.use_lists ? n : 0, 0);
-  w.list_built.assign(world.use_lists ? n : 0, std::numeric_limits<long>::min() / 2);  // none built yet
+  w.list_built.assign(world.use_lists ? n : 0, Swarm::kNeverBuilt);
   // Hard discs: at most ~ (interaction / r)² others fit within the interaction distance.
   w.scratch.assign(n, 0.0);
   w.kept.assign(n, 0);

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -127,6 +128,7 @@ struct Swarm {
   // was built at (a list older than world.list_steps is built again before it is used).
   std::vector<std::int32_t> list, list_size;
   std::vector<long> list_built;
+  static constexpr long kNeverBuilt = std::numeric_limits<long>::min() / 2;  // a list_built that is never fresh
   // Scratch for one robot's neighbourhood: positions, squared distances, indices.
   std::vector<double> nx, ny, nd2, scratch;
   std::vector<std::int32_t> kept;

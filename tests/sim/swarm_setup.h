@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
-#include <limits>
 
 #include "sim/world.h"
 
@@ -15,7 +14,7 @@ namespace swarmtune::sim::test {
 inline void forget_skips(Swarm& w) {
   for (RobotState& r : w.robot) r.quiet = r.ground_quiet = 0;
   std::fill(w.count_quiet.begin(), w.count_quiet.end(), 0);
-  std::fill(w.list_built.begin(), w.list_built.end(), std::numeric_limits<long>::min() / 2);
+  std::fill(w.list_built.begin(), w.list_built.end(), Swarm::kNeverBuilt);
 }
 
 // Robot i at (x, y), heading `heading` radians, on a straight run long enough to outlast the test.
