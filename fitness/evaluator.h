@@ -21,10 +21,12 @@
 
 namespace swarmtune::fitness {
 
-// A scenario key (sim::setting_keys()) and the value a candidate gives it.
+// A scenario key (sim::setting_keys()) or a program's parameter, and the value a candidate gives
+// it; `text` is what a program is passed for it (a categorical's choice; empty: the number).
 struct Setting {
   std::string key;
   double value = 0.0;
+  std::string text{};
   friend bool operator==(const Setting&, const Setting&) = default;
 };
 
@@ -32,7 +34,8 @@ struct Candidate {
   double theta = 1.0;
   double rho = 600.0;
   // The other parameters of an N-dimensional space (ga/space.h), in the space's order, applied
-  // to every variant's scenario after θ and ρ. Empty for the paper's (θ, ρ).
+  // to every variant's scenario after θ and ρ. Empty for the paper's (θ, ρ). For a program's
+  // space, every parameter of it (θ and ρ above unused).
   std::vector<Setting> extra{};
 };
 

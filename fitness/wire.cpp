@@ -13,7 +13,7 @@ namespace {
 // The fewest bytes one item takes on the wire: a length is accepted only if that many items
 // could fit in what is left of the message, so a corrupt length never becomes a huge allocation.
 // A candidate: θ, ρ and the count of its further settings; a setting: its key's length and value.
-constexpr std::size_t kCandidateBytes = 8 + 8 + 8, kSettingBytes = 8 + 8, kJobBytes = 4 + 3 * 8 + 1 + 4 + 8 + 8 + 8,
+constexpr std::size_t kCandidateBytes = 8 + 8 + 8, kSettingBytes = 8 + 8 + 8, kJobBytes = 4 + 3 * 8 + 1 + 4 + 8 + 8 + 8,
                       kCountBytes = 8;
 
 class Writer {
@@ -100,6 +100,7 @@ Bytes encode(const Batch& b) {
     for (const Setting& setting : c.extra) {
       w.text(setting.key);
       w.put(setting.value);
+      w.text(setting.text);
     }
   }
   return w.take();
@@ -167,6 +168,7 @@ Batch decode_batch(std::span<const std::byte> bytes) {
     for (Setting& setting : c.extra) {
       setting.key = r.text();
       setting.value = r.get<double>();
+      setting.text = r.text();
     }
   }
   r.end();

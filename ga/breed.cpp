@@ -5,6 +5,8 @@
 #include <cmath>
 #include <numeric>
 
+#include "ga/space.h"
+
 namespace swarmtune::ga {
 
 std::vector<std::size_t> rank_by_fitness(std::span<const double> fitness) {
@@ -32,35 +34,28 @@ GeneOp vary_gene(double& gene, double lo, double hi, double sigma, double p_muta
 }
 
 Genotype vary(const GaConfig& config, Genotype genotype, sim::Rng& rng, GeneOp* ops) {
-  const GeneBounds& b = config.bounds;
-  const GeneOp op_theta = vary_gene(genotype.theta, b.theta_min, b.theta_max, config.sigma_theta,
-                                    config.mutation_probability, config.reinit_probability, rng);
-  const GeneOp op_rho = vary_gene(genotype.rho_gene, b.rho_gene_min, b.rho_gene_max, config.sigma_rho_gene,
-                                  config.mutation_probability, config.reinit_probability, rng);
-  if (ops) {
-    ops[0] = op_theta;
-    ops[1] = op_rho;
-  }
-  // Then every further gene with its own parameter's bounds and σ (after θ and ρ, so the paper's
-  // two genes draw exactly what they drew before).
-  for (std::size_t i = 0; i < genotype.extra.size(); ++i) {
-    const Parameter& p = config.extra_parameters[i];
-    const GeneOp op = vary_gene(genotype.extra[i], p.gene_lo(), p.gene_hi(), p.sigma, config.mutation_probability,
-                                config.reinit_probability, rng);
-    if (ops) ops[2 + i] = op;
+  // Every gene in the space's order with its own parameter's bounds and σ: for the paper problem
+  // θ, then the ρ gene, then the declared settings, so the paper's two genes draw exactly what
+  // they always drew. A categorical gene that mutates is re-drawn uniformly (an index has no
+  // neighbours), with the same single draw deciding which event happens.
+  const std::vector<Parameter> space = parameters(config);
+  assert(genotype.genes.size() == space.size());
+  for (std::size_t i = 0; i < space.size(); ++i) {
+    const Parameter& p = space[i];
+    const bool categorical = p.type == ParameterType::categorical;
+    const GeneOp op = vary_gene(
+        genotype.genes[i], p.gene_lo(), p.gene_hi(), p.sigma, categorical ? 0.0 : config.mutation_probability,
+        categorical ? config.reinit_probability + config.mutation_probability : config.reinit_probability, rng);
+    if (ops) ops[i] = op;
   }
   return genotype;
 }
 
 std::vector<Genotype> initial_population(const GaConfig& config, sim::Rng& rng) {
-  const GeneBounds& b = config.bounds;
+  const std::vector<Parameter> space = parameters(config);
   std::vector<Genotype> population(static_cast<std::size_t>(config.population));
-  for (Genotype& g : population) {
-    g.theta = b.theta_min + (b.theta_max - b.theta_min) * rng.uniform();
-    g.rho_gene = b.rho_gene_min + (b.rho_gene_max - b.rho_gene_min) * rng.uniform();
-    for (const Parameter& p : config.extra_parameters)
-      g.extra.push_back(p.gene_lo() + (p.gene_hi() - p.gene_lo()) * rng.uniform());
-  }
+  for (Genotype& g : population)
+    for (const Parameter& p : space) g.genes.push_back(p.gene_lo() + (p.gene_hi() - p.gene_lo()) * rng.uniform());
   return population;
 }
 

@@ -24,11 +24,12 @@ enum class GeneOp { kept, mutated, reinitialised };
 // decides, so the two events are exclusive and their rates are exactly the configured ones.
 GeneOp vary_gene(double& gene, double lo, double hi, double sigma, double p_mutate, double p_reinit, sim::Rng& rng);
 
-// Every gene varied: θ first, then the ρ gene, then each extra gene with its parameter's bounds
-// and σ; `ops`, if given, receives dimension(config) outcomes in that order.
+// Every gene varied in the space's order (the paper's: θ, the ρ gene, then the declared settings),
+// each with its parameter's bounds and σ; `ops`, if given, receives dimension(config) outcomes in
+// that order.
 Genotype vary(const GaConfig& config, Genotype genotype, sim::Rng& rng, GeneOp* ops = nullptr);
 
-// Generation 0: every gene uniform within bounds (θ, ρ gene, then the extras, per genotype).
+// Generation 0: every gene uniform within its bounds, in the space's order, genotype by genotype.
 std::vector<Genotype> initial_population(const GaConfig& config, sim::Rng& rng);
 
 // The next generation from the current one and its ranking (rank_by_fitness order).

@@ -194,10 +194,12 @@ class CommandJobs final : public fitness::Jobs {
   }
 
  private:
-  // One run's command line: the parameters by name (values %.17g), then the seed.
+  // One run's command line: exactly the space's parameters by name (values %.17g, a categorical's
+  // choice as declared), then the seed.
   std::string line(const fitness::Candidate& x, std::uint64_t seed) const {
-    std::string text = fmt::format("{} --theta {:.17g} --rho {:.17g}", c_.command, x.theta, x.rho);
-    for (const fitness::Setting& s : x.extra) text += fmt::format(" --{} {:.17g}", s.key, s.value);
+    std::string text = c_.command;
+    for (const fitness::Setting& s : x.extra)
+      text += s.text.empty() ? fmt::format(" --{} {:.17g}", s.key, s.value) : fmt::format(" --{} {}", s.key, s.text);
     return text + fmt::format(" --seed {}", seed);
   }
 

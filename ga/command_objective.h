@@ -1,8 +1,9 @@
 #pragma once
 // Any program as the objective (refine and compare --objective-command; docs in README.md). One
 // evaluation of a candidate runs the program `trials` times, each as
-//     /bin/sh -c 'COMMAND --theta T --rho R [--NAME VALUE ...] --seed S'
-// (values %.17g; the further parameters of the space in its order, integers rounded), and reads
+//     /bin/sh -c 'COMMAND --NAME VALUE [--NAME VALUE ...] --seed S'
+// (exactly the parameters of the program's space, in its order: values %.17g, integers rounded,
+// a categorical's choice as declared; the candidate's `extra`), and reads
 // the fitness, higher is better, from the last non-empty line of its standard output; the
 // evaluation's fitness is the mean over the runs, its interval mean ± 1.96 standard errors.
 //

@@ -85,13 +85,13 @@ void validate(const GaConfig& c) {
   check_int("reevaluate_top", c.reevaluate_top, 1, c.population);
   check_int("hall_of_fame", c.hall_of_fame, 1, c.reevaluate_top);
   if (dimension(c) > kMaxParameters)
-    throw std::invalid_argument(
-        fmt::format("parameters: {} parameters (theta and rho included): at most {}", dimension(c), kMaxParameters));
-  for (std::size_t i = 0; i < c.extra_parameters.size(); ++i) {
-    const Parameter& p = c.extra_parameters[i];
+    throw std::invalid_argument(fmt::format("parameters: {} parameters{}: at most {}", dimension(c),
+                                            is_paper_space(c) ? " (theta and rho included)" : "", kMaxParameters));
+  for (std::size_t i = 0; i < c.declared.size(); ++i) {
+    const Parameter& p = c.declared[i];
     validate(p, fmt::format("parameters[{}] ({})", i, p.name), c.program_names);
     for (std::size_t j = 0; j < i; ++j)
-      if (c.extra_parameters[j].name == p.name)
+      if (c.declared[j].name == p.name)
         throw std::invalid_argument(
             fmt::format("parameters[{}].name = \"{}\": declared twice (also parameters[{}])", i, p.name, j));
   }
@@ -129,14 +129,21 @@ std::string to_toml(const GaConfig& c) {
   line(fmt::format("theta_max = {}", toml_real(c.bounds.theta_max)));
   line(fmt::format("rho_gene_min = {}", toml_real(c.bounds.rho_gene_min)));
   line(fmt::format("rho_gene_max = {}", toml_real(c.bounds.rho_gene_max)));
-  for (const Parameter& p : c.extra_parameters) {
+  for (const Parameter& p : c.declared) {
     out += "\n[[parameters]]\n";
     line(fmt::format("name = \"{}\"", p.name));
     line(fmt::format("type = \"{}\"", to_string(p.type)));
-    line(fmt::format("range = [{}, {}]", toml_real(p.lo), toml_real(p.hi)), "value units");
-    line(fmt::format("scale = \"{}\"", to_string(p.scale)),
-         p.scale == Scale::log10 ? "gene = log10 value" : "gene = value");
-    line(fmt::format("default = {}", toml_real(p.default_value)));
+    if (p.type == ParameterType::categorical) {
+      std::string list;
+      for (const std::string& choice : p.choices) list += (list.empty() ? "" : ", ") + sim::toml_string(choice);
+      line(fmt::format("choices = [{}]", list));
+      if (p.default_value) line(fmt::format("default = {}", sim::toml_string(p.text(*p.default_value))));
+    } else {
+      line(fmt::format("range = [{}, {}]", toml_real(p.lo), toml_real(p.hi)), "value units");
+      line(fmt::format("scale = \"{}\"", to_string(p.scale)),
+           p.scale == Scale::log10 ? "gene = log10 value" : "gene = value");
+      if (p.default_value) line(fmt::format("default = {}", toml_real(*p.default_value)));
+    }
     line(fmt::format("sigma = {}", toml_real(p.sigma)), "in gene units");
   }
   return out;
@@ -177,7 +184,8 @@ std::optional<double> as_number(const toml::node& node) {
   return std::nullopt;
 }
 
-// One [[parameters]] entry: θ and ρ re-declare the paper's genes in `c`, any other name adds one.
+// One [[parameters]] entry. For the paper problem θ and ρ re-declare the paper's genes in `c` and
+// any other name adds a scenario setting; for a program's problem every entry adds a parameter.
 // `seen`: the names of the entries before this one (θ and ρ included), so none comes twice.
 void read_parameter(const toml::node& node, std::size_t index, GaConfig& c, std::set<std::string>& seen,
                     const std::string& source) {
@@ -185,12 +193,12 @@ void read_parameter(const toml::node& node, std::size_t index, GaConfig& c, std:
   const toml::table* t = node.as_table();
   if (!t)
     reject_parameter(source, at, node,
-                     "must be a table ([[parameters]] with name, type, range, scale, default, sigma)");
+                     "must be a table ([[parameters]] with name, type, range or choices, scale, default, sigma)");
+  static const std::set<std::string_view> known = {"name", "type", "range", "choices", "scale", "default", "sigma"};
   for (const auto& [key, value] : *t)
-    if (key.str() != "name" && key.str() != "type" && key.str() != "range" && key.str() != "scale" &&
-        key.str() != "default" && key.str() != "sigma")
+    if (!known.contains(key.str()))
       reject_parameter(source, at + "." + std::string(key.str()), value,
-                       "unknown key (allowed: name, type, range, scale, default, sigma)");
+                       "unknown key (allowed: name, type, range, choices, scale, default, sigma)");
   const toml::node* name_node = t->get("name");
   if (!name_node)
     throw std::invalid_argument(fmt::format("{}: {}.name is missing: every parameter needs a name", source, at));
@@ -198,6 +206,7 @@ void read_parameter(const toml::node& node, std::size_t index, GaConfig& c, std:
   Parameter p;
   p.name = name_node->as_string()->get();
   const std::string field = fmt::format("{} ({})", at, p.name);
+  const bool paper_gene = !c.program_names && (p.name == "theta" || p.name == "rho");
   if (c.program_names) {
     if (!is_program_name(p.name)) reject_parameter(source, at + ".name", *name_node, kProgramNameRule);
   } else if (!sim::is_setting_key(p.name)) {
@@ -209,42 +218,89 @@ void read_parameter(const toml::node& node, std::size_t index, GaConfig& c, std:
     reject_parameter(source, at + ".name", *name_node, "declared twice; names must be unique");
   if (const toml::node* n = t->get("type")) {
     const auto* text = n->as_string();
-    if (!text || (text->get() != "real" && text->get() != "integer"))
-      reject_parameter(source, field + ".type", *n, "must be \"real\" or \"integer\"");
-    p.type = text->get() == "integer" ? ParameterType::integer : ParameterType::real;
+    if (!text || (text->get() != "real" && text->get() != "integer" && text->get() != "categorical"))
+      reject_parameter(source, field + ".type", *n, "must be \"real\", \"integer\" or \"categorical\"");
+    p.type = text->get() == "integer"       ? ParameterType::integer
+             : text->get() == "categorical" ? ParameterType::categorical
+                                            : ParameterType::real;
+    if (p.type == ParameterType::categorical && !c.program_names)
+      reject_parameter(source, field + ".type", *n,
+                       "a scenario setting is a number: categorical parameters are a program's (--objective-command)");
   }
-  if (const toml::node* n = t->get("scale")) {
-    const auto* text = n->as_string();
-    if (!text || (text->get() != "linear" && text->get() != "log" && text->get() != "log10"))
-      reject_parameter(source, field + ".scale", *n, "must be \"linear\" or \"log\"");
-    p.scale = text->get() == "linear" ? Scale::linear : Scale::log10;
+  if (p.type == ParameterType::categorical) {
+    for (const char* key : {"range", "scale"})
+      if (const toml::node* n = t->get(key))
+        reject_parameter(source, field + "." + key, *n, "a categorical parameter has choices, not a range or a scale");
+    const toml::node* choices = t->get("choices");
+    if (!choices)
+      throw std::invalid_argument(
+          fmt::format("{}: {}.choices is missing: give a categorical its values, e.g. [\"a\", \"b\"]", source, field));
+    const toml::array* list = choices->as_array();
+    if (!list || list->empty() || list->size() > kMaxChoices)
+      reject_parameter(source, field + ".choices", *choices,
+                       fmt::format("must be an array of 1 to {} strings", kMaxChoices));
+    for (std::size_t i = 0; i < list->size(); ++i) {
+      const auto* text = list->get(i)->as_string();
+      const std::string item = fmt::format("{}.choices[{}]", field, i);
+      if (!text) reject_parameter(source, item, *list->get(i), "must be a string");
+      const std::string& choice = text->get();
+      // Passed to a program as one word of its command line: printable, no blanks or quotes.
+      const bool plain =
+          !choice.empty() && choice.size() <= 256 && std::all_of(choice.begin(), choice.end(), [](char ch) {
+            const auto u = static_cast<unsigned char>(ch);
+            return u > 0x20 && u != 0x7f && ch != '\'' && ch != '"' && ch != '\\';
+          });
+      if (!plain)
+        reject_parameter(source, item, *list->get(i),
+                         "a choice is 1 to 256 printable characters, no blanks, quotes or backslashes");
+      if (std::find(p.choices.begin(), p.choices.end(), choice) != p.choices.end())
+        reject_parameter(source, item, *list->get(i), "each choice once");
+      p.choices.push_back(choice);
+    }
+    p.lo = 0.0;
+    p.hi = static_cast<double>(p.choices.size());
+  } else {
+    if (const toml::node* n = t->get("choices"))
+      reject_parameter(source, field + ".choices", *n,
+                       "only a categorical parameter has choices (type = \"categorical\")");
+    if (const toml::node* n = t->get("scale")) {
+      const auto* text = n->as_string();
+      if (!text || (text->get() != "linear" && text->get() != "log" && text->get() != "log10"))
+        reject_parameter(source, field + ".scale", *n, "must be \"linear\" or \"log\"");
+      p.scale = text->get() == "linear" ? Scale::linear : Scale::log10;
+    }
+    if (!c.program_names && (sim::is_step_time_key(p.name) || sim::is_switch_key(p.name)) &&
+        p.type == ParameterType::real)
+      throw std::invalid_argument(fmt::format("{}: {}.type = \"real\"{}: {}", source, field,
+                                              t->get("type") ? "" : " (the default)", real_step_time_refusal(p.name)));
+    const toml::node* range = t->get("range");
+    if (!range) throw std::invalid_argument(fmt::format("{}: {}.range is missing: give [lo, hi]", source, field));
+    const toml::array* r = range->as_array();
+    if (!r || r->size() != 2 || !as_number(*r->get(0)) || !as_number(*r->get(1)))
+      reject_parameter(source, field + ".range", *range, "must be [lo, hi], two numbers");
+    p.lo = *as_number(*r->get(0));
+    p.hi = *as_number(*r->get(1));
+    if (!std::isfinite(p.lo) || !std::isfinite(p.hi) || !(p.lo < p.hi))
+      throw std::invalid_argument(
+          fmt::format("{}: {}.range = [{}, {}]: must be two finite numbers with lo < hi", source, field, p.lo, p.hi));
+    if (p.scale == Scale::log10 && !(p.lo > 0.0))
+      throw std::invalid_argument(
+          fmt::format("{}: {}.range = [{}, {}]: a log scale needs lo > 0 (the gene is "
+                      "log10 of the value)",
+                      source, field, p.lo, p.hi));
+    // A range whose width overflows a double: σ and the GA's uniform draws would be infinite.
+    if (!std::isfinite(p.gene_hi() - p.gene_lo()))
+      throw std::invalid_argument(fmt::format(
+          "{}: {}.range = [{}, {}]: hi - lo must be a finite number (below 1.8e308)", source, field, p.lo, p.hi));
+    if (!c.program_names && sim::is_switch_key(p.name) && (p.lo < 0.0 || p.hi > 1.0 || p.scale != Scale::linear))
+      throw std::invalid_argument(fmt::format("{}: {}.range = [{}, {}]: {} is a switch: a linear range within [0, 1]",
+                                              source, field, p.lo, p.hi, p.name));
+    if (p.type == ParameterType::integer && std::ceil(p.lo) > std::floor(p.hi))
+      throw std::invalid_argument(
+          fmt::format("{}: {}.range = [{}, {}]: an integer parameter's range must hold at least "
+                      "one whole number (its values are rounded)",
+                      source, field, p.lo, p.hi));
   }
-  if ((sim::is_step_time_key(p.name) || sim::is_switch_key(p.name)) && p.type == ParameterType::real)
-    throw std::invalid_argument(fmt::format("{}: {}.type = \"real\"{}: {}", source, field,
-                                            t->get("type") ? "" : " (the default)", real_step_time_refusal(p.name)));
-  const toml::node* range = t->get("range");
-  if (!range) throw std::invalid_argument(fmt::format("{}: {}.range is missing: give [lo, hi]", source, field));
-  const toml::array* r = range->as_array();
-  if (!r || r->size() != 2 || !as_number(*r->get(0)) || !as_number(*r->get(1)))
-    reject_parameter(source, field + ".range", *range, "must be [lo, hi], two numbers");
-  p.lo = *as_number(*r->get(0));
-  p.hi = *as_number(*r->get(1));
-  if (!std::isfinite(p.lo) || !std::isfinite(p.hi) || !(p.lo < p.hi))
-    throw std::invalid_argument(
-        fmt::format("{}: {}.range = [{}, {}]: must be two finite numbers with lo < hi", source, field, p.lo, p.hi));
-  if (p.scale == Scale::log10 && !(p.lo > 0.0))
-    throw std::invalid_argument(
-        fmt::format("{}: {}.range = [{}, {}]: a log scale needs lo > 0 (the gene is "
-                    "log10 of the value)",
-                    source, field, p.lo, p.hi));
-  if (sim::is_switch_key(p.name) && (p.lo < 0.0 || p.hi > 1.0 || p.scale != Scale::linear))
-    throw std::invalid_argument(fmt::format("{}: {}.range = [{}, {}]: {} is a switch: a linear range within [0, 1]",
-                                            source, field, p.lo, p.hi, p.name));
-  if (p.type == ParameterType::integer && std::ceil(p.lo) > std::floor(p.hi))
-    throw std::invalid_argument(
-        fmt::format("{}: {}.range = [{}, {}]: an integer parameter's range must hold at least "
-                    "one whole number (its values are rounded)",
-                    source, field, p.lo, p.hi));
   p.sigma = 0.1 * (p.gene_hi() - p.gene_lo());  // the paper's σ on θ: a tenth of the gene range
   if (const toml::node* n = t->get("sigma")) {
     const auto v = as_number(*n);
@@ -253,7 +309,7 @@ void read_parameter(const toml::node& node, std::size_t index, GaConfig& c, std:
     p.sigma = *v;
   }
   const toml::node* def = t->get("default");
-  if (p.name == "theta" || p.name == "rho") {
+  if (paper_gene) {
     if (def)
       reject_parameter(source, field + ".default", *def,
                        fmt::format("{} is always searched; its default is the paper's ({})", p.name,
@@ -280,20 +336,27 @@ void read_parameter(const toml::node& node, std::size_t index, GaConfig& c, std:
     }
     return;
   }
-  if (!def)
+  if (def && p.type == ParameterType::categorical) {
+    const auto* text = def->as_string();
+    const auto it = text ? std::find(p.choices.begin(), p.choices.end(), text->get()) : p.choices.end();
+    if (it == p.choices.end()) reject_parameter(source, field + ".default", *def, "must be one of the choices");
+    p.default_value = static_cast<double>(it - p.choices.begin());
+  } else if (def) {
+    const auto v = as_number(*def);
+    if (!v || !std::isfinite(*v) || *v < p.lo || *v > p.hi)
+      reject_parameter(source, field + ".default", *def,
+                       fmt::format("must be a number in the range [{}, {}]", p.lo, p.hi));
+    p.default_value = *v;
+  } else if (!c.program_names) {
     throw std::invalid_argument(
         fmt::format("{}: {}.default is missing: give the value the parameter keeps "
                     "when it is not searched (a landscape slice)",
                     source, field));
-  const auto v = as_number(*def);
-  if (!v || !std::isfinite(*v) || *v < p.lo || *v > p.hi)
-    reject_parameter(source, field + ".default", *def,
-                     fmt::format("must be a number in the range [{}, {}]", p.lo, p.hi));
-  p.default_value = *v;
-  if (c.extra_parameters.size() + 2 >= kMaxParameters)
-    throw std::invalid_argument(
-        fmt::format("{}: {}: more than {} parameters (theta and rho included)", source, at, kMaxParameters));
-  c.extra_parameters.push_back(std::move(p));
+  }
+  if (dimension(c) + 1 > kMaxParameters)
+    throw std::invalid_argument(fmt::format("{}: {}: more than {} parameters{}", source, at, kMaxParameters,
+                                            c.program_names ? "" : " (theta and rho included)"));
+  c.declared.push_back(std::move(p));
 }
 
 }  // namespace
@@ -341,13 +404,13 @@ void apply_sigmas(GaConfig& c, std::string_view list, std::string_view field) {
           fmt::format("{} {}: {} is given twice; one sigma per parameter", field, a.item, a.name));
     given.push_back(a.name);
     const double sigma = *a.value;
-    if (a.name == "theta") {
+    if (is_paper_space(c) && a.name == "theta") {
       c.sigma_theta = sigma;
-    } else if (a.name == "rho") {
+    } else if (is_paper_space(c) && a.name == "rho") {
       c.sigma_rho_gene = sigma;
     } else {
       bool found = false;
-      for (Parameter& p : c.extra_parameters)
+      for (Parameter& p : c.declared)
         if (p.name == a.name) {
           p.sigma = sigma;
           found = true;

@@ -34,11 +34,13 @@ struct GaConfig {
   int held_out_trials = 1000;
   int reevaluate_top = 10;
   int hall_of_fame = 5;
-  // Parameters searched after θ and ρ (ga/space.h), genes 2, 3, ... in this order; each with its
-  // own range, scale, default and σ. Empty: the paper's 2-dimensional space.
-  std::vector<Parameter> extra_parameters{};
-  // The parameters are an external program's (--objective-command, ga/command_objective.h):
-  // named freely (is_program_name), passed to it as --NAME VALUE, never applied to a scenario.
+  // The [[parameters]] the run declares (ga/space.h): for the paper problem the settings searched
+  // after θ and ρ, genes 2, 3, ... in this order (empty: the paper's 2-dimensional space); for a
+  // program's problem (program_names) its whole space.
+  std::vector<Parameter> declared{};
+  // The problem is an external program's (--objective-command, ga/command_objective.h): its space
+  // is `declared` alone, named freely (is_program_name), passed to it as --NAME VALUE, never
+  // applied to a scenario; θ and ρ are not forced on it.
   bool program_names = false;
 };
 

@@ -28,7 +28,7 @@ Key key(const fitness::Candidate& c) {
 }
 Key key(const Genotype& g) {
   Key k;
-  for (double gene : genes(g)) k.push_back(std::bit_cast<std::uint64_t>(gene));
+  for (double gene : g.genes) k.push_back(std::bit_cast<std::uint64_t>(gene));
   return k;
 }
 

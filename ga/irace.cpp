@@ -146,9 +146,9 @@ std::map<std::string, std::string> irace_setup_files(const fitness::Protocol& pr
       "log10_rho   \"--log10-rho=\"   r     ({}, {})\n",
       b.theta_min, b.theta_max, b.rho_gene_min, b.rho_gene_max, b.theta_min, b.theta_max, b.rho_gene_min,
       b.rho_gene_max);
-  if (!o.extra_parameters.empty())
+  if (!o.declared.empty())
     files["parameters.txt"] += "# the protocol's further [[parameters]], in value units (irace-runner --NAME=VALUE)\n";
-  for (const Parameter& q : o.extra_parameters) {
+  for (const Parameter& q : o.declared) {
     const std::string type =
         fmt::format("{}{}", q.type == ParameterType::integer ? "i" : "r", q.scale == Scale::log10 ? ",log" : "");
     files["parameters.txt"] +=

@@ -55,11 +55,11 @@ struct IraceSetupOptions {
   int parallel = 1;    // runner processes irace keeps going at once
   // An N-dimensional space's parameters after θ and log10 ρ (ga/space.h), one parameters.txt line
   // each, in value units: irace type r or i (",log" under a log scale), switch "--NAME=".
-  std::vector<Parameter> extra_parameters{};
+  std::vector<Parameter> declared{};
 };
 
 // The files of an irace scenario directory, by name: parameters.txt (θ and log10 ρ over the
-// GA's gene box, then options.extra_parameters), instances.txt (every variant × trial of the protocol, variants interleaved), protocol.toml
+// GA's gene box, then options.declared), instances.txt (every variant × trial of the protocol, variants interleaved), protocol.toml
 // (the protocol, resolved), target-runner (a sh script: swarmtune irace-runner with the
 // protocol, seed and engine fixed; a relative binary path is taken from the script's folder, and
 // $SWARMTUNE overrides it) and scenario.txt (naming the others, maxExperiments, deterministic).

@@ -70,13 +70,13 @@ void validate(const OptimiserOptions& o) {
     throw std::invalid_argument("rscript = \"\": must name the R interpreter irace runs in (e.g. Rscript)");
 }
 
-Ledger::Ledger(const Objective& objective, const OptimiseRequest& request, OptimiserRun& run, RhoEncoding encoding)
+Ledger::Ledger(const Objective& objective, const OptimiseRequest& request, OptimiserRun& run, const GaConfig& space)
     : objective_(objective),
       budget_(request.budget),
       limit_(request.budget),
       cost_(request.simulations_per_evaluation),
       run_(run),
-      encoding_(encoding) {
+      space_(space) {
   check_request(request);
 }
 
@@ -99,10 +99,8 @@ std::vector<fitness::Evaluation> Ledger::evaluate(std::span<const fitness::Candi
     LogEntry entry;
     entry.phase = std::string(phase);
     entry.round = round;
-    entry.theta = candidates[i].theta;
-    entry.rho = candidates[i].rho;
-    entry.log10_rho = encode(candidates[i], encoding_).rho_gene;
-    for (const fitness::Setting& setting : candidates[i].extra) entry.extra.push_back(setting.value);
+    entry.genes = encode(candidates[i], space_).genes;
+    entry.values = point_values(candidates[i], space_);
     entry.fitness = score(e);
     entry.valid = std::isfinite(entry.fitness);
     entry.simulations = e.simulations;
@@ -112,7 +110,12 @@ std::vector<fitness::Evaluation> Ledger::evaluate(std::span<const fitness::Candi
     const std::size_t index = run_.log.size() - 1;
     if (run_.log.back().valid && (!run_.best || run_.log.back().fitness > run_.log[*run_.best].fitness))
       run_.best = index;
+    if (!run_.log.back().valid && first_error_.empty()) first_error_ = e.error.empty() ? "no reason given" : e.error;
   }
+  if (!run_.best && run_.log.size() >= kFailFastEvaluations)
+    throw std::runtime_error(
+        fmt::format("the first {} evaluations all failed, so the objective cannot be tuned; the first: {}",
+                    run_.log.size(), first_error_));
   return out;
 }
 
@@ -122,18 +125,54 @@ Objective Ledger::checked(std::string_view phase) {
   };
 }
 
-Genotype genotype_of(const LogEntry& entry, const GaConfig& config) {
-  Genotype g{entry.theta, entry.log10_rho};
-  for (std::size_t i = 0; i < entry.extra.size() && i < config.extra_parameters.size(); ++i)
-    g.extra.push_back(config.extra_parameters[i].gene(entry.extra[i]));
-  return g;
-}
+Genotype genotype_of(const LogEntry& entry) { return Genotype{entry.genes}; }
 
 fitness::Candidate candidate_of(const LogEntry& entry, const GaConfig& config) {
-  fitness::Candidate c{entry.theta, entry.rho};
-  for (std::size_t i = 0; i < entry.extra.size() && i < config.extra_parameters.size(); ++i)
-    c.extra.push_back({config.extra_parameters[i].name, entry.extra[i]});
+  fitness::Candidate c = decode(genotype_of(entry), config);
+  // The values as evaluated (decode's 10^g of a logged log10 ρ could differ from ρ by an ulp).
+  const std::vector<Parameter> space = parameters(config);
+  if (is_paper_space(config) && entry.values.size() >= 2) {
+    c.theta = entry.values[0];
+    c.rho = entry.values[1];
+  }
+  const std::size_t first = is_paper_space(config) ? 2 : 0;
+  for (std::size_t i = 0; i < c.extra.size() && first + i < entry.values.size(); ++i)
+    c.extra[i].value = entry.values[first + i];
   return c;
+}
+
+std::vector<double> point_values(const fitness::Candidate& candidate, const GaConfig& config) {
+  std::vector<double> out;
+  if (is_paper_space(config)) out = {candidate.theta, candidate.rho};
+  for (const Parameter& p : config.declared) {
+    double value = p.start_value();
+    for (const fitness::Setting& s : candidate.extra)
+      if (s.key == p.name) value = s.value;
+    out.push_back(value);
+  }
+  return out;
+}
+
+std::vector<std::string> point_columns(const GaConfig& config) {
+  std::vector<std::string> out;
+  if (is_paper_space(config)) out = {"theta", "log10_rho", "rho"};
+  for (const Parameter& p : config.declared) out.push_back(p.name);
+  return out;
+}
+
+std::vector<std::string> point_cells(const LogEntry& entry, const GaConfig& config) {
+  std::vector<std::string> out;
+  const std::vector<Parameter> space = parameters(config);
+  std::size_t first = 0;
+  if (is_paper_space(config)) {
+    out = {fmt::format("{}", entry.values.at(0)), fmt::format("{}", entry.genes.at(1)),
+           fmt::format("{}", entry.values.at(1))};
+    first = 2;
+  }
+  for (std::size_t i = first; i < space.size() && i < entry.values.size(); ++i)
+    out.push_back(space[i].type == ParameterType::categorical ? space[i].text(entry.values[i])
+                                                              : fmt::format("{}", entry.values[i]));
+  return out;
 }
 
 std::optional<std::size_t> best_in_prefix(std::span<const LogEntry> log, std::size_t count) {

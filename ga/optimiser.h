@@ -4,18 +4,18 @@
 // (family.h says how to add one).
 //
 // An optimiser is a value: a name and one function run(objective, request) → OptimiserRun
-// (STYLE.md item 9: one small interface, no class tree). Every optimiser searches the genotype
-// box (θ, log10 ρ) and is given
+// (one small interface, no class tree). Every optimiser searches the genotype box of the
+// problem's space (ga/space.h: for the paper (θ, log10 ρ), for a program its own parameters) and
+// is given
 //   - a budget counted in SIMULATIONS, not evaluations, and the declared cost of one evaluation
 //     (`simulations_per_evaluation`, an upper bound: the protocol's total trials). The budget is
 //     enforced by counting in one place, the Ledger below: an evaluation is refused (the
 //     optimiser stops) when the simulations used plus its declared cost would exceed the budget,
 //     so the budget is never exceeded whatever the algorithm does;
-//   (an N-dimensional space, GaConfig::extra_parameters, adds one gene per further parameter;
-//   every optimiser searches them all, in gene units)
+//   (every optimiser searches every gene of the space, in gene units)
 //   - a seed, from which all of the optimiser's own randomness derives (GA breeding, NLopt's
 //     stochastic algorithms, restart points), so the same request repeats the same log.
-// Every evaluation is logged: the point (θ, log10 ρ, ρ), its training fitness, the
+// Every evaluation is logged: the point (its genes and its values), its training fitness, the
 // simulations it used and the cumulative simulations after it.
 //
 // The objective must be deterministic in (candidates, round) (ga/objective.h). Which rounds an
@@ -101,12 +101,9 @@ inline constexpr double kWorstProgramFitness = -1e300;
 struct LogEntry {
   std::string phase;  // "ga" or the NLopt algorithm's name
   std::uint64_t round = 0;
-  double theta = 0.0;
-  double log10_rho = 0.0;
-  double rho = 0.0;
-  // The values of an N-dimensional space's further parameters (ga/space.h), in its order.
-  std::vector<double> extra{};
-  double fitness = 0.0;  // training fitness; NaN when invalid
+  std::vector<double> genes{};   // the point in gene units, the space's order (the paper: θ, log10 ρ, ...)
+  std::vector<double> values{};  // the parameters' values, the same order (the paper: θ, ρ, ...)
+  double fitness = 0.0;          // training fitness; NaN when invalid
   bool valid = true;
   long simulations = 0;  // this evaluation (0 for a GA duplicate)
   long cumulative = 0;   // all simulations so far, this one included
@@ -136,10 +133,19 @@ struct Optimiser {
 Optimiser make_optimiser(std::string_view name, const OptimiserOptions& options = {});
 std::vector<std::string> optimiser_names();
 
-// An entry's point in gene space (θ, log10 ρ, then each extra parameter's gene).
-Genotype genotype_of(const LogEntry& entry, const GaConfig& config);
-// The candidate an entry evaluated: θ, ρ and each extra parameter's value, by name.
+// An entry's point in gene space.
+Genotype genotype_of(const LogEntry& entry);
+// The candidate an entry evaluated (ga/space.h's decode of its genes).
 fitness::Candidate candidate_of(const LogEntry& entry, const GaConfig& config);
+// The values of a candidate in the space's order: the paper's θ, ρ, then each declared setting by
+// name; a program's parameters by name.
+std::vector<double> point_values(const fitness::Candidate& candidate, const GaConfig& config);
+
+// How files show a logged point, one column per entry of point_columns: for the paper problem
+// theta,log10_rho,rho then each declared setting's value (the columns the paper's files always
+// had); for a program each parameter's value by its name (a categorical's choice as text).
+std::vector<std::string> point_columns(const GaConfig& config);
+std::vector<std::string> point_cells(const LogEntry& entry, const GaConfig& config);
 
 // The best valid entry among the first `count` entries of `log` (first of equals), if any.
 std::optional<std::size_t> best_in_prefix(std::span<const LogEntry> log, std::size_t count);
@@ -156,11 +162,15 @@ const LogEntry* answer_at(const OptimiserRun& run, long simulations);
 // budget. An objective that reports more simulations than declared is a logic error (the
 // budget could no longer be guaranteed) and throws std::logic_error.
 struct BudgetExhausted {};
+// An objective whose first kFailFastEvaluations evaluations all fail is broken (a program that
+// always exits non-zero): Ledger::evaluate throws std::runtime_error with the first reason then,
+// instead of spending the rest of the budget on it.
+inline constexpr std::size_t kFailFastEvaluations = 10;
 
 class Ledger {
  public:
-  Ledger(const Objective& objective, const OptimiseRequest& request, OptimiserRun& run,
-         RhoEncoding encoding = RhoEncoding::log10);
+  // `space`: the problem's space, for the log's genes and values (must outlive the ledger).
+  Ledger(const Objective& objective, const OptimiseRequest& request, OptimiserRun& run, const GaConfig& space);
 
   long remaining() const { return limit_ - run_.simulations; }
   // How many more candidates fit in the budget at the declared cost.
@@ -179,7 +189,8 @@ class Ledger {
   long limit_;
   long cost_;
   OptimiserRun& run_;
-  RhoEncoding encoding_;
+  const GaConfig& space_;
+  std::string first_error_;  // why the first invalid evaluation was
 };
 
 }  // namespace swarmtune::ga

@@ -6,28 +6,24 @@
 
 namespace swarmtune::ga {
 
-void BestSoFar::offer(double f, double t, double r, std::uint64_t g) {
+void BestSoFar::offer(double f, const std::string& p, std::uint64_t g) {
   if (any && !(f > fitness)) return;
   any = true;
   fitness = f;
-  theta = t;
-  rho = r;
+  point = p;
   generation = g;
 }
 
 ProgressView progress_view(const GenerationReport& r, BestSoFar& best) {
   ProgressView v;
-  if (r.stats && r.generations_done > 0)
-    best.offer(r.stats->best_fitness, r.best.theta, r.best.rho, r.generations_done - 1);
+  if (r.stats && r.generations_done > 0) best.offer(r.stats->best_fitness, r.best_point, r.generations_done - 1);
   v.best_so_far = best.fitness;
-  v.best_so_far_theta = best.theta;
-  v.best_so_far_rho = best.rho;
+  v.best_so_far_point = best.point;
   v.best_so_far_generation = best.generation;
   v.done = r.generations_done;
   v.total = r.generations_total;
   v.best_fitness = r.stats ? r.stats->best_fitness : 0.0;
-  v.theta = r.best.theta;
-  v.rho = r.best.rho;
+  v.point = r.best_point;
   v.simulations = r.simulations;
   v.simulations_per_second =
       r.session_seconds > 0 ? static_cast<double>(r.session_simulations) / r.session_seconds : 0.0;
@@ -56,19 +52,18 @@ std::string progress_bar(const ProgressView& v, int width) {
   std::string bar(static_cast<std::size_t>(filled), '#');
   bar.append(static_cast<std::size_t>(width - filled), '.');
   return fmt::format(
-      "[{}] generation {} done ({}/{})  best so far {:.4f} (θ {:.3f}, ρ {:.4g}, generation {})  "
+      "[{}] generation {} done ({}/{})  best so far {:.4f} ({}, generation {})  "
       "{:.0f} sim/s  ETA {}",
-      bar, last_generation(v), v.done, v.total, v.best_so_far, v.best_so_far_theta, v.best_so_far_rho,
-      v.best_so_far_generation, v.simulations_per_second, format_duration(v.eta_seconds));
+      bar, last_generation(v), v.done, v.total, v.best_so_far, v.best_so_far_point, v.best_so_far_generation,
+      v.simulations_per_second, format_duration(v.eta_seconds));
 }
 
 std::string progress_line(const ProgressView& v) {
   return fmt::format(
-      "generation {} done ({}/{}): best so far {:.4f} (theta {:.4f}, rho {:.5g}, generation {}), "
+      "generation {} done ({}/{}): best so far {:.4f} ({}, generation {}), "
       "this generation {:.4f}; simulations {} ({:.0f}/s), eta {}",
-      last_generation(v), v.done, v.total, v.best_so_far, v.best_so_far_theta, v.best_so_far_rho,
-      v.best_so_far_generation, v.best_fitness, v.simulations, v.simulations_per_second,
-      format_duration(v.eta_seconds));
+      last_generation(v), v.done, v.total, v.best_so_far, v.best_so_far_point, v.best_so_far_generation, v.best_fitness,
+      v.simulations, v.simulations_per_second, format_duration(v.eta_seconds));
 }
 
 std::string budget_line(std::string_view command, const BudgetProgress& p) {
@@ -77,9 +72,8 @@ std::string budget_line(std::string_view command, const BudgetProgress& p) {
       p.simulations > 0 && p.budget > p.simulations
           ? p.seconds * static_cast<double>(p.budget - p.simulations) / static_cast<double>(p.simulations)
           : (p.simulations >= p.budget ? 0.0 : std::nan(""));
-  const std::string best = std::isnan(p.best)
-                               ? std::string("no valid evaluation yet")
-                               : fmt::format("best so far {:.4f} (theta {:.4f}, rho {:.5g})", p.best, p.theta, p.rho);
+  const std::string best = std::isnan(p.best) ? std::string("no valid evaluation yet")
+                                              : fmt::format("best so far {:.4f} ({})", p.best, p.point);
   return fmt::format("{}: {} evaluations, {}/{} simulations ({:.1f} %), {}; {}, eta {}", command, p.evaluations,
                      p.simulations, p.budget, share, best, format_duration(p.seconds), format_duration(eta));
 }

@@ -15,9 +15,9 @@ namespace swarmtune::ga {
 struct ProgressView {
   std::uint64_t done = 0, total = 0;  // generations finished, of total
   double best_fitness = 0.0;          // latest generation's best (training)
-  double theta = 0.0, rho = 0.0;      // its genotype
+  std::string point;                  // its parameters (GenerationReport::best_point)
   double best_so_far = 0.0;           // the best training fitness of any generation yet
-  double best_so_far_theta = 0.0, best_so_far_rho = 0.0;
+  std::string best_so_far_point;
   std::uint64_t best_so_far_generation = 0;
   double simulations_per_second = 0.0;  // this session
   double eta_seconds = 0.0;             // remaining generations at this session's pace
@@ -28,9 +28,10 @@ struct ProgressView {
 // generation's best is a noisy estimate, so the latest one may be lower than an earlier one).
 struct BestSoFar {
   bool any = false;
-  double fitness = 0.0, theta = 0.0, rho = 0.0;
+  double fitness = 0.0;
+  std::string point;
   std::uint64_t generation = 0;
-  void offer(double fitness, double theta, double rho, std::uint64_t generation);
+  void offer(double fitness, const std::string& point, std::uint64_t generation);
 };
 
 // Updates `best` with the report's generation, then fills the view from both.
@@ -48,7 +49,8 @@ std::string progress_line(const ProgressView& view);
 // rho 1.2e+05); 3s, eta 31m10s". A best of NaN (nothing valid yet) reads "no valid evaluation yet".
 struct BudgetProgress {
   long evaluations = 0, simulations = 0, budget = 0;
-  double best = std::nan(""), theta = 0.0, rho = 0.0;
+  double best = std::nan("");
+  std::string point;     // where the best is (ga/space.h's point_text)
   double seconds = 0.0;  // wall time so far
 };
 std::string budget_line(std::string_view command, const BudgetProgress& p);

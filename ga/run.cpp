@@ -12,6 +12,7 @@
 
 #include "ga/held_out_stage.h"
 #include "ga/run_folder.h"
+#include "ga/space.h"
 
 namespace swarmtune::ga {
 
@@ -53,6 +54,14 @@ RunOutcome run_evolution(const RunSpec& spec, const Objective& training, const O
       throw std::runtime_error(fmt::format("the objective returned {} evaluations for {} candidates",
                                            evaluations.size(), candidates.size()));
     const GenerationStats stats = summarise(c.state, evaluations);
+    // An objective that fails on every evaluation of the run's first generation is broken (a
+    // program that always exits non-zero, a setting that makes every scenario invalid): stop at
+    // once with its reason instead of spending the whole budget on it.
+    if (c.state.generation == 0 && stats.invalid == static_cast<int>(evaluations.size()))
+      throw std::runtime_error(fmt::format(
+          "every evaluation of generation 0 failed ({} of {}), so the objective cannot be tuned; the first: {}",
+          stats.invalid, evaluations.size(),
+          evaluations.empty() || evaluations.front().error.empty() ? "no reason given" : evaluations.front().error));
     c.simulations += stats.simulations;
     c.wall_seconds = wall_before + session_seconds();
 
@@ -66,6 +75,7 @@ RunOutcome run_evolution(const RunSpec& spec, const Objective& training, const O
       GenerationReport report;
       report.stats = &stats;
       report.best = best;
+      report.best_point = point_text(best, config);
       report.generations_done = c.state.generation;
       report.generations_total = total;
       report.simulations = c.simulations;

@@ -2,9 +2,10 @@
 // A GA run on disk (docs/architecture.md, "A run folder and its resume"). DIR holds
 //   config.toml        the resolved configuration: protocol, [ga], [run], every default written
 //   generations.csv    one row per generation (wall_seconds, the last column, is the only one
-//                      that differs between repeats of a run); an N-dimensional space adds a
-//                      best_NAME column per further parameter after best_rho
-//   (evaluations.jsonl and best.json likewise add one key per further parameter, its value)
+//                      that differs between repeats of a run); a declared setting adds a
+//                      best_NAME column after best_rho; a program's run has best_NAME for each
+//                      of its parameters and no n, s, d, c
+//   (evaluations.jsonl and best.json likewise: one key per parameter, its value)
 //   evaluations.jsonl  every genotype evaluated: phase "train" per generation, then "held_out"
 //   best.json          the answer: the re-evaluated best with its 95% CI and the hall of fame
 //   checkpoint.json    after every generation, written atomically
@@ -54,6 +55,7 @@ struct RunSpec {
 struct GenerationReport {
   const GenerationStats* stats = nullptr;
   fitness::Candidate best;             // this generation's best by training fitness
+  std::string best_point;              // and its parameters as progress lines show them (point_text)
   std::uint64_t generations_done = 0;  // including this one
   std::uint64_t generations_total = 0;
   long simulations = 0;          // whole run so far, training only
@@ -125,15 +127,16 @@ StoredRun read_stored_run(const std::string& out_dir);
 // throws std::runtime_error naming the file and the field.
 StoredRun parse_stored_run(std::string_view checkpoint_text, const std::string& path);
 
-// theta and rho from a best.json (an evolve or refine answer), and the value of each of `space`'s
-// extra parameters, by name: one std::invalid_argument naming `path` for anything that is not a
-// JSON object with those finite numbers.
+// The point of a best.json (an evolve or refine answer): for the paper's space theta, rho and each
+// declared setting; for a program's space each of its parameters, by name (a categorical's choice
+// as text). One std::invalid_argument naming `path` for anything that is not a JSON object with
+// those finite numbers or choices.
 fitness::Candidate parse_best_json(std::string_view text, const std::string& path, const GaConfig& space = {});
 
 // Any program as the objective (evolve --objective-command, ga/command_objective.h): what its run
 // folder records in place of a protocol, engine "program". As TOML, the [objective] table:
 //   [objective]
-//   command = "CMD"   # run as /bin/sh -c 'CMD --theta T --rho R [--NAME V ...] --seed S'
+//   command = "CMD"   # run as /bin/sh -c 'CMD --NAME V [--NAME V ...] --seed S'
 //   trials = 1        # runs per evaluation in training, in [1, 10000]
 //   timeout = 600     # seconds a run may take, in [0.01, 604800]
 // The space is the [ga] table's, its [[parameters]] named as the program takes them.

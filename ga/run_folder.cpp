@@ -37,26 +37,30 @@ using Json = nlohmann::ordered_json;
 // /1 files (no checksum) are still read, with the same field checks.
 constexpr const char* kFormat = "swarmtune-evolve-checkpoint/2";
 constexpr const char* kFormatV1 = "swarmtune-evolve-checkpoint/1";
-// The paper's columns; an N-dimensional space adds best_NAME after best_rho for each further
-// parameter (csv_header), so a (θ, ρ) run's file is what it always was.
+// The paper's columns; a declared setting adds best_NAME after best_rho (csv_header), so a (θ, ρ)
+// run's file is what it always was. A program's run has best_NAME for each of its parameters and
+// no n, s, d, c (a program has no notion of them).
 constexpr const char* kCsvHeader =
     "generation,best_theta,best_rho,best_fitness,mean_fitness,std_fitness,best_n,best_s,best_d,"
     "best_c,distinct,invalid,simulations,wall_seconds\n";
+constexpr const char* kProgramCsvTail =
+    ",best_fitness,mean_fitness,std_fitness,distinct,invalid,simulations,wall_seconds\n";
 
 std::string csv_header(const GaConfig& config) {
+  std::string names;
+  for (const Parameter& p : config.declared) names += ",best_" + p.name;
+  if (!is_paper_space(config)) return "generation" + names + kProgramCsvTail;
   std::string header = kCsvHeader;
-  std::string extra;
-  for (const Parameter& p : config.extra_parameters) extra += ",best_" + p.name;
-  header.insert(header.find(",best_fitness"), extra);
+  header.insert(header.find(",best_fitness"), names);
   return header;
 }
 
 std::string path_in(const std::string& dir, const char* name) { return (fs::path(dir) / name).string(); }
 
-// [θ, ρ gene, extra genes...]
+// [gene, gene, ...], the space's order (the paper: [θ, ρ gene, declared genes...]).
 Json genotype_json(const Genotype& g) {
-  Json j = Json::array({g.theta, g.rho_gene});
-  for (double gene : g.extra) j.push_back(gene);
+  Json j = Json::array();
+  for (double gene : g.genes) j.push_back(gene);
   return j;
 }
 
@@ -109,19 +113,22 @@ class CheckpointReader {
     const std::size_t n = dimension(config);
     bool numbers = v.is_array() && v.size() == n;
     for (std::size_t i = 0; numbers && i < n; ++i) numbers = v[i].is_number();
-    if (!numbers)
-      fail(field, &v,
-           n == 2 ? std::string("must be [theta, rho_gene], two numbers")
-                  : fmt::format("must be [theta, rho_gene, ...], {} numbers (one per parameter)", n));
+    std::string names;
+    for (const std::string& name : parameter_names(config)) names += (names.empty() ? "" : ", ") + name;
+    if (is_paper_space(config) && n == 2) names = "theta, rho_gene";
+    if (!numbers) fail(field, &v, fmt::format("must be [{}], {} numbers (one gene per parameter)", names, n));
     std::vector<double> gene_values;
     for (std::size_t i = 0; i < n; ++i) gene_values.push_back(v[i].get<double>());
     const Genotype g = from_genes(gene_values);
-    const GeneBounds& bounds = config.bounds;
-    if (!within(g, config))
-      fail(field, &v,
-           fmt::format("genes must lie in the run's bounds: theta in [{}, {}], rho_gene in [{}, {}]{}",
-                       bounds.theta_min, bounds.theta_max, bounds.rho_gene_min, bounds.rho_gene_max,
-                       config.extra_parameters.empty() ? "" : ", the others in their parameters' ranges"));
+    if (!within(g, config)) {
+      std::string bounds;
+      const std::vector<Parameter> space = parameters(config);
+      for (std::size_t i = 0; i < space.size(); ++i)
+        bounds += fmt::format("{}{} in [{}, {}]", i == 0 ? "" : ", ",
+                              is_paper_space(config) && i == 1 ? std::string("rho_gene") : space[i].name,
+                              space[i].gene_lo(), space[i].gene_hi());
+      fail(field, &v, fmt::format("genes must lie in the run's bounds: {}", bounds));
+    }
     return g;
   }
 
@@ -298,21 +305,34 @@ void truncate_to(const std::string& path, std::uintmax_t bytes) {
 
 std::string real(double value) { return fmt::format("{}", value); }
 
-Json evaluation_line(const char* phase, std::uint64_t generation, std::size_t index, const Genotype& genotype,
-                     const fitness::Evaluation& e) {
+// A point's keys: the paper's theta, rho, rho_gene and each declared setting's value; a
+// program's parameters by name (a categorical's choice as text).
+void put_point(Json& j, const GaConfig& config, const Genotype& genotype, const fitness::Candidate& candidate) {
+  if (is_paper_space(config)) {
+    j["theta"] = candidate.theta;
+    j["rho"] = candidate.rho;
+    j["rho_gene"] = genotype.genes.at(1);
+  }
+  for (const fitness::Setting& setting : candidate.extra) {
+    if (setting.text.empty()) j[setting.key] = setting.value;
+    else j[setting.key] = setting.text;
+  }
+}
+
+Json evaluation_line(const GaConfig& config, const char* phase, std::uint64_t generation, std::size_t index,
+                     const Genotype& genotype, const fitness::Evaluation& e) {
   Json j;
   j["phase"] = phase;
   j["generation"] = generation;
   j["index"] = index;
-  j["theta"] = e.candidate.theta;
-  j["rho"] = e.candidate.rho;
-  j["rho_gene"] = genotype.rho_gene;
-  for (const fitness::Setting& setting : e.candidate.extra) j[setting.key] = setting.value;
+  put_point(j, config, genotype, e.candidate);
   j["fitness"] = score(e);
-  j["n"] = e.overall.n;
-  j["s"] = e.overall.s;
-  j["d"] = e.overall.d;
-  j["c"] = e.overall.c;
+  if (is_paper_space(config)) {
+    j["n"] = e.overall.n;
+    j["s"] = e.overall.s;
+    j["d"] = e.overall.d;
+    j["c"] = e.overall.c;
+  }
   j["simulations"] = e.simulations;
   j["valid"] = e.valid;
   if (!e.error.empty()) j["error"] = e.error;
@@ -326,7 +346,7 @@ std::string generation_lines(const GaConfig& config, const GaState& state, const
   const auto elite = static_cast<std::size_t>(elite_count(config));
   std::string out;
   for (std::size_t i = 0; i < evaluations.size(); ++i) {
-    Json j = evaluation_line("train", state.generation, i, state.population[i], evaluations[i]);
+    Json j = evaluation_line(config, "train", state.generation, i, state.population[i], evaluations[i]);
     j["rank"] = rank[i];
     j["clone"] = state.generation > 0 && i < elite;  // positions [0, elite) are clones
     out += j.dump() + "\n";
@@ -334,13 +354,17 @@ std::string generation_lines(const GaConfig& config, const GaState& state, const
   return out;
 }
 
-std::string csv_row(const GenerationStats& stats, const fitness::Evaluation& best, long simulations,
-                    double wall_seconds) {
-  std::string extra;  // best_NAME columns of an N-dimensional space
+std::string csv_row(const GaConfig& config, const GenerationStats& stats, const fitness::Evaluation& best,
+                    long simulations, double wall_seconds) {
+  std::string extra;  // best_NAME columns of the declared parameters
   for (const fitness::Setting& setting : best.candidate.extra) {
     extra += ',';  // appended in two steps: GCC 12 warns falsely (-Wrestrict) on "," + string here
-    extra += real(setting.value);
+    extra += setting.text.empty() ? real(setting.value) : setting.text;
   }
+  if (!is_paper_space(config))
+    return fmt::format("{}{},{},{},{},{},{},{},{:.3f}\n", stats.generation, extra, real(stats.best_fitness),
+                       real(stats.mean_fitness), real(stats.std_fitness), stats.distinct, stats.invalid, simulations,
+                       wall_seconds);
   return fmt::format("{},{},{}{},{},{},{},{},{},{},{},{},{},{},{:.3f}\n", stats.generation, real(best.candidate.theta),
                      real(best.candidate.rho), extra, real(stats.best_fitness), real(stats.mean_fitness),
                      real(stats.std_fitness), real(best.overall.n), real(best.overall.s), real(best.overall.d),
@@ -348,12 +372,9 @@ std::string csv_row(const GenerationStats& stats, const fitness::Evaluation& bes
 }
 
 // `simulated`: the simulator's outcome counts (n, s, d, c), which a program has no notion of.
-Json hall_json(const HallOfFameEntry& h, bool simulated) {
+Json hall_json(const GaConfig& config, const HallOfFameEntry& h, bool simulated) {
   Json j;
-  j["theta"] = h.candidate.theta;
-  j["rho"] = h.candidate.rho;
-  j["rho_gene"] = h.genotype.rho_gene;
-  for (const fitness::Setting& setting : h.candidate.extra) j[setting.key] = setting.value;
+  put_point(j, config, h.genotype, h.candidate);
   j["fitness"] = score(h.held_out);
   j["ci"] = Json::array({h.held_out.overall.ci_low, h.held_out.overall.ci_high});
   if (simulated) {
@@ -590,7 +611,7 @@ void RunFolder::start_afresh() {
 void RunFolder::append_generation(const GaState& state, const GenerationStats& stats,
                                   std::span<const fitness::Evaluation> evaluations) {
   const std::string lines = generation_lines(spec_.ga, state, stats, evaluations);
-  const std::string row = csv_row(stats, evaluations[stats.best], c_.simulations, c_.wall_seconds);
+  const std::string row = csv_row(spec_.ga, stats, evaluations[stats.best], c_.simulations, c_.wall_seconds);
   c_.jsonl_bytes = append(jsonl_path_, lines);
   c_.jsonl_hash = sim::fnv1a64(lines, *c_.jsonl_hash);
   c_.csv_bytes = append(csv_path_, row);
@@ -605,7 +626,7 @@ void RunFolder::commit() {
 void RunFolder::append_held_out(std::span<const fitness::Evaluation> scored) {
   std::string lines;
   for (std::size_t i = 0; i < scored.size(); ++i) {
-    Json j = evaluation_line("held_out", c_.state.generation, i, c_.last_top[i].genotype, scored[i]);
+    Json j = evaluation_line(spec_.ga, "held_out", c_.state.generation, i, c_.last_top[i].genotype, scored[i]);
     j["training_fitness"] = c_.last_top[i].fitness;
     lines += j.dump() + "\n";
   }
@@ -615,7 +636,7 @@ void RunFolder::append_held_out(std::span<const fitness::Evaluation> scored) {
 
 void RunFolder::write_best(const RunOutcome& outcome, std::size_t reevaluated) {
   const bool simulated = spec_.engine != kProgramEngine;
-  Json best = hall_json(outcome.hall_of_fame.front(), simulated);
+  Json best = hall_json(spec_.ga, outcome.hall_of_fame.front(), simulated);
   best["generations"] = c_.state.generation;
   best["seed"] = spec_.seed;
   best["training_simulations"] = c_.simulations;
@@ -628,7 +649,7 @@ void RunFolder::write_best(const RunOutcome& outcome, std::size_t reevaluated) {
   }
   best["reevaluated"] = reevaluated;
   Json hall = Json::array();
-  for (const HallOfFameEntry& h : outcome.hall_of_fame) hall.push_back(hall_json(h, simulated));
+  for (const HallOfFameEntry& h : outcome.hall_of_fame) hall.push_back(hall_json(spec_.ga, h, simulated));
   best["hall_of_fame"] = std::move(hall);
   sim::write_file_atomic(path_in(dir_, "best.json"), best.dump(2) + "\n");
 }
@@ -824,8 +845,25 @@ fitness::Candidate parse_best_json(std::string_view text, const std::string& pat
       throw std::invalid_argument(fmt::format("{}: {} = {}: must be a finite number", path, key, it->dump()));
     return it->get<double>();
   };
-  fitness::Candidate candidate{number("theta"), number("rho")};
-  for (const Parameter& p : space.extra_parameters) candidate.extra.push_back({p.name, number(p.name.c_str())});
+  fitness::Candidate candidate;
+  if (is_paper_space(space)) {
+    candidate.theta = number("theta");
+    candidate.rho = number("rho");
+  }
+  for (const Parameter& p : space.declared) {
+    if (p.type != ParameterType::categorical) {
+      candidate.extra.push_back({p.name, number(p.name.c_str())});
+      continue;
+    }
+    const auto it = best.find(p.name);
+    if (it == best.end()) throw std::invalid_argument(fmt::format("{}: no {} in it", path, p.name));
+    const auto choice =
+        it->is_string() ? std::find(p.choices.begin(), p.choices.end(), it->get<std::string>()) : p.choices.end();
+    if (choice == p.choices.end())
+      throw std::invalid_argument(
+          fmt::format("{}: {} = {}: must be one of the parameter's choices", path, p.name, sim::one_line(it->dump())));
+    candidate.extra.push_back({p.name, static_cast<double>(choice - p.choices.begin()), *choice});
+  }
   return candidate;
 }
 

@@ -14,24 +14,55 @@
 namespace swarmtune::ga {
 
 std::string_view to_string(Scale scale) { return scale == Scale::log10 ? "log" : "linear"; }
-std::string_view to_string(ParameterType type) { return type == ParameterType::integer ? "integer" : "real"; }
+std::string_view to_string(ParameterType type) {
+  switch (type) {
+    case ParameterType::integer: return "integer";
+    case ParameterType::categorical: return "categorical";
+    case ParameterType::real: break;
+  }
+  return "real";
+}
 
 double Parameter::gene_lo() const {
   if (gene_min) return *gene_min;
+  if (type == ParameterType::categorical) return 0.0;
   return scale == Scale::log10 ? std::log10(lo) : lo;
 }
 double Parameter::gene_hi() const {
   if (gene_max) return *gene_max;
+  if (type == ParameterType::categorical) return static_cast<double>(choices.size());
   return scale == Scale::log10 ? std::log10(hi) : hi;
 }
 
 double Parameter::value(double g) const {
+  if (type == ParameterType::categorical) {
+    const double last = static_cast<double>(choices.size()) - 1.0;
+    return std::isfinite(g) ? std::clamp(std::floor(g), 0.0, last) : 0.0;
+  }
   double v = scale == Scale::log10 ? std::pow(10.0, g) : g;
   if (type == ParameterType::integer) v = std::round(v);
   return v;
 }
 
-double Parameter::gene(double v) const { return scale == Scale::log10 ? std::log10(v) : v; }
+// A categorical's index maps to the middle of its gene interval, so value(gene(i)) == i.
+double Parameter::gene(double v) const {
+  if (type == ParameterType::categorical) return v + 0.5;
+  return scale == Scale::log10 ? std::log10(v) : v;
+}
+
+std::string Parameter::text(double v) const {
+  if (type == ParameterType::categorical) {
+    const auto i = static_cast<std::size_t>(value(gene(v)));
+    return i < choices.size() ? choices[i] : std::string();
+  }
+  return fmt::format("{:.17g}", v);
+}
+
+double Parameter::start_value() const {
+  if (default_value) return *default_value;
+  if (type == ParameterType::categorical) return 0.0;
+  return value(0.5 * (gene_lo() + gene_hi()));
+}
 
 std::string extra_setting_keys() {
   std::string all;
@@ -56,7 +87,7 @@ bool is_program_name(std::string_view name) {
   if (name.empty() || name.size() > 64 || !std::isalpha(static_cast<unsigned char>(name[0]))) return false;
   for (char ch : name)
     if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '_' && ch != '-') return false;
-  return name != "theta" && name != "rho" && name != "seed";
+  return name != "seed";
 }
 
 void validate(const Parameter& p, const std::string& field, bool program_names) {
@@ -68,6 +99,22 @@ void validate(const Parameter& p, const std::string& field, bool program_names) 
   } else if (!sim::is_setting_key(p.name) || p.name == "theta" || p.name == "rho") {
     fail("name", fmt::format("\"{}\"", p.name),
          fmt::format("not a scenario setting the space can search (allowed: theta, rho, {})", extra_setting_keys()));
+  }
+  if (p.type == ParameterType::categorical) {
+    if (!program_names)
+      fail("type", "\"categorical\"", "a scenario setting is a number: categorical parameters are a program's");
+    if (p.choices.empty() || p.choices.size() > kMaxChoices)
+      fail("choices", fmt::format("{} choices", p.choices.size()),
+           fmt::format("a categorical needs 1 to {} choices", kMaxChoices));
+    for (std::size_t i = 0; i < p.choices.size(); ++i)
+      for (std::size_t j = 0; j < i; ++j)
+        if (p.choices[i] == p.choices[j])
+          fail(fmt::format("choices[{}]", i), fmt::format("\"{}\"", p.choices[i]), "each choice once");
+    if (p.default_value && !(*p.default_value >= 0.0 && *p.default_value < static_cast<double>(p.choices.size())))
+      fail("default", fmt::format("{}", *p.default_value), "must be one of the choices");
+    if (!std::isfinite(p.sigma) || p.sigma < 0.0)
+      fail("sigma", fmt::format("{}", p.sigma), "must be a finite number >= 0 (gene units)");
+    return;
   }
   // A real range of a time the controller counts in control steps would make almost every
   // value an invalid scenario (every evaluation invalid, the search blind); whole seconds are
@@ -85,13 +132,18 @@ void validate(const Parameter& p, const std::string& field, bool program_names) 
   // gives only values outside it (every evaluation invalid, or a setting never asked for).
   if (p.type == ParameterType::integer && std::ceil(p.lo) > std::floor(p.hi))
     fail("range", range, "an integer parameter's range must hold at least one whole number");
-  if (!std::isfinite(p.default_value) || p.default_value < p.lo || p.default_value > p.hi)
-    fail("default", fmt::format("{}", p.default_value), fmt::format("must be a number in the range {}", range));
+  if (!program_names && !p.default_value)
+    fail("default", "(missing)", "a scenario setting needs the value it keeps when it is not searched");
+  if (p.default_value && (!std::isfinite(*p.default_value) || *p.default_value < p.lo || *p.default_value > p.hi))
+    fail("default", fmt::format("{}", *p.default_value), fmt::format("must be a number in the range {}", range));
   if (!std::isfinite(p.sigma) || p.sigma < 0.0)
     fail("sigma", fmt::format("{}", p.sigma), "must be a finite number >= 0 (gene units)");
 }
 
+bool is_paper_space(const GaConfig& c) { return !c.program_names; }
+
 std::vector<Parameter> parameters(const GaConfig& c) {
+  if (!is_paper_space(c)) return c.declared;
   std::vector<Parameter> out;
   Parameter theta;
   theta.name = "theta";
@@ -110,72 +162,101 @@ std::vector<Parameter> parameters(const GaConfig& c) {
   rho.default_value = std::clamp(600.0, rho.lo, rho.hi);
   rho.sigma = c.sigma_rho_gene;
   out.push_back(rho);
-  out.insert(out.end(), c.extra_parameters.begin(), c.extra_parameters.end());
+  out.insert(out.end(), c.declared.begin(), c.declared.end());
   return out;
 }
 
-std::size_t dimension(const GaConfig& c) { return 2 + c.extra_parameters.size(); }
+std::size_t dimension(const GaConfig& c) { return (is_paper_space(c) ? 2 : 0) + c.declared.size(); }
 
 std::vector<std::string> parameter_names(const GaConfig& c) {
-  std::vector<std::string> names = {"theta", "rho"};
-  for (const Parameter& p : c.extra_parameters) names.push_back(p.name);
+  std::vector<std::string> names;
+  if (is_paper_space(c)) names = {"theta", "rho"};
+  for (const Parameter& p : c.declared) names.push_back(p.name);
   return names;
 }
 
-std::vector<double> genes(const Genotype& g) {
-  std::vector<double> out = {g.theta, g.rho_gene};
-  out.insert(out.end(), g.extra.begin(), g.extra.end());
-  return out;
-}
-
-Genotype from_genes(std::span<const double> genes) {
-  assert(genes.size() >= 2);
-  Genotype g{genes[0], genes[1]};
-  g.extra.assign(genes.begin() + 2, genes.end());
-  return g;
-}
+Genotype from_genes(std::span<const double> genes) { return Genotype{{genes.begin(), genes.end()}}; }
 
 fitness::Candidate decode(const Genotype& g, const GaConfig& c) {
-  assert(g.extra.size() == c.extra_parameters.size());
-  fitness::Candidate candidate = decode(g, c.rho_encoding);
-  for (std::size_t i = 0; i < c.extra_parameters.size(); ++i) {
-    const Parameter& p = c.extra_parameters[i];
-    candidate.extra.push_back({p.name, p.value(g.extra[i])});
+  assert(g.genes.size() == dimension(c));
+  fitness::Candidate candidate;
+  std::size_t first = 0;
+  if (is_paper_space(c)) {
+    candidate.theta = g.genes[0];
+    candidate.rho = c.rho_encoding == RhoEncoding::log10 ? std::pow(10.0, g.genes[1]) : g.genes[1];
+    first = 2;
+  }
+  for (std::size_t i = 0; i < c.declared.size(); ++i) {
+    const Parameter& p = c.declared[i];
+    const double value = p.value(g.genes[first + i]);
+    fitness::Setting setting{p.name, value};
+    if (p.type == ParameterType::categorical) setting.text = p.text(value);
+    candidate.extra.push_back(std::move(setting));
   }
   return candidate;
 }
 
 Genotype encode(const fitness::Candidate& candidate, const GaConfig& c) {
-  Genotype g = encode(candidate, c.rho_encoding);
-  for (const Parameter& p : c.extra_parameters) {
-    double value = p.default_value;
+  Genotype g;
+  if (is_paper_space(c)) {
+    g.genes.push_back(candidate.theta);
+    g.genes.push_back(c.rho_encoding == RhoEncoding::log10 ? std::log10(candidate.rho) : candidate.rho);
+  }
+  for (const Parameter& p : c.declared) {
+    double value = p.start_value();
     for (const fitness::Setting& s : candidate.extra)
       if (s.key == p.name) value = s.value;
-    g.extra.push_back(p.gene(value));
+    g.genes.push_back(p.gene(value));
   }
   return g;
 }
 
 Genotype clip(const Genotype& g, const GaConfig& c) {
-  Genotype out = clip(g, c.bounds);
-  for (std::size_t i = 0; i < out.extra.size() && i < c.extra_parameters.size(); ++i)
-    out.extra[i] = clip(out.extra[i], c.extra_parameters[i].gene_lo(), c.extra_parameters[i].gene_hi());
+  Genotype out = g;
+  const std::vector<Parameter> space = parameters(c);
+  for (std::size_t i = 0; i < out.genes.size() && i < space.size(); ++i)
+    out.genes[i] = clip(out.genes[i], space[i].gene_lo(), space[i].gene_hi());
   return out;
 }
 
 bool within(const Genotype& g, const GaConfig& c) {
-  if (!within(g, c.bounds) || g.extra.size() != c.extra_parameters.size()) return false;
-  for (std::size_t i = 0; i < g.extra.size(); ++i) {
-    const Parameter& p = c.extra_parameters[i];
-    if (!(g.extra[i] >= p.gene_lo() && g.extra[i] <= p.gene_hi())) return false;
-  }
+  const std::vector<Parameter> space = parameters(c);
+  if (g.genes.size() != space.size()) return false;
+  for (std::size_t i = 0; i < g.genes.size(); ++i)
+    if (!(g.genes[i] >= space[i].gene_lo() && g.genes[i] <= space[i].gene_hi())) return false;
   return true;
 }
 
-Genotype default_genotype(const GaConfig& c) {
+std::vector<double> values(const Genotype& g, const GaConfig& c) {
+  const std::vector<Parameter> space = parameters(c);
   std::vector<double> out;
-  for (const Parameter& p : parameters(c)) out.push_back(clip(p.gene(p.default_value), p.gene_lo(), p.gene_hi()));
-  return from_genes(out);
+  for (std::size_t i = 0; i < space.size() && i < g.genes.size(); ++i) {
+    // The paper's θ is its gene unrounded, ρ exactly 10^g: what decode gives.
+    out.push_back(space[i].value(g.genes[i]));
+  }
+  return out;
+}
+
+std::string describe(const Genotype& g, const GaConfig& c, std::size_t limit) {
+  const std::vector<Parameter> space = parameters(c);
+  const std::vector<double> v = values(g, c);
+  std::string out;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (i == limit) return out + ", …";
+    const Parameter& p = space[i];
+    const std::string shown = p.type == ParameterType::categorical ? p.text(v[i]) : fmt::format("{:.5g}", v[i]);
+    out += fmt::format("{}{} {}", i == 0 ? "" : ", ", p.name, shown);
+  }
+  return out;
+}
+
+std::string point_text(const fitness::Candidate& candidate, const GaConfig& config) {
+  std::string out =
+      is_paper_space(config) ? fmt::format("theta {:.4f}, rho {:.5g}", candidate.theta, candidate.rho) : std::string();
+  for (const fitness::Setting& s : candidate.extra)
+    out += fmt::format("{}{} {}", out.empty() ? "" : ", ", s.key,
+                       s.text.empty() ? fmt::format("{:.5g}", s.value) : s.text);
+  return out;
 }
 
 }  // namespace swarmtune::ga

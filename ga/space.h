@@ -1,25 +1,33 @@
 #pragma once
-// The search space as data (docs/parameters.md). A space is a list of parameters, each a scenario key
-// the simulator exposes (sim::setting_keys(): theta, rho, decision_period, mean_run_duration,
-// ir_threshold, ...), with a type, a range, a scale and the GA's mutation σ. A genotype holds one
-// gene per parameter: the value itself under a linear scale, log10 of it under a log scale.
+// The search space of a problem as data (docs/parameters.md). A space is a list of named
+// parameters, each with a type, a range (or choices), a scale and the GA's mutation σ; a genotype
+// (ga/genotype.h) holds one gene per parameter, in the space's order.
 //
-// The paper's space is built in and always comes first: gene 0 is θ, gene 1 is the ρ gene, both
-// configured by GaConfig's fields (bounds, sigma_theta, sigma_rho_gene, rho_encoding), so that the
-// paper's runs keep every byte they wrote before. Further parameters follow in declared order
-// (GaConfig::extra_parameters). A [[parameters]] array in a protocol file or an evolve config.toml
-// declares them (parse_ga_config reads it):
+// Two kinds of problem declare their space here:
+//   - the paper problem (the simulator and the paper's fitness): θ and ρ always come first, gene 0
+//     and gene 1, configured by GaConfig's fields (bounds, sigma_theta, sigma_rho_gene,
+//     rho_encoding) so that the paper's runs keep every byte they wrote; then any scenario setting
+//     (sim::setting_keys()) a [[parameters]] entry adds. An entry named theta or rho re-declares
+//     the paper's gene (range, scale for ρ, sigma) instead of adding one.
+//   - a program's problem (--objective-command, GaConfig::program_names): the space is exactly
+//     its [[parameters]], in declared order, any names is_program_name() accepts (theta and rho
+//     among them, as ordinary parameters); the program gets exactly these and --seed.
+// A [[parameters]] array in a protocol file, a --space file or an evolve config.toml declares
+// them (parse_ga_config reads it):
 //
 //   [[parameters]]
-//   name = "mean_run_duration"   # a sim::setting_keys() key
-//   type = "real"                # or "integer" (the value is rounded to the nearest integer)
-//   range = [1.0, 20.0]          # value units, lo < hi, finite
+//   name = "mean_run_duration"   # a sim::setting_keys() key, or any name for a program
+//   type = "real"                # "real" (the default), "integer" (rounded) or "categorical"
+//   range = [1.0, 20.0]          # value units, lo < hi, finite (not for a categorical)
+//   choices = ["a", "b"]         # a categorical's values, passed to a program as given
 //   scale = "linear"             # or "log": the gene is log10 of the value (needs lo > 0)
-//   default = 5.0                # in range; a landscape slice holds the parameter here
+//   default = 5.0                # in range (a choice for a categorical); where a start point is
 //   sigma = 1.9                  # GA mutation σ in gene units (default: 0.1 × the gene range)
 //
-// An entry named theta or rho re-declares the paper's gene (range, scale for ρ, sigma) instead of
-// adding one; it takes no `type` other than "real" and no `default`.
+// A categorical parameter's gene is a real in [0, k] for its k choices; its value is the choice
+// floor(gene) (k itself meaning the last), so a uniform gene gives every choice the same chance.
+// The GA re-draws a categorical gene uniformly when it mutates it (an index has no neighbours);
+// the other optimisers search the same relaxed index.
 
 #include <cstddef>
 #include <optional>
@@ -36,29 +44,36 @@ namespace swarmtune::ga {
 struct GaConfig;
 
 enum class Scale { linear, log10 };
-enum class ParameterType { real, integer };
+enum class ParameterType { real, integer, categorical };
 std::string_view to_string(Scale scale);
 std::string_view to_string(ParameterType type);
 
 struct Parameter {
-  std::string name;  // a sim::setting_keys() key
+  std::string name;  // a sim::setting_keys() key, or a program's parameter name
   ParameterType type = ParameterType::real;
-  double lo = 0.0, hi = 1.0;  // value units, as declared
+  double lo = 0.0, hi = 1.0;  // value units, as declared (a categorical: 0 and its choice count)
   Scale scale = Scale::linear;
-  double default_value = 0.0;  // value units
-  double sigma = 0.1;          // GA mutation σ, gene units
+  std::vector<std::string> choices{};     // a categorical's values, in declared order
+  std::optional<double> default_value{};  // value units (a categorical: the choice's index)
+  double sigma = 0.1;                     // GA mutation σ, gene units
   // Set for the ρ of parameters(config): its configured gene bounds exactly, which a round trip
   // through 10^g and log10 could move by an ulp.
   std::optional<double> gene_min{}, gene_max{};
-  // Gene units: lo, hi under linear; log10 lo, log10 hi under log.
+  // Gene units: lo, hi under linear; log10 lo, log10 hi under log; 0 and k for k choices.
   double gene_lo() const;
   double gene_hi() const;
-  double value(double gene) const;  // the scenario value of a gene (integer: rounded)
+  double value(double gene) const;  // the value of a gene (integer: rounded; categorical: the index)
   double gene(double value) const;
+  // A value as a program reads it and files show it: a categorical's choice, else %.17g.
+  std::string text(double value) const;
+  // The default, or else the middle of the range (a categorical: its first choice).
+  double start_value() const;
 };
 
-// θ and ρ included; the cap keeps files and NLopt's dimension sane.
+// Every parameter included; the cap keeps files and NLopt's dimension sane.
 inline constexpr std::size_t kMaxParameters = 64;
+// A categorical's choices: at most this many, each 1 to 256 bytes of printable text.
+inline constexpr std::size_t kMaxChoices = 1000;
 
 // The scenario settings other than theta and rho that a parameter may name, comma-separated (for
 // messages and help texts).
@@ -69,35 +84,43 @@ std::string extra_setting_keys();
 // both refusals (the table parser's and validate's).
 std::string real_step_time_refusal(const std::string& name);
 
-// Throws std::invalid_argument "<field>.<key> = <value>: <what is allowed>" for an extra
-// parameter (not theta or rho): unknown key, non-finite or empty range, log scale with lo <= 0,
-// default outside the range, negative σ.
+// Throws std::invalid_argument "<field>.<key> = <value>: <what is allowed>" for a declared
+// parameter (for the paper problem, not theta or rho): unknown key, non-finite or empty range,
+// log scale with lo <= 0, default outside the range, negative σ, a categorical without choices.
 void validate(const Parameter& parameter, const std::string& field, bool program_names = false);
 // A parameter name an external program may take as --NAME: 1 to 64 letters, digits, '_' and '-',
-// starting with a letter; not theta or rho (the paper's genes, always passed) nor seed.
+// starting with a letter; not seed (which the engine passes).
 bool is_program_name(std::string_view name);
 inline constexpr const char* kProgramNameRule =
-    "a program's parameter name: 1 to 64 letters, digits, '_' and '-', starting with a letter; not theta, rho "
-    "(always passed) or seed";
+    "a program's parameter name: 1 to 64 letters, digits, '_' and '-', starting with a letter; not seed "
+    "(always passed)";
 
-// Every parameter of the space, θ and ρ first (their ranges and σ from the config's fields; their
-// defaults are the paper's θ = 1, ρ = 600, clipped into range).
+// Every parameter of the space: for the paper problem θ and ρ first (their ranges and σ from the
+// config's fields; their defaults are the paper's θ = 1, ρ = 600, clipped into range), then the
+// declared ones; for a program's problem the declared ones alone.
 std::vector<Parameter> parameters(const GaConfig& config);
 std::size_t dimension(const GaConfig& config);
+// The column/key name of gene i in files: the parameters' names (for the paper "theta", "rho"
+// (the value), then the declared names).
 std::vector<std::string> parameter_names(const GaConfig& config);
-// The column/key name of gene i in files: "theta", "rho" (the value), then the extra names.
+// Whether the space is the paper problem's (θ and ρ genes 0 and 1, n, s, d, c in the files).
+bool is_paper_space(const GaConfig& config);
 
-// The genes in space order, and back (genes.size() must be dimension(config)).
-std::vector<double> genes(const Genotype& genotype);
 Genotype from_genes(std::span<const double> genes);
 
-// N-dimensional forms of genotype.h's: θ and ρ as before, every extra gene through its parameter.
+// A genotype's candidate: for the paper problem θ, ρ and every declared setting by name; for a
+// program every parameter by name in `extra` (θ and ρ unused), each with its text.
 fitness::Candidate decode(const Genotype& genotype, const GaConfig& config);
-// Extra settings are matched by name; a missing one takes its parameter's default.
+// Settings are matched by name; a missing one takes its parameter's start_value().
 Genotype encode(const fitness::Candidate& candidate, const GaConfig& config);
 Genotype clip(const Genotype& genotype, const GaConfig& config);
 bool within(const Genotype& genotype, const GaConfig& config);
-// Every parameter at its default, in gene units.
-Genotype default_genotype(const GaConfig& config);
+// The values of a genotype, space order (what files and progress lines show).
+std::vector<double> values(const Genotype& genotype, const GaConfig& config);
+// "name value, name value" over the space (at most `limit` parameters, then "…").
+std::string describe(const Genotype& genotype, const GaConfig& config, std::size_t limit = 6);
+// A candidate as progress lines show it: the paper's "theta 0.6100, rho 1.2e+05" (then any
+// declared setting), a program's parameters by name ("x 0.5, kind fast").
+std::string point_text(const fitness::Candidate& candidate, const GaConfig& config);
 
 }  // namespace swarmtune::ga

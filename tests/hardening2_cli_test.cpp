@@ -374,12 +374,11 @@ TEST_F(Hardening2Cli, AnInvalidHeldOutEvaluationIsSaidAndNeverRanksAboveAValidOn
   std::istringstream runs(slurp(dir_ / "compare" / "runs.csv"));
   std::string line;
   std::getline(runs, line);
-  ASSERT_THAT(line, HasSubstr(",held_out_fitness,in_region"));
+  ASSERT_THAT(line, ::testing::EndsWith(",training_fitness,held_out_fitness"));  // no paper region for a program
   int rows = 0;
   while (std::getline(runs, line)) {
-    // held_out_fitness is the second field from the end.
-    const std::size_t last = line.rfind(',');
-    const std::string held = line.substr(line.rfind(',', last - 1) + 1, last - line.rfind(',', last - 1) - 1);
+    // held_out_fitness is the last field.
+    const std::string held = line.substr(line.rfind(',') + 1);
     EXPECT_LT(std::stod(held), 0.0) << line;
     ++rows;
   }

@@ -223,28 +223,30 @@ TEST_F(IraceCli, CompareRunsIraceWithinTheBudgetRepeatablyAndAnswersInTheBox) {
 TEST_F(IraceCli, CompareRacesAProgramsRunsAndRanksAFailingRunWorstOfAll) {
   if (!have_irace()) GTEST_SKIP() << "Rscript with R's irace is not installed (Debian's r-cran-irace)";
   const fs::path program = dir_ / "negative.sh";
-  std::ofstream(program) << "#!/bin/sh\n# $2 is theta: fails above 0.5, else fitness -5 - theta\n"
+  std::ofstream(program) << "#!/bin/sh\n# $2 is theta (its space's one parameter): fails above 0.5, else -5 - theta\n"
                             "exec awk -v t=\"$2\" 'BEGIN { if (t > 0.5) exit 3; printf \"%.17g\\n\", -5 - t }'\n";
   ::chmod(program.c_str(), 0755);
+  std::ofstream(dir_ / "theta.toml") << "[[parameters]]\nname = \"theta\"\nrange = [0.0, 1.0]\n";
   const Result r =
-      run("compare --objective-command '" + program.string() +
+      run("compare --objective-command '" + program.string() + "' --space '" + dir("theta.toml") +
           "' --optimisers irace --budget 150 --repeats 1 --held-out-trials 2 --seed 3 --out '" + dir("p") + "'");
   ASSERT_EQ(r.status, 0) << r.output;
-  // evaluations.csv: optimiser,repeat,index,phase,round,theta,log10_rho,fitness,valid,simulations,cumulative
+  // evaluations.csv: optimiser,repeat,index,phase,round,theta,fitness,valid,simulations,cumulative
   const auto experiments = rows_of(slurp(dir_ / "p" / "evaluations.csv"), "irace");
   long last = 0, failed = 0;
   for (const auto& e : experiments) {
-    EXPECT_EQ(e[9], "1");             // one run per experiment
+    EXPECT_EQ(e[8], "1");             // one run per experiment
     EXPECT_LT(std::stol(e[4]), 100);  // the instance: one of the program's 100 seeds
-    failed += e[8] == "0";
-    last = std::stol(e[10]);
+    failed += e[7] == "0";
+    last = std::stol(e[9]);
   }
   EXPECT_GE(experiments.size(), 96u);
   EXPECT_LE(last, 150);
   EXPECT_GT(failed, 0) << "irace never tried theta > 0.5: the test shows nothing";
   const auto answers = rows_of(slurp(dir_ / "p" / "runs.csv"), "irace");
   ASSERT_FALSE(answers.empty());
-  EXPECT_LE(std::stod(answers.back()[6]), 0.5) << "irace's final elite is in the failing half";
+  // runs.csv: optimiser,repeat,start_theta,checkpoint,simulations,theta,...
+  EXPECT_LE(std::stod(answers.back()[5]), 0.5) << "irace's final elite is in the failing half";
 }
 
 TEST_F(IraceCli, CompareRefusesABudgetBelowIracesMinimumAndAMissingRscript) {

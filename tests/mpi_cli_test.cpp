@@ -188,7 +188,7 @@ TEST_F(MpiCli, AProgramsRunsGoOverTheRanksAndWriteTheSingleProcessFiles) {
   // refine and compare on a program, over the ranks, write the single process's files too.
   const std::string refine =
       "refine --objective-command '" + program.string() + "' --space '" + space +
-      "' --algorithm LN_SBPLX --theta 0.5 --rho 1000 --budget 20 --held-out-trials 3 --threads 1 --out ";
+      "' --algorithm LN_SBPLX --start theta=0.5,rho=1000 --budget 20 --held-out-trials 3 --threads 1 --out ";
   ASSERT_EQ(run(refine + "'" + (dir_ / "r1").string() + "'").status, 0);
   const Result r = mpirun(refine + "'" + (dir_ / "r3").string() + "'");
   ASSERT_EQ(r.status, 0) << r.output;

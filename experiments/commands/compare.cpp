@@ -151,22 +151,26 @@ struct Job {
   double wall = 0.0;
 };
 
-// A point's bits: θ, ρ and the values of an N-dimensional space's further parameters.
+// A point's bits: the values of every parameter of the space.
 using Key = std::vector<std::uint64_t>;
 Key key_of(const ga::LogEntry& e) {
-  Key key = {std::bit_cast<std::uint64_t>(e.theta), std::bit_cast<std::uint64_t>(e.rho)};
-  for (double v : e.extra) key.push_back(std::bit_cast<std::uint64_t>(v));
+  Key key;
+  for (double v : e.values) key.push_back(std::bit_cast<std::uint64_t>(v));
   return key;
 }
-std::string extra_names(const ga::GaConfig& space) {  // ",NAME..." columns after the paper's
+// The paper's columns after theta,log10_rho (rho is runs.csv's alone): ",NAME..." of the declared
+// settings; a program's parameters by name.
+std::string log_names(const ga::GaConfig& space) {
   std::string names;
-  for (const ga::Parameter& p : space.extra_parameters) names += "," + p.name;
-  return names;
+  for (const ga::Parameter& p : space.declared) names += "," + p.name;
+  return ga::is_paper_space(space) ? ",theta,log10_rho" + names : names;
 }
-std::string extra_values(const ga::LogEntry& e) {
-  std::string values;
-  for (double v : e.extra) values += fmt::format(",{}", v);
-  return values;
+std::string log_values(const ga::LogEntry& e, const ga::GaConfig& space) {
+  std::vector<std::string> cells = ga::point_cells(e, space);
+  if (ga::is_paper_space(space)) cells.erase(cells.begin() + 2);  // rho: runs.csv's alone
+  std::string out;
+  for (const std::string& cell : cells) out += "," + cell;
+  return out;
 }
 
 void run_compare(const CompareOptions& o) {
@@ -221,8 +225,11 @@ void run_compare(const CompareOptions& o) {
 
   const fitness::EvaluatorOptions base = evaluator_options(o.common);
   const sim::Engine engine = make_engine(o.common.engine);
-  const auto in_region = [&](double theta, double log10_rho) {
-    return std::abs(theta - kPaperTheta) <= o.region_theta && std::abs(log10_rho - kPaperLogRho) <= o.region_log_rho;
+  // The region around the paper's answer (1, 600) exists for the paper's space alone.
+  const bool paper = ga::is_paper_space(options.ga);
+  const auto in_region = [&](const ga::LogEntry& e) {
+    return paper && std::abs(e.values.at(0) - kPaperTheta) <= o.region_theta &&
+           std::abs(e.genes.at(1) - kPaperLogRho) <= o.region_log_rho;
   };
   std::vector<ga::Genotype> starts;
   std::vector<std::pair<double, double>> box;  // gene units, every parameter of the space
@@ -380,36 +387,57 @@ void run_compare(const CompareOptions& o) {
   const double held_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - held_started).count();
 
   // ---- tables -------------------------------------------------------------------------------
-  std::string runs_csv =
-      "optimiser,repeat,start_theta,start_log10_rho,checkpoint,simulations,"
-      "theta,log10_rho,rho" +
-      extra_names(options.ga) + ",training_fitness,held_out_fitness,in_region\n";
-  std::string log_csv = "optimiser,repeat,index,phase,round,theta,log10_rho" + extra_names(options.ga) +
-                        ",fitness,valid,simulations,cumulative\n";
+  const std::vector<ga::Parameter> space = ga::parameters(options.ga);
+  std::string runs_csv = "optimiser,repeat";
+  if (paper) {
+    runs_csv += ",start_theta,start_log10_rho,checkpoint,simulations";
+    for (const std::string& column : ga::point_columns(options.ga)) runs_csv += "," + column;
+    runs_csv += ",training_fitness,held_out_fitness,in_region\n";
+  } else {
+    for (const ga::Parameter& p : space) runs_csv += ",start_" + p.name;
+    runs_csv += ",checkpoint,simulations";
+    for (const ga::Parameter& p : space) runs_csv += "," + p.name;
+    runs_csv += ",training_fitness,held_out_fitness\n";
+  }
+  std::string log_csv =
+      "optimiser,repeat,index,phase,round" + log_names(options.ga) + ",fitness,valid,simulations,cumulative\n";
   // value[optimiser][checkpoint][repeat]: held-out fitness of the best-so-far (the floor if none yet).
   std::vector<std::vector<std::vector<double>>> value(
       names.size(), std::vector<std::vector<double>>(
                         checkpoints.size(), std::vector<double>(static_cast<std::size_t>(o.repeats), floor_fitness)));
   std::vector<std::vector<double>> to_region(names.size());  // sims; ∞ when never reached
   std::vector<std::vector<bool>> final_region(names.size());
-  std::vector<std::vector<double>> final_theta(names.size()), final_log_rho(names.size());
+  // final_values[optimiser][parameter]: each repeat's final answer, value units (the paper's ρ
+  // as its gene, log10 ρ)
+  std::vector<std::vector<std::vector<double>>> final_values(names.size(),
+                                                             std::vector<std::vector<double>>(space.size()));
   for (std::size_t k = 0; k < jobs.size(); ++k) {
     const Job& job = jobs[k];
     const std::size_t opt =
         static_cast<std::size_t>(std::find(names.begin(), names.end(), job.optimiser) - names.begin());
     const ga::Genotype& s = starts[static_cast<std::size_t>(job.repeat)];
+    std::string start_cells;
+    if (paper) {
+      start_cells = fmt::format(",{},{}", s.genes.at(0), s.genes.at(1));
+    } else {
+      const std::vector<double> start_values = ga::values(s, options.ga);
+      for (std::size_t i = 0; i < space.size(); ++i)
+        start_cells += "," + (space[i].type == ga::ParameterType::categorical ? space[i].text(start_values[i])
+                                                                              : fmt::format("{}", start_values[i]));
+    }
     for (std::size_t c = 0; c < checkpoints.size(); ++c) {
       if (!best[k][c]) continue;
       const ga::LogEntry& e = *best[k][c];
       const double h = held_fitness[point_index.at(key_of(e))];
       value[opt][c][static_cast<std::size_t>(job.repeat)] = h;
-      runs_csv += fmt::format("{},{},{},{},{},{},{},{},{}{},{},{},{}\n", job.optimiser, job.repeat, s.theta, s.rho_gene,
-                              c + 1, checkpoints[c], e.theta, e.log10_rho, e.rho, extra_values(e), e.fitness, h,
-                              in_region(e.theta, e.log10_rho) ? 1 : 0);
+      std::string cells;
+      for (const std::string& cell : ga::point_cells(e, options.ga)) cells += "," + cell;
+      runs_csv += fmt::format("{},{}{},{},{}{},{},{}{}\n", job.optimiser, job.repeat, start_cells, c + 1,
+                              checkpoints[c], cells, e.fitness, h, paper ? (in_region(e) ? ",1" : ",0") : "");
       if (c + 1 == checkpoints.size()) {
-        final_region[opt].push_back(in_region(e.theta, e.log10_rho));
-        final_theta[opt].push_back(e.theta);
-        final_log_rho[opt].push_back(e.log10_rho);
+        final_region[opt].push_back(in_region(e));
+        for (std::size_t i = 0; i < space.size(); ++i)
+          final_values[opt][i].push_back(paper && i == 1 ? e.genes.at(1) : e.values.at(i));
       }
     }
     // First simulation count at which the best-so-far (training) lies in the region; for
@@ -418,16 +446,14 @@ void run_compare(const CompareOptions& o) {
     std::optional<std::size_t> b;
     for (std::size_t i = 0; i < job.run.log.size(); ++i) {
       const ga::LogEntry& e = job.run.log[i];
-      log_csv +=
-          fmt::format("{},{},{},{},{},{},{}{},{},{},{},{}\n", job.optimiser, job.repeat, i, e.phase, e.round, e.theta,
-                      e.log10_rho, extra_values(e), e.fitness, e.valid ? 1 : 0, e.simulations, e.cumulative);
+      log_csv += fmt::format("{},{},{},{},{}{},{},{},{},{}\n", job.optimiser, job.repeat, i, e.phase, e.round,
+                             log_values(e, options.ga), e.fitness, e.valid ? 1 : 0, e.simulations, e.cumulative);
       if (e.valid && (!b || e.fitness > job.run.log[*b].fitness)) b = i;
-      if (job.run.answers.empty() && b && std::isinf(reached) &&
-          in_region(job.run.log[*b].theta, job.run.log[*b].log10_rho))
+      if (job.run.answers.empty() && b && std::isinf(reached) && in_region(job.run.log[*b]))
         reached = static_cast<double>(e.cumulative);
     }
     for (const ga::LogEntry& a : job.run.answers)
-      if (std::isinf(reached) && in_region(a.theta, a.log10_rho)) reached = static_cast<double>(a.cumulative);
+      if (std::isinf(reached) && in_region(a)) reached = static_cast<double>(a.cumulative);
     to_region[opt].push_back(reached);
   }
 
@@ -439,11 +465,22 @@ void run_compare(const CompareOptions& o) {
                       ga::quantile(value[opt][c], 0.25), ga::quantile(value[opt][c], 0.75), value[opt][c].size());
 
   const double threshold = landscape ? landscape->fitness - o.delta : std::numeric_limits<double>::quiet_NaN();
-  std::string table_csv =
-      "optimiser,runs,median,q1,q3,iqr,share_within_delta,share_in_region_final,"
-      "reached_region,median_sims_to_region,median_theta,median_log10_rho\n";
-  std::string table_text = fmt::format("{:<18} {:>7} {:>15} {:>8} {:>8} {:>8} {:>10} {:>7} {:>7}\n", "optimiser",
-                                       "median", "IQR", "within δ", "region", "reached", "sims→reg", "θ̃", "log ρ̃");
+  // The paper's table has the region columns and the median answer in (θ, log10 ρ); a program's,
+  // the median answer in each of its numeric parameters.
+  std::string table_csv = "optimiser,runs,median,q1,q3,iqr,share_within_delta";
+  std::string table_text = fmt::format("{:<18} {:>7} {:>15} {:>8}", "optimiser", "median", "IQR", "within δ");
+  if (paper) {
+    table_csv += ",share_in_region_final,reached_region,median_sims_to_region,median_theta,median_log10_rho\n";
+    table_text += fmt::format(" {:>8} {:>8} {:>10} {:>7} {:>7}\n", "region", "reached", "sims→reg", "θ̃", "log ρ̃");
+  } else {
+    for (const ga::Parameter& p : space)
+      if (p.type != ga::ParameterType::categorical) {
+        table_csv += ",median_" + p.name;
+        table_text += fmt::format(" {:>10}", "med " + p.name);
+      }
+    table_csv += "\n";
+    table_text += "\n";
+  }
   nlohmann::json table_json = nlohmann::json::array();
   const std::size_t last_c = checkpoints.size() - 1;
   for (std::size_t opt = 0; opt < names.size(); ++opt) {
@@ -453,28 +490,41 @@ void run_compare(const CompareOptions& o) {
     for (double x : v) within += landscape && x >= threshold ? 1 : 0;
     const double share = landscape ? static_cast<double>(within) / static_cast<double>(v.size())
                                    : std::numeric_limits<double>::quiet_NaN();
-    int region = 0, reached = 0;
-    for (bool in : final_region[opt]) region += in ? 1 : 0;
-    for (double s : to_region[opt]) reached += std::isinf(s) ? 0 : 1;
-    // Median over all runs with never = ∞: "∞" when more than half never got there.
-    const double med_sims = ga::quantile(to_region[opt], 0.5);
-    const double region_share = static_cast<double>(region) / static_cast<double>(o.repeats);
-    const double mt = ga::quantile(final_theta[opt], 0.5), mg = ga::quantile(final_log_rho[opt], 0.5);
-    table_csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", names[opt], v.size(), med, q1, q3, q3 - q1, share,
-                             region_share, reached, med_sims, mt, mg);
-    table_text += fmt::format("{:<18} {:>7.4f} [{:.4f},{:.4f}] {:>8} {:>8} {:>8} {:>10} {:>7.3f} {:>7.3f}\n",
-                              names[opt], med, q1, q3, landscape ? fmt::format("{}/{}", within, v.size()) : "-",
-                              fmt::format("{}/{}", region, o.repeats), fmt::format("{}/{}", reached, o.repeats),
-                              std::isinf(med_sims) ? std::string("never") : fmt::format("{:.0f}", med_sims), mt, mg);
-    table_json.push_back(
-        {{"optimiser", names[opt]},
-         {"median", med},
-         {"q1", q1},
-         {"q3", q3},
-         {"share_within_delta", landscape ? nlohmann::json(share) : nlohmann::json()},
-         {"share_in_region_final", region_share},
-         {"reached_region", reached},
-         {"median_sims_to_region", std::isinf(med_sims) ? nlohmann::json("never") : nlohmann::json(med_sims)}});
+    table_csv += fmt::format("{},{},{},{},{},{},{}", names[opt], v.size(), med, q1, q3, q3 - q1, share);
+    table_text += fmt::format("{:<18} {:>7.4f} [{:.4f},{:.4f}] {:>8}", names[opt], med, q1, q3,
+                              landscape ? fmt::format("{}/{}", within, v.size()) : "-");
+    nlohmann::json row = {{"optimiser", names[opt]},
+                          {"median", med},
+                          {"q1", q1},
+                          {"q3", q3},
+                          {"share_within_delta", landscape ? nlohmann::json(share) : nlohmann::json()}};
+    if (paper) {
+      int region = 0, reached = 0;
+      for (bool in : final_region[opt]) region += in ? 1 : 0;
+      for (double s : to_region[opt]) reached += std::isinf(s) ? 0 : 1;
+      // Median over all runs with never = ∞: "∞" when more than half never got there.
+      const double med_sims = ga::quantile(to_region[opt], 0.5);
+      const double region_share = static_cast<double>(region) / static_cast<double>(o.repeats);
+      const double mt = ga::quantile(final_values[opt][0], 0.5), mg = ga::quantile(final_values[opt][1], 0.5);
+      table_csv += fmt::format(",{},{},{},{},{}\n", region_share, reached, med_sims, mt, mg);
+      table_text += fmt::format(" {:>8} {:>8} {:>10} {:>7.3f} {:>7.3f}\n", fmt::format("{}/{}", region, o.repeats),
+                                fmt::format("{}/{}", reached, o.repeats),
+                                std::isinf(med_sims) ? std::string("never") : fmt::format("{:.0f}", med_sims), mt, mg);
+      row["share_in_region_final"] = region_share;
+      row["reached_region"] = reached;
+      row["median_sims_to_region"] = std::isinf(med_sims) ? nlohmann::json("never") : nlohmann::json(med_sims);
+    } else {
+      for (std::size_t i = 0; i < space.size(); ++i) {
+        if (space[i].type == ga::ParameterType::categorical) continue;
+        const double m = ga::quantile(final_values[opt][i], 0.5);
+        table_csv += fmt::format(",{}", m);
+        table_text += fmt::format(" {:>10.4g}", m);
+        row["median_" + space[i].name] = m;
+      }
+      table_csv += "\n";
+      table_text += "\n";
+    }
+    table_json.push_back(std::move(row));
   }
 
   // Paired tests on the final held-out best-so-far, every pair, Holm-corrected together.
@@ -521,11 +571,6 @@ void run_compare(const CompareOptions& o) {
                             {"restart", options.restart},
                             {"ga_population", options.ga.population},
                             {"ga_fraction", options.ga_fraction},
-                            {"region",
-                             {{"theta", kPaperTheta},
-                              {"log10_rho", kPaperLogRho},
-                              {"half_width_theta", o.region_theta},
-                              {"half_width_log10_rho", o.region_log_rho}}},
                             {"delta", o.delta},
                             {"training_simulations", training_sims},
                             {"held_out_simulations", static_cast<long>(points.size()) * held_cost},
@@ -533,6 +578,12 @@ void run_compare(const CompareOptions& o) {
                             {"training_wall_s", training_wall},
                             {"held_out_wall_s", held_wall},
                             {"table", table_json}};
+  if (paper)
+    summary["region"] = {{"theta", kPaperTheta},
+                         {"log10_rho", kPaperLogRho},
+                         {"half_width_theta", o.region_theta},
+                         {"half_width_log10_rho", o.region_log_rho}};
+  else summary["parameters"] = ga::parameter_names(options.ga);
   if (landscape)
     summary["landscape"] = {{"file", o.landscape},
                             {"best_fitness", landscape->fitness},

@@ -32,6 +32,7 @@
 #include "ga/config.h"
 #include "ga/progress.h"
 #include "ga/run.h"
+#include "ga/space.h"
 #include "sim/engine.h"
 #include "sim/io.h"
 
@@ -86,25 +87,42 @@ class LiveBar {
   std::jthread ticker_;  // last: starts after the members it reads exist
 };
 
-// On --resume, the best training fitness of the generations already in generations.csv.
+// On --resume, the best training fitness of the generations already in generations.csv, with its
+// point as progress lines show it (the best_NAME columns before best_fitness).
 ga::BestSoFar best_in_generations_csv(const std::string& out_dir) {
   ga::BestSoFar best;
   std::istringstream in(sim::read_file(out_dir + "/generations.csv"));
   std::string line;
-  std::getline(in, line);  // generation,best_theta,best_rho[,best_NAME...],best_fitness,...
+  std::getline(in, line);  // generation,best_NAME...,best_fitness,...
+  std::vector<std::string> names;
   std::size_t fitness_column = 3;
   {
-    std::istringstream names(line);
+    std::istringstream header(line);
     std::size_t i = 0;
-    for (std::string name; std::getline(names, name, ','); ++i)
-      if (name == "best_fitness") fitness_column = i;
+    for (std::string name; std::getline(header, name, ','); ++i) {
+      if (name == "best_fitness") {
+        fitness_column = i;
+        break;
+      }
+      if (i > 0) names.push_back(name.starts_with("best_") ? name.substr(5) : name);
+    }
   }
+  const bool paper = names.size() >= 2 && names[0] == "theta" && names[1] == "rho";
   while (std::getline(in, line)) {
-    std::vector<double> v;
+    std::vector<std::string> cells;
     std::istringstream fields(line);
-    for (std::string f; v.size() <= fitness_column && std::getline(fields, f, ',');)
-      v.push_back(std::strtod(f.c_str(), nullptr));
-    if (v.size() == fitness_column + 1) best.offer(v[fitness_column], v[1], v[2], static_cast<std::uint64_t>(v[0]));
+    for (std::string f; cells.size() <= fitness_column && std::getline(fields, f, ',');) cells.push_back(f);
+    if (cells.size() != fitness_column + 1) continue;
+    const auto number = [&](std::size_t i) { return std::strtod(cells[i].c_str(), nullptr); };
+    std::string point = paper ? fmt::format("theta {:.4f}, rho {:.5g}", number(1), number(2)) : std::string();
+    for (std::size_t k = paper ? 2 : 0; k < names.size(); ++k) {
+      char* end = nullptr;
+      const double v = std::strtod(cells[k + 1].c_str(), &end);
+      const bool numeric = !cells[k + 1].empty() && end == cells[k + 1].c_str() + cells[k + 1].size();
+      point += fmt::format("{}{} {}", point.empty() ? "" : ", ", names[k],
+                           numeric ? fmt::format("{:.5g}", v) : cells[k + 1]);
+    }
+    best.offer(number(fitness_column), point, static_cast<std::uint64_t>(number(0)));
   }
   return best;
 }
@@ -167,8 +185,16 @@ void apply_ga_flags(const EvolveOptions& o, ga::GaConfig& config) {
 }
 
 // Held-out runs per finalist for a program when nothing sets them: a program's run may take
-// minutes (an ARGoS experiment), where the simulator's 1000 per variant take seconds.
+// minutes (an ARGoS experiment), where the simulator's 1000 per variant take seconds, so the stage
+// follows the training budget: the finalists' runs together a tenth of the training runs, at
+// least the runs of one training evaluation and at most kProgramHeldOutRuns each.
 constexpr int kProgramHeldOutRuns = 100;
+int program_held_out_runs(const ga::GaConfig& ga, int trials) {
+  const double training = static_cast<double>(ga.generations) * ga.population * trials;
+  const double share = std::round(0.1 * training / std::max(1, ga.reevaluate_top));
+  return static_cast<int>(std::clamp(share, static_cast<double>(std::min(trials, kProgramHeldOutRuns)),
+                                     static_cast<double>(kProgramHeldOutRuns)));
+}
 
 // Whether the TOML file at `path` sets [ga] `key` itself.
 bool file_sets_ga_key(const std::string& path, const char* key) {
@@ -183,7 +209,7 @@ bool file_sets_ga_key(const std::string& path, const char* key) {
 
 void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
   validate(o.common);
-  check_objective_flags(o.objective, o.common, cmd);
+  check_objective_flags(o.objective, o.common, cmd, /*space_required=*/!o.resume);
   const bool seed_given = cmd.count("--seed") > 0;
   const bool protocol_given = !o.common.protocol_path.empty() || o.common.trials.has_value();
   ga::RunSpec spec;
@@ -205,7 +231,8 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
   // A PROTOCOL file may be a run's config.toml: its [ga] and [run] are the settings (flags
   // given override them), so the file a run writes repeats the run.
   std::optional<ga::RunConfigFile> file;
-  std::string ga_from;  // the file the [ga] settings came from, to name it in a refusal
+  std::string ga_from;                   // the file the [ga] settings came from, to name it in a refusal
+  bool held_out_follows_budget = false;  // a new program run with no held-out size given
   if (!o.common.protocol_path.empty()) {
     file = ga::parse_run_config(sim::read_file(o.common.protocol_path, sim::kMaxSettingsBytes), o.common.protocol_path);
     if (file->program) {
@@ -252,9 +279,10 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
   } else if (program) {
     spec.ga = command_space(o.objective);
     ga_from = o.objective.space;
-    // Unless --held-out-trials or the --space file's [ga] says otherwise.
-    if (!o.held_out_trials && !(!o.objective.space.empty() && file_sets_ga_key(o.objective.space, "held_out_trials")))
-      spec.ga.held_out_trials = kProgramHeldOutRuns;
+    // Unless --held-out-trials or the --space file's [ga] says otherwise (set after the flags,
+    // which change the training budget it follows).
+    held_out_follows_budget =
+        !o.held_out_trials && !(!o.objective.space.empty() && file_sets_ga_key(o.objective.space, "held_out_trials"));
   } else {
     protocol = resolve_protocol(o.common);
   }
@@ -273,6 +301,8 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
       spec.ga.bounds.rho_gene_max = 1e9;  // ρ itself, in the paper's [0, 1e9]
   }
   if (!o.sigmas.empty()) ga::apply_sigmas(spec.ga, o.sigmas, "--sigma");
+  if (held_out_follows_budget && program && spec.ga.generations >= 1 && spec.ga.population >= 1)
+    spec.ga.held_out_trials = program_held_out_runs(spec.ga, program->trials);
   ga::validate(spec.ga);
   // Named as given: the flag, or the [ga] key of the file it came from.
   check_int_flag(o.held_out_trials ? std::string("--held-out-trials")
@@ -361,9 +391,14 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
   if (!o.quiet) {
     const std::string engine_text =
         program ? fmt::format(
-                      "the program '{}' (a simulation is one run of it, time-out {} s; held-out: {} runs per "
-                      "finalist, the best {})",
-                      program->command, program->timeout, spec.ga.held_out_trials, spec.ga.reevaluate_top)
+                      "the program '{}' over {} (a simulation is one run of it, time-out {} s; held-out: {} runs per "
+                      "finalist, the best {}{})",
+                      program->command, fmt::join(ga::parameter_names(spec.ga), ", "), program->timeout,
+                      spec.ga.held_out_trials, spec.ga.reevaluate_top,
+                      held_out_follows_budget ? fmt::format(", a tenth of the training runs, at most {}; "
+                                                            "--held-out-trials sets it",
+                                                            kProgramHeldOutRuns)
+                                              : "")
                 : "engine " + spec.engine;
     std::cerr << fmt::format(
         "evolve: {} genotypes × {} generations (numbered 0 to {}), {} {} per evaluation, {}, seed {}, into {}{}\n",
@@ -391,17 +426,19 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
   if (bar) bar->finish();
   if (outcome.was_complete) {
     const nlohmann::json best = nlohmann::json::parse(sim::read_file(spec.out_dir + "/best.json"), nullptr, false);
-    const auto number = [&best](const char* key) {
-      return best.is_object() && best.contains(key) && best[key].is_number()
-                 ? fmt::format("{:.5g}", best[key].get<double>())
-                 : std::string("?");
+    const auto shown = [&best](const std::string& key) {
+      if (!best.is_object() || !best.contains(key)) return std::string("?");
+      if (best[key].is_number()) return fmt::format("{:.5g}", best[key].get<double>());
+      return best[key].is_string() ? best[key].get<std::string>() : std::string("?");
     };
+    std::string point;
+    for (const std::string& name : ga::parameter_names(spec.ga))
+      point += fmt::format("{}{} = {}", point.empty() ? "" : ", ", name, shown(name));
     std::cout << fmt::format(
-        "{}: the run is complete ({} generations, best.json written): theta = {}, rho = {}, "
+        "{}: the run is complete ({} generations, best.json written): {}, "
         "held-out fitness {}; nothing to do. To extend it: swarmtune evolve --out {} --resume "
         "--generations N (N > {})\n",
-        spec.out_dir, outcome.generations_done, number("theta"), number("rho"), number("fitness"), spec.out_dir,
-        outcome.generations_done);
+        spec.out_dir, outcome.generations_done, point, shown("fitness"), spec.out_dir, outcome.generations_done);
     return;
   }
   if (outcome.stopped_in_held_out) {
@@ -425,9 +462,14 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
     throw CLI::RuntimeError(128 + (interrupted_signal() != 0 ? interrupted_signal() : SIGINT));
   }
   const ga::HallOfFameEntry& best = outcome.hall_of_fame.front();
-  std::string extra;  // the further parameters of an N-dimensional space
+  // The paper's answer as it always read; a program's parameters by name.
+  std::string point;
+  if (ga::is_paper_space(spec.ga))
+    point = fmt::format("theta = {:.4f}, rho = {:.5g} (log10 rho = {:.3f})", best.candidate.theta, best.candidate.rho,
+                        std::log10(best.candidate.rho));
   for (const fitness::Setting& setting : best.candidate.extra)
-    extra += fmt::format(", {} = {:.5g}", setting.key, setting.value);
+    point += fmt::format("{}{} = {}", point.empty() ? "" : ", ", setting.key,
+                         setting.text.empty() ? fmt::format("{:.5g}", setting.value) : setting.text);
   // An invalid held-out evaluation has no fitness (best.json says null): say so, not 0.0000.
   const std::string held =
       best.held_out.valid
@@ -435,19 +477,19 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
                         best.held_out.overall.ci_low, best.held_out.overall.ci_high, best.held_out.overall.trials,
                         program ? "runs" : "trials")
           : fmt::format("held-out evaluation invalid ({})", sim::one_line(best.held_out.error));
-  std::cout << fmt::format(
-      "best: theta = {:.4f}, rho = {:.5g} (log10 rho = {:.3f}){}; {} (training fitness {:.4f}); {} training "
-      "{}; {}/best.json\n",
-      best.candidate.theta, best.candidate.rho, std::log10(best.candidate.rho), extra, held, best.training_fitness,
-      outcome.simulations, program ? "runs of the program" : "simulations", spec.out_dir);
+  std::cout << fmt::format("best: {}; {} (training fitness {:.4f}); {} training {}; {}/best.json\n", point, held,
+                           best.training_fitness, outcome.simulations, program ? "runs of the program" : "simulations",
+                           spec.out_dir);
 }
 
 }  // namespace
 
 void add_evolve(CLI::App& app) {
   auto options = std::make_shared<EvolveOptions>();
-  CLI::App* cmd =
-      app.add_subcommand("evolve", "tune (theta, rho) with the paper's generational GA; resumable run directory");
+  CLI::App* cmd = app.add_subcommand(
+      "evolve",
+      "tune a problem's parameters (the paper's theta, rho by default) with the paper's generational "
+      "GA; resumable run directory");
   add_protocol_flags(*cmd, options->common);
   add_objective_flags(*cmd, options->objective);
   cmd->get_option("protocol")

@@ -99,7 +99,7 @@ struct SetupOptions {
 void run_setup(SetupOptions o) {
   const fitness::Protocol protocol = resolve_protocol(o.common);
   o.setup.seed = o.common.seed;
-  o.setup.extra_parameters = resolve_space(o.common).extra_parameters;
+  o.setup.declared = resolve_space(o.common).declared;
   o.setup.engine = o.common.engine;
   make_engine(o.setup.engine);  // an unknown engine is refused now, not by the first runner call
   if (o.setup.binary.empty()) {

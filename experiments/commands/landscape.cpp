@@ -87,7 +87,7 @@ Slice parse_slice(const std::string& text, const ga::GaConfig& space) {
 // grid value (gene) reads there.
 std::pair<std::size_t, std::function<double(double)>> slice_column(std::size_t index, const ga::GaConfig& space) {
   if (index < 2) return {2 + index, {}};
-  const ga::Parameter p = space.extra_parameters[index - 2];
+  const ga::Parameter p = space.declared[index - 2];
   return {3 + index, [p](double gene) { return p.value(gene); }};
 }
 
@@ -141,8 +141,8 @@ void run_landscape(const LandscapeOptions& o, bool axis_flags_given) {
     slice = parse_slice(o.slice, space);
   }
   std::vector<fitness::Setting> fixed;
-  for (const ga::Parameter& p : space.extra_parameters)
-    fixed.push_back({p.name, p.type == ga::ParameterType::integer ? std::round(p.default_value) : p.default_value});
+  for (const ga::Parameter& p : space.declared)
+    fixed.push_back({p.name, p.type == ga::ParameterType::integer ? std::round(p.start_value()) : p.start_value()});
   const ga::GridAxis theta = slice ? slice->x_axis : ga::parse_axis(o.theta, "--theta");
   const ga::GridAxis log_rho = slice ? slice->y_axis : ga::parse_axis(o.log_rho, "--log10-rho");
   if (!slice) {
@@ -163,7 +163,7 @@ void run_landscape(const LandscapeOptions& o, bool axis_flags_given) {
   // the declared defaults), the two axes' genes decoded by their parameters.
   const std::vector<ga::Parameter> params = ga::parameters(space);
   const auto candidate_at = [&](int i, int j) {
-    fitness::Candidate c{params[0].default_value, params[1].default_value, fixed};
+    fitness::Candidate c{params[0].start_value(), params[1].start_value(), fixed};
     const auto set = [&](std::size_t index, double gene) {
       if (index == 0) c.theta = gene;
       else if (index == 1) c.rho = params[1].value(gene);
@@ -178,7 +178,7 @@ void run_landscape(const LandscapeOptions& o, bool axis_flags_given) {
     if (!slice) return log_rho.value(j);
     if (slice->x == 1) return theta.value(i);
     if (slice->y == 1) return log_rho.value(j);
-    return params[1].gene(params[1].default_value);
+    return params[1].gene(params[1].start_value());
   };
   check_int_flag("--batch", o.batch, 1, 1'000'000, "grid points per batch");
 
@@ -201,8 +201,8 @@ void run_landscape(const LandscapeOptions& o, bool axis_flags_given) {
       meta["slice"] = o.slice;
       meta.erase("theta");  // the unused flags' defaults are no part of a slice's identity
       meta.erase("log_rho");
-      if (slice->x != 0 && slice->y != 0) held["theta"] = params[0].default_value;
-      if (slice->x != 1 && slice->y != 1) held["rho"] = params[1].default_value;
+      if (slice->x != 0 && slice->y != 0) held["theta"] = params[0].start_value();
+      if (slice->x != 1 && slice->y != 1) held["rho"] = params[1].start_value();
     }
     for (std::size_t k = 0; k < fixed.size(); ++k)
       if (!slice || (slice->x != k + 2 && slice->y != k + 2)) held[fixed[k].key] = fixed[k].value;
@@ -210,7 +210,7 @@ void run_landscape(const LandscapeOptions& o, bool axis_flags_given) {
   }
   const std::string meta_path = o.out + ".meta.json";
   std::vector<std::string> extra_names;
-  for (const ga::Parameter& p : space.extra_parameters) extra_names.push_back(p.name);
+  for (const ga::Parameter& p : space.declared) extra_names.push_back(p.name);
   const std::string header = ga::landscape_header(protocol, extra_names);
   // Two processes never append to one landscape.
   if (const auto parent = std::filesystem::path(o.out).parent_path(); !parent.empty())

@@ -4,25 +4,35 @@
 
 #include <fmt/format.h>
 
+#include <toml++/toml.h>
+
 #include "sim/io.h"
 
 namespace swarmtune::cli {
 
 void add_objective_flags(CLI::App& command, ObjectiveFlags& flags) {
   command.add_option("--objective-command", flags.command,
-                     "any program as the objective instead of the simulator: run as /bin/sh -c 'CMD --theta T --rho R "
-                     "[--NAME V ...] --seed S', its fitness (higher is better) the last line of its stdout");
+                     "any program as the objective instead of the simulator: run as /bin/sh -c 'CMD --NAME V "
+                     "[--NAME V ...] --seed S' with exactly the parameters of --space, its fitness (higher is better) "
+                     "the last line of its stdout");
   command.add_option("--space", flags.space,
-                     "with --objective-command: a TOML file whose [[parameters]] add the program's further "
-                     "parameters (any names; docs/parameters.md for the keys)");
+                     "with --objective-command (required): a TOML file whose [[parameters]] declare the program's "
+                     "parameters (any names; real, integer, log-scaled or categorical; docs/parameters.md)");
   command.add_option("--objective-trials", flags.trials,
                      "with --objective-command: runs per evaluation, fitness their mean (default 1)");
   command.add_option("--objective-timeout", flags.timeout,
                      "with --objective-command: seconds a run may take before it is killed (default 600)");
 }
 
-void check_objective_flags(const ObjectiveFlags& flags, const ProtocolFlags& protocol, const CLI::App& command) {
+void check_objective_flags(const ObjectiveFlags& flags, const ProtocolFlags& protocol, const CLI::App& command,
+                           bool space_required) {
   const auto given = [&](const char* name) { return command.count(name) > 0; };
+  // An empty value would otherwise read as no program at all and tune the simulator instead.
+  for (const auto& [name, value] : {std::pair{"--objective-command", &flags.command}, {"--space", &flags.space}})
+    if (given(name) && value->empty())
+      throw std::invalid_argument(
+          fmt::format("{} = '': give {}", name,
+                      std::string_view(name) == "--space" ? "the space's TOML file" : "the program to run"));
   if (!flags.given()) {
     for (const char* name : {"--space", "--objective-trials", "--objective-timeout"})
       if (given(name)) throw std::invalid_argument(fmt::format("{} needs --objective-command", name));
@@ -30,18 +40,36 @@ void check_objective_flags(const ObjectiveFlags& flags, const ProtocolFlags& pro
   }
   if (!protocol.protocol_path.empty())
     throw std::invalid_argument(
-        fmt::format("PROTOCOL.toml ({}) and --objective-command: the program is the objective; give its further "
+        fmt::format("PROTOCOL.toml ({}) and --objective-command: the program is the objective; give its "
                     "parameters with --space FILE",
                     protocol.protocol_path));
+  validate(ga::CommandObjective{flags.command, flags.trials, flags.timeout, protocol.threads, protocol.seed});
+  if (space_required && flags.space.empty())
+    throw std::invalid_argument(
+        "--objective-command needs --space FILE.toml: the program's parameters, one [[parameters]] entry each "
+        "(name, range or choices; experiments/objective/space.toml is an example)");
   if (protocol.trials) throw std::invalid_argument("--trials and --objective-command: use --objective-trials");
   if (given("--engine")) throw std::invalid_argument("--engine and --objective-command: the program is the engine");
-  validate(ga::CommandObjective{flags.command, flags.trials, flags.timeout, protocol.threads, protocol.seed});
 }
 
 ga::GaConfig command_space(const ObjectiveFlags& flags) {
-  if (flags.space.empty()) return {};
-  return ga::parse_ga_config(sim::read_file(flags.space, sim::kMaxSettingsBytes), flags.space,
-                             /*program_names=*/true);
+  const std::string text = sim::read_file(flags.space, sim::kMaxSettingsBytes);
+  ga::GaConfig space = ga::parse_ga_config(text, flags.space, /*program_names=*/true);
+  // A space file holds [ga] and [[parameters]] only: a misspelt table ([[parameter]]) would
+  // otherwise leave the space empty or short without a word.
+  const toml::table root = toml::parse(text, flags.space);  // parse_ga_config has read it already
+  for (const auto& [key, node] : root)
+    if (key.str() != "ga" && key.str() != "parameters")
+      throw std::invalid_argument(
+          fmt::format("{}: unknown {} '{}': a space file holds [ga] and [[parameters]] entries only{}", flags.space,
+                      node.is_array_of_tables() || node.is_table() ? "table" : "key", key.str(),
+                      key.str().starts_with("param") ? " (did you mean [[parameters]]?)" : ""));
+  if (space.declared.empty())
+    throw std::invalid_argument(
+        fmt::format("{}: declares no parameter: a program's space needs at least one [[parameters]] entry "
+                    "(name, range or choices)",
+                    flags.space));
+  return space;
 }
 
 ga::Objective program_objective(const ga::ProgramObjective& program, std::uint64_t seed, int threads,

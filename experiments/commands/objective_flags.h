@@ -1,7 +1,7 @@
 #pragma once
-// --objective-command and its flags, shared by refine and compare: any program as the objective
-// (ga/command_objective.h) in place of the simulator, over the space of --space FILE.toml (θ, ρ and
-// its [[parameters]], named as the program takes them).
+// --objective-command and its flags, shared by evolve, refine and compare: any program as the
+// objective (ga/command_objective.h) in place of the simulator, over the space of --space
+// FILE.toml (its [[parameters]], named as the program takes them, and nothing else).
 
 #include <string>
 
@@ -17,7 +17,7 @@ namespace swarmtune::cli {
 
 struct ObjectiveFlags {
   std::string command;  // "" = the simulator
-  std::string space;    // a TOML file with [[parameters]] (and [ga] bounds); "" = θ and ρ only
+  std::string space;    // a TOML file with [[parameters]] (and [ga] settings); required with a program
   int trials = 1;
   double timeout = 600.0;
   bool given() const { return !command.empty(); }
@@ -25,9 +25,13 @@ struct ObjectiveFlags {
 
 void add_objective_flags(CLI::App& command, ObjectiveFlags& flags);
 // With --objective-command: refuses a protocol file, --trials or an engine named alongside, and
-// checks the flags; without it, refuses --space and the --objective-* flags.
-void check_objective_flags(const ObjectiveFlags& flags, const ProtocolFlags& protocol, const CLI::App& command);
-// The space of --space (any parameter names), or θ and ρ alone.
+// checks the flags; needs --space unless `space_required` is false (a resume, whose stored run
+// has its space); without it, refuses --space and the --objective-* flags. An empty
+// --objective-command or --space is refused, never read as not given.
+void check_objective_flags(const ObjectiveFlags& flags, const ProtocolFlags& protocol, const CLI::App& command,
+                           bool space_required = true);
+// The program's space of --space: its [[parameters]] (any names, at least one), nothing forced on
+// it; a table or key other than [ga] and [[parameters]] is refused naming it.
 ga::GaConfig command_space(const ObjectiveFlags& flags);
 // The program's objective on `purpose`'s stream of master seed `seed`, `trials` runs per
 // evaluation; under mpirun its runs go out over the ranks (distributor()).

@@ -52,7 +52,7 @@ ga::OptimiserOptions optimiser_options(const OptimiserFlags& flags, const fitnes
   o.ga.sigma_theta = space.sigma_theta;
   o.ga.sigma_rho_gene = space.sigma_rho_gene;
   o.ga.rho_encoding = space.rho_encoding;
-  o.ga.extra_parameters = space.extra_parameters;
+  o.ga.declared = space.declared;
   o.ga.program_names = space.program_names;
   o.ga.population = flags.ga_population;
   o.ga.reevaluate_top = std::min(o.ga.reevaluate_top, o.ga.population);

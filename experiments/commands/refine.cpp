@@ -2,6 +2,7 @@
 // "ga+NAME") under a budget of simulations, from a GA run's best.json or a given point; the
 // best-so-far re-evaluated on held-out trials.
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -24,6 +25,7 @@
 #include "ga/optimiser.h"
 #include "ga/progress.h"
 #include "ga/run.h"
+#include "ga/space.h"
 #include "sim/io.h"
 
 namespace swarmtune::cli {
@@ -34,6 +36,7 @@ struct RefineOptions {
   OptimiserFlags optimiser;
   std::string from;
   std::optional<double> theta, rho;
+  std::string start;  // --start NAME=VALUE,...: a program's start point (the rest at their defaults)
   std::string algorithm;
   long budget = 0;
   int held_out_trials = 100;
@@ -46,10 +49,21 @@ struct RefineOptions {
 };
 
 // What makes a refine run: a resume must be given the same (refine.json in --out).
-nlohmann::json run_settings(const RefineOptions& o, const fitness::Protocol& protocol,
-                            const fitness::Candidate& start) {
-  nlohmann::json start_json = {{"theta", start.theta}, {"rho", start.rho}};
-  for (const fitness::Setting& setting : start.extra) start_json[setting.key] = setting.value;
+// A point as refine.json and best.json write it: the paper's theta and rho, then every declared
+// parameter by name (a categorical's choice as text).
+nlohmann::json point_json(const fitness::Candidate& point, const ga::GaConfig& space) {
+  nlohmann::json j = nlohmann::json::object();
+  if (ga::is_paper_space(space)) j = {{"theta", point.theta}, {"rho", point.rho}};
+  for (const fitness::Setting& setting : point.extra) {
+    if (setting.text.empty()) j[setting.key] = setting.value;
+    else j[setting.key] = setting.text;
+  }
+  return j;
+}
+
+nlohmann::json run_settings(const RefineOptions& o, const fitness::Protocol& protocol, const fitness::Candidate& start,
+                            const ga::GaConfig& space) {
+  const nlohmann::json start_json = point_json(start, space);
   return {{"algorithm", o.algorithm},
           {"budget", o.budget},
           {"seed", o.common.seed},
@@ -61,19 +75,59 @@ nlohmann::json run_settings(const RefineOptions& o, const fitness::Protocol& pro
           {"objective", objective_settings(o.objective)}};
 }
 
-// An N-dimensional space adds one column per further parameter (its value) after rho.
+// The point's columns (ga::point_columns: the paper's theta,log10_rho,rho and any declared
+// setting; a program's parameters by name), then the evaluation's.
 std::string log_csv(const ga::OptimiserRun& run, const ga::GaConfig& space) {
-  std::string names;
-  for (const ga::Parameter& p : space.extra_parameters) names += "," + p.name;
-  std::string text = "index,phase,round,theta,log10_rho,rho" + names + ",fitness,valid,simulations,cumulative\n";
+  std::string text = "index,phase,round";
+  for (const std::string& column : ga::point_columns(space)) text += "," + column;
+  text += ",fitness,valid,simulations,cumulative\n";
   for (std::size_t i = 0; i < run.log.size(); ++i) {
     const ga::LogEntry& e = run.log[i];
-    std::string extra;
-    for (double v : e.extra) extra += fmt::format(",{}", v);
-    text += fmt::format("{},{},{},{},{},{}{},{},{},{},{}\n", i, e.phase, e.round, e.theta, e.log10_rho, e.rho, extra,
-                        e.fitness, e.valid ? 1 : 0, e.simulations, e.cumulative);
+    std::string cells;
+    for (const std::string& cell : ga::point_cells(e, space)) cells += "," + cell;
+    text += fmt::format("{},{},{}{},{},{},{},{}\n", i, e.phase, e.round, cells, e.fitness, e.valid ? 1 : 0,
+                        e.simulations, e.cumulative);
   }
   return text;
+}
+
+// A program's start point: each parameter's default (or the middle of its range, a categorical's
+// first choice), then --start NAME=VALUE[,NAME=VALUE...] (a categorical by its choice).
+fitness::Candidate program_start(const ga::GaConfig& space, const std::string& list) {
+  fitness::Candidate start;
+  for (const ga::Parameter& p : space.declared) {
+    const double v = p.start_value();
+    start.extra.push_back({p.name, v, p.type == ga::ParameterType::categorical ? p.text(v) : std::string()});
+  }
+  std::string names;
+  for (const ga::Parameter& p : space.declared) names += (names.empty() ? "" : ", ") + p.name;
+  std::vector<std::string> given;
+  for (const ga::Assignment& a : ga::split_assignments(list)) {
+    const auto it = std::find_if(space.declared.begin(), space.declared.end(),
+                                 [&](const ga::Parameter& p) { return p.name == a.name; });
+    if (it == space.declared.end())
+      throw std::invalid_argument(
+          fmt::format("--start {}: no parameter '{}' in the space (names: {})", a.item, a.name, names));
+    if (std::find(given.begin(), given.end(), a.name) != given.end())
+      throw std::invalid_argument(fmt::format("--start {}: {} is given twice", a.item, a.name));
+    given.push_back(a.name);
+    fitness::Setting& setting = start.extra[static_cast<std::size_t>(it - space.declared.begin())];
+    const std::string text = a.has_value ? a.item.substr(a.item.find('=') + 1) : std::string();
+    if (it->type == ga::ParameterType::categorical) {
+      const auto choice = std::find(it->choices.begin(), it->choices.end(), text);
+      if (choice == it->choices.end())
+        throw std::invalid_argument(fmt::format("--start {}: {} must be one of its choices ({})", a.item, a.name,
+                                                fmt::join(it->choices, ", ")));
+      setting.value = static_cast<double>(choice - it->choices.begin());
+      setting.text = *choice;
+      continue;
+    }
+    if (!a.value || *a.value < it->lo || *a.value > it->hi)
+      throw std::invalid_argument(
+          fmt::format("--start {}: {} must be a number in its range [{}, {}]", a.item, a.name, it->lo, it->hi));
+    setting.value = it->type == ga::ParameterType::integer ? std::round(*a.value) : *a.value;
+  }
+  return start;
 }
 
 fitness::Candidate read_best_json(const std::string& path, const ga::GaConfig& space) {
@@ -95,22 +149,34 @@ void run_refine(const RefineOptions& o) {
   check_int_flag("--held-out-trials", o.held_out_trials, 0, 1'000'000, "per variant; 0 = none");
 
   fitness::Candidate start;
-  if (!o.from.empty()) {
+  if (program) {
+    // A program's parameters are its own: θ and ρ are the paper's flags.
+    if (o.theta || o.rho)
+      throw std::invalid_argument(
+          "--theta/--rho and --objective-command: the program's start point is --start NAME=VALUE,... (or its "
+          "parameters' defaults), or --from DIR/best.json");
+    if (!o.from.empty() && !o.start.empty()) throw std::invalid_argument("give --from or --start, not both");
+    start = o.from.empty() ? program_start(space, o.start) : read_best_json(o.from, space);
+  } else if (!o.start.empty()) {
+    throw std::invalid_argument("--start is for a program's parameters (--objective-command); give --theta T --rho R");
+  } else if (!o.from.empty()) {
     if (o.theta || o.rho) throw std::invalid_argument("give --from or --theta/--rho, not both");
     start = read_best_json(o.from, space);
   } else if (o.theta && o.rho) {
     start = {*o.theta, *o.rho};
-    for (const ga::Parameter& p : space.extra_parameters) start.extra.push_back({p.name, p.default_value});
+    for (const ga::Parameter& p : space.declared) start.extra.push_back({p.name, p.start_value()});
   } else {
     throw std::invalid_argument("give a start point: --from DIR/best.json or --theta T --rho R");
   }
-  check_flag("--theta", start.theta, 0.0, 1.0, "θ of the start point");
-  check_flag("--rho", start.rho, 1.0, 1e9, "ρ of the start point; log10 ρ in [0, 9]");
+  if (!program) {
+    check_flag("--theta", start.theta, 0.0, 1.0, "θ of the start point");
+    check_flag("--rho", start.rho, 1.0, 1e9, "ρ of the start point; log10 ρ in [0, 9]");
+  }
 
   // Refuse an --out that cannot be written now, or holds an earlier run's answer, not after the
   // whole optimisation.
   std::unique_ptr<sim::FileLock> lock;
-  const nlohmann::json settings = run_settings(o, protocol, start);
+  const nlohmann::json settings = run_settings(o, protocol, start, space);
   if (o.resume) {
     if (o.out.empty()) throw std::invalid_argument("--resume needs the --out of the run to resume");
     if (o.replace) throw std::invalid_argument("--resume and --replace: give one of them");
@@ -141,9 +207,10 @@ void run_refine(const RefineOptions& o) {
   request.start = ga::encode(start, options.ga);
 
   std::cerr << fmt::format(
-      "refine: {} from theta = {}, rho = {} with {} simulations ({} per "
+      "refine: {} from {} with {} simulations ({} per "
       "evaluation), noise {}, seed {}{}\n",
-      o.algorithm, start.theta, start.rho, o.budget, cost, ga::to_string(options.rounds), o.common.seed,
+      o.algorithm, program ? ga::point_text(start, space) : fmt::format("theta = {}, rho = {}", start.theta, start.rho),
+      o.budget, cost, ga::to_string(options.rounds), o.common.seed,
       program ? fmt::format("; objective: the program '{}' (a simulation is one run of it, time-out {} s)",
                             o.objective.command, o.objective.timeout)
               : std::string());
@@ -188,8 +255,7 @@ void run_refine(const RefineOptions& o) {
       const double score = ga::score(e);
       if (!std::isnan(score) && (std::isnan(progress.best) || score > progress.best)) {
         progress.best = score;
-        progress.theta = e.candidate.theta;
-        progress.rho = e.candidate.rho;
+        progress.point = ga::point_text(e.candidate, space);
       }
     }
     const auto now = std::chrono::steady_clock::now();
@@ -208,25 +274,29 @@ void run_refine(const RefineOptions& o) {
   const ga::LogEntry& best = run.log[*run.best];
   const fitness::Candidate best_candidate = ga::candidate_of(best, options.ga);
 
-  nlohmann::json out = {{"algorithm", o.algorithm},
-                        {"theta", best.theta},
-                        {"rho", best.rho},
-                        {"log10_rho", best.log10_rho},
-                        {"training_fitness", best.fitness},
-                        {"fitness", best.fitness},
-                        {"evaluations", run.log.size()},
-                        {"simulations", run.simulations},
-                        {"budget", o.budget},
-                        {"seed", o.common.seed},
-                        {"engine", program ? std::string("program") : o.common.engine},
-                        {"noise", ga::to_string(options.rounds)},
-                        {"start", {{"theta", start.theta}, {"rho", start.rho}}},
-                        {"stops", run.stops},
-                        {"wall_s", wall}};
+  nlohmann::json out = {{"algorithm", o.algorithm}};
+  if (!program) {
+    out["theta"] = best.values.at(0);
+    out["rho"] = best.values.at(1);
+    out["log10_rho"] = best.genes.at(1);
+  }
+  out.update(nlohmann::json{{"training_fitness", best.fitness},
+                            {"fitness", best.fitness},
+                            {"evaluations", run.log.size()},
+                            {"simulations", run.simulations},
+                            {"budget", o.budget},
+                            {"seed", o.common.seed},
+                            {"engine", program ? std::string("program") : o.common.engine},
+                            {"noise", ga::to_string(options.rounds)},
+                            {"start", point_json(start, space)},
+                            {"stops", run.stops},
+                            {"wall_s", wall}});
   if (program) out["objective"] = objective_settings(o.objective);
-  // An N-dimensional space: each further parameter's value, in the answer and its start.
-  for (const fitness::Setting& setting : best_candidate.extra) out[setting.key] = setting.value;
-  for (const fitness::Setting& setting : start.extra) out["start"][setting.key] = setting.value;
+  // Each declared parameter's value, in the answer.
+  for (const fitness::Setting& setting : best_candidate.extra) {
+    if (setting.text.empty()) out[setting.key] = setting.value;
+    else out[setting.key] = setting.text;
+  }
   std::string held_text;
   if (o.held_out_trials > 0 && program) {
     const fitness::Evaluation e = program_objective(o.objective, o.common.seed, o.common.threads, sim::Stream::held_out,
@@ -251,13 +321,16 @@ void run_refine(const RefineOptions& o) {
     held_text = fmt::format("; held-out fitness {:.4f} [{:.4f}, {:.4f}] over {} trials", e.overall.fitness,
                             e.overall.ci_low, e.overall.ci_high, e.overall.trials);
   }
-  std::string extra;
+  std::string point = program ? std::string()
+                              : fmt::format("theta = {:.4f}, rho = {:.5g} (log10 rho = {:.3f})", best.values.at(0),
+                                            best.values.at(1), best.genes.at(1));
   for (const fitness::Setting& setting : best_candidate.extra)
-    extra += fmt::format(", {} = {:.5g}", setting.key, setting.value);
+    point += fmt::format("{}{} = {}", point.empty() ? "" : ", ", setting.key,
+                         setting.text.empty() ? fmt::format("{:.5g}", setting.value) : setting.text);
   std::cout << fmt::format(
-      "best: theta = {:.4f}, rho = {:.5g} (log10 rho = {:.3f}){}; training "
+      "best: {}; training "
       "fitness {:.4f}{}; {} evaluations, {} simulations in {:.1f} s{}\n",
-      best.theta, best.rho, best.log10_rho, extra, best.fitness, held_text, run.log.size(), run.simulations, wall,
+      point, best.fitness, held_text, run.log.size(), run.simulations, wall,
       o.out.empty() ? "" : "; " + o.out + "/best.json");
   std::cout << std::flush;  // the answer is on screen before anything can fail writing it
   if (!o.out.empty()) {
@@ -272,13 +345,16 @@ void run_refine(const RefineOptions& o) {
 void add_refine(CLI::App& app) {
   auto options = std::make_shared<RefineOptions>();
   CLI::App* cmd = app.add_subcommand("refine",
-                                     "refine (theta, rho) with an NLopt algorithm (or ga, ga+NAME) under a budget of "
-                                     "simulations");
+                                     "refine a problem's parameters (the paper's theta, rho by default) with an NLopt "
+                                     "algorithm (or cmaes, ga, ga+NAME, ...) under a budget of simulations");
   add_protocol_flags(*cmd, options->common);
   add_optimiser_flags(*cmd, options->optimiser);
   cmd->add_option("--from", options->from, "start from a GA run's best.json (theta, rho)");
   cmd->add_option("--theta", options->theta, "start theta in [0, 1]");
   cmd->add_option("--rho", options->rho, "start rho in [1, 1e9]");
+  cmd->add_option("--start", options->start,
+                  "with --objective-command: the start point, NAME=VALUE[,NAME=VALUE...] (the others at their "
+                  "defaults, or the middle of their range)");
   std::string names;
   for (const std::string& n : ga::optimiser_names()) names += (names.empty() ? "" : ", ") + n;
   cmd->add_option("--algorithm", options->algorithm, "one of: " + names)->required();

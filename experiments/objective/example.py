@@ -5,7 +5,7 @@ on the last line of stdout. Here a smooth hill in (theta, log10 rho, gain) with 
 its maximum is at theta = 0.6, rho = 1e4, gain = 2.5.
 
     swarmtune refine --objective-command 'experiments/objective/example.py' \\
-        --space experiments/objective/space.toml --theta 0.5 --rho 100 --algorithm LN_SBPLX --budget 200
+        --space experiments/objective/space.toml --algorithm LN_SBPLX --budget 200
 """
 import argparse
 import math

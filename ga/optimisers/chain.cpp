@@ -23,12 +23,13 @@ std::vector<std::string> chain_names() {
 Optimiser make_chain(std::string_view name, const OptimiserOptions& options) {
   const std::string algorithm(name.substr(kChainPrefix.size()));
   return ledgered(
-      std::string(name), [options, algorithm](Ledger& ledger, OptimiserRun& run, const OptimiseRequest& request) {
+      std::string(name), options.ga,
+      [options, algorithm](Ledger& ledger, OptimiserRun& run, const OptimiseRequest& request) {
         ledger.limit(static_cast<long>(std::floor(options.ga_fraction * static_cast<double>(request.budget))));
         const std::uint64_t rounds = ga_phase(options, ledger, run, request.seed, request.round_base);
         ledger.limit(request.budget);
         const Genotype from =
-            run.best ? genotype_of(run.log[*run.best], options.ga) : request.start.value_or(box_centre(options.ga));
+            run.best ? genotype_of(run.log[*run.best]) : request.start.value_or(box_centre(options.ga));
         nlopt_phase(algorithm, options, ledger, run, from,
                     sim::derive_seed(request.seed, {sim::stream_id(sim::Stream::optimiser), 3}),
                     request.round_base + rounds);

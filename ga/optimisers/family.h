@@ -27,14 +27,11 @@ OptimiserFamily irace_family();
 OptimiserFamily optuna_family();
 OptimiserFamily chain_family();
 
-// The centre of the box: where a local algorithm starts when the request names no start.
-inline Genotype box_centre(const GeneBounds& b) {
-  return {0.5 * (b.theta_min + b.theta_max), 0.5 * (b.rho_gene_min + b.rho_gene_max)};
-}
-// The same in N dimensions: every gene at the middle of its range.
+// The centre of the box, every gene at the middle of its range: where a local algorithm starts
+// when the request names no start.
 inline Genotype box_centre(const GaConfig& config) {
-  Genotype g = box_centre(config.bounds);
-  for (const Parameter& p : config.extra_parameters) g.extra.push_back(0.5 * (p.gene_lo() + p.gene_hi()));
+  Genotype g;
+  for (const Parameter& p : parameters(config)) g.genes.push_back(0.5 * (p.gene_lo() + p.gene_hi()));
   return g;
 }
 
@@ -44,10 +41,10 @@ std::vector<OptimiserFamily> optimiser_families();
 // An optimiser whose run is `phase(ledger, run, request)` on a fresh Ledger: the one place a
 // run's budget is set up, for every family.
 template <typename Phase>
-Optimiser ledgered(std::string name, Phase phase) {
-  return {std::move(name), [phase](const Objective& objective, const OptimiseRequest& request) {
+Optimiser ledgered(std::string name, const GaConfig& space, Phase phase) {
+  return {std::move(name), [phase, space](const Objective& objective, const OptimiseRequest& request) {
             OptimiserRun run;
-            Ledger ledger(objective, request, run);
+            Ledger ledger(objective, request, run, space);
             phase(ledger, run, request);
             return run;
           }};

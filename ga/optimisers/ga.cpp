@@ -51,7 +51,7 @@ std::uint64_t ga_phase(const OptimiserOptions& options, Ledger& ledger, Optimise
 OptimiserFamily ga_family() {
   return {"the paper's GA", [] { return std::vector<std::string>{"ga"}; },
           [](std::string_view name, const OptimiserOptions& options) {
-            return ledgered(std::string(name),
+            return ledgered(std::string(name), options.ga,
                             [options](Ledger& ledger, OptimiserRun& run, const OptimiseRequest& request) {
                               ga_phase(options, ledger, run, request.seed, request.round_base);
                             });

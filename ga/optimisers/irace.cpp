@@ -128,17 +128,17 @@ void irace_phase(const OptimiserOptions& options, Ledger& ledger, OptimiserRun& 
   // log10 of its value under a log scale), as real parameters; integers are rounded where a
   // gene becomes a setting (ga/space.h), so irace may propose equal settings twice.
   const GaConfig& space = options.ga;
-  const GeneBounds& b = space.bounds;
   driver::TempDir dir("irace");
   driver::write_text("irace", dir.path() / "driver.R", kDriver);
-  std::string parameters = fmt::format("theta \"\" r ({}, {})\nlog10_rho \"\" r ({}, {})\n", b.theta_min, b.theta_max,
-                                       b.rho_gene_min, b.rho_gene_max);
-  std::string gene_names = "theta\nlog10_rho\n";
-  for (const Parameter& p : space.extra_parameters) {
-    parameters += fmt::format("{} \"\" r ({}, {})\n", p.name, p.gene_lo(), p.gene_hi());
-    gene_names += p.name + "\n";
+  std::string parameters, gene_names;
+  const std::vector<Parameter> genes = ga::parameters(space);
+  for (std::size_t i = 0; i < genes.size(); ++i) {
+    // The paper's ρ gene is log10 ρ, named so (irace's parameters are genes, not values).
+    const std::string name = is_paper_space(space) && i == 1 ? "log10_rho" : genes[i].name;
+    parameters += fmt::format("{} \"\" r ({}, {})\n", name, genes[i].gene_lo(), genes[i].gene_hi());
+    gene_names += name + "\n";
   }
-  const std::size_t dims = 2 + space.extra_parameters.size();
+  const std::size_t dims = genes.size();
   driver::write_text("irace", dir.path() / "parameters.txt", parameters);
   driver::write_text("irace", dir.path() / "genes.txt", gene_names);
   std::string instances;
@@ -276,20 +276,19 @@ void irace_phase(const OptimiserOptions& options, Ledger& ledger, OptimiserRun& 
     LogEntry answer;
     answer.phase = "irace elite";
     answer.round = i + 1;  // the iteration
-    answer.theta = c->second.genotype.theta;
-    answer.log10_rho = c->second.genotype.rho_gene;
-    const fitness::Candidate point = decode(c->second.genotype, space);
-    answer.rho = point.rho;
-    for (const fitness::Setting& setting : point.extra) answer.extra.push_back(setting.value);
+    answer.genes = c->second.genotype.genes;
+    answer.values = point_values(decode(c->second.genotype, space), space);
     answer.fitness = count > 0 ? sum / static_cast<double>(count) : 0.0;
     answer.valid = count > 0;
     answer.simulations = count;
     answer.cumulative = run.log[static_cast<std::size_t>(it.experiments) - 1].cumulative;
     run.answers.push_back(answer);
   }
-  run.stops.push_back(fmt::format("irace: {} iterations, {} experiments, elite {} (θ = {}, log10 ρ = {})",
-                                  iterations.size(), run.log.size(), final_elite, run.answers.back().theta,
-                                  run.answers.back().log10_rho));
+  const LogEntry& answer = run.answers.back();
+  run.stops.push_back(
+      fmt::format("irace: {} iterations, {} experiments, elite {} ({})", iterations.size(), run.log.size(), final_elite,
+                  is_paper_space(space) ? fmt::format("θ = {}, log10 ρ = {}", answer.values.at(0), answer.genes.at(1))
+                                        : describe(genotype_of(answer), space)));
 }
 
 }  // namespace
@@ -306,7 +305,7 @@ OptimiserFamily irace_family() {
                                  return request.per_instance(candidates, static_cast<std::size_t>(instance));
                                };
                                OptimiserRun run;
-                               Ledger ledger(by_instance, per_trial, run);
+                               Ledger ledger(by_instance, per_trial, run, options.ga);
                                irace_phase(options, ledger, run, per_trial);
                                return run;
                              }};

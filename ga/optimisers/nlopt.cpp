@@ -40,7 +40,7 @@ const AlgorithmEntry* find(std::string_view name) {
 // What the callback shares with the phase loop. NLopt only sees a void*.
 struct CallbackState {
   Ledger* ledger = nullptr;
-  const GaConfig* space = nullptr;  // decodes x (θ, log10 ρ, extra genes)
+  const GaConfig* space = nullptr;  // decodes x (the space's genes)
   std::string_view phase;
   RoundPolicy rounds = RoundPolicy::fixed;
   std::uint64_t round_base = 0;
@@ -117,18 +117,20 @@ void nlopt_phase(std::string_view algorithm, const OptimiserOptions& options, Le
     lower.push_back(p.gene_lo());
     upper.push_back(p.gene_hi());
   }
-  // θ and the ρ gene: the configured steps and tolerances; a further gene: the same fractions
-  // of its range as θ's (0.2 and 1e-3).
-  step = {options.step_theta, options.step_log_rho};
-  xtol = {options.xtol_theta, options.xtol_log_rho};
-  for (std::size_t i = 2; i < space.size(); ++i) {
+  // The paper's θ and ρ gene: the configured steps and tolerances; every other gene (a program's
+  // all): the same fractions of its range as θ's (0.2 and 1e-3).
+  const std::size_t paper = is_paper_space(options.ga) ? 2 : 0;
+  if (paper == 2) {
+    step = {options.step_theta, options.step_log_rho};
+    xtol = {options.xtol_theta, options.xtol_log_rho};
+  }
+  for (std::size_t i = paper; i < space.size(); ++i) {
     step.push_back(0.2 * (upper[i] - lower[i]));
     xtol.push_back(1e-3 * (upper[i] - lower[i]));
   }
   // Restart points come from their own stream, so they do not depend on what NLopt drew.
   sim::Rng restart_rng(sim::derive_seed(seed, {sim::stream_id(sim::Stream::optimiser), 1}));
-  Genotype x0 = clip(start, options.ga);
-  if (x0.extra.size() != options.ga.extra_parameters.size()) x0.extra = box_centre(options.ga).extra;
+  Genotype x0 = start.genes.size() == space.size() ? clip(start, options.ga) : box_centre(options.ga);
   std::uint64_t calls = 0;
   for (std::uint64_t attempt = 0;; ++attempt) {
     if (ledger.affordable() <= 0) {
@@ -153,7 +155,7 @@ void nlopt_phase(std::string_view algorithm, const OptimiserOptions& options, Le
     opt.set_ftol_rel(0.0);
     opt.set_ftol_abs(0.0);
     if (entry->local) opt.set_initial_step(step);
-    std::vector<double> x = genes(x0);
+    std::vector<double> x = x0.genes;
     double best = 0.0;
     std::string stop;
     // NLopt's generator is thread-local: seed it here, in the thread that runs optimize().
@@ -188,11 +190,13 @@ void nlopt_phase(std::string_view algorithm, const OptimiserOptions& options, Le
 
 OptimiserFamily nlopt_family() {
   return {"NLopt", nlopt_algorithm_names, [](std::string_view name, const OptimiserOptions& options) {
-            return ledgered(std::string(name), [options, algorithm = std::string(name)](
-                                                   Ledger& ledger, OptimiserRun& run, const OptimiseRequest& request) {
-              nlopt_phase(algorithm, options, ledger, run, request.start.value_or(box_centre(options.ga)), request.seed,
-                          request.round_base);
-            });
+            return ledgered(std::string(name), options.ga,
+                            [options, algorithm = std::string(name)](Ledger& ledger, OptimiserRun& run,
+                                                                     const OptimiseRequest& request) {
+                              nlopt_phase(algorithm, options, ledger, run,
+                                          request.start.value_or(box_centre(options.ga)), request.seed,
+                                          request.round_base);
+                            });
           }};
 }
 

@@ -82,7 +82,7 @@ void optuna_phase(std::string_view sampler, const std::string& name, const Optim
   const std::vector<Parameter> box = parameters(space);
   const std::size_t dims = box.size();
   // Where CMA-ES starts, in the unit box.
-  const std::vector<double> start = genes(request.start ? clip(*request.start, space) : box_centre(space));
+  const std::vector<double> start = (request.start ? clip(*request.start, space) : box_centre(space)).genes;
   std::vector<std::string> argv = {options.python, "", std::string(sampler)};
   // Optuna's seeds are 32-bit.
   const std::uint64_t derived = sim::derive_seed(request.seed, {sim::stream_id(sim::Stream::optimiser), 11});
@@ -144,10 +144,11 @@ std::vector<std::string> optuna_names() { return {"optuna-tpe", "optuna-cmaes"};
 
 Optimiser make_optuna(std::string_view name, const OptimiserOptions& options) {
   const std::string_view sampler = name == "optuna-tpe" ? "tpe" : "cmaes";
-  return ledgered(std::string(name), [options, sampler, label = std::string(name)](Ledger& ledger, OptimiserRun& run,
-                                                                                   const OptimiseRequest& request) {
-    optuna_phase(sampler, label, options, ledger, run, request);
-  });
+  return ledgered(
+      std::string(name), options.ga,
+      [options, sampler, label = std::string(name)](Ledger& ledger, OptimiserRun& run, const OptimiseRequest& request) {
+        optuna_phase(sampler, label, options, ledger, run, request);
+      });
 }
 
 }  // namespace

@@ -125,8 +125,8 @@ void pagmo_phase(std::string_view algorithm, const OptimiserOptions& options, Le
       for (std::size_t i = 0; i < lambda; ++i) {
         pagmo::vector_double u(n);
         for (double& ui : u) ui = rng.uniform();
-        if (i == 0 && attempt == 0 && start && start->extra.size() + 2 == n) {
-          const std::vector<double> s = genes(clip(*start, options.ga));
+        if (i == 0 && attempt == 0 && start && start->genes.size() == n) {
+          const std::vector<double> s = clip(*start, options.ga).genes;
           for (std::size_t k = 0; k < n; ++k) u[k] = to_unit(s[k], context.lower[k], context.upper[k]);
         }
         population.push_back(u);
@@ -157,10 +157,12 @@ namespace swarmtune::ga {
 
 OptimiserFamily pagmo_family() {
   return {"pagmo2", pagmo_algorithm_names, [](std::string_view name, const OptimiserOptions& options) {
-            return ledgered(std::string(name), [options, algorithm = std::string(name)](
-                                                   Ledger& ledger, OptimiserRun& run, const OptimiseRequest& request) {
-              pagmo_phase(algorithm, options, ledger, run, request.start, request.seed, request.round_base);
-            });
+            return ledgered(std::string(name), options.ga,
+                            [options, algorithm = std::string(name)](Ledger& ledger, OptimiserRun& run,
+                                                                     const OptimiseRequest& request) {
+                              pagmo_phase(algorithm, options, ledger, run, request.start, request.seed,
+                                          request.round_base);
+                            });
           }};
 }
 

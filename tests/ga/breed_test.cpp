@@ -1,4 +1,5 @@
 #include "ga/breed.h"
+#include "ga/space.h"
 
 #include <cmath>
 #include <limits>
@@ -54,9 +55,10 @@ TEST(Breed, ClonesSurviveUnchangedInRankOrder) {
     ASSERT_EQ(next.size(), 64u);
     for (int i = 0; i < elite_count(config); ++i) {
       const auto k = static_cast<std::size_t>(i);
-      EXPECT_EQ(std::bit_cast<std::uint64_t>(next[k].theta), std::bit_cast<std::uint64_t>(current[ranked[k]].theta));
-      EXPECT_EQ(std::bit_cast<std::uint64_t>(next[k].rho_gene),
-                std::bit_cast<std::uint64_t>(current[ranked[k]].rho_gene));
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(next[k].genes[0]),
+                std::bit_cast<std::uint64_t>(current[ranked[k]].genes[0]));
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(next[k].genes[1]),
+                std::bit_cast<std::uint64_t>(current[ranked[k]].genes[1]));
     }
   }
 }
@@ -89,7 +91,7 @@ TEST(Vary, MutationAndReinitialisationRatesWithinFourSigma) {
   const long draws = 200'000;
   for (long i = 0; i < draws; ++i) {
     GeneOp ops[2];
-    vary(config, Genotype{0.5, 4.5}, rng, ops);
+    vary(config, Genotype{{0.5, 4.5}}, rng, ops);
     for (int gene = 0; gene < 2; ++gene) {
       mutated[gene] += ops[gene] == GeneOp::mutated;
       reinit[gene] += ops[gene] == GeneOp::reinitialised;
@@ -110,9 +112,9 @@ TEST(Vary, MutationStepHasTheConfiguredSigma) {
   const int draws = 100'000;
   for (int i = 0; i < draws; ++i) {
     // Mid-range start: clipping at 5σ (θ) and 4σ (g) away changes the moments negligibly.
-    const Genotype g = vary(config, Genotype{0.5, 4.5}, rng);
-    sum_t += g.theta - 0.5, sq_t += (g.theta - 0.5) * (g.theta - 0.5);
-    sum_g += g.rho_gene - 4.5, sq_g += (g.rho_gene - 4.5) * (g.rho_gene - 4.5);
+    const Genotype g = vary(config, Genotype{{0.5, 4.5}}, rng);
+    sum_t += g.genes[0] - 0.5, sq_t += (g.genes[0] - 0.5) * (g.genes[0] - 0.5);
+    sum_g += g.genes[1] - 4.5, sq_g += (g.genes[1] - 4.5) * (g.genes[1] - 4.5);
   }
   // Standard error of a sample σ is σ/√(2N) ≈ 0.22% here; allow 2%.
   EXPECT_NEAR(std::sqrt(sq_t / draws - (sum_t / draws) * (sum_t / draws)), 0.1, 0.002);
@@ -130,7 +132,7 @@ TEST(Vary, GenesStayWithinBoundsUnderLargeSteps) {
   for (int generation = 0; generation < 300; ++generation) {
     const std::vector<std::size_t> ranked = rank_by_fitness(random_fitness(population.size(), rng));
     population = breed(config, population, ranked, rng);
-    for (const Genotype& g : population) ASSERT_TRUE(within(g, config.bounds)) << g.theta << ", " << g.rho_gene;
+    for (const Genotype& g : population) ASSERT_TRUE(within(g, config)) << g.genes[0] << ", " << g.genes[1];
   }
 }
 
@@ -142,18 +144,22 @@ TEST(Vary, ReinitialisationIsUniformOverTheBounds) {
   std::vector<long> bins(9, 0);  // decades of ρ
   const long draws = 90'000;
   for (long i = 0; i < draws; ++i) {
-    const Genotype g = vary(config, Genotype{0.5, 4.5}, rng);
-    ++bins[std::min<std::size_t>(8, static_cast<std::size_t>(g.rho_gene))];
+    const Genotype g = vary(config, Genotype{{0.5, 4.5}}, rng);
+    ++bins[std::min<std::size_t>(8, static_cast<std::size_t>(g.genes[1]))];
   }
   for (long count : bins) expect_binomial(count, draws, 1.0 / 9, "decade of rho");
 }
 
 TEST(Genotype, LogEncodingDecodesToPowersOfTen) {
-  const fitness::Candidate c = decode(Genotype{0.75, std::log10(600.0)}, RhoEncoding::log10);
+  const GaConfig log_space;
+  GaConfig linear_space;
+  linear_space.rho_encoding = RhoEncoding::linear;
+  linear_space.bounds.rho_gene_max = 1e9;
+  const fitness::Candidate c = decode(Genotype{{0.75, std::log10(600.0)}}, log_space);
   EXPECT_DOUBLE_EQ(c.theta, 0.75);
   EXPECT_NEAR(c.rho, 600.0, 1e-9);
-  EXPECT_DOUBLE_EQ(decode(Genotype{0.5, 600.0}, RhoEncoding::linear).rho, 600.0);
-  EXPECT_NEAR(encode({1.0, 1e6}, RhoEncoding::log10).rho_gene, 6.0, 1e-12);
+  EXPECT_DOUBLE_EQ(decode(Genotype{{0.5, 600.0}}, linear_space).rho, 600.0);
+  EXPECT_NEAR(encode({1.0, 1e6}, log_space).genes[1], 6.0, 1e-12);
 }
 
 TEST(Generational, SameSeedBreedsTheSamePopulations) {

@@ -46,10 +46,11 @@ TEST(CommandObjective, ARunsLastLineIsItsFitnessAndEveryFailureIsNamed) {
   EXPECT_LT(took, 5.0);
 }
 
-// `sh -c 'echo $6' x` prints its 6th argument: the seed after --theta T --rho R --seed.
+// `sh -c 'echo $2' x` prints its 2nd argument: the seed after --seed, for a candidate with no
+// parameters (a program gets exactly its space's parameters, here none, then --seed).
 TEST(CommandObjective, SeedsAreCommonToARoundsCandidatesAndDifferAcrossRoundsAndStreams) {
   CommandObjective c;
-  c.command = "sh -c 'echo $6' x";
+  c.command = "sh -c 'echo $2' x";
   c.trials = 3;
   c.seed = 9;
   const Objective training = command_objective(c);
@@ -65,7 +66,7 @@ TEST(CommandObjective, SeedsAreCommonToARoundsCandidatesAndDifferAcrossRoundsAnd
   EXPECT_NE(training(two, 1)[0].overall.fitness, a[0].overall.fitness);
   c.purpose = sim::Stream::held_out;
   EXPECT_NE(command_objective(c)(two, 0)[0].overall.fitness, a[0].overall.fitness);
-  // The further parameters are passed by name: $6 is now the value of --gain.
+  // The space's parameters are passed by name, and only they: $2 is now the value of --gain.
   c.purpose = sim::Stream::trial;
   c.trials = 1;
   const std::vector<fitness::Candidate> named = {{0.2, 10.0, {{"gain", 2.5}}}};
@@ -122,7 +123,7 @@ TEST(CommandObjective, APipeThatCannotBeMadeIsAnErrorAndLeaksNoDescriptor) {
 // of run k of round 0, so the first `trials` instances average to a round-0 evaluation.
 TEST(CommandObjective, InstanceKIsRunKOfRoundZero) {
   CommandObjective c;
-  c.command = "sh -c 'echo $6' x";
+  c.command = "sh -c 'echo $2' x";
   c.trials = 3;
   c.seed = 9;
   const std::vector<fitness::Candidate> two = {{0.2, 10.0, {}}, {0.9, 5000.0, {}}};

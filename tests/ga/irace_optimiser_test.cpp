@@ -125,15 +125,15 @@ TEST(IraceOptimiser, AnswersItsElitesInsideTheBoxEachTheMeanOfItsExperimentsSoFa
   for (const LogEntry& a : run.answers) {
     EXPECT_GT(a.cumulative, previous);
     previous = a.cumulative;
-    EXPECT_GE(a.theta, 0.0);
-    EXPECT_LE(a.theta, 1.0);
-    EXPECT_GE(a.log10_rho, 0.0);
-    EXPECT_LE(a.log10_rho, 9.0);
-    EXPECT_DOUBLE_EQ(a.rho, std::pow(10.0, a.log10_rho));
+    EXPECT_GE(a.values[0], 0.0);
+    EXPECT_LE(a.values[0], 1.0);
+    EXPECT_GE(a.genes[1], 0.0);
+    EXPECT_LE(a.genes[1], 9.0);
+    EXPECT_DOUBLE_EQ(a.values[1], std::pow(10.0, a.genes[1]));
     double sum = 0.0;
     long count = 0;
     for (const LogEntry& e : run.log)
-      if (e.cumulative <= a.cumulative && e.theta == a.theta && e.log10_rho == a.log10_rho) {
+      if (e.cumulative <= a.cumulative && e.values[0] == a.values[0] && e.genes[1] == a.genes[1]) {
         sum += e.fitness;
         ++count;
       }
@@ -147,8 +147,8 @@ TEST(IraceOptimiser, AnswersItsElitesInsideTheBoxEachTheMeanOfItsExperimentsSoFa
   EXPECT_EQ(answer_at(run, run.answers.front().cumulative - 1), nullptr);
   EXPECT_EQ(answer_at(run, run.simulations), &run.answers.back());
   // irace is good on a smooth function: its elite is near (0.7, 3).
-  EXPECT_NEAR(run.answers.back().theta, 0.7, 0.15);
-  EXPECT_NEAR(run.answers.back().log10_rho, 3.0, 1.5);
+  EXPECT_NEAR(run.answers.back().values[0], 0.7, 0.15);
+  EXPECT_NEAR(run.answers.back().genes[1], 3.0, 1.5);
 }
 
 TEST(IraceOptimiser, SameSeedGivesTheSameAnswerBytesAndAnotherSeedAnotherSearch) {
@@ -158,16 +158,18 @@ TEST(IraceOptimiser, SameSeedGivesTheSameAnswerBytesAndAnotherSeedAnotherSearch)
   const OptimiserRun b = irace.run(kUnused, request(120, 9));
   ASSERT_EQ(a.log.size(), b.log.size());
   for (std::size_t i = 0; i < a.log.size(); ++i) {
-    EXPECT_EQ(std::bit_cast<std::uint64_t>(a.log[i].theta), std::bit_cast<std::uint64_t>(b.log[i].theta));
-    EXPECT_EQ(std::bit_cast<std::uint64_t>(a.log[i].log10_rho), std::bit_cast<std::uint64_t>(b.log[i].log10_rho));
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(a.log[i].values[0]), std::bit_cast<std::uint64_t>(b.log[i].values[0]));
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(a.log[i].genes[1]), std::bit_cast<std::uint64_t>(b.log[i].genes[1]));
     EXPECT_EQ(a.log[i].round, b.log[i].round);
   }
   ASSERT_FALSE(a.answers.empty());
   ASSERT_EQ(a.answers.size(), b.answers.size());
-  EXPECT_EQ(std::bit_cast<std::uint64_t>(a.answers.back().theta), std::bit_cast<std::uint64_t>(b.answers.back().theta));
-  EXPECT_EQ(std::bit_cast<std::uint64_t>(a.answers.back().rho), std::bit_cast<std::uint64_t>(b.answers.back().rho));
+  EXPECT_EQ(std::bit_cast<std::uint64_t>(a.answers.back().values[0]),
+            std::bit_cast<std::uint64_t>(b.answers.back().values[0]));
+  EXPECT_EQ(std::bit_cast<std::uint64_t>(a.answers.back().values[1]),
+            std::bit_cast<std::uint64_t>(b.answers.back().values[1]));
   const OptimiserRun c = irace.run(kUnused, request(120, 10));
-  EXPECT_NE(a.log.front().theta, c.log.front().theta) << "irace's seed does not follow the request's";
+  EXPECT_NE(a.log.front().values[0], c.log.front().values[0]) << "irace's seed does not follow the request's";
 }
 
 TEST(IraceOptimiser, SearchesEveryGeneOfADeclaredSpace) {
@@ -181,7 +183,7 @@ TEST(IraceOptimiser, SearchesEveryGeneOfADeclaredSpace) {
   period.hi = 100.0;
   period.scale = Scale::log10;
   period.default_value = 10.0;
-  o.ga.extra_parameters = {period};
+  o.ga.declared = {period};
   OptimiseRequest r = request(300, 5);
   std::vector<double> seen;
   r.per_instance = [inner = quadratic_by_instance(), &seen](std::span<const fitness::Candidate> candidates,
@@ -205,10 +207,10 @@ TEST(IraceOptimiser, SearchesEveryGeneOfADeclaredSpace) {
   EXPECT_GE(*lo, 1.0);
   EXPECT_LE(*hi, 100.0);
   EXPECT_GT(*hi / *lo, 2.0) << "irace did not vary the third gene";
-  for (const LogEntry& e : run.log) EXPECT_EQ(e.extra.size(), 1u);
+  for (const LogEntry& e : run.log) EXPECT_EQ(e.values.size(), 3u);
   ASSERT_FALSE(run.answers.empty());
-  ASSERT_EQ(run.answers.back().extra.size(), 1u);
-  const double answer = run.answers.back().extra[0];
+  ASSERT_EQ(run.answers.back().values.size(), 3u);
+  const double answer = run.answers.back().values[2];
   EXPECT_GE(answer, 1.0);
   EXPECT_LE(answer, 100.0);
   // Its candidate is the one the elite was evaluated as.

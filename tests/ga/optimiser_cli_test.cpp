@@ -143,8 +143,8 @@ TEST(RefineCli, AResumeWithOtherSettingsOrADamagedJournalIsRefusedNamingWhy) {
 }
 
 // Any program as the objective: refine and compare drive experiments/objective/example.py (a
-// seeded hill with its top at theta 0.6, rho 1e4, gain 2.5) through --objective-command, the
-// space's further parameter passed by its own name.
+// seeded hill with its top at theta 0.6, rho 1e4, gain 2.5) through --objective-command, each of
+// its space's parameters (theta, rho and gain, declared in its space.toml) passed by its own name.
 TEST(ObjectiveCommandCli, RefineAndCompareTuneAProgramsParametersByName) {
   if (!have_binary()) GTEST_SKIP() << "swarmtune not built";
   const std::string program = std::string(SWARMTUNE_SOURCE_DIR) + "/experiments/objective/example.py";
@@ -152,7 +152,7 @@ TEST(ObjectiveCommandCli, RefineAndCompareTuneAProgramsParametersByName) {
   const std::string flags = "--objective-command '" + program + "' --space '" + space + "' ";
   const fs::path dir = scratch("objective_refine");
   const Result r = run("refine " + flags +
-                       "--theta 0.5 --rho 100 --algorithm LN_SBPLX --budget 150 --held-out-trials 5 --threads 2 "
+                       "--algorithm LN_SBPLX --budget 150 --held-out-trials 5 --threads 2 "
                        "--quiet --out " +
                        dir.string());
   ASSERT_EQ(r.status, 0) << r.output;
@@ -161,7 +161,7 @@ TEST(ObjectiveCommandCli, RefineAndCompareTuneAProgramsParametersByName) {
   const std::string best = slurp(dir / "best.json");
   EXPECT_THAT(best, HasSubstr("\"engine\": \"program\""));
   EXPECT_THAT(best, HasSubstr("\"gain\": "));
-  EXPECT_THAT(slurp(dir / "evaluations.csv"), HasSubstr("index,phase,round,theta,log10_rho,rho,gain,fitness"));
+  EXPECT_THAT(slurp(dir / "evaluations.csv"), HasSubstr("index,phase,round,theta,rho,gain,fitness"));
   EXPECT_FALSE(fs::exists(dir / "protocol.toml"));
   // The answer is near the hill's top (training fitness close to its height 1, noise sd 0.02).
   const std::size_t at = r.output.find("training fitness ");
@@ -240,7 +240,7 @@ TEST(ObjectiveCommandCli, EvolveTunesAProgramAndAStoppedRunResumesToTheSameBytes
 
 TEST(ObjectiveCommandCli, WhatCannotGoWithAProgramIsRefusedNamingIt) {
   if (!have_binary()) GTEST_SKIP() << "swarmtune not built";
-  const std::string base = "refine --theta 0.5 --rho 100 --algorithm LN_SBPLX --budget 10 ";
+  const std::string base = "refine --algorithm LN_SBPLX --budget 10 ";
   const Result with_protocol = run(base + "'" + std::string(SWARMTUNE_SOURCE_DIR) +
                                    "/experiments/protocols/paper.toml' --objective-command true");
   EXPECT_EQ(with_protocol.status, 2);
@@ -251,12 +251,16 @@ TEST(ObjectiveCommandCli, WhatCannotGoWithAProgramIsRefusedNamingIt) {
   const Result zero = run(base + "--objective-command true --objective-trials 0");
   EXPECT_THAT(zero.output, HasSubstr("--objective-trials = 0: must be in [1, 10000]"));
   const fs::path dir = scratch("objective_refused");
+  std::ofstream(dir / "one.toml") << "[[parameters]]\nname = \"x\"\nrange = [0.0, 1.0]\n";
   std::ofstream(dir / "bad.toml") << "[[parameters]]\nname = \"9lives\"\nrange = [0.0, 1.0]\ndefault = 0.5\n";
   const Result bad_name = run(base + "--objective-command true --space '" + (dir / "bad.toml").string() + "'");
   EXPECT_EQ(bad_name.status, 2);
   EXPECT_THAT(bad_name.output, HasSubstr("a program's parameter name"));
   // A program that fails makes its evaluations invalid, naming why; nothing crashes.
-  const Result failing = run(base + "--objective-command 'echo no >&2; exit 5' --held-out-trials 0");
+  const Result failing =
+      run("refine --algorithm LN_SBPLX --budget 5 --objective-command 'echo no >&2; exit 5' "
+          "--held-out-trials 0 --space '" +
+          (dir / "one.toml").string() + "'");
   EXPECT_EQ(failing.status, 2) << failing.output;
   EXPECT_THAT(failing.output, HasSubstr("no valid evaluation within the budget (the first: run 1 of 1 (seed "));
   EXPECT_THAT(failing.output, HasSubstr("exit status 5; stderr: no"));

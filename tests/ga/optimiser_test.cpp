@@ -89,12 +89,12 @@ TEST(Optimiser, EveryLocalAlgorithmConvergesOnAQuadratic) {
     const Optimiser opt = make_optimiser(name, fine);
     OptimiseRequest request;
     request.budget = 400;
-    request.start = Genotype{0.2, 7.0};
+    request.start = Genotype{{0.2, 7.0}};
     const OptimiserRun run = opt.run(test_objective(), request);
     ASSERT_TRUE(run.best) << name;
     const LogEntry& best = run.log[*run.best];
-    EXPECT_NEAR(best.theta, kThetaStar, 1e-3) << name;
-    EXPECT_NEAR(best.log10_rho, kGeneStar, 1e-2) << name;
+    EXPECT_NEAR(best.values[0], kThetaStar, 1e-3) << name;
+    EXPECT_NEAR(best.genes[1], kGeneStar, 1e-2) << name;
     EXPECT_NEAR(best.fitness, 1.0, 1e-6) << name;
   }
 }
@@ -156,8 +156,8 @@ TEST(Optimiser, LogsEveryEvaluationWithCumulativeSimulations) {
   for (const LogEntry& e : run.log) {
     sum += e.simulations;
     EXPECT_EQ(e.cumulative, sum);
-    EXPECT_DOUBLE_EQ(e.rho, std::pow(10.0, e.log10_rho));
-    EXPECT_DOUBLE_EQ(e.fitness, quadratic(e.theta, e.log10_rho));
+    EXPECT_DOUBLE_EQ(e.values[1], std::pow(10.0, e.genes[1]));
+    EXPECT_DOUBLE_EQ(e.fitness, quadratic(e.values[0], e.genes[1]));
     EXPECT_EQ(e.phase, "LN_SBPLX");
   }
 }
@@ -172,8 +172,8 @@ TEST(Optimiser, SameSeedRepeatsTheSameLog) {
     const OptimiserRun b = opt.run(test_objective(), request);
     ASSERT_EQ(a.log.size(), b.log.size()) << name;
     for (std::size_t i = 0; i < a.log.size(); ++i) {
-      EXPECT_EQ(a.log[i].theta, b.log[i].theta) << name << " entry " << i;
-      EXPECT_EQ(a.log[i].log10_rho, b.log[i].log10_rho) << name << " entry " << i;
+      EXPECT_EQ(a.log[i].values[0], b.log[i].values[0]) << name << " entry " << i;
+      EXPECT_EQ(a.log[i].genes[1], b.log[i].genes[1]) << name << " entry " << i;
       EXPECT_EQ(a.log[i].round, b.log[i].round) << name;
     }
   }
@@ -190,7 +190,7 @@ TEST(Optimiser, StochasticAlgorithmsDependOnTheSeed) {
     const OptimiserRun b = opt.run(test_objective(), request);
     bool differ = false;
     for (std::size_t i = 0; i < std::min(a.log.size(), b.log.size()); ++i)
-      differ = differ || a.log[i].theta != b.log[i].theta;
+      differ = differ || a.log[i].values[0] != b.log[i].values[0];
     EXPECT_TRUE(differ) << name;
   }
 }
@@ -251,8 +251,8 @@ TEST(Optimiser, GaThenNloptSplitsTheBudget) {
   while (run.log[first_nlopt].phase == "ga") ++first_nlopt;
   const auto ga_best = best_in_prefix(run.log, first_nlopt);
   ASSERT_TRUE(ga_best);
-  EXPECT_EQ(run.log[first_nlopt].theta, run.log[*ga_best].theta);
-  EXPECT_EQ(run.log[first_nlopt].log10_rho, run.log[*ga_best].log10_rho);
+  EXPECT_EQ(run.log[first_nlopt].values[0], run.log[*ga_best].values[0]);
+  EXPECT_EQ(run.log[first_nlopt].genes[1], run.log[*ga_best].genes[1]);
 }
 
 TEST(Optimiser, BestAtACheckpointOnlySeesEvaluationsWithinIt) {
@@ -287,15 +287,15 @@ TEST(PagmoOptimiser, CmaesAndXnesFindTheQuadraticsMaximumFromAFarStart) {
     OptimiseRequest request;
     request.budget = 600;
     request.seed = 4;
-    request.start = Genotype{0.1, 8.0};
+    request.start = Genotype{{0.1, 8.0}};
     const OptimiserRun run = make_optimiser(name).run(test_objective(), request);
     ASSERT_TRUE(run.best) << name;
     const LogEntry& best = run.log[*run.best];
-    EXPECT_NEAR(best.theta, kThetaStar, 0.02) << name;
-    EXPECT_NEAR(best.log10_rho, kGeneStar, 0.1) << name;
+    EXPECT_NEAR(best.values[0], kThetaStar, 0.02) << name;
+    EXPECT_NEAR(best.genes[1], kGeneStar, 0.1) << name;
     // The first evaluation is the start; the best is far better than it.
-    EXPECT_DOUBLE_EQ(run.log.front().theta, 0.1) << name;
-    EXPECT_DOUBLE_EQ(run.log.front().log10_rho, 8.0) << name;
+    EXPECT_DOUBLE_EQ(run.log.front().values[0], 0.1) << name;
+    EXPECT_DOUBLE_EQ(run.log.front().genes[1], 8.0) << name;
     EXPECT_GT(best.fitness, quadratic(0.1, 8.0) + 0.9) << name;
   }
 }
@@ -312,7 +312,7 @@ TEST(PagmoOptimiser, CmaesAndXnesGivenOneSeedStartFromDifferentPoints) {
   ASSERT_GE(xnes.log.size(), 4u);
   int same = 0;
   for (std::size_t i = 0; i < 4; ++i)
-    same += cmaes.log[i].theta == xnes.log[i].theta && cmaes.log[i].log10_rho == xnes.log[i].log10_rho;
+    same += cmaes.log[i].values[0] == xnes.log[i].values[0] && cmaes.log[i].genes[1] == xnes.log[i].genes[1];
   EXPECT_EQ(same, 0) << "the first four evaluations of cmaes and xnes coincide";
 }
 
@@ -343,7 +343,7 @@ TEST(PagmoOptimiser, OneRunSpendsTheWholeBudgetOnAPlateauAndOnNoise) {
     ASSERT_EQ(noisy.stops.size(), 1u) << name;
     EXPECT_THAT(noisy.stops.front(), HasSubstr("budget spent")) << name;
     ASSERT_TRUE(noisy.best) << name;
-    EXPECT_GT(testing::fake_quality(noisy.log[*noisy.best].theta, noisy.log[*noisy.best].rho), 0.8) << name;
+    EXPECT_GT(testing::fake_quality(noisy.log[*noisy.best].values[0], noisy.log[*noisy.best].values[1]), 0.8) << name;
   }
 }
 
@@ -379,11 +379,11 @@ TEST(PagmoOptimiser, InvalidEvaluationsRankBelowEveryValidOne) {
   for (const std::string& name : pagmo_algorithm_names()) {
     OptimiseRequest request;
     request.budget = 300;
-    request.start = Genotype{0.2, 3.0};
+    request.start = Genotype{{0.2, 3.0}};
     const OptimiserRun run = make_optimiser(name).run(half, request);
     ASSERT_TRUE(run.best) << name;
-    EXPECT_GE(run.log[*run.best].theta, 0.5) << name;
-    EXPECT_NEAR(run.log[*run.best].theta, kThetaStar, 0.05) << name;
+    EXPECT_GE(run.log[*run.best].values[0], 0.5) << name;
+    EXPECT_NEAR(run.log[*run.best].values[0], kThetaStar, 0.05) << name;
   }
 }
 

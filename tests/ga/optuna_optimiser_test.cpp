@@ -60,10 +60,10 @@ TEST(OptunaOptimiser, StaysWithinTheBudgetInsideTheBoxAndFindsTheMaximumsNeighbo
     EXPECT_EQ(run.simulations, 240) << name;
     for (const LogEntry& e : run.log) {
       EXPECT_EQ(e.phase, name);
-      EXPECT_GE(e.theta, 0.0);
-      EXPECT_LE(e.theta, 1.0);
-      EXPECT_GE(e.log10_rho, 0.0);
-      EXPECT_LE(e.log10_rho, 9.0);
+      EXPECT_GE(e.values[0], 0.0);
+      EXPECT_LE(e.values[0], 1.0);
+      EXPECT_GE(e.genes[1], 0.0);
+      EXPECT_LE(e.genes[1], 9.0);
       EXPECT_EQ(e.round, 0u);  // crn: every evaluation on the first round
     }
     ASSERT_TRUE(run.best) << name;
@@ -82,8 +82,8 @@ TEST(OptunaOptimiser, SameSeedGivesTheSameLogAndAnotherSeedAnotherSearch) {
     ASSERT_EQ(a.log.size(), b.log.size());
     bool same = true, other = false;
     for (std::size_t i = 0; i < a.log.size(); ++i) {
-      same = same && a.log[i].theta == b.log[i].theta && a.log[i].log10_rho == b.log[i].log10_rho;
-      other = other || a.log[i].theta != c.log[i].theta;
+      same = same && a.log[i].values[0] == b.log[i].values[0] && a.log[i].genes[1] == b.log[i].genes[1];
+      other = other || a.log[i].values[0] != c.log[i].values[0];
     }
     EXPECT_TRUE(same) << name;
     EXPECT_TRUE(other) << name;

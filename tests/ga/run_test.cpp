@@ -342,8 +342,8 @@ TEST(RunConfig, AProgramsConfigTomlReadsBackToTheSameObjectiveAndSpace) {
   EXPECT_EQ(file.program->timeout, 2.5);
   EXPECT_EQ(file.engine, "program");
   EXPECT_EQ(to_toml(file.ga), to_toml(spec.ga));
-  ASSERT_EQ(file.ga.extra_parameters.size(), 1u);
-  EXPECT_EQ(file.ga.extra_parameters[0].name, "gain");
+  ASSERT_EQ(file.ga.declared.size(), 1u);
+  EXPECT_EQ(file.ga.declared[0].name, "gain");
   EXPECT_THAT(text, ::testing::HasSubstr("held_out_trials = 7               # runs of the program per finalist"));
   // The same objective read from the checkpoint's text alone.
   const ProgramObjective again = parse_program_toml(spec.protocol_toml, "checkpoint.json");
@@ -378,17 +378,15 @@ TEST(Progress, BarAndLineShowGenerationBestRateAndEta) {
   v.done = 25;
   v.total = 100;
   v.best_fitness = 0.4321;
-  v.theta = 0.98;
-  v.rho = 612.0;
+  v.point = "theta 0.9800, rho 612";
   v.simulations_per_second = 1500;
   v.eta_seconds = 3725;
   v.simulations = 160000;
   v.best_so_far = 0.5;
-  v.best_so_far_theta = 0.9;
-  v.best_so_far_rho = 700.0;
+  v.best_so_far_point = "theta 0.9000, rho 700";
   v.best_so_far_generation = 20;
   const std::string bar = progress_bar(v, 20);
-  EXPECT_EQ(bar.rfind("[#####...............] generation 24 done (25/100)  best so far 0.5000 (θ 0.900, ρ 700, "
+  EXPECT_EQ(bar.rfind("[#####...............] generation 24 done (25/100)  best so far 0.5000 (theta 0.9000, rho 700, "
                       "generation 20)",
                       0),
             0u)
@@ -402,18 +400,18 @@ TEST(Progress, BarAndLineShowGenerationBestRateAndEta) {
 
   // Best so far keeps an earlier, higher generation's best; a later, higher one replaces it.
   BestSoFar best;
-  best.offer(0.6, 1.0, 600.0, 3);
-  best.offer(0.4, 0.5, 10.0, 4);
+  best.offer(0.6, "theta 1, rho 600", 3);
+  best.offer(0.4, "theta 0.5, rho 10", 4);
   EXPECT_EQ(best.fitness, 0.6);
   EXPECT_EQ(best.generation, 3u);
-  best.offer(0.7, 0.8, 900.0, 5);
+  best.offer(0.7, "theta 0.8, rho 900", 5);
   EXPECT_EQ(best.generation, 5u);
-  EXPECT_EQ(best.rho, 900.0);
+  EXPECT_EQ(best.point, "theta 0.8, rho 900");
   EXPECT_EQ(format_duration(std::nan("")), "?");
 }
 
 TEST(ProgressText, ABudgetLineSaysWhatIsSpentTheBestYetAndTheEta) {
-  BudgetProgress p{12, 48, 30000, 0.41, 0.61, 1.2e5, 3.0};
+  BudgetProgress p{12, 48, 30000, 0.41, "theta 0.6100, rho 1.2e+05", 3.0};
   EXPECT_EQ(budget_line("refine", p),
             "refine: 12 evaluations, 48/30000 simulations (0.2 %), best so far 0.4100 (theta 0.6100, rho 1.2e+05); "
             "3s, eta 31m12s");

@@ -77,9 +77,10 @@ TEST_F(SpaceCli, EvolveOnAThreeParameterSpaceWritesTheExtraColumnAndItsConfigRep
   EXPECT_EQ(slurp(dir_ / "b" / "evaluations.jsonl"), slurp(dir_ / "a" / "evaluations.jsonl"));
 }
 
-TEST_F(SpaceCli, EvolveSaysWhyAGenerationsEvaluationsAreInvalid) {
+TEST_F(SpaceCli, EvolveStopsWhenEveryEvaluationOfItsFirstGenerationIsInvalidAndSaysWhy) {
   // An avoidance longer than the 30 s decision window is an invalid scenario: every genotype
-  // scores nothing, and evolve must say so and why (quiet or not), not only print NaN.
+  // scores nothing, so evolve stops after generation 0 with exit 2 and the reason, rather than
+  // spend every generation on a search that sees only NaN.
   const std::string p = protocol("long_avoid.toml", R"(
 [[parameters]]
 name = "avoid_duration"
@@ -88,14 +89,14 @@ range = [31, 40]
 default = 35
 )");
   const Result r = run("evolve " + p +
-                       " --population 3 --generations 1 --trials 1 --held-out-trials 1 "
+                       " --population 3 --generations 5 --trials 1 --held-out-trials 1 "
                        "--threads 1 --quiet --out '" +
                        dir("w") + "'");
-  EXPECT_THAT(r.output, HasSubstr("evolve: warning: generation 0: 3 of 3 evaluations invalid ("));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("every evaluation of generation 0 failed (3 of 3)"));
   EXPECT_THAT(r.output, HasSubstr("avoid_duration"));
-  const std::vector<std::string> rows = lines(slurp(dir_ / "w" / "generations.csv"));
-  ASSERT_EQ(rows.size(), 2u);
-  EXPECT_THAT(rows[1], HasSubstr(",3,3,"));  // distinct, invalid
+  EXPECT_EQ(lines(slurp(dir_ / "w" / "generations.csv")).size(), 1u);  // the header alone
+  EXPECT_FALSE(fs::exists(dir_ / "w" / "best.json"));
 
   // A valid space warns of nothing.
   const Result fine = run("evolve " + protocol("three.toml", kParameters) +

@@ -58,14 +58,13 @@ TEST(ParameterSpace, PaperSpaceIsThetaAndLogRhoAndDecodesToTheSameCandidateAsBef
   EXPECT_EQ(p[1].hi, 1e9);
   sim::Rng rng(42);
   for (int k = 0; k < 1000; ++k) {
-    const Genotype g{rng.uniform(), 9.0 * rng.uniform()};
+    const double theta = rng.uniform();
+    const Genotype g{{theta, 9.0 * rng.uniform()}};
     const fitness::Candidate now = decode(g, paper);
-    const fitness::Candidate before = decode(g, RhoEncoding::log10);  // the 2-gene decoder
-    EXPECT_EQ(now.theta, g.theta);
-    EXPECT_EQ(now.rho, std::pow(10.0, g.rho_gene));  // bit for bit
-    EXPECT_EQ(now.rho, before.rho);
+    EXPECT_EQ(now.theta, g.genes[0]);
+    EXPECT_EQ(now.rho, std::pow(10.0, g.genes[1]));  // bit for bit
     EXPECT_TRUE(now.extra.empty());
-    EXPECT_EQ(encode(now, paper).theta, g.theta);
+    EXPECT_EQ(encode(now, paper).genes[0], g.genes[0]);
   }
   // The paper's [ga] table is what it was: no [[parameters]] written.
   EXPECT_EQ(to_toml(paper).find("[[parameters]]"), std::string::npos);
@@ -74,7 +73,7 @@ TEST(ParameterSpace, PaperSpaceIsThetaAndLogRhoAndDecodesToTheSameCandidateAsBef
 TEST(ParameterSpace, ThreeParameterTableParsesAndRoundTripsThroughItsOwnToml) {
   const GaConfig c = parse_ga_config(kThreeParameters, "space.toml");
   ASSERT_EQ(dimension(c), 3u);
-  const Parameter& p = c.extra_parameters.at(0);
+  const Parameter& p = c.declared.at(0);
   EXPECT_EQ(p.name, "mean_run_duration");
   EXPECT_EQ(p.lo, 1.0);
   EXPECT_EQ(p.hi, 20.0);
@@ -83,7 +82,7 @@ TEST(ParameterSpace, ThreeParameterTableParsesAndRoundTripsThroughItsOwnToml) {
   const std::string text = to_toml(c);
   EXPECT_THAT(text, HasSubstr("[[parameters]]\nname = \"mean_run_duration\""));
   EXPECT_EQ(to_toml(parse_ga_config(text, "again")), text);
-  const Genotype g{0.5, 2.0, {7.25}};
+  const Genotype g{{0.5, 2.0, 7.25}};
   const fitness::Candidate cand = decode(g, c);
   ASSERT_EQ(cand.extra.size(), 1u);
   EXPECT_EQ(cand.extra[0].key, "mean_run_duration");
@@ -106,12 +105,12 @@ default = 5
 )",
                                      "space.toml");
   ASSERT_EQ(dimension(c), 4u);
-  const Parameter& log = c.extra_parameters[0];
+  const Parameter& log = c.declared[0];
   EXPECT_DOUBLE_EQ(log.gene_lo(), 0.0);
   EXPECT_DOUBLE_EQ(log.gene_hi(), 2.0);
   EXPECT_DOUBLE_EQ(log.value(1.0), 10.0);
   EXPECT_NEAR(log.sigma, 0.2, 1e-12);  // default σ: a tenth of the gene range
-  const Parameter& integer = c.extra_parameters[1];
+  const Parameter& integer = c.declared[1];
   EXPECT_EQ(integer.value(3.4), 3.0);
   EXPECT_EQ(integer.value(3.6), 4.0);
 }
@@ -212,7 +211,7 @@ TEST(ParameterSpace, MoreThanTheCapOfParametersIsRefused) {
   p.lo = 1.0;
   p.hi = 2.0;
   p.default_value = 1.5;
-  c.extra_parameters.assign(kMaxParameters - 1, p);  // 65 with θ and ρ
+  c.declared.assign(kMaxParameters - 1, p);  // 65 with θ and ρ
   try {
     validate(c);
     FAIL() << "65 parameters accepted";
@@ -237,13 +236,13 @@ sigma = 4.0
   c.mutation_probability = 1.0;
   c.reinit_probability = 0.0;
   c.sigma_theta = 0.05;
-  const Genotype centre{0.5, 4.5, {50.0}};
+  const Genotype centre{{0.5, 4.5, 50.0}};
   sim::Rng rng(7);
   const int n = 20000;
   std::vector<double> sum(3, 0.0), squares(3, 0.0);
   for (int k = 0; k < n; ++k) {
-    const std::vector<double> child = genes(vary(c, centre, rng));
-    const std::vector<double> parent = genes(centre);
+    const std::vector<double> child = vary(c, centre, rng).genes;
+    const std::vector<double> parent = centre.genes;
     for (std::size_t i = 0; i < 3; ++i) {
       const double d = child[i] - parent[i];
       sum[i] += d;
@@ -264,7 +263,7 @@ TEST(ParameterSpace, SigmaListSetsEachNamedGeneAndRefusesAnUnknownName) {
   apply_sigmas(c, "theta=0.2,mean_run_duration=3.5,rho=0.7", "--sigma");
   EXPECT_EQ(c.sigma_theta, 0.2);
   EXPECT_EQ(c.sigma_rho_gene, 0.7);
-  EXPECT_EQ(c.extra_parameters[0].sigma, 3.5);
+  EXPECT_EQ(c.declared[0].sigma, 3.5);
   try {
     apply_sigmas(c, "decision_period=1", "--sigma");
     FAIL() << "unknown name accepted";
@@ -282,10 +281,10 @@ TEST(ParameterSpace, InitialPopulationDrawsEveryExtraGeneWithinItsRange) {
   sim::Rng rng(3);
   double lo = 1e9, hi = -1e9;
   for (const Genotype& g : initial_population(c, rng)) {
-    ASSERT_EQ(g.extra.size(), 1u);
+    ASSERT_EQ(g.genes.size(), 3u);
     EXPECT_TRUE(within(g, c));
-    lo = std::min(lo, g.extra[0]);
-    hi = std::max(hi, g.extra[0]);
+    lo = std::min(lo, g.genes[2]);
+    hi = std::max(hi, g.genes[2]);
   }
   EXPECT_LT(lo, 3.0);  // spread over [1, 20], not stuck at a default
   EXPECT_GT(hi, 18.0);
@@ -325,7 +324,7 @@ TEST_F(SpaceRun, ThreeParameterRunWritesTheExtraParameterIntoEveryFileAndResumes
   const nlohmann::json checkpoint = nlohmann::json::parse(test::slurp(dir_ / "run" / "checkpoint.json"));
   EXPECT_EQ(checkpoint["population"][0].size(), 3u);
   EXPECT_THAT(test::slurp(dir_ / "run" / "config.toml"), HasSubstr("name = \"mean_run_duration\""));
-  EXPECT_EQ(read_stored_run(dir("run")).ga.extra_parameters.size(), 1u);
+  EXPECT_EQ(read_stored_run(dir("run")).ga.declared.size(), 1u);
 
   // Two generations, then extended to three, give the same bytes as three at once.
   RunSpec part = spec;
