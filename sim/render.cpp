@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <string_view>
 
 #include <fmt/format.h>
 
@@ -22,6 +24,62 @@ std::string resource_label(const PlacedResource& r, std::size_t i) {
   return fmt::format("r{}{} ({:.2f} m)", i, r.target ? " target" : "", r.radius);
 }
 
+// The next character of s from byte at (advanced past it) as a code point, or -1 where the bytes
+// there are not well-formed UTF-8 (a stray continuation byte, an overlong form, a surrogate, past
+// U+10FFFF, a sequence cut short): then only its first byte is consumed.
+long next_code_point(std::string_view s, std::size_t& at) {
+  const auto byte = [&s](std::size_t k) { return static_cast<unsigned char>(s[k]); };
+  const unsigned lead = byte(at);
+  if (lead < 0x80) {
+    ++at;
+    return lead;
+  }
+  const std::size_t length = lead >= 0xC2 && lead <= 0xDF   ? 2
+                             : lead >= 0xE0 && lead <= 0xEF ? 3
+                             : lead >= 0xF0 && lead <= 0xF4 ? 4
+                                                            : 0;
+  if (length == 0 || at + length > s.size()) {
+    ++at;
+    return -1;
+  }
+  long c = static_cast<long>(lead & (0xFFu >> (length + 1)));
+  for (std::size_t k = 1; k < length; ++k) {
+    if ((byte(at + k) & 0xC0) != 0x80) {
+      ++at;
+      return -1;
+    }
+    c = (c << 6) | static_cast<long>(byte(at + k) & 0x3F);
+  }
+  const long least[] = {0, 0, 0x80, 0x800, 0x10000};
+  if (c < least[length] || c > 0x10FFFF || (c >= 0xD800 && c <= 0xDFFF)) {
+    ++at;
+    return -1;
+  }
+  at += length;
+  return c;
+}
+
+// Text pasted between tags of the SVG or the HTML page (element text, <title> included): it can
+// only ever read as characters. &, < and > become references (so no tag, entity, comment or
+// "]]>" can start), and what XML 1.0 does not allow in a document at all, even as a reference
+// (C0 controls other than tab, LF and CR, U+FFFE, U+FFFF), or bytes that are not UTF-8, become
+// U+FFFD: the SVG stays well-formed. Ordinary text comes out as it went in.
+std::string element_text(std::string_view s) {
+  std::string out;
+  out.reserve(s.size());
+  for (std::size_t at = 0; at < s.size();) {
+    const std::size_t from = at;
+    const long c = next_code_point(s, at);
+    if (c == '&') out += "&amp;";
+    else if (c == '<') out += "&lt;";
+    else if (c == '>') out += "&gt;";
+    else if (c < 0 || (c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0xFFFE || c == 0xFFFF)
+      out += "\xEF\xBF\xBD";  // U+FFFD, the replacement character
+    else out.append(s.substr(from, at - from));
+  }
+  return out;
+}
+
 }  // namespace
 
 std::string render_svg(const RunPicture& pic) {
@@ -31,7 +89,7 @@ std::string render_svg(const RunPicture& pic) {
       "font-family=\"sans-serif\" font-size=\"12\">\n",
       kCanvas, kCanvas + 40);
   out += fmt::format("<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n");
-  out += fmt::format("<text x=\"10\" y=\"{}\">{}</text>\n", kCanvas + 25, pic.title);
+  out += fmt::format("<text x=\"10\" y=\"{}\">{}</text>\n", kCanvas + 25, element_text(pic.title));
   out += fmt::format(
       "<circle cx=\"{0}\" cy=\"{0}\" r=\"{1:.2f}\" fill=\"#f4f4f4\" stroke=\"black\" stroke-width=\"2\"/>\n", f.half,
       pic.arena_radius * f.scale);
@@ -74,7 +132,7 @@ std::string render_svg(const RunPicture& pic) {
     out += fmt::format(
         "<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"middle\" font-weight=\"bold\" "
         "stroke=\"white\" stroke-width=\"4\" paint-order=\"stroke\">{}</text>\n",
-        f.px(pic.resources[i].x), f.py(pic.resources[i].y), resource_label(pic.resources[i], i));
+        f.px(pic.resources[i].x), f.py(pic.resources[i].y), element_text(resource_label(pic.resources[i], i)));
   out += "</svg>\n";
   return out;
 }
@@ -188,12 +246,18 @@ if(Q.has('readback')){const size=c=>{const r=c.getBoundingClientRect();return {w
 requestAnimationFrame(tick);
 </script></body></html>
 )HTML";
-  const auto put = [&html](const std::string& key, const std::string& value) {
-    const auto at = html.find(key);
-    if (at != std::string::npos) html.replace(at, key.size(), value);
+  // The placeholders in the order the template has them, each looked for after the text put in
+  // before it: a title that itself reads "@ARENA@" stays text and cannot take the script's place.
+  std::size_t from = 0;
+  const auto put = [&html, &from](const std::string& key, const std::string& value) {
+    const auto at = html.find(key, from);
+    if (at == std::string::npos) return;
+    html.replace(at, key.size(), value);
+    from = at + value.size();
   };
-  put("@TITLE@", pic.title);
-  put("@TITLE@", pic.title);
+  const std::string title = element_text(pic.title);
+  put("@TITLE@", title);
+  put("@TITLE@", title);
   put("@ARENA@", fmt::format("{}", pic.arena_radius));
   put("@BODY@", fmt::format("{}", pic.body_radius));
   put("@RES@", res);
