@@ -42,6 +42,7 @@ import os
 import sys
 import tempfile
 import tomllib
+import urllib.parse
 import zlib
 
 import numpy as np
@@ -289,9 +290,19 @@ def clean(value):
     return value
 
 
+def script_text(json_text):
+    """JSON text made safe as the data of a <script> element: with no '<' in it, it can neither close
+    the element ("</script") nor open a comment ("<!--") that would keep the real end tag from
+    closing it; '>' and '&' go too, and U+2028/U+2029 (line ends to older JavaScript). Each becomes
+    a \\uXXXX escape, which only a JSON string can hold, so the value read back is the same."""
+    for ch in "<>&\u2028\u2029":
+        json_text = json_text.replace(ch, f"\\u{ord(ch):04x}")
+    return json_text
+
+
 def script_json(value):
-    """JSON safe inside a <script> element: no '<' can close it."""
-    return json.dumps(clean(value), allow_nan=False, separators=(",", ":")).replace("<", "\\u003c")
+    """A value as JSON for a <script> element's data (script_text)."""
+    return script_text(json.dumps(clean(value), allow_nan=False, separators=(",", ":")))
 
 
 def fmt(value, digits=4):
@@ -311,7 +322,27 @@ def fmt(value, digits=4):
 
 
 def esc(text):
-    return html.escape(str(text), quote=True)
+    """Text for an element's content or a quoted attribute value: & < > " ' as references (and a
+    file name's bytes that are not UTF-8, held as lone surrogates, as U+FFFD: the page is UTF-8)."""
+    return html.escape(str(text).encode("utf-8", "surrogatepass").decode("utf-8", "replace"), quote=True)
+
+
+def plotly_text(text):
+    """Text from the run's files for a chart (a trace name, an axis title): plotly.js reads <b>, <a
+    href=...>, <br> and the like in its labels as markup of its own and writes them into the chart's
+    SVG, and it turns &amp; &lt; &gt; back into characters, so this shows the text as it is."""
+    return None if text is None else html.escape(str(text), quote=False)
+
+
+def href(url, what):
+    """A URL for an href or src: a relative reference (a path, percent-encoded by the caller) or an
+    http(s) URL, nothing else: a javascript:, data:, file: or any other scheme is refused, naming
+    what the link is for."""
+    scheme = urllib.parse.urlsplit(url).scheme
+    if url.startswith("//") or any(ord(c) < 0x21 or c in "\\<>\"'`" for c in url) or \
+            (scheme and scheme.lower() not in ("http", "https")):
+        fail(what, f"link {url!r}: a link on the page must be a relative path or an http(s) URL")
+    return esc(url)
 
 
 def log10(x):
@@ -384,8 +415,8 @@ def base_layout(fig, x_title, y_title, height, **extra):
     fig.update_layout(template="plotly_white", height=height, margin=dict(l=70, r=30, t=30, b=60),
                       legend=dict(orientation="h", yanchor="top", y=-0.15, x=0),
                       hovermode="closest", **extra)
-    fig.update_xaxes(title_text=x_title, showline=True, linecolor="#444", mirror=True, ticks="outside")
-    fig.update_yaxes(title_text=y_title, showline=True, linecolor="#444", mirror=True, ticks="outside")
+    fig.update_xaxes(title_text=plotly_text(x_title), showline=True, linecolor="#444", mirror=True, ticks="outside")
+    fig.update_yaxes(title_text=plotly_text(y_title), showline=True, linecolor="#444", mirror=True, ticks="outside")
     return fig
 
 
@@ -721,12 +752,13 @@ def chart_compare_curve(curve, summary):
             r, g, b = (int(colour[p:p + 2], 16) for p in (1, 3, 5))
             fig.add_trace(go.Scatter(x=x + x[::-1], y=q3 + q1[::-1], fill="toself", mode="lines",
                                      line=dict(width=0), fillcolor=f"rgba({r},{g},{b},0.15)", hoverinfo="skip",
-                                     legendgroup=name, showlegend=False, name=f"{name} IQR"))
+                                     legendgroup=name, showlegend=False, name=plotly_text(f"{name} IQR")))
             entry.update(q1=q1, q3=q3)
         if "runs" in curve:
             entry["runs"] = [curve["runs"][i] for i in idx]
         fig.add_trace(go.Scatter(x=x, y=med, mode="lines+markers", line=dict(color=colour, width=2),
-                                 legendgroup=name, name=name + (" (median, IQR band)" if band else " (median)")))
+                                 legendgroup=name,
+                                 name=plotly_text(name + (" (median, IQR band)" if band else " (median)"))))
         data["optimisers"][name] = entry
     land = summary.get("landscape") if isinstance(summary.get("landscape"), dict) else None
     if land and isinstance(land.get("best_fitness"), (int, float)):
@@ -749,7 +781,7 @@ def chart_compare_answers(runs, summary, land):
     for k, name in enumerate(dict.fromkeys(runs["optimiser"])):
         idx = [i for i, o in enumerate(runs["optimiser"]) if o == name and runs["checkpoint"][i] == final]
         xs, ys = [runs["theta"][i] for i in idx], [runs["log10_rho"][i] for i in idx]
-        fig.add_trace(go.Scatter(x=xs, y=ys, mode="markers", name=name,
+        fig.add_trace(go.Scatter(x=xs, y=ys, mode="markers", name=plotly_text(name),
                                  marker=dict(size=10, color=COLOURS[k % len(COLOURS)], opacity=0.8,
                                              line=dict(color="black", width=0.5))))
         data["optimisers"][name] = {"theta": xs, "log10_rho": ys,
@@ -842,8 +874,11 @@ def replay_html(folder, options, theta, rho):
     """A link to the answer's replay (relative to the page), or the command that makes one."""
     path = options.replay or os.path.join(folder, "replay.html")
     if os.path.exists(path):
-        href = os.path.relpath(os.path.abspath(path), os.path.dirname(os.path.abspath(options.out)))
-        return (f'<p><a id="replay-link" href="{esc(href)}">The answer\'s replay</a> ({esc(href)}): the '
+        relative = os.path.relpath(os.path.abspath(path), os.path.dirname(os.path.abspath(options.out)))
+        # As a URL path: every character but the separator and the unreserved ones percent-encoded, so
+        # that a file named "javascript:..." (or holding '#', '?', '%') is still a relative link to it.
+        url = urllib.parse.quote(relative, safe="/", errors="surrogateescape")
+        return (f'<p><a id="replay-link" href="{href(url, path)}">The answer\'s replay</a> ({esc(relative)}): the '
                 "robots of one simulation, animated in the browser.</p>")
     command = f"swarmtune simulate --theta {theta!r} --rho {rho!r} --html {os.path.join(folder, 'replay.html')}"
     return ("<p>No replay yet. To watch the answer (on the simulator's built-in Figure 4A scenario), make one "
@@ -1132,13 +1167,14 @@ footer { margin-top: 40px; color: #666; font-size: 0.85em; border-top: 1px solid
 
 
 def chart_html(chart):
-    figure = plotly.io.to_json(chart.fig, validate=True, pretty=False).replace("</", "<\\/")
+    figure = script_text(plotly.io.to_json(chart.fig, validate=True, pretty=False))
+    target = script_text(json.dumps("chart-" + chart.name))
     return (f'<section class="chart-block" id="section-{esc(chart.name)}"><h2>{esc(chart.title)}</h2>'
             f'<p class="caption">{esc(chart.caption)}</p>'
             f'<div class="chart" id="chart-{esc(chart.name)}" style="height:{chart.height}px"></div>\n'
             f'<script type="application/json" id="data-{esc(chart.name)}">{script_json(chart.data)}</script>\n'
             f"<script>(function () {{ var f = {figure};\n"
-            f"Plotly.newPlot('chart-{chart.name}', f.data, f.layout, {{responsive: true, displaylogo: false}}); "
+            f"Plotly.newPlot({target}, f.data, f.layout, {{responsive: true, displaylogo: false}}); "
             "})();</script></section>")
 
 
