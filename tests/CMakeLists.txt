@@ -126,6 +126,14 @@ add_test(NAME replay_browser_test
     $<TARGET_FILE:swarmtune> "$<$<BOOL:${SWARMTUNE_CHROMIUM}>:${SWARMTUNE_CHROMIUM}>"
     ${CMAKE_CURRENT_BINARY_DIR}/replay_browser_test)
 set_tests_properties(replay_browser_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+# Hostile names (issue 40): simulate's SVG parsed as XML and its HTML, and report's pages, in headless
+# Chromium: the text stays text. Run by /usr/bin/python3 (report.py needs python3-plotly); skipped,
+# saying why, only when no chromium is found.
+add_test(NAME page_escaping_test
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/page_escaping_test.py
+    $<TARGET_FILE:swarmtune> "$<$<BOOL:${SWARMTUNE_CHROMIUM}>:${SWARMTUNE_CHROMIUM}>"
+    ${CMAKE_CURRENT_BINARY_DIR}/page_escaping_test)
+set_tests_properties(page_escaping_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 
 # cmake --install, then the installed binary runs an experiment from its own share/swarmtune/.
 add_test(NAME install_test
