@@ -103,8 +103,14 @@ void check_keys(const toml::table& table, std::initializer_list<std::string_view
     for (std::string_view name : allowed) known = known || key.str() == name;
     if (known) continue;
     std::string list;
-    for (std::string_view name : allowed) list += (list.empty() ? "" : ", ") + std::string(name);
-    fail(source, &value, fmt::format("unknown key '{}{}' (allowed here: {})", where, key.str(), list));
+    std::vector<std::string> names;
+    for (std::string_view name : allowed) {
+      list += (list.empty() ? "" : ", ") + std::string(name);
+      names.emplace_back(name);
+    }
+    fail(source, &value,
+         fmt::format("unknown key '{}{}'{} (allowed here: {})", where, key.str(), sim::did_you_mean(key.str(), names),
+                     list));
   }
 }
 

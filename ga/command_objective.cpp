@@ -246,6 +246,12 @@ std::vector<fitness::Evaluation> run_candidates(const CommandObjective& c,
     }
     const double n = static_cast<double>(runs);
     const double mean = sum / n;
+    // Finite values whose sum overflows (1e308 twice) have no finite mean to rank by: say so.
+    if (e.valid && !std::isfinite(mean)) {
+      e.valid = false;
+      e.error =
+          fmt::format("the mean of its {} runs' values is not a finite number (values near ±1.8e308 overflow)", runs);
+    }
     const double sd = runs > 1 ? std::sqrt(std::max(0.0, (sum2 - n * mean * mean) / (n - 1.0))) : 0.0;
     e.overall.fitness = e.valid ? mean : 0.0;
     e.overall.ci_low = e.valid ? mean - 1.96 * sd / std::sqrt(n) : 0.0;

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <set>
 #include <stdexcept>
+#include <type_traits>
 
 #include <fmt/format.h>
 #include <toml++/toml.h>
@@ -155,8 +156,26 @@ template <typename T>
 void read(const toml::table& table, std::string_view prefix, std::string_view key, T& into, const std::string& source) {
   const toml::node* node = table.get(key);
   if (!node) return;
-  const auto value = node->value<T>();
-  if (!value) throw std::invalid_argument(fmt::format("{}: {}{} has the wrong type", source, prefix, key));
+  // node->value<int>() of 1e11 or of 3.5 would be empty: say what was written and what is wanted.
+  std::optional<T> value;
+  if constexpr (std::is_same_v<T, int>) {
+    if (const auto* i = node->as_integer()) {
+      if (i->get() >= std::numeric_limits<int>::min() && i->get() <= std::numeric_limits<int>::max())
+        value = static_cast<int>(i->get());
+    }
+  } else {
+    value = node->value<T>();
+  }
+  if (!value) {
+    std::ostringstream shown;
+    node->visit([&shown](const auto& v) { shown << v; });
+    const char* wanted = std::is_same_v<T, int> ? "a whole number (no decimal point or exponent), at most 2147483647"
+                         : std::is_same_v<T, double>      ? "a number"
+                         : std::is_same_v<T, std::string> ? "a string"
+                                                          : "a value of another type";
+    throw std::invalid_argument(
+        fmt::format("{}: {}{} = {}: must be {}", source, prefix, key, sim::one_line(shown.str()), wanted));
+  }
   into = *value;
 }
 
@@ -165,7 +184,8 @@ void reject_unknown(const toml::table& table, std::string_view prefix, const std
   for (const auto& [key, node] : table) {
     (void)node;
     if (!known.contains(key.str()))
-      throw std::invalid_argument(fmt::format("{}: unknown key {}{}", source, prefix, key.str()));
+      throw std::invalid_argument(fmt::format("{}: unknown key {}{}{}", source, prefix, key.str(),
+                                              sim::did_you_mean(key.str(), {known.begin(), known.end()})));
   }
 }
 
@@ -198,7 +218,8 @@ void read_parameter(const toml::node& node, std::size_t index, GaConfig& c, std:
   for (const auto& [key, value] : *t)
     if (!known.contains(key.str()))
       reject_parameter(source, at + "." + std::string(key.str()), value,
-                       "unknown key (allowed: name, type, range, choices, scale, default, sigma)");
+                       "unknown key" + sim::did_you_mean(key.str(), {known.begin(), known.end()}) +
+                           " (allowed: name, type, range, choices, scale, default, sigma)");
   const toml::node* name_node = t->get("name");
   if (!name_node)
     throw std::invalid_argument(fmt::format("{}: {}.name is missing: every parameter needs a name", source, at));
@@ -329,6 +350,10 @@ void read_parameter(const toml::node& node, std::size_t index, GaConfig& c, std:
       if (p.lo < 0.0)
         throw std::invalid_argument(
             fmt::format("{}: {}.range = [{}, {}]: rho must be >= 0", source, field, p.lo, p.hi));
+      // The ρ gene's own limits (validate's ga.bounds), said in the range the user wrote.
+      if (p.scale == Scale::log10 ? (p.gene_lo() < -300.0 || p.gene_hi() > 300.0) : p.hi > 1e300)
+        throw std::invalid_argument(fmt::format("{}: {}.range = [{}, {}]: rho must lie in [{}, 1e300]", source, field,
+                                                p.lo, p.hi, p.scale == Scale::log10 ? "1e-300" : "0"));
       c.rho_encoding = p.scale == Scale::log10 ? RhoEncoding::log10 : RhoEncoding::linear;
       c.bounds.rho_gene_min = p.gene_lo();
       c.bounds.rho_gene_max = p.gene_hi();

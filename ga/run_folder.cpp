@@ -449,11 +449,19 @@ void check_same_run(const RunSpec& spec, const Checkpoint& c, const std::string&
   if (c.engine == kProgramEngine) {
     const ProgramObjective was = parse_program_toml(c.protocol_toml, dir + "/checkpoint.json protocol_toml");
     const ProgramObjective now = parse_program_toml(spec.protocol_toml, "the resumed run's objective");
-    if (was.command != now.command || was.trials != now.trials || was.timeout != now.timeout)
-      throw std::runtime_error(
-          fmt::format("{} was run with another objective; resume with the stored one (or leave the "
-                      "--objective-* flags out):\n{}",
-                      dir, c.protocol_toml));
+    // One line naming the first setting that differs, with both values.
+    std::string differs;
+    if (was.command != now.command)
+      differs =
+          fmt::format("command '{}' in the run, '{}' now", sim::one_line(was.command), sim::one_line(now.command));
+    else if (was.trials != now.trials)
+      differs = fmt::format("trials {} in the run, {} now (--objective-trials)", was.trials, now.trials);
+    else if (was.timeout != now.timeout)
+      differs = fmt::format("timeout {} s in the run, {} s now (--objective-timeout)", was.timeout, now.timeout);
+    if (!differs.empty())
+      throw std::runtime_error(fmt::format(
+          "{} was run with another objective ({}); resume with the stored one, or leave the --objective-* flags out",
+          dir, differs));
   } else if (!same_protocol(c.protocol_toml, spec.protocol_toml)) {
     throw std::runtime_error(
         fmt::format("{} was run with a different protocol or --trials; resume with the same ones", dir));
@@ -480,27 +488,6 @@ void check_kept_hash(const std::string& path, std::string_view kept, std::option
 
 }  // namespace
 
-// An exclusive advisory lock on DIR/lock for the run's lifetime, so two processes never append to
-// one run directory. The kernel drops it when the process dies, kill -9 included.
-class DirLock {
- public:
-  explicit DirLock(const std::string& dir) {
-    const std::string path = path_in(dir, "lock");
-    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0) throw std::runtime_error("cannot open the run's lock " + path + ": " + std::strerror(errno));
-    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-      ::close(fd_);
-      throw std::runtime_error("another swarmtune evolve is running in " + dir + " (" + path + " is locked)");
-    }
-  }
-  ~DirLock() { ::close(fd_); }
-  DirLock(const DirLock&) = delete;
-  DirLock& operator=(const DirLock&) = delete;
-
- private:
-  int fd_ = -1;
-};
-
 // ---- RunFolder ----
 
 RunFolder::RunFolder(const RunSpec& spec)
@@ -513,7 +500,9 @@ RunFolder::RunFolder(const RunSpec& spec)
   if (spec.resume && !has_checkpoint(dir_))
     throw std::runtime_error("no checkpoint.json in " + dir_ + " to resume; run without --resume");
   fs::create_directories(dir_);
-  lock_ = std::make_unique<DirLock>(dir_);
+  // Held for the run's lifetime, so two processes never append to one run directory; the kernel
+  // drops it when the process dies, kill -9 included.
+  lock_ = std::make_unique<sim::FileLock>(path_in(dir_, "lock"), "another swarmtune evolve is running in " + dir_);
   if (spec.resume) resume();
   else start_afresh();
   if (!complete_) sim::write_file_atomic(path_in(dir_, "config.toml"), config_toml(spec));
@@ -682,7 +671,8 @@ ProgramObjective program_from(const toml::table& root, const std::string& source
   for (const auto& [key, value] : *table)
     if (key.str() != "command" && key.str() != "trials" && key.str() != "timeout")
       reject_run_field(source, "objective." + std::string(key.str()), value,
-                       "unknown key (allowed in [objective]: command, trials, timeout)");
+                       "unknown key" + sim::did_you_mean(key.str(), {"command", "trials", "timeout"}) +
+                           " (allowed in [objective]: command, trials, timeout)");
   ProgramObjective p;
   const toml::node* command = table->get("command");
   if (command == nullptr || !command->is_string() || command->as_string()->get().empty())
@@ -747,7 +737,8 @@ RunConfigFile parse_run_config(std::string_view toml_text, const std::string& so
   for (const auto& [key, value] : *run)
     if (key.str() != "seed" && key.str() != "engine" && key.str() != "deduplicate")
       reject_run_field(source, "run." + std::string(key.str()), value,
-                       "unknown key (allowed in [run]: seed, engine, deduplicate)");
+                       "unknown key" + sim::did_you_mean(key.str(), {"seed", "engine", "deduplicate"}) +
+                           " (allowed in [run]: seed, engine, deduplicate)");
   if (const toml::node* seed = run->get("seed")) {
     std::uint64_t value = 0;
     bool ok = false;

@@ -15,6 +15,7 @@
 #include "fitness/evaluator.h"
 #include "ga/generational.h"
 #include "ga/run.h"
+#include "sim/io.h"
 
 namespace swarmtune::ga {
 
@@ -36,8 +37,6 @@ struct Checkpoint {
   // they were added (a resume then computes them from what it keeps).
   std::optional<std::uint64_t> csv_hash, jsonl_hash;
 };
-
-class DirLock;
 
 class RunFolder {
  public:
@@ -76,7 +75,7 @@ class RunFolder {
   bool keep_gz_ = false;
   bool complete_ = false;
   Checkpoint c_;
-  std::unique_ptr<DirLock> lock_;
+  std::unique_ptr<sim::FileLock> lock_;  // DIR/lock
 };
 
 }  // namespace swarmtune::ga

@@ -1,5 +1,6 @@
 #include "sim/io.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -139,9 +140,64 @@ std::string read_file(const std::string& path, std::size_t max_bytes) {
   return out;
 }
 
+std::string did_you_mean(std::string_view word, const std::vector<std::string>& candidates) {
+  // Levenshtein distance, one row at a time; names are short.
+  const auto distance = [](std::string_view a, std::string_view b) {
+    std::vector<std::size_t> row(b.size() + 1);
+    for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+      std::size_t diagonal = row[0];
+      row[0] = i;
+      for (std::size_t j = 1; j <= b.size(); ++j) {
+        const std::size_t up = row[j];
+        row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+        diagonal = up;
+      }
+    }
+    return row[b.size()];
+  };
+  const std::size_t most = std::max<std::size_t>(2, word.size() / 3);
+  const std::string* best = nullptr;
+  std::size_t best_distance = most + 1;
+  for (const std::string& candidate : candidates) {
+    const std::size_t d = distance(word, candidate);
+    if (d < best_distance && candidate != word) {
+      best = &candidate;
+      best_distance = d;
+    }
+  }
+  return best ? fmt::format(" (did you mean '{}'?)", *best) : std::string();
+}
+
+void refuse_inside_live_run(const std::string& path, const std::string& flag) {
+  namespace fs = std::filesystem;
+  if (path.empty()) return;
+  std::error_code ec;
+  const fs::path whole = fs::absolute(fs::path(path), ec).lexically_normal();
+  if (ec) return;  // no current directory: nothing above it can be told
+  for (fs::path up = whole.parent_path(); !up.empty(); up = up.parent_path()) {
+    const fs::path lock = up / "lock";
+    struct stat info {};
+    if (::stat(lock.c_str(), &info) == 0 && S_ISREG(info.st_mode)) {
+      const int fd = ::open(lock.c_str(), O_RDONLY | O_CLOEXEC);
+      if (fd >= 0) {
+        const bool held = ::flock(fd, LOCK_SH | LOCK_NB) != 0 && errno == EWOULDBLOCK;
+        ::close(fd);  // releases the probe's shared lock, if it took one
+        if (held)
+          throw std::invalid_argument(fmt::format(
+              "{} {}: it is inside {}, the folder of a swarmtune run that is still going ({} is locked); writing "
+              "there would damage that run: choose a path outside it",
+              flag, path, up.string(), lock.string()));
+      }
+    }
+    if (up == up.parent_path()) break;
+  }
+}
+
 void require_output_file(const std::string& path, const std::string& flag) {
   namespace fs = std::filesystem;
   if (path.empty()) return;
+  refuse_inside_live_run(path, flag);
   const auto refuse = [&](const std::string& why) {
     throw std::invalid_argument(fmt::format("{} {}: {}", flag, path, why));
   };
@@ -163,6 +219,7 @@ void require_output_file(const std::string& path, const std::string& flag) {
 }
 
 void require_writable_dir(const std::string& dir, const std::string& flag) {
+  refuse_inside_live_run(dir, flag);
   struct stat info {};
   if (::stat(dir.c_str(), &info) == 0 && !S_ISDIR(info.st_mode))
     throw std::invalid_argument(

@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace swarmtune::sim {
 
@@ -30,6 +31,13 @@ std::string read_file(const std::string& path, std::size_t max_bytes = kMaxReadB
 // when the path exists and is not a regular file, ends in '/', or lies under something that is
 // not a directory, so a command refuses it before any work. An empty path is no output: fine.
 void require_output_file(const std::string& path, const std::string& flag);
+// Throws std::invalid_argument naming `flag`, `path` and the folder when `path` lies inside a run
+// folder a running swarmtune holds: a folder above it (its parent and up) with a `lock` file that
+// another process has locked (FileLock). A write there would corrupt that run (an evolve's
+// evaluations.jsonl, say). require_output_file and require_writable_dir ask it; a folder's own
+// lock is the command's to take (FileLock), not checked here. The probe holds the lock shared for
+// an instant, never waiting.
+void refuse_inside_live_run(const std::string& path, const std::string& flag);
 // Creates `dir` if needed (refusing a path that exists and is not a directory) and proves a file can be written in it (a probe file, removed), so a
 // command can refuse an unwritable --out before hours of work; throws std::runtime_error naming
 // `flag`, the directory and the reason.
@@ -37,6 +45,10 @@ void require_writable_dir(const std::string& dir, const std::string& flag);
 // `text` with every line break replaced by a space: parser messages (toml++'s span lines) become
 // the one line the CLI prints per error.
 std::string one_line(std::string_view text);
+// For a refusal of an unknown name: " (did you mean 'NAME'?)" with the candidate nearest `word` by
+// edit distance (ties: the first), when it is close (at most 2 edits, or a third of the word's
+// length for a long word); "" otherwise.
+std::string did_you_mean(std::string_view word, const std::vector<std::string>& candidates);
 // `text` as a TOML basic string: in double quotes, with quotes, backslashes and control characters
 // escaped (\uXXXX), so that any text reads back as itself.
 std::string toml_string(std::string_view text);

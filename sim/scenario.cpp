@@ -135,7 +135,9 @@ class TableReader {
 
   void reject_unknown() const {
     for (const auto& [key, node] : table_) {
-      if (!seen_.contains(std::string(key.str()))) fail(field(key.str()), describe(node), "unknown key");
+      if (!seen_.contains(std::string(key.str())))
+        fail(field(key.str()), describe(node),
+             "unknown key" + did_you_mean(key.str(), std::vector<std::string>(seen_.begin(), seen_.end())));
     }
   }
 

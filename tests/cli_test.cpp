@@ -350,4 +350,25 @@ TEST(Usage, HelpVersionAndExitCodes) {
   }
 }
 
+// A folder a running swarmtune holds (its lock file locked: flock(1) holds it here, as a live evolve
+// or experiment would) takes no other writer: simulate refuses an output inside it, naming the
+// folder, and a second experiment into it is refused before it runs anything; once the lock is
+// free, the same experiment folder is the experiment's own lock's (removed when it finishes).
+TEST_F(Cli, NothingWritesIntoAFolderALiveRunHolds) {
+  std::filesystem::create_directories(dir_ / "run");
+  const std::string lock = "flock -o '" + path("run/lock") + "' '" + SWARMTUNE_BINARY + "' ";
+  const Result inside = swarmtune::test::shell(lock + "simulate '" + kFig4ab + "' --duration 10 --out '" +
+                                               path("run/evaluations.jsonl") + "'");
+  EXPECT_EQ(inside.status, 2) << inside.output;
+  EXPECT_THAT(inside.output,
+              HasSubstr("it is inside " + path("run") + ", the folder of a swarmtune run that is still going"));
+  EXPECT_FALSE(std::filesystem::exists(path("run/evaluations.jsonl")));
+  const Result second = swarmtune::test::shell(lock + "experiment table1 --quick --out '" + path("run") + "'");
+  EXPECT_EQ(second.status, 2) << second.output;
+  EXPECT_THAT(second.output, HasSubstr("another swarmtune experiment is writing into " + path("run")));
+  // Free: simulate writes there, and leaves the folder's lock file as it found it.
+  const Result free = run("simulate '" + kFig4ab + "' --duration 10 --out '" + path("run/trace.csv") + "'");
+  EXPECT_EQ(free.status, 0) << free.output;
+}
+
 }  // namespace

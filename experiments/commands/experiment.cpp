@@ -168,6 +168,11 @@ void run_experiment(const ExperimentFlags& f) {
   fmt::print(stderr, "{}: settings from {}{}, writing into {}\n", f.name, config.string(), f.quick ? " [quick]" : "",
              context.out.string());
   sim::require_writable_dir(context.out.string(), "--out");  // a file or a device there: refused before any run
+  // One experiment at a time writes into a folder: a second one into the same --out would have both
+  // print "wrote" over files that hold one of them. The lock file goes with the lock.
+  const sim::FileLock lock((context.out / "lock").string(),
+                           fmt::format("another swarmtune experiment is writing into {}", context.out.string()),
+                           sim::FileLock::Release::remove_file);
   if (context.shard_count > 1) {
     // The figure runs in a scratch folder (its partial points are not a result), and this
     // shard's trials go into one file beside it for --merge-trials.

@@ -215,7 +215,9 @@ void run_landscape(const LandscapeOptions& o, bool axis_flags_given) {
   // Two processes never append to one landscape.
   if (const auto parent = std::filesystem::path(o.out).parent_path(); !parent.empty())
     std::filesystem::create_directories(parent);
-  const sim::FileLock lock(o.out + ".lock", fmt::format("another swarmtune landscape is writing {}", o.out));
+  // Beside the user's own file: removed with the lock, on every exit path (a refusal included).
+  const sim::FileLock lock(o.out + ".lock", fmt::format("another swarmtune landscape is writing {}", o.out),
+                           sim::FileLock::Release::remove_file);
   if (!o.merge.empty()) {
     if (!o.shard.empty()) throw std::invalid_argument("--shard and --merge: give one of them");
     return merge_landscape(o, meta, header, theta, log_rho);

@@ -63,7 +63,7 @@ ga::GaConfig command_space(const ObjectiveFlags& flags) {
       throw std::invalid_argument(
           fmt::format("{}: unknown {} '{}': a space file holds [ga] and [[parameters]] entries only{}", flags.space,
                       node.is_array_of_tables() || node.is_table() ? "table" : "key", key.str(),
-                      key.str().starts_with("param") ? " (did you mean [[parameters]]?)" : ""));
+                      sim::did_you_mean(key.str(), {"ga", "parameters"})));
   if (space.declared.empty())
     throw std::invalid_argument(
         fmt::format("{}: declares no parameter: a program's space needs at least one [[parameters]] entry "

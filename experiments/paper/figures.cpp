@@ -423,7 +423,12 @@ void run_timed(Context& c, TimedSweep kind) {
   const int trials = positive(s, "trials");
   const double level = level_of(s);
   const double cap_factor = s.number("cap_factor", 1.0);
-  if (cap_factor <= 0.0) throw std::invalid_argument(fmt::format("{}: cap_factor must be > 0", s.file().string()));
+  // The cap scales Table 1's durations (up to an hour): beyond 100× a run would be days of robot
+  // time per trial, and far beyond it a duration no scenario takes (1e12 × 3600 s).
+  if (!(cap_factor > 0.0 && cap_factor <= 100.0))
+    throw std::invalid_argument(fmt::format(
+        "{}: cap_factor = {}: must be a number in (0, 100] (the multiple of Table 1's duration a run may last)",
+        s.file().string(), cap_factor));
   const double appear_s = kind.adaptation ? s.number("appears_at") : 0.0;
   const bool scale_appear = kind.adaptation && s.text("appears_at_scaling") == "duration";
   if (kind.adaptation && !scale_appear && s.text("appears_at_scaling") != "fixed")

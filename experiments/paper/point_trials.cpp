@@ -201,11 +201,17 @@ void TrialStore::read_shard(std::string_view text, const std::string& source) {
     if (values.size() != expected)
       throw std::invalid_argument(fmt::format("{}: values: {} numbers, but shard {} of {} trials has {}", where,
                                               values.size(), shard, trials, expected));
+    // The point's own description says what a trial can have reported: a number outside it (a
+    // negative time, one past the run's end, a resource the scenario lacks) is a damaged file.
+    PointTrials described;
     try {
+      described = parse_point_trials(point, where + ": point");
       add_point(point, trials);
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument(fmt::format("{}: {}", where, e.what()));
     }
+    const double duration = described.scenario.duration;
+    const double resources = static_cast<double>(described.scenario.resources.size());
     for (std::size_t k = 0; k < values.size(); ++k) {
       if (!values[k].is_string())
         throw std::invalid_argument(fmt::format("{}: values[{}]: not a number in cell form", where, k));
@@ -218,6 +224,20 @@ void TrialStore::read_shard(std::string_view text, const std::string& source) {
         if (ec != std::errc{} || stop != cell_text.data() + cell_text.size() || !std::isfinite(v))
           throw std::invalid_argument(fmt::format("{}: values[{}] = '{}': not a number", where, k, cell_text));
       }
+      std::string allowed;
+      if (described.outcome == Outcome::chosen) {
+        if (!(v >= -1.0 && v < resources && v == std::floor(v)))
+          allowed = fmt::format("a chosen resource's index in [0, {}) or -1 for a tie", resources);
+      } else {
+        const double most = described.outcome == Outcome::adaptation_time ? duration - described.appears : duration;
+        if (!(v == std::numeric_limits<double>::infinity() || (v >= 0.0 && v <= most)))
+          allowed = fmt::format(
+              "a time in [0, {}] s (the run's {}) or inf for a run that never reached it", most,
+              described.outcome == Outcome::adaptation_time ? "duration after the target appears" : "duration");
+      }
+      if (!allowed.empty())
+        throw std::invalid_argument(fmt::format(
+            "{}: values[{}] = '{}': not a number this point's trials can report: {}", where, k, cell_text, allowed));
       add(point, static_cast<std::size_t>(index) + k * static_cast<std::size_t>(count), v, where);
     }
   }

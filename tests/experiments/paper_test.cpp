@@ -309,5 +309,34 @@ TEST(PointTrials, ADamagedTextIsRefusedNamingTheField) {
   EXPECT_THAT(refused("{", "["), HasSubstr("not a JSON object"));
 }
 
+// A shard file's numbers must be ones its point's trials could have reported: a decision time in
+// [0, the run's duration] or inf (never), not a negative time, one past the run's end or 1e300.
+TEST(TrialStore, AShardNumberItsPointCouldNotReportIsRefusedNamingTheLineAndTheValue) {
+  const std::string text =
+      sim::read_file((fs::path(SWARMTUNE_SOURCE_DIR) / "fuzz/corpus/shard/fig4d_shard.jsonl").string());
+  const std::string first = text.substr(0, text.find('\n') + 1);
+  const std::string value = "\"values\":[\"739\"]";
+  ASSERT_NE(first.find(value), std::string::npos) << first.substr(first.size() - 80);
+  TrialStore ok;
+  EXPECT_NO_THROW(ok.read_shard(first, "shard.jsonl"));
+  for (const char* bad : {"-5", "1e300", "900.5"}) {
+    std::string line = first;
+    line.replace(line.find(value), value.size(), std::string("\"values\":[\"") + bad + "\"]");
+    TrialStore store;
+    try {
+      store.read_shard(line, "shard.jsonl");
+      ADD_FAILURE() << bad << " was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_THAT(e.what(), ::testing::HasSubstr(std::string("shard.jsonl: line 1: values[0] = '") + bad +
+                                                 "': not a number this point's trials can report: a time in [0, 900]"))
+          << e.what();
+    }
+  }
+  std::string never = first;
+  never.replace(never.find(value), value.size(), "\"values\":[\"inf\"]");
+  TrialStore store;
+  EXPECT_NO_THROW(store.read_shard(never, "shard.jsonl"));
+}
+
 }  // namespace
 }  // namespace swarmtune::paper

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 namespace swarmtune::ga {
@@ -101,6 +102,31 @@ TEST(GaConfig, TomlWithBadEncodingListsTheAllowedOnes) {
     EXPECT_NE(std::string(e.what()).find("ga.rho_encoding = \"cubic\""), std::string::npos);
     EXPECT_NE(std::string(e.what()).find("\"log10\", \"linear\""), std::string::npos);
   }
+}
+
+// Messages name what the user wrote: the value as given and the file, not a field the user never
+// wrote (rho_gene_max = 308, sigma = inf) or "the wrong type".
+TEST(GaConfig, RefusalsNameTheUsersOwnValueAndFile) {
+  const auto refusal = [](const std::string& text, bool program = false) {
+    try {
+      parse_ga_config(text, "space.toml", program);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("(accepted)");
+  };
+  EXPECT_EQ(refusal("[ga]\ngenerations = 1e11\n"),
+            "space.toml: ga.generations = 100000000000.0: must be a whole number (no decimal point or exponent), at "
+            "most 2147483647");
+  EXPECT_EQ(refusal("[ga]\npopulation = 99999999999\n"),
+            "space.toml: ga.population = 99999999999: must be a whole number (no decimal point or exponent), at most "
+            "2147483647");
+  EXPECT_EQ(refusal("[[parameters]]\nname = \"rho\"\nrange = [1.0, 1e308]\nscale = \"log\"\n"),
+            "space.toml: parameters[0] (rho).range = [1, 1e+308]: rho must lie in [1e-300, 1e300]");
+  EXPECT_EQ(refusal("[[parameters]]\nname = \"x\"\nrange = [-1e308, 1e308]\n", true),
+            "space.toml: parameters[0] (x).range = [-1e+308, 1e+308]: hi - lo must be a finite number (below 1.8e308)");
+  EXPECT_THAT(refusal("[ga]\npopulaton = 8\n"),
+              ::testing::HasSubstr("unknown key ga.populaton (did you mean 'population'?)"));
 }
 
 }  // namespace

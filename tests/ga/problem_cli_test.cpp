@@ -154,6 +154,11 @@ TEST_F(ProblemCli, AnObjectiveThatAlwaysFailsStopsInItsFirstGenerationWithItsRea
   EXPECT_FALSE(fs::exists(dir_ / "e" / "best.json"));
   // Nothing past generation 0 ran: the csv holds its header alone.
   EXPECT_EQ(lines(slurp(dir_ / "e" / "generations.csv")).size(), 1u);
+  // Values that are finite one by one but whose mean overflows are an invalid evaluation saying so.
+  const Result huge = run("refine --objective-command 'echo 1e308 #' --space '" + kSpace +
+                          "' --algorithm LN_SBPLX --budget 4 --objective-trials 2 --quiet");
+  EXPECT_EQ(huge.status, 2) << huge.output;
+  EXPECT_THAT(huge.output, HasSubstr("the mean of its 2 runs' values is not a finite number"));
   const Result refine = run("refine " + failing + "--algorithm LN_SBPLX --budget 1000 --quiet");
   EXPECT_EQ(refine.status, 2) << refine.output;
   EXPECT_THAT(refine.output, HasSubstr("the first 10 evaluations all failed"));
@@ -168,7 +173,7 @@ TEST_F(ProblemCli, ASpaceFileThatDeclaresNothingOrMisspellsItsTableIsRefusedNami
   const Result misspelt = refused("misspelt.toml", "[[parameter]]\nname = \"x\"\nrange = [0.0, 1.0]\n");
   EXPECT_EQ(misspelt.status, 2);
   EXPECT_THAT(misspelt.output, HasSubstr("misspelt.toml: unknown table 'parameter'"));
-  EXPECT_THAT(misspelt.output, HasSubstr("did you mean [[parameters]]?"));
+  EXPECT_THAT(misspelt.output, HasSubstr("(did you mean 'parameters'?)"));
   const Result empty = refused("empty.toml", "");
   EXPECT_EQ(empty.status, 2);
   EXPECT_THAT(empty.output, HasSubstr("empty.toml: declares no parameter"));

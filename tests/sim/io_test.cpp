@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <stdexcept>
 #include <string>
@@ -190,6 +191,45 @@ TEST(FileLock, ASecondTakerIsRefusedAndARemovingLockLeavesNoFile) {
   { const FileLock kept(path, "x"); }
   EXPECT_TRUE(std::filesystem::exists(path));  // the default keeps its file (a run folder's lock)
   std::filesystem::remove_all(dir);
+}
+
+// A folder whose lock another process (here: another open file) holds is a live run: nothing may be
+// written inside it, at any depth; once it is released, the same paths are fine.
+TEST(FileLock, AnOutputInsideAFolderALiveRunHoldsIsRefusedNamingTheFolder) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "swarmtune_io_test_live";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir / "run" / "sub");
+  const std::string inside = (dir / "run" / "evaluations.jsonl").string();
+  const auto refusal = [](const std::function<void()>& write) {
+    try {
+      write();
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  {
+    const FileLock live((dir / "run" / "lock").string(), "another swarmtune evolve is running");
+    EXPECT_THAT(refusal([&] { require_output_file(inside, "--out"); }),
+                AllOf(HasSubstr("--out " + inside + ": it is inside " + (dir / "run").string()),
+                      HasSubstr("still going"), HasSubstr("choose a path outside it")));
+    EXPECT_THAT(refusal([&] { require_output_file((dir / "run" / "sub" / "x.csv").string(), "--poses"); }),
+                HasSubstr("--poses"));
+    EXPECT_THAT(refusal([&] { require_writable_dir((dir / "run" / "sub").string(), "--out"); }),
+                HasSubstr("it is inside " + (dir / "run").string()));
+    EXPECT_EQ(refusal([&] { require_output_file((dir / "beside.csv").string(), "--out"); }), "");
+  }
+  EXPECT_EQ(refusal([&] { require_output_file(inside, "--out"); }), "");  // a stopped run's folder: fine
+  EXPECT_EQ(refusal([&] { require_writable_dir((dir / "run" / "sub").string(), "--out"); }), "");
+  std::filesystem::remove_all(dir);
+}
+
+TEST(DidYouMean, NamesTheNearestCandidateOnlyWhenItIsClose) {
+  EXPECT_EQ(did_you_mean("robot", {"arena_radius", "robots", "duration"}), " (did you mean 'robots'?)");
+  EXPECT_EQ(did_you_mean("parameter", {"ga", "parameters"}), " (did you mean 'parameters'?)");
+  EXPECT_EQ(did_you_mean("durtaion", {"duration", "decision_period"}), " (did you mean 'duration'?)");
+  EXPECT_EQ(did_you_mean("colour", {"robots", "duration"}), "");  // nothing near
+  EXPECT_EQ(did_you_mean("x", {}), "");
 }
 
 }  // namespace
