@@ -7,11 +7,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <mutex>
 #include <stdexcept>
 #include <vector>
 
@@ -65,7 +67,159 @@ void validate(const CommandObjective& c) {
     throw std::invalid_argument(fmt::format("threads = {}: must be in [0, 4096]", c.threads));
 }
 
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// The process groups of the runs in flight, for stop_program_runs() and for the signal guard
+// below, which run in a signal handler: so fixed slots of lock-free atomics (0 = free), no
+// allocation, no lock. A run lists its group once it has started and takes it off after killing
+// it, before its leader is reaped, so a listed id is never one the system could have given to
+// another group (a stop that read it just before the run took it off kills a dead group: the id
+// comes back only after the system's pids have gone round). More runs at once than slots
+// (threads are at most 4096) go unlisted.
+constexpr std::size_t kGroupSlots = 4096;
+std::atomic<pid_t> g_groups[kGroupSlots];
+std::atomic<bool> g_stopped{false};
+static_assert(std::atomic<pid_t>::is_always_lock_free && std::atomic<bool>::is_always_lock_free);
+
+void kill_listed_groups() noexcept {
+  for (std::atomic<pid_t>& slot : g_groups) {
+    const pid_t group = slot.load();
+    if (group > 0) ::kill(-group, SIGKILL);
+  }
+}
+
+// SIGINT or SIGTERM where the process leaves them their default action (refine, compare, an MPI
+// worker): the process would end and the runs' groups, not in its own, would live on. So the
+// guard kills them first; SA_RESETHAND has made the action the default again, and the signal,
+// raised again, ends the process as it would have ended.
+extern "C" void kill_runs_then_end(int signal) {
+  kill_listed_groups();
+  ::raise(signal);
+}
+
+void guard_default_signals() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    for (const int signal : {SIGINT, SIGTERM}) {
+      struct sigaction current {};
+      if (::sigaction(signal, nullptr, &current) != 0 || (current.sa_flags & SA_SIGINFO) != 0 ||
+          current.sa_handler != SIG_DFL)
+        continue;  // ignored, or someone's handler (evolve's calls stop_program_runs)
+      struct sigaction guard {};
+      guard.sa_handler = kill_runs_then_end;
+      sigemptyset(&guard.sa_mask);
+      guard.sa_flags = SA_RESETHAND;
+      ::sigaction(signal, &guard, nullptr);
+    }
+  });
+}
+
+// A pipe's read end, closed when it goes.
+struct ReadEnd {
+  int fd = -1;
+  ReadEnd() = default;
+  ReadEnd(const ReadEnd&) = delete;
+  ReadEnd& operator=(const ReadEnd&) = delete;
+  ~ReadEnd() { close(); }
+  void close() {
+    if (fd >= 0) ::close(fd);
+    fd = -1;
+  }
+};
+
+// Reads what `end` holds now, without waiting (the descriptor is non-blocking), at most `limit`
+// bytes, keeping the last `keep` of `text`; closes it at end of file or on an error.
+void read_available(ReadEnd& end, std::string& text, std::size_t keep) {
+  constexpr std::size_t kLimit = 1024 * 1024;  // bytes per call: a writer that never stops cannot hold the loop
+  char chunk[4096];
+  for (std::size_t taken = 0; end.fd >= 0 && taken < kLimit;) {
+    const ssize_t n = ::read(end.fd, chunk, sizeof chunk);
+    if (n > 0) {
+      keep_tail(text, chunk, static_cast<std::size_t>(n), keep);
+      taken += static_cast<std::size_t>(n);
+    } else if (n < 0 && errno == EINTR) {
+      continue;
+    } else if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
+      return;  // nothing more for now
+    } else {
+      end.close();  // end of file (every writer gone), or an error
+    }
+  }
+}
+
+// A started run: its shell (the direct child, its group's leader) and the group. Whatever
+// happens, the group is killed and the shell reaped before it goes.
+class RunningGroup {
+ public:
+  explicit RunningGroup(pid_t pid) : pid_(pid) {
+    for (std::atomic<pid_t>& candidate : g_groups) {
+      pid_t vacant = 0;
+      if (candidate.compare_exchange_strong(vacant, pid)) {
+        slot_ = &candidate;
+        break;
+      }
+    }
+  }
+  RunningGroup(const RunningGroup&) = delete;
+  RunningGroup& operator=(const RunningGroup&) = delete;
+  ~RunningGroup() {
+    kill_group();
+    reap();
+  }
+
+  // Whether the shell has exited (or been killed). It is left unreaped, so its id, the group's,
+  // stays taken and kill_group() cannot reach another group.
+  bool exited() const {
+    siginfo_t info{};
+    while (::waitid(P_PID, static_cast<id_t>(pid_), &info, WEXITED | WNOHANG | WNOWAIT) != 0)
+      if (errno != EINTR) return true;  // not waitable: nothing left to wait for
+    return info.si_pid == pid_;
+  }
+
+  // SIGKILL to every process of the group (none escapes that: no grace, no handler), then off
+  // the list.
+  void kill_group() {
+    if (!killed_) ::kill(-pid_, SIGKILL);
+    killed_ = true;
+    if (slot_ != nullptr) slot_->store(0);
+    slot_ = nullptr;
+  }
+
+  // The shell's wait status, once it has ended (after kill_group, at once).
+  int reap() {
+    if (!reaped_)
+      while (::waitpid(pid_, &status_, 0) < 0 && errno == EINTR) {
+      }
+    reaped_ = true;
+    return status_;
+  }
+
+ private:
+  pid_t pid_;
+  std::atomic<pid_t>* slot_ = nullptr;
+  bool killed_ = false, reaped_ = false;
+  int status_ = 0;
+};
+
+}  // namespace
+
+void stop_program_runs() noexcept {
+  g_stopped.store(true);  // before the kills: a run that sees its shell killed sees the stop
+  kill_listed_groups();
+}
+
+bool program_runs_stopped() noexcept { return g_stopped.load(); }
+
+void resume_program_runs() noexcept { g_stopped.store(false); }
+
+// A run ends when its shell exits, at its deadline, or at a stop; its group is killed then in
+// every case. The pipes are read as the shell runs, never waited on to close: a background child
+// may hold them open long after the shell has answered.
 CommandRun run_command(const std::string& command_line, double timeout) {
+  guard_default_signals();
+  if (program_runs_stopped()) throw fitness::Stopped();  // no run starts after a stop
   CommandRun r;
   int out[2], err[2];
   if (::pipe2(out, O_CLOEXEC) != 0) {
@@ -78,6 +232,11 @@ CommandRun run_command(const std::string& command_line, double timeout) {
     ::close(out[1]);
     return r;
   }
+  ReadEnd ends[2];
+  ends[0].fd = out[0];
+  ends[1].fd = err[0];
+  for (const ReadEnd& end : ends)  // our ends only: the program's stay blocking
+    ::fcntl(end.fd, F_SETFL, ::fcntl(end.fd, F_GETFL) | O_NONBLOCK);
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
@@ -85,7 +244,7 @@ CommandRun run_command(const std::string& command_line, double timeout) {
   posix_spawn_file_actions_adddup2(&actions, err[1], 2);
   posix_spawnattr_t attributes;
   posix_spawnattr_init(&attributes);
-  posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETPGROUP);  // its own group: a time-out kills it all
+  posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETPGROUP);  // its own group: killed as one
   posix_spawnattr_setpgroup(&attributes, 0);
   const char* argv[] = {"/bin/sh", "-c", command_line.c_str(), nullptr};
   pid_t pid = 0;
@@ -95,46 +254,55 @@ CommandRun run_command(const std::string& command_line, double timeout) {
   ::close(out[1]);
   ::close(err[1]);
   if (spawned != 0) {
-    ::close(out[0]);
-    ::close(err[0]);
     r.error = fmt::format("cannot start /bin/sh: {}", std::strerror(spawned));
     return r;
   }
-  std::string stdout_text, stderr_text;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout);
+  RunningGroup run(pid);
+  std::string texts[2];  // stdout's tail, stderr's
+  const std::size_t keep[2] = {kKeepOut, kKeepErr};
+  const auto deadline =
+      Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout));
   bool timed_out = false;
-  pollfd fds[2] = {{out[0], POLLIN, 0}, {err[0], POLLIN, 0}};
-  int open = 2;
-  while (open > 0) {
-    const double left = std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count();
+  // The shell's exit has no descriptor to poll, so the wait is in periods: 1 ms after anything
+  // happened, doubled while nothing does, up to 50 ms (how late a stop or a background child's
+  // held pipe is noticed, at most).
+  constexpr int kLongestPeriodMs = 50;
+  int period_ms = 1;
+  while (!program_runs_stopped() && !run.exited()) {
+    const double left = std::chrono::duration<double>(deadline - Clock::now()).count();
     if (left <= 0) {
       timed_out = true;
       break;
     }
-    const int ready = ::poll(fds, 2, static_cast<int>(std::ceil(std::min(left, 1.0) * 1000.0)));
-    if (ready < 0 && errno == EINTR) continue;
-    if (ready < 0) break;
-    for (int k = 0; k < 2; ++k) {
-      if (fds[k].fd < 0 || !(fds[k].revents & (POLLIN | POLLHUP | POLLERR))) continue;
-      char chunk[4096];
-      const ssize_t n = ::read(fds[k].fd, chunk, sizeof chunk);
-      if (n > 0) {
-        keep_tail(k == 0 ? stdout_text : stderr_text, chunk, static_cast<std::size_t>(n), k == 0 ? kKeepOut : kKeepErr);
-      } else if (n == 0 || (n < 0 && errno != EINTR)) {
-        ::close(fds[k].fd);
-        fds[k].fd = -1;
-        --open;
+    pollfd fds[2];
+    int which[2];
+    nfds_t n = 0;
+    for (int k = 0; k < 2; ++k)
+      if (ends[k].fd >= 0) {
+        fds[n] = {ends[k].fd, POLLIN, 0};
+        which[n++] = k;
       }
+    const int wait_ms = static_cast<int>(std::min<double>(period_ms, std::ceil(left * 1000.0)));
+    const int ready = ::poll(fds, n, wait_ms);
+    if (ready > 0) {
+      for (nfds_t i = 0; i < n; ++i)
+        if (fds[i].revents != 0) read_available(ends[which[i]], texts[which[i]], keep[which[i]]);
+      period_ms = 1;
+    } else {
+      period_ms = std::min(2 * period_ms, kLongestPeriodMs);
     }
   }
-  if (timed_out) ::kill(-pid, SIGKILL);
-  for (pollfd& f : fds)
-    if (f.fd >= 0) ::close(f.fd);
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  if (timed_out) ::kill(-pid, SIGKILL);  // whatever of its group is left
-  const std::string err_tail = one_line_tail(stderr_text);
+  // The run is over: its group goes with it (the program itself at the deadline or a stop;
+  // whatever it left running once it has exited). Then what it printed by its exit, as far as it
+  // is there now: a writer that escaped the group is not waited for.
+  run.kill_group();
+  if (program_runs_stopped()) throw fitness::Stopped();  // the shell reaped, the pipes closed on the way out
+  if (!timed_out)
+    for (int k = 0; k < 2; ++k) read_available(ends[k], texts[k], keep[k]);
+  for (ReadEnd& end : ends) end.close();
+  const int status = run.reap();
+  const std::string& stdout_text = texts[0];
+  const std::string err_tail = one_line_tail(texts[1]);
   const auto with_err = [&](std::string what) { return err_tail.empty() ? what : what + "; stderr: " + err_tail; };
   if (timed_out) {
     r.error = with_err(fmt::format("timed out after {} s (killed)", timeout));

@@ -15,6 +15,15 @@
 // or whose last line is not a finite number makes the evaluation invalid (it ranks last), with an
 // error naming the run, its seed, what happened and the tail of its standard error. Runs go in
 // parallel on `threads` (0 = all), each in its own process.
+//
+// A run is its own process group, and is over when the program (the /bin/sh above) exits: its
+// answer is what it printed by then. The group is killed with SIGKILL at the deadline, and also
+// once the program has exited, so nothing it left in the background outlives the run or holds it
+// (a background child that keeps stdout open is not waited for). Only a process that leaves the
+// group (setsid, setpgid) escapes. SIGTERM to evolve (stop_program_runs, below) kills every run's
+// group at once and stops the engine; in a command that leaves SIGINT and SIGTERM their default
+// action (refine, compare), the first run installs a handler that kills the groups and then ends
+// the process by the signal as before: no run outlives swarmtune.
 
 #include <cstdint>
 #include <memory>
@@ -61,6 +70,16 @@ struct CommandRun {
   double value = 0.0;
   std::string error;  // why not ok: "exit status 3", "timed out after 2 s", "last line 'x' is not a number"
 };
+// Throws fitness::Stopped, without starting the program, once program runs are stopped, and
+// during a run when they are stopped then (its group killed, its shell reaped).
 CommandRun run_command(const std::string& command_line, double timeout);
+
+// Stops every program run of this process: the group of each run in flight is killed at once and
+// run_command throws fitness::Stopped there and in every later call, so an objective throws it
+// too, as the simulator's evaluator does on a stop request. Async-signal-safe (lock-free atomics
+// and kill(2)): what evolve's SIGTERM handler calls (experiments/commands/common.cpp).
+void stop_program_runs() noexcept;
+bool program_runs_stopped() noexcept;
+void resume_program_runs() noexcept;  // undoes the stop, for tests (a stopped swarmtune ends)
 
 }  // namespace swarmtune::ga

@@ -1,14 +1,23 @@
 // Any program as the objective (ga/command_objective.h): what a run prints and how it ends become
 // a fitness or a clear reason, a run past its time-out is killed promptly, and the seeds are the
 // same for every candidate of a round (common random numbers), other across rounds and streams.
+// A run is over when its shell exits, whatever its pipes and children do, and leaves no process
+// behind: at its deadline, after its answer, or at a stop (stop_program_runs).
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
+#include <exception>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gmock/gmock.h>
@@ -155,5 +164,178 @@ TEST(CommandObjective, AFailingRunMakesTheEvaluationInvalidNamingTheRunAndSeed) 
   EXPECT_THROW(command_objective(c), std::invalid_argument);
 }
 
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// A file of this test's own, removed first.
+std::string scratch(const std::string& name) {
+  const std::string path = ::testing::TempDir() + "command_objective_" + std::to_string(::getpid()) + "_" + name;
+  std::filesystem::remove(path);
+  return path;
+}
+
+// The number a program wrote as a line into `path` (its shell's $$, which is its process group,
+// or a $!), once the line is complete: up to `patience` s, then 0.
+pid_t pid_in(const std::string& path, double patience = 10.0) {
+  for (const auto t0 = Clock::now();; std::this_thread::sleep_for(std::chrono::milliseconds(5))) {
+    std::ifstream in(path);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (!text.empty() && text.back() == '\n') return static_cast<pid_t>(std::stol(text));
+    if (seconds_since(t0) >= patience) return 0;
+  }
+}
+
+// Whether a process is alive (a zombie is not: it has ended, and waits only for its parent,
+// which for an orphan is whatever reaps them here).
+bool alive(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t name_end = stat.rfind(')');  // "pid (name) state ...": the name may hold anything
+  return name_end != std::string::npos && name_end + 2 < stat.size() && stat[name_end + 2] != 'Z';
+}
+
+// The live processes of process group `group`, from /proc: "pid (name) state ppid pgrp ...".
+std::vector<pid_t> live_members(pid_t group) {
+  std::vector<pid_t> members;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
+    const std::string name = entry.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream in(entry.path() / "stat");
+    std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::size_t name_end = stat.rfind(')');
+    if (name_end == std::string::npos) continue;
+    std::istringstream rest(stat.substr(name_end + 1));
+    char state = 0;
+    long ppid = 0, pgrp = 0;
+    if (rest >> state >> ppid >> pgrp && pgrp == group && state != 'Z') members.push_back(std::stoi(name));
+  }
+  return members;
+}
+
+// SIGKILL is delivered when the process next runs: give it (generously) the time to die.
+bool group_gone(pid_t group, double patience = 5.0) {
+  const auto t0 = Clock::now();
+  while (!live_members(group).empty()) {
+    if (seconds_since(t0) > patience) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return true;
+}
+
+bool process_gone(pid_t pid, double patience = 5.0) {
+  const auto t0 = Clock::now();
+  while (alive(pid)) {
+    if (seconds_since(t0) > patience) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return true;
+}
+
+// A program that closes its stdout and stderr and then sleeps has nothing left to read: the wait
+// for its exit must still end at the deadline (it once had none, and a 1000 s sleep held the
+// call and outlived it).
+TEST(CommandObjective, AProgramThatClosesItsPipesIsStillKilledAtItsDeadline) {
+  const std::string group_file = scratch("closes_pipes");
+  const auto t0 = Clock::now();
+  const CommandRun r = run_command("exec >/dev/null 2>&1; echo $$ > " + group_file + "; sleep 1000", 0.5);
+  const double took = seconds_since(t0);
+  EXPECT_FALSE(r.ok);
+  EXPECT_THAT(r.error, HasSubstr("timed out after 0.5 s"));
+  EXPECT_LT(took, 3.0) << "the run was not ended at its deadline";
+  const pid_t group = pid_in(group_file, 0.0);
+  ASSERT_GT(group, 0) << "the program did not write its group";
+  EXPECT_TRUE(group_gone(group)) << "the program's process group outlived the run";
+  std::filesystem::remove(group_file);
+}
+
+// A program that prints its answer and exits has answered, even if a background child it left
+// keeps stdout open (the answer was once lost to the time-out, waiting for that pipe to close);
+// and the child does not outlive the run.
+TEST(CommandObjective, AnAnswerIsReadWhenTheProgramExitsAndItsBackgroundChildIsKilled) {
+  const std::string group_file = scratch("answer_group"), child_file = scratch("answer_child");
+  const auto t0 = Clock::now();
+  const CommandRun r =
+      run_command("echo $$ > " + group_file + "; (sleep 30 & echo $! > " + child_file + "); echo 0.5", 20.0);
+  const double took = seconds_since(t0);
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.value, 0.5);
+  EXPECT_LT(took, 3.0) << "the run waited for the background child";
+  const pid_t group = pid_in(group_file, 0.0), child = pid_in(child_file, 0.0);
+  ASSERT_GT(group, 0);
+  ASSERT_GT(child, 0);
+  EXPECT_TRUE(process_gone(child)) << "the background child outlived the run";
+  EXPECT_TRUE(group_gone(group)) << "the program's process group outlived the run";
+  std::filesystem::remove(group_file);
+  std::filesystem::remove(child_file);
+}
+
+// Undoes a test's stop_program_runs() however the test ends (the stop is for the whole process).
+struct ResumeRunsAfter {
+  ~ResumeRunsAfter() { resume_program_runs(); }
+};
+
+// A stop (SIGTERM to evolve) kills a run in flight with its group at once, and the call throws
+// fitness::Stopped; after it no run starts, and an objective throws Stopped as the evaluator does.
+TEST(CommandObjective, AStopKillsTheRunsInFlightAndStartsNoMore) {
+  const ResumeRunsAfter resume;
+  const std::string group_file = scratch("stopped_group"), never_file = scratch("never_started");
+  bool threw_stopped = false;
+  std::string other;
+  Clock::time_point ended;
+  std::thread run([&] {
+    try {
+      const CommandRun r = run_command("echo $$ > " + group_file + "; sleep 1000 & sleep 1000", 600.0);
+      other = "returned: " + (r.ok ? std::string("ok") : r.error);
+    } catch (const fitness::Stopped&) {
+      threw_stopped = true;
+    } catch (const std::exception& e) {
+      other = e.what();
+    }
+    ended = Clock::now();
+  });
+  const pid_t group = pid_in(group_file);  // the run is under way (or 10 s went by)
+  const auto stopped_at = Clock::now();
+  stop_program_runs();
+  run.join();
+  EXPECT_TRUE(program_runs_stopped());
+  ASSERT_GT(group, 0) << "the program did not start";
+  EXPECT_TRUE(threw_stopped) << other;
+  EXPECT_LT(std::chrono::duration<double>(ended - stopped_at).count(), 5.0) << "the run went on after the stop";
+  EXPECT_TRUE(group_gone(group)) << "the stopped run's process group lives on";
+  // No new run starts.
+  EXPECT_THROW(run_command("echo started > " + never_file + "; echo 1", 5.0), fitness::Stopped);
+  CommandObjective c;
+  c.command = "echo started > " + never_file + "; echo 1; true";
+  c.trials = 2;
+  const std::vector<fitness::Candidate> two = {{0.2, 10.0, {}}, {0.9, 5000.0, {}}};
+  EXPECT_THROW(command_objective(c)(two, 0), fitness::Stopped);
+  EXPECT_FALSE(std::filesystem::exists(never_file)) << "a run started after the stop";
+  resume_program_runs();
+  const CommandRun after = run_command("echo 0.75", 5.0);
+  EXPECT_TRUE(after.ok) << after.error;
+  std::filesystem::remove(group_file);
+}
+
+// Where SIGTERM has its default action (refine, compare), it still ends the process by the
+// signal, and the program runs' groups go first: none outlives swarmtune. In a child process
+// (forked: the default death-test style, so it writes to this process's scratch file), which
+// sends itself SIGTERM while a run sleeps.
+TEST(CommandObjectiveDeathTest, SigtermWithTheDefaultActionKillsTheRunsGroupsAndEndsTheProcess) {
+  const std::string group_file = scratch("sigterm_group");
+  EXPECT_EXIT(
+      {
+        std::thread run([&] { run_command("echo $$ > " + group_file + "; sleep 1000 & sleep 1000", 600.0); });
+        if (pid_in(group_file) == 0) std::_Exit(3);  // the program did not start
+        ::kill(::getpid(), SIGTERM);
+        run.join();
+        std::exit(0);  // not reached once the signal ended the process
+      },
+      ::testing::KilledBySignal(SIGTERM), "");
+  const pid_t group = pid_in(group_file, 0.0);
+  ASSERT_GT(group, 0) << "the program did not start";
+  EXPECT_TRUE(group_gone(group)) << "the program's process group outlived the process";
+  std::filesystem::remove(group_file);
+}
 }  // namespace
 }  // namespace swarmtune::ga
