@@ -280,19 +280,31 @@ std::vector<fitness::Setting> parse_settings(const std::vector<std::string>& ite
 }
 
 namespace {
-// The one global: a signal handler can only reach a flag. It sets it and nothing else. A
-// lock-free atomic is safe in a handler and may be read from the evaluator's worker threads
-// (the held-out stage's stop check) without a data race.
+// The one global: a signal handler can only reach a flag (and make async-signal-safe calls:
+// kill, sigaction, raise). A lock-free atomic is safe in a handler and may be read from the
+// evaluator's worker threads (the held-out stage's stop check) without a data race.
 std::atomic<int> g_interrupted{0};
 static_assert(std::atomic<int>::is_always_lock_free);
-extern "C" void on_interrupt(int signal) { g_interrupted.store(signal, std::memory_order_relaxed); }
+// SIGTERM also stops a program objective's runs at once (their groups killed, the objective
+// throws fitness::Stopped), as it stops the simulator's batches between trials; Ctrl-C lets them
+// finish with the generation. The same signal a second time ends the process at once by its
+// default action, after killing the program runs' groups, so that none outlives swarmtune.
+extern "C" void on_interrupt(int signal) {
+  const int earlier = g_interrupted.exchange(signal, std::memory_order_relaxed);
+  if (signal == SIGTERM || earlier == signal) ga::stop_program_runs();
+  if (earlier != signal) return;
+  struct sigaction default_action {};
+  default_action.sa_handler = SIG_DFL;
+  sigemptyset(&default_action.sa_mask);
+  sigaction(signal, &default_action, nullptr);
+  raise(signal);  // delivered when this handler returns (the signal is blocked while it runs)
+}
 }  // namespace
 
 void install_interrupt_handler() {
   struct sigaction action {};
   action.sa_handler = on_interrupt;
   sigemptyset(&action.sa_mask);
-  action.sa_flags = SA_RESETHAND;
   sigaction(SIGINT, &action, nullptr);
   sigaction(SIGTERM, &action, nullptr);
 }

@@ -103,9 +103,10 @@ nlohmann::json evaluate_report(const fitness::Evaluation& evaluation, const fitn
 // and repeats are refused naming the item; values are checked where a scenario is validated.
 std::vector<fitness::Setting> parse_settings(const std::vector<std::string>& items);
 
-// Ctrl-C and SIGTERM for the long runs (evolve, fit-sim): the handler only records the signal;
-// the run loop asks after each checkpoint. SA_RESETHAND restores the default action, so a second
-// Ctrl-C kills at once (losing at most the generation in progress, like kill -9).
+// Ctrl-C and SIGTERM for the long runs (evolve, fit-sim): the handler records the signal (and on
+// SIGTERM stops a program objective's runs, ga::stop_program_runs); the run loop asks after each
+// checkpoint. The same signal a second time kills at once (losing at most the generation in
+// progress, like kill -9), the program runs' process groups with it.
 void install_interrupt_handler();
 int interrupted_signal();  // 0, or the signal received (SIGINT 2, SIGTERM 15)
 
