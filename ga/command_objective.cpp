@@ -110,7 +110,7 @@ void guard_default_signals() {
       struct sigaction guard {};
       guard.sa_handler = kill_runs_then_end;
       sigemptyset(&guard.sa_mask);
-      guard.sa_flags = SA_RESETHAND;
+      guard.sa_flags = static_cast<int>(SA_RESETHAND);  // an unsigned constant (bit 31)
       ::sigaction(signal, &guard, nullptr);
     }
   });
