@@ -279,7 +279,9 @@ def main(argv):
         reached = sum(0 if math.isinf(s) else 1 for s in to_region[k])
         med_sims = q(to_region[k], 0.5)
         region_share = region / args.repeats
-        mt, mg = q(final_theta[k], 0.5), q(final_gene[k], 0.5)
+        # No run with a valid evaluation by the last checkpoint: no median (swarmtune.quantile
+        # refuses an empty list).
+        mt, mg = (q(final_theta[k], 0.5), q(final_gene[k], 0.5)) if final_theta[k] else (math.nan, math.nan)
         table_csv += row(name, len(v), med, q1, q3, q3 - q1, share, region_share, reached, med_sims, mt, mg)
         table_text += (f"{name:<18} {med:>7.4f} [{q1:.4f},{q3:.4f}] "
                        f"{(f'{within}/{len(v)}' if landscape else '-'):>8} "
