@@ -174,6 +174,10 @@ if(TARGET swarmtune_python)
     "SWARMTUNE_BINARY=$<TARGET_FILE:swarmtune>")
   add_test(NAME python_module_test
     COMMAND ${SWARMTUNE_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/module_test.py)
+  # Every public function with generated values (numpy arrays of every dtype and shape, huge
+  # ints, NaN, None, text) in every argument position, in a child process: a crash fails it.
+  add_test(NAME python_module_property_test
+    COMMAND ${SWARMTUNE_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/module_property_test.py)
   add_test(NAME optuna_test
     COMMAND ${SWARMTUNE_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/optuna_test.py
       $<TARGET_FILE:swarmtune> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/optuna_test)
@@ -184,6 +188,6 @@ if(TARGET swarmtune_python)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pip_install_test.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}
       ${CMAKE_CURRENT_BINARY_DIR}/pip_install_test $<TARGET_FILE:swarmtune>)
   set_tests_properties(pip_install_test PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
-  set_tests_properties(python_module_test optuna_test compare_join_test PROPERTIES
+  set_tests_properties(python_module_test python_module_property_test optuna_test compare_join_test PROPERTIES
     ENVIRONMENT "${_swarmtune_python_env}" TIMEOUT 300 SKIP_RETURN_CODE 77)
 endif()

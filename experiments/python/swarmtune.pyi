@@ -1,6 +1,7 @@
 # Type stubs for the compiled module `swarmtune` (experiments/python/module.cpp), installed beside
 # it. tests/python/module_test.py checks that every function the module has is declared here with
 # the same parameter names, and nothing else.
+import os
 from typing import Any, Mapping, Optional, Sequence, Tuple, TypedDict, Union
 
 import numpy
@@ -8,8 +9,13 @@ import numpy.typing
 
 __version__: str
 
-Number = Union[int, float]
-Params = Mapping[str, Number]
+# Numbers may be numpy's: any integer or floating scalar, or an array of shape () holding one
+# (typed here as numpy.ndarray); never a bool. A sequence of numbers may be a 1-d numpy array.
+Int = Union[int, numpy.integer[Any], numpy.ndarray]
+Number = Union[int, float, numpy.integer[Any], numpy.floating[Any], numpy.ndarray]
+Numbers = Union[Sequence[Number], numpy.typing.NDArray[Any]]
+Params = dict[str, Number]
+Path = Union[str, os.PathLike[str]]
 
 class VariantInfo(TypedDict):
     name: str
@@ -39,31 +45,35 @@ class Wilcoxon(TypedDict):
     p: float
     method: str
 
-def evaluate(params: Params, *, trials: Optional[int] = None, seed: int = 1, threads: int = 0,
-             protocol: Optional[str] = None, protocol_toml: Optional[str] = None, engine: str = "robot",
-             round: int = 0, stream: str = "trial") -> dict[str, Any]:
+def evaluate(params: Params, *, trials: Optional[Int] = None, seed: Int = 1, threads: Int = 0,
+             protocol: Optional[Path] = None, protocol_toml: Optional[str] = None, engine: str = "robot",
+             round: Int = 0, stream: str = "trial") -> dict[str, Any]:
     """The paper's fitness of one genotype; the dict `swarmtune evaluate --json` prints."""
 
-def evaluate_json(params: Params, *, trials: Optional[int] = None, seed: int = 1, threads: int = 0,
-                  protocol: Optional[str] = None, protocol_toml: Optional[str] = None, engine: str = "robot",
-                  round: int = 0, stream: str = "trial") -> str:
+def evaluate_json(params: Params, *, trials: Optional[Int] = None, seed: Int = 1, threads: Int = 0,
+                  protocol: Optional[Path] = None, protocol_toml: Optional[str] = None, engine: str = "robot",
+                  round: Int = 0, stream: str = "trial") -> str:
     """evaluate(), as the exact JSON text `swarmtune evaluate --json` prints."""
 
-def simulate(params: Optional[Params] = None, *, scenario: Optional[str] = None, seed: int = 1,
-             robots: Optional[int] = None, duration: Optional[Number] = None) -> numpy.typing.NDArray[numpy.float64]:
+def simulate(params: Optional[Params] = None, *, scenario: Optional[Path] = None, seed: Int = 1,
+             robots: Optional[Int] = None, duration: Optional[Number] = None) -> numpy.typing.NDArray[numpy.float64]:
     """One run of the robot simulator: the occupancy trace, columns t, outside, r0, r1, ..."""
 
-def protocol_info(protocol: Optional[str] = None, *, protocol_toml: Optional[str] = None,
-                  trials: Optional[int] = None) -> ProtocolInfo: ...
+def protocol_info(protocol: Optional[Path] = None, *, protocol_toml: Optional[str] = None,
+                  trials: Optional[Int] = None) -> ProtocolInfo: ...
 
 def gene_bounds() -> GeneBounds: ...
 
-def repeat_seeds(seed: int, repeat: int) -> RepeatSeeds: ...
+def repeat_seeds(seed: Int, repeat: Int) -> RepeatSeeds: ...
 
-def start_point(seed: int, repeat: int, box: Sequence[Tuple[Number, Number]]) -> list[float]: ...
+def start_point(seed: Int, repeat: Int,
+                box: Union[Sequence[Tuple[Number, Number]], numpy.typing.NDArray[Any]]) -> list[float]:
+    """One uniform draw per (lo, hi) of the box (finite, lo < hi)."""
 
-def quantile(values: Sequence[Number], q: Number) -> float: ...
+def quantile(values: Numbers, q: Number) -> float:
+    """Type-7 quantile; inf allowed, NaN or an empty sequence a ValueError."""
 
-def wilcoxon(a: Sequence[Number], b: Sequence[Number]) -> Wilcoxon: ...
+def wilcoxon(a: Numbers, b: Numbers) -> Wilcoxon:
+    """Two-sided paired signed-rank test of a − b (at least one pair)."""
 
-def holm(p: Sequence[Number]) -> list[float]: ...
+def holm(p: Numbers) -> list[float]: ...

@@ -138,6 +138,39 @@ class Simulate(unittest.TestCase):
         with self.assertRaises(ValueError):   # a float is no seed, numpy's or not
             swarmtune.simulate(seed=np.float64(3.0), duration=50.0)
 
+    def test_numpy_scalars_and_arrays_of_shape_nothing_are_numbers_and_other_shapes_are_named(self):
+        # Issue 40: an array of shape () is its one value; float32, int8 ... are numbers; an array
+        # of another shape, a huge int, an empty statistic are named errors, not a crash or a NaN.
+        plain = swarmtune.simulate({"theta": 0.25, "rho": 600.0}, seed=3, robots=4, duration=50.0)
+        for theta, rho, seed, robots, duration in (
+                (np.array(0.25), np.array(600), np.array(3), np.array(4, dtype=np.int8), np.array(50.0)),
+                (np.float32(0.25), np.uint16(600), np.uint64(3), np.int16(4), np.float16(50.0))):
+            same = swarmtune.simulate({"theta": theta, "rho": rho}, seed=seed, robots=robots, duration=duration)
+            self.assertTrue(np.array_equal(plain, same))
+        self.assertEqual(swarmtune.quantile(np.array([1, 2, 3, 4], dtype=np.int8), np.float32(0.5)), 2.5)
+        for value in (np.zeros((2, 2)), np.array([]), np.array([1.0])):
+            with self.assertRaisesRegex(TypeError, re.escape(f"params['theta'] = an array of shape {value.shape}")):
+                swarmtune.simulate({"theta": value})
+        with self.assertRaisesRegex(TypeError, r"values\[1\] = an array of shape \(2,\)"):
+            swarmtune.quantile([1.0, np.zeros(2)], 0.5)
+        with self.assertRaisesRegex(OverflowError, r"params\['rho'\] = an int of 1329 bits: too large"):
+            swarmtune.evaluate({"theta": 0.5, "rho": 10**400}, protocol=PROTOCOL)
+        with self.assertRaisesRegex(ValueError, r"values = \[\]: a quantile needs at least one value"):
+            swarmtune.quantile([], 0.5)
+        with self.assertRaisesRegex(ValueError, "between -inf and inf"):
+            swarmtune.quantile([-np.inf, np.inf], 0.5)
+        with self.assertRaisesRegex(TypeError, r"seed = None \(NoneType\)"):
+            swarmtune.simulate(seed=None)
+        with self.assertRaisesRegex(TypeError, r"params\['theta'\] = True \(bool\).*not a bool"):
+            swarmtune.simulate({"theta": True})
+
+    def test_help_shows_the_types(self):
+        first = swarmtune.evaluate.__doc__.splitlines()[0]
+        self.assertNotIn("handle", first)
+        for part in ("params: dict", "trials: Optional[int] = None", "seed: int = 1", "engine: str = 'robot'"):
+            self.assertIn(part, first)
+        self.assertIn("values: Sequence[float], q: float", swarmtune.quantile.__doc__)
+
     def test_version_and_the_new_readings(self):
         self.assertRegex(swarmtune.__version__, r"^\d+\.\d+")
         self.assertIn(swarmtune.__version__, cli("--version"))
