@@ -45,9 +45,14 @@ void require_writable_dir(const std::string& dir, const std::string& flag);
 // `text` with every line break replaced by a space: parser messages (toml++'s span lines) become
 // the one line the CLI prints per error.
 std::string one_line(std::string_view text);
-// For a refusal of an unknown name: " (did you mean 'NAME'?)" with the candidate nearest `word` by
-// edit distance (ties: the first), when it is close (at most 2 edits, or a third of the word's
-// length for a long word); "" otherwise.
+// Levenshtein distance between two names.
+std::size_t edit_distance(std::string_view a, std::string_view b);
+// The candidate nearest `word` when it is near enough to be a typo (at most 2 edits, or a third of
+// the word's length for a long word; a word that begins a longer name counts as one edit); "" if
+// none is.
+std::string nearest(std::string_view word, const std::vector<std::string>& candidates);
+// For a refusal of an unknown name: " (did you mean 'NAME'?)" with nearest(word, candidates), or
+// "" when none is near.
 std::string did_you_mean(std::string_view word, const std::vector<std::string>& candidates);
 // `text` as a TOML basic string: in double quotes, with quotes, backslashes and control characters
 // escaped (\uXXXX), so that any text reads back as itself.

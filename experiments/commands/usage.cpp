@@ -50,33 +50,6 @@ bool takes_value(const std::vector<CLI::App*>& chain, const std::string& name) {
 
 }  // namespace
 
-std::size_t edit_distance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = up;
-    }
-  }
-  return row[b.size()];
-}
-
-std::string nearest(std::string_view word, const std::vector<std::string>& candidates) {
-  std::string best;
-  std::size_t best_distance = std::max<std::size_t>(2, word.size() / 3) + 1;
-  for (const std::string& c : candidates) {
-    // A word that begins a longer name ("--theta" of "--theta-rate") is as near as a typo.
-    const std::size_t d =
-        word.size() >= 3 && c.size() > word.size() && c.compare(0, word.size(), word) == 0 ? 1 : edit_distance(word, c);
-    if (d < best_distance) best_distance = d, best = c;
-  }
-  return best;
-}
-
 std::optional<std::string> unknown_word(CLI::App& app, const std::vector<std::string>& args) {
   std::vector<CLI::App*> chain{&app};
   bool positional_seen = false;  // a positional argument of the current command (e.g. a file)

@@ -9,6 +9,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "sim/io.h"
+
 namespace swarmtune::cli {
 
 // Exit codes, listed in `swarmtune --help` and the README.
@@ -20,11 +22,10 @@ inline constexpr const char* kExitCodesHelp =
     "\"swarmtune: error: ...\"); 130 stopped by Ctrl-C (SIGINT) after a checkpoint; 143 stopped by "
     "SIGTERM. `swarmtune help COMMAND` shows a command's flags.";
 
-// Levenshtein distance of two ASCII words.
-std::size_t edit_distance(std::string_view a, std::string_view b);
-// The candidate nearest `word` when it is near enough to be a typo (distance at most a third of
-// its length, at least 2), else empty.
-std::string nearest(std::string_view word, const std::vector<std::string>& candidates);
+// The edit distance and the nearest name of a typo, shared with the input files' refusals
+// (sim/io.h).
+using sim::edit_distance;
+using sim::nearest;
 
 // The first word of argv (after the program) that names no command or option of `app`, as the
 // message to print: "unknown command 'simulat' (did you mean simulate?); commands: ...", or

@@ -22,8 +22,31 @@ namespace swarmtune::ga::driver {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+// The folders of earlier runs that ended without unwinding (SIGTERM, kill -9) are named by the pid
+// that made them: each one whose process is gone is removed before a new one is made, so none is
+// left for long, whatever ended its run.
+void remove_orphans(const fs::path& tmp, std::string_view label) {
+  const std::string prefix = fmt::format("swarmtune-{}-", label);
+  std::error_code ec;
+  for (const fs::directory_entry& entry : fs::directory_iterator(tmp, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (!name.starts_with(prefix) || !entry.is_directory(ec)) continue;
+    const std::string_view rest = std::string_view(name).substr(prefix.size());
+    long pid = 0;
+    const auto [end, error] = std::from_chars(rest.data(), rest.data() + rest.size(), pid);
+    if (error != std::errc() || end == rest.data() || end == rest.data() + rest.size() || *end != '-' || pid <= 0 || pid == ::getpid()) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) fs::remove_all(entry.path(), ec);
+  }
+}
+
+}  // namespace
+
 TempDir::TempDir(std::string_view label) {
-  std::string pattern = (fs::temp_directory_path() / fmt::format("swarmtune-{}-XXXXXX", label)).string();
+  remove_orphans(fs::temp_directory_path(), label);
+  std::string pattern =
+      (fs::temp_directory_path() / fmt::format("swarmtune-{}-{}-XXXXXX", label, ::getpid())).string();
   if (::mkdtemp(pattern.data()) == nullptr)
     throw std::runtime_error(
         fmt::format("{}: cannot create a temporary folder {}: {}", label, pattern, std::strerror(errno)));

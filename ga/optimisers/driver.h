@@ -15,7 +15,9 @@
 
 namespace swarmtune::ga::driver {
 
-// A temporary folder (swarmtune-LABEL-XXXXXX), removed with everything in it when this goes.
+// A temporary folder (swarmtune-LABEL-PID-XXXXXX), removed with everything in it when this goes;
+// making one first removes every swarmtune-LABEL-PID-* whose process is gone (a run ended by
+// SIGTERM or kill -9 unwinds nothing).
 class TempDir {
  public:
   explicit TempDir(std::string_view label);

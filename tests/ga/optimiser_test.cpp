@@ -2,7 +2,12 @@
 // algorithms converge, no optimiser ever exceeds its budget, the same seed repeats the same
 // log, and errors reach the caller with their own messages.
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -11,6 +16,7 @@
 #include <gtest/gtest.h>
 
 #include "ga/landscape.h"
+#include "ga/optimisers/driver.h"
 #include "ga/optimisers/nlopt.h"
 #include "ga/optimisers/pagmo.h"
 #include "tests/ga/fake_objective.h"
@@ -419,6 +425,36 @@ TEST(Landscape, AxisParsesAndRejectsWithTheFlag) {
   }
   EXPECT_THROW(parse_axis("1:0:5", "--theta"), std::invalid_argument);
   EXPECT_THROW(parse_axis("0:1:x", "--theta"), std::invalid_argument);
+}
+
+// A tuner's temporary folder left by a run that died without unwinding (SIGTERM, kill -9) is
+// removed by the next one; a live process's folder is not.
+TEST(TempDir, AFolderLeftByAProcessThatIsGoneIsRemovedByTheNextOne) {
+  namespace fs = std::filesystem;
+  const fs::path tmp = fs::temp_directory_path() / ("swarmtune_tempdir_test_" + std::to_string(::getpid()));
+  fs::remove_all(tmp);
+  fs::create_directories(tmp);
+  const char* before = std::getenv("TMPDIR");
+  const std::string saved = before ? before : "";
+  ::setenv("TMPDIR", tmp.c_str(), 1);
+  const pid_t gone = ::fork();  // a pid whose process has exited and been reaped
+  if (gone == 0) ::_exit(0);
+  ASSERT_GT(gone, 0);
+  ::waitpid(gone, nullptr, 0);
+  const fs::path orphan = tmp / ("swarmtune-optuna-" + std::to_string(gone) + "-abcdef");
+  const fs::path alive = tmp / ("swarmtune-optuna-" + std::to_string(::getppid()) + "-abcdef");
+  fs::create_directories(orphan / "inside");
+  fs::create_directories(alive);
+  {
+    const driver::TempDir made("optuna");
+    EXPECT_TRUE(fs::exists(made.path()));
+    EXPECT_THAT(made.path().filename().string(), ::testing::StartsWith("swarmtune-optuna-" + std::to_string(::getpid()) + "-"));
+    EXPECT_FALSE(fs::exists(orphan));
+    EXPECT_TRUE(fs::exists(alive));
+  }
+  if (before) ::setenv("TMPDIR", saved.c_str(), 1);
+  else ::unsetenv("TMPDIR");
+  fs::remove_all(tmp);
 }
 
 }  // namespace
