@@ -2,6 +2,7 @@
 """One self-contained HTML report page for a swarmtune run folder.
 
     /usr/bin/python3 experiments/report.py RUN_DIR [--out FILE] [--landscape CSV] [--replay HTML]
+                                           [--axes NAME,NAME]
 
 RUN_DIR is one of (told apart by the files in it):
   evolve     config.toml, generations.csv, evaluations.jsonl (or only evaluations.jsonl.gz) and,
@@ -20,6 +21,23 @@ RUN_DIR is one of (told apart by the files in it):
 --landscape CSV draws a landscape behind the (θ, log10 ρ) charts of an evolve, refine or compare
 folder.
 
+A program's run (evolve, refine or compare --objective-command PROG --space SPACE.toml; engine
+"program" in config.toml, best.json or compare.json) is its space's problem, and its page speaks
+the space's names only: the answer as a table of the parameters (name, value, type, range or
+choices; a categorical's value as its text; id "answer-parameter-NAME", data-value the exact
+value), the hall of fame and held-out stage by name, the points drawn over two parameters
+(--axes NAME,NAME; default the space's first two numeric ones, its categorical ones after them
+where it has fewer), each parameter over the generations, and a fitness axis titled "fitness".
+A log-scaled parameter is drawn on a log axis (in a density of a long run: log10 of it), a
+categorical one at its choices' positions; one --axes NAME, or a space of one parameter, draws
+fitness against that parameter instead of a plane. The space is config.toml's [[parameters]]
+(evolve), the --space file's text the run recorded (best.json's or refine.json's objective.space
+for refine, compare-settings.json's for compare) or, when none was recorded, the parameter
+columns of evaluations.csv or runs.csv (each a real on a linear axis, or a categorical where a
+value is not a number). Nothing of the paper's controller is on such a page: config.toml is shown
+without the GA's keys for the paper's gene, which a program's space does not use. --axes is for a
+program's run only, and --landscape (the simulator's grid) for the paper's only.
+
 Writes RUN_DIR/report.html (for a CSV given directly: report.html beside landscape.csv, or
 NAME.report.html beside NAME.csv), or --out FILE, atomically (a temporary file in the same
 folder, then renamed). The page embeds plotly.js once, from Debian's python3-plotly, and loads
@@ -27,8 +45,11 @@ nothing from the network. Each chart's numbers are also in a <script type="appli
 id="data-NAME"> block and the headline answer in elements id="answer-theta", "answer-rho",
 "answer-fitness" (data-value holds the exact number), so a test can check them.
 
-A missing or damaged file (not a run folder, a CSV without a needed column, bad JSON) ends the
-script with one line on stderr naming the file and what is wrong, exit status 2, and no page.
+A missing or damaged file (not a run folder, a CSV without a needed column, bad JSON, a space's
+parameter with a bad type, scale or range, a categorical given a log scale) or a bad option (an
+--axes name not in the space, the same name twice, --axes for the paper's run) ends the script
+with one line on stderr, "report.py: FILE: ...", naming the file, the value and what is allowed,
+exit status 2, and no page.
 Needs /usr/bin/python3 with numpy and plotly (python3-numpy, python3-plotly).
 """
 
@@ -161,9 +182,10 @@ def field(obj, key, path, kind=(int, float), where=""):
     return value
 
 
-def read_evaluations(folder):
+def read_evaluations(folder, space=None):
     """evaluations.jsonl (or, in a folder committed compressed, evaluations.jsonl.gz): the training
-    and held-out lines, and a note when a last line cut by a killed run was left out."""
+    and held-out lines, and a note when a last line cut by a killed run was left out. Each line has
+    θ and ρ, or, with a program's space, each of its parameters by name (check_value)."""
     path = os.path.join(folder, "evaluations.jsonl")
     if not os.path.exists(path) and os.path.exists(path + ".gz"):
         path += ".gz"
@@ -189,8 +211,12 @@ def read_evaluations(folder):
         if not isinstance(e, dict):
             fail(path, f"line {k + 1}: not a JSON object")
         where = f" on line {k + 1}"
-        for key in ("generation", "theta", "rho", "fitness"):
+        for key in ("generation", "fitness") if space else ("generation", "theta", "rho", "fitness"):
             field(e, key, path, where=where)
+        for p in space.parameters if space else ():
+            if p.name not in e:
+                fail(path, f"no '{p.name}'{where} (a parameter of the space in {space.source})")
+            check_value(p, e[p.name], path, where)
         phase = field(e, "phase", path, str, where)
         if phase == "held_out":
             held.append(e)
@@ -437,13 +463,11 @@ def landscape_trace(land, colorbar_y=0.5, colorbar_len=1.0, greys=False):
         name="landscape")
 
 
-def plane_markers(fig, best_theta=None, best_rho=None, label="answer", paper=True):
-    """The paper's (1, 600) (unless `paper` is false: a program's run) and the run's answer,
-    marked on a (θ, log10 ρ) chart."""
-    if paper:
-        fig.add_trace(go.Scatter(x=[PAPER_THETA], y=[math.log10(PAPER_RHO)], mode="markers",
-                                 marker=dict(symbol="star", size=16, color="red", line=dict(color="black", width=1)),
-                                 name="paper (θ = 1, ρ = 600)"))
+def plane_markers(fig, best_theta=None, best_rho=None, label="answer"):
+    """The paper's (1, 600) and the run's answer, marked on a (θ, log10 ρ) chart."""
+    fig.add_trace(go.Scatter(x=[PAPER_THETA], y=[math.log10(PAPER_RHO)], mode="markers",
+                             marker=dict(symbol="star", size=16, color="red", line=dict(color="black", width=1)),
+                             name="paper (θ = 1, ρ = 600)"))
     if best_theta is not None:
         fig.add_trace(go.Scatter(x=[best_theta], y=[log10(best_rho)], mode="markers",
                                  marker=dict(symbol="x", size=13, color="white", line=dict(color="black", width=2)),
@@ -507,7 +531,8 @@ def chart_fitness(gens, best, program=False):
             "best_so_far": so_far, "best_smoothed": smooth, "answer": answer}
     caption = (f"{len(g)} generations; {int(gens['simulations'][-1])} training "
                f"{'runs of the program' if program else 'simulations'} in all. "
-               f"Training fitness is measured on each generation's {'seeds' if program else 'trials'}; the "
+               f"Training fitness{' (the program' + chr(39) + 's last line)' if program else ''} is measured on "
+               f"each generation's {'seeds' if program else 'trials'}; the "
                f"answer's is measured again on held-out {'seeds' if program else 'trials'}.")
     return Chart("fitness", "Fitness per generation", fig, data, caption)
 
@@ -520,8 +545,9 @@ def population_points(train):
     return gen, theta, lrho, fitness
 
 
-def density(xs, ys, bins_x=DENSITY_BINS, bins_y=DENSITY_BINS):
-    """Counts of points per cell (cells without a point are null, so they stay blank)."""
+def density(xs, ys, bins_x=DENSITY_BINS, bins_y=DENSITY_BINS, spans=(None, None)):
+    """Counts of points per cell (cells without a point are null, so they stay blank). Each axis
+    spans its values, or spans[axis] = ((low, high), bins) (a categorical's cells on its choices)."""
     xs, ys = np.asarray(xs, float), np.asarray(ys, float)
     keep = np.isfinite(xs) & np.isfinite(ys)
     xs, ys = xs[keep], ys[keep]
@@ -530,7 +556,9 @@ def density(xs, ys, bins_x=DENSITY_BINS, bins_y=DENSITY_BINS):
         lo, hi = (float(v.min()), float(v.max())) if len(v) else (0.0, 1.0)
         return (lo - 0.5, hi + 0.5) if hi - lo < 1e-9 else (lo, hi)
 
-    counts, xe, ye = np.histogram2d(xs, ys, bins=[bins_x, bins_y], range=[span(xs), span(ys)])
+    (range_x, bins_x), (range_y, bins_y) = (given or (span(v), bins)
+                                            for given, v, bins in zip(spans, (xs, ys), (bins_x, bins_y)))
+    counts, xe, ye = np.histogram2d(xs, ys, bins=[bins_x, bins_y], range=[range_x, range_y])
     z = [[int(c) if c > 0 else None for c in row] for row in counts.T]
     return {"x": ((xe[:-1] + xe[1:]) / 2).tolist(), "y": ((ye[:-1] + ye[1:]) / 2).tolist(),
             "x_edges": xe.tolist(), "y_edges": ye.tolist(), "counts": z, "points": int(keep.sum())}
@@ -554,7 +582,7 @@ def density_trace(d, colorscale, colorbar, x_name, y_name, contour=False, **extr
                       text=text, hovertemplate=hover, name="population density", **extra)
 
 
-def chart_population(train, best, land, paper=True):
+def chart_population(train, best, land):
     gen, theta, lrho, fitness = population_points(train)
     generations = len(set(gen))
     fig = go.Figure()
@@ -592,15 +620,15 @@ def chart_population(train, best, land, paper=True):
     if land is not None:
         caption += f" Behind it: the landscape {land['path']} (fitness on its own trials)."
         data["landscape"] = land["path"]
-    plane_markers(fig, best["theta"] if best else None, best["rho"] if best else None, paper=paper)
+    plane_markers(fig, best["theta"] if best else None, best["rho"] if best else None)
     base_layout(fig, THETA_LABEL, LOG_RHO_LABEL, 620)
     plane_axes(fig, theta + ([] if land is None else land["x"]), lrho + ([] if land is None else land["y"]))
     return Chart("population", "The population in the (θ, log10 ρ) plane", fig, data, caption, 620)
 
 
-def chart_genes(train, paper=True):
+def chart_genes(train):
     """θ and log10 ρ against the generation: points, or a density for a long run; dashed, the
-    paper's θ and ρ (unless `paper` is false: a program's run)."""
+    paper's θ and ρ."""
     gen, theta, lrho, _ = population_points(train)
     generations = len(set(gen))
     fig = make_subplots(rows=2, cols=1, shared_xaxes=True, vertical_spacing=0.06)
@@ -627,19 +655,18 @@ def chart_genes(train, paper=True):
         caption = "Each genotype's genes against its generation."
         if len(keep) < len(train):
             caption += f" Drawn: {len(keep)} of {len(train)} evaluations, evenly spaced."
-    for row, (_, _, ref) in enumerate(refs if paper else (), start=1):
+    for row, (_, _, ref) in enumerate(refs, start=1):
         fig.add_hline(y=ref, line=dict(color="red", width=1, dash="dash"), row=row, col=1)
     base_layout(fig, None, None, 560, showlegend=False)
     fig.update_xaxes(title_text="generation", row=2, col=1)
     whole_ticks(fig.update_xaxes, generations)
     fig.update_yaxes(title_text="θ", row=1, col=1)
     fig.update_yaxes(title_text="log10 ρ", row=2, col=1)
-    if paper:
-        caption += " Dashed: the paper's θ = 1, ρ = 600."
+    caption += " Dashed: the paper's θ = 1, ρ = 600."
     return Chart("genes", "Each gene over the generations", fig, data, caption, 560)
 
 
-def chart_held_out(held, best, program=False):
+def chart_held_out(held, best):
     """Each finalist's training fitness beside its held-out fitness (CI where best.json has it)."""
     held = sorted(held, key=lambda e: -e["fitness"] if math.isfinite(e["fitness"]) else math.inf)
     cis = {}
@@ -659,14 +686,12 @@ def chart_held_out(held, best, program=False):
         error_y=dict(type="data", symmetric=False, color="black",
                      array=[(c[1] - f) if c else None for c, f in zip(ci, held_fit)],
                      arrayminus=[(f - c[0]) if c else None for c, f in zip(ci, held_fit)])))
-    base_layout(fig, "finalist (ranked by held-out fitness)", PROGRAM_FITNESS_LABEL if program else FITNESS_LABEL, 480,
-                barmode="group")
+    base_layout(fig, "finalist (ranked by held-out fitness)", FITNESS_LABEL, 480, barmode="group")
     data = {"theta": [e["theta"] for e in held], "rho": [e["rho"] for e in held],
             "training_fitness": training, "held_out_fitness": held_fit, "ci": ci,
             "simulations": [e.get("simulations") for e in held]}
     gap = [t - h for t, h in zip(training, held_fit) if math.isfinite(t) and math.isfinite(h)]
-    caption = (f"The {len(held)} distinct best of the last generation, re-evaluated on held-out "
-               f"{'runs of the program' if program else 'trials'}.")
+    caption = f"The {len(held)} distinct best of the last generation, re-evaluated on held-out trials."
     if gap and np.mean(gap) > 0:
         caption += (f" Training fitness overstates the held-out one by {np.mean(gap):.3f} on average (the best "
                     "of noisy estimates is biased up).")
@@ -679,10 +704,12 @@ def chart_held_out(held, best, program=False):
 # Charts of a refine, compare and landscape folder.
 
 
-PROGRAM_FITNESS_LABEL = "fitness (the program's last line)"
+PROGRAM_FITNESS_LABEL = "fitness"  # a program's fitness is its own number: no formula
 
 
-def chart_refine_curve(ev, program=False):
+def chart_refine_curve(ev, program=False, space=None):
+    """Each evaluation's fitness, by phase, and the best so far; a program's hover shows its space's
+    parameters (`space`)."""
     best_so_far, top = [], -math.inf
     for f, v in zip(ev["fitness"], ev["valid"]):
         if v and math.isfinite(f):
@@ -691,12 +718,17 @@ def chart_refine_curve(ev, program=False):
     fig = go.Figure()
     for k, phase in enumerate(dict.fromkeys(ev["phase"])):
         idx = [i for i, p in enumerate(ev["phase"]) if p == phase]
+        if space is not None:
+            hover = dict(text=[point_hover(space, {n: v[i] for n, v in ev["values"].items()},
+                                           (("runs so far", ev["cumulative"][i]),)) for i in idx],
+                         hovertemplate="evaluation %{x}<br>fitness %{y:.4g}<br>%{text}<extra></extra>")
+        else:
+            hover = dict(customdata=[[ev["cumulative"][i], ev["theta"][i], ev["log10_rho"][i]] for i in idx],
+                         hovertemplate="evaluation %{x}<br>fitness %{y:.4g}<br>θ %{customdata[1]:.4f}, log10 ρ "
+                                       "%{customdata[2]:.3f}<br>%{customdata[0]} simulations so far<extra></extra>")
         fig.add_trace(go.Scatter(
             x=[ev["index"][i] for i in idx], y=[ev["fitness"][i] for i in idx], mode="markers",
-            marker=dict(size=6, color=COLOURS[k % len(COLOURS)], opacity=0.75),
-            customdata=[[ev["cumulative"][i], ev["theta"][i], ev["log10_rho"][i]] for i in idx],
-            hovertemplate="evaluation %{x}<br>fitness %{y:.4g}<br>θ %{customdata[1]:.4f}, log10 ρ "
-                          "%{customdata[2]:.3f}<br>%{customdata[0]} simulations so far<extra></extra>",
+            marker=dict(size=6, color=COLOURS[k % len(COLOURS)], opacity=0.75), **hover,
             name=f"evaluation ({phase})"))
     fig.add_trace(go.Scatter(x=ev["index"], y=best_so_far, mode="lines", name="best so far (training)",
                              line=dict(color="darkred", width=2, shape="hv")))
@@ -709,7 +741,7 @@ def chart_refine_curve(ev, program=False):
                  f"{len(ev['index'])} evaluations, {ev['cumulative'][-1] if ev['cumulative'] else 0} simulations.")
 
 
-def chart_refine_points(ev, best, land, program=False):
+def chart_refine_points(ev, best, land):
     fig = go.Figure()
     if land is not None:
         fig.add_trace(landscape_trace(land, colorbar_y=0.25, colorbar_len=0.5, greys=True))
@@ -726,7 +758,7 @@ def chart_refine_points(ev, best, land, program=False):
         fig.add_trace(go.Scatter(x=[start["theta"]], y=[log10(start["rho"])], mode="markers",
                                  marker=dict(symbol="circle-open", size=14, color="black", line=dict(width=2)),
                                  name="start"))
-    plane_markers(fig, best["theta"], best["rho"], paper=not program)
+    plane_markers(fig, best["theta"], best["rho"])
     base_layout(fig, THETA_LABEL, LOG_RHO_LABEL, 600)
     plane_axes(fig, ev["theta"], ev["log10_rho"])
     data = {"theta": [ev["theta"][k] for k in keep], "log10_rho": [ev["log10_rho"][k] for k in keep],
@@ -737,7 +769,7 @@ def chart_refine_points(ev, best, land, program=False):
     return Chart("refine-points", "The evaluations in the (θ, log10 ρ) plane", fig, data, caption, 600)
 
 
-def chart_compare_curve(curve, summary):
+def chart_compare_curve(curve, summary, program=False):
     fig = go.Figure()
     data = {"optimisers": {}}
     band = "q1" in curve and "q3" in curve
@@ -765,11 +797,14 @@ def chart_compare_curve(curve, summary):
         fig.add_hline(y=land["best_fitness"], line=dict(color="grey", dash="dash", width=1),
                       annotation_text=f"landscape best {land['best_fitness']:.3f}", annotation_position="bottom right")
         data["landscape_best"] = land["best_fitness"]
-    base_layout(fig, TRAINING_SIMS_LABEL, "held-out " + FITNESS_LABEL, 520)
+    base_layout(fig, "training runs of the program" if program else TRAINING_SIMS_LABEL,
+                "held-out " + (PROGRAM_FITNESS_LABEL if program else FITNESS_LABEL), 520)
+    held = summary.get("held_out_trials_per_variant", "?")
     caption = (f"Held-out fitness of each run's best-so-far at each checkpoint, over "
-               f"{summary.get('repeats', '?')} runs per optimiser ({summary.get('held_out_trials_per_variant', '?')} "
-               "held-out trials per variant).")
-    return Chart("compare-curve", "Best-so-far against the simulations used", fig, data, caption)
+               f"{summary.get('repeats', '?')} runs per optimiser ("
+               + (f"{held} held-out runs of the program)." if program else f"{held} held-out trials per variant)."))
+    return Chart("compare-curve", "Best-so-far against the " + ("runs of the program" if program else "simulations")
+                 + " used", fig, data, caption)
 
 
 def chart_compare_answers(runs, summary, land):
@@ -850,6 +885,515 @@ def chart_landscape(land):
 
 
 # ---------------------------------------------------------------------------------------------
+# A program's run (--objective-command): the problem is the program's own space, so its pages
+# speak of its parameters by their names, and nothing of the paper's controller.
+
+
+PARAMETER_TYPES = ("real", "integer", "categorical")
+SCALES = ("linear", "log")
+# config.toml's keys for the paper's controller gene: a program's run writes them too, but its
+# space does not use them, so its page leaves them out of the file it shows.
+PAPER_GA_KEYS = ("sigma_theta", "sigma_rho_gene", "rho_encoding")
+PAPER_GA_TABLES = ("ga.bounds",)
+
+
+class Parameter:
+    """One parameter of a program's space: its name, type, scale and range (or a categorical's
+    choices, in their order)."""
+
+    def __init__(self, name, type_, scale="linear", lo=None, hi=None, choices=None):
+        self.name, self.type, self.scale, self.lo, self.hi, self.choices = name, type_, scale, lo, hi, choices
+
+    @property
+    def numeric(self):
+        return self.type != "categorical"
+
+    @property
+    def log(self):
+        return self.scale == "log"
+
+    def kind_text(self):
+        return self.type + (", log scale" if self.log else "")
+
+    def domain_text(self):
+        if not self.numeric:
+            return ", ".join(self.choices)
+        return "–" if self.lo is None else f"[{fmt(self.lo, 6)}, {fmt(self.hi, 6)}]"
+
+
+class Space:
+    """A program's parameters in the space's order, and where they were read (every refusal about
+    them names it): config.toml, the space file's text a refine or compare recorded, or, when no
+    space was recorded, the columns of the run's CSV."""
+
+    def __init__(self, parameters, source, note=""):
+        self.parameters, self.source, self.note = parameters, source, note
+
+    def names(self):
+        return [p.name for p in self.parameters]
+
+    def names_text(self):
+        return ", ".join(self.names())
+
+
+def shown(value, width=60):
+    """A value from a file, as JSON text cut to width (TOML dates as their text)."""
+    return json.dumps(value, default=str, ensure_ascii=False)[:width]
+
+
+def is_number(value):
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def read_space(entries, source):
+    """[[parameters]] entries (config.toml's, or those of a recorded space file) as a Space, each
+    entry checked: name, type (real, integer, categorical), scale (linear, log; a log scale needs
+    a range above 0, a categorical has none) and range, or a categorical's choices."""
+    if not isinstance(entries, list) or not entries:
+        fail(source, "no [[parameters]] entry: a program's space declares at least one parameter")
+    parameters, seen = [], set()
+    for k, e in enumerate(entries):
+        at = f"parameters[{k}]"
+        if not isinstance(e, dict):
+            fail(source, f"{at} is {shown(e)}, not a table")
+        name = e.get("name")
+        if not isinstance(name, str) or not name:
+            fail(source, f"{at}.name is {shown(name)}: give the parameter's name")
+        at += f" ({name})"
+        if name in seen:
+            fail(source, f"{at}: declared twice; names must be unique")
+        seen.add(name)
+        type_ = e.get("type", "real")
+        if type_ not in PARAMETER_TYPES:
+            fail(source, f"{at}.type = {shown(type_)}: one of {', '.join(PARAMETER_TYPES)}")
+        scale = e.get("scale", "linear")
+        if scale not in SCALES:
+            fail(source, f"{at}.scale = {shown(scale)}: one of {', '.join(SCALES)}")
+        if type_ == "categorical":
+            if scale == "log":
+                fail(source, f'{at}.scale = "log": a categorical parameter is drawn at its choices\' positions, '
+                             "not on a log axis (allowed: linear)")
+            choices = e.get("choices")
+            if not isinstance(choices, list) or not choices or not all(isinstance(c, str) for c in choices):
+                fail(source, f"{at}.choices is {shown(choices)}: a categorical needs a list of its choices (text)")
+            parameters.append(Parameter(name, type_, choices=list(choices)))
+            continue
+        bounds = e.get("range")
+        if not isinstance(bounds, list) or len(bounds) != 2 or not all(is_number(v) for v in bounds) \
+                or bounds[0] > bounds[1]:
+            fail(source, f"{at}.range is {shown(bounds)}, not [LOW, HIGH] (two numbers, LOW ≤ HIGH)")
+        if scale == "log" and bounds[0] <= 0:
+            fail(source, f'{at}.range = {shown(bounds)} with scale = "log": a log axis needs a range above 0')
+        parameters.append(Parameter(name, type_, scale, float(bounds[0]), float(bounds[1])))
+    return Space(parameters, source)
+
+
+def recorded_space(settings, source):
+    """The Space in a run's recorded objective settings ({"objective": {"space": TEXT}}, the
+    --space file's text as refine and compare record it), or None when there is none."""
+    objective = settings.get("objective") if isinstance(settings, dict) else None
+    text = objective.get("space") if isinstance(objective, dict) else None
+    if not isinstance(text, str) or not text.strip():
+        return None
+    where = f"{source} (objective.space, the --space file's text)"
+    try:
+        tables = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        fail(where, f"not valid TOML ({e})")
+    return read_space(tables.get("parameters"), where)
+
+
+def inferred_space(names, rows, source, prefix=""):
+    """A Space for a run that recorded none: the named columns of its CSV, each a real on a linear
+    scale, or, where a value is not a number, a categorical whose choices are its values in the
+    order they first appear."""
+    parameters = []
+    for name in names:
+        values = [r[prefix + name] for r in rows]
+        try:
+            numbers = [float(v) for v in values]
+            parameters.append(Parameter(name, "real", lo=min(numbers, default=None), hi=max(numbers, default=None)))
+        except ValueError:
+            parameters.append(Parameter(name, "categorical", choices=list(dict.fromkeys(values))))
+    return Space(parameters, source, f"No space was recorded with the run: the parameters are {source}'s columns, "
+                                     "each drawn on a linear axis (or at its values' positions).")
+
+
+def check_value(p, value, path, where=""):
+    """A parameter's value as a file of the run holds it: a number, or one of a categorical's
+    choices (its text)."""
+    if p.numeric:
+        if not is_number(value):
+            fail(path, f"'{p.name}'{where} is {shown(value, 40)}, not a number")
+    elif value not in p.choices:
+        fail(path, f"'{p.name}'{where} is {shown(value, 40)}, not one of its choices ({', '.join(p.choices)})")
+    return value
+
+
+def point_of(obj, space, path, where=""):
+    """The space's parameters of a JSON object (best.json, a hall-of-fame entry, a start point)."""
+    if not isinstance(obj, dict):
+        fail(path, f"{where.strip() or 'the point'} is not an object")
+    point = {}
+    for p in space.parameters:
+        if p.name not in obj:
+            fail(path, f"no '{p.name}'{where} (a parameter of the space in {space.source})")
+        point[p.name] = check_value(p, obj[p.name], path, where)
+    return point
+
+
+def csv_points(rows, space, path, prefix=""):
+    """The space's parameters of a CSV's rows (column prefix + name) as lists by name: numbers, or
+    a categorical's choices."""
+    values = {}
+    for p in space.parameters:
+        column = prefix + p.name
+        if p.numeric:
+            values[p.name] = [number(r, column, path, k + 2) for k, r in enumerate(rows)]
+        else:
+            values[p.name] = [check_value(p, r[column], path, f" on line {k + 2}") for k, r in enumerate(rows)]
+    return values
+
+
+def choose_axes(space, axes):
+    """The parameters a chart of points is drawn over: --axes NAME,NAME (or one NAME: a 1-D chart,
+    fitness against it), else the space's first two numeric parameters (its categorical ones after
+    them where it has fewer); a space of one parameter gives a 1-D chart."""
+    names = space.names()
+    if axes is None:
+        ordered = [p for p in space.parameters if p.numeric] + [p for p in space.parameters if not p.numeric]
+        return ordered[:2]
+    wanted = axes.split(",")
+    if len(wanted) > 2 or "" in wanted:
+        fail(space.source, f"--axes {axes!r}: give NAME,NAME (or one NAME for a 1-D chart) of the space's "
+                           f"parameters ({space.names_text()})")
+    for name in wanted:
+        if name not in names:
+            fail(space.source, f"--axes {axes}: no parameter '{name}' in the space (names: {space.names_text()})")
+    if len(wanted) == 2 and wanted[0] == wanted[1]:
+        fail(space.source, f"--axes {axes}: the same parameter twice; give two of {space.names_text()}")
+    return [space.parameters[names.index(n)] for n in wanted]
+
+
+def positions(p, values):
+    """Where values sit on p's axis: numbers as they are (a log axis spaces them itself), a
+    categorical's choices at their places 0, 1, 2, ... in the order the space gives them."""
+    return list(values) if p.numeric else [p.choices.index(v) for v in values]
+
+
+def density_positions(p, values):
+    """Where values sit on p's axis in a density: log10 of a log-scaled parameter's (plotly lays a
+    heat map's cells out linearly, so a density is drawn over log10 values on a linear axis)."""
+    return [log10(v) for v in values] if p.numeric and p.log else positions(p, values)
+
+
+def density_span(p):
+    """A categorical's density cells centred on its choices; None: the values' own span."""
+    return None if p.numeric else ((-0.5, len(p.choices) - 0.5), len(p.choices))
+
+
+def space_axis(update, p, in_density=False):
+    """An axis of a program's chart: titled by the parameter's name; log-scaled ones on a log axis
+    (in a density, log10 of the value on a linear one); a categorical's choices at their positions."""
+    if not p.numeric:
+        update(title_text=plotly_text(p.name), tickmode="array", tickvals=list(range(len(p.choices))),
+               ticktext=[plotly_text(c) for c in p.choices], range=[-0.5, len(p.choices) - 0.5])
+    elif p.log and in_density:
+        update(title_text=plotly_text(f"log10 {p.name}"))
+    elif p.log:
+        update(title_text=plotly_text(f"{p.name}  (log axis)"), type="log")
+    else:
+        update(title_text=plotly_text(p.name))
+
+
+def value_text(p, value, digits=4):
+    """A parameter's value as the page shows it: an integer whole, a real rounded, a choice as its text."""
+    if not p.numeric:
+        return str(value)
+    if p.type == "integer" and float(value).is_integer():
+        return str(int(value))
+    return fmt(float(value), digits)
+
+
+def point_hover(space, point, extra=()):
+    """A point's hover text: each parameter's name and value, then (label, text) pairs, as plotly
+    text (the names and choices are the user's)."""
+    lines = [f"{p.name} = {value_text(p, point[p.name])}" for p in space.parameters] + [f"{k} {v}" for k, v in extra]
+    return "<br>".join(plotly_text(line) for line in lines)
+
+
+def point_label(space, point):
+    """A point's parameters as one line: x = 1.2, kind = b."""
+    return ", ".join(f"{p.name} = {value_text(p, point[p.name], 3)}" for p in space.parameters)
+
+
+def parameters_html(space, point, id_="answer-parameters"):
+    """The answer's parameters as a table: name, value (the exact one in data-value, id
+    answer-parameter-NAME), type, range or choices."""
+    rows = []
+    for p in space.parameters:
+        v = point[p.name]
+        exact = repr(float(v)) if p.numeric else str(v)
+        rows.append(f'<tr data-parameter="{esc(p.name)}"><th>{esc(p.name)}</th>'
+                    f'<td class="num"><span id="answer-parameter-{esc(p.name)}" data-value="{esc(exact)}">'
+                    f"{esc(value_text(p, v, 6))}</span></td><td>{esc(p.kind_text())}</td>"
+                    f"<td>{esc(p.domain_text())}</td></tr>")
+    return (f'<div class="scroll"><table id="{esc(id_)}"><thead><tr><th>parameter</th><th>value</th><th>type</th>'
+            f'<th>range or choices</th></tr></thead><tbody>{"".join(rows)}</tbody></table></div>')
+
+
+def program_answer_html(space, point, fitness, ci=None, note="", label="fitness"):
+    """A program's headline: its parameters' values as a table, then the fitness (with its 95% CI)."""
+    ci_part = ""
+    if ci is not None:
+        ci_part = (f', <span id="answer-ci" data-value="{esc(json.dumps(clean(ci)))}">'
+                   f"95% CI [{ci[0]:.4f}, {ci[1]:.4f}]</span>")
+    return (f'<div class="answer">{parameters_html(space, point)}'
+            f'<div><b>{esc(label)}</b> = {value_span("answer-fitness", fitness, f"{fitness:.4f}")}{ci_part}</div>'
+            "</div>" + (f"<p>{esc(note)}</p>" if note else "") +
+            (f'<p class="caption">{esc(space.note)}</p>' if space.note else ""))
+
+
+def answer_marker(fig, axes, point, fitness=None, label="answer", symbol="x"):
+    """The answer (or a start point) marked on a chart over the axes (1-D: at its fitness)."""
+    if point is None or (len(axes) == 1 and fitness is None):
+        return
+    x = positions(axes[0], [point[axes[0].name]])
+    y = [fitness] if len(axes) == 1 else positions(axes[1], [point[axes[1].name]])
+    style = (dict(symbol="x", size=13, color="white", line=dict(color="black", width=2)) if symbol == "x" else
+             dict(symbol="circle-open", size=14, color="black", line=dict(width=2)))
+    where = ", ".join(f"{p.name} = {value_text(p, point[p.name], 3)}" for p in axes)
+    fig.add_trace(go.Scatter(x=x, y=y, mode="markers", marker=style, name=plotly_text(f"{label} ({where})")))
+
+
+def axes_layout(fig, axes, in_density=False, y_title="fitness (training)"):
+    space_axis(fig.update_xaxes, axes[0], in_density)
+    if len(axes) == 2:
+        space_axis(fig.update_yaxes, axes[1], in_density)
+    else:
+        fig.update_yaxes(title_text=y_title)
+
+
+def axes_title(axes):
+    return f"over ({axes[0].name}, {axes[1].name})" if len(axes) == 2 else f"along {axes[0].name}"
+
+
+def chart_space_population(train, space, axes, best):
+    """Every training evaluation over the two axes (or fitness against one), coloured by its
+    generation; a density beyond DENSITY_GENERATIONS generations."""
+    gen = [e["generation"] for e in train]
+    fitness = [e["fitness"] for e in train]
+    values = {p.name: [e[p.name] for e in train] for p in space.parameters}
+    generations = len(set(gen))
+    one = len(axes) == 1
+    fig = go.Figure()
+    data = {"axes": [p.name for p in axes], "parameters": space.names(), "evaluations": len(train),
+            "generations": generations}
+    bar = dict(y=0.5, len=1.0, yanchor="middle", x=1.02)
+    in_density = generations > DENSITY_GENERATIONS
+    if in_density:
+        xs = density_positions(axes[0], values[axes[0].name])
+        ys = fitness if one else density_positions(axes[1], values[axes[1].name])
+        spans = [density_span(axes[0]), None if one else density_span(axes[1])]
+        d = density(xs, ys, spans=spans)
+        names = [f"log10 {p.name}" if p.numeric and p.log else p.name for p in axes] + (["fitness"] if one else [])
+        fig.add_trace(density_trace(d, "Viridis", bar, plotly_text(names[0]), plotly_text(names[1])))
+        data.update(mode="density", **d)
+        caption = (f"{generations} generations, so every one of the {len(train)} training evaluations is counted "
+                   f"in a density (log colour scale) instead of drawn as a point.")
+    else:
+        keep = subsample(len(train))
+        x = positions(axes[0], [values[axes[0].name][k] for k in keep])
+        y = [fitness[k] for k in keep] if one else positions(axes[1], [values[axes[1].name][k] for k in keep])
+        hover = [point_hover(space, {n: values[n][k] for n in values},
+                             (("generation", gen[k]), ("fitness", fmt(fitness[k])))) for k in keep]
+        fig.add_trace(go.Scatter(
+            x=x, y=y, mode="markers", text=hover, hovertemplate="%{text}<extra></extra>",
+            marker=dict(color=[gen[k] for k in keep], colorscale="Viridis", opacity=0.8,
+                        size=9 if len(keep) <= 500 else 6 if len(keep) <= 5000 else 4,
+                        colorbar=dict(title=dict(text="generation", side="right"), **bar,
+                                      **(dict(dtick=1, tick0=0) if generations <= 12 else {}))),
+            name="parameters evaluated (colour: generation)"))
+        data.update(mode="points", drawn=len(keep), generation=[gen[k] for k in keep],
+                    fitness=[fitness[k] for k in keep], values={n: [v[k] for k in keep] for n, v in values.items()})
+        caption = f"Every point evaluated in training ({len(train)}), coloured by its generation."
+        if len(keep) < len(train):
+            caption += (f" Drawn: {len(keep)} of the {len(train)} evaluations, evenly spaced through the run "
+                        f"(at most {MAX_POINTS}).")
+    if best is not None and not (in_density and any(p.numeric and p.log for p in axes)):
+        answer_marker(fig, axes, best["point"], best["fitness"], "answer (held-out fitness)" if one else "answer")
+    if one:
+        caption += f" Fitness against {axes[0].name}: the space has one parameter." if len(space.parameters) == 1 \
+            else f" Fitness against {axes[0].name} (--axes names one parameter)."
+    elif len(space.parameters) > 2:
+        rest = [n for n in space.names() if n not in data["axes"]]
+        caption += (f" The other parameters ({', '.join(rest)}) are in the next chart"
+                    + ("." if in_density else " and each point's hover text."))
+    base_layout(fig, None, None, 620)
+    axes_layout(fig, axes, in_density)
+    return Chart("population", f"The population {axes_title(axes)}", fig, data, caption, 620)
+
+
+def chart_space_genes(train, space):
+    """Each parameter against the generation, one row each: points, or a density for a long run."""
+    gen = [e["generation"] for e in train]
+    generations = len(set(gen))
+    rows = len(space.parameters)
+    fig = make_subplots(rows=rows, cols=1, shared_xaxes=True, vertical_spacing=min(0.06, 0.3 / max(rows - 1, 1)))
+    data = {"evaluations": len(train), "parameters": space.names()}
+    in_density = generations > DENSITY_GENERATIONS
+    if in_density:
+        data.update(mode="density", densities={})
+        for row, p in enumerate(space.parameters, start=1):
+            d = density(gen, density_positions(p, [e[p.name] for e in train]), bins_x=min(generations, 250),
+                        bins_y=50, spans=[None, density_span(p)])
+            fig.add_trace(density_trace(d, "Blues", {}, "generation", plotly_text(p.name), showscale=row == 1),
+                          row=row, col=1)
+            data["densities"][p.name] = d
+        caption = (f"Each parameter's distribution per generation (a density on a log colour scale: {generations} "
+                   "generations).")
+    else:
+        keep = subsample(len(train))
+        data.update(mode="points", drawn=len(keep), generation=[gen[k] for k in keep], values={})
+        for row, p in enumerate(space.parameters, start=1):
+            values = [train[k][p.name] for k in keep]
+            fig.add_trace(go.Scatter(x=[gen[k] for k in keep], y=positions(p, values), mode="markers",
+                                     marker=dict(size=5, color=COLOURS[0], opacity=0.5), showlegend=False,
+                                     name=plotly_text(p.name)), row=row, col=1)
+            data["values"][p.name] = values
+        caption = "Each point's parameters against its generation."
+        if len(keep) < len(train):
+            caption += f" Drawn: {len(keep)} of {len(train)} evaluations, evenly spaced."
+    height = max(360, 110 + 170 * rows)
+    base_layout(fig, None, None, height, showlegend=False)
+    fig.update_xaxes(title_text="generation", row=rows, col=1)
+    whole_ticks(fig.update_xaxes, generations)
+    for row, p in enumerate(space.parameters, start=1):
+        space_axis(lambda **kw: fig.update_yaxes(row=row, col=1, **kw), p, in_density)
+    return Chart("genes", "Each parameter over the generations", fig, data, caption, height)
+
+
+def chart_space_held_out(held, best, space):
+    """Each finalist's training fitness beside its held-out fitness (CI where best.json has it)."""
+    held = sorted(held, key=lambda e: -e["fitness"] if math.isfinite(e["fitness"]) else math.inf)
+
+    def key(e):
+        return tuple(json.dumps(e.get(n)) for n in space.names())
+
+    cis = {key(e): e["ci"] for e in (best or {}).get("hall_of_fame", []) if isinstance(e, dict) and "ci" in e}
+    short = len(space.parameters) <= 4  # the parameters fit under the bar; else they are in the hover
+    labels = ["<br>".join([f"#{k + 1}"] + ([plotly_text(f"{p.name} {value_text(p, e[p.name], 3)}")
+                                            for p in space.parameters] if short else []))
+              for k, e in enumerate(held)]
+    hover = [point_hover(space, e) for e in held]
+    training = [e.get("training_fitness") for e in held]
+    training = [float(t) if is_number(t) else math.nan for t in training]
+    held_fit = [e["fitness"] for e in held]
+    ci = [cis.get(key(e)) for e in held]
+    fig = go.Figure()
+    fig.add_trace(go.Bar(x=labels, y=training, name="training fitness (the GA's runs)", marker_color="#9ecae1",
+                         text=hover, hovertemplate="%{text}<br>training fitness %{y:.4g}<extra></extra>",
+                         textposition="none"))
+    fig.add_trace(go.Bar(
+        x=labels, y=held_fit, name="held-out fitness (95% CI where best.json's hall of fame has it)",
+        marker_color=COLOURS[0], text=hover, hovertemplate="%{text}<br>held-out fitness %{y:.4g}<extra></extra>",
+        textposition="none",
+        error_y=dict(type="data", symmetric=False, color="black",
+                     array=[(c[1] - f) if c else None for c, f in zip(ci, held_fit)],
+                     arrayminus=[(f - c[0]) if c else None for c, f in zip(ci, held_fit)])))
+    height = 480 + (30 * len(space.parameters) if short else 0)
+    # The legend above the chart: below it, it would cover the finalists' labels.
+    base_layout(fig, "finalist (ranked by held-out fitness)", PROGRAM_FITNESS_LABEL, height, barmode="group")
+    fig.update_layout(legend=dict(yanchor="bottom", y=1.02), margin=dict(t=60))
+    data = {"parameters": space.names(), "values": {n: [e[n] for e in held] for n in space.names()},
+            "training_fitness": training, "held_out_fitness": held_fit, "ci": ci,
+            "simulations": [e.get("simulations") for e in held]}
+    gap = [t - h for t, h in zip(training, held_fit) if math.isfinite(t) and math.isfinite(h)]
+    caption = f"The {len(held)} distinct best of the last generation, re-evaluated on held-out runs of the program."
+    if gap and np.mean(gap) > 0:
+        caption += (f" Training fitness overstates the held-out one by {np.mean(gap):.3f} on average (the best "
+                    "of noisy estimates is biased up).")
+    elif gap:
+        caption += f" Held-out fitness is {-np.mean(gap):.3f} above the training one on average."
+    return Chart("held-out", "The held-out stage", fig, data, caption, height)
+
+
+def chart_space_refine_points(ev, space, axes, best, start):
+    """Where a refine's evaluations went over the axes (or their fitness along one), in order."""
+    fig = go.Figure()
+    keep = subsample(len(ev["index"]))
+    one = len(axes) == 1
+    x = positions(axes[0], [ev["values"][axes[0].name][k] for k in keep])
+    y = [ev["fitness"][k] for k in keep] if one else positions(axes[1], [ev["values"][axes[1].name][k] for k in keep])
+    hover = [point_hover(space, {n: v[k] for n, v in ev["values"].items()},
+                         (("evaluation", ev["index"][k]), ("fitness", fmt(ev["fitness"][k])))) for k in keep]
+    fig.add_trace(go.Scatter(
+        x=x, y=y, mode="markers+lines", line=dict(width=0.5, color="rgba(0,0,0,0.25)"), text=hover,
+        hovertemplate="%{text}<extra></extra>",
+        marker=dict(size=7, color=[ev["index"][k] for k in keep], colorscale="Viridis",
+                    colorbar=dict(title=dict(text="evaluation", side="right"), x=1.02, y=0.5, len=1.0)),
+        name="evaluations, in order"))
+    if not one:
+        answer_marker(fig, axes, start, label="start", symbol="circle")
+    answer_marker(fig, axes, best["point"], best["training_fitness"], "answer")
+    base_layout(fig, None, None, 600)
+    axes_layout(fig, axes)
+    data = {"axes": [p.name for p in axes], "parameters": space.names(), "index": [ev["index"][k] for k in keep],
+            "fitness": [ev["fitness"][k] for k in keep],
+            "values": {n: [v[k] for k in keep] for n, v in ev["values"].items()}, "drawn": len(keep),
+            "evaluations": len(ev["index"])}
+    caption = "Where the evaluations went, coloured by their order."
+    if one:
+        caption += f" Fitness against {axes[0].name}" + (": the space has one parameter." if len(space.parameters) == 1
+                                                         else " (--axes names one parameter).")
+    if len(keep) < len(ev["index"]):
+        caption += f" Drawn: {len(keep)} of {len(ev['index'])}, evenly spaced."
+    return Chart("refine-points", f"The evaluations {axes_title(axes)}", fig, data, caption, 600)
+
+
+def chart_space_compare_answers(runs, summary, space, axes):
+    """Each run's best-so-far at the last checkpoint over the axes (or its held-out fitness along one)."""
+    final = max(runs["checkpoint"]) if runs["checkpoint"] else 0
+    one = len(axes) == 1
+    fig = go.Figure()
+    data = {"checkpoint": final, "axes": [p.name for p in axes], "parameters": space.names(), "optimisers": {}}
+    for k, name in enumerate(dict.fromkeys(runs["optimiser"])):
+        idx = [i for i, o in enumerate(runs["optimiser"]) if o == name and runs["checkpoint"][i] == final]
+        held = [runs["held_out_fitness"][i] for i in idx]
+        x = positions(axes[0], [runs["values"][axes[0].name][i] for i in idx])
+        y = held if one else positions(axes[1], [runs["values"][axes[1].name][i] for i in idx])
+        hover = [point_hover(space, {n: v[i] for n, v in runs["values"].items()},
+                             (("held-out fitness", fmt(runs["held_out_fitness"][i])),)) for i in idx]
+        fig.add_trace(go.Scatter(x=x, y=y, mode="markers", name=plotly_text(name), text=hover,
+                                 hovertemplate="%{text}<extra></extra>",
+                                 marker=dict(size=10, color=COLOURS[k % len(COLOURS)], opacity=0.8,
+                                             line=dict(color="black", width=0.5))))
+        data["optimisers"][name] = {"values": {n: [v[i] for i in idx] for n, v in runs["values"].items()},
+                                    "held_out_fitness": held}
+    base_layout(fig, None, None, 580)
+    axes_layout(fig, axes, y_title="held-out fitness")
+    return Chart("compare-answers", "Where the runs ended", fig, data,
+                 f"Each run's best-so-far at the last checkpoint ({summary.get('budget', final)} runs of the program), "
+                 f"{axes_title(axes)}.", 580)
+
+
+def program_config_text(text):
+    """config.toml's text without the GA's keys for the paper's controller gene (PAPER_GA_KEYS,
+    PAPER_GA_TABLES), which a program's run writes but its space does not use."""
+    out, table = [], None
+    for line in text.splitlines(keepends=True):
+        bare = line.strip()
+        if bare.startswith("["):
+            table = bare.strip("[]").strip()
+        if table in PAPER_GA_TABLES or (table == "ga" and bare.split("=", 1)[0].strip() in PAPER_GA_KEYS):
+            continue
+        if not bare and out and not out[-1].strip():
+            continue  # one blank line where a table was left out
+        out.append(line)
+    return "".join(out)
+
+
+# ---------------------------------------------------------------------------------------------
 # One page per folder kind: a Page of blocks, each an HTML string or a Chart.
 
 
@@ -902,15 +1446,13 @@ def read_best_json(path):
     return best
 
 
-def hall_of_fame_html(hall, program=False):
-    """The re-evaluated best; a program's run has no simulator counts (n, s, d, c), only its runs."""
-    counts = [] if program else ["n", "s", "d", "c"]
-    measures = counts + ["trials", "training_fitness"]
+def hall_of_fame_html(hall):
+    """The re-evaluated best, with the simulator's counts (n, s, d, c)."""
+    measures = ["n", "s", "d", "c", "trials", "training_fitness"]
     extra = [k for k in hall[0] if k not in ["theta", "rho", "rho_gene", "fitness", "ci", "n", "s", "d", "c"]
              + measures]
-    header = (["rank", "θ", "ρ", "log10 ρ", "held-out fitness", "95% CI"]
-              + ([] if program else ["n", "s (s)", "d (s)", "c"])
-              + ["runs" if program else "trials", "training fitness"] + extra)
+    header = (["rank", "θ", "ρ", "log10 ρ", "held-out fitness", "95% CI", "n", "s (s)", "d (s)", "c", "trials",
+               "training fitness"] + extra)
     rows = [[k + 1, e["theta"], e["rho"], log10(e["rho"]), e["fitness"], ci_text(e.get("ci"))]
             + [e.get(key) for key in measures + extra] for k, e in enumerate(hall)]
     return "<h3>Hall of fame</h3>" + table_html(header, rows, id_="hall-of-fame")
@@ -924,6 +1466,10 @@ def evolve_page(folder, options):
         fail(gens_path, "no generations yet")
     gens = columns(rows, needed, gens_path, integer=("generation", "simulations"))
     config_text, config = read_toml(os.path.join(folder, "config.toml"))
+    run = config.get("run") if isinstance(config.get("run"), dict) else {}
+    if run.get("engine") == "program":  # evolve --objective-command: the problem is the program's space
+        return evolve_program_page(folder, options, gens, rows, config_text, config)
+    paper_only(folder, options)
     evaluations_path, train, held, note = read_evaluations(folder)
     if not train:
         fail(evaluations_path, "no training evaluations")
@@ -933,31 +1479,23 @@ def evolve_page(folder, options):
     def table(name):
         return config.get(name) if isinstance(config.get(name), dict) else {}
 
-    ga, run, objective = table("ga"), table("run"), table("objective")
-    # evolve --objective-command: the user's program was the objective, not the simulator.
-    program = run.get("engine") == "program"
+    ga, run = table("ga"), table("run")
     blocks = ["<h2>The answer</h2>"]
-    if program:
-        blocks.append(f"<p>The objective was a program: <code>{esc(str(objective.get('command', '?')))}"
-                      f"</code> (--objective-command), {esc(str(objective.get('trials', '?')))} run(s) per "
-                      "evaluation in training.</p>")
     if best is not None:
         blocks.append(answer_html(best["theta"], best["rho"], best["fitness"], best["ci"],
-                                  f"Held-out fitness over {best['trials']} "
-                                  f"{'runs of the program' if program else 'trials'}; training fitness "
+                                  f"Held-out fitness over {best['trials']} trials; training fitness "
                                   f"{fmt(best.get('training_fitness'))}."))
         shown = {"theta", "rho", "fitness", "ci", "trials", "training_fitness", "hall_of_fame"}
         blocks.append(settings_html([(k, v) for k, v in best.items() if k not in shown], "best.json"))
         if best["hall_of_fame"]:
-            blocks.append(hall_of_fame_html(best["hall_of_fame"], program))
+            blocks.append(hall_of_fame_html(best["hall_of_fame"]))
     else:
         blocks.append('<p id="no-answer">No best.json: the run has not finished (generation '
                       f"{gens['generation'][-1]} of {ga.get('generations', '?')} written).</p>")
-    blocks += [chart_fitness(gens, best, program), chart_population(train, best, options.landscape, paper=not program),
-               chart_genes(train, paper=not program)]
-    blocks.append(chart_held_out(held, best, program) if held else
+    blocks += [chart_fitness(gens, best), chart_population(train, best, options.landscape), chart_genes(train)]
+    blocks.append(chart_held_out(held, best) if held else
                   "<h2>The held-out stage</h2><p>No held-out lines in the evaluations yet.</p>")
-    if best is not None and not program:  # a replay is the simulator's
+    if best is not None:
         blocks += ["<h2>The answer's replay</h2>", replay_html(folder, options, best["theta"], best["rho"])]
     variants = config.get("variants") if isinstance(config.get("variants"), list) else []
     trials = ", ".join(f"{v.get('name', '?')}: {v.get('trials', '?')}" for v in variants if isinstance(v, dict))
@@ -965,9 +1503,8 @@ def evolve_page(folder, options):
     settings = [("seed", run.get("seed")), ("generations", f"{len(rows)} written of {ga.get('generations', '?')}"),
                 ("population", ga.get("population")), ("engine", run.get("engine")),
                 ("protocol", config.get("name")), ("training trials per variant", trials or None),
-                ("held-out runs per finalist" if program else "held-out trials per variant",
-                 ga.get("held_out_trials")),
-                ("training runs of the program" if program else "training simulations", gens["simulations"][-1]),
+                ("held-out trials per variant", ga.get("held_out_trials")),
+                ("training simulations", gens["simulations"][-1]),
                 ("evaluations read", f"{len(train)} training, {len(held)} held-out, from "
                                      f"{os.path.basename(evaluations_path)}"),
                 ("checkpoint", "checkpoint.json: --resume continues the run" if checkpoint else "none")]
@@ -982,9 +1519,13 @@ def evolve_page(folder, options):
 def refine_page(folder, options):
     best_path = os.path.join(folder, "best.json")
     best = read_json(best_path)
+    algorithm = field(best, "algorithm", best_path, str)
+    if best.get("engine") == "program":  # --objective-command: the problem is the program's space
+        field(best, "fitness", best_path)
+        return refine_program_page(folder, options, best, best_path, algorithm)
+    paper_only(folder, options)
     for key in ("theta", "rho", "fitness"):
         field(best, key, best_path)
-    algorithm = field(best, "algorithm", best_path, str)
     ev_path = os.path.join(folder, "evaluations.csv")
     numeric = ["index", "theta", "log10_rho", "fitness", "valid", "cumulative"]
     _, rows = read_csv(ev_path, numeric + ["phase"])
@@ -993,18 +1534,11 @@ def refine_page(folder, options):
     ev = columns(rows, numeric, ev_path, integer=("index", "valid", "cumulative"))
     ev["phase"] = [r["phase"] for r in rows]
     held = best.get("held_out") if isinstance(best.get("held_out"), dict) else None
-    # --objective-command: the objective was the user's program, not the simulator.
-    program = best.get("engine") == "program"
-    objective = best.get("objective") if isinstance(best.get("objective"), dict) else {}
     blocks = ["<h2>The answer</h2>"]
-    if program:
-        blocks.append(f"<p>The objective was a program: <code>{html.escape(str(objective.get('command', '?')))}"
-                      "</code> (--objective-command).</p>")
     if held is not None:
         ci = field(held, "ci", best_path, list, " in held_out")
         blocks.append(answer_html(best["theta"], best["rho"], best["fitness"], ci,
-                                  f"Held-out fitness over {held.get('trials', '?')} "
-                                  f"{'runs of the program' if program else 'trials'}; training fitness "
+                                  f"Held-out fitness over {held.get('trials', '?')} trials; training fitness "
                                   f"{fmt(best.get('training_fitness'))}."))
         variants = [v for v in held.get("variants", []) if isinstance(v, dict)]
         if variants:
@@ -1014,9 +1548,8 @@ def refine_page(folder, options):
     else:
         blocks.append(answer_html(best["theta"], best["rho"], best["fitness"], None,
                                   "Training fitness (no held-out re-evaluation: --held-out-trials 0)."))
-    blocks += [chart_refine_curve(ev, program), chart_refine_points(ev, best, options.landscape, program)]
-    if not program:  # a replay is the simulator's
-        blocks += ["<h2>The answer's replay</h2>", replay_html(folder, options, best["theta"], best["rho"])]
+    blocks += [chart_refine_curve(ev), chart_refine_points(ev, best, options.landscape)]
+    blocks += ["<h2>The answer's replay</h2>", replay_html(folder, options, best["theta"], best["rho"])]
     blocks += ["<h2>Settings</h2>", settings_html([(k, v) for k, v in best.items() if k != "held_out"], "best.json")]
     protocol = os.path.join(folder, "protocol.toml")
     if os.path.exists(protocol):
@@ -1024,6 +1557,188 @@ def refine_page(folder, options):
     return Page("refine", f"refine run {os.path.basename(os.path.abspath(folder))}",
                 f"{algorithm}, budget {best.get('budget', '?')} simulations, seed {best.get('seed', '?')}", blocks)
 
+def read_program_best(path, space):
+    """A program's evolve best.json: its parameters by name, fitness, CI and hall of fame, checked."""
+    best = read_json(path)
+    field(best, "fitness", path)
+    ci = field(best, "ci", path, list)
+    if len(ci) != 2 or not all(is_number(v) for v in ci):
+        fail(path, f"'ci' is {json.dumps(ci)[:40]}, not [low, high]")
+    best["point"] = point_of(best, space, path)
+    hall = best.setdefault("hall_of_fame", [])
+    if not isinstance(hall, list):
+        fail(path, "'hall_of_fame' is not a list")
+    for k, e in enumerate(hall):
+        where = f" in hall_of_fame[{k}]"
+        point_of(e, space, path, where)
+        field(e, "fitness", path, where=where)
+    return best
+
+
+def program_hall_of_fame_html(hall, space):
+    """The re-evaluated best: each one's parameters by name, its held-out fitness and runs."""
+    names = space.names()
+    measures = ["trials", "training_fitness"]
+    extra = [k for k in hall[0] if k not in names + ["fitness", "ci"] + measures]
+    header = ["rank"] + names + ["held-out fitness", "95% CI", "runs", "training fitness"] + extra
+    rows = [[k + 1] + [value_text(p, e[p.name], 12) for p in space.parameters]
+            + [e["fitness"], ci_text(e.get("ci"))] + [e.get(key) for key in measures + extra]
+            for k, e in enumerate(hall)]
+    return "<h3>Hall of fame</h3>" + table_html(header, rows, id_="hall-of-fame")
+
+
+def program_intro(objective, runs=None):
+    trials = "" if runs is None else f", {esc(str(runs))} run(s) per evaluation in training"
+    return (f"<p>The objective was a program: <code>{esc(str(objective.get('command', '?')))}</code> "
+            f"(--objective-command){trials}. Its parameters are its space's own.</p>")
+
+
+def paper_only(folder, options):
+    """--axes names a program's parameters: the paper's charts are drawn over θ and log10 ρ."""
+    if options.axes is not None:
+        fail(folder, f"--axes {options.axes}: for a program's run (--objective-command), over its space's "
+                     "parameters; this run is the paper's controller, drawn over θ and log10 ρ")
+
+
+def no_landscape(folder, options):
+    """--landscape is the simulator's θ × log10 ρ grid: nothing to draw a program's points over."""
+    if options.landscape is not None:
+        fail(options.landscape["path"], f"--landscape draws the simulator's θ × log10 ρ landscape; {folder} is a "
+                                        "program's run (--objective-command), over its own parameters")
+
+
+def evolve_program_page(folder, options, gens, rows, config_text, config):
+    """An evolve run of a program: the space's parameters by name, from config.toml's [[parameters]]."""
+    no_landscape(folder, options)
+    def table(name):
+        return config.get(name) if isinstance(config.get(name), dict) else {}
+
+    ga, run, objective = table("ga"), table("run"), table("objective")
+    space = read_space(config.get("parameters"), os.path.join(folder, "config.toml"))
+    axes = choose_axes(space, options.axes)
+    evaluations_path, train, held, note = read_evaluations(folder, space)
+    if not train:
+        fail(evaluations_path, "no training evaluations")
+    best_path = os.path.join(folder, "best.json")
+    best = read_program_best(best_path, space) if os.path.exists(best_path) else None  # none while running
+    runs = best.get("held_out_runs", best.get("trials", "?")) if best is not None else None
+    blocks = ["<h2>The answer</h2>", program_intro(objective, objective.get("trials", "?"))]
+    if best is not None:
+        blocks.append(program_answer_html(space, best["point"], best["fitness"], best["ci"],
+                                          f"Held-out fitness over {runs} runs of the program; training fitness "
+                                          f"{fmt(best.get('training_fitness'))}."))
+        shown_keys = set(space.names()) | {"point", "fitness", "ci", "trials", "training_fitness", "hall_of_fame"}
+        blocks.append(settings_html([(k, v) for k, v in best.items() if k not in shown_keys], "best.json"))
+        if best["hall_of_fame"]:
+            blocks.append(program_hall_of_fame_html(best["hall_of_fame"], space))
+    else:
+        blocks.append('<p id="no-answer">No best.json: the run has not finished (generation '
+                      f"{gens['generation'][-1]} of {ga.get('generations', '?')} written).</p>")
+    blocks += [chart_fitness(gens, best, True), chart_space_population(train, space, axes, best),
+               chart_space_genes(train, space)]
+    blocks.append(chart_space_held_out(held, best, space) if held else
+                  "<h2>The held-out stage</h2><p>No held-out lines in the evaluations yet.</p>")
+    checkpoint = os.path.exists(os.path.join(folder, "checkpoint.json"))
+    settings = [("seed", run.get("seed")), ("generations", f"{len(rows)} written of {ga.get('generations', '?')}"),
+                ("population", ga.get("population")), ("engine", run.get("engine")),
+                ("parameters", space.names_text()), ("runs of the program per evaluation", objective.get("trials")),
+                ("held-out runs per finalist", ga.get("held_out_trials")),
+                ("training runs of the program", gens["simulations"][-1]),
+                ("evaluations read", f"{len(train)} training, {len(held)} held-out, from "
+                                     f"{os.path.basename(evaluations_path)}"),
+                ("checkpoint", "checkpoint.json: --resume continues the run" if checkpoint else "none")]
+    blocks += ["<h2>Settings</h2>", settings_html([(k, v) for k, v in settings if v is not None])]
+    if note:
+        blocks.append(f'<p class="warn">{esc(note)}.</p>')
+    blocks += ["<h3>config.toml</h3><p class=\"caption\">As the run wrote it, less the GA's keys for the paper's "
+               "controller gene (its σ, encoding and bounds), which a program's space does not use.</p>",
+               pre(program_config_text(config_text), "config-toml")]
+    return Page("evolve", f"GA run {os.path.basename(os.path.abspath(folder))}",
+                f"seed {run.get('seed', '?')}, {len(rows)} generations of {ga.get('population', '?')}; "
+                f"parameters {space.names_text()}", blocks)
+
+
+def refine_space(folder, best, best_path, header, rows, ev_path):
+    """A refine's space: the --space file's text best.json (or refine.json) recorded, else the
+    evaluations.csv columns between round and fitness."""
+    space = recorded_space(best, best_path)
+    refine_json = os.path.join(folder, "refine.json")
+    if space is None and os.path.exists(refine_json):
+        space = recorded_space(read_json(refine_json), refine_json)
+    if space is None:
+        if "round" not in header or "fitness" not in header or header.index("fitness") <= header.index("round") + 1:
+            fail(ev_path, "no parameter columns between 'round' and 'fitness', and no space recorded in best.json")
+        space = inferred_space(header[header.index("round") + 1:header.index("fitness")], rows, ev_path)
+    return space
+
+
+def refine_program_page(folder, options, best, best_path, algorithm):
+    """A refine run of a program: its space from the run's recorded --space text."""
+    no_landscape(folder, options)
+    ev_path = os.path.join(folder, "evaluations.csv")
+    header, rows = read_csv(ev_path, ["index", "phase", "fitness", "valid", "cumulative"])
+    if not rows:
+        fail(ev_path, "no evaluations")
+    space = refine_space(folder, best, best_path, header, rows, ev_path)
+    axes = choose_axes(space, options.axes)
+    _, rows = read_csv(ev_path, ["index", "phase", "fitness", "valid", "cumulative"] + space.names())
+    ev = columns(rows, ["index", "fitness", "valid", "cumulative"], ev_path, integer=("index", "valid", "cumulative"))
+    ev["phase"] = [r["phase"] for r in rows]
+    ev["values"] = csv_points(rows, space, ev_path)
+    best["point"] = point_of(best, space, best_path)
+    best.setdefault("training_fitness", best["fitness"])
+    start = best.get("start")
+    start = point_of(start, space, best_path, " in start") if isinstance(start, dict) else None
+    held = best.get("held_out") if isinstance(best.get("held_out"), dict) else None
+    objective = best.get("objective") if isinstance(best.get("objective"), dict) else {}
+    blocks = ["<h2>The answer</h2>", program_intro(objective, objective.get("trials"))]
+    if held is not None:
+        ci = field(held, "ci", best_path, list, " in held_out")
+        blocks.append(program_answer_html(space, best["point"], best["fitness"], ci,
+                                          f"Held-out fitness over {held.get('trials', '?')} runs of the program; "
+                                          f"training fitness {fmt(best.get('training_fitness'))}."))
+    else:
+        blocks.append(program_answer_html(space, best["point"], best["fitness"], None,
+                                          "Training fitness (no held-out re-evaluation: --held-out-trials 0)."))
+    if start is not None:
+        blocks.append(f"<p>Started from {esc(point_label(space, start))}.</p>")
+    blocks += [chart_refine_curve(ev, True, space), chart_space_refine_points(ev, space, axes, best, start)]
+    settings = [(k, v) for k, v in best.items() if k not in set(space.names()) | {"held_out", "point", "objective"}]
+    settings += [(f"objective.{k}", v) for k, v in objective.items() if k != "space"]
+    blocks += ["<h2>Settings</h2>", settings_html(settings, "best.json")]
+    return Page("refine", f"refine run {os.path.basename(os.path.abspath(folder))}",
+                f"{algorithm}, budget {best.get('budget', '?')} runs of the program, seed {best.get('seed', '?')}; "
+                f"parameters {space.names_text()}", blocks)
+
+
+def compare_space(folder, summary, runs_path, run_rows):
+    """A comparison's space: the --space text compare-settings.json recorded, else compare.json's
+    parameter names with runs.csv's values."""
+    settings_path = os.path.join(folder, "compare-settings.json")
+    space = recorded_space(read_json(settings_path), settings_path) if os.path.exists(settings_path) else None
+    if space is None:
+        names = summary.get("parameters")
+        if not isinstance(names, list) or not names or not all(isinstance(n, str) for n in names):
+            fail(os.path.join(folder, "compare.json"), f"'parameters' is {shown(names)}, not the list of the "
+                                                       "space's names (and no compare-settings.json records the space)")
+        space = inferred_space(names, run_rows, runs_path)
+    return space
+
+
+def compare_program_answer(space, runs, leader):
+    """The leader's best run at the last checkpoint: its parameters and held-out fitness."""
+    final = max(runs["checkpoint"])
+    idx = [i for i, o in enumerate(runs["optimiser"]) if o == leader and runs["checkpoint"][i] == final
+           and math.isfinite(runs["held_out_fitness"][i])]
+    if not idx:
+        return ""
+    top = max(idx, key=lambda i: runs["held_out_fitness"][i])
+    point = {n: v[top] for n, v in runs["values"].items()}
+    return ("<h3>Its best run</h3>" +
+            program_answer_html(space, point, runs["held_out_fitness"][top], None,
+                                f"{leader}, repeat {runs['repeat'][top]}: its best-so-far at the last checkpoint "
+                                f"({runs['simulations'][top]} runs of the program), the highest held-out fitness "
+                                f"of its {len(idx)} runs.", "held-out fitness"))
 
 def csv_table_html(path, needed, id_):
     """A CSV of the run shown as an HTML table, every column as the file has it."""
@@ -1033,6 +1748,11 @@ def csv_table_html(path, needed, id_):
 
 def compare_page(folder, options):
     summary = read_json(os.path.join(folder, "compare.json"))
+    program = summary.get("engine") == "program"  # --objective-command: the problem is the program's space
+    if program:
+        no_landscape(folder, options)
+    else:
+        paper_only(folder, options)
     curve_path = os.path.join(folder, "curve.csv")
     header, rows = read_csv(curve_path, ["optimiser", "simulations", "median"])
     if not rows:
@@ -1050,21 +1770,45 @@ def compare_page(folder, options):
     blocks = ["<h2>The answer</h2>",
               '<div class="answer"><div><b>highest median held-out fitness</b>: '
               f'<span id="answer-optimiser">{esc(leader)}</span>, '
-              f'{value_span("answer-fitness", median, f"{median:.4f}")} at {sims} simulations</div></div>'
-              "<p>The paired tests below say whether the optimisers differ beyond the noise.</p>",
-              chart_compare_curve(curve, summary)]
+              f'{value_span("answer-fitness", median, f"{median:.4f}")} at {sims} '
+              f'{"runs of the program" if program else "simulations"}</div></div>'
+              "<p>The paired tests below say whether the optimisers differ beyond the noise.</p>"]
+    charts = [chart_compare_curve(curve, summary, program)]
     runs_path = os.path.join(folder, "runs.csv")
-    if os.path.exists(runs_path):
+    space = None
+    if program and os.path.exists(runs_path):
+        header, run_rows = read_csv(runs_path, ["optimiser", "repeat", "checkpoint", "simulations",
+                                                "held_out_fitness"])
+        space = compare_space(folder, summary, runs_path, run_rows)
+        axes = choose_axes(space, options.axes)
+        missing = [n for n in space.names() if n not in header]
+        if missing:
+            fail(runs_path, f"no column {', '.join(repr(n) for n in missing)} (a parameter of the space in "
+                            f"{space.source}; the header is {','.join(header)})")
+        if run_rows:
+            runs = columns(run_rows, ["repeat", "checkpoint", "simulations", "held_out_fitness"], runs_path,
+                           integer=("repeat", "checkpoint", "simulations"))
+            runs["optimiser"] = [r["optimiser"] for r in run_rows]
+            runs["values"] = csv_points(run_rows, space, runs_path)
+            blocks.append(compare_program_answer(space, runs, leader))
+            charts.append(chart_space_compare_answers(runs, summary, space, axes))
+    elif program:
+        if options.axes is not None:
+            fail(runs_path, f"missing: --axes {options.axes} draws the runs it holds")
+    elif os.path.exists(runs_path):
         needed = ["optimiser", "checkpoint", "theta", "log10_rho", "held_out_fitness"]
         _, run_rows = read_csv(runs_path, needed)
         if run_rows:
             runs = columns(run_rows, needed[1:], runs_path, integer=("checkpoint",))
             runs["optimiser"] = [r["optimiser"] for r in run_rows]
-            blocks.append(chart_compare_answers(runs, summary, options.landscape))
+            charts.append(chart_compare_answers(runs, summary, options.landscape))
+    blocks += charts
     table_path = os.path.join(folder, "table.csv")
     if os.path.exists(table_path):
+        what = ("the median of each numeric parameter of the runs' answers" if program
+                else "the region around (1, 600)")
         blocks += ["<h2>Results table</h2><p>table.csv: each optimiser's final held-out best-so-far (median, "
-                   "quartiles), the share within δ of the landscape's best, and the region around (1, 600).</p>",
+                   f"quartiles), the share within δ of the landscape's best, and {what}.</p>",
                    csv_table_html(table_path, ["optimiser", "median"], "results-table")]
     tests_path = os.path.join(folder, "tests.csv")
     if os.path.exists(tests_path):
@@ -1076,9 +1820,11 @@ def compare_page(folder, options):
         blocks += ["<h3>table.txt</h3>", pre(read_text(text_path))]
     blocks += ["<h2>Settings</h2>", settings_html([(k, v) for k, v in summary.items() if k != "table"],
                                                   "compare.json")]
+    what = "runs of the program" if program else "simulations"
     return Page("compare", f"comparison {os.path.basename(os.path.abspath(folder))}",
-                f"{', '.join(final)}; budget {summary.get('budget', '?')} simulations, "
-                f"{summary.get('repeats', '?')} repeats, seed {summary.get('seed', '?')}", blocks)
+                f"{', '.join(final)}; budget {summary.get('budget', '?')} {what}, "
+                f"{summary.get('repeats', '?')} repeats, seed {summary.get('seed', '?')}"
+                + (f"; parameters {space.names_text()}" if space is not None else ""), blocks)
 
 
 def landscape_page(csv_path, options):
@@ -1234,18 +1980,24 @@ def main(argv=None):
     parser.add_argument("--replay", default=None, metavar="HTML",
                         help="the answer's replay (`swarmtune simulate --html`) to link; default "
                              "RUN_DIR/replay.html when it exists")
+    parser.add_argument("--axes", default=None, metavar="NAME,NAME",
+                        help="a program's run (--objective-command): the two parameters its charts of points are "
+                             "drawn over (one NAME: fitness against it); default the space's first two numeric ones")
     args = parser.parse_args(argv)
     try:
         kind, source = detect(args.run_dir)
         if args.landscape is not None and kind == "landscape":
             fail(args.landscape, "--landscape is for evolve, refine and compare folders")
+        if args.axes is not None and kind == "landscape":
+            fail(source, f"--axes {args.axes}: for an evolve, refine or compare folder of a program's run; a "
+                         "landscape is drawn over the axes it was made on")
         if args.replay is not None and not os.path.isfile(args.replay):
             fail(args.replay, "no such replay page")
         land = read_landscape(args.landscape) if args.landscape is not None else None
         if land is not None and (land["x_name"], land["y_name"]) != ("theta", "rho"):
             fail(args.landscape, f"a slice along {land['x_name']} × {land['y_name']}, not θ × log10 ρ")
         options = argparse.Namespace(out=args.out or default_out(kind, source), replay=args.replay,
-                                     landscape=land)
+                                     landscape=land, axes=args.axes)
         page = PAGES[kind](source, options)
         write_atomically(options.out, render(page, source))
     except ReportError as e:

@@ -1,9 +1,11 @@
-// swarmtune report RUN_DIR [--out FILE] [--landscape CSV] [--replay HTML]
+// swarmtune report RUN_DIR [--out FILE] [--landscape CSV] [--replay HTML] [--axes NAME,NAME]
 // One self-contained HTML page for an evolve, refine, compare or landscape folder, drawn by
 // experiments/report.py (installed beside the plot scripts) with Debian's python3-plotly: the
 // settings, the answer with its CI, fitness per generation, the population over the landscape,
-// the held-out stage, a comparison's curves and tests. The script checks the folder and names
-// what is missing or damaged; this command runs it and passes on its exit status.
+// the held-out stage, a comparison's curves and tests. A program's run (--objective-command)
+// speaks its space's names, its points drawn over --axes (default: its first two numeric
+// parameters). The script checks the folder and names what is missing or damaged; this command
+// runs it and passes on its exit status.
 
 #include <sys/wait.h>
 #include <unistd.h>
@@ -26,7 +28,7 @@ namespace {
 constexpr const char* kPython = "/usr/bin/python3";
 
 struct ReportFlags {
-  std::string run_dir, out, landscape, replay;
+  std::string run_dir, out, landscape, replay, axes;
 };
 
 void run_report(const ReportFlags& f) {
@@ -37,7 +39,8 @@ void run_report(const ReportFlags& f) {
         "report needs {} with python3-plotly and python3-numpy (experiments/install-deps.sh installs them)", kPython));
   const std::string script = (data_dir() / "report.py").string();
   std::vector<std::string> args = {kPython, script, f.run_dir};
-  for (const auto& [flag, value] : {std::pair{"--out", &f.out}, {"--landscape", &f.landscape}, {"--replay", &f.replay}})
+  for (const auto& [flag, value] :
+       {std::pair{"--out", &f.out}, {"--landscape", &f.landscape}, {"--replay", &f.replay}, {"--axes", &f.axes}})
     if (!value->empty()) args.insert(args.end(), {flag, *value});
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
@@ -68,6 +71,9 @@ void add_report(CLI::App& app) {
   cmd->add_option("--out", f->out, "the HTML page (default RUN_DIR/report.html)");
   cmd->add_option("--landscape", f->landscape, "a landscape CSV drawn behind the (θ, log10 ρ) charts");
   cmd->add_option("--replay", f->replay, "the answer's replay page to link (default RUN_DIR/replay.html if present)");
+  cmd->add_option("--axes", f->axes,
+                  "a program's run: the two parameters (NAME,NAME) its points are drawn over, or one NAME (fitness "
+                  "against it); default the space's first two numeric ones");
   cmd->callback([f] { run_report(*f); });
 }
 

@@ -231,8 +231,9 @@ class Report(unittest.TestCase):
 
     def test_a_programs_evolve_page_speaks_of_its_program_not_the_simulator(self):
         text = self.doms["program"]
-        for key in ("theta", "rho", "fitness"):
-            self.assertEqual(float(element(text, f"answer-{key}")[0]), self.program_best[key], key)
+        for key in ("theta", "rho", "gain"):  # its space's own parameters, by their names
+            self.assertEqual(float(element(text, f"answer-parameter-{key}")[0]), self.program_best[key], key)
+        self.assertEqual(float(element(text, "answer-fitness")[0]), self.program_best["fitness"])
         self.assertIn("example.py</code> (--objective-command)", text)
         self.assertIn("fitness (the program's last line)", text)  # the fitness axis
         self.assertNotIn("n·(1−s/T)·(d/T)·c", text)
