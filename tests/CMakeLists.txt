@@ -172,6 +172,12 @@ set_tests_properties(plot_ridges_test PROPERTIES
 set_tests_properties(report_test PROPERTIES
   ENVIRONMENT "SWARMTUNE_BINARY=$<TARGET_FILE:swarmtune>;SWARMTUNE_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
   TIMEOUT 300 SKIP_RETURN_CODE 77)
+# report.py on a program's runs (evolve, refine, compare over tests/support/mixed_space.toml): its pages
+# speak the space's names, nothing of the paper's; --axes, and its refusals. As report_test (its helpers).
+add_test(NAME report_program_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/report_program_test.py)
+set_tests_properties(report_program_test PROPERTIES
+  ENVIRONMENT "SWARMTUNE_BINARY=$<TARGET_FILE:swarmtune>;SWARMTUNE_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+  TIMEOUT 300 SKIP_RETURN_CODE 77)
 
 if(TARGET swarmtune_python)
   set(_swarmtune_python_env "PYTHONPATH=$<TARGET_FILE_DIR:swarmtune_python>"
