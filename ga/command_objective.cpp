@@ -367,7 +367,9 @@ class CommandJobs final : public fitness::Jobs {
   std::string line(const fitness::Candidate& x, std::uint64_t seed) const {
     std::string text = c_.command;
     for (const fitness::Setting& s : x.extra)
-      text += s.text.empty() ? fmt::format(" --{} {:.17g}", s.key, s.value) : fmt::format(" --{} {}", s.key, s.text);
+      // A choice in single quotes, so the shell passes it as one word whatever it holds (a
+      // choice never holds a quote: ga/config.cpp refuses one).
+      text += s.text.empty() ? fmt::format(" --{} {:.17g}", s.key, s.value) : fmt::format(" --{} '{}'", s.key, s.text);
     return text + fmt::format(" --seed {}", seed);
   }
 

@@ -87,7 +87,16 @@ bool is_program_name(std::string_view name) {
   if (name.empty() || name.size() > 64 || !std::isalpha(static_cast<unsigned char>(name[0]))) return false;
   for (char ch : name)
     if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '_' && ch != '-') return false;
-  return name != "seed";
+  // seed is the engine's own argument; the others are keys of the files a run writes beside the
+  // parameters (evaluations.jsonl, best.json, the CSVs), which a parameter of that name would
+  // overwrite or make ambiguous.
+  static constexpr std::string_view kReserved[] = {
+      "seed",        "phase",  "generation", "index",  "round",      "fitness",      "training_fitness",
+      "simulations", "valid",  "error",      "rank",   "clone",      "ci",           "trials",
+      "cumulative",  "engine", "optimiser",  "repeat", "checkpoint", "hall_of_fame", "held_out"};
+  for (std::string_view reserved : kReserved)
+    if (name == reserved) return false;
+  return true;
 }
 
 void validate(const Parameter& p, const std::string& field, bool program_names) {

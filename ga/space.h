@@ -89,11 +89,14 @@ std::string real_step_time_refusal(const std::string& name);
 // log scale with lo <= 0, default outside the range, negative σ, a categorical without choices.
 void validate(const Parameter& parameter, const std::string& field, bool program_names = false);
 // A parameter name an external program may take as --NAME: 1 to 64 letters, digits, '_' and '-',
-// starting with a letter; not seed (which the engine passes).
+// starting with a letter; not seed (which the engine passes) nor a key the run's files write beside
+// the parameters (phase, generation, index, round, fitness, simulations, valid, ...).
 bool is_program_name(std::string_view name);
 inline constexpr const char* kProgramNameRule =
     "a program's parameter name: 1 to 64 letters, digits, '_' and '-', starting with a letter; not seed "
-    "(always passed)";
+    "(always passed) nor a key of the run's files (phase, generation, index, round, fitness, training_fitness, "
+    "simulations, valid, error, rank, clone, ci, trials, cumulative, engine, optimiser, repeat, checkpoint, "
+    "hall_of_fame, held_out)";
 
 // Every parameter of the space: for the paper problem θ and ρ first (their ranges and σ from the
 // config's fields; their defaults are the paper's θ = 1, ρ = 600, clipped into range), then the

@@ -304,7 +304,8 @@ void run_refine(const RefineOptions& o) {
                                       .front();
     // The simulator's record, less what a program has no notion of (n, s, d, c, T, choices).
     nlohmann::json held = to_json(e, protocol);
-    for (const char* key : {"n", "s", "d", "c", "T", "choices"}) held.erase(key);
+    for (const char* key : {"n", "s", "d", "c", "T", "choices", "theta", "rho", "variants"}) held.erase(key);
+    held.update(point_json(best_candidate, space));  // the program's own parameters, choices as text
     held["runs"] = e.overall.trials;
     out["held_out"] = std::move(held);
     out["fitness"] = e.overall.fitness;

@@ -188,4 +188,25 @@ TEST_F(ProblemCli, ASpaceFileThatDeclaresNothingOrMisspellsItsTableIsRefusedNami
   EXPECT_THAT(no_choices.output, HasSubstr("parameters[0] (k).choices is missing"));
 }
 
+TEST_F(ProblemCli, AChoiceReachesTheProgramAsOneWordWhateverItHoldsAndAFileKeyIsNoParameterName) {
+  const std::string program = dir("echo_choice.sh");
+  std::ofstream(program) << "#!/bin/sh\n[ \"$1\" = --k ] && [ \"$3\" = --seed ] || exit 3\nprintf '%s\\n' \"$2\" >> '"
+                         << dir("choices.log") << "'\necho 1\n";
+  fs::permissions(program, fs::perms::owner_all);
+  std::ofstream(dir("shell.toml")) << "[[parameters]]\nname = \"k\"\ntype = \"categorical\"\n"
+                                      "choices = [\"a&b\", \"x|y\", \"<t>;$HOME\"]\n";
+  const Result r = run("refine --objective-command '" + program + "' --space '" + dir("shell.toml") +
+                       "' --algorithm ga --ga-population 6 --budget 12 --held-out-trials 1 --quiet");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::vector<std::string> got = lines(slurp(dir_ / "choices.log"));
+  ASSERT_FALSE(got.empty());
+  for (const std::string& choice : got)
+    EXPECT_TRUE(choice == "a&b" || choice == "x|y" || choice == "<t>;$HOME") << choice;
+  std::ofstream(dir("reserved.toml")) << "[[parameters]]\nname = \"fitness\"\nrange = [0.0, 1.0]\n";
+  const Result reserved =
+      run("refine --objective-command true --space '" + dir("reserved.toml") + "' --algorithm LN_SBPLX --budget 5");
+  EXPECT_EQ(reserved.status, 2);
+  EXPECT_THAT(reserved.output, HasSubstr("parameters[0].name = 'fitness': a program's parameter name"));
+}
+
 }  // namespace
