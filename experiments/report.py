@@ -182,6 +182,17 @@ def field(obj, key, path, kind=(int, float), where=""):
     return value
 
 
+def bounded(obj, key, path, lo=-math.inf, hi=math.inf, where="", low_open=False):
+    """field(obj, key) as a finite number in [lo, hi] ((lo, hi] with low_open): what the command
+    that wrote the file can write there; anything else is a damaged file, refused naming it."""
+    value = field(obj, key, path, where=where)
+    if not math.isfinite(value) or value > hi or value < lo or (low_open and value == lo):
+        allowed = "a finite number" + (f" in {'(' if low_open else '['}{lo:g}, {hi:g}]"
+                                       if math.isfinite(lo) or math.isfinite(hi) else "")
+        fail(path, f"'{key}'{where} is {json.dumps(value)[:40]}: not {allowed}, which no run writes")
+    return value
+
+
 def read_evaluations(folder, space=None):
     """evaluations.jsonl (or, in a folder committed compressed, evaluations.jsonl.gz): the training
     and held-out lines, and a note when a last line cut by a killed run was left out. Each line has
@@ -1432,18 +1443,25 @@ def replay_html(folder, options, theta, rho):
 def read_best_json(path):
     """An evolve run's best.json, with the fields the page shows checked."""
     best = read_json(path)
-    for key in ("theta", "rho", "fitness", "trials"):
-        field(best, key, path)
+    paper_point(best, path)
+    field(best, "trials", path)
     ci = field(best, "ci", path, list)
-    if len(ci) != 2 or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in ci):
-        fail(path, f"'ci' is {json.dumps(ci)[:40]}, not [low, high]")
+    if len(ci) != 2 or not all(is_number(v) and math.isfinite(v) for v in ci):
+        fail(path, f"'ci' is {json.dumps(ci)[:40]}, not [low, high], two finite numbers")
     hall = best.setdefault("hall_of_fame", [])
     if not isinstance(hall, list):
         fail(path, "'hall_of_fame' is not a list")
     for k, e in enumerate(hall):
-        for key in ("theta", "rho", "fitness"):
-            field(e, key, path, where=f" in hall_of_fame[{k}]")
+        paper_point(e, path, where=f" in hall_of_fame[{k}]")
     return best
+
+
+def paper_point(obj, path, where=""):
+    """The paper's answer as evolve and refine write it: θ in [0, 1], ρ in (0, 1e300], a finite
+    fitness (the paper's is a proportion; fit-sim's runs score −loss)."""
+    bounded(obj, "theta", path, 0.0, 1.0, where)
+    bounded(obj, "rho", path, 0.0, 1e300, where, low_open=True)
+    bounded(obj, "fitness", path, where=where)
 
 
 def hall_of_fame_html(hall):
@@ -1521,11 +1539,10 @@ def refine_page(folder, options):
     best = read_json(best_path)
     algorithm = field(best, "algorithm", best_path, str)
     if best.get("engine") == "program":  # --objective-command: the problem is the program's space
-        field(best, "fitness", best_path)
+        bounded(best, "fitness", best_path)
         return refine_program_page(folder, options, best, best_path, algorithm)
     paper_only(folder, options)
-    for key in ("theta", "rho", "fitness"):
-        field(best, key, best_path)
+    paper_point(best, best_path)
     ev_path = os.path.join(folder, "evaluations.csv")
     numeric = ["index", "theta", "log10_rho", "fitness", "valid", "cumulative"]
     _, rows = read_csv(ev_path, numeric + ["phase"])
@@ -1560,10 +1577,10 @@ def refine_page(folder, options):
 def read_program_best(path, space):
     """A program's evolve best.json: its parameters by name, fitness, CI and hall of fame, checked."""
     best = read_json(path)
-    field(best, "fitness", path)
+    bounded(best, "fitness", path)
     ci = field(best, "ci", path, list)
-    if len(ci) != 2 or not all(is_number(v) for v in ci):
-        fail(path, f"'ci' is {json.dumps(ci)[:40]}, not [low, high]")
+    if len(ci) != 2 or not all(is_number(v) and math.isfinite(v) for v in ci):
+        fail(path, f"'ci' is {json.dumps(ci)[:40]}, not [low, high], two finite numbers")
     best["point"] = point_of(best, space, path)
     hall = best.setdefault("hall_of_fame", [])
     if not isinstance(hall, list):
@@ -1571,7 +1588,7 @@ def read_program_best(path, space):
     for k, e in enumerate(hall):
         where = f" in hall_of_fame[{k}]"
         point_of(e, space, path, where)
-        field(e, "fitness", path, where=where)
+        bounded(e, "fitness", path, where=where)
     return best
 
 
@@ -2001,7 +2018,9 @@ def main(argv=None):
         page = PAGES[kind](source, options)
         write_atomically(options.out, render(page, source))
     except ReportError as e:
-        print(f"report.py: {str(e).replace(chr(10), ' ')}", file=sys.stderr)  # one line, always
+        # One line, always; `swarmtune report` asks for its own error form.
+        prefix = os.environ.get("SWARMTUNE_REPORT_PREFIX", "report.py")
+        print(f"{prefix}: {str(e).replace(chr(10), ' ')}", file=sys.stderr)
         return 2
     print(options.out)
     return 0

@@ -10,6 +10,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <stdexcept>
@@ -49,6 +50,8 @@ void run_report(const ReportFlags& f) {
   const pid_t pid = ::fork();
   if (pid < 0) throw std::runtime_error("report: cannot start " + std::string(kPython));
   if (pid == 0) {
+    // The script's one-line refusal in the binary's own form ("swarmtune: error: report: ...").
+    ::setenv("SWARMTUNE_REPORT_PREFIX", "swarmtune: error: report", 1);
     ::execv(kPython, argv.data());
     ::_exit(127);
   }

@@ -335,6 +335,8 @@ class Report(unittest.TestCase):
         self.assertEqual(done.returncode, 2, done.stderr)
         self.assertEqual(len(done.stderr.strip().splitlines()), 1, done.stderr)
         self.assertIn(empty, done.stderr)
+        # The script's refusal in the binary's own form, as every other command's.
+        self.assertTrue(done.stderr.startswith("swarmtune: error: report: " + empty), done.stderr)
         done = subprocess.run([BINARY, "report", os.path.join(WORK, "no-such-run")], capture_output=True, text=True)
         self.assertEqual(done.returncode, 2)
         self.assertIn("no-such-run: no such folder or file", done.stderr)
@@ -351,6 +353,16 @@ class Report(unittest.TestCase):
         with open(os.path.join(bad, "best.json"), "w") as f:
             f.write('{"theta": 0.5, ')
         self.refused([bad], os.path.join(bad, "best.json") + ": not valid JSON", os.path.join(bad, "report.html"))
+        # Numbers no run writes are a damaged file, not an answer to draw: θ = 1e308, ρ = −5, NaN.
+        with open(os.path.join(self.dir["evolve"], "best.json")) as f:
+            good = json.load(f)
+        for key, value, allowed in (("theta", 1e308, "[0, 1]"), ("rho", -5, "(0, 1e+300]"),
+                                    ("fitness", float("nan"), "NaN: not a finite number")):
+            damaged = dict(good, **{key: value})
+            with open(os.path.join(bad, "best.json"), "w") as f:
+                json.dump(damaged, f)
+            line = self.refused([bad], os.path.join(bad, "best.json") + f": '{key}' is ", allowed)
+            self.assertIn("which no run writes", line)
         cut = os.path.join(WORK, "bad-csv")
         os.makedirs(cut)
         with open(os.path.join(cut, "landscape.csv"), "w") as f:
