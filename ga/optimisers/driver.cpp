@@ -36,7 +36,9 @@ void remove_orphans(const fs::path& tmp, std::string_view label) {
     const std::string_view rest = std::string_view(name).substr(prefix.size());
     long pid = 0;
     const auto [end, error] = std::from_chars(rest.data(), rest.data() + rest.size(), pid);
-    if (error != std::errc() || end == rest.data() || end == rest.data() + rest.size() || *end != '-' || pid <= 0 || pid == ::getpid()) continue;
+    if (error != std::errc() || end == rest.data() || end == rest.data() + rest.size() || *end != '-' || pid <= 0 ||
+        pid == ::getpid())
+      continue;
     if (::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) fs::remove_all(entry.path(), ec);
   }
 }
@@ -45,8 +47,7 @@ void remove_orphans(const fs::path& tmp, std::string_view label) {
 
 TempDir::TempDir(std::string_view label) {
   remove_orphans(fs::temp_directory_path(), label);
-  std::string pattern =
-      (fs::temp_directory_path() / fmt::format("swarmtune-{}-{}-XXXXXX", label, ::getpid())).string();
+  std::string pattern = (fs::temp_directory_path() / fmt::format("swarmtune-{}-{}-XXXXXX", label, ::getpid())).string();
   if (::mkdtemp(pattern.data()) == nullptr)
     throw std::runtime_error(
         fmt::format("{}: cannot create a temporary folder {}: {}", label, pattern, std::strerror(errno)));

@@ -448,7 +448,8 @@ TEST(TempDir, AFolderLeftByAProcessThatIsGoneIsRemovedByTheNextOne) {
   {
     const driver::TempDir made("optuna");
     EXPECT_TRUE(fs::exists(made.path()));
-    EXPECT_THAT(made.path().filename().string(), ::testing::StartsWith("swarmtune-optuna-" + std::to_string(::getpid()) + "-"));
+    EXPECT_THAT(made.path().filename().string(),
+                ::testing::StartsWith("swarmtune-optuna-" + std::to_string(::getpid()) + "-"));
     EXPECT_FALSE(fs::exists(orphan));
     EXPECT_TRUE(fs::exists(alive));
   }
