@@ -677,6 +677,24 @@ def chart_genes(train):
     return Chart("genes", "Each gene over the generations", fig, data, caption, 560)
 
 
+def ci_error_bars(ci, values):
+    """plotly's error bars from each value's [low, high] interval (none where there is none)."""
+    return dict(type="data", symmetric=False, color="black",
+                array=[(c[1] - f) if c else None for c, f in zip(ci, values)],
+                arrayminus=[(f - c[0]) if c else None for c, f in zip(ci, values)])
+
+
+def held_out_caption(training, held_fit, first):
+    """`first`, then how far the finalists' training fitness overstates (or understates) the held-out one."""
+    gap = [t - h for t, h in zip(training, held_fit) if math.isfinite(t) and math.isfinite(h)]
+    if gap and np.mean(gap) > 0:
+        return first + (f" Training fitness overstates the held-out one by {np.mean(gap):.3f} on average (the "
+                        "best of noisy estimates is biased up).")
+    if gap:
+        return first + f" Held-out fitness is {-np.mean(gap):.3f} above the training one on average."
+    return first
+
+
 def chart_held_out(held, best):
     """Each finalist's training fitness beside its held-out fitness (CI where best.json has it)."""
     held = sorted(held, key=lambda e: -e["fitness"] if math.isfinite(e["fitness"]) else math.inf)
@@ -694,20 +712,13 @@ def chart_held_out(held, best):
     fig.add_trace(go.Bar(
         x=labels, y=held_fit, name="held-out fitness (95% CI where best.json's hall of fame has it)",
         marker_color=COLOURS[0],
-        error_y=dict(type="data", symmetric=False, color="black",
-                     array=[(c[1] - f) if c else None for c, f in zip(ci, held_fit)],
-                     arrayminus=[(f - c[0]) if c else None for c, f in zip(ci, held_fit)])))
+        error_y=ci_error_bars(ci, held_fit)))
     base_layout(fig, "finalist (ranked by held-out fitness)", FITNESS_LABEL, 480, barmode="group")
     data = {"theta": [e["theta"] for e in held], "rho": [e["rho"] for e in held],
             "training_fitness": training, "held_out_fitness": held_fit, "ci": ci,
             "simulations": [e.get("simulations") for e in held]}
-    gap = [t - h for t, h in zip(training, held_fit) if math.isfinite(t) and math.isfinite(h)]
-    caption = f"The {len(held)} distinct best of the last generation, re-evaluated on held-out trials."
-    if gap and np.mean(gap) > 0:
-        caption += (f" Training fitness overstates the held-out one by {np.mean(gap):.3f} on average (the best "
-                    "of noisy estimates is biased up).")
-    elif gap:
-        caption += f" Held-out fitness is {-np.mean(gap):.3f} above the training one on average."
+    caption = held_out_caption(training, held_fit, f"The {len(held)} distinct best of the last generation, "
+                                                   "re-evaluated on held-out trials.")
     return Chart("held-out", "The held-out stage", fig, data, caption, 480)
 
 
@@ -1309,9 +1320,7 @@ def chart_space_held_out(held, best, space):
         x=labels, y=held_fit, name="held-out fitness (95% CI where best.json's hall of fame has it)",
         marker_color=COLOURS[0], text=hover, hovertemplate="%{text}<br>held-out fitness %{y:.4g}<extra></extra>",
         textposition="none",
-        error_y=dict(type="data", symmetric=False, color="black",
-                     array=[(c[1] - f) if c else None for c, f in zip(ci, held_fit)],
-                     arrayminus=[(f - c[0]) if c else None for c, f in zip(ci, held_fit)])))
+        error_y=ci_error_bars(ci, held_fit)))
     height = 480 + (30 * len(space.parameters) if short else 0)
     # The legend above the chart: below it, it would cover the finalists' labels.
     base_layout(fig, "finalist (ranked by held-out fitness)", PROGRAM_FITNESS_LABEL, height, barmode="group")
@@ -1319,13 +1328,8 @@ def chart_space_held_out(held, best, space):
     data = {"parameters": space.names(), "values": {n: [e[n] for e in held] for n in space.names()},
             "training_fitness": training, "held_out_fitness": held_fit, "ci": ci,
             "simulations": [e.get("simulations") for e in held]}
-    gap = [t - h for t, h in zip(training, held_fit) if math.isfinite(t) and math.isfinite(h)]
-    caption = f"The {len(held)} distinct best of the last generation, re-evaluated on held-out runs of the program."
-    if gap and np.mean(gap) > 0:
-        caption += (f" Training fitness overstates the held-out one by {np.mean(gap):.3f} on average (the best "
-                    "of noisy estimates is biased up).")
-    elif gap:
-        caption += f" Held-out fitness is {-np.mean(gap):.3f} above the training one on average."
+    caption = held_out_caption(training, held_fit, f"The {len(held)} distinct best of the last generation, "
+                                                   "re-evaluated on held-out runs of the program.")
     return Chart("held-out", "The held-out stage", fig, data, caption, height)
 
 
