@@ -1444,6 +1444,18 @@ def replay_html(folder, options, theta, rho):
             f"and run this script again:</p>{pre(command)}")
 
 
+def evolve_settings(folder, run, ga, rows, train, held, evaluations_path, problem):
+    """An evolve page's settings table: the run's seed, generations, population and engine, then
+    `problem`'s rows (the paper's protocol and trials, or the program's parameters and runs), then
+    what was read and whether the run can be resumed."""
+    checkpoint = os.path.exists(os.path.join(folder, "checkpoint.json"))
+    return ([("seed", run.get("seed")), ("generations", f"{len(rows)} written of {ga.get('generations', '?')}"),
+             ("population", ga.get("population")), ("engine", run.get("engine"))] + problem +
+            [("evaluations read", f"{len(train)} training, {len(held)} held-out, from "
+                                  f"{os.path.basename(evaluations_path)}"),
+             ("checkpoint", "checkpoint.json: --resume continues the run" if checkpoint else "none")])
+
+
 def read_best_json(path):
     """An evolve run's best.json, with the fields the page shows checked."""
     best = read_json(path)
@@ -1521,15 +1533,9 @@ def evolve_page(folder, options):
         blocks += ["<h2>The answer's replay</h2>", replay_html(folder, options, best["theta"], best["rho"])]
     variants = config.get("variants") if isinstance(config.get("variants"), list) else []
     trials = ", ".join(f"{v.get('name', '?')}: {v.get('trials', '?')}" for v in variants if isinstance(v, dict))
-    checkpoint = os.path.exists(os.path.join(folder, "checkpoint.json"))
-    settings = [("seed", run.get("seed")), ("generations", f"{len(rows)} written of {ga.get('generations', '?')}"),
-                ("population", ga.get("population")), ("engine", run.get("engine")),
-                ("protocol", config.get("name")), ("training trials per variant", trials or None),
-                ("held-out trials per variant", ga.get("held_out_trials")),
-                ("training simulations", gens["simulations"][-1]),
-                ("evaluations read", f"{len(train)} training, {len(held)} held-out, from "
-                                     f"{os.path.basename(evaluations_path)}"),
-                ("checkpoint", "checkpoint.json: --resume continues the run" if checkpoint else "none")]
+    settings = evolve_settings(folder, run, ga, rows, train, held, evaluations_path, [
+        ("protocol", config.get("name")), ("training trials per variant", trials or None),
+        ("held-out trials per variant", ga.get("held_out_trials")), ("training simulations", gens["simulations"][-1])])
     blocks += ["<h2>Settings</h2>", settings_html([(k, v) for k, v in settings if v is not None])]
     if note:
         blocks.append(f'<p class="warn">{esc(note)}.</p>')
@@ -1659,15 +1665,10 @@ def evolve_program_page(folder, options, gens, rows, config_text, config):
                chart_space_genes(train, space)]
     blocks.append(chart_space_held_out(held, best, space) if held else
                   "<h2>The held-out stage</h2><p>No held-out lines in the evaluations yet.</p>")
-    checkpoint = os.path.exists(os.path.join(folder, "checkpoint.json"))
-    settings = [("seed", run.get("seed")), ("generations", f"{len(rows)} written of {ga.get('generations', '?')}"),
-                ("population", ga.get("population")), ("engine", run.get("engine")),
-                ("parameters", space.names_text()), ("runs of the program per evaluation", objective.get("trials")),
-                ("held-out runs per finalist", ga.get("held_out_trials")),
-                ("training runs of the program", gens["simulations"][-1]),
-                ("evaluations read", f"{len(train)} training, {len(held)} held-out, from "
-                                     f"{os.path.basename(evaluations_path)}"),
-                ("checkpoint", "checkpoint.json: --resume continues the run" if checkpoint else "none")]
+    settings = evolve_settings(folder, run, ga, rows, train, held, evaluations_path, [
+        ("parameters", space.names_text()), ("runs of the program per evaluation", objective.get("trials")),
+        ("held-out runs per finalist", ga.get("held_out_trials")),
+        ("training runs of the program", gens["simulations"][-1])])
     blocks += ["<h2>Settings</h2>", settings_html([(k, v) for k, v in settings if v is not None])]
     if note:
         blocks.append(f'<p class="warn">{esc(note)}.</p>')
