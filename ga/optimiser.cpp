@@ -130,7 +130,6 @@ Genotype genotype_of(const LogEntry& entry) { return Genotype{entry.genes}; }
 fitness::Candidate candidate_of(const LogEntry& entry, const GaConfig& config) {
   fitness::Candidate c = decode(genotype_of(entry), config);
   // The values as evaluated (decode's 10^g of a logged log10 ρ could differ from ρ by an ulp).
-  const std::vector<Parameter> space = parameters(config);
   if (is_paper_space(config) && entry.values.size() >= 2) {
     c.theta = entry.values[0];
     c.rho = entry.values[1];
@@ -170,9 +169,12 @@ std::vector<std::string> point_cells(const LogEntry& entry, const GaConfig& conf
     first = 2;
   }
   for (std::size_t i = first; i < space.size() && i < entry.values.size(); ++i)
-    out.push_back(space[i].type == ParameterType::categorical ? space[i].text(entry.values[i])
-                                                              : fmt::format("{}", entry.values[i]));
+    out.push_back(value_cell(space[i], entry.values[i]));
   return out;
+}
+
+std::string value_cell(const Parameter& parameter, double value) {
+  return parameter.type == ParameterType::categorical ? parameter.text(value) : fmt::format("{}", value);
 }
 
 std::optional<std::size_t> best_in_prefix(std::span<const LogEntry> log, std::size_t count) {

@@ -146,6 +146,8 @@ std::vector<double> point_values(const fitness::Candidate& candidate, const GaCo
 // had); for a program each parameter's value by its name (a categorical's choice as text).
 std::vector<std::string> point_columns(const GaConfig& config);
 std::vector<std::string> point_cells(const LogEntry& entry, const GaConfig& config);
+// One value's cell: a categorical's choice as text, else the shortest round-trip number.
+std::string value_cell(const Parameter& parameter, double value);
 
 // The best valid entry among the first `count` entries of `log` (first of equals), if any.
 std::optional<std::size_t> best_in_prefix(std::span<const LogEntry> log, std::size_t count);

@@ -246,24 +246,21 @@ std::vector<double> values(const Genotype& g, const GaConfig& c) {
   return out;
 }
 
-std::string describe(const Genotype& g, const GaConfig& c, std::size_t limit) {
-  const std::vector<Parameter> space = parameters(c);
-  const std::vector<double> v = values(g, c);
-  std::string out;
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    if (i == limit) return out + ", …";
-    const Parameter& p = space[i];
-    const std::string shown = p.type == ParameterType::categorical ? p.text(v[i]) : fmt::format("{:.5g}", v[i]);
-    out += fmt::format("{}{} {}", i == 0 ? "" : ", ", p.name, shown);
-  }
-  return out;
-}
-
 std::string point_text(const fitness::Candidate& candidate, const GaConfig& config) {
   std::string out =
       is_paper_space(config) ? fmt::format("theta {:.4f}, rho {:.5g}", candidate.theta, candidate.rho) : std::string();
   for (const fitness::Setting& s : candidate.extra)
     out += fmt::format("{}{} {}", out.empty() ? "" : ", ", s.key,
+                       s.text.empty() ? fmt::format("{:.5g}", s.value) : s.text);
+  return out;
+}
+
+std::string answer_text(const fitness::Candidate& candidate, const GaConfig& config) {
+  std::string out = is_paper_space(config) ? fmt::format("theta = {:.4f}, rho = {:.5g} (log10 rho = {:.3f})",
+                                                         candidate.theta, candidate.rho, std::log10(candidate.rho))
+                                           : std::string();
+  for (const fitness::Setting& s : candidate.extra)
+    out += fmt::format("{}{} = {}", out.empty() ? "" : ", ", s.key,
                        s.text.empty() ? fmt::format("{:.5g}", s.value) : s.text);
   return out;
 }

@@ -120,10 +120,11 @@ Genotype clip(const Genotype& genotype, const GaConfig& config);
 bool within(const Genotype& genotype, const GaConfig& config);
 // The values of a genotype, space order (what files and progress lines show).
 std::vector<double> values(const Genotype& genotype, const GaConfig& config);
-// "name value, name value" over the space (at most `limit` parameters, then "…").
-std::string describe(const Genotype& genotype, const GaConfig& config, std::size_t limit = 6);
 // A candidate as progress lines show it: the paper's "theta 0.6100, rho 1.2e+05" (then any
 // declared setting), a program's parameters by name ("x 0.5, kind fast").
 std::string point_text(const fitness::Candidate& candidate, const GaConfig& config);
+// A candidate as a command's answer line shows it: the paper's "theta = 0.6100, rho = 1.2e+05
+// (log10 rho = 5.079)" (then any declared setting), a program's "x = 0.5, kind = fast".
+std::string answer_text(const fitness::Candidate& candidate, const GaConfig& config);
 
 }  // namespace swarmtune::ga

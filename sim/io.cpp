@@ -71,6 +71,8 @@ void write_file_atomic(const std::string& path, const std::string& content) {
   remove_stale_temporaries(path);
 }
 
+bool process_gone(long pid) { return pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH; }
+
 int remove_stale_temporaries(const std::string& path) {
   namespace fs = std::filesystem;
   const fs::path target(path);
@@ -84,9 +86,7 @@ int remove_stale_temporaries(const std::string& path) {
     const std::string digits = name.substr(prefix.size());
     if (digits.find_first_not_of("0123456789") != std::string::npos) continue;
     const long pid = std::stol(digits);
-    // Only a writer that is gone: kill(pid, 0) fails with ESRCH. A live one (or one we may not
-    // signal) may still be writing its temporary.
-    if (pid <= 0 || ::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;
+    if (!process_gone(pid)) continue;  // a live writer may still be writing its temporary
     if (fs::remove(it->path(), ec)) ++removed;
   }
   return removed;

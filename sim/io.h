@@ -23,6 +23,10 @@ void write_file_atomic(const std::string& path, const std::string& content);
 // `path` (write_file_atomic calls it after each write): only those whose process PID is gone.
 // Returns how many it removed.
 int remove_stale_temporaries(const std::string& path);
+// Whether process `pid` is gone: kill(pid, 0) fails with ESRCH. A live process, or one we may not
+// signal, is not: what it left (a temporary, a folder) may still be in use. For files named by the
+// pid that made them.
+bool process_gone(long pid);
 // Whole file; throws std::runtime_error naming the path if it cannot be read, is not a regular
 // file (a directory, a device such as /dev/zero, a FIFO: refused at once, never waited on) or
 // holds more than `max_bytes`.

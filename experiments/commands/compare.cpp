@@ -421,9 +421,7 @@ void run_compare(const CompareOptions& o) {
       start_cells = fmt::format(",{},{}", s.genes.at(0), s.genes.at(1));
     } else {
       const std::vector<double> start_values = ga::values(s, options.ga);
-      for (std::size_t i = 0; i < space.size(); ++i)
-        start_cells += "," + (space[i].type == ga::ParameterType::categorical ? space[i].text(start_values[i])
-                                                                              : fmt::format("{}", start_values[i]));
+      for (std::size_t i = 0; i < space.size(); ++i) start_cells += "," + ga::value_cell(space[i], start_values[i]);
     }
     for (std::size_t c = 0; c < checkpoints.size(); ++c) {
       if (!best[k][c]) continue;

@@ -462,14 +462,7 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
     throw CLI::RuntimeError(128 + (interrupted_signal() != 0 ? interrupted_signal() : SIGINT));
   }
   const ga::HallOfFameEntry& best = outcome.hall_of_fame.front();
-  // The paper's answer as it always read; a program's parameters by name.
-  std::string point;
-  if (ga::is_paper_space(spec.ga))
-    point = fmt::format("theta = {:.4f}, rho = {:.5g} (log10 rho = {:.3f})", best.candidate.theta, best.candidate.rho,
-                        std::log10(best.candidate.rho));
-  for (const fitness::Setting& setting : best.candidate.extra)
-    point += fmt::format("{}{} = {}", point.empty() ? "" : ", ", setting.key,
-                         setting.text.empty() ? fmt::format("{:.5g}", setting.value) : setting.text);
+  const std::string point = ga::answer_text(best.candidate, spec.ga);
   // An invalid held-out evaluation has no fitness (best.json says null): say so, not 0.0000.
   const std::string held =
       best.held_out.valid

@@ -275,11 +275,7 @@ void run_refine(const RefineOptions& o) {
   const fitness::Candidate best_candidate = ga::candidate_of(best, options.ga);
 
   nlohmann::json out = {{"algorithm", o.algorithm}};
-  if (!program) {
-    out["theta"] = best.values.at(0);
-    out["rho"] = best.values.at(1);
-    out["log10_rho"] = best.genes.at(1);
-  }
+  if (!program) out["log10_rho"] = best.genes.at(1);  // the paper's ρ as searched
   out.update(nlohmann::json{{"training_fitness", best.fitness},
                             {"fitness", best.fitness},
                             {"evaluations", run.log.size()},
@@ -292,11 +288,7 @@ void run_refine(const RefineOptions& o) {
                             {"stops", run.stops},
                             {"wall_s", wall}});
   if (program) out["objective"] = objective_settings(o.objective);
-  // Each declared parameter's value, in the answer.
-  for (const fitness::Setting& setting : best_candidate.extra) {
-    if (setting.text.empty()) out[setting.key] = setting.value;
-    else out[setting.key] = setting.text;
-  }
+  out.update(point_json(best_candidate, space));  // the answer's parameters by name (the paper's theta, rho)
   std::string held_text;
   if (o.held_out_trials > 0 && program) {
     const fitness::Evaluation e = program_objective(o.objective, o.common.seed, o.common.threads, sim::Stream::held_out,
@@ -322,12 +314,7 @@ void run_refine(const RefineOptions& o) {
     held_text = fmt::format("; held-out fitness {:.4f} [{:.4f}, {:.4f}] over {} trials", e.overall.fitness,
                             e.overall.ci_low, e.overall.ci_high, e.overall.trials);
   }
-  std::string point = program ? std::string()
-                              : fmt::format("theta = {:.4f}, rho = {:.5g} (log10 rho = {:.3f})", best.values.at(0),
-                                            best.values.at(1), best.genes.at(1));
-  for (const fitness::Setting& setting : best_candidate.extra)
-    point += fmt::format("{}{} = {}", point.empty() ? "" : ", ", setting.key,
-                         setting.text.empty() ? fmt::format("{:.5g}", setting.value) : setting.text);
+  const std::string point = ga::answer_text(best_candidate, space);
   std::cout << fmt::format(
       "best: {}; training "
       "fitness {:.4f}{}; {} evaluations, {} simulations in {:.1f} s{}\n",

@@ -16,6 +16,8 @@
 
 #include <fmt/format.h>
 
+#include "sim/io.h"
+
 extern char** environ;
 
 namespace swarmtune::ga::driver {
@@ -36,10 +38,10 @@ void remove_orphans(const fs::path& tmp, std::string_view label) {
     const std::string_view rest = std::string_view(name).substr(prefix.size());
     long pid = 0;
     const auto [end, error] = std::from_chars(rest.data(), rest.data() + rest.size(), pid);
-    if (error != std::errc() || end == rest.data() || end == rest.data() + rest.size() || *end != '-' || pid <= 0 ||
+    if (error != std::errc() || end == rest.data() || end == rest.data() + rest.size() || *end != '-' ||
         pid == ::getpid())
       continue;
-    if (::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) fs::remove_all(entry.path(), ec);
+    if (sim::process_gone(pid)) fs::remove_all(entry.path(), ec);
   }
 }
 

@@ -288,7 +288,7 @@ void irace_phase(const OptimiserOptions& options, Ledger& ledger, OptimiserRun& 
   run.stops.push_back(
       fmt::format("irace: {} iterations, {} experiments, elite {} ({})", iterations.size(), run.log.size(), final_elite,
                   is_paper_space(space) ? fmt::format("θ = {}, log10 ρ = {}", answer.values.at(0), answer.genes.at(1))
-                                        : describe(genotype_of(answer), space)));
+                                        : point_text(decode(genotype_of(answer), space), space)));
 }
 
 }  // namespace
