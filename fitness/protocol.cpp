@@ -120,7 +120,7 @@ std::string get_string(const toml::node& node, const std::string& field, const s
 }
 
 double get_number(const toml::node& node, const std::string& field, const std::string& source) {
-  if (const auto* f = node.as_floating_point()) return f->get();
+  if (const auto* f = node.as_floating_point()) return sim::toml_number(f->get());
   if (const auto* i = node.as_integer()) return static_cast<double>(i->get());
   fail(source, &node, fmt::format("{} = {}: must be a number, not {}", field, text_of(node), type_name(node)));
 }

@@ -199,7 +199,7 @@ void reject_unknown(const toml::table& table, std::string_view prefix, const std
 }
 
 std::optional<double> as_number(const toml::node& node) {
-  if (const auto* f = node.as_floating_point()) return f->get();
+  if (const auto* f = node.as_floating_point()) return sim::toml_number(f->get());
   if (const auto* i = node.as_integer()) return static_cast<double>(i->get());
   return std::nullopt;
 }

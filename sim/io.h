@@ -61,6 +61,10 @@ std::string did_you_mean(std::string_view word, const std::vector<std::string>& 
 // `text` as a TOML basic string: in double quotes, with quotes, backslashes and control characters
 // escaped (\uXXXX), so that any text reads back as itself.
 std::string toml_string(std::string_view text);
+// A number read from TOML, with -0 read as 0. The writers print a double the shortest way that
+// reads back ({}), and that prints -0.0 as "-0", which TOML reads as the integer 0; reading -0 as
+// 0 makes every written file read back as itself (no setting means anything else by -0).
+inline double toml_number(double v) { return v == 0.0 ? 0.0 : v; }
 
 // `data` as one gzip member (zlib's deflate, level 6, no file name, mtime 0: the same input gives
 // the same bytes).

@@ -65,7 +65,7 @@ class TableReader {
     const toml::node* node = take(key);
     if (!node) return;
     if (auto v = node->value<double>(); v && (node->is_floating_point() || node->is_integer())) {
-      out = *v;
+      out = toml_number(*v);
       return;
     }
     fail(field(key), describe(*node), "must be a number");
@@ -122,7 +122,7 @@ class TableReader {
       auto v = item.value<double>();
       if (!v || !(item.is_floating_point() || item.is_integer()))
         fail(fmt::format("{}[{}]", field(key), i), describe(item), "must be a number");
-      out.push_back(*v);
+      out.push_back(toml_number(*v));
     }
   }
 

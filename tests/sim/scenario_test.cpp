@@ -4,6 +4,7 @@
 #include "sim/readings.h"
 #include "sim/scenario.h"
 
+#include <cmath>
 #include <algorithm>
 #include <filesystem>
 #include <stdexcept>
@@ -358,4 +359,19 @@ TEST(ScenarioToToml, RoundTripsANameWithQuotesAndBackslashes) {
 }
 
 }  // namespace
+// Found by fuzz_scenario: a -0.0 (x, y, theta) was written "-0", which TOML reads as the integer 0,
+// so the written form read back as "0", not as itself.
+TEST(ScenarioToToml, ReadsMinusZeroAsZeroSoTheWrittenFormReadsBackAsItself) {
+  const std::string text =
+      "robots = 4\narena_radius = 0.5\nduration = 60\n[[resources]]\nradius = 0.1\nx = -0.0\ny = -0.0\n"
+      "target = true\n[controller]\ntheta = -0.0\n";
+  const Scenario s = parse_scenario(text, "minus_zero.toml");
+  ASSERT_TRUE(s.resources[0].x.has_value());
+  EXPECT_FALSE(std::signbit(*s.resources[0].x));
+  EXPECT_FALSE(std::signbit(*s.resources[0].y));
+  EXPECT_FALSE(std::signbit(s.controller.theta));
+  const std::string once = scenario_to_toml(s);
+  EXPECT_EQ(scenario_to_toml(parse_scenario(once, "resolved.toml")), once);
+}
+
 }  // namespace swarmtune::sim
