@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Pictures of the simulator-fidelity results (results/README.md, "Does the simulator behave like
+"""Pictures of the simulator-fidelity results (results/history/README.md, "Does the simulator behave like
 the paper's?"):
   plot_fidelity.py ridge RIDGE.csv [OLD_LANDSCAPE.csv] OUT.png [--title=TEXT] [--mark=RHO:LABEL] [--variants]
       fitness along one theta (the CSV's); --mark draws a second line at RHO (e.g. the calibrated

@@ -61,7 +61,7 @@ inline Scenario swarm_1000() {
 // 64 leave rules as a GA generation holds them, for simulate_shared: `spread` draws them like a
 // first generation (θ uniform in [0, 1], log10 ρ uniform in [0, 9]); otherwise like a population
 // gathered on the fitness plateau (θ ~ N(0.3, 0.15), log10 ρ ~ N(7, 1.5), clipped to the same box;
-// synthetic, near the reproduction's populations at 100+ generations: results/README.md §0b).
+// synthetic, near the reproduction's populations at 100+ generations: results/history/README.md §0b).
 inline std::vector<swarmtune::sim::LeaveRule> generation_rules(bool spread, std::size_t count = 64) {
   swarmtune::sim::Rng rng(spread ? 11 : 12);
   std::vector<swarmtune::sim::LeaveRule> rules(count);
