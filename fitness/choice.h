@@ -1,5 +1,5 @@
 #pragma once
-// Collective choice on an occupancy trace (DESIGN.md): an episode is a maximal run of samples in
+// Collective choice on an occupancy trace (docs/simulator.md): an episode is a maximal run of samples in
 // which one resource holds more than `quorum` × N robots; the trial's choice is its longest
 // episode (ties: the earliest), s its start, d its duration.
 

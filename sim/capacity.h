@@ -1,5 +1,5 @@
 #pragma once
-// How many robots a resource can host, measured rather than assumed (DESIGN.md: capacity must
+// How many robots a resource can host, measured rather than assumed (docs/simulator.md: capacity must
 // emerge from bodies, sensing and the controller, never be a hard cap). For each radius the
 // resource stands alone at the arena's centre and nobody decides to leave (θ = 0):
 //   filled — the group starts off the resource, in Explore, and joins it for the scenario's

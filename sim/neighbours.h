@@ -196,7 +196,7 @@ template <int kHalf = 1, class F>
 // Robot i's neighbour list (world.use_lists, on the cells only): everyone now within list_reach
 // of it, from the 5×5 block of cells around its cell (World's constructor sizes the reach so that
 // the block holds them all). On the scan of a group of 10, lists cost CPU time
-// (results/PERFORMANCE.md).
+// (results/history/PERFORMANCE.md).
 [[gnu::noinline]] inline void build_list(const World& world, Swarm& w, std::size_t i) {
   const double* __restrict px = w.x.data();
   const double* __restrict py = w.y.data();
@@ -257,9 +257,6 @@ template <class F>
     const std::size_t n = w.x.size();
     double* __restrict d2s = w.scratch.data();
     std::int32_t* __restrict kept = w.kept.data();
-    // An AVX2 twin of this scan (four robots per instruction, behind a run-time CPU check) cut
-    // Figure 4A's instructions by 5 % but not its CPU time, and cost 3 % more CPU time on the
-    // calibrated readings (results/PERFORMANCE.md): it is not kept.
     std::size_t j = 0;
 #if defined(__SSE2__)
     // Two robots per instruction (PairScan); the mask's bits keep the two indices in increasing
@@ -442,7 +439,7 @@ inline void count_contacts(const World& world, Swarm& w, std::size_t i) {
       for_each_in_block(world, w, i, add);
     }
     // No skip here: on the cells, tracking the nearest robot for it cost more than the 17 % of
-    // counts it saved at 100 robots (results/PERFORMANCE.md).
+    // counts it saved at 100 robots (results/history/PERFORMANCE.md).
   }
   if (world.scenario.controller.count_walls && xi * xi + yi * yi > world.count_wall_reach * world.count_wall_reach &&
       count < static_cast<int>(slots))

@@ -12,7 +12,7 @@
 namespace swarmtune::sim {
 
 inline constexpr int kProximitySensors = 8;
-// Bearings in degrees, counter-clockwise from the front (DESIGN.md).
+// Bearings in degrees, counter-clockwise from the front (docs/simulator.md).
 inline constexpr std::array<double, kProximitySensors> kSensorBearingDeg = {17, 50, 90, 150, 210, 270, 310, 343};
 
 // The sampled response resampled onto a uniform 0.5 mm grid at start-up, so a reading in the

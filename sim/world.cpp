@@ -77,9 +77,9 @@ World::World(const Scenario& sc, std::vector<PlacedResource> placed)
   // one it would compute with that disc included.
   sweep_reach2 = (2.0 * r + max_move) * (2.0 * r + max_move) * (1.0 + 1e-6);
   // A robot found through the start-of-step cells may have moved by max_move since.
-  // Cells at least (2r + range + max_move) + max_move wide, as before the margin above was
-  // tightened, so the cells, and with them the order in which neighbours are summed, stay
-  // the same (the quiet skip's bound needs only interaction + max_move).
+  // Cells at least (2r + range + max_move) + max_move wide. The quiet skip's bound needs only
+  // interaction + max_move, but the cells fix the order in which neighbours are summed, and with
+  // it every golden hash.
   const double min_cell = (2.0 * r + ir.range() + max_move) + max_move;
   grid_n = std::max(1, static_cast<int>(std::floor(2.0 * sc.arena_radius / min_cell)));
   cell = 2.0 * sc.arena_radius / grid_n;

@@ -153,7 +153,7 @@ Swarm make_swarm_on_resource(const World& world, int resource, int count, Rng& p
 
 void step(const World& world, Swarm& swarm, Rng& rng);
 
-// Density estimate and leave probability of one decision (DESIGN.md).
+// Density estimate and leave probability of one decision (docs/simulator.md).
 double density_estimate(const ControllerParams& params, double e_max, int events);
 inline double leave_probability(double theta, double rho, double density) {
   return theta / (1.0 + rho * density * density);

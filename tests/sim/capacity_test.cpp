@@ -1,5 +1,5 @@
 // sim::measure_capacity: a resource's capacity emerges from bodies, the 10 cm avoidance range and
-// the controller (DESIGN.md), with no cap anywhere in the code. Fixed seeds; the tolerances are
+// the controller (docs/simulator.md), with no cap anywhere in the code. Fixed seeds; the tolerances are
 // stated with each check.
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// The controller's state machine (paper, Materials and Methods; DESIGN.md): every transition of
+// The controller's state machine (paper, Materials and Methods; docs/simulator.md): every transition of
 // Explore / Stay / BackToResource, the leave decision and its probability Q = θ/(1 + ρD²), and
 // the density estimate D. Robots are posed by writing Swarm's arrays directly.
 
@@ -545,7 +545,7 @@ TEST(LeaveProbability, AloneWithThetaHalfHalfTheRobotsLeaveAtTheFirstDecision) {
 
 TEST(LeaveProbability, CrowdedRobotsSeeAHighDensity) {
   // 10 robots confined to the 0.25 m target collide often: the mean D per window is far above
-  // that of 2 robots (DESIGN.md: D ≈ 1 when the resource is crowded).
+  // that of 2 robots (docs/simulator.md: D ≈ 1 when the resource is crowded).
   const auto mean_d = [](int k) {
     Scenario sc = lone_world(0.0).scenario;
     sc.robots = k;

@@ -124,7 +124,7 @@ TEST(Kinematics, WheelsTraceConcentricCirclesOfTheirOwnSpeed) {
 }
 
 TEST(Kinematics, SimulatorSpinRateIsTheOnTheSpotWheelTwist) {
-  // World::spin_rate is the ω of the wheels at ∓cruise speed (DESIGN.md's on-the-spot turns).
+  // World::spin_rate is the ω of the wheels at ∓cruise speed (docs/simulator.md's on-the-spot turns).
   Scenario sc = figure4a_scenario();
   sc.resources.clear();
   const World world(sc, {});

@@ -1,5 +1,5 @@
 // How often K trials run side by side (one SIMD lane a trial) would all need the same kind of
-// work in one robot-step: the ceiling of an exact trials-in-lanes engine (results/PERFORMANCE.md,
+// work in one robot-step: the ceiling of an exact trials-in-lanes engine (results/history/PERFORMANCE.md,
 // "Trials in SIMD lanes: the measured ceiling"). Not built by CMake: it needs the probe patch
 // beside it, which makes step() record, per robot-step, a byte of which kinds of work it did.
 //   git worktree add /tmp/probe HEAD && cd /tmp/probe && git apply tests/bench/probe/lane_divergence.patch

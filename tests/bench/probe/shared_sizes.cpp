@@ -1,6 +1,6 @@
 // simulate_shared against one run per rule at 100 and 1000 robots (Table 1's density), CPU time
 // of this process, 16 rules drawn like a first generation ("first") or a plateau population:
-// results/PERFORMANCE.md, "Shared runs". Not built by CMake:
+// results/history/PERFORMANCE.md, "Shared runs". Not built by CMake:
 //   g++ -std=c++20 -O3 -I. tests/bench/probe/shared_sizes.cpp build/sim/libswarmtune_sim.a \
 //       -lz -lfmt -ltomlplusplus -o shared_sizes && ./shared_sizes first && ./shared_sizes plateau
 // "check 0" says the traces' last counts summed the same both ways.
