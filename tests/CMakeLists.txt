@@ -166,6 +166,10 @@ set_tests_properties(irace_run_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 # /usr/bin/python3, which has Debian's python3-plotly; skipped (77) without it or Chromium.
 add_test(NAME report_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/report_test.py)
 # experiments/plot_fidelity.py ridge and plot_choice.py, and their options (matplotlib; skipped (77) without it).
+# The documents cite files and C++ names that exist (README, CONTRIBUTING, docs/, results/'s two
+# summary pages): a rename that leaves a document behind fails here.
+add_test(NAME docs_citations_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs_citations_test.py
+  ${PROJECT_SOURCE_DIR})
 add_test(NAME plot_ridges_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/plot_ridges_test.py)
 set_tests_properties(plot_ridges_test PROPERTIES
   ENVIRONMENT "SWARMTUNE_SOURCE_DIR=${PROJECT_SOURCE_DIR}" TIMEOUT 120 SKIP_RETURN_CODE 77)
