@@ -43,14 +43,6 @@ int launched_size() {
 
 }  // namespace
 
-bool Cluster::built_with_mpi() {
-#ifdef SWARMTUNE_HAVE_MPI
-  return true;
-#else
-  return false;
-#endif
-}
-
 #ifndef SWARMTUNE_HAVE_MPI
 
 struct Cluster::State {};

@@ -71,8 +71,6 @@ class Cluster {
   // workers lack fails with one message naming it.
   int serve(const EngineFactory& make_engine, const JobKinds& kinds = {});
 
-  static bool built_with_mpi();
-
   // Rank 0's message traffic so far (zero without workers), for measuring the backend.
   struct Traffic {
     std::uint64_t bytes_sent = 0, bytes_received = 0, messages = 0, jobs_remote = 0, jobs = 0;

@@ -32,7 +32,6 @@ SensorGeometry::SensorGeometry(const Scenario& scenario)
     : body_radius(scenario.robot.body_radius),
       arena_radius(scenario.arena_radius),
       cos_aperture(std::cos(scenario.sensors.ir_aperture_deg * std::numbers::pi / 180.0)),
-      aperture(scenario.sensors.ir_aperture_deg * std::numbers::pi / 180.0),
       noise(scenario.sensors.ir_noise) {
   // From a sensor at p, |p| ≤ |centre| + r, the wall is at least R − |p| away along any axis.
   const double clear = scenario.arena_radius - scenario.robot.body_radius - scenario.sensors.ir_distance.back() - 1e-9;

@@ -68,7 +68,6 @@ struct SensorGeometry {
   double body_radius = 0.035;
   double arena_radius = 1.0;
   double cos_aperture = 0.5;
-  double aperture = 1.0;  // rad
   double noise = 0.0;
   // A centre closer to the arena's middle than this (squared) cannot see the wall on any
   // sensor: every axis reaches the wall beyond the IR range (1 nm margin for rounding).

@@ -11,7 +11,6 @@ function(swarmtune_test name)
 endfunction()
 
 swarmtune_test(sim_tests
-  sim/kinematics_test.cpp
   sim/world_test.cpp
   sim/sensors_test.cpp
   sim/controller_test.cpp

@@ -16,6 +16,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "sim/model/figure1.h"
 #include "sim/readings.h"
 #include "sim/scenario.h"
 #include "tests/support/cli.h"
@@ -118,8 +119,29 @@ TEST_F(Experiment, Fig5abReportsTheAdaptationTime) {
   ASSERT_EQ(r.status, 0) << r.output;
   const auto a = summary(dir_ / "b")["results"]["paper"]["adaptation_time_s"];
   EXPECT_EQ(a["adapted"].get<int>() + a["never"].get<int>(), 6);
-  if (a["adapted"].get<int>() > 0) {
-    EXPECT_GT(a["mean_of_adapted"].get<double>(), 0.0);
+  // The summary's counts and mean are the trials file's: recounted here from its per-trial
+  // adaptation times ("inf" for a group that never adapted). The quick run is short enough that
+  // none may adapt; then the mean and the median must be null, not a number.
+  int adapted = 0, never = 0;
+  double sum = 0.0;
+  for (const auto& row : read_csv(dir_ / "b/fig5ab_trials.csv").rows) {
+    if (row.at("set") != "paper") continue;
+    const double t = num(row.at("adaptation_time_s"));
+    if (std::isinf(t)) {
+      ++never;
+      continue;
+    }
+    ++adapted;
+    EXPECT_GT(t, 0.0);
+    sum += t;
+  }
+  EXPECT_EQ(a["adapted"].get<int>(), adapted);
+  EXPECT_EQ(a["never"].get<int>(), never);
+  if (adapted == 0) {
+    EXPECT_TRUE(a["mean_of_adapted"].is_null());
+    EXPECT_TRUE(a["median"].is_null());
+  } else {
+    EXPECT_NEAR(a["mean_of_adapted"].get<double>(), sum / adapted, 1e-9);
   }
   // Before 300 s the target does not exist: nobody is on it.
   for (const auto& row : read_csv(dir_ / "b/fig5ab.csv").rows)
@@ -236,6 +258,25 @@ TEST_F(Experiment, Fig1DelegatesToTheModel) {
   ASSERT_EQ(r.status, 0) << r.output;
   const Csv csv = read_csv(dir_ / "f/fig1.csv");
   EXPECT_EQ(csv.rows.size(), 5u);
+  // The same sweep run here on the model directly, with the settings and seed the run recorded,
+  // writes the same bytes: the experiment adds nothing to the model's numbers.
+  const nlohmann::json s = summary(dir_ / "f");
+  const nlohmann::json& set = s.at("settings");
+  swarmtune::sim::model::Figure1Config config;
+  config.robots = set.at("robots").get<int>();
+  config.trials = set.at("trials").get<int>();
+  config.points = set.at("points").get<int>();
+  config.ratio_min = set.at("ratio_min").get<double>();
+  config.ratio_max = set.at("ratio_max").get<double>();
+  config.duration = set.at("duration").get<double>();
+  config.theta = set.at("theta").get<double>();
+  config.rho = set.at("rho").get<double>();
+  config.mu = set.at("mu").get<double>();
+  config.seed = s.at("seed").get<std::uint64_t>();
+  config.threads = 1;
+  EXPECT_EQ(config.trials, 20);  // the [quick] table's
+  EXPECT_EQ(slurp(dir_ / "f/fig1.csv"),
+            swarmtune::sim::model::figure1_csv(config, swarmtune::sim::model::figure1_sweep(config)));
 }
 
 // Every number a figure draws, from the plot script's $SWARMTUNE_PLOT_VALUES file: the y values of

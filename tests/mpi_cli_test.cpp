@@ -377,7 +377,9 @@ std::optional<Ended> signal_and_wait(pid_t target, int signal, pid_t pid) {
 // waiting for it forever; the checkpoint is intact.
 TEST_F(MpiCli, AStoppedWorkerEndsTheJobAfterTheTimeOutNamingItsRank) {
   const fs::path stopped = dir_ / "stopped";
+  // 1000 generations: the run cannot end before rank 1 is stopped, however loaded the machine.
   std::vector<std::string> args = kLongEvolve;
+  args[2] = "1000";
   args.push_back(stopped.string());
   const std::string log = (dir_ / "stopped.log").string();
   const pid_t pid = start_mpirun(args, log, {"SWARMTUNE_MPI_TIMEOUT=3"});
@@ -420,7 +422,9 @@ TEST_F(MpiCli, ATimeOutThatIsNotANumberInRangeIsRefusedNamingTheVariable) {
 TEST_F(MpiCli, SigtermToRankZeroInsideAGenerationCancelsTheWorkersChunksAndExits143) {
   const fs::path out = dir_ / "termed";
   const std::string log = (dir_ / "termed.log").string();
-  const pid_t pid = start_mpirun({"evolve", "--population", "8", "--generations", "2", "--trials", "40",
+  // 8 × (400 + 400) paper-length runs in generation 0 (minutes): SIGTERM, sent half a second into
+  // it, cannot miss it however loaded the machine; the job ends at the signal, so they cost nothing.
+  const pid_t pid = start_mpirun({"evolve", "--population", "8", "--generations", "2", "--trials", "400",
                                   "--held-out-trials", "1", "--threads", "1", "--out", out.string()},
                                  log);
   ASSERT_GT(pid, 0);

@@ -95,8 +95,6 @@ std::vector<std::string> nlopt_algorithm_names() {
   return names;
 }
 
-bool is_nlopt_algorithm(std::string_view name) { return find(name) != nullptr; }
-
 bool is_local_algorithm(std::string_view name) {
   const AlgorithmEntry* entry = find(name);
   return entry != nullptr && entry->local;

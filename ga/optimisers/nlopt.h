@@ -32,7 +32,6 @@ namespace swarmtune::ga {
 
 // LN_SBPLX, LN_BOBYQA, LN_COBYLA, LN_NELDERMEAD, GN_DIRECT_L, GN_CRS2_LM, GN_ESCH, GN_ISRES.
 std::vector<std::string> nlopt_algorithm_names();
-bool is_nlopt_algorithm(std::string_view name);
 // Local algorithms start from a point with initial steps; global ones search the whole box.
 bool is_local_algorithm(std::string_view name);
 

@@ -1,5 +1,6 @@
 // Statistics on fixed inputs against values computed by hand (derivations beside each test).
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -100,7 +101,24 @@ TEST(Statistics, WilcoxonExactAgreesWithNormalForLargeN) {
   const Wilcoxon exact = wilcoxon_signed_rank(a, b, 50);
   const Wilcoxon normal = wilcoxon_signed_rank(a, b, 0);
   EXPECT_TRUE(exact.exact);
-  EXPECT_NEAR(exact.p, normal.p, 0.01);
+  // The exact p counted here independently: ranks are 1..40 (no ties), W− is the sum of the
+  // negative ones, and under H0 each of the 2^40 sign patterns is equally likely; ways[s] counts
+  // the subsets of 1..40 summing to s. Two-sided: 2 · P(W ≤ min(W+, W−)).
+  double w_minus = 0.0;
+  for (int i = 1; i <= 40; ++i)
+    if (a[static_cast<std::size_t>(i - 1)] < 0.0) w_minus += i;
+  const int w_min = static_cast<int>(std::min(w_minus, 820.0 - w_minus));
+  std::vector<double> ways(821, 0.0);
+  ways[0] = 1.0;
+  for (int r = 1; r <= 40; ++r)
+    for (int t = 820; t >= r; --t) ways[static_cast<std::size_t>(t)] += ways[static_cast<std::size_t>(t - r)];
+  double tail = 0.0;
+  for (int t = 0; t <= w_min; ++t) tail += ways[static_cast<std::size_t>(t)];
+  const double p_counted = std::min(1.0, 2.0 * tail / std::ldexp(1.0, 40));
+  ASSERT_GT(p_counted, 0.001);  // the case is one where the two methods are both informative
+  EXPECT_NEAR(exact.p, p_counted, 1e-12 * p_counted);
+  // And the normal approximation within 20 % of it (0.0073 against 0.0064 when written).
+  EXPECT_NEAR(normal.p, p_counted, 0.2 * p_counted);
 }
 
 TEST(Statistics, HolmStepsDownAndStaysMonotone) {

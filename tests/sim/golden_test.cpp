@@ -1,4 +1,4 @@
-// The step loop's exact optimisations (results/PERFORMANCE.md) may only skip work that provably cannot change
+// The step loop's exact optimisations (results/history/PERFORMANCE.md) may only skip work that provably cannot change
 // anything: every trace, every final pose bit and every statistic stays the same. These hashes
 // were taken from the engine before those optimisations (main 2fe3ec5) over a fixed set of
 // scenarios and seeds that exercise every branch of the loop: the two-robot-search paths (scan
@@ -6,8 +6,9 @@
 // noise off, and the crowded end state of a strong-aggregation controller.
 //
 // A change that alters numbers on purpose (another update order, float32, approximate trig) is
-// not an exact optimisation: it must come with the statistical equivalence tests of
-// tests/sim/equivalence_test.cpp and new hashes here. To print the current hashes:
+// not an exact optimisation: it must come with a test that its statistics match the old engine's
+// within stated tolerances (none exists yet: no change so far has altered numbers) and new hashes
+// here. To print the current hashes:
 //   SWARMTUNE_PRINT_GOLDEN=1 ./build/tests/sim_tests --gtest_filter='Golden.*'
 
 #include <gtest/gtest.h>

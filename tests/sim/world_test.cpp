@@ -459,5 +459,16 @@ TEST(Simulate, AResourceThatAppearsLaterIsEmptyBeforeIt) {
     ASSERT_EQ(trace.on(row, 0), 0.0) << "t = " << trace.times[row];
 }
 
+TEST(World, SpinRateIsTheDifferentialDriveTwistOfWheelsAtMinusAndPlusCruiseSpeed) {
+  // On the spot the wheels run at −v and +v (docs/simulator.md's on-the-spot turns); a
+  // differential drive then turns at ω = (v_right − v_left) / wheel_base.
+  Scenario sc = figure4a_scenario();
+  sc.resources.clear();
+  const World world(sc, {});
+  const double v_left = -sc.robot.cruise_speed, v_right = sc.robot.cruise_speed;
+  EXPECT_DOUBLE_EQ(world.spin_rate, (v_right - v_left) / sc.robot.wheel_base);
+  EXPECT_DOUBLE_EQ(world.speed, sc.robot.cruise_speed);
+}
+
 }  // namespace
 }  // namespace swarmtune::sim
