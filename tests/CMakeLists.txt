@@ -169,6 +169,10 @@ add_test(NAME report_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/p
 # summary pages): a rename that leaves a document behind fails here.
 add_test(NAME docs_citations_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs_citations_test.py
   ${PROJECT_SOURCE_DIR})
+# experiments/calibration_conflicts.py: the committed results/calibration/conflicts.md is what it
+# writes from the committed run, and it counts a made-up run right.
+add_test(NAME calibration_conflicts_test COMMAND /usr/bin/python3
+  ${CMAKE_CURRENT_SOURCE_DIR}/python/calibration_conflicts_test.py ${PROJECT_SOURCE_DIR})
 add_test(NAME plot_ridges_test COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/plot_ridges_test.py)
 set_tests_properties(plot_ridges_test PROPERTIES
   ENVIRONMENT "SWARMTUNE_SOURCE_DIR=${PROJECT_SOURCE_DIR}" TIMEOUT 120 SKIP_RETURN_CODE 77)
