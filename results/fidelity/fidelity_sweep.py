@@ -11,7 +11,7 @@ stages from the old simulator to the current one) this measures, with `swarmtune
     rho = 600 means the same thing in every row.
 Defaults are chosen from the paper and e-puck data first (README.md, "The simulator's choices"); this table only
 shows what follows from other choices. Usage:
-  experiments/fidelity_sweep.py BUILD/experiments/swarmtune OUT_DIR [--quick]
+  results/fidelity/fidelity_sweep.py BUILD/experiments/swarmtune OUT_DIR [--quick]
 """
 import csv
 import json
