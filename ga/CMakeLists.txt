@@ -6,6 +6,7 @@ add_library(swarmtune_ga
   config.cpp
   breed.cpp
   generational.cpp
+  objective.cpp
   run.cpp
   run_folder.cpp
   held_out_stage.cpp

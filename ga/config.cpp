@@ -85,6 +85,10 @@ void validate(const GaConfig& c) {
   check_int("held_out_trials", c.held_out_trials, 1, 100'000'000);
   check_int("reevaluate_top", c.reevaluate_top, 1, c.population);
   check_int("hall_of_fame", c.hall_of_fame, 1, c.reevaluate_top);
+  if (c.direction == Direction::minimize && !c.program_names)
+    reject("direction", "\"minimize\"",
+           "the paper's fitness is maximised; only a program's objective (--objective-command with --space) may be "
+           "minimised");
   if (dimension(c) > kMaxParameters)
     throw std::invalid_argument(fmt::format("parameters: {} parameters{}: at most {}", dimension(c),
                                             is_paper_space(c) ? " (theta and rho included)" : "", kMaxParameters));
@@ -96,6 +100,72 @@ void validate(const GaConfig& c) {
         throw std::invalid_argument(
             fmt::format("parameters[{}].name = \"{}\": declared twice (also parameters[{}])", i, p.name, j));
   }
+  if (c.initial.size() > static_cast<std::size_t>(c.population))
+    reject("initial", fmt::format("({} points)", c.initial.size()),
+           fmt::format("at most population = {} points start generation 0", c.population));
+  for (std::size_t i = 0; i < c.initial.size(); ++i) check_point(c, c.initial[i], fmt::format("ga.initial[{}]", i));
+}
+
+void check_point(const GaConfig& c, std::span<const double> values, const std::string& where) {
+  const std::vector<Parameter> space = parameters(c);
+  if (values.size() != space.size())
+    throw std::invalid_argument(
+        fmt::format("{}: {} values for the space's {} parameters", where, values.size(), space.size()));
+  for (std::size_t i = 0; i < space.size(); ++i) {
+    const Parameter& p = space[i];
+    const double v = values[i];
+    if (p.type == ParameterType::categorical) {
+      if (!(v >= 0.0 && v < static_cast<double>(p.choices.size()) && v == std::floor(v)))
+        throw std::invalid_argument(
+            fmt::format("{}: {} = {}: must be one of its choices ({})", where, p.name, v, fmt::join(p.choices, ", ")));
+      continue;
+    }
+    // In range as a value, or as a gene (the paper's ρ bounds are 10^gene, which may be an ulp off).
+    const bool in_range =
+        std::isfinite(v) && ((v >= p.lo && v <= p.hi) || (p.gene(v) >= p.gene_lo() && p.gene(v) <= p.gene_hi()));
+    if (!in_range || (p.type == ParameterType::integer && v != std::round(v)))
+      throw std::invalid_argument(fmt::format("{}: {} = {}: must be {} in its range [{}, {}]", where, p.name, v,
+                                              p.type == ParameterType::integer ? "a whole number" : "a number", p.lo,
+                                              p.hi));
+  }
+}
+
+std::vector<double> named_point(const GaConfig& c, std::span<const NamedValue> given, const std::string& where) {
+  const std::vector<Parameter> space = parameters(c);
+  const std::vector<std::string> names = parameter_names(c);
+  const std::string all = fmt::format("{}", fmt::join(names, ", "));
+  std::vector<std::optional<double>> values(space.size());
+  for (const NamedValue& g : given) {
+    const auto it = std::find(names.begin(), names.end(), g.name);
+    if (it == names.end())
+      throw std::invalid_argument(
+          fmt::format("{}: {} = {}: no parameter '{}' in the space (names: {})", where, g.name, g.shown, g.name, all));
+    const auto i = static_cast<std::size_t>(it - names.begin());
+    if (values[i]) throw std::invalid_argument(fmt::format("{}: {} is given twice", where, g.name));
+    const Parameter& p = space[i];
+    if (p.type == ParameterType::categorical) {
+      const auto choice = g.choice ? std::find(p.choices.begin(), p.choices.end(), *g.choice) : p.choices.end();
+      if (choice == p.choices.end())
+        throw std::invalid_argument(fmt::format("{}: {} = {}: must be one of its choices ({})", where, p.name, g.shown,
+                                                fmt::join(p.choices, ", ")));
+      values[i] = static_cast<double>(choice - p.choices.begin());
+      continue;
+    }
+    if (!g.number)
+      throw std::invalid_argument(fmt::format("{}: {} = {}: must be {} in its range [{}, {}]", where, p.name, g.shown,
+                                              p.type == ParameterType::integer ? "a whole number" : "a number", p.lo,
+                                              p.hi));
+    values[i] = *g.number;
+  }
+  std::vector<double> point;
+  for (std::size_t i = 0; i < space.size(); ++i) {
+    if (!values[i])
+      throw std::invalid_argument(
+          fmt::format("{}: no value for {} (a point gives every parameter of the space: {})", where, names[i], all));
+    point.push_back(*values[i]);
+  }
+  check_point(c, point, where);
+  return point;
 }
 
 std::string to_toml(const GaConfig& c) {
@@ -125,11 +195,24 @@ std::string to_toml(const GaConfig& c) {
        c.program_names ? "runs of the program per finalist" : "per protocol variant");
   line(fmt::format("reevaluate_top = {}", c.reevaluate_top), "distinct best of the last generation");
   line(fmt::format("hall_of_fame = {}", c.hall_of_fame));
+  if (c.direction == Direction::minimize) line("direction = \"minimize\"", "lower is better; absent: maximize");
   out += "\n[ga.bounds]\n";
   line(fmt::format("theta_min = {}", toml_real(c.bounds.theta_min)));
   line(fmt::format("theta_max = {}", toml_real(c.bounds.theta_max)));
   line(fmt::format("rho_gene_min = {}", toml_real(c.bounds.rho_gene_min)));
   line(fmt::format("rho_gene_max = {}", toml_real(c.bounds.rho_gene_max)));
+  const std::vector<Parameter> space = parameters(c);
+  for (const std::vector<double>& point : c.initial) {
+    out += "\n";
+    line("[[ga.initial]]", "a point of generation 0 (evolve --from)");
+    for (std::size_t i = 0; i < space.size() && i < point.size(); ++i) {
+      const Parameter& p = space[i];
+      const std::string value = p.type == ParameterType::categorical ? sim::toml_string(p.text(point[i]))
+                                : p.type == ParameterType::integer   ? fmt::format("{}", std::llround(point[i]))
+                                                                     : toml_real(point[i]);
+      line(fmt::format("{} = {}", p.name, value));
+    }
+  }
   for (const Parameter& p : c.declared) {
     out += "\n[[parameters]]\n";
     line(fmt::format("name = \"{}\"", p.name));
@@ -466,6 +549,29 @@ GaConfig parse_ga_config(std::string_view toml_text, const std::string& source, 
     std::set<std::string> seen;
     for (std::size_t i = 0; i < list->size(); ++i) read_parameter(*list->get(i), i, c, seen, source);
   }
+  // The points of generation 0, by the names of the space just declared.
+  if (const toml::node* initial = ga ? ga->get("initial") : nullptr) {
+    const toml::array* list = initial->as_array();
+    if (!list || !list->is_array_of_tables())
+      reject_parameter(source, "ga.initial", *initial,
+                       "must be an array of tables: one [[ga.initial]] entry per point, NAME = value for each "
+                       "parameter");
+    for (std::size_t i = 0; i < list->size(); ++i) {
+      const std::string where = fmt::format("{}: ga.initial[{}]", source, i);
+      std::vector<NamedValue> given;
+      for (const auto& [key, node] : *list->get(i)->as_table()) {
+        NamedValue v;
+        v.name = std::string(key.str());
+        std::ostringstream shown;
+        node.visit([&shown](const auto& x) { shown << x; });
+        v.shown = sim::one_line(shown.str());
+        if (node.is_integer() || node.is_floating_point()) v.number = node.value<double>();
+        if (const auto* text = node.as_string()) v.choice = text->get();
+        given.push_back(std::move(v));
+      }
+      c.initial.push_back(named_point(c, given, where));
+    }
+  }
   validate(c);  // its messages name the [ga] field (the parameters were checked above, naming `source`)
   return c;
 }
@@ -474,11 +580,11 @@ namespace {
 
 void read_ga_table(const toml::table& ga_table, GaConfig& c, const std::string& source) {
   const toml::table* ga = &ga_table;
-  reject_unknown(
-      *ga, "ga.",
-      {"population", "generations", "elite_fraction", "parent_fraction", "mutation_probability", "reinit_probability",
-       "sigma_theta", "sigma_rho_gene", "rho_encoding", "held_out_trials", "reevaluate_top", "hall_of_fame", "bounds"},
-      source);
+  reject_unknown(*ga, "ga.",
+                 {"population", "generations", "elite_fraction", "parent_fraction", "mutation_probability",
+                  "reinit_probability", "sigma_theta", "sigma_rho_gene", "rho_encoding", "held_out_trials",
+                  "reevaluate_top", "hall_of_fame", "direction", "bounds", "initial"},
+                 source);
   read(*ga, "ga.", "population", c.population, source);
   read(*ga, "ga.", "generations", c.generations, source);
   read(*ga, "ga.", "elite_fraction", c.elite_fraction, source);
@@ -493,6 +599,9 @@ void read_ga_table(const toml::table& ga_table, GaConfig& c, const std::string& 
   read(*ga, "ga.", "held_out_trials", c.held_out_trials, source);
   read(*ga, "ga.", "reevaluate_top", c.reevaluate_top, source);
   read(*ga, "ga.", "hall_of_fame", c.hall_of_fame, source);
+  std::string direction(to_string(c.direction));
+  read(*ga, "ga.", "direction", direction, source);
+  c.direction = parse_direction(direction, source + ": ga.direction");
   if (const toml::table* b = (*ga)["bounds"].as_table()) {
     reject_unknown(*b, "ga.bounds.", {"theta_min", "theta_max", "rho_gene_min", "rho_gene_max"}, source);
     read(*b, "ga.bounds.", "theta_min", c.bounds.theta_min, source);

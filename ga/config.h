@@ -6,11 +6,13 @@
 // 5% is 3.2 → 3 clones and the best 70% is 44.8 → 45 parents, the paper's 3 and 45.
 
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "ga/genotype.h"
+#include "ga/objective.h"
 #include "ga/space.h"
 
 namespace swarmtune::ga {
@@ -42,10 +44,36 @@ struct GaConfig {
   // is `declared` alone, named freely (is_program_name), passed to it as --NAME VALUE, never
   // applied to a scenario; θ and ρ are not forced on it.
   bool program_names = false;
+  // Which way the objective's value is better (ga/objective.h): every optimiser maximises, and a
+  // minimised program's objective is handed to them negated (directed). Only a program's problem
+  // may be minimised (the paper's fitness is a score to maximise). Written to [ga] only when
+  // minimize, so files without it (every paper run) read as maximize and keep their bytes.
+  Direction direction = Direction::maximize;
+  // Points generation 0 starts from (evolve --from, [[ga.initial]] tables): each holds the value
+  // of every parameter of the space, in its order (value units; a categorical's choice index), and
+  // takes one of the first places of generation 0, whose rest is drawn uniformly as without them.
+  // At most `population`. Written to [ga] only when there are some (the paper's bytes stay).
+  std::vector<std::vector<double>> initial{};
 };
 
 // Throws std::invalid_argument: "ga.<field> = <value>: <what is allowed>".
 void validate(const GaConfig& config);
+
+// One value of a point given by name (a population file's cell, a key of a [[ga.initial]] table):
+// as written (for messages), the number it is if it is one, the text it is if it may be a choice.
+struct NamedValue {
+  std::string name;
+  std::string shown;
+  std::optional<double> number;
+  std::optional<std::string> choice;
+};
+// The point's values in the space's order. Throws std::invalid_argument "<where>: ..." naming the
+// parameter, the value and what is allowed: an unknown or repeated name, a parameter with no
+// value, a real or integer that is not a number in its range (an integer not whole), a categorical
+// that is not one of its choices.
+std::vector<double> named_point(const GaConfig& config, std::span<const NamedValue> given, const std::string& where);
+// The same checks on a point's values (space order, value units); `where` names it in messages.
+void check_point(const GaConfig& config, std::span<const double> values, const std::string& where);
 
 int elite_count(const GaConfig& config);   // round(elite_fraction × population)
 int parent_count(const GaConfig& config);  // round(parent_fraction × population)

@@ -41,7 +41,16 @@ double score(const fitness::Evaluation& evaluation) {
 
 GaState start(const GaConfig& config, std::uint64_t seed) {
   sim::Rng rng = generation_rng(seed, 0);
-  return {0, initial_population(config, rng)};
+  GaState state{0, initial_population(config, rng)};
+  // Warm start (evolve --from): the given points take the first places. The whole population is
+  // drawn first, so the places after them hold what they would hold without them.
+  const std::vector<Parameter> space = parameters(config);
+  for (std::size_t i = 0; i < config.initial.size() && i < state.population.size(); ++i) {
+    Genotype g;
+    for (std::size_t k = 0; k < space.size(); ++k) g.genes.push_back(space[k].gene(config.initial[i][k]));
+    state.population[i] = clip(g, config);
+  }
+  return state;
 }
 
 std::vector<fitness::Candidate> ask(const GaConfig& config, const GaState& state) {

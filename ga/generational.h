@@ -21,7 +21,7 @@ struct GaState {
   std::vector<Genotype> population;  // config.population genotypes
 };
 
-// Generation 0, uniform within bounds.
+// Generation 0: uniform within bounds, its first places config.initial's points (evolve --from).
 GaState start(const GaConfig& config, std::uint64_t seed);
 
 // The candidates (θ, ρ) of the current generation, population order.

@@ -17,12 +17,13 @@ void BestSoFar::offer(double f, const std::string& p, std::uint64_t g) {
 ProgressView progress_view(const GenerationReport& r, BestSoFar& best) {
   ProgressView v;
   if (r.stats && r.generations_done > 0) best.offer(r.stats->best_fitness, r.best_point, r.generations_done - 1);
-  v.best_so_far = best.fitness;
+  // `best` keeps the GA's sense (higher is better) to compare; the view shows the user's values.
+  v.best_so_far = oriented(best.fitness, r.direction);
   v.best_so_far_point = best.point;
   v.best_so_far_generation = best.generation;
   v.done = r.generations_done;
   v.total = r.generations_total;
-  v.best_fitness = r.stats ? r.stats->best_fitness : 0.0;
+  v.best_fitness = r.stats ? oriented(r.stats->best_fitness, r.direction) : 0.0;
   v.point = r.best_point;
   v.simulations = r.simulations;
   v.simulations_per_second =

@@ -25,7 +25,8 @@ struct ProgressView {
 };
 
 // The best training fitness seen so far in a run, carried from one report to the next (a
-// generation's best is a noisy estimate, so the latest one may be lower than an earlier one).
+// generation's best is a noisy estimate, so the latest one may be lower than an earlier one). In
+// the GA's sense (higher is better: a minimised value negated, ga/objective.h).
 struct BestSoFar {
   bool any = false;
   double fitness = 0.0;

@@ -16,9 +16,13 @@
 
 namespace swarmtune::ga {
 
-RunOutcome run_evolution(const RunSpec& spec, const Objective& training, const Objective& held_out,
+RunOutcome run_evolution(const RunSpec& spec, const Objective& training_objective, const Objective& held_out_objective,
                          const RunHooks& hooks) {
   validate(spec.ga);
+  // The GA and the held-out stage rank higher first: a minimised objective reaches them negated,
+  // and the run folder writes each value back in the user's sense (ga/objective.h, oriented).
+  const Objective training = directed(training_objective, spec.ga.direction);
+  const Objective held_out = directed(held_out_objective, spec.ga.direction);
   const GaConfig& config = spec.ga;
   RunFolder folder(spec);
   Checkpoint& c = folder.checkpoint();
@@ -74,6 +78,7 @@ RunOutcome run_evolution(const RunSpec& spec, const Objective& training, const O
     if (hooks.on_generation) {
       GenerationReport report;
       report.stats = &stats;
+      report.direction = config.direction;
       report.best = best;
       report.best_point = point_text(best, config);
       report.generations_done = c.state.generation;

@@ -53,10 +53,11 @@ struct RunSpec {
 };
 
 struct GenerationReport {
-  const GenerationStats* stats = nullptr;
-  fitness::Candidate best;             // this generation's best by training fitness
-  std::string best_point;              // and its parameters as progress lines show them (point_text)
-  std::uint64_t generations_done = 0;  // including this one
+  const GenerationStats* stats = nullptr;     // its fitnesses as the GA ranks them (higher is better)
+  Direction direction = Direction::maximize;  // how progress_view turns them into the user's values
+  fitness::Candidate best;                    // this generation's best by training fitness
+  std::string best_point;                     // and its parameters as progress lines show them (point_text)
+  std::uint64_t generations_done = 0;         // including this one
   std::uint64_t generations_total = 0;
   long simulations = 0;          // whole run so far, training only
   double wall_seconds = 0.0;     // whole run so far, across resumes
@@ -78,6 +79,8 @@ struct RunHooks {
   std::function<void(int done, int total)> on_held_out_progress;
 };
 
+// Its fitnesses as the GA ranks them: for a minimised objective negated (oriented() gives the
+// user's values back).
 struct HallOfFameEntry {
   Genotype genotype;
   fitness::Candidate candidate;
@@ -132,6 +135,18 @@ StoredRun parse_stored_run(std::string_view checkpoint_text, const std::string& 
 // as text). One std::invalid_argument naming `path` for anything that is not a JSON object with
 // those finite numbers or choices.
 fitness::Candidate parse_best_json(std::string_view text, const std::string& path, const GaConfig& space = {});
+
+// A population file, one of the two kinds evolve --from reads (docs/parameters.md): CSV, a header
+// naming every parameter of the space (any order; the paper's theta, rho and its declared
+// settings), then one point per line, a value per name: a number (ρ itself, not its log), a
+// categorical's choice as declared (unquoted, so a choice holding a comma cannot be given); blank
+// lines are skipped. Returns the points' values in the space's order. Throws
+// std::invalid_argument "<path>: line L: NAME = VALUE: <what is allowed>" (ga::named_point).
+std::vector<std::vector<double>> parse_population_csv(std::string_view text, const std::string& path,
+                                                      const GaConfig& space);
+// The points of evolve --from FILE: a best.json of evolve or refine (a JSON object: its answer,
+// one point) or a population file; checked against the space, the messages naming `path`.
+std::vector<std::vector<double>> read_initial_points(const std::string& path, const GaConfig& space);
 
 // Any program as the objective (evolve --objective-command, ga/command_objective.h): what its run
 // folder records in place of a protocol, engine "program". As TOML, the [objective] table:

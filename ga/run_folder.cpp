@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cerrno>
 #include <chrono>
+#include <cstdlib>
 #include <cstring>
 #include <cmath>
 #include <filesystem>
@@ -326,7 +327,7 @@ Json evaluation_line(const GaConfig& config, const char* phase, std::uint64_t ge
   j["generation"] = generation;
   j["index"] = index;
   put_point(j, config, genotype, e.candidate);
-  j["fitness"] = score(e);
+  j["fitness"] = oriented(score(e), config.direction);  // the user's value, as the program printed it
   if (is_paper_space(config)) {
     j["n"] = e.overall.n;
     j["s"] = e.overall.s;
@@ -356,27 +357,31 @@ std::string generation_lines(const GaConfig& config, const GaState& state, const
 
 std::string csv_row(const GaConfig& config, const GenerationStats& stats, const fitness::Evaluation& best,
                     long simulations, double wall_seconds) {
+  // The user's values: a minimised objective's best is its lowest (the std is the same either way).
+  const double best_fitness = oriented(stats.best_fitness, config.direction);
+  const double mean_fitness = oriented(stats.mean_fitness, config.direction);
   std::string extra;  // best_NAME columns of the declared parameters
   for (const fitness::Setting& setting : best.candidate.extra) {
     extra += ',';  // appended in two steps: GCC 12 warns falsely (-Wrestrict) on "," + string here
     extra += setting.text.empty() ? real(setting.value) : setting.text;
   }
   if (!is_paper_space(config))
-    return fmt::format("{}{},{},{},{},{},{},{},{:.3f}\n", stats.generation, extra, real(stats.best_fitness),
-                       real(stats.mean_fitness), real(stats.std_fitness), stats.distinct, stats.invalid, simulations,
+    return fmt::format("{}{},{},{},{},{},{},{},{:.3f}\n", stats.generation, extra, real(best_fitness),
+                       real(mean_fitness), real(stats.std_fitness), stats.distinct, stats.invalid, simulations,
                        wall_seconds);
   return fmt::format("{},{},{}{},{},{},{},{},{},{},{},{},{},{},{:.3f}\n", stats.generation, real(best.candidate.theta),
-                     real(best.candidate.rho), extra, real(stats.best_fitness), real(stats.mean_fitness),
-                     real(stats.std_fitness), real(best.overall.n), real(best.overall.s), real(best.overall.d),
-                     real(best.overall.c), stats.distinct, stats.invalid, simulations, wall_seconds);
+                     real(best.candidate.rho), extra, real(best_fitness), real(mean_fitness), real(stats.std_fitness),
+                     real(best.overall.n), real(best.overall.s), real(best.overall.d), real(best.overall.c),
+                     stats.distinct, stats.invalid, simulations, wall_seconds);
 }
 
 // `simulated`: the simulator's outcome counts (n, s, d, c), which a program has no notion of.
 Json hall_json(const GaConfig& config, const HallOfFameEntry& h, bool simulated) {
   Json j;
   put_point(j, config, h.genotype, h.candidate);
-  j["fitness"] = score(h.held_out);
-  j["ci"] = Json::array({h.held_out.overall.ci_low, h.held_out.overall.ci_high});
+  const fitness::Evaluation held_out = oriented(h.held_out, config.direction);  // the user's values
+  j["fitness"] = score(held_out);
+  j["ci"] = Json::array({held_out.overall.ci_low, held_out.overall.ci_high});
   if (simulated) {
     j["n"] = h.held_out.overall.n;
     j["s"] = h.held_out.overall.s;
@@ -384,7 +389,7 @@ Json hall_json(const GaConfig& config, const HallOfFameEntry& h, bool simulated)
     j["c"] = h.held_out.overall.c;
   }
   j["trials"] = h.held_out.overall.trials;
-  j["training_fitness"] = h.training_fitness;
+  j["training_fitness"] = oriented(h.training_fitness, config.direction);
   return j;
 }
 
@@ -435,12 +440,24 @@ void check_same_run(const RunSpec& spec, const Checkpoint& c, const std::string&
                                  : fmt::format("{} was run with --engine {}, not {}; resume with the same engine", dir,
                                                c.engine, spec.engine));
   GaConfig stored = parse_ga_config(c.ga_toml, dir + "/checkpoint.json", c.engine == kProgramEngine);
+  // Its scores, best-so-far and checkpointed finalists are all in one sense: one line, not the
+  // whole [ga] table below.
+  if (stored.direction != spec.ga.direction)
+    throw std::runtime_error(
+        fmt::format("{} was run to {} the objective, not to {}; resume it in its direction ({}, or neither flag)", dir,
+                    to_string(stored.direction), to_string(spec.ga.direction),
+                    stored.direction == Direction::minimize ? "--minimize" : "--maximize"));
   // What a resume may change: how long the run goes on, and how its answer is chosen at the
   // end (nothing of these reaches the training generations).
   stored.generations = spec.ga.generations;
   stored.held_out_trials = spec.ga.held_out_trials;
   stored.reevaluate_top = spec.ga.reevaluate_top;
   stored.hall_of_fame = spec.ga.hall_of_fame;
+  if (stored.initial != spec.ga.initial)
+    throw std::runtime_error(
+        fmt::format("{} was started from {} point(s) of its own (--from, [[ga.initial]]), not these {}; resume "
+                    "without --from (the checkpoint holds them)",
+                    dir, stored.initial.size(), spec.ga.initial.size()));
   if (to_toml(stored) != to_toml(spec.ga))
     throw std::runtime_error(
         fmt::format("{} was run with a different GA configuration (population or another [ga] setting); "
@@ -616,7 +633,7 @@ void RunFolder::append_held_out(std::span<const fitness::Evaluation> scored) {
   std::string lines;
   for (std::size_t i = 0; i < scored.size(); ++i) {
     Json j = evaluation_line(spec_.ga, "held_out", c_.state.generation, i, c_.last_top[i].genotype, scored[i]);
-    j["training_fitness"] = c_.last_top[i].fitness;
+    j["training_fitness"] = oriented(c_.last_top[i].fitness, spec_.ga.direction);
     lines += j.dump() + "\n";
   }
   append(jsonl_path_, lines);
@@ -637,6 +654,8 @@ void RunFolder::write_best(const RunOutcome& outcome, std::size_t reevaluated) {
     best["held_out_runs"] = spec_.ga.held_out_trials;
   }
   best["reevaluated"] = reevaluated;
+  // Which way "best" was meant; absent: maximize (every paper run's best.json is as it was).
+  if (spec_.ga.direction == Direction::minimize) best["direction"] = to_string(spec_.ga.direction);
   Json hall = Json::array();
   for (const HallOfFameEntry& h : outcome.hall_of_fame) hall.push_back(hall_json(spec_.ga, h, simulated));
   best["hall_of_fame"] = std::move(hall);
@@ -856,6 +875,72 @@ fitness::Candidate parse_best_json(std::string_view text, const std::string& pat
     candidate.extra.push_back({p.name, static_cast<double>(choice - p.choices.begin()), *choice});
   }
   return candidate;
+}
+
+std::vector<std::vector<double>> parse_population_csv(std::string_view text, const std::string& path,
+                                                      const GaConfig& space) {
+  const auto split = [](std::string_view line) {
+    std::vector<std::string> cells;
+    std::size_t start = 0;
+    for (std::size_t comma; (comma = line.find(',', start)) != std::string_view::npos; start = comma + 1)
+      cells.emplace_back(line.substr(start, comma - start));
+    cells.emplace_back(line.substr(start));
+    return cells;
+  };
+  std::vector<std::string> header;
+  std::vector<std::vector<double>> points;
+  std::size_t number = 0;
+  for (std::size_t start = 0; start < text.size();) {
+    const std::size_t end = std::min(text.find('\n', start), text.size());
+    std::string_view line = text.substr(start, end - start);
+    start = end + 1;
+    ++number;
+    if (line.ends_with('\r')) line.remove_suffix(1);  // a file saved with CRLF line ends
+    if (line.find_first_not_of(" \t") == std::string_view::npos) continue;
+    const std::vector<std::string> cells = split(line);
+    if (header.empty()) {
+      header = cells;
+      continue;
+    }
+    const std::string where = fmt::format("{}: line {}", path, number);
+    if (cells.size() != header.size())
+      throw std::invalid_argument(fmt::format("{}: {} values for the header's {} names ({})", where, cells.size(),
+                                              header.size(), fmt::join(header, ",")));
+    std::vector<NamedValue> given;
+    for (std::size_t i = 0; i < cells.size(); ++i) {
+      NamedValue v{header[i], cells[i], std::nullopt, cells[i]};
+      char* stop = nullptr;
+      const double x = std::strtod(cells[i].c_str(), &stop);
+      if (!cells[i].empty() && stop == cells[i].c_str() + cells[i].size()) v.number = x;
+      given.push_back(std::move(v));
+    }
+    points.push_back(named_point(space, given, where));
+  }
+  if (header.empty())
+    throw std::invalid_argument(
+        fmt::format("{}: empty: want a header of the space's names ({}), "
+                    "then one point per line",
+                    path, fmt::join(parameter_names(space), ",")));
+  if (points.empty()) throw std::invalid_argument(fmt::format("{}: no point after its header", path));
+  return points;
+}
+
+std::vector<std::vector<double>> read_initial_points(const std::string& path, const GaConfig& space) {
+  std::string text;
+  try {
+    text = sim::read_file(path, sim::kMaxSettingsBytes);
+  } catch (const std::runtime_error& e) {  // cannot be read
+    throw std::invalid_argument(e.what());
+  }
+  const std::size_t first = text.find_first_not_of(" \t\r\n");
+  if (first == std::string::npos || text[first] != '{') return parse_population_csv(text, path, space);
+  // A best.json: its answer's point, in the space's order.
+  const fitness::Candidate c = parse_best_json(text, path, space);
+  std::vector<double> point;
+  if (is_paper_space(space)) point = {c.theta, c.rho};
+  for (const fitness::Setting& s : c.extra) point.push_back(s.value);
+  check_point(space, point, path);
+  return {point};
 }
 
 }  // namespace swarmtune::ga

@@ -71,6 +71,14 @@ swarmtune_test(problem_cli_tests ga/problem_cli_test.cpp)
 add_dependencies(problem_cli_tests swarmtune)
 target_link_libraries(problem_cli_tests PRIVATE GTest::gmock nlohmann_json::nlohmann_json)
 
+swarmtune_test(direction_cli_tests ga/direction_cli_test.cpp)
+add_dependencies(direction_cli_tests swarmtune)
+target_link_libraries(direction_cli_tests PRIVATE GTest::gmock nlohmann_json::nlohmann_json)
+
+swarmtune_test(warm_start_cli_tests ga/warm_start_cli_test.cpp)
+add_dependencies(warm_start_cli_tests swarmtune)
+target_link_libraries(warm_start_cli_tests PRIVATE GTest::gmock nlohmann_json::nlohmann_json)
+
 swarmtune_test(optimiser_cli_tests ga/optimiser_cli_test.cpp)
 add_dependencies(optimiser_cli_tests swarmtune)
 target_link_libraries(optimiser_cli_tests PRIVATE GTest::gmock)

@@ -112,6 +112,12 @@ std::string first_difference(const nlohmann::json& stored, const nlohmann::json&
                                : fmt::format("{}: {} in the run, {} now", name, stored[key].dump(), value.dump());
     }
   }
+  // A key the run recorded and the flags now leave out (objective.direction, written only for
+  // --minimize: a resume without it would maximise).
+  for (const auto& [key, value] : stored.items())
+    if (!now.contains(key))
+      return fmt::format("{}{}: {} in the run, absent now{}", prefix, key, value.dump(),
+                         key == "direction" ? " (maximize)" : "");
   return {};
 }
 

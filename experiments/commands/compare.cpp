@@ -77,7 +77,7 @@ struct CompareOptions {
 
 // What makes a comparison: a resume must be given the same (compare-settings.json in --out).
 // The held-out side (trials, checkpoints, δ, region, landscape) may change: it is recomputed.
-nlohmann::json run_settings(const CompareOptions& o, const fitness::Protocol& protocol) {
+nlohmann::json run_settings(const CompareOptions& o, const fitness::Protocol& protocol, ga::Direction direction) {
   return {{"optimisers", o.optimisers},
           {"budget", o.budget},
           {"repeats", o.repeats},
@@ -85,7 +85,7 @@ nlohmann::json run_settings(const CompareOptions& o, const fitness::Protocol& pr
           {"engine", o.common.engine},
           {"protocol", fitness::protocol_to_toml(protocol)},
           {"optimiser", optimiser_settings(o.optimiser)},
-          {"objective", objective_settings(o.objective)}};
+          {"objective", objective_settings(o.objective, direction)}};
 }
 
 std::vector<std::string> split(const std::string& text) {
@@ -209,7 +209,12 @@ void run_compare(const CompareOptions& o) {
                                o.replace, "compare");
   // Every run's objective calls go into journals/OPTIMISER-rREPEAT.jsonl as they return, so that
   // a stopped comparison resumes (--resume, the same flags) by replaying them (ga/journal.h).
-  const nlohmann::json settings = run_settings(o, protocol);
+  const nlohmann::json settings = run_settings(o, protocol, options.ga.direction);
+  // Every optimiser maximises: a minimised program reaches them (and the journals) negated, and
+  // every training fitness written below is turned back into the program's value. The held-out
+  // stage calls the program as it is, so its values (and the tables of them) are the user's.
+  const ga::Direction direction = options.ga.direction;
+  const bool minimize = direction == ga::Direction::minimize;
   const std::filesystem::path journals = std::filesystem::path(o.out) / "journals";
   if (o.resume) {
     const std::string record = (std::filesystem::path(o.out) / "compare-settings.json").string();
@@ -272,8 +277,10 @@ void run_compare(const CompareOptions& o) {
             // irace races over single training trials: the same trials, one at a time; over a
             // program's single runs, instance k the seed of run k of round 0.
             if (program) {
-              request.per_instance = ga::command_instance_objective(
-                  {o.objective.command, 1, o.objective.timeout, 1, seeds.training, sim::Stream::trial});
+              request.per_instance =
+                  ga::directed_instances(ga::command_instance_objective({o.objective.command, 1, o.objective.timeout, 1,
+                                                                         seeds.training, sim::Stream::trial}),
+                                         direction);
               request.instances = ga::kProgramInstances;
               request.invalid_fitness = ga::kWorstProgramFitness;
             } else {
@@ -300,9 +307,10 @@ void run_compare(const CompareOptions& o) {
               };
             }
             const auto t0 = std::chrono::steady_clock::now();
-            const ga::Objective live =
+            const ga::Objective live = ga::directed(
                 program ? program_objective(o.objective, seeds.training, 1, sim::Stream::trial, o.objective.trials)
-                        : ga::evaluator_objective(training);
+                        : ga::evaluator_objective(training),
+                direction);
             job.run = optimisers[which].run(journal->wrap(live), request);
             job.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
             const int done = ++finished;
@@ -367,11 +375,14 @@ void run_compare(const CompareOptions& o) {
   }
   // A point without a held-out fitness (an invalid evaluation, or no best-so-far yet at a
   // checkpoint) must rank with the worst. The simulator's fitness is a proportion, so that is 0; a
-  // program's may be any number (negative included), so there it is the lowest valid held-out
-  // fitness of the comparison: 0 would rank a failed point above every valid one.
-  std::optional<double> lowest;
+  // program's may be any number (negative included), so there it is the worst valid held-out
+  // fitness of the comparison (the lowest; minimised, the highest): 0 would rank a failed point
+  // above every valid one.
+  std::optional<double> lowest;  // the worst, in the user's values
   for (std::size_t i = 0; i < held_fitness.size(); ++i)
-    if (held_valid[i]) lowest = std::min(lowest.value_or(held_fitness[i]), held_fitness[i]);
+    if (held_valid[i])
+      lowest = minimize ? std::max(lowest.value_or(held_fitness[i]), held_fitness[i])
+                        : std::min(lowest.value_or(held_fitness[i]), held_fitness[i]);
   const double floor_fitness = program ? lowest.value_or(0.0) : 0.0;
   for (std::size_t i = 0; i < held_fitness.size(); ++i)
     if (!held_valid[i]) held_fitness[i] = floor_fitness;
@@ -381,7 +392,8 @@ void run_compare(const CompareOptions& o) {
         "compare: warning: {} of {} held-out points are invalid evaluations, counted as fitness {:.6g}{} ({})\n",
         invalid, points.size(), floor_fitness,
         !program ? ""
-        : lowest ? ", the lowest valid held-out fitness here, so that they rank with the worst"
+        : lowest ? fmt::format(", the {} valid held-out fitness here, so that they rank with the worst",
+                               minimize ? "highest" : "lowest")
                  : " (no held-out point is valid: the tables below rank nothing)",
         sim::one_line(first_invalid));
   const double held_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - held_started).count();
@@ -430,8 +442,9 @@ void run_compare(const CompareOptions& o) {
       value[opt][c][static_cast<std::size_t>(job.repeat)] = h;
       std::string cells;
       for (const std::string& cell : ga::point_cells(e, options.ga)) cells += "," + cell;
-      runs_csv += fmt::format("{},{}{},{},{}{},{},{}{}\n", job.optimiser, job.repeat, start_cells, c + 1,
-                              checkpoints[c], cells, e.fitness, h, paper ? (in_region(e) ? ",1" : ",0") : "");
+      runs_csv +=
+          fmt::format("{},{}{},{},{}{},{},{}{}\n", job.optimiser, job.repeat, start_cells, c + 1, checkpoints[c], cells,
+                      ga::oriented(e.fitness, direction), h, paper ? (in_region(e) ? ",1" : ",0") : "");
       if (c + 1 == checkpoints.size()) {
         final_region[opt].push_back(in_region(e));
         for (std::size_t i = 0; i < space.size(); ++i)
@@ -445,7 +458,8 @@ void run_compare(const CompareOptions& o) {
     for (std::size_t i = 0; i < job.run.log.size(); ++i) {
       const ga::LogEntry& e = job.run.log[i];
       log_csv += fmt::format("{},{},{},{},{}{},{},{},{},{}\n", job.optimiser, job.repeat, i, e.phase, e.round,
-                             log_values(e, options.ga), e.fitness, e.valid ? 1 : 0, e.simulations, e.cumulative);
+                             log_values(e, options.ga), ga::oriented(e.fitness, direction), e.valid ? 1 : 0,
+                             e.simulations, e.cumulative);
       if (e.valid && (!b || e.fitness > job.run.log[*b].fitness)) b = i;
       if (job.run.answers.empty() && b && std::isinf(reached) && in_region(job.run.log[*b]))
         reached = static_cast<double>(e.cumulative);
@@ -582,12 +596,16 @@ void run_compare(const CompareOptions& o) {
                          {"half_width_theta", o.region_theta},
                          {"half_width_log10_rho", o.region_log_rho}};
   else summary["parameters"] = ga::parameter_names(options.ga);
+  // Which way "best" was meant (the medians are the program's values; lower is better); absent:
+  // maximize, as in every compare.json before it.
+  if (minimize) summary["direction"] = ga::to_string(direction);
   if (landscape)
     summary["landscape"] = {{"file", o.landscape},
                             {"best_fitness", landscape->fitness},
                             {"best_theta", landscape->theta},
                             {"best_log10_rho", landscape->log10_rho}};
-  std::cout << fmt::format("final held-out best-so-far at {} simulations ({} runs each){}:\n", o.budget, o.repeats,
+  std::cout << fmt::format("final held-out best-so-far at {} simulations ({} runs each){}{}:\n", o.budget, o.repeats,
+                           minimize ? ", minimised (lower is better)" : "",
                            landscape ? fmt::format("; within δ = fitness ≥ {:.4f} (landscape best "
                                                    "{:.4f} − {})",
                                                    threshold, landscape->fitness, o.delta)

@@ -88,8 +88,9 @@ class LiveBar {
 };
 
 // On --resume, the best training fitness of the generations already in generations.csv, with its
-// point as progress lines show it (the best_NAME columns before best_fitness).
-ga::BestSoFar best_in_generations_csv(const std::string& out_dir) {
+// point as progress lines show it (the best_NAME columns before best_fitness). The file holds the
+// user's values; the result is in the GA's sense (a minimised value negated, as BestSoFar keeps it).
+ga::BestSoFar best_in_generations_csv(const std::string& out_dir, ga::Direction direction) {
   ga::BestSoFar best;
   std::istringstream in(sim::read_file(out_dir + "/generations.csv"));
   std::string line;
@@ -122,7 +123,7 @@ ga::BestSoFar best_in_generations_csv(const std::string& out_dir) {
       point += fmt::format("{}{} {}", point.empty() ? "" : ", ", names[k],
                            numeric ? fmt::format("{:.5g}", v) : cells[k + 1]);
     }
-    best.offer(number(fitness_column), point, static_cast<std::uint64_t>(number(0)));
+    best.offer(ga::oriented(number(fitness_column), direction), point, static_cast<std::uint64_t>(number(0)));
   }
   return best;
 }
@@ -136,6 +137,7 @@ struct EvolveOptions {
       sigma_rho_gene;
   std::string rho_encoding;  // empty: default (log10) or the stored run's
   std::string sigmas;        // --sigma NAME=SIGMA,...: per-gene mutation σ
+  std::string from;          // --from FILE: points for generation 0 (a best.json or a population CSV)
   bool resume = false;
   bool replace = false;
   bool quiet = false;
@@ -287,6 +289,7 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
     protocol = resolve_protocol(o.common);
   }
   apply_ga_flags(o, spec.ga);
+  apply_direction_flags(o.objective, spec.ga);  // over a file's [ga] or the stored run's, which check_same_run checks
   if (o.population) {
     spec.ga.population = *o.population;
     // The default finalist counts (10 re-evaluated, 5 kept) shrink with a small population.
@@ -303,6 +306,16 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
   if (!o.sigmas.empty()) ga::apply_sigmas(spec.ga, o.sigmas, "--sigma");
   if (held_out_follows_budget && program && spec.ga.generations >= 1 && spec.ga.population >= 1)
     spec.ga.held_out_trials = program_held_out_runs(spec.ga, program->trials);
+  if (!o.from.empty()) {
+    // The file's points replace any [[ga.initial]] of a file; the config.toml written records them.
+    spec.ga.initial = ga::read_initial_points(o.from, spec.ga);
+    if (spec.ga.initial.size() > static_cast<std::size_t>(std::max(spec.ga.population, 0)))
+      throw std::invalid_argument(fmt::format("--from {}: {} points, more than the population ({}) holds", o.from,
+                                              spec.ga.initial.size(), spec.ga.population));
+  } else if (o.resume) {
+    // Generation 0 is in the checkpoint: the stored run's points stand whatever file gave the [ga].
+    spec.ga.initial = ga::read_stored_run(o.out).ga.initial;
+  }
   ga::validate(spec.ga);
   // Named as given: the flag, or the [ga] key of the file it came from.
   check_int_flag(o.held_out_trials ? std::string("--held-out-trials")
@@ -346,7 +359,7 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
   std::unique_ptr<LiveBar> bar;
   ga::RunHooks hooks;
   hooks.stop_requested = [] { return interrupted_signal() != 0; };
-  ga::BestSoFar best_so_far = o.resume ? best_in_generations_csv(o.out) : ga::BestSoFar{};
+  ga::BestSoFar best_so_far = o.resume ? best_in_generations_csv(o.out, spec.ga.direction) : ga::BestSoFar{};
   // The final stage's cost, so that the ETA covers it too: the finalists on the held-out trials.
   const long held_out_simulations = static_cast<long>(spec.ga.reevaluate_top) * per_held_out;
   double simulations_per_second = 0.0;
@@ -390,16 +403,18 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
 
   if (!o.quiet) {
     const std::string engine_text =
-        program ? fmt::format(
-                      "the program '{}' over {} (a simulation is one run of it, time-out {} s; held-out: {} runs per "
-                      "finalist, the best {}{})",
-                      program->command, fmt::join(ga::parameter_names(spec.ga), ", "), program->timeout,
-                      spec.ga.held_out_trials, spec.ga.reevaluate_top,
-                      held_out_follows_budget ? fmt::format(", a tenth of the training runs, at most {}; "
-                                                            "--held-out-trials sets it",
-                                                            kProgramHeldOutRuns)
-                                              : "")
-                : "engine " + spec.engine;
+        program
+            ? fmt::format(
+                  "the program '{}'{} over {} (a simulation is one run of it, time-out {} s; held-out: {} runs per "
+                  "finalist, the best {}{})",
+                  program->command, spec.ga.direction == ga::Direction::minimize ? " minimised (lower is better)" : "",
+                  fmt::join(ga::parameter_names(spec.ga), ", "), program->timeout, spec.ga.held_out_trials,
+                  spec.ga.reevaluate_top,
+                  held_out_follows_budget ? fmt::format(", a tenth of the training runs, at most {}; "
+                                                        "--held-out-trials sets it",
+                                                        kProgramHeldOutRuns)
+                                          : "")
+            : "engine " + spec.engine;
     std::cerr << fmt::format(
         "evolve: {} genotypes × {} generations (numbered 0 to {}), {} {} per evaluation, {}, seed {}, into {}{}\n",
         spec.ga.population, spec.ga.generations, spec.ga.generations - 1, per_evaluation,
@@ -414,6 +429,10 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
                                           "paper's protocol: 3.9 h for results/heldout/ga-seed1); Ctrl-C stops after "
                                           "a generation, --resume continues\n",
                                           spec.ga.generations));
+    if (!o.resume && !spec.ga.initial.empty())
+      std::cerr << fmt::format("evolve: generation 0 starts from {} point{} of {} (the rest drawn uniformly)\n",
+                               spec.ga.initial.size(), spec.ga.initial.size() == 1 ? "" : "s",
+                               o.from.empty() ? ga_from : o.from);
     const std::uint64_t first = o.resume ? ga::read_stored_run(o.out).generations_done : 0;
     if (!terminal && first < static_cast<std::uint64_t>(spec.ga.generations))
       std::cerr << fmt::format("evolve: generation {} running ({} genotypes × {} {})\n", first, spec.ga.population,
@@ -463,16 +482,17 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
   }
   const ga::HallOfFameEntry& best = outcome.hall_of_fame.front();
   const std::string point = ga::answer_text(best.candidate, spec.ga);
+  // The outcome ranks higher first; the user reads the program's own values.
+  const fitness::Evaluation answer = ga::oriented(best.held_out, spec.ga.direction);
   // An invalid held-out evaluation has no fitness (best.json says null): say so, not 0.0000.
-  const std::string held =
-      best.held_out.valid
-          ? fmt::format("held-out fitness {:.4f}, 95% CI [{:.4f}, {:.4f}] over {} {}", best.held_out.overall.fitness,
-                        best.held_out.overall.ci_low, best.held_out.overall.ci_high, best.held_out.overall.trials,
-                        program ? "runs" : "trials")
-          : fmt::format("held-out evaluation invalid ({})", sim::one_line(best.held_out.error));
+  const std::string held = answer.valid
+                               ? fmt::format("held-out fitness {:.4f}, 95% CI [{:.4f}, {:.4f}] over {} {}",
+                                             answer.overall.fitness, answer.overall.ci_low, answer.overall.ci_high,
+                                             answer.overall.trials, program ? "runs" : "trials")
+                               : fmt::format("held-out evaluation invalid ({})", sim::one_line(answer.error));
   std::cout << fmt::format("best: {}; {} (training fitness {:.4f}); {} training {}; {}/best.json\n", point, held,
-                           best.training_fitness, outcome.simulations, program ? "runs of the program" : "simulations",
-                           spec.out_dir);
+                           ga::oriented(best.training_fitness, spec.ga.direction), outcome.simulations,
+                           program ? "runs of the program" : "simulations", spec.out_dir);
 }
 
 }  // namespace
@@ -494,6 +514,10 @@ void add_evolve(CLI::App& app) {
                   "evaluations.jsonl, best.json, checkpoint.json)")
       ->required();
   cmd->add_option("--population", options->population, "genotypes per generation (default 64)");
+  cmd->add_option("--from", options->from,
+                  "warm start: generation 0 holds the points of FILE (a best.json of evolve or refine, or a "
+                  "population CSV with a header of the space's parameter names; docs/parameters.md), the rest drawn "
+                  "uniformly; recorded in config.toml ([[ga.initial]])");
   cmd->add_option("--rho-encoding", options->rho_encoding, "log10 (default) or linear");
   cmd->add_option("--sigma", options->sigmas,
                   "per-gene mutation sigma, NAME=SIGMA[,NAME=SIGMA...] in gene units (theta, rho and "

@@ -22,11 +22,17 @@ void add_objective_flags(CLI::App& command, ObjectiveFlags& flags) {
                      "with --objective-command: runs per evaluation, fitness their mean (default 1)");
   command.add_option("--objective-timeout", flags.timeout,
                      "with --objective-command: seconds a run may take before it is killed (default 600)");
+  command.add_flag("--minimize", flags.minimize,
+                   "with --objective-command: lower values are better (every optimiser minimises the program's "
+                   "value; files show its own values); overrides the --space file's [ga] direction");
+  command.add_flag("--maximize", flags.maximize, "with --objective-command: higher values are better (the default)");
 }
 
 void check_objective_flags(const ObjectiveFlags& flags, const ProtocolFlags& protocol, const CLI::App& command,
                            bool space_required) {
   const auto given = [&](const char* name) { return command.count(name) > 0; };
+  if (flags.minimize && flags.maximize)
+    throw std::invalid_argument("--minimize and --maximize: give one of them (the default is --maximize)");
   // An empty value would otherwise read as no program at all and tune the simulator instead.
   for (const auto& [name, value] : {std::pair{"--objective-command", &flags.command}, {"--space", &flags.space}})
     if (given(name) && value->empty())
@@ -36,6 +42,12 @@ void check_objective_flags(const ObjectiveFlags& flags, const ProtocolFlags& pro
   if (!flags.given()) {
     for (const char* name : {"--space", "--objective-trials", "--objective-timeout"})
       if (given(name)) throw std::invalid_argument(fmt::format("{} needs --objective-command", name));
+    // On a resume the stored run says whether it is a program's (evolve checks the direction
+    // against it); otherwise a direction without a program is the paper's, which is maximised.
+    if (flags.minimize && space_required)
+      throw std::invalid_argument(
+          "--minimize needs --objective-command: the paper's fitness is maximised (higher is better); a program's "
+          "value may be minimised");
     return;
   }
   if (!protocol.protocol_path.empty())
@@ -69,7 +81,13 @@ ga::GaConfig command_space(const ObjectiveFlags& flags) {
         fmt::format("{}: declares no parameter: a program's space needs at least one [[parameters]] entry "
                     "(name, range or choices)",
                     flags.space));
+  apply_direction_flags(flags, space);
   return space;
+}
+
+void apply_direction_flags(const ObjectiveFlags& flags, ga::GaConfig& config) {
+  if (flags.minimize) config.direction = ga::Direction::minimize;
+  if (flags.maximize) config.direction = ga::Direction::maximize;
 }
 
 ga::Objective program_objective(const ga::ProgramObjective& program, std::uint64_t seed, int threads,
@@ -82,12 +100,15 @@ ga::Objective program_objective(const ObjectiveFlags& flags, std::uint64_t seed,
   return program_objective({flags.command, flags.trials, flags.timeout}, seed, threads, purpose, trials);
 }
 
-nlohmann::json objective_settings(const ObjectiveFlags& flags) {
+nlohmann::json objective_settings(const ObjectiveFlags& flags, ga::Direction direction) {
   if (!flags.given()) return nullptr;
-  return {{"command", flags.command},
-          {"space", flags.space.empty() ? std::string() : sim::read_file(flags.space, sim::kMaxSettingsBytes)},
-          {"trials", flags.trials},
-          {"timeout", flags.timeout}};
+  nlohmann::json settings = {
+      {"command", flags.command},
+      {"space", flags.space.empty() ? std::string() : sim::read_file(flags.space, sim::kMaxSettingsBytes)},
+      {"trials", flags.trials},
+      {"timeout", flags.timeout}};
+  if (direction == ga::Direction::minimize) settings["direction"] = "minimize";
+  return settings;
 }
 
 }  // namespace swarmtune::cli

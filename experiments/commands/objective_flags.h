@@ -20,6 +20,9 @@ struct ObjectiveFlags {
   std::string space;    // a TOML file with [[parameters]] (and [ga] settings); required with a program
   int trials = 1;
   double timeout = 600.0;
+  // --minimize / --maximize: which way the program's value is better (ga::Direction); neither
+  // given: the --space file's [ga] direction, else maximize.
+  bool minimize = false, maximize = false;
   bool given() const { return !command.empty(); }
 };
 
@@ -31,8 +34,11 @@ void add_objective_flags(CLI::App& command, ObjectiveFlags& flags);
 void check_objective_flags(const ObjectiveFlags& flags, const ProtocolFlags& protocol, const CLI::App& command,
                            bool space_required = true);
 // The program's space of --space: its [[parameters]] (any names, at least one), nothing forced on
-// it; a table or key other than [ga] and [[parameters]] is refused naming it.
+// it; a table or key other than [ga] and [[parameters]] is refused naming it. --minimize or
+// --maximize overrides the file's [ga] direction.
 ga::GaConfig command_space(const ObjectiveFlags& flags);
+// --minimize or --maximize, when one is given, sets config.direction (the flag overrides a file).
+void apply_direction_flags(const ObjectiveFlags& flags, ga::GaConfig& config);
 // The program's objective on `purpose`'s stream of master seed `seed`, `trials` runs per
 // evaluation; under mpirun its runs go out over the ranks (distributor()).
 ga::Objective program_objective(const ga::ProgramObjective& program, std::uint64_t seed, int threads,
@@ -40,7 +46,8 @@ ga::Objective program_objective(const ga::ProgramObjective& program, std::uint64
 // The same for the program of --objective-command.
 ga::Objective program_objective(const ObjectiveFlags& flags, std::uint64_t seed, int threads, sim::Stream purpose,
                                 int trials);
-// What a resume must find the same.
-nlohmann::json objective_settings(const ObjectiveFlags& flags);
+// What a resume must find the same (with `direction`, the run's resolved direction, recorded
+// only when minimize so that a maximised run's record is what it was).
+nlohmann::json objective_settings(const ObjectiveFlags& flags, ga::Direction direction = ga::Direction::maximize);
 
 }  // namespace swarmtune::cli

@@ -54,6 +54,7 @@ ga::OptimiserOptions optimiser_options(const OptimiserFlags& flags, const fitnes
   o.ga.rho_encoding = space.rho_encoding;
   o.ga.declared = space.declared;
   o.ga.program_names = space.program_names;
+  o.ga.direction = space.direction;  // what every file the run writes shows its values in
   o.ga.population = flags.ga_population;
   o.ga.reevaluate_top = std::min(o.ga.reevaluate_top, o.ga.population);
   o.ga.hall_of_fame = std::min(o.ga.hall_of_fame, o.ga.reevaluate_top);

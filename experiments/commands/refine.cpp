@@ -72,11 +72,12 @@ nlohmann::json run_settings(const RefineOptions& o, const fitness::Protocol& pro
           {"start", start_json},
           {"held_out_trials", o.held_out_trials},
           {"optimiser", optimiser_settings(o.optimiser)},
-          {"objective", objective_settings(o.objective)}};
+          {"objective", objective_settings(o.objective, space.direction)}};
 }
 
 // The point's columns (ga::point_columns: the paper's theta,log10_rho,rho and any declared
-// setting; a program's parameters by name), then the evaluation's.
+// setting; a program's parameters by name), then the evaluation's (the user's value: a minimised
+// objective's own, not the negation the optimiser ranked).
 std::string log_csv(const ga::OptimiserRun& run, const ga::GaConfig& space) {
   std::string text = "index,phase,round";
   for (const std::string& column : ga::point_columns(space)) text += "," + column;
@@ -85,8 +86,8 @@ std::string log_csv(const ga::OptimiserRun& run, const ga::GaConfig& space) {
     const ga::LogEntry& e = run.log[i];
     std::string cells;
     for (const std::string& cell : ga::point_cells(e, space)) cells += "," + cell;
-    text += fmt::format("{},{},{}{},{},{},{},{}\n", i, e.phase, e.round, cells, e.fitness, e.valid ? 1 : 0,
-                        e.simulations, e.cumulative);
+    text += fmt::format("{},{},{}{},{},{},{},{}\n", i, e.phase, e.round, cells,
+                        ga::oriented(e.fitness, space.direction), e.valid ? 1 : 0, e.simulations, e.cumulative);
   }
   return text;
 }
@@ -227,9 +228,11 @@ void run_refine(const RefineOptions& o) {
       std::cerr << fmt::format("refine: resuming {}: {} evaluation calls to replay{}\n", o.out, journal->stored(),
                                journal->dropped_cut_line() ? " (a last line cut short is run again)" : "");
   }
-  const ga::Objective live =
+  // Every optimiser maximises: a minimised program reaches it (and the journal) negated.
+  const ga::Objective live = ga::directed(
       program ? program_objective(o.objective, o.common.seed, o.common.threads, sim::Stream::trial, o.objective.trials)
-              : ga::evaluator_objective(training);
+              : ga::evaluator_objective(training),
+      space.direction);
   const ga::Objective objective = journal ? journal->wrap(live) : live;
   ga::BudgetProgress progress;
   progress.budget = o.budget;
@@ -240,7 +243,9 @@ void run_refine(const RefineOptions& o) {
     if (progress.evaluations == printed) return;
     printed = progress.evaluations;
     progress.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-    std::cerr << ga::budget_line("refine", progress) << '\n' << std::flush;
+    ga::BudgetProgress shown = progress;  // the best kept in the optimiser's sense, shown in the user's
+    shown.best = ga::oriented(progress.best, space.direction);
+    std::cerr << ga::budget_line("refine", shown) << '\n' << std::flush;
   };
   std::string first_invalid;  // why the first invalid evaluation was, for the error if none is valid
   const ga::Objective watched = [&](std::span<const fitness::Candidate> candidates, std::uint64_t round) {
@@ -273,11 +278,12 @@ void run_refine(const RefineOptions& o) {
                                          first_invalid.empty() ? "" : " (the first: " + first_invalid + ")"));
   const ga::LogEntry& best = run.log[*run.best];
   const fitness::Candidate best_candidate = ga::candidate_of(best, options.ga);
+  const double training_fitness = ga::oriented(best.fitness, space.direction);  // the user's value
 
   nlohmann::json out = {{"algorithm", o.algorithm}};
   if (!program) out["log10_rho"] = best.genes.at(1);  // the paper's ρ as searched
-  out.update(nlohmann::json{{"training_fitness", best.fitness},
-                            {"fitness", best.fitness},
+  out.update(nlohmann::json{{"training_fitness", training_fitness},
+                            {"fitness", training_fitness},
                             {"evaluations", run.log.size()},
                             {"simulations", run.simulations},
                             {"budget", o.budget},
@@ -287,7 +293,9 @@ void run_refine(const RefineOptions& o) {
                             {"start", point_json(start, space)},
                             {"stops", run.stops},
                             {"wall_s", wall}});
-  if (program) out["objective"] = objective_settings(o.objective);
+  if (program) out["objective"] = objective_settings(o.objective, space.direction);
+  // Which way "best" was meant; absent: maximize (as every best.json before it).
+  if (space.direction == ga::Direction::minimize) out["direction"] = ga::to_string(space.direction);
   out.update(point_json(best_candidate, space));  // the answer's parameters by name (the paper's theta, rho)
   std::string held_text;
   if (o.held_out_trials > 0 && program) {
@@ -318,7 +326,7 @@ void run_refine(const RefineOptions& o) {
   std::cout << fmt::format(
       "best: {}; training "
       "fitness {:.4f}{}; {} evaluations, {} simulations in {:.1f} s{}\n",
-      point, best.fitness, held_text, run.log.size(), run.simulations, wall,
+      point, training_fitness, held_text, run.log.size(), run.simulations, wall,
       o.out.empty() ? "" : "; " + o.out + "/best.json");
   std::cout << std::flush;  // the answer is on screen before anything can fail writing it
   if (!o.out.empty()) {

@@ -131,3 +131,71 @@ TEST(GaConfig, RefusalsNameTheUsersOwnValueAndFile) {
 
 }  // namespace
 }  // namespace swarmtune::ga
+
+namespace swarmtune::ga {
+namespace {
+
+const char* kProgramSpace =
+    "[[parameters]]\nname = \"x\"\nrange = [-1.0, 1.0]\n\n"
+    "[[parameters]]\nname = \"k\"\ntype = \"categorical\"\nchoices = [\"a\", \"b\"]\n";
+
+TEST(GaDirection, MinimizeIsWrittenOnlyWhenSetAndReadsBack) {
+  GaConfig program = parse_ga_config(kProgramSpace, "space.toml", /*program_names=*/true);
+  EXPECT_EQ(program.direction, Direction::maximize);
+  EXPECT_EQ(to_toml(program).find("direction"), std::string::npos);  // a maximised run's bytes as before
+  program.direction = Direction::minimize;
+  const std::string text = to_toml(program);
+  EXPECT_THAT(text, ::testing::HasSubstr("direction = \"minimize\""));
+  EXPECT_EQ(parse_ga_config(text, "config.toml", true).direction, Direction::minimize);
+}
+
+TEST(GaDirection, ThePapersProblemIsNotMinimisedAndAnUnknownWordIsRefused) {
+  GaConfig paper;
+  paper.direction = Direction::minimize;
+  EXPECT_THAT(rejection(paper), ::testing::HasSubstr("ga.direction = \"minimize\": the paper's fitness is maximised"));
+  try {
+    parse_ga_config("[ga]\ndirection = \"down\"\n", "p.toml");
+    ADD_FAILURE() << "not refused";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("p.toml: ga.direction = \"down\": allowed: \"maximize\""));
+  }
+}
+
+TEST(GaDirection, OrientedNegatesAMinimisedValueExactlyAndIsItsOwnInverse) {
+  fitness::Evaluation e;
+  e.overall.fitness = 0.1 + 0.2;
+  e.overall.ci_low = 0.25;
+  e.overall.ci_high = 0.35;
+  const fitness::Evaluation minus = oriented(e, Direction::minimize);
+  EXPECT_EQ(minus.overall.fitness, -(0.1 + 0.2));
+  EXPECT_EQ(minus.overall.ci_low, -0.35);  // the interval of the negation, bounds swapped
+  EXPECT_EQ(minus.overall.ci_high, -0.25);
+  const fitness::Evaluation back = oriented(minus, Direction::minimize);
+  EXPECT_EQ(back.overall.fitness, e.overall.fitness);
+  EXPECT_EQ(back.overall.ci_low, e.overall.ci_low);
+  EXPECT_EQ(oriented(e, Direction::maximize).overall.fitness, e.overall.fitness);
+}
+
+TEST(GaInitial, PointsRoundTripThroughTomlByName) {
+  GaConfig program = parse_ga_config(kProgramSpace, "space.toml", true);
+  program.initial = {{0.5, 1.0}, {-1.0, 0.0}};
+  const std::string text = to_toml(program);
+  EXPECT_THAT(text, ::testing::HasSubstr("[[ga.initial]]"));
+  EXPECT_THAT(text, ::testing::HasSubstr("k = \"b\""));
+  EXPECT_EQ(parse_ga_config(text, "config.toml", true).initial, program.initial);
+  // None: the [ga] table is what it was.
+  EXPECT_EQ(to_toml(parse_ga_config(kProgramSpace, "space.toml", true)).find("initial"), std::string::npos);
+}
+
+TEST(GaInitial, APointOutsideTheSpaceIsRefusedNamingItsField) {
+  const std::string bad = std::string("[[ga.initial]]\nx = 2.0\nk = \"a\"\n\n") + kProgramSpace;
+  try {
+    parse_ga_config(bad, "s.toml", true);
+    ADD_FAILURE() << "not refused";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("s.toml: ga.initial[0]: x = 2: must be a number in its range [-1, 1]"));
+  }
+}
+
+}  // namespace
+}  // namespace swarmtune::ga
