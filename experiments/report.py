@@ -499,11 +499,12 @@ def plane_axes(fig, xs, ys):
 # Charts of an evolve folder.
 
 
-def chart_fitness(gens, best, program=False):
+def chart_fitness(gens, best, program=False, minimize=False):
+    """`minimize`: a program run with --minimize, whose best is its lowest value."""
     g = gens["generation"]
-    so_far, top = [], -math.inf
+    so_far, top = [], math.inf if minimize else -math.inf
     for b in gens["best_fitness"]:
-        top = max(top, b) if math.isfinite(b) else top
+        top = (min(top, b) if minimize else max(top, b)) if math.isfinite(b) else top
         so_far.append(top if math.isfinite(top) else math.nan)
     mean, std = gens["mean_fitness"], gens["std_fitness"]
     fig = go.Figure()
@@ -518,7 +519,7 @@ def chart_fitness(gens, best, program=False):
                              name="best of the generation (training)"))
     fig.add_trace(go.Scatter(x=g, y=so_far, mode="lines", line=dict(color="darkred", width=2, dash="dash",
                                                                     shape="hv"),
-                             name="best so far (training; biased up by the noise)"))
+                             name=f"best so far (training; biased {'down' if minimize else 'up'} by the noise)"))
     smooth = None
     if len(g) > DENSITY_GENERATIONS:  # the trend under the generation-to-generation trial noise
         w = max(5, len(g) // 50)
@@ -729,13 +730,13 @@ def chart_held_out(held, best):
 PROGRAM_FITNESS_LABEL = "fitness"  # a program's fitness is its own number: no formula
 
 
-def chart_refine_curve(ev, program=False, space=None):
-    """Each evaluation's fitness, by phase, and the best so far; a program's hover shows its space's
-    parameters (`space`)."""
-    best_so_far, top = [], -math.inf
+def chart_refine_curve(ev, program=False, space=None, minimize=False):
+    """Each evaluation's fitness, by phase, and the best so far (the lowest for a program run with
+    --minimize); a program's hover shows its space's parameters (`space`)."""
+    best_so_far, top = [], math.inf if minimize else -math.inf
     for f, v in zip(ev["fitness"], ev["valid"]):
         if v and math.isfinite(f):
-            top = max(top, f)
+            top = min(top, f) if minimize else max(top, f)
         best_so_far.append(top if math.isfinite(top) else math.nan)
     fig = go.Figure()
     for k, phase in enumerate(dict.fromkeys(ev["phase"])):
@@ -1661,7 +1662,8 @@ def evolve_program_page(folder, options, gens, rows, config_text, config):
     else:
         blocks.append('<p id="no-answer">No best.json: the run has not finished (generation '
                       f"{gens['generation'][-1]} of {ga.get('generations', '?')} written).</p>")
-    blocks += [chart_fitness(gens, best, True), chart_space_population(train, space, axes, best),
+    blocks += [chart_fitness(gens, best, True, ga.get("direction") == "minimize"),
+               chart_space_population(train, space, axes, best),
                chart_space_genes(train, space)]
     blocks.append(chart_space_held_out(held, best, space) if held else
                   "<h2>The held-out stage</h2><p>No held-out lines in the evaluations yet.</p>")
@@ -1724,7 +1726,8 @@ def refine_program_page(folder, options, best, best_path, algorithm):
                                           "Training fitness (no held-out re-evaluation: --held-out-trials 0)."))
     if start is not None:
         blocks.append(f"<p>Started from {esc(point_label(space, start))}.</p>")
-    blocks += [chart_refine_curve(ev, True, space), chart_space_refine_points(ev, space, axes, best, start)]
+    blocks += [chart_refine_curve(ev, True, space, best.get("direction") == "minimize"),
+               chart_space_refine_points(ev, space, axes, best, start)]
     settings = [(k, v) for k, v in best.items() if k not in set(space.names()) | {"held_out", "point", "objective"}]
     settings += [(f"objective.{k}", v) for k, v in objective.items() if k != "space"]
     blocks += ["<h2>Settings</h2>", settings_html(settings, "best.json")]
