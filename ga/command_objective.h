@@ -4,7 +4,8 @@
 //     /bin/sh -c 'COMMAND --NAME VALUE [--NAME VALUE ...] --seed S'
 // (exactly the parameters of the program's space, in its order: values %.17g, integers rounded,
 // a categorical's choice as declared; the candidate's `extra`), and reads
-// the fitness, higher is better, from the last non-empty line of its standard output; the
+// the fitness, higher is better (with --minimize lower: GaConfig::direction, applied outside this
+// objective by ga::directed), from the last non-empty line of its standard output; the
 // evaluation's fitness is the mean over the runs, its interval mean ± 1.96 standard errors.
 //
 // Seeds: run k of round r has seed derive_seed(master, {purpose, r, k}), the same for every

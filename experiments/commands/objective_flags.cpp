@@ -13,8 +13,8 @@ namespace swarmtune::cli {
 void add_objective_flags(CLI::App& command, ObjectiveFlags& flags) {
   command.add_option("--objective-command", flags.command,
                      "any program as the objective instead of the simulator: run as /bin/sh -c 'CMD --NAME V "
-                     "[--NAME V ...] --seed S' with exactly the parameters of --space, its fitness (higher is better) "
-                     "the last line of its stdout");
+                     "[--NAME V ...] --seed S' with exactly the parameters of --space, its fitness (higher is better; "
+                     "lower with --minimize) the last line of its stdout");
   command.add_option("--space", flags.space,
                      "with --objective-command (required): a TOML file whose [[parameters]] declare the program's "
                      "parameters (any names; real, integer, log-scaled or categorical; docs/parameters.md)");
