@@ -128,6 +128,14 @@ TEST_F(DirectionCli, RefineWithSimplexMinimisesAConvexProgram) {
   EXPECT_EQ(other.status, 2) << other.output;
   EXPECT_THAT(other.output, HasSubstr("objective.direction: \"minimize\" in the run, absent now (maximize)"));
   EXPECT_EQ(lines(other.output).size(), 1u) << other.output;
+  // In its own direction the journal replays it to the same evaluations.
+  const std::string log = slurp(fs::path(out) / "evaluations.csv");
+  const Result same = run("refine " + kProgram +
+                          "--minimize --start x=-3,y=2 --algorithm LN_SBPLX --budget 200 --held-out-trials 1 --quiet "
+                          "--resume --out '" +
+                          out + "'");
+  EXPECT_EQ(same.status, 0) << same.output;
+  EXPECT_EQ(slurp(fs::path(out) / "evaluations.csv"), log);
 }
 
 TEST_F(DirectionCli, CompareMinimisesAConvexProgramAndItsTablesShowTheProgramsValues) {
@@ -155,6 +163,13 @@ TEST_F(DirectionCli, CompareMinimisesAConvexProgramAndItsTablesShowTheProgramsVa
   const std::vector<std::string> log = lines(slurp(fs::path(out) / "evaluations.csv"));
   const std::size_t f = column(log[0], "fitness");
   for (std::size_t i = 1; i < log.size(); ++i) EXPECT_GE(std::stod(cells(log[i])[f]), kMinimum) << log[i];
+  // Resumed without --minimize it would maximise: refused before any run.
+  const Result other = run("compare " + kProgram +
+                           "--optimisers ga,LN_SBPLX --budget 150 --repeats 2 --held-out-trials 1 --checkpoints 2 "
+                           "--ga-population 10 --threads 2 --resume --out '" +
+                           out + "'");
+  EXPECT_EQ(other.status, 2) << other.output;
+  EXPECT_THAT(other.output, HasSubstr("objective.direction: \"minimize\" in the run, absent now (maximize)"));
 }
 
 TEST_F(DirectionCli, AResumeInTheOtherDirectionIsRefusedInOneLine) {
