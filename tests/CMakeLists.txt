@@ -151,13 +151,13 @@ add_test(NAME install_test
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/install_test)
 set_tests_properties(install_test PROPERTIES TIMEOUT 120)
 # Hardening (results/RELIABILITY.md): the first round's cases end to end.
-swarmtune_test(hardening_cli_tests hardening_cli_test.cpp)
-add_dependencies(hardening_cli_tests swarmtune)
-target_link_libraries(hardening_cli_tests PRIVATE GTest::gmock)
+swarmtune_test(refusals_cli_tests refusals_cli_test.cpp)
+add_dependencies(refusals_cli_tests swarmtune)
+target_link_libraries(refusals_cli_tests PRIVATE GTest::gmock)
 # Hardening, second round (results/RELIABILITY.md §7): no lost result, no hang, no silent nonsense, end to end.
-swarmtune_test(hardening2_cli_tests hardening2_cli_test.cpp)
-add_dependencies(hardening2_cli_tests swarmtune)
-target_link_libraries(hardening2_cli_tests PRIVATE GTest::gmock)
+swarmtune_test(run_safety_cli_tests run_safety_cli_test.cpp)
+add_dependencies(run_safety_cli_tests swarmtune)
+target_link_libraries(run_safety_cli_tests PRIVATE GTest::gmock)
 
 # irace (experiments/irace/README.md): its target-runner contract and irace-setup; a tiny irace run (skipped, saying why,
 # without R's irace); the Python module against the CLI, and the Optuna driver (skipped without

@@ -1,4 +1,4 @@
-// Hardening, first round (results/RELIABILITY.md), end to end (SWARMTUNE_BINARY): seeds are unsigned 64-bit integers or refused; SIGTERM
+// Refused input, end to end (results/RELIABILITY.md) (SWARMTUNE_BINARY): seeds are unsigned 64-bit integers or refused; SIGTERM
 // exits 143; the linear ρ encoding prints a true log10 ρ; a damaged landscape (junk, off-grid or
 // duplicated rows, a broken meta) is refused naming the file; two landscapes never share a file;
 // a huge grid is refused up front; refine --from a bad file is one line naming it; refine and
@@ -37,9 +37,9 @@ using ::testing::AllOf;
 using ::testing::HasSubstr;
 using ::testing::Not;
 
-class HardeningCli : public swarmtune::test::TempDirTest {
+class RefusalsCli : public swarmtune::test::TempDirTest {
  protected:
-  HardeningCli() : TempDirTest("swarmtune_hardening_") {}
+  RefusalsCli() : TempDirTest("swarmtune_refusals_") {}
   void SetUp() override {
     if (!swarmtune::test::have_binary()) GTEST_SKIP() << "swarmtune not built";
     TempDirTest::SetUp();
@@ -47,7 +47,7 @@ class HardeningCli : public swarmtune::test::TempDirTest {
   std::string path(const std::string& name) const { return "'" + (dir_ / name).string() + "'"; }
 };
 
-TEST_F(HardeningCli, SeedThatIsNotAnUnsigned64BitIntegerIsRefused) {
+TEST_F(RefusalsCli, SeedThatIsNotAnUnsigned64BitIntegerIsRefused) {
   for (const char* seed : {"-1", "18446744073709551616", "1e23", "-18446744073709551615", "0x10", "12abc"}) {
     const Result r = run(std::string("evaluate --engine model --trials 1 --theta 1 --rho 600 --seed ") + seed);
     EXPECT_NE(r.status, 0) << seed;
@@ -57,7 +57,7 @@ TEST_F(HardeningCli, SeedThatIsNotAnUnsigned64BitIntegerIsRefused) {
   EXPECT_EQ(top.status, 0) << top.output;
 }
 
-TEST_F(HardeningCli, SigtermCheckpointsAndExits143) {
+TEST_F(RefusalsCli, SigtermCheckpointsAndExits143) {
   const fs::path out = dir_ / "run";
   const std::string log = (dir_ / "run.log").string();
   const pid_t pid = spawn({"evolve", "--engine", "model", "--population", "4", "--trials", "1", "--held-out-trials",
@@ -72,7 +72,7 @@ TEST_F(HardeningCli, SigtermCheckpointsAndExits143) {
   EXPECT_THAT(slurp(log), HasSubstr(" generations are checkpointed in "));
 }
 
-TEST_F(HardeningCli, LinearRhoEncodingPrintsTheLog10OfRho) {
+TEST_F(RefusalsCli, LinearRhoEncodingPrintsTheLog10OfRho) {
   const Result r =
       run("evolve --engine model --population 4 --generations 2 --trials 1 --held-out-trials 1 "
           "--threads 1 --rho-encoding linear --out " +
@@ -86,10 +86,10 @@ TEST_F(HardeningCli, LinearRhoEncodingPrintsTheLog10OfRho) {
 
 const std::string kLandscape = "landscape --engine model --trials 1 --threads 1 --theta 0:1:2 --log-rho 0:9:2 --out ";
 
-class LandscapeFile : public HardeningCli {
+class LandscapeFile : public RefusalsCli {
  protected:
   void SetUp() override {
-    HardeningCli::SetUp();
+    RefusalsCli::SetUp();
     if (IsSkipped()) return;
     const Result r = run(kLandscape + path("l.csv"));
     ASSERT_EQ(r.status, 0) << r.output;
@@ -200,7 +200,7 @@ TEST_F(LandscapeFile, IntactFileResumesWithNothingToDo) {
   EXPECT_EQ(slurp(dir_ / "l.csv"), csv_);
 }
 
-TEST_F(HardeningCli, SecondLandscapeOnOneFileIsRefused) {
+TEST_F(RefusalsCli, SecondLandscapeOnOneFileIsRefused) {
   const std::string lock = (dir_ / "l.csv.lock").string();
   const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT, 0644);
   ASSERT_GE(fd, 0);
@@ -212,13 +212,13 @@ TEST_F(HardeningCli, SecondLandscapeOnOneFileIsRefused) {
   EXPECT_FALSE(fs::exists(dir_ / "l.csv"));
 }
 
-TEST_F(HardeningCli, HugeGridIsRefusedUpFront) {
+TEST_F(RefusalsCli, HugeGridIsRefusedUpFront) {
   const Result r = run("landscape --engine model --theta 0:1:100000 --log-rho 0:9:100000 --out " + path("g.csv"));
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.output, AllOf(HasSubstr("10000000000 points"), HasSubstr("at most 1000000")));
 }
 
-TEST_F(HardeningCli, RefineFromABadFileIsOneLineNamingIt) {
+TEST_F(RefusalsCli, RefineFromABadFileIsOneLineNamingIt) {
   std::ofstream(dir_ / "empty.json") << "";
   std::ofstream(dir_ / "cut.json") << "{\"theta\": 0.9, \"rho\"";
   std::ofstream(dir_ / "binary.json") << std::string(
@@ -236,7 +236,7 @@ TEST_F(HardeningCli, RefineFromABadFileIsOneLineNamingIt) {
   }
 }
 
-TEST_F(HardeningCli, UnwritableOutIsRefusedBeforeOptimising) {
+TEST_F(RefusalsCli, UnwritableOutIsRefusedBeforeOptimising) {
   std::ofstream(dir_ / "plain") << "a file, not a directory\n";
   const Result refine =
       run("refine --engine model --trials 1 --theta 0.9 --rho 600 --algorithm LN_SBPLX "

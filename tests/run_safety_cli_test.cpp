@@ -1,4 +1,4 @@
-// Hardening, second round (results/RELIABILITY.md §7), end to end (SWARMTUNE_BINARY): no lost result (a run folder is never replaced unasked,
+// A run that loses nothing and never hangs, end to end (results/RELIABILITY.md §7) (SWARMTUNE_BINARY): no lost result (a run folder is never replaced unasked,
 // outputs are regular files, checked before any work), no hang (inputs that are not regular files
 // are refused at once; model ssa and fig1 refuse what cannot finish; SIGTERM in evolve's held-out
 // stage exits 143 at once), no silent nonsense (repeated or empty list items, capacity --seed -1,
@@ -53,9 +53,9 @@ void expect_refused(const Result& r, const std::vector<std::string>& parts, cons
   for (const std::string& p : parts) EXPECT_THAT(r.output, HasSubstr(p)) << what;
 }
 
-class Hardening2Cli : public swarmtune::test::TempDirTest {
+class RunSafetyCli : public swarmtune::test::TempDirTest {
  protected:
-  Hardening2Cli() : TempDirTest("swarmtune_hardening2_") {}
+  RunSafetyCli() : TempDirTest("swarmtune_run_safety_") {}
   void SetUp() override {
     if (!swarmtune::test::have_binary()) GTEST_SKIP() << "swarmtune not built";
     TempDirTest::SetUp();
@@ -75,7 +75,7 @@ const std::string kEvolve =
 
 // ---- lost results ------------------------------------------------------------------------------
 
-TEST_F(Hardening2Cli, EvolveIntoAFolderHoldingARunWithoutCheckpointIsRefusedUnlessReplaced) {
+TEST_F(RunSafetyCli, EvolveIntoAFolderHoldingARunWithoutCheckpointIsRefusedUnlessReplaced) {
   const fs::path run_dir = dir_ / "run";
   fs::create_directories(run_dir);
   std::ofstream(run_dir / "best.json") << "{\"theta\": 0.5}\n";
@@ -104,7 +104,7 @@ TEST_F(Hardening2Cli, EvolveIntoAFolderHoldingARunWithoutCheckpointIsRefusedUnle
   EXPECT_EQ(torn.status, 0) << torn.output;
 }
 
-TEST_F(Hardening2Cli, RefineAndCompareRefuseAnOutHoldingEarlierResultsUnlessReplaced) {
+TEST_F(RunSafetyCli, RefineAndCompareRefuseAnOutHoldingEarlierResultsUnlessReplaced) {
   fs::create_directories(dir_ / "r");
   std::ofstream(dir_ / "r" / "best.json") << "{}\n";
   const std::string refine =
@@ -126,7 +126,7 @@ TEST_F(Hardening2Cli, RefineAndCompareRefuseAnOutHoldingEarlierResultsUnlessRepl
   EXPECT_EQ(slurp(dir_ / "c" / "compare.json"), "{}\n");
 }
 
-TEST_F(Hardening2Cli, OutputThatIsNotARegularFileIsRefusedBeforeAnyWork) {
+TEST_F(RunSafetyCli, OutputThatIsNotARegularFileIsRefusedBeforeAnyWork) {
   const std::string pipe = fifo("pipe");
   fs::create_directories(dir_ / "adir");
   std::ofstream(dir_ / "plain") << "x\n";
@@ -162,7 +162,7 @@ TEST_F(Hardening2Cli, OutputThatIsNotARegularFileIsRefusedBeforeAnyWork) {
   }
 }
 
-TEST_F(Hardening2Cli, ASimulateWritingAFileRefusesASecondOneAndLeavesNoLockBehind) {
+TEST_F(RunSafetyCli, ASimulateWritingAFileRefusesASecondOneAndLeavesNoLockBehind) {
   const std::string lock = (dir_ / "svg.svg.lock").string();
   const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT, 0644);
   ASSERT_GE(fd, 0);
@@ -182,7 +182,7 @@ TEST_F(Hardening2Cli, ASimulateWritingAFileRefusesASecondOneAndLeavesNoLockBehin
 
 // ---- hangs -------------------------------------------------------------------------------------
 
-TEST_F(Hardening2Cli, InputThatIsNotARegularFileIsRefusedAtOnceNamingIt) {
+TEST_F(RunSafetyCli, InputThatIsNotARegularFileIsRefusedAtOnceNamingIt) {
   const std::string pipe = fifo("pipe");
   for (const std::string& input : {std::string("/dev/zero"), pipe}) {
     for (const std::string& command :
@@ -197,7 +197,7 @@ TEST_F(Hardening2Cli, InputThatIsNotARegularFileIsRefusedAtOnceNamingIt) {
   }
 }
 
-TEST_F(Hardening2Cli, ModelRunsThatCannotFinishAreRefusedUpFront) {
+TEST_F(RunSafetyCli, ModelRunsThatCannotFinishAreRefusedUpFront) {
   expect_refused(run("model ssa --radii 0.2,0.3 --duration 1e12 --sample-period 1e6"),
                  {"duration = 1000000000000 s with N = 10", "at most 1e+10 per run"}, "ssa duration");
   expect_refused(run("model ssa --radii 0.2,0.3 --robots 2000000000"), {"N = 2000000000", "at most 1e+10"}, "ssa N");
@@ -231,7 +231,7 @@ Stopped sigterm_once_logged(pid_t pid, const std::string& log, const std::string
   return out;
 }
 
-TEST_F(Hardening2Cli, SigtermDuringTheHeldOutStageExits143AtOnce) {
+TEST_F(RunSafetyCli, SigtermDuringTheHeldOutStageExits143AtOnce) {
   const fs::path out = dir_ / "run";
   const std::string log = (dir_ / "run.log").string();
   // One cheap generation, then a held-out stage of 2 × 50000 shared robot runs (many minutes).
@@ -251,7 +251,7 @@ TEST_F(Hardening2Cli, SigtermDuringTheHeldOutStageExits143AtOnce) {
 
 // SIGTERM inside a training generation stops it between trials (the generation in flight is
 // dropped, the checkpoint before it kept), not after the whole generation.
-TEST_F(Hardening2Cli, SigtermInsideATrainingGenerationExits143AtOnceKeepingTheCheckpoint) {
+TEST_F(RunSafetyCli, SigtermInsideATrainingGenerationExits143AtOnceKeepingTheCheckpoint) {
   const fs::path out = dir_ / "run";
   const std::string log = (dir_ / "run.log").string();
   // Generation 0 is 8 genotypes × 2 variants × 40 paper-length trials on one thread: tens of seconds.
@@ -273,7 +273,7 @@ TEST_F(Hardening2Cli, SigtermInsideATrainingGenerationExits143AtOnceKeepingTheCh
 
 // ---- silent nonsense ---------------------------------------------------------------------------
 
-TEST_F(Hardening2Cli, RepeatedOrEmptyListItemsAreRefusedNamingTheFlag) {
+TEST_F(RunSafetyCli, RepeatedOrEmptyListItemsAreRefusedNamingTheFlag) {
   expect_refused(run("compare --engine model --trials 1 --optimisers ga,LN_SBPLX,ga --budget 4 --out " + path("c")),
                  {"--optimisers = 'ga,LN_SBPLX,ga': ga is given twice (item 3)"}, "optimisers twice");
   expect_refused(run("compare --engine model --trials 1 --optimisers ga,,LN_SBPLX --budget 4 --out " + path("c")),
@@ -291,12 +291,12 @@ TEST_F(Hardening2Cli, RepeatedOrEmptyListItemsAreRefusedNamingTheFlag) {
   EXPECT_FALSE(fs::exists(dir_ / "f"));
 }
 
-TEST_F(Hardening2Cli, CapacitySeedIsCheckedLikeEveryOtherSeed) {
+TEST_F(RunSafetyCli, CapacitySeedIsCheckedLikeEveryOtherSeed) {
   const Result r = run("capacity --seed -1 --runs 1");
   expect_refused(r, {"is not a whole number in [0, 18446744073709551615]"}, "capacity --seed -1");
 }
 
-TEST_F(Hardening2Cli, ALandscapeGridWrittenDifferentlyIsTheSameGrid) {
+TEST_F(RunSafetyCli, ALandscapeGridWrittenDifferentlyIsTheSameGrid) {
   const std::string common = "landscape --engine model --trials 1 --threads 1 --log-rho 0:9:2 --out " + path("l.csv");
   ASSERT_EQ(run(common + " --theta 0:1:2").status, 0);
   const Result again = run(common + " --theta 0:1.0:2");
@@ -305,7 +305,7 @@ TEST_F(Hardening2Cli, ALandscapeGridWrittenDifferentlyIsTheSameGrid) {
   expect_refused(run(common + " --theta 0:0.5:2"), {"another protocol, seed, engine or grid"}, "another grid");
 }
 
-TEST_F(Hardening2Cli, AGarbageLandscapeCellForCompareIsNamedByLineAndColumn) {
+TEST_F(RunSafetyCli, AGarbageLandscapeCellForCompareIsNamedByLineAndColumn) {
   ASSERT_EQ(run("landscape --engine model --trials 1 --threads 1 --theta 0:1:2 --log-rho 0:9:2 --out " + path("l.csv"))
                 .status,
             0);
@@ -322,7 +322,7 @@ TEST_F(Hardening2Cli, AGarbageLandscapeCellForCompareIsNamedByLineAndColumn) {
       "garbage cell");
 }
 
-TEST_F(Hardening2Cli, HeldOutTrialsOutOfRangeAreNamedByTheFlagOrByTheFileAndKey) {
+TEST_F(RunSafetyCli, HeldOutTrialsOutOfRangeAreNamedByTheFlagOrByTheFileAndKey) {
   expect_refused(run("evolve --engine model --population 4 --generations 1 --trials 1 --held-out-trials 6000000 "
                      "--out " +
                      path("flag")),
@@ -337,7 +337,7 @@ TEST_F(Hardening2Cli, HeldOutTrialsOutOfRangeAreNamedByTheFlagOrByTheFileAndKey)
 
 // A program that fails on one held-out run: evolve and compare must not show that point as a
 // number it never had. Valid fitness here is gain - 10 < 0, so 0 would rank the failed point first.
-TEST_F(Hardening2Cli, AnInvalidHeldOutEvaluationIsSaidAndNeverRanksAboveAValidOne) {
+TEST_F(RunSafetyCli, AnInvalidHeldOutEvaluationIsSaidAndNeverRanksAboveAValidOne) {
   const std::string program = (dir_ / "objective.sh").string();
   const auto write_program = [&](int failing_run) {
     std::ofstream(program) << "#!/bin/sh\n"
@@ -387,7 +387,7 @@ TEST_F(Hardening2Cli, AnInvalidHeldOutEvaluationIsSaidAndNeverRanksAboveAValidOn
 
 // The command line that started a run, given again with --resume, resumes it: the finalist counts
 // a small population shrank at the start are the stored ones, not a flag never given.
-TEST_F(Hardening2Cli, TheOriginalCommandLinePlusResumeResumes) {
+TEST_F(RunSafetyCli, TheOriginalCommandLinePlusResumeResumes) {
   const std::string start =
       "evolve --engine model --population 8 --trials 1 --held-out-trials 1 --threads 1 --quiet --out " + path("run");
   ASSERT_EQ(run(start + " --generations 1").status, 0);
