@@ -2,6 +2,7 @@ add_library(swarmtune_sim
   io.cpp
   trace.cpp
   scenario.cpp
+  settings.cpp
   readings.cpp
   sensors.cpp
   world.cpp

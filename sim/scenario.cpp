@@ -1,6 +1,8 @@
 #include "sim/scenario.h"
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <set>
 #include <sstream>
@@ -12,6 +14,7 @@
 
 #include "sim/io.h"
 #include "sim/readings.h"
+#include "sim/settings.h"
 #include "sim/steps.h"
 
 namespace swarmtune::sim {
@@ -29,10 +32,6 @@ constexpr std::size_t kMaxTraceBytes = std::size_t{1} << 30;  // 1 GiB
 void require_finite(const std::string& field, double v) {
   if (!std::isfinite(v)) fail(field, num(v), "must be a finite number");
 }
-void require_positive(const std::string& field, double v) {
-  require_finite(field, v);
-  if (!(v > 0.0)) fail(field, num(v), "must be > 0");
-}
 void require_non_negative(const std::string& field, double v) {
   require_finite(field, v);
   if (v < 0.0) fail(field, num(v), "must be >= 0");
@@ -41,10 +40,6 @@ void require_range(const std::string& field, double v, double lo, double hi) {
   require_finite(field, v);
   if (v < lo || v > hi) fail(field, num(v), fmt::format("must be in [{}, {}]", lo, hi));
 }
-
-const char* to_string(DensityMode mode) { return mode == DensityMode::events_max ? "events_max" : "fixed_reference"; }
-const char* to_string(LeaveUnit unit) { return unit == LeaveUnit::per_second ? "second" : "decision"; }
-const char* to_string(Placement p) { return p == Placement::outside_resources ? "outside_resources" : "anywhere"; }
 
 // ---- TOML reading: every key consumed is checked off; any left over is unknown. ----
 
@@ -165,6 +160,48 @@ double last_sensed_distance(const SensorParams& sn) {
   return sn.ir_distance.size() >= 2 ? sn.ir_distance[sn.ir_distance.size() - 2] : 0.0;
 }
 
+// A choice's values as the reader's message lists them: "a" (gloss), "b" or "c".
+std::string choices_message(std::span<const Choice> choices) {
+  std::string out = "must be ";
+  for (std::size_t i = 0; i < choices.size(); ++i) {
+    if (i > 0) out += i + 1 == choices.size() ? " or " : ", ";
+    out += fmt::format("\"{}\"", choices[i].name);
+    if (!choices[i].gloss.empty()) out += fmt::format(" ({})", choices[i].gloss);
+  }
+  return out;
+}
+
+// Reads every declared setting of `table` that the TOML table holds into `out`, in declaration
+// order; what the file does not name keeps its value.
+template <class S>
+void read_settings(TableReader& r, const SettingTable<S>& table, S& out) {
+  for (const Setting<S>& s : table.settings) {
+    if (s.number) r.number(s.key, out.*s.number);
+    else if (s.optional_number) r.optional_number(s.key, out.*s.optional_number);
+    else if (s.integer) r.integer(s.key, out.*s.integer);
+    else if (s.boolean) r.boolean(s.key, out.*s.boolean);
+    else if (s.text) r.string(s.key, out.*s.text);
+    else if (s.numbers) r.number_array(s.key, out.*s.numbers);
+    else {
+      std::string name(s.choices[static_cast<std::size_t>(s.choice.get(out))].name);
+      r.string(s.key, name);
+      std::size_t i = 0;
+      while (i < s.choices.size() && s.choices[i].name != name) ++i;
+      if (i == s.choices.size()) fail(r.field(s.key), "\"" + name + "\"", choices_message(s.choices));
+      s.choice.set(out, static_cast<int>(i));
+    }
+  }
+}
+
+template <class S>
+void read_subtable(TableReader& top, const SettingTable<S>& table, S& out) {
+  if (const toml::table* t = top.subtable(table.name)) {
+    TableReader r(*t, std::string(table.name));
+    read_settings(r, table, out);
+    r.reject_unknown();
+  }
+}
+
 Scenario from_table(const toml::table& root) {
   Scenario s;
   TableReader top(root, "");
@@ -175,18 +212,7 @@ Scenario from_table(const toml::table& root) {
     if (!find_readings_preset(readings)) fail("readings", "\"" + readings + "\"", "must be one of " + readings_names());
     apply_readings(s, readings);
   }
-  top.string("name", s.name);
-  top.integer("robots", s.robots);
-  top.number("arena_radius", s.arena_radius);
-  top.number("duration", s.duration);
-  top.number("control_step", s.control_step);
-  top.number("sample_period", s.sample_period);
-  top.number("placement_gap", s.placement_gap);
-  std::string placement = to_string(s.initial_placement);
-  top.string("initial_placement", placement);
-  if (placement == "outside_resources") s.initial_placement = Placement::outside_resources;
-  else if (placement == "anywhere") s.initial_placement = Placement::anywhere;
-  else fail("initial_placement", "\"" + placement + "\"", "must be \"outside_resources\" or \"anywhere\"");
+  read_settings(top, scenario_settings(), s);
 
   if (const toml::node* node = top.take("resources")) {
     const toml::array* array = node->as_array();
@@ -197,63 +223,55 @@ Scenario from_table(const toml::table& root) {
       if (!t) fail(prefix, TableReader::describe(*array->get(i)), "must be a table");
       TableReader r(*t, prefix);
       Resource res;
-      r.number("radius", res.radius);
-      r.optional_number("x", res.x);
-      r.optional_number("y", res.y);
-      r.boolean("target", res.target);
-      r.number("appears_at", res.appears_at);
+      read_settings(r, resource_settings(), res);
       r.reject_unknown();
       s.resources.push_back(res);
     }
   }
-
-  if (const toml::table* t = top.subtable("controller")) {
-    TableReader c(*t, "controller");
-    c.number("theta", s.controller.theta);
-    c.number("rho", s.controller.rho);
-    c.number("decision_period", s.controller.decision_period);
-    c.number("mean_run_duration", s.controller.mean_run_duration);
-    c.number("avoid_duration", s.controller.avoid_duration);
-    c.number("back_timeout", s.controller.back_timeout);
-    std::string density = to_string(s.controller.density);
-    c.string("density", density);
-    if (density == "events_max") s.controller.density = DensityMode::events_max;
-    else if (density == "fixed_reference") s.controller.density = DensityMode::fixed_reference;
-    else fail("controller.density", "\"" + density + "\"", "must be \"events_max\" or \"fixed_reference\"");
-    c.number("c_ref", s.controller.c_ref);
-    std::string unit = to_string(s.controller.leave_unit);
-    c.string("leave_unit", unit);
-    if (unit == "decision") s.controller.leave_unit = LeaveUnit::per_decision;
-    else if (unit == "second") s.controller.leave_unit = LeaveUnit::per_second;
-    else
-      fail("controller.leave_unit", "\"" + unit + "\"",
-           "must be \"decision\" (Q per decision) or \"second\" (Q per second)");
-    c.number("count_range", s.controller.count_range);
-    c.boolean("count_walls", s.controller.count_walls);
-    c.number("avoid_angle_min_deg", s.controller.avoid_angle_min_deg);
-    c.number("avoid_angle_max_deg", s.controller.avoid_angle_max_deg);
-    c.reject_unknown();
-  }
-  if (const toml::table* t = top.subtable("robot")) {
-    TableReader r(*t, "robot");
-    r.number("body_radius", s.robot.body_radius);
-    r.number("wheel_base", s.robot.wheel_base);
-    r.number("max_wheel_speed", s.robot.max_wheel_speed);
-    r.number("cruise_speed", s.robot.cruise_speed);
-    r.reject_unknown();
-  }
-  if (const toml::table* t = top.subtable("sensors")) {
-    TableReader r(*t, "sensors");
-    r.number_array("ir_distance", s.sensors.ir_distance);
-    r.number_array("ir_reading", s.sensors.ir_reading);
-    r.number("ir_noise", s.sensors.ir_noise);
-    r.number("ir_aperture_deg", s.sensors.ir_aperture_deg);
-    r.number("ir_threshold", s.sensors.ir_threshold);
-    r.number("ground_offset", s.sensors.ground_offset);
-    r.reject_unknown();
-  }
+  read_subtable(top, controller_settings(), s.controller);
+  read_subtable(top, robot_settings(), s.robot);
+  read_subtable(top, sensor_settings(), s.sensors);
   top.reject_unknown();
   return s;
+}
+
+// The declared bounds of one table's settings: every number finite, then within its Bounds;
+// a choice one of its values. validate() runs these before its cross-setting checks.
+template <class S>
+void check_settings(const std::string& prefix, const SettingTable<S>& table, const S& v) {
+  for (const Setting<S>& s : table.settings) {
+    const std::string field = prefix.empty() ? std::string(s.key) : prefix + "." + std::string(s.key);
+    const Bounds& b = s.bounds;
+    if (s.integer) {
+      const int x = v.*s.integer;
+      if (b.checked && (x < b.lo || (b.lo_open && x == b.lo)))
+        fail(field, std::to_string(x), fmt::format("must be {} {}", b.lo_open ? ">" : ">=", b.lo));
+      if (b.checked && x > b.hi) fail(field, std::to_string(x), fmt::format("must be <= {}", b.hi));
+      continue;
+    }
+    if (!s.choices.empty()) {
+      const int x = s.choice.get(v);
+      if (x < 0 || x >= static_cast<int>(s.choices.size())) {
+        std::string names;
+        for (std::size_t i = 0; i < s.choices.size(); ++i)
+          names += (i == 0 ? "" : i + 1 == s.choices.size() ? " or " : ", ") + std::string(s.choices[i].name);
+        fail(field, std::to_string(x), "must be " + names);
+      }
+      continue;
+    }
+    double x = 0.0;
+    if (s.number) x = v.*s.number;
+    else if (s.optional_number && (v.*s.optional_number)) x = *(v.*s.optional_number);
+    else continue;
+    require_finite(field, x);
+    if (!b.checked) continue;
+    if (std::isinf(b.hi)) {
+      if (b.lo_open && !(x > b.lo)) fail(field, num(x), fmt::format("must be > {}", b.lo));
+      if (!b.lo_open && x < b.lo) fail(field, num(x), fmt::format("must be >= {}", b.lo));
+    } else if (x < b.lo || x > b.hi || (b.lo_open && x == b.lo)) {
+      fail(field, num(x), fmt::format("must be in [{}, {}]", b.lo, b.hi));
+    }
+  }
 }
 
 }  // namespace
@@ -270,15 +288,17 @@ int robots_that_fit(double reach, double body_radius) {
 }
 
 void validate(const Scenario& s) {
-  if (s.robots < 1) fail("robots", std::to_string(s.robots), "must be >= 1");
-  require_positive("arena_radius", s.arena_radius);
-  require_positive("duration", s.duration);
-  require_range("control_step", s.control_step, 1e-4, 1.0);
-  if (!(s.control_step > 0.0)) fail("control_step", num(s.control_step), "must be > 0");
-  require_positive("sample_period", s.sample_period);
+  // Each setting's own bounds first (sim/settings.cpp), so that the checks below, which relate
+  // settings, see values that are each in range.
+  check_settings("", scenario_settings(), s);
+  check_settings("robot", robot_settings(), s.robot);
+  for (std::size_t i = 0; i < s.resources.size(); ++i)
+    check_settings(fmt::format("resources[{}]", i), resource_settings(), s.resources[i]);
+  check_settings("controller", controller_settings(), s.controller);
+  check_settings("sensors", sensor_settings(), s.sensors);
+
   if (s.sample_period < s.control_step)
     fail("sample_period", num(s.sample_period), fmt::format("must be >= control_step ({})", s.control_step));
-  require_non_negative("placement_gap", s.placement_gap);
   // Every time in the scenario is counted in control steps, so it must be a whole number of them.
   // checked_steps first: a time must also fit the controller's step counters.
   const auto whole_steps = [&s](const std::string& field, double seconds) {
@@ -298,8 +318,8 @@ void validate(const Scenario& s) {
                        "{} columns); at most 1 GiB: shorten duration or lengthen sample_period",
                        bytes / 1e9, samples, s.sample_period, s.resources.size() + 1));
   }
-  whole_steps("duration", s.duration);
-  whole_steps("sample_period", s.sample_period);
+  for (const Setting<Scenario>& setting : scenario_settings().settings)
+    if (setting.step_time) whole_steps(std::string(setting.key), s.*setting.number);
   // A period past the end leaves one sample, at t = 0: a run nobody can score (fitness 0 that
   // looks valid).
   if (s.sample_period > s.duration)
@@ -308,13 +328,9 @@ void validate(const Scenario& s) {
     fail("resources", fmt::format("({} resources)", s.resources.size()), "at most 127 resources");
 
   const RobotParams& rb = s.robot;
-  require_positive("robot.body_radius", rb.body_radius);
-  require_positive("robot.wheel_base", rb.wheel_base);
   if (rb.wheel_base > 2.0 * rb.body_radius)
     fail("robot.wheel_base", num(rb.wheel_base),
          fmt::format("must be <= the body diameter ({})", 2.0 * rb.body_radius));
-  require_positive("robot.max_wheel_speed", rb.max_wheel_speed);
-  require_positive("robot.cruise_speed", rb.cruise_speed);
   if (rb.cruise_speed > rb.max_wheel_speed)
     fail("robot.cruise_speed", num(rb.cruise_speed),
          fmt::format("must be <= robot.max_wheel_speed ({})", rb.max_wheel_speed));
@@ -343,15 +359,11 @@ void validate(const Scenario& s) {
   for (std::size_t i = 0; i < s.resources.size(); ++i) {
     const Resource& r = s.resources[i];
     const std::string p = fmt::format("resources[{}]", i);
-    require_positive(p + ".radius", r.radius);
     if (r.radius >= s.arena_radius)
       fail(p + ".radius", num(r.radius), fmt::format("must be < arena_radius ({})", s.arena_radius));
-    require_non_negative(p + ".appears_at", r.appears_at);
     if (r.x.has_value() != r.y.has_value())
       fail(p + (r.x ? ".y" : ".x"), "(missing)", "give both x and y, or neither for random placement");
     if (r.x) {
-      require_finite(p + ".x", *r.x);
-      require_finite(p + ".y", *r.y);
       const double reach_r = std::hypot(*r.x, *r.y) + r.radius;
       if (reach_r > s.arena_radius + 1e-12)
         fail(p, fmt::format("(x {}, y {}, radius {})", *r.x, *r.y, r.radius),
@@ -364,7 +376,8 @@ void validate(const Scenario& s) {
                fmt::format("overlaps resources[{}]: resources must not overlap", j));
       }
     }
-    whole_steps(p + ".appears_at", r.appears_at);
+    for (const Setting<Resource>& setting : resource_settings().settings)
+      if (setting.step_time) whole_steps(p + "." + std::string(setting.key), r.*setting.number);
     if (r.target) ++targets;
   }
   if (targets > 1)
@@ -377,27 +390,15 @@ void validate(const Scenario& s) {
          fmt::format("resources too large to place without overlap in arena_radius {}", s.arena_radius));
 
   const ControllerParams& c = s.controller;
-  require_range("controller.theta", c.theta, 0.0, 1.0);
-  require_non_negative("controller.rho", c.rho);
-  require_positive("controller.decision_period", c.decision_period);
   if (c.decision_period < s.control_step)
     fail("controller.decision_period", num(c.decision_period),
          fmt::format("must be >= control_step ({})", s.control_step));
-  require_positive("controller.mean_run_duration", c.mean_run_duration);
   checked_steps("controller.mean_run_duration", c.mean_run_duration, s.control_step);
-  require_positive("controller.avoid_duration", c.avoid_duration);
   if (c.avoid_duration > c.decision_period)
     fail("controller.avoid_duration", num(c.avoid_duration),
          fmt::format("must be <= controller.decision_period ({})", c.decision_period));
-  require_positive("controller.back_timeout", c.back_timeout);
-  whole_steps("controller.decision_period", c.decision_period);
-  whole_steps("controller.avoid_duration", c.avoid_duration);
-  whole_steps("controller.back_timeout", c.back_timeout);
-  require_positive("controller.c_ref", c.c_ref);
-  if (c.leave_unit != LeaveUnit::per_decision && c.leave_unit != LeaveUnit::per_second)
-    fail("controller.leave_unit", std::to_string(static_cast<int>(c.leave_unit)), "must be decision or second");
-  require_range("controller.avoid_angle_min_deg", c.avoid_angle_min_deg, 0.0, 180.0);
-  require_range("controller.avoid_angle_max_deg", c.avoid_angle_max_deg, 0.0, 180.0);
+  for (const Setting<ControllerParams>& setting : controller_settings().settings)
+    if (setting.step_time) whole_steps("controller." + std::string(setting.key), c.*setting.number);
   if (c.avoid_angle_max_deg < c.avoid_angle_min_deg)
     fail("controller.avoid_angle_max_deg", num(c.avoid_angle_max_deg),
          fmt::format("must be >= controller.avoid_angle_min_deg ({})", c.avoid_angle_min_deg));
@@ -429,9 +430,6 @@ void validate(const Scenario& s) {
     fail(fmt::format("sensors.ir_distance[{}]", sn.ir_distance.size() - 1), num(sn.ir_distance.back()),
          fmt::format("the sensing range must be <= {} × robot.body_radius ({} m)", kMaxArenaInBodies,
                      kMaxArenaInBodies * rb.body_radius));
-  require_non_negative("sensors.ir_noise", sn.ir_noise);
-  require_range("sensors.ir_aperture_deg", sn.ir_aperture_deg, 1.0, 90.0);
-  require_positive("sensors.ir_threshold", sn.ir_threshold);
   require_range("sensors.ground_offset", sn.ground_offset, 0.0, rb.body_radius);
   // A collision is something the robot senses: no farther than its proximity sensors reach.
   require_range("controller.count_range", c.count_range, 0.0, last_sensed_distance(sn));
@@ -491,51 +489,69 @@ Scenario load_scenario(const std::string& path) {
   return scenario_from(root, path);
 }
 
+namespace {
+
+// One setting's value as scenario_to_toml writes it ({} prints the shortest representation that
+// reads back exactly).
+template <class S>
+std::string toml_value(const Setting<S>& s, const S& v) {
+  if (s.number) return fmt::format("{}", v.*s.number);
+  if (s.optional_number) return fmt::format("{}", *(v.*s.optional_number));
+  if (s.integer) return fmt::format("{}", v.*s.integer);
+  if (s.boolean) return fmt::format("{}", v.*s.boolean);
+  if (s.text) return toml_string(v.*s.text);
+  if (s.numbers) return fmt::format("[{}]", fmt::join(v.*s.numbers, ", "));
+  return fmt::format("\"{}\"", s.choices[static_cast<std::size_t>(s.choice.get(v))].name);
+}
+
+template <class S>
+bool differs_from_default(const Setting<S>& s, const S& v) {
+  const S d{};
+  if (s.number) return v.*s.number != d.*s.number;
+  if (s.optional_number) return v.*s.optional_number != d.*s.optional_number;
+  if (s.integer) return v.*s.integer != d.*s.integer;
+  if (s.boolean) return v.*s.boolean != d.*s.boolean;
+  if (s.text) return v.*s.text != d.*s.text;
+  if (s.numbers) return v.*s.numbers != d.*s.numbers;
+  return s.choice.get(v) != s.choice.get(d);
+}
+
+// Every setting of `table` as `key = value` lines, in declaration order. An absent optional is
+// not written; the settings marked written_if_any_differs only when one of them differs from
+// the default. A file comment starts at column 23 + the value's length (the layout of the
+// files written before the table existed).
+template <class S>
+void write_settings(std::string& out, const SettingTable<S>& table, const S& v) {
+  bool any_differs = false;
+  for (const Setting<S>& s : table.settings)
+    if (s.written_if_any_differs && differs_from_default(s, v)) any_differs = true;
+  for (const Setting<S>& s : table.settings) {
+    if (s.written_if_any_differs && !any_differs) continue;
+    if (s.optional_number && !(v.*s.optional_number)) continue;
+    out += fmt::format("{} = {}", s.key, toml_value(s, v));
+    if (!s.file_comment.empty())
+      out += fmt::format("{}# {}", std::string(s.key.size() < 20 ? 20 - s.key.size() : 1, ' '), s.file_comment);
+    out += "\n";
+  }
+}
+
+}  // namespace
+
 std::string scenario_to_toml(const Scenario& s) {
   // Written by hand rather than through toml++ so the key order matches DESIGN.md's example and
-  // every number round-trips ({} prints the shortest representation that reads back exactly).
+  // every number round-trips; the order and the comments are the declarations' (sim/settings.cpp).
   std::string out;
-  out += fmt::format("name = {}\n", toml_string(s.name));
-  out += fmt::format("robots = {}\n", s.robots);
-  out += fmt::format("arena_radius = {}        # m\n", s.arena_radius);
-  out += fmt::format("duration = {}            # s\n", s.duration);
-  out += fmt::format("control_step = {}        # s\n", s.control_step);
-  out += fmt::format("sample_period = {}       # s, occupancy trace\n", s.sample_period);
-  out += fmt::format("placement_gap = {}       # m, least gap between randomly placed resources\n", s.placement_gap);
-  out += fmt::format("initial_placement = \"{}\"\n", to_string(s.initial_placement));
+  write_settings(out, scenario_settings(), s);
   for (const Resource& r : s.resources) {
     out += "\n[[resources]]\n";
-    out += fmt::format("radius = {}\n", r.radius);
-    if (r.x) out += fmt::format("x = {}\ny = {}\n", *r.x, *r.y);
-    out += fmt::format("target = {}\n", r.target);
-    out += fmt::format("appears_at = {}\n", r.appears_at);
+    write_settings(out, resource_settings(), r);
   }
-  const ControllerParams& c = s.controller;
   out += "\n[controller]\n";
-  out += fmt::format("theta = {}\nrho = {}\ndecision_period = {}\nmean_run_duration = {}\n", c.theta, c.rho,
-                     c.decision_period, c.mean_run_duration);
-  out += fmt::format("avoid_duration = {}\nback_timeout = {}\ndensity = \"{}\"\nc_ref = {}\n", c.avoid_duration,
-                     c.back_timeout, to_string(c.density), c.c_ref);
-  // The readings added for the calibration are written when any differs from the present
-  // simulator's, so that every file written on the present simulator keeps its bytes.
-  const ControllerParams present;
-  if (c.leave_unit != present.leave_unit || c.count_range != present.count_range ||
-      c.count_walls != present.count_walls || c.avoid_angle_min_deg != present.avoid_angle_min_deg ||
-      c.avoid_angle_max_deg != present.avoid_angle_max_deg)
-    out += fmt::format(
-        "leave_unit = \"{}\"\ncount_range = {}\ncount_walls = {}\navoid_angle_min_deg = {}\n"
-        "avoid_angle_max_deg = {}\n",
-        to_string(c.leave_unit), c.count_range, c.count_walls, c.avoid_angle_min_deg, c.avoid_angle_max_deg);
-  const RobotParams& r = s.robot;
+  write_settings(out, controller_settings(), s.controller);
   out += "\n[robot]\n";
-  out += fmt::format("body_radius = {}\nwheel_base = {}\nmax_wheel_speed = {}\ncruise_speed = {}\n", r.body_radius,
-                     r.wheel_base, r.max_wheel_speed, r.cruise_speed);
-  const SensorParams& sn = s.sensors;
+  write_settings(out, robot_settings(), s.robot);
   out += "\n[sensors]\n";
-  out += fmt::format("ir_distance = [{}]\n", fmt::join(sn.ir_distance, ", "));
-  out += fmt::format("ir_reading = [{}]\n", fmt::join(sn.ir_reading, ", "));
-  out += fmt::format("ir_noise = {}\nir_aperture_deg = {}\nir_threshold = {}\nground_offset = {}\n", sn.ir_noise,
-                     sn.ir_aperture_deg, sn.ir_threshold, sn.ground_offset);
+  write_settings(out, sensor_settings(), s.sensors);
   return out;
 }
 
@@ -553,39 +569,53 @@ Scenario figure4a_scenario() {
 
 namespace {
 
-// One row per searchable key: where it lives in the scenario. A number is a member of one of
-// the three tables; a switch (an enum or a bool in the scenario) is read and written as 0 or 1.
+// One searchable setting (search_rank > 0 in sim/settings.cpp) as the scenario's number: a
+// number as it is, a switch (a boolean or a two-choice setting) as 0 or 1.
 struct SettingSlot {
   std::string_view key;
-  double ControllerParams::*controller = nullptr;  // at most one of the three is set
-  double SensorParams::*sensors = nullptr;
-  double RobotParams::*robot = nullptr;
-  double (*get)(const ControllerParams&) = nullptr;  // a switch: none of the three is set
-  void (*set)(ControllerParams&, bool) = nullptr;
+  int rank = 0;
+  bool is_switch = false;
+  bool step_time = false;
+  std::function<double(const Scenario&)> get;
+  std::function<void(Scenario&, double)> set;  // a switch: value is 0 or 1
 };
 
+template <class S>
+void add_slots(std::vector<SettingSlot>& slots, const SettingTable<S>& table, S Scenario::*part) {
+  for (const Setting<S>& setting : table.settings) {
+    if (setting.search_rank == 0) continue;
+    const Setting<S>* d = &setting;  // the tables are static: the pointer outlives the slots
+    SettingSlot slot;
+    slot.key = d->search_key.empty() ? d->key : d->search_key;
+    slot.rank = d->search_rank;
+    slot.step_time = d->step_time;
+    if (d->number) {
+      slot.get = [d, part](const Scenario& s) { return (s.*part).*(d->number); };
+      slot.set = [d, part](Scenario& s, double v) { (s.*part).*(d->number) = v; };
+    } else if (d->boolean) {
+      slot.is_switch = true;
+      slot.get = [d, part](const Scenario& s) { return (s.*part).*(d->boolean) ? 1.0 : 0.0; };
+      slot.set = [d, part](Scenario& s, double v) { (s.*part).*(d->boolean) = v == 1.0; };
+    } else if (d->choices.size() == 2) {
+      slot.is_switch = true;
+      slot.get = [d, part](const Scenario& s) { return static_cast<double>(d->choice.get(s.*part)); };
+      slot.set = [d, part](Scenario& s, double v) { d->choice.set(s.*part, v == 1.0 ? 1 : 0); };
+    } else {
+      throw std::logic_error(fmt::format("setting {} cannot be searched: not a number or a switch", d->key));
+    }
+    slots.push_back(std::move(slot));
+  }
+}
+
 const std::vector<SettingSlot>& setting_slots() {
-  static const std::vector<SettingSlot> slots = {
-      {"theta", &ControllerParams::theta},
-      {"rho", &ControllerParams::rho},
-      {"decision_period", &ControllerParams::decision_period},
-      {"mean_run_duration", &ControllerParams::mean_run_duration},
-      {"avoid_duration", &ControllerParams::avoid_duration},
-      {"back_timeout", &ControllerParams::back_timeout},
-      {"c_ref", &ControllerParams::c_ref},
-      {"ir_threshold", nullptr, &SensorParams::ir_threshold},
-      {"ir_noise", nullptr, &SensorParams::ir_noise},
-      {"ir_aperture_deg", nullptr, &SensorParams::ir_aperture_deg},
-      {"cruise_speed", nullptr, nullptr, &RobotParams::cruise_speed},
-      {"count_range", &ControllerParams::count_range},
-      {"avoid_angle_min_deg", &ControllerParams::avoid_angle_min_deg},
-      {"avoid_angle_max_deg", &ControllerParams::avoid_angle_max_deg},
-      {"leave_per_second", nullptr, nullptr, nullptr,
-       [](const ControllerParams& c) { return c.leave_unit == LeaveUnit::per_second ? 1.0 : 0.0; },
-       [](ControllerParams& c, bool on) { c.leave_unit = on ? LeaveUnit::per_second : LeaveUnit::per_decision; }},
-      {"count_walls", nullptr, nullptr, nullptr, [](const ControllerParams& c) { return c.count_walls ? 1.0 : 0.0; },
-       [](ControllerParams& c, bool on) { c.count_walls = on; }},
-  };
+  static const std::vector<SettingSlot> slots = [] {
+    std::vector<SettingSlot> out;
+    add_slots(out, controller_settings(), &Scenario::controller);
+    add_slots(out, sensor_settings(), &Scenario::sensors);
+    add_slots(out, robot_settings(), &Scenario::robot);
+    std::sort(out.begin(), out.end(), [](const SettingSlot& a, const SettingSlot& b) { return a.rank < b.rank; });
+    return out;
+  }();
   return slots;
 }
 
@@ -616,34 +646,21 @@ bool is_setting_key(std::string_view key) { return find_slot(key) != nullptr; }
 
 bool is_switch_key(std::string_view key) {
   const SettingSlot* slot = find_slot(key);
-  return slot && slot->set;
+  return slot && slot->is_switch;
 }
 
 bool is_step_time_key(std::string_view key) {
-  return key == "decision_period" || key == "avoid_duration" || key == "back_timeout";
+  const SettingSlot* slot = find_slot(key);
+  return slot && slot->step_time;
 }
 
 void apply_setting(Scenario& scenario, std::string_view key, double value) {
   const SettingSlot& slot = slot_of(key);
-  if (slot.set) {
-    if (value != 0.0 && value != 1.0)
-      throw std::invalid_argument(fmt::format("{} = {}: a switch, must be 0 or 1", key, value));
-    slot.set(scenario.controller, value == 1.0);
-  } else if (slot.controller) {
-    scenario.controller.*slot.controller = value;
-  } else if (slot.sensors) {
-    scenario.sensors.*slot.sensors = value;
-  } else {
-    scenario.robot.*slot.robot = value;
-  }
+  if (slot.is_switch && value != 0.0 && value != 1.0)
+    throw std::invalid_argument(fmt::format("{} = {}: a switch, must be 0 or 1", key, value));
+  slot.set(scenario, value);
 }
 
-double setting_value(const Scenario& scenario, std::string_view key) {
-  const SettingSlot& slot = slot_of(key);
-  if (slot.get) return slot.get(scenario.controller);
-  if (slot.controller) return scenario.controller.*slot.controller;
-  if (slot.sensors) return scenario.sensors.*slot.sensors;
-  return scenario.robot.*slot.robot;
-}
+double setting_value(const Scenario& scenario, std::string_view key) { return slot_of(key).get(scenario); }
 
 }  // namespace swarmtune::sim

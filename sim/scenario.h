@@ -1,6 +1,8 @@
 #pragma once
 // A scenario: everything fixed about one simulated experiment. Plain value structs with the
 // defaults of docs/simulator.md; validate() checks them once at the edge, the core trusts them.
+// Each member is declared once more, as a setting (key, unit, bounds, doc) in sim/settings.cpp,
+// which drives the reader, the writer, the per-setting checks and the searchable keys.
 
 #include <cstddef>
 #include <cstdint>
