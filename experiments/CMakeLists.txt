@@ -44,6 +44,7 @@ add_executable(swarmtune
   commands/experiment.cpp
   commands/fit_sim.cpp
   commands/report.cpp
+  commands/parameters.cpp
 )
 target_link_libraries(swarmtune PRIVATE swarmtune::sim swarmtune::fitness swarmtune::ga
   CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt TBB::tbb)

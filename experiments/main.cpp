@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
   cli::add_fit_sim(app);
   cli::add_report(app);
   cli::add_irace(app);
+  cli::add_parameters(app);
   app.add_subcommand("help", "help [COMMAND...]: a command's flags (swarmtune help evolve)")->allow_extras();
 
   const std::vector<std::string> args(argv + 1, argv + argc);

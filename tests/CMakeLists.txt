@@ -22,6 +22,7 @@ swarmtune_test(sim_tests
   sim/golden_test.cpp
   sim/shared_test.cpp
   sim/readings_test.cpp
+  sim/settings_test.cpp
 )
 target_link_libraries(sim_tests PRIVATE GTest::gmock)  # HasSubstr on error messages
 # Only sim and fitness: the arrows point one way, so these build without ga/.

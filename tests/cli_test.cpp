@@ -305,7 +305,7 @@ TEST(Usage, AMisspeltCommandIsNamedWithTheNearestOne) {
   EXPECT_EQ(r.output,
             "swarmtune: error: unknown command 'simulat' (did you mean simulate?); commands: simulate, "
             "calibrate, capacity, evaluate, model, evolve, refine, landscape, compare, experiment, "
-            "fit-sim, report, irace-runner, irace-setup, help\n");
+            "fit-sim, report, irace-runner, irace-setup, parameters, help\n");
   const Result nested = run("model odee");
   EXPECT_EQ(nested.status, 2);
   EXPECT_THAT(nested.output, HasSubstr("unknown model command 'odee' (did you mean ode?)"));

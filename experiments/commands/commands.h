@@ -19,5 +19,6 @@ void add_experiment(CLI::App& app);
 void add_fit_sim(CLI::App& app);
 void add_report(CLI::App& app);
 void add_irace(CLI::App& app);  // irace-runner and irace-setup
+void add_parameters(CLI::App& app);
 
 }  // namespace swarmtune::cli
