@@ -193,6 +193,29 @@ TEST_F(Cli, CalibrateRejectsAMissingScenarioNamingThePath) {
   EXPECT_THAT(out[0], HasSubstr(missing));
 }
 
+TEST_F(Cli, ParametersChecksAndUpdatesTheGeneratedSettingsTables) {
+  // What CI runs on docs/parameters.md: --check fails on a stale copy, naming it and the fix;
+  // --update rewrites only the text between the markers; then --check passes.
+  const std::string doc = path("doc.md");
+  std::ofstream(doc) << "# Head\n\n<!-- generated: scenario settings (swarmtune parameters --markdown) -->\nold\n"
+                        "<!-- end generated -->\ntail\n";
+  const Result stale = run("parameters --check '" + doc + "'");
+  EXPECT_EQ(stale.status, 2);
+  EXPECT_THAT(stale.output, AllOf(HasSubstr("--check " + doc), HasSubstr("swarmtune parameters --update")));
+  ASSERT_EQ(run("parameters --update '" + doc + "'").status, 0);
+  const std::string text = slurp(doc);
+  EXPECT_THAT(text, AllOf(StartsWith("# Head\n"), HasSubstr("| `ir_threshold` | number |"), HasSubstr("\ntail\n")));
+  EXPECT_THAT(text, ::testing::Not(HasSubstr("\nold\n")));
+  EXPECT_EQ(run("parameters --check '" + doc + "'").status, 0);
+  const Result printed = run("parameters --markdown");
+  EXPECT_EQ(printed.status, 0);
+  EXPECT_THAT(text, HasSubstr(printed.output));
+  // A file without the markers, and no flag at all, are refused.
+  std::ofstream(path("plain.md")) << "no markers\n";
+  EXPECT_EQ(run("parameters --check '" + path("plain.md") + "'").status, 2);
+  EXPECT_EQ(run("parameters").status, 2);
+}
+
 TEST_F(Cli, CapacityReportsFilledAndKeptPerRadiusBesideTheModelsS) {
   // --csv, the older spelling of --out, still works.
   const Result r = run("capacity --radii 0.15,0.3 --runs 2 --duration 600 --csv '" + path("cap.csv") + "'");
