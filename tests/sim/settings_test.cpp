@@ -142,5 +142,36 @@ TEST(Settings, TheCalibrationReadingsAreWrittenOnlyWhenOneDiffers) {
   EXPECT_EQ(scenario_to_toml(parse_scenario(text, "round trip")), text);
 }
 
+// Every declared key is written, under its table's header, once the optional ones are present;
+// a step time is a number (validate() reads it as one).
+template <class S>
+void expect_written(const SettingTable<S>& table, const std::string& text, const std::string& header) {
+  const std::size_t at = header.empty() ? 0 : text.find(header);
+  ASSERT_NE(at, std::string::npos) << header;
+  for (const Setting<S>& s : table.settings) {
+    std::string line = "\n";
+    line += s.key;
+    line += " = ";
+    EXPECT_NE(text.find(line, at == 0 ? 0 : at - 1), std::string::npos) << s.key;
+    if (s.step_time) {
+      EXPECT_NE(s.number, nullptr) << s.key;
+    }
+  }
+}
+
+TEST(Settings, EveryDeclaredKeyIsWritten) {
+  Scenario s = figure4a_scenario();
+  s.resources[0].x = 0.3;
+  s.resources[0].y = 0.0;
+  s.controller.count_walls = true;  // the calibration readings are written too
+  const std::string text = "\n" + scenario_to_toml(s);
+  expect_written(scenario_settings(), text, "");
+  expect_written(resource_settings(), text, "[[resources]]");
+  expect_written(controller_settings(), text, "[controller]");
+  expect_written(robot_settings(), text, "[robot]");
+  expect_written(sensor_settings(), text, "[sensors]");
+  EXPECT_EQ(scenario_to_toml(parse_scenario(text, "round trip")), text.substr(1));
+}
+
 }  // namespace
 }  // namespace swarmtune::sim
