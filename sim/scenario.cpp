@@ -240,37 +240,33 @@ Scenario from_table(const toml::table& root) {
 template <class S>
 void check_settings(const std::string& prefix, const SettingTable<S>& table, const S& v) {
   for (const Setting<S>& s : table.settings) {
-    const std::string field = prefix.empty() ? std::string(s.key) : prefix + "." + std::string(s.key);
+    // The value as the message shows it and what is allowed, set only when the check fails (the
+    // field's name is built then too: validate() runs on every evaluation's scenario).
+    std::string value, allowed;
     const Bounds& b = s.bounds;
     if (s.integer) {
       const int x = v.*s.integer;
       if (b.checked && (x < b.lo || (b.lo_open && x == b.lo)))
-        fail(field, std::to_string(x), fmt::format("must be {} {}", b.lo_open ? ">" : ">=", b.lo));
-      if (b.checked && x > b.hi) fail(field, std::to_string(x), fmt::format("must be <= {}", b.hi));
-      continue;
-    }
-    if (!s.choices.empty()) {
+        value = std::to_string(x), allowed = fmt::format("must be {} {}", b.lo_open ? ">" : ">=", b.lo);
+      else if (b.checked && x > b.hi) value = std::to_string(x), allowed = fmt::format("must be <= {}", b.hi);
+    } else if (!s.choices.empty()) {
       const int x = s.choice.get(v);
       if (x < 0 || x >= static_cast<int>(s.choices.size())) {
-        std::string names;
+        value = std::to_string(x), allowed = "must be ";
         for (std::size_t i = 0; i < s.choices.size(); ++i)
-          names += (i == 0 ? "" : i + 1 == s.choices.size() ? " or " : ", ") + std::string(s.choices[i].name);
-        fail(field, std::to_string(x), "must be " + names);
+          allowed += (i == 0 ? "" : i + 1 == s.choices.size() ? " or " : ", ") + std::string(s.choices[i].name);
       }
-      continue;
+    } else if (s.number || (s.optional_number && (v.*s.optional_number))) {
+      const double x = s.number ? v.*s.number : *(v.*s.optional_number);
+      if (!std::isfinite(x)) allowed = "must be a finite number";
+      else if (!b.checked) continue;
+      else if (std::isinf(b.hi) && b.lo_open && !(x > b.lo)) allowed = fmt::format("must be > {}", b.lo);
+      else if (std::isinf(b.hi) && !b.lo_open && x < b.lo) allowed = fmt::format("must be >= {}", b.lo);
+      else if (!std::isinf(b.hi) && (x < b.lo || x > b.hi || (b.lo_open && x == b.lo)))
+        allowed = fmt::format("must be in [{}, {}]", b.lo, b.hi);
+      if (!allowed.empty()) value = num(x);
     }
-    double x = 0.0;
-    if (s.number) x = v.*s.number;
-    else if (s.optional_number && (v.*s.optional_number)) x = *(v.*s.optional_number);
-    else continue;
-    require_finite(field, x);
-    if (!b.checked) continue;
-    if (std::isinf(b.hi)) {
-      if (b.lo_open && !(x > b.lo)) fail(field, num(x), fmt::format("must be > {}", b.lo));
-      if (!b.lo_open && x < b.lo) fail(field, num(x), fmt::format("must be >= {}", b.lo));
-    } else if (x < b.lo || x > b.hi || (b.lo_open && x == b.lo)) {
-      fail(field, num(x), fmt::format("must be in [{}, {}]", b.lo, b.hi));
-    }
+    if (!allowed.empty()) fail(prefix.empty() ? std::string(s.key) : prefix + "." + std::string(s.key), value, allowed);
   }
 }
 
