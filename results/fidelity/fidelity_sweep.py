@@ -9,7 +9,7 @@ stages from the old simulator to the current one) this measures, with `swarmtune
   - the crowded reference c_ref (events per 30 s window with the 10 robots on the full target),
     which sets the D convention of that setting (the paper: D ~ 1 on a crowded resource), so
     rho = 600 means the same thing in every row.
-Defaults are chosen from the paper and e-puck data first (README.md, "The simulator's choices"); this table only
+Defaults are chosen from the paper and e-puck data first (docs/simulator.md); this table only
 shows what follows from other choices. Usage:
   results/fidelity/fidelity_sweep.py BUILD/experiments/swarmtune OUT_DIR [--quick]
 """
