@@ -1,4 +1,5 @@
 #include "fitness/protocol.h"
+#include "fitness/protocol_toml.h"
 
 #include <charconv>
 #include <cmath>
@@ -217,14 +218,18 @@ void validate(const Protocol& protocol) {
 
 namespace {
 
-Protocol parse_protocol_tables(std::string_view toml_text, const std::string& source, bool run_tables) {
-  toml::table root;
+toml::table parse_text(std::string_view toml_text, const std::string& source) {
   try {
-    root = toml::parse(toml_text, source);
+    return toml::parse(toml_text, source);
   } catch (const toml::parse_error& e) {
     throw std::invalid_argument(
         fmt::format("{}:{}: {}", source, e.source().begin.line, sim::one_line(e.description())));
   }
+}
+
+}  // namespace
+
+Protocol protocol_from_table(toml::table root, const std::string& source, bool run_tables) {
   root.erase("parameters");  // a parameter space ([[parameters]]), read by ga::parse_ga_config
   if (run_tables) {
     root.erase("ga");  // an evolve run's own tables, read by ga::parse_run_config
@@ -312,14 +317,12 @@ Protocol parse_protocol_tables(std::string_view toml_text, const std::string& so
   return protocol;
 }
 
-}  // namespace
-
 Protocol parse_protocol(std::string_view toml_text, const std::string& source) {
-  return parse_protocol_tables(toml_text, source, false);
+  return protocol_from_table(parse_text(toml_text, source), source, false);
 }
 
 Protocol parse_run_protocol(std::string_view toml_text, const std::string& source) {
-  return parse_protocol_tables(toml_text, source, true);
+  return protocol_from_table(parse_text(toml_text, source), source, true);
 }
 
 Protocol load_protocol(const std::string& path) {

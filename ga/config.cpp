@@ -1,4 +1,5 @@
 #include "ga/config.h"
+#include "ga/config_toml.h"
 
 #include <algorithm>
 #include <cmath>
@@ -537,6 +538,10 @@ GaConfig parse_ga_config(std::string_view toml_text, const std::string& source, 
   } catch (const toml::parse_error& e) {
     throw std::invalid_argument(fmt::format("{}: {}", source, sim::one_line(e.description())));
   }
+  return ga_config_from_table(root, source, program_names);
+}
+
+GaConfig ga_config_from_table(const toml::table& root, const std::string& source, bool program_names) {
   GaConfig c;
   c.program_names = program_names;
   const toml::table* ga = root["ga"].as_table();

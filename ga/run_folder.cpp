@@ -24,7 +24,9 @@
 #include <nlohmann/json.hpp>
 #include <toml++/toml.h>
 
+#include "fitness/protocol_toml.h"
 #include "ga/breed.h"
+#include "ga/config_toml.h"
 #include "sim/checksum.h"
 #include "sim/io.h"
 
@@ -744,10 +746,10 @@ RunConfigFile parse_run_config(std::string_view toml_text, const std::string& so
                          "a program's run file ([objective]) holds only [objective], [ga], [[parameters]] and "
                          "[run]; a protocol's keys belong to a simulator run");
     file.program = program_from(root, source);
-    file.ga = parse_ga_config(toml_text, source, /*program_names=*/true);
+    file.ga = ga_config_from_table(root, source, /*program_names=*/true);
   } else {
-    file.protocol = fitness::parse_run_protocol(toml_text, source);
-    file.ga = parse_ga_config(toml_text, source);
+    file.protocol = fitness::protocol_from_table(root, source, /*run_tables=*/true);
+    file.ga = ga_config_from_table(root, source);
   }
   const toml::node* node = root.get("run");
   if (node == nullptr) return file;

@@ -534,7 +534,7 @@ void write_settings(std::string& out, const SettingTable<S>& table, const S& v) 
 }  // namespace
 
 std::string scenario_to_toml(const Scenario& s) {
-  // Written by hand rather than through toml++ so the key order matches DESIGN.md's example and
+  // Written by hand rather than through toml++ so the key order matches docs/parameters.md's tables and
   // every number round-trips; the order and the comments are the declarations' (sim/settings.cpp).
   std::string out;
   write_settings(out, scenario_settings(), s);

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Hostile text in every page and picture swarmtune writes (issue 40): scenario names made by a
+"""Hostile text in every page and picture swarmtune writes: scenario names made by a
 fixed-seed generator from the pieces that break markup (< > & " ', </script>, <!--, ]]>,
 javascript:, control characters, non-ASCII UTF-8, placeholders of the page's template, very long
 strings) go through `swarmtune simulate --svg --html`, and hostile folder, file, parameter and

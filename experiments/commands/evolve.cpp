@@ -20,7 +20,6 @@
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
-#include <toml++/toml.h>
 #include <unistd.h>
 
 #include "experiments/commands/commands.h"
@@ -198,17 +197,6 @@ int program_held_out_runs(const ga::GaConfig& ga, int trials) {
                                      static_cast<double>(kProgramHeldOutRuns)));
 }
 
-// Whether the TOML file at `path` sets [ga] `key` itself.
-bool file_sets_ga_key(const std::string& path, const char* key) {
-  try {
-    const toml::table root = toml::parse(sim::read_file(path, sim::kMaxSettingsBytes), path);
-    const toml::table* ga = root["ga"].as_table();
-    return ga != nullptr && ga->contains(key);
-  } catch (const toml::parse_error&) {
-    return false;  // command_space has refused it already, naming the file
-  }
-}
-
 void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
   validate(o.common);
   check_objective_flags(o.objective, o.common, cmd, /*space_required=*/!o.resume);
@@ -279,12 +267,12 @@ void run_evolve(const EvolveOptions& o, const CLI::App& cmd) {
     if (!seed_given && file->seed) spec.seed = *file->seed;
     if (!engine_given && file->engine) spec.engine = *file->engine;
   } else if (program) {
-    spec.ga = command_space(o.objective);
+    const SpaceFile space = read_space_file(o.objective);
+    spec.ga = space.space;
     ga_from = o.objective.space;
     // Unless --held-out-trials or the --space file's [ga] says otherwise (set after the flags,
     // which change the training budget it follows).
-    held_out_follows_budget =
-        !o.held_out_trials && !(!o.objective.space.empty() && file_sets_ga_key(o.objective.space, "held_out_trials"));
+    held_out_follows_budget = !o.held_out_trials && !space.sets_held_out_trials;
   } else {
     protocol = resolve_protocol(o.common);
   }

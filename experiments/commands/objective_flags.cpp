@@ -6,6 +6,7 @@
 
 #include <toml++/toml.h>
 
+#include "ga/config_toml.h"
 #include "sim/io.h"
 
 namespace swarmtune::cli {
@@ -64,12 +65,21 @@ void check_objective_flags(const ObjectiveFlags& flags, const ProtocolFlags& pro
   if (given("--engine")) throw std::invalid_argument("--engine and --objective-command: the program is the engine");
 }
 
-ga::GaConfig command_space(const ObjectiveFlags& flags) {
+ga::GaConfig command_space(const ObjectiveFlags& flags) { return read_space_file(flags).space; }
+
+SpaceFile read_space_file(const ObjectiveFlags& flags) {
   const std::string text = sim::read_file(flags.space, sim::kMaxSettingsBytes);
-  ga::GaConfig space = ga::parse_ga_config(text, flags.space, /*program_names=*/true);
+  toml::table root;
+  try {
+    root = toml::parse(text, flags.space);
+  } catch (const toml::parse_error& e) {
+    throw std::invalid_argument(fmt::format("{}: {}", flags.space, sim::one_line(e.description())));
+  }
+  SpaceFile file;
+  file.space = ga::ga_config_from_table(root, flags.space, /*program_names=*/true);
+  ga::GaConfig& space = file.space;
   // A space file holds [ga] and [[parameters]] only: a misspelt table ([[parameter]]) would
   // otherwise leave the space empty or short without a word.
-  const toml::table root = toml::parse(text, flags.space);  // parse_ga_config has read it already
   for (const auto& [key, node] : root)
     if (key.str() != "ga" && key.str() != "parameters")
       throw std::invalid_argument(
@@ -82,7 +92,9 @@ ga::GaConfig command_space(const ObjectiveFlags& flags) {
                     "(name, range or choices)",
                     flags.space));
   apply_direction_flags(flags, space);
-  return space;
+  const toml::table* ga = root["ga"].as_table();
+  file.sets_held_out_trials = ga != nullptr && ga->contains("held_out_trials");
+  return file;
 }
 
 void apply_direction_flags(const ObjectiveFlags& flags, ga::GaConfig& config) {

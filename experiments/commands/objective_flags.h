@@ -37,6 +37,13 @@ void check_objective_flags(const ObjectiveFlags& flags, const ProtocolFlags& pro
 // it; a table or key other than [ga] and [[parameters]] is refused naming it. --minimize or
 // --maximize overrides the file's [ga] direction.
 ga::GaConfig command_space(const ObjectiveFlags& flags);
+// command_space, with what else the file's one parse says: whether its [ga] sets
+// held_out_trials itself (a program run's held-out size follows its budget otherwise).
+struct SpaceFile {
+  ga::GaConfig space;
+  bool sets_held_out_trials = false;
+};
+SpaceFile read_space_file(const ObjectiveFlags& flags);
 // --minimize or --maximize, when one is given, sets config.direction (the flag overrides a file).
 void apply_direction_flags(const ObjectiveFlags& flags, ga::GaConfig& config);
 // The program's objective on `purpose`'s stream of master seed `seed`, `trials` runs per

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Property test of the Python module's edge (issue 40): every public function of `swarmtune`,
+"""Property test of the Python module's edge: every public function of `swarmtune`,
 every argument position (and the places inside one: a params entry, a list's element, a box's
 bound), each of 475 generated Python values: None, bools, ints up to 10**5000, floats with
 NaN and ±inf, strings (a lone surrogate, a NUL), bytes, complex, Fraction, Decimal, paths, objects
