@@ -36,7 +36,10 @@ for refine, compare-settings.json's for compare) or, when none was recorded, the
 columns of evaluations.csv or runs.csv (each a real on a linear axis, or a categorical where a
 value is not a number). Nothing of the paper's controller is on such a page: config.toml is shown
 without the GA's keys for the paper's gene, which a program's space does not use. --axes is for a
-program's run only, and --landscape (the simulator's grid) for the paper's only.
+program's run only, and --landscape (the simulator's grid) for the paper's only. A Python
+callable's run (swarmtune.optimize(..., out=DIR) or AskTell.write(DIR): a refine folder whose
+best.json has engine "python") is drawn as a program's refine, its values fn's own: the best so
+far is the lowest where best.json's direction is "minimize".
 
 Writes RUN_DIR/report.html (for a CSV given directly: report.html beside landscape.csv, or
 NAME.report.html beside NAME.csv), or --out FILE, atomically (a temporary file in the same
@@ -729,13 +732,14 @@ def chart_held_out(held, best):
 PROGRAM_FITNESS_LABEL = "fitness"  # a program's fitness is its own number: no formula
 
 
-def chart_refine_curve(ev, program=False, space=None):
-    """Each evaluation's fitness, by phase, and the best so far; a program's hover shows its space's
+def chart_refine_curve(ev, program=False, space=None, minimize=False, x_title=None):
+    """Each evaluation's fitness, by phase, and the best so far (the lowest when `minimize`: a
+    Python callable's run with direction "minimize"); a program's hover shows its space's
     parameters (`space`)."""
-    best_so_far, top = [], -math.inf
+    best_so_far, top = [], math.inf if minimize else -math.inf
     for f, v in zip(ev["fitness"], ev["valid"]):
         if v and math.isfinite(f):
-            top = max(top, f)
+            top = min(top, f) if minimize else max(top, f)
         best_so_far.append(top if math.isfinite(top) else math.nan)
     fig = go.Figure()
     for k, phase in enumerate(dict.fromkeys(ev["phase"])):
@@ -754,8 +758,8 @@ def chart_refine_curve(ev, program=False, space=None):
             name=f"evaluation ({phase})"))
     fig.add_trace(go.Scatter(x=ev["index"], y=best_so_far, mode="lines", name="best so far (training)",
                              line=dict(color="darkred", width=2, shape="hv")))
-    base_layout(fig, "evaluation (each is --objective-trials runs of the program)" if program
-                else "evaluation (each uses the protocol's trials)",
+    base_layout(fig, x_title or ("evaluation (each is --objective-trials runs of the program)" if program
+                                 else "evaluation (each uses the protocol's trials)"),
                 PROGRAM_FITNESS_LABEL if program else FITNESS_LABEL, 480)
     data = {"index": ev["index"], "phase": ev["phase"], "fitness": ev["fitness"], "valid": ev["valid"],
             "cumulative_simulations": ev["cumulative"], "best_so_far": best_so_far}
@@ -1548,8 +1552,8 @@ def refine_page(folder, options):
     best_path = os.path.join(folder, "best.json")
     best = read_json(best_path)
     algorithm = field(best, "algorithm", best_path, str)
-    if best.get("engine") == "program":  # --objective-command: the problem is the program's space
-        bounded(best, "fitness", best_path)
+    if best.get("engine") in ("program", "python"):  # a program's space (--objective-command, or
+        bounded(best, "fitness", best_path)              # a Python callable: swarmtune.optimize, AskTell)
         return refine_program_page(folder, options, best, best_path, algorithm)
     paper_only(folder, options)
     paper_point(best, best_path)
@@ -1694,8 +1698,23 @@ def refine_space(folder, best, best_path, header, rows, ev_path):
     return space
 
 
+def python_intro(objective, best):
+    """What a Python run's objective was: the callable (optimize) or the values told (AskTell)."""
+    direction = best.get("direction", "maximize")
+    if objective.get("interface") == "AskTell":
+        what = "values told to a <code>swarmtune.AskTell</code>"
+    else:
+        what = f"a Python callable, <code>{esc(str(objective.get('callable', '?')))}</code> (swarmtune.optimize)"
+    return (f"<p>The objective was {what}, to {esc(str(direction))}; one evaluation is one value. "
+            "Its parameters are its space's own.</p>")
+
+
 def refine_program_page(folder, options, best, best_path, algorithm):
-    """A refine run of a program: its space from the run's recorded --space text."""
+    """A refine run of a program: its space from the run's recorded --space text. A Python
+    callable's run (engine "python": swarmtune.optimize or AskTell) is drawn the same way, its
+    values fn's own in the direction best.json records."""
+    python = best.get("engine") == "python"
+    minimize = python and best.get("direction") == "minimize"
     no_landscape(folder, options)
     ev_path = os.path.join(folder, "evaluations.csv")
     header, rows = read_csv(ev_path, ["index", "phase", "fitness", "valid", "cumulative"])
@@ -1713,8 +1732,13 @@ def refine_program_page(folder, options, best, best_path, algorithm):
     start = point_of(start, space, best_path, " in start") if isinstance(start, dict) else None
     held = best.get("held_out") if isinstance(best.get("held_out"), dict) else None
     objective = best.get("objective") if isinstance(best.get("objective"), dict) else {}
-    blocks = ["<h2>The answer</h2>", program_intro(objective, objective.get("trials"))]
-    if held is not None:
+    blocks = ["<h2>The answer</h2>", python_intro(objective, best) if python else
+              program_intro(objective, objective.get("trials"))]
+    if python:
+        blocks.append(program_answer_html(space, best["point"], best["fitness"], None,
+                                          f"The {'lowest' if minimize else 'highest'} of the "
+                                          f"{best.get('evaluations', '?')} values.", "value"))
+    elif held is not None:
         ci = field(held, "ci", best_path, list, " in held_out")
         blocks.append(program_answer_html(space, best["point"], best["fitness"], ci,
                                           f"Held-out fitness over {held.get('trials', '?')} runs of the program; "
@@ -1724,12 +1748,14 @@ def refine_program_page(folder, options, best, best_path, algorithm):
                                           "Training fitness (no held-out re-evaluation: --held-out-trials 0)."))
     if start is not None:
         blocks.append(f"<p>Started from {esc(point_label(space, start))}.</p>")
-    blocks += [chart_refine_curve(ev, True, space), chart_space_refine_points(ev, space, axes, best, start)]
+    blocks += [chart_refine_curve(ev, True, space, minimize, "evaluation" if python else None),
+               chart_space_refine_points(ev, space, axes, best, start)]
     settings = [(k, v) for k, v in best.items() if k not in set(space.names()) | {"held_out", "point", "objective"}]
     settings += [(f"objective.{k}", v) for k, v in objective.items() if k != "space"]
     blocks += ["<h2>Settings</h2>", settings_html(settings, "best.json")]
     return Page("refine", f"refine run {os.path.basename(os.path.abspath(folder))}",
-                f"{algorithm}, budget {best.get('budget', '?')} runs of the program, seed {best.get('seed', '?')}; "
+                f"{algorithm}, budget {best.get('budget', '?')} "
+                f"{'evaluations' if python else 'runs of the program'}, seed {best.get('seed', '?')}; "
                 f"parameters {space.names_text()}", blocks)
 
 

@@ -11,6 +11,8 @@ add_library(swarmtune_ga
   held_out_stage.cpp
   progress.cpp
   optimiser.cpp
+  ask_tell.cpp
+  run_log.cpp
   optimisers/families.cpp
   optimisers/ga.cpp
   optimisers/nlopt.cpp

@@ -45,6 +45,7 @@ swarmtune_test(ga_tests
   ga/evaluator_run_test.cpp
   ga/checkpoint_test.cpp
   ga/space_test.cpp
+  ga/ask_tell_test.cpp   # threads: run under ThreadSanitizer by .ci/run with the rest of ga_tests
 )
 target_link_libraries(ga_tests PRIVATE GTest::gmock)
 swarmtune_test(evolve_cli_tests ga/evolve_cli_test.cpp)
@@ -191,6 +192,10 @@ if(TARGET swarmtune_python)
   add_test(NAME optuna_test
     COMMAND ${SWARMTUNE_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/optuna_test.py
       $<TARGET_FILE:swarmtune> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/optuna_test)
+  # swarmtune.optimize and AskTell on a Python callable over x, y, an integer and a categorical; the
+  # run folder drawn by `swarmtune report` (SWARMTUNE_BINARY).
+  add_test(NAME python_optimize_test
+    COMMAND ${SWARMTUNE_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/optimize_test.py)
   add_test(NAME compare_join_test
     COMMAND ${SWARMTUNE_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/compare_join_test.py
       $<TARGET_FILE:swarmtune> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/compare_join_test)
@@ -198,6 +203,7 @@ if(TARGET swarmtune_python)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pip_install_test.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}
       ${CMAKE_CURRENT_BINARY_DIR}/pip_install_test $<TARGET_FILE:swarmtune>)
   set_tests_properties(pip_install_test PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
-  set_tests_properties(python_module_test python_module_property_test optuna_test compare_join_test PROPERTIES
+  set_tests_properties(python_module_test python_module_property_test python_optimize_test optuna_test
+    compare_join_test PROPERTIES
     ENVIRONMENT "${_swarmtune_python_env}" TIMEOUT 300 SKIP_RETURN_CODE 77)
 endif()

@@ -39,13 +39,14 @@ endforeach()
 pybind11_add_module(swarmtune_python MODULE NO_EXTRAS
   module.cpp
   ${PROJECT_SOURCE_DIR}/experiments/commands/common.cpp   # evaluate --json's report, the engine table
+  ${PROJECT_SOURCE_DIR}/experiments/commands/objective_flags.cpp   # a space file's reader (command_space)
 )
 set_target_properties(swarmtune_python PROPERTIES OUTPUT_NAME swarmtune)
 target_include_directories(swarmtune_python PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(swarmtune_python PRIVATE swarmtune::sim swarmtune::model swarmtune::fitness
-  swarmtune::ga CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt TBB::tbb)
+  swarmtune::ga CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt TBB::tbb tomlplusplus::tomlplusplus)
 swarmtune_defaults(swarmtune_python)
-target_compile_definitions(swarmtune_python PRIVATE SWARMTUNE_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(swarmtune_python PRIVATE SWARMTUNE_VERSION="${PROJECT_VERSION}" TOML_HEADER_ONLY=0)
 # `cmake --install` puts the module and its type stubs where Debian's /usr/bin/python3 looks under
 # the prefix: PREFIX/lib/python3.X/dist-packages is on its sys.path for /usr/local (its default
 # scheme) and for /usr; for any other prefix, add that folder to PYTHONPATH.

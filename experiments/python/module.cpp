@@ -5,6 +5,10 @@
 //       -> dict, the object `swarmtune evaluate --json` prints (evaluate_json: its text)
 //   simulate(params=None, *, scenario, seed, robots, duration)
 //       -> numpy float64 array, one row per sample: t, outside, r0, r1, ... (trace.csv's columns)
+//   optimize(fn, space, *, optimizer, budget, seed, direction, out, replace, population) -> dict,
+//       and AskTell(space, ...) with ask() / tell(params, value): any optimiser of ga/optimiser.h
+//       on a Python callable over a program's space (the section "The optimisers for a Python
+//       callable" below)
 //
 // Every argument is checked here, at the edge, through one set of conversions (to_real, to_int,
 // to_seed, to_text, to_path, to_reals, to_box below): pybind11 hands each one over as the object
@@ -25,7 +29,9 @@
 #include <cstdint>
 #include <filesystem>
 #include <limits>
+#include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -34,12 +40,17 @@
 #include <fmt/ranges.h>
 
 #include "experiments/commands/common.h"
+#include "experiments/commands/objective_flags.h"
 #include "fitness/evaluator.h"
 #include "fitness/protocol.h"
+#include "ga/ask_tell.h"
 #include "ga/config.h"
+#include "ga/optimiser.h"
 #include "ga/repeat_seeds.h"
+#include "ga/run_log.h"
 #include "ga/space.h"
 #include "ga/statistics.h"
+#include "sim/io.h"
 #include "sim/readings.h"
 #include "sim/scenario.h"
 #include "sim/world.h"
@@ -88,6 +99,18 @@ struct OptionalStrType {
 struct OptionalPathType {
   static constexpr auto name = py::detail::const_name("Optional[Union[str, os.PathLike]]");
 };
+struct PathType {
+  static constexpr auto name = py::detail::const_name("Union[str, os.PathLike]");
+};
+struct BoolType {
+  static constexpr auto name = py::detail::const_name("bool");
+};
+struct CallableType {
+  static constexpr auto name = py::detail::const_name("Callable[[dict], float]");
+};
+struct SpaceType {
+  static constexpr auto name = py::detail::const_name("Union[dict, str, os.PathLike]");
+};
 using Int = Arg<IntType>;
 using OptionalInt = Arg<OptionalIntType>;
 using Float = Arg<FloatType>;
@@ -99,6 +122,10 @@ using OptionalDict = Arg<OptionalDictType>;
 using Str = Arg<StrType>;
 using OptionalStr = Arg<OptionalStrType>;
 using OptionalPath = Arg<OptionalPathType>;
+using Path = Arg<PathType>;
+using Bool = Arg<BoolType>;
+using Callable = Arg<CallableType>;
+using Space = Arg<SpaceType>;
 
 }  // namespace swarmtune::python
 
@@ -426,12 +453,15 @@ fitness::Candidate candidate_of(const py::handle& params) {
 }
 
 // A file: a str or an os.PathLike (not None: the callers take None as "the built-in one").
-std::string to_path(const py::handle& value, std::string_view field) {
+// A str or an os.PathLike as the file system's bytes (os.fsencode: what Python's own open()
+// would use) and the text the messages show (os.fsdecode); anything else a TypeError saying it
+// must be `wanted`, a NUL a ValueError.
+struct PathText {
+  std::string bytes, text;
+};
+PathText path_text(const py::handle& value, std::string_view field, std::string_view wanted) {
   if (!PyUnicode_Check(value.ptr()) && !py::hasattr(value, "__fspath__"))
-    raise(PyExc_TypeError,
-          fmt::format("{} = {}: must be a path (str or os.PathLike) or None", field, typed_text_of(value)));
-  // The file system's bytes (os.fsencode: what Python's own open() would use), and the text
-  // the messages show (os.fsdecode).
+    raise(PyExc_TypeError, fmt::format("{} = {}: must be {}", field, typed_text_of(value), wanted));
   py::object os = py::module_::import("os"), encoded, shown;
   try {
     const py::object path = os.attr("fspath")(value);
@@ -440,10 +470,15 @@ std::string to_path(const py::handle& value, std::string_view field) {
   } catch (py::error_already_set& e) {
     raise(PyExc_TypeError, fmt::format("{} = {}: not a path: {}", field, typed_text_of(value), e.what()));
   }
-  const std::string path(PyBytes_AS_STRING(encoded.ptr()), static_cast<std::size_t>(PyBytes_GET_SIZE(encoded.ptr())));
-  const std::string text = utf8_of(shown);
-  if (path.find('\0') != std::string::npos)
+  PathText p{{PyBytes_AS_STRING(encoded.ptr()), static_cast<std::size_t>(PyBytes_GET_SIZE(encoded.ptr()))},
+             utf8_of(shown)};
+  if (p.bytes.find('\0') != std::string::npos)
     raise(PyExc_ValueError, fmt::format("{} = {}: a path cannot hold a NUL character", field, text_of(shown)));
+  return p;
+}
+
+std::string to_path(const py::handle& value, std::string_view field) {
+  const auto [path, text] = path_text(value, field, "a path (str or os.PathLike) or None");
   if (path.empty()) raise(PyExc_FileNotFoundError, fmt::format("{} = '': no such file (an empty path)", field));
   // Python's own classes: a directory is IsADirectoryError, anything else not a file (a FIFO, a
   // device) a ValueError saying what it is, a missing path FileNotFoundError.
@@ -626,6 +661,514 @@ std::vector<std::pair<double, double>> to_box(const py::handle& value) {
   return box;
 }
 
+// ---------------------------------------------------------------------------------------------
+// The optimisers for a Python callable: optimize(fn, space, ...) runs one in this thread, fn
+// called for each candidate; AskTell hands the candidates out (ga/ask_tell.h). Both search a
+// program's space (ga/space.h, GaConfig::program_names): its parameters by their own names,
+// integers as int, a categorical as its choice (str). The optimisers maximise: a minimised fn is
+// negated where they see it and negated back in everything this layer returns and writes, so
+// the user sees fn's own values with the direction recorded.
+
+constexpr long long kMaxBudget = 1'000'000'000'000LL;      // evaluations: the CLI's --budget bound
+constexpr long long kUnlimited = 1'000'000'000'000'000LL;  // an AskTell without a budget
+constexpr const char* kPythonEngine = "python";            // best.json's engine: the objective was a callable
+
+enum class Direction { maximize, minimize };
+std::string_view to_string(Direction d) { return d == Direction::minimize ? "minimize" : "maximize"; }
+double sign_of(Direction d) { return d == Direction::minimize ? -1.0 : 1.0; }
+
+Direction direction_of(const py::handle& value) {
+  constexpr std::string_view kDirections = "'maximize' or 'minimize'";
+  const std::string d = to_text(value, "direction", fmt::format("a str: {}", kDirections));
+  if (d == "maximize") return Direction::maximize;
+  if (d == "minimize") return Direction::minimize;
+  raise(PyExc_ValueError, fmt::format("direction = {}: must be {}", text_of(value), kDirections));
+}
+
+bool to_bool(const py::handle& value, std::string_view field) {
+  if (!PyBool_Check(value.ptr()))
+    raise(PyExc_TypeError, fmt::format("{} = {}: must be a bool (True or False)", field, typed_text_of(value)));
+  return value.ptr() == Py_True;
+}
+
+// A path that need not exist yet (a run folder): a str or an os.PathLike, as the file system's
+// bytes, not empty, no NUL.
+std::string to_folder(const py::handle& value, std::string_view field) {
+  std::string path = path_text(value, field, "a folder's path (str or os.PathLike) or None").bytes;
+  if (path.empty()) raise(PyExc_ValueError, fmt::format("{} = '': give the run folder's path", field));
+  return path;
+}
+
+constexpr std::string_view kSpaceHelp =
+    "a dict {name: (low, high)} for a real, or {name: {'type': 'real' | 'integer' | 'log' | 'categorical', "
+    "'low': .., 'high': .., 'choices': [str, ...], 'default': ..}}, or the path of a space file (TOML "
+    "[[parameters]], docs/parameters.md)";
+
+// One entry of a space dict as a parameter of a program's space: (low, high) or a dict.
+ga::Parameter parameter_of(const std::string& name, const py::handle& entry, const std::string& field) {
+  ga::Parameter p;
+  p.name = name;
+  std::optional<py::object> low, high, choices, fallback;
+  if (PyDict_Check(entry.ptr())) {
+    static constexpr std::string_view kKeys[] = {"type", "low", "high", "choices", "default"};
+    std::string type = "";
+    for (const auto& [key, value] : py::reinterpret_borrow<py::dict>(entry)) {
+      const std::string k = PyUnicode_Check(key.ptr()) ? utf8_of(key) : std::string();
+      if (std::find(std::begin(kKeys), std::end(kKeys), k) == std::end(kKeys))
+        raise(PyUnicode_Check(key.ptr()) ? PyExc_ValueError : PyExc_TypeError,
+              fmt::format("{}: unknown key {}; allowed: type, low, high, choices, default", field, typed_text_of(key)));
+      const py::object v = py::reinterpret_borrow<py::object>(value);
+      if (k == "type") type = to_text(v, field + "['type']", "a str: 'real', 'integer', 'log' or 'categorical'");
+      else if (k == "low") low = v;
+      else if (k == "high") high = v;
+      else if (k == "choices") choices = v;
+      else fallback = v;
+    }
+    if (type.empty()) type = choices ? "categorical" : "real";
+    if (type == "integer") p.type = ga::ParameterType::integer;
+    else if (type == "log") p.scale = ga::Scale::log10;
+    else if (type == "categorical") p.type = ga::ParameterType::categorical;
+    else if (type != "real")
+      raise(PyExc_ValueError, fmt::format("{}['type'] = '{}': must be 'real', 'integer', 'log' (a real searched "
+                                          "on a log scale) or 'categorical'",
+                                          field, type));
+  } else if (PyTuple_Check(entry.ptr()) || PyList_Check(entry.ptr()) || is_array(entry)) {
+    const std::vector<py::object> bounds = items_of(entry, field, 1, "a (low, high) pair of numbers");
+    if (bounds.size() != 2)
+      raise(PyExc_ValueError,
+            fmt::format("{} = {}: a real's (low, high) is two numbers, not {}", field, text_of(entry), bounds.size()));
+    low = bounds[0];
+    high = bounds[1];
+  } else {
+    raise(PyExc_TypeError, fmt::format("{} = {}: must be (low, high) or a dict; the space is {}", field,
+                                       typed_text_of(entry), kSpaceHelp));
+  }
+  const std::string kind = std::string(ga::to_string(p.type)) + (p.scale == ga::Scale::log10 ? " (log)" : "");
+  if (p.type == ga::ParameterType::categorical) {
+    if (low || high) raise(PyExc_ValueError, fmt::format("{}: a categorical has choices, not 'low' and 'high'", field));
+    if (!choices) raise(PyExc_ValueError, fmt::format("{}: a categorical needs 'choices', a list of str", field));
+    for (const py::object& c : items_of(*choices, field + "['choices']", 1, "a list of str")) {
+      const std::string item = fmt::format("{}['choices'][{}]", field, p.choices.size());
+      const std::string choice = to_text(c, item, "a str");
+      // A space file's rule (ga/config.cpp): a choice is one word of a program's command line and
+      // one cell of evaluations.csv.
+      const bool plain =
+          !choice.empty() && choice.size() <= 256 && std::all_of(choice.begin(), choice.end(), [](char ch) {
+            const auto u = static_cast<unsigned char>(ch);
+            return u > 0x20 && u != 0x7f && ch != '\'' && ch != '"' && ch != '\\';
+          });
+      if (!plain)
+        raise(PyExc_ValueError, fmt::format("{} = {}: a choice is 1 to 256 printable characters, no blanks, quotes "
+                                            "or backslashes",
+                                            item, text_of(c)));
+      p.choices.push_back(choice);
+    }
+    p.lo = 0.0;
+    p.hi = static_cast<double>(p.choices.size());
+    if (fallback) {
+      const std::string d = to_text(*fallback, field + "['default']", "a str, one of the choices");
+      const auto it = std::find(p.choices.begin(), p.choices.end(), d);
+      if (it == p.choices.end())
+        raise(PyExc_ValueError, fmt::format("{}['default'] = {}: must be one of the choices ({})", field,
+                                            text_of(*fallback), fmt::join(p.choices, ", ")));
+      p.default_value = static_cast<double>(it - p.choices.begin());
+    }
+  } else {
+    if (choices) raise(PyExc_ValueError, fmt::format("{}: 'choices' is for a categorical, not a {}", field, kind));
+    if (!low || !high) raise(PyExc_ValueError, fmt::format("{}: a {} parameter needs 'low' and 'high'", field, kind));
+    p.lo = to_real(*low, field + "['low']");
+    p.hi = to_real(*high, field + "['high']");
+    if (!(p.lo < p.hi) || !std::isfinite(p.hi - p.lo))
+      raise(PyExc_ValueError, fmt::format("{}: low = {}, high = {}: must have low < high (and high − low a finite "
+                                          "float)",
+                                          field, p.lo, p.hi));
+    if (fallback) p.default_value = to_real(*fallback, field + "['default']");
+  }
+  p.sigma = 0.1 * (p.gene_hi() - p.gene_lo());     // as a space file's default (ga/config.cpp)
+  ga::validate(p, field, /*program_names=*/true);  // the space file's rules: name, range, log, default
+  return p;
+}
+
+// The space: a dict (parameter_of per entry, in its order) or a space file's path (the CLI's
+// --space reader, [ga] settings included).
+ga::GaConfig space_of(const py::handle& space) {
+  if (PyUnicode_Check(space.ptr()) || py::hasattr(space, "__fspath__")) {
+    cli::ObjectiveFlags flags;
+    flags.space = to_path(space, "space");
+    try {
+      return cli::command_space(flags);
+    } catch (const std::invalid_argument& e) {  // the file's refusal names the file and the field
+      raise(PyExc_ValueError, fmt::format("space = {}: {}", text_of(space), e.what()));
+    } catch (const std::runtime_error& e) {  // cannot be read
+      raise(PyExc_OSError, fmt::format("space = {}: {}", text_of(space), e.what()));
+    }
+  }
+  if (!PyDict_Check(space.ptr()))
+    raise(PyExc_TypeError, fmt::format("space = {}: must be {}", typed_text_of(space), kSpaceHelp));
+  ga::GaConfig config;
+  config.program_names = true;
+  for (const auto& [key, entry] : py::reinterpret_borrow<py::dict>(space)) {
+    if (!PyUnicode_Check(key.ptr()))
+      raise(PyExc_TypeError, fmt::format("space: key {}: a parameter's name must be a str", typed_text_of(key)));
+    const std::string name = utf8_of(key);
+    if (config.declared.size() == ga::kMaxParameters)
+      raise(PyExc_ValueError, fmt::format("space: more than {} parameters", ga::kMaxParameters));
+    config.declared.push_back(parameter_of(name, entry, fmt::format("space['{}']", name)));
+  }
+  if (config.declared.empty())
+    raise(PyExc_ValueError, fmt::format("space = {{}}: declares no parameter; it must be {}", kSpaceHelp));
+  return config;
+}
+
+// A candidate as fn gets it: {name: value} in the space's order; an integer's value an int, a
+// categorical's its choice.
+py::dict params_dict(const fitness::Candidate& candidate, const ga::GaConfig& space) {
+  py::dict params;
+  for (std::size_t i = 0; i < candidate.extra.size() && i < space.declared.size(); ++i) {
+    const ga::Parameter& p = space.declared[i];
+    const fitness::Setting& s = candidate.extra[i];
+    py::str key(p.name);
+    if (p.type == ga::ParameterType::categorical) params[key] = py::str(s.text);
+    else if (p.type == ga::ParameterType::integer)
+      params[key] = py::reinterpret_steal<py::object>(PyLong_FromDouble(s.value));
+    else params[key] = py::float_(s.value);
+  }
+  return params;
+}
+
+// What fn (or a tell) gave for a point, checked: a finite number. `field` is made only for the
+// message, so that a float, the common answer, costs no formatting.
+template <typename Field>
+double value_of(const py::handle& value, const Field& field) {
+  if (PyFloat_CheckExact(value.ptr())) {
+    const double x = PyFloat_AS_DOUBLE(value.ptr());
+    if (std::isfinite(x)) return x;
+  }
+  return to_real(value, field(), Finite::required);
+}
+
+// The optimiser, its options and the search's settings, from optimize's or AskTell's arguments.
+struct Search {
+  ga::GaConfig space;
+  std::string space_toml;  // the space as a file declares it (best.json records it)
+  ga::OptimiserOptions options;
+  ga::Optimiser optimiser;
+  Direction direction = Direction::maximize;
+  std::uint64_t seed = 1;
+  fitness::Candidate start;  // each parameter's default, or the middle of its range
+};
+
+bool is_ga_name(const std::string& name) { return name == "ga" || name.rfind("ga+", 0) == 0; }
+
+Search search_of(const py::handle& space, const py::handle& optimizer, const py::handle& seed,
+                 const py::handle& direction, const py::handle& population) {
+  Search s;
+  s.space = space_of(space);
+  const std::vector<std::string> names = ga::optimiser_names();
+  const std::string name =
+      to_text(optimizer, "optimizer", "a str, the name of an optimiser (ga, cmaes, xnes, LN_SBPLX, ...)");
+  if (name == "irace")
+    raise(PyExc_ValueError,
+          "optimizer = 'irace': irace races over single seeded trials of an objective (instances), which a Python "
+          "callable does not have; use ga, cmaes, xnes, an NLopt name (LN_SBPLX, ...), optuna-tpe or ga+NAME");
+  if (std::find(names.begin(), names.end(), name) == names.end())
+    raise(PyExc_ValueError,
+          fmt::format("optimizer = {}: unknown; one of {}", text_of(optimizer), fmt::join(names, ", ")));
+  s.seed = to_seed(seed);
+  s.direction = direction_of(direction);
+  if (!population.is_none()) {
+    const int n = static_cast<int>(to_int(population, "population", 2, 100'000, "genotypes per generation"));
+    if (is_ga_name(name)) {
+      s.space.population = n;
+      s.space.reevaluate_top = std::min(s.space.reevaluate_top, n);  // as evolve --population shrinks them
+      s.space.hall_of_fame = std::min(s.space.hall_of_fame, s.space.reevaluate_top);
+    } else if (name == "cmaes" || name == "xnes") {
+      if (n < 5) raise(PyExc_ValueError, fmt::format("population = {}: {}'s λ must be in [5, 100000]", n, name));
+      s.options.es_population = n;
+    } else {
+      raise(PyExc_ValueError,
+            fmt::format("population = {}: for the GA (ga, ga+NAME), cmaes and xnes; {} has none", n, name));
+    }
+  }
+  ga::validate(s.space);
+  s.options.ga = s.space;
+  ga::validate(s.options);
+  s.optimiser = ga::make_optimiser(name, s.options);
+  // As a space file would declare it: the GA's population and the [[parameters]] (to_toml's,
+  // without the [ga] keys of the paper's gene, which a program's space does not use).
+  const std::string toml = ga::to_toml(s.space);
+  const std::size_t first = toml.find("\n[[parameters]]");
+  s.space_toml = fmt::format("[ga]\npopulation = {}\n{}", s.space.population,
+                             first == std::string::npos ? std::string() : toml.substr(first));
+  for (const ga::Parameter& p : s.space.declared) {
+    const double v = p.start_value();
+    s.start.extra.push_back({p.name, v, p.type == ga::ParameterType::categorical ? p.text(v) : std::string()});
+  }
+  return s;
+}
+
+ga::OptimiseRequest request_of(const Search& s, long long budget) {
+  ga::OptimiseRequest request;
+  request.budget = budget;
+  request.simulations_per_evaluation = 1;  // one call of fn
+  request.seed = s.seed;
+  request.start = ga::encode(s.start, s.space);  // where a local NLopt algorithm starts
+  return request;
+}
+
+// An evaluation of fn's value as the optimisers see it (negated when minimising).
+fitness::Evaluation evaluation_of(const fitness::Candidate& candidate, double value, Direction d) {
+  fitness::Evaluation e;
+  e.candidate = candidate;
+  e.overall.fitness = sign_of(d) * value;
+  e.overall.trials = 1;
+  e.simulations = 1;
+  return e;
+}
+
+// A run folder's path, claimed: created if need be, locked while this writes, and refused when it
+// holds another run's results unless `replace`.
+std::unique_ptr<sim::FileLock> claim_folder(const std::string& dir, bool replace, const py::handle& shown) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+    raise(PyExc_NotADirectoryError, fmt::format("out = {}: exists and is not a folder", text_of(shown)));
+  fs::create_directories(dir, ec);
+  if (ec) raise(PyExc_OSError, fmt::format("out = {}: cannot create the folder: {}", text_of(shown), ec.message()));
+  auto lock = std::make_unique<sim::FileLock>((fs::path(dir) / "lock").string(),
+                                              fmt::format("another swarmtune run is writing into {}", dir));
+  std::string found;
+  for (const char* file : {"best.json", "evaluations.csv"})
+    if (fs::exists(fs::path(dir) / file, ec)) found += (found.empty() ? "" : ", ") + std::string(file);
+  if (!found.empty() && !replace)
+    raise(PyExc_FileExistsError, fmt::format("out = {}: already holds a run's results ({}); pass replace=True to "
+                                             "overwrite them, or choose another folder",
+                                             text_of(shown), found));
+  return lock;
+}
+
+// What fn is called, for best.json: module.qualname, else its repr.
+std::string callable_name(const py::handle& fn) {
+  if (py::hasattr(fn, "__qualname__")) {
+    const py::object qualname = fn.attr("__qualname__");
+    const py::object module = py::getattr(fn, "__module__", py::none());
+    if (PyUnicode_Check(qualname.ptr()))
+      return (PyUnicode_Check(module.ptr()) ? utf8_of(module) + "." : std::string()) + utf8_of(qualname);
+  }
+  return text_of(fn);
+}
+
+// A finished or ongoing search's record in the user's values: its log (fitness = fn's value), the
+// best entry, and the settings best.json carries.
+struct Record {
+  std::vector<ga::LogEntry> log;
+  std::optional<std::size_t> best;
+  std::vector<std::string> stops;
+  std::optional<long long> budget;
+  std::string interface;  // "optimize" or "AskTell"
+  std::string callable;   // fn's name, for optimize
+  double wall_seconds = 0.0;
+};
+
+// The point a log entry evaluated, from its values as evaluated (decoding its genes could move a
+// log-scaled value by an ulp from what fn was given).
+fitness::Candidate point_of(const ga::LogEntry& entry, const ga::GaConfig& space) {
+  fitness::Candidate c;
+  for (std::size_t i = 0; i < space.declared.size() && i < entry.values.size(); ++i) {
+    const ga::Parameter& p = space.declared[i];
+    c.extra.push_back(
+        {p.name, entry.values[i], p.type == ga::ParameterType::categorical ? p.text(entry.values[i]) : std::string()});
+  }
+  return c;
+}
+
+// The user's best: the highest value, or the lowest when minimising (first of equals).
+std::optional<std::size_t> best_of(std::span<const ga::LogEntry> log, Direction d) {
+  std::optional<std::size_t> best;
+  for (std::size_t i = 0; i < log.size(); ++i)
+    if (log[i].valid && (!best || sign_of(d) * log[i].fitness > sign_of(d) * log[*best].fitness)) best = i;
+  return best;
+}
+
+// The run folder `swarmtune refine` writes for a program (evaluations.csv, best.json), which
+// `swarmtune report` draws: engine "python", the space's text and the direction recorded.
+void write_folder(const std::string& dir, const Search& s, const Record& r) {
+  const ga::LogEntry& best = r.log.at(*r.best);
+  const fitness::Candidate best_candidate = point_of(best, s.space);
+  nlohmann::json objective = {{"interface", r.interface}, {"space", s.space_toml}};
+  if (!r.callable.empty()) objective["callable"] = r.callable;
+  nlohmann::json out = {{"algorithm", s.optimiser.name},
+                        {"training_fitness", best.fitness},
+                        {"fitness", best.fitness},
+                        {"direction", to_string(s.direction)},
+                        {"evaluations", r.log.size()},
+                        {"simulations", r.log.empty() ? 0 : r.log.back().cumulative},
+                        {"budget", r.budget ? nlohmann::json(*r.budget) : nlohmann::json(nullptr)},
+                        {"seed", s.seed},
+                        {"engine", kPythonEngine},
+                        {"start", ga::point_json(s.start, s.space)},
+                        {"stops", r.stops},
+                        {"wall_s", r.wall_seconds},
+                        {"objective", objective}};
+  out.update(ga::point_json(best_candidate, s.space));
+  sim::write_file_atomic(dir + "/evaluations.csv", ga::evaluations_csv(r.log, s.space));
+  sim::write_file_atomic(dir + "/best.json", out.dump(2) + "\n");
+}
+
+// What optimize returns and AskTell.best holds: the best point and fn's value there.
+py::dict best_dict(const Search& s, const Record& r) {
+  const ga::LogEntry& best = r.log.at(*r.best);
+  return py::dict(py::arg("params") = params_dict(point_of(best, s.space), s.space), py::arg("value") = best.fitness);
+}
+
+py::dict optimize(const py::handle& fn, const py::handle& space, const py::handle& optimizer,
+                  const py::handle& budget_arg, const py::handle& seed, const py::handle& direction,
+                  const py::handle& out_arg, const py::handle& replace_arg, const py::handle& population) {
+  if (!PyCallable_Check(fn.ptr()))
+    raise(PyExc_TypeError, fmt::format("fn = {}: must be a callable taking the parameters (a dict) and returning "
+                                       "a number",
+                                       typed_text_of(fn)));
+  const Search s = search_of(space, optimizer, seed, direction, population);
+  const long long budget = to_int(budget_arg, "budget", 1, kMaxBudget, "evaluations: calls of fn");
+  const bool replace = to_bool(replace_arg, "replace");
+  std::optional<std::string> out;
+  if (!out_arg.is_none()) out = to_folder(out_arg, "out");
+  std::unique_ptr<sim::FileLock> lock;
+  if (out) lock = claim_folder(*out, replace, out_arg);  // refused now, not after the run
+
+  const double sign = sign_of(s.direction);
+  const ga::Objective objective = [&](std::span<const fitness::Candidate> candidates, std::uint64_t) {
+    std::vector<fitness::Evaluation> scored;
+    scored.reserve(candidates.size());
+    for (const fitness::Candidate& c : candidates) {
+      if (PyErr_CheckSignals() != 0) throw py::error_already_set();  // Ctrl-C between calls
+      const py::dict params = params_dict(c, s.space);
+      const py::object returned = py::reinterpret_borrow<py::object>(fn)(params);  // fn's exception propagates
+      const double v = value_of(returned, [&] { return fmt::format("fn({})", text_of(params)); });
+      scored.push_back(evaluation_of(c, v, s.direction));
+    }
+    return scored;
+  };
+  const auto started = std::chrono::steady_clock::now();
+  const ga::OptimiserRun run = s.optimiser.run(objective, request_of(s, budget));
+  Record r;
+  r.log = run.log;
+  for (ga::LogEntry& e : r.log) e.fitness *= sign;  // fn's own values (an exact negation)
+  r.best = best_of(r.log, s.direction);
+  r.stops = run.stops;
+  r.budget = budget;
+  r.interface = "optimize";
+  r.callable = callable_name(fn);
+  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  if (!r.best) throw std::runtime_error(fmt::format("{}: no evaluation within the budget", s.optimiser.name));
+  if (out) write_folder(*out, s, r);
+  py::list values;
+  for (const ga::LogEntry& e : r.log) values.append(e.fitness);
+  py::dict result = best_dict(s, r);
+  result["evaluations"] = r.log.size();
+  result["optimizer"] = s.optimiser.name;
+  result["direction"] = std::string(to_string(s.direction));
+  result["seed"] = s.seed;
+  result["budget"] = budget;
+  result["stops"] = r.stops;
+  result["values"] = values;
+  result["wall_s"] = r.wall_seconds;
+  result["out"] = out_arg;
+  return result;
+}
+
+// swarmtune.AskTell: ga::AskTell behind Python's objects. The points handed out are kept as the
+// dicts given, so that tell(p, value) finds its point by identity (or, for a copy, equality).
+class AskTellObject {
+ public:
+  AskTellObject(const py::handle& space, const py::handle& optimizer, const py::handle& seed,
+                const py::handle& direction, const py::handle& budget, const py::handle& population)
+      : search_(search_of(space, optimizer, seed, direction, population)) {
+    if (!budget.is_none()) record_.budget = to_int(budget, "budget", 1, kMaxBudget, "evaluations: points told");
+    record_.interface = "AskTell";
+    core_ = std::make_unique<ga::AskTell>(search_.optimiser, request_of(search_, record_.budget.value_or(kUnlimited)));
+  }
+
+  py::object ask() {
+    std::optional<ga::AskTell::Asked> asked;
+    {
+      py::gil_scoped_release release;  // the optimiser's thread needs no GIL; a waiting ask holds none
+      asked = core_->ask();
+    }
+    if (!asked) {
+      if (const ga::OptimiserRun* run = core_->run()) record_.stops = run->stops;
+      return py::none();
+    }
+    py::dict params = params_dict(asked->candidate, search_.space);
+    pending_.push_back({asked->ticket, params, std::move(asked->candidate), asked->round});
+    return params;
+  }
+
+  void tell(const py::handle& params, const py::handle& value) {
+    if (!PyDict_Check(params.ptr()))
+      raise(PyExc_TypeError, fmt::format("params = {}: must be the dict ask() returned", typed_text_of(params)));
+    auto it = std::find_if(pending_.begin(), pending_.end(), [&](const Pending& p) { return p.params.is(params); });
+    if (it == pending_.end())
+      it = std::find_if(pending_.begin(), pending_.end(), [&](const Pending& p) {
+        const int equal = PyObject_RichCompareBool(p.params.ptr(), params.ptr(), Py_EQ);
+        if (equal < 0) throw py::error_already_set();
+        return equal == 1;
+      });
+    if (it == pending_.end())
+      raise(PyExc_ValueError, fmt::format("params = {}: not a point ask() returned and not yet told ({} outstanding)",
+                                          text_of(params), pending_.size()));
+    const double v = value_of(value, [] { return std::string("value"); });
+    core_->tell(it->ticket, evaluation_of(it->candidate, v, search_.direction));
+    ga::LogEntry e;
+    e.phase = search_.optimiser.name;
+    e.round = it->round;
+    e.genes = ga::encode(it->candidate, search_.space).genes;
+    e.values = ga::point_values(it->candidate, search_.space);
+    e.fitness = v;
+    e.simulations = 1;
+    e.cumulative = static_cast<long>(record_.log.size()) + 1;
+    record_.log.push_back(std::move(e));
+    const std::size_t last = record_.log.size() - 1;
+    if (!record_.best ||
+        sign_of(search_.direction) * v > sign_of(search_.direction) * record_.log[*record_.best].fitness)
+      record_.best = last;
+    pending_.erase(it);
+  }
+
+  py::object best() const { return record_.best ? py::object(best_dict(search_, record_)) : py::object(py::none()); }
+  std::size_t evaluations() const { return record_.log.size(); }
+  py::list outstanding() const {
+    py::list out;
+    for (const Pending& p : pending_) out.append(p.params);
+    return out;
+  }
+
+  void write(const py::handle& out_arg, const py::handle& replace_arg) {
+    const std::string dir = to_folder(out_arg, "out");
+    const bool replace = to_bool(replace_arg, "replace");
+    if (!record_.best) raise(PyExc_ValueError, fmt::format("out = {}: nothing told yet to write", text_of(out_arg)));
+    // The folder this object wrote last may be written again (a checkpoint), without replace.
+    const auto lock = claim_folder(dir, replace || dir == written_, out_arg);
+    record_.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - created_).count();
+    write_folder(dir, search_, record_);
+    written_ = dir;
+  }
+
+ private:
+  struct Pending {
+    std::size_t ticket = 0;
+    py::dict params;
+    fitness::Candidate candidate;
+    std::uint64_t round = 0;
+  };
+  Search search_;
+  Record record_;
+  std::unique_ptr<ga::AskTell> core_;
+  std::vector<Pending> pending_;  // asked, not told, in the order asked
+  std::string written_;
+  std::chrono::steady_clock::time_point created_ = std::chrono::steady_clock::now();  // best.json's wall_s
+};
+
 }  // namespace
 }  // namespace swarmtune::python
 
@@ -737,4 +1280,78 @@ PYBIND11_MODULE(swarmtune, m) {
   m.def(
       "holm", [](const sp::Floats& p) { return st::ga::holm(sp::probabilities(p.object)); }, py::arg("p"),
       "Holm's step-down adjustment of p-values, in the input's order (none: []).");
+  m.def(
+      "optimize",
+      [](const sp::Callable& fn, const sp::Space& space, const sp::Str& optimizer, const sp::Int& budget,
+         const sp::Int& seed, const sp::Str& direction, const sp::OptionalPath& out, const sp::Bool& replace,
+         const sp::OptionalInt& population) {
+        return sp::optimize(fn.object, space.object, optimizer.object, budget.object, seed.object, direction.object,
+                            out.object, replace.object, population.object);
+      },
+      py::arg("fn"), py::arg("space"), py::kw_only(), py::arg("optimizer") = "ga", py::arg("budget") = 1000,
+      py::arg("seed") = 1, py::arg("direction") = "maximize", py::arg("out") = py::none(), py::arg("replace") = false,
+      py::arg("population") = py::none(),
+      "Tunes fn's parameters with one of swarmtune's optimisers, calling fn(params) for each candidate.\n\n"
+      "fn (Callable[[dict], float]): takes {name: value} with exactly the space's parameters (a real as float, an "
+      "integer as int, a categorical as its choice, a str) and returns a finite number (int, float or numpy's).\n"
+      "space (dict | str | os.PathLike): {name: (low, high)} for a real, or {name: {'type': 'real' | 'integer' | "
+      "'log' | 'categorical', 'low': float, 'high': float, 'choices': [str, ...], 'default': value}} ('log': a "
+      "real searched on a log scale, low > 0); or the path of a space file ([[parameters]], docs/parameters.md).\n"
+      "optimizer (str): 'ga' (the paper's GA), 'cmaes', 'xnes' (pagmo2), an NLopt name ('LN_SBPLX', ...), "
+      "'optuna-tpe', 'optuna-cmaes' or 'ga+NAME'; irace is refused (it races over seeded trials).\n"
+      "budget (int): evaluations, each one call of fn (the GA calls fn once per distinct genotype of a "
+      "generation).\n"
+      "seed (int): all of the optimiser's randomness; the same seed (and fn) gives the same result.\n"
+      "direction (str): 'maximize' or 'minimize' fn.\n"
+      "out (str | os.PathLike | None): a run folder to write at the end (evaluations.csv, best.json; "
+      "`swarmtune report OUT` draws it), refused if it holds a run's results unless replace (bool) is True.\n"
+      "population (int | None): the GA's genotypes per generation (default 64, or a space file's [ga]), or "
+      "cmaes/xnes's λ.\n\n"
+      "Returns a dict: params (the best point), value (fn's value there), evaluations, values (fn's value at "
+      "each evaluation, in order), optimizer, direction, seed, budget, stops (why the optimiser stopped), wall_s, "
+      "out. An exception raised by fn stops the run and propagates as it is; a return that is not a finite "
+      "number is a TypeError or ValueError naming it.");
+
+  py::class_<sp::AskTellObject>(
+      m, "AskTell",
+      "An optimiser driven from outside: p = opt.ask() gives a point (a dict, as optimize's fn gets it, or None "
+      "once the run is over: its budget spent or the optimiser stopped), opt.tell(p, value) gives fn's value "
+      "there. Any optimiser optimize takes: it runs on a thread of its own that waits for the told values (a GA "
+      "generation is asked whole, then bred from all of it; NLopt and pagmo2 ask one point at a time). The "
+      "same seed and the same values give the same points, and those optimize gives for that fn (with the "
+      "same budget).")
+      .def(py::init([](const sp::Space& space, const sp::Str& optimizer, const sp::Int& seed, const sp::Str& direction,
+                       const sp::OptionalInt& budget, const sp::OptionalInt& population) {
+             return std::make_unique<sp::AskTellObject>(space.object, optimizer.object, seed.object, direction.object,
+                                                        budget.object, population.object);
+           }),
+           py::arg("space"), py::kw_only(), py::arg("optimizer") = "ga", py::arg("seed") = 1,
+           py::arg("direction") = "maximize", py::arg("budget") = py::none(), py::arg("population") = py::none(),
+           "space, optimizer, seed, direction and population as optimize's; budget (int | None): the points "
+           "it asks for at most (None: no limit).")
+      .def(
+          "ask", [](sp::AskTellObject& o) { return sp::OptionalDict{o.ask()}; },
+          "The next point (dict), or None once the run is over. Raises RuntimeError when every point of the "
+          "optimiser's current batch is asked and some are not told: it cannot go on without them.")
+      .def(
+          "tell",
+          [](sp::AskTellObject& o, const sp::Dict& params, const sp::Float& value) {
+            o.tell(params.object, value.object);
+          },
+          py::arg("params"), py::arg("value"),
+          "fn's value (a finite number) at params, a point ask() returned (that dict, or one equal to it).")
+      .def_property_readonly(
+          "best", [](const sp::AskTellObject& o) { return sp::OptionalDict{o.best()}; },
+          "{'params': dict, 'value': float}, the best point told so far in the direction, or None.")
+      .def_property_readonly("evaluations", &sp::AskTellObject::evaluations, "How many values have been told.")
+      .def_property_readonly("outstanding", &sp::AskTellObject::outstanding,
+                             "The points asked and not yet told (list of dict).")
+      .def(
+          "write",
+          [](sp::AskTellObject& o, const sp::Path& out, const sp::Bool& replace) {
+            o.write(out.object, replace.object);
+          },
+          py::arg("out"), py::kw_only(), py::arg("replace") = false,
+          "Writes the run folder of what has been told (evaluations.csv, best.json; `swarmtune report OUT` draws "
+          "it); refused if OUT holds a run's results unless replace is True or this object wrote them.");
 }

@@ -1,8 +1,8 @@
 # Type stubs for the compiled module `swarmtune` (experiments/python/module.cpp), installed beside
 # it. tests/python/module_test.py checks that every function the module has is declared here with
-# the same parameter names, and nothing else.
+# the same parameter names (a class: its constructor's and methods'), and nothing else.
 import os
-from typing import Any, Mapping, Optional, Sequence, Tuple, TypedDict, Union
+from typing import Any, Callable, Literal, Mapping, Optional, Sequence, Tuple, TypedDict, Union
 
 import numpy
 import numpy.typing
@@ -77,3 +77,50 @@ def wilcoxon(a: Numbers, b: Numbers) -> Wilcoxon:
     """Two-sided paired signed-rank test of a − b (at least one pair)."""
 
 def holm(p: Numbers) -> list[float]: ...
+
+# A space for optimize and AskTell: {name: (low, high)} for a real, or {name: {"type": "real" |
+# "integer" | "log" | "categorical", "low": .., "high": .., "choices": [str, ...], "default": ..}};
+# or the path of a space file (TOML [[parameters]], docs/parameters.md).
+Space = Union[Mapping[str, Union[Tuple[Number, Number], Sequence[Number], Mapping[str, Any]]], Path]
+# A point as fn gets it: each parameter of the space by name, a real as float, an integer as int,
+# a categorical as its choice.
+Point = dict[str, Union[float, int, str]]
+Direction = Literal["maximize", "minimize"]
+
+class Best(TypedDict):
+    params: Point
+    value: float
+
+class OptimizeResult(TypedDict):
+    params: Point
+    value: float
+    evaluations: int
+    values: list[float]
+    optimizer: str
+    direction: str
+    seed: int
+    budget: int
+    stops: list[str]
+    wall_s: float
+    out: Optional[Path]
+
+def optimize(fn: Callable[[Point], Number], space: Space, *, optimizer: str = "ga", budget: Int = 1000,
+             seed: Int = 1, direction: Direction = "maximize", out: Optional[Path] = None, replace: bool = False,
+             population: Optional[Int] = None) -> OptimizeResult:
+    """Tunes fn's parameters with one of swarmtune's optimisers; fn(params) -> a finite number."""
+
+class AskTell:
+    """An optimiser driven from outside: ask() a point, tell(point, value)."""
+    def __init__(self, space: Space, *, optimizer: str = "ga", seed: Int = 1, direction: Direction = "maximize",
+                 budget: Optional[Int] = None, population: Optional[Int] = None) -> None: ...
+    def ask(self) -> Optional[Point]:
+        """The next point, or None once the run is over."""
+    def tell(self, params: Point, value: Number) -> None: ...
+    @property
+    def best(self) -> Optional[Best]: ...
+    @property
+    def evaluations(self) -> int: ...
+    @property
+    def outstanding(self) -> list[Point]: ...
+    def write(self, out: Path, *, replace: bool = False) -> None:
+        """The run folder of what has been told (evaluations.csv, best.json)."""

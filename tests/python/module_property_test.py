@@ -24,6 +24,7 @@ import pathlib
 import random
 import subprocess
 import sys
+import tempfile
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -185,6 +186,97 @@ def positions():
     out.append(("wilcoxon", "b", False, lambda v: w([1.0, 2.0], [0.0, v])))
     out.append(("holm", "p", False, lambda v: swarmtune.holm(v)))
     out.append(("holm", "p", False, lambda v: swarmtune.holm([0.5, v])))
+    out += optimiser_positions(swarmtune)
+    return out
+
+
+class Enough(Exception):
+    """What the objective of a long run raises after a few calls: a budget that is accepted."""
+
+
+def in_scratch(call):
+    """call(v) with a scratch folder as the working directory, so that a relative run folder
+    (out = 'abc') is made there; an existing absolute folder ('/') is not written into."""
+    def scratch(v):
+        if isinstance(v, (str, pathlib.Path)) and os.path.isabs(v) and os.path.isdir(v):
+            return None
+        with tempfile.TemporaryDirectory() as folder:
+            here = os.getcwd()
+            os.chdir(folder)
+            try:
+                return call(v)
+            finally:
+                os.chdir(here)
+    return scratch
+
+
+def optimiser_positions(swarmtune):
+    """optimize's and AskTell's arguments, the places inside a space entry, fn's return value and
+    what tell() is given. A run is short (a budget of 3; a larger budget accepted is stopped by
+    its objective after 20 calls)."""
+    space = {"x": (0.0, 1.0)}
+    o = swarmtune.optimize
+
+    def calls(n=20):
+        count = [0]
+        def fn(params):
+            count[0] += 1
+            if count[0] > n:
+                raise Enough
+            return 0.5
+        return fn
+
+    def stopped(call):
+        def run(v):
+            try:
+                return call(v)
+            except Enough:
+                return None
+        return run
+
+    out = [("optimize", "fn", False, lambda v: o(v, space, budget=3)),
+           ("optimize", "fn(", False, lambda v: o(lambda p: v, space, budget=3)),
+           ("optimize", "space", True, lambda v: o(calls(), v, budget=3))]
+    for needle, make in (("space['x']", lambda v: {"x": v}), ("space['x']", lambda v: {"x": (v, 1.0)}),
+                         ("space['x']", lambda v: {"x": (0.0, v)}),
+                         ("space['x']", lambda v: {"x": {"type": v, "low": 0.0, "high": 1.0}}),
+                         ("space['x']", lambda v: {"x": {"low": v, "high": 1.0}}),
+                         ("space['x']", lambda v: {"x": {"type": "integer", "low": 0, "high": v}}),
+                         ("space['x']", lambda v: {"x": {"low": 0.0, "high": 1.0, "default": v}}),
+                         ("space['x']", lambda v: {"x": {"type": "categorical", "choices": v}}),
+                         ("space['x']", lambda v: {"x": {"choices": ["a", v]}}),
+                         ("space['x']", lambda v: {"x": {"choices": ["a", "b"], "default": v}})):
+        out.append(("optimize", needle, False, stopped(lambda v, make=make: o(calls(), make(v), budget=3))))
+
+    def keyed(v):  # a parameter's name: any hashable value as the space's key
+        try:
+            entry = {v: (0.0, 1.0)}
+        except TypeError:
+            return None
+        return o(calls(), entry, budget=3)
+    out.append(("optimize", "space", False, stopped(keyed)))
+    for arg in ("optimizer", "budget", "seed", "direction", "replace", "population"):
+        out.append(("optimize", arg, False, stopped(lambda v, arg=arg: o(calls(), space, **{"budget": 3, arg: v}))))
+    out.append(("optimize", "out", True, in_scratch(lambda v: o(calls(), space, budget=3, out=v))))
+
+    a = swarmtune.AskTell
+    out.append(("AskTell", "space", True, lambda v: a(v).ask()))
+    for arg in ("optimizer", "seed", "direction", "budget", "population"):
+        out.append(("AskTell", arg, False, lambda v, arg=arg: a(space, **{arg: v}).ask()))
+
+    def tell(v, position):
+        opt = a(space, budget=3)
+        p = opt.ask()
+        return opt.tell(v, 0.5) if position == "params" else opt.tell(p, v)
+    out.append(("AskTell", "params", False, lambda v: tell(v, "params")))
+    out.append(("AskTell", "value", False, lambda v: tell(v, "value")))
+
+    def write(v, arg):
+        opt = a(space, budget=3)
+        opt.tell(opt.ask(), 0.5)
+        return opt.write(v) if arg == "out" else opt.write("run", replace=v)
+    out.append(("AskTell", "out", True, in_scratch(lambda v: write(v, "out"))))
+    out.append(("AskTell", "replace", False, in_scratch(lambda v: write(v, "replace"))))
     return out
 
 

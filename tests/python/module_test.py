@@ -185,8 +185,21 @@ class Simulate(unittest.TestCase):
 
 class Stubs(unittest.TestCase):
     """experiments/python/swarmtune.pyi, the type stubs installed beside the module: every
-    function the module has, with its parameter names in order (keyword-only after *), and
-    nothing the module lacks."""
+    function the module has, with its parameter names in order (keyword-only after *), every
+    class with its constructor's and methods' parameters and its properties, and nothing the
+    module lacks."""
+
+    @staticmethod
+    def stub_parameters(node):
+        a = node.args
+        return [x.arg for x in a.posonlyargs + a.args] + ["*"] * bool(a.kwonlyargs) + [x.arg for x in a.kwonlyargs]
+
+    @staticmethod
+    def module_parameters(function):
+        first = function.__doc__.splitlines()[0]  # pybind11: name(a: T, *, b: T = x) -> R
+        inside = first[first.index("(") + 1:first.rindex(") ->")]
+        return [part.split(":")[0].split("=")[0].strip() for part in re.split(r",\s*(?![^\[]*\])", inside)
+                if part.strip()]
 
     def test_every_function_is_declared_with_the_modules_parameters(self):
         import ast
@@ -197,20 +210,30 @@ class Stubs(unittest.TestCase):
         declared = {}
         for node in tree.body:
             if isinstance(node, ast.FunctionDef):
-                a = node.args
-                declared[node.name] = [x.arg for x in a.posonlyargs + a.args] + ["*"] * bool(a.kwonlyargs) + \
-                    [x.arg for x in a.kwonlyargs]
+                declared[node.name] = self.stub_parameters(node)
+            elif isinstance(node, ast.ClassDef) and not any(isinstance(b, ast.Name) and b.id == "TypedDict"
+                                                            for b in node.bases):
+                members = {}
+                for item in node.body:
+                    if isinstance(item, ast.FunctionDef):
+                        is_property = any(isinstance(d, ast.Name) and d.id == "property" for d in item.decorator_list)
+                        members[item.name] = "property" if is_property else self.stub_parameters(item)
+                declared[node.name] = members
         self.assertIn("__version__", {t.target.id for t in tree.body if isinstance(t, ast.AnnAssign)})
         module = {}
         for name in dir(swarmtune):
             obj = getattr(swarmtune, name)
             if name.startswith("_") or not callable(obj):
                 continue
-            first = obj.__doc__.splitlines()[0]  # pybind11: name(a: T, *, b: T = x) -> R
-            inside = first[first.index("(") + 1:first.rindex(") ->")]
-            params = [part.split(":")[0].split("=")[0].strip() for part in re.split(r",\s*(?![^\[]*\])", inside)
-                      if part.strip()]
-            module[name] = params
+            if isinstance(obj, type):  # a class: its constructor, methods and properties
+                members = {"__init__": self.module_parameters(obj.__init__)}
+                for member, value in vars(obj).items():
+                    if member.startswith("_"):
+                        continue
+                    members[member] = "property" if isinstance(value, property) else self.module_parameters(value)
+                module[name] = members
+            else:
+                module[name] = self.module_parameters(obj)
         self.assertEqual(sorted(declared), sorted(module))
         for name, params in module.items():
             self.assertEqual(declared[name], params, name)
