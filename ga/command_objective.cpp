@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstring>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <vector>
 
@@ -78,17 +79,55 @@ using Clock = std::chrono::steady_clock;
 // another group (a stop that read it just before the run took it off kills a dead group: the id
 // comes back only after the system's pids have gone round). More runs at once than slots
 // (threads are at most 4096) go unlisted.
+//
+// A slot is claimed (kSpawning) before the shell is started and holds its group from the moment
+// posix_spawn returns, with SIGINT and SIGTERM blocked in the starting thread meanwhile: a kill
+// that meets a claimed slot waits the few microseconds until the group is there. Listing after
+// the start instead let a signal that came between the two end the process with a group nobody
+// had listed, which then outlived it.
 constexpr std::size_t kGroupSlots = 4096;
+constexpr pid_t kSpawning = -1;
 std::atomic<pid_t> g_groups[kGroupSlots];
 std::atomic<bool> g_stopped{false};
 static_assert(std::atomic<pid_t>::is_always_lock_free && std::atomic<bool>::is_always_lock_free);
 
 void kill_listed_groups() noexcept {
   for (std::atomic<pid_t>& slot : g_groups) {
-    const pid_t group = slot.load();
+    pid_t group = slot.load();
+    // Claimed by a thread that is starting a shell: it cannot be this thread (it blocks the
+    // signals whose handlers come here, and a stop from code is not made while starting).
+    while (group == kSpawning) group = slot.load();
     if (group > 0) ::kill(-group, SIGKILL);
   }
 }
+
+// A claimed slot, or nullptr when all are taken (the run goes unlisted).
+std::atomic<pid_t>* claim_slot() noexcept {
+  for (std::atomic<pid_t>& candidate : g_groups) {
+    pid_t vacant = 0;
+    if (candidate.compare_exchange_strong(vacant, kSpawning)) return &candidate;
+  }
+  return nullptr;
+}
+
+// SIGINT and SIGTERM blocked in this thread while it lives, as they were before.
+class SignalsBlocked {
+ public:
+  SignalsBlocked() {
+    sigset_t both;
+    sigemptyset(&both);
+    sigaddset(&both, SIGINT);
+    sigaddset(&both, SIGTERM);
+    ::pthread_sigmask(SIG_BLOCK, &both, &before_);
+  }
+  SignalsBlocked(const SignalsBlocked&) = delete;
+  SignalsBlocked& operator=(const SignalsBlocked&) = delete;
+  ~SignalsBlocked() { ::pthread_sigmask(SIG_SETMASK, &before_, nullptr); }
+  const sigset_t& before() const { return before_; }
+
+ private:
+  sigset_t before_{};
+};
 
 // SIGINT or SIGTERM where the process leaves them their default action (refine, compare, an MPI
 // worker): the process would end and the runs' groups, not in its own, would live on. So the
@@ -153,14 +192,10 @@ void read_available(ReadEnd& end, std::string& text, std::size_t keep) {
 // happens, the group is killed and the shell reaped before it goes.
 class RunningGroup {
  public:
-  explicit RunningGroup(pid_t pid) : pid_(pid) {
-    for (std::atomic<pid_t>& candidate : g_groups) {
-      pid_t vacant = 0;
-      if (candidate.compare_exchange_strong(vacant, pid)) {
-        slot_ = &candidate;
-        break;
-      }
-    }
+  // `slot`: the one claimed for it before the start (claim_slot), which now lists the group; or
+  // nullptr when none was free.
+  RunningGroup(pid_t pid, std::atomic<pid_t>* slot) : pid_(pid), slot_(slot) {
+    if (slot_ != nullptr) slot_->store(pid);
   }
   RunningGroup(const RunningGroup&) = delete;
   RunningGroup& operator=(const RunningGroup&) = delete;
@@ -244,11 +279,25 @@ CommandRun run_command(const std::string& command_line, double timeout) {
   posix_spawn_file_actions_adddup2(&actions, err[1], 2);
   posix_spawnattr_t attributes;
   posix_spawnattr_init(&attributes);
-  posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETPGROUP);  // its own group: killed as one
   posix_spawnattr_setpgroup(&attributes, 0);
   const char* argv[] = {"/bin/sh", "-c", command_line.c_str(), nullptr};
   pid_t pid = 0;
-  const int spawned = ::posix_spawn(&pid, "/bin/sh", &actions, &attributes, const_cast<char* const*>(argv), environ);
+  std::optional<RunningGroup> run;
+  int spawned = 0;
+  {
+    // The shell starts with the mask this thread had before, not with the two signals blocked.
+    const SignalsBlocked blocked;
+    posix_spawnattr_setsigmask(&attributes, &blocked.before());
+    // Its own group (killed as one), with that mask.
+    posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETPGROUP | POSIX_SPAWN_SETSIGMASK);
+    std::atomic<pid_t>* slot = claim_slot();
+    spawned = ::posix_spawn(&pid, "/bin/sh", &actions, &attributes, const_cast<char* const*>(argv), environ);
+    if (spawned == 0) {
+      run.emplace(pid, slot);  // listed before a signal can reach this thread
+    } else if (slot != nullptr) {
+      slot->store(0);
+    }
+  }
   posix_spawn_file_actions_destroy(&actions);
   posix_spawnattr_destroy(&attributes);
   ::close(out[1]);
@@ -257,7 +306,6 @@ CommandRun run_command(const std::string& command_line, double timeout) {
     r.error = fmt::format("cannot start /bin/sh: {}", std::strerror(spawned));
     return r;
   }
-  RunningGroup run(pid);
   std::string texts[2];  // stdout's tail, stderr's
   const std::size_t keep[2] = {kKeepOut, kKeepErr};
   const auto deadline =
@@ -268,7 +316,7 @@ CommandRun run_command(const std::string& command_line, double timeout) {
   // held pipe is noticed, at most).
   constexpr int kLongestPeriodMs = 50;
   int period_ms = 1;
-  while (!program_runs_stopped() && !run.exited()) {
+  while (!program_runs_stopped() && !run->exited()) {
     const double left = std::chrono::duration<double>(deadline - Clock::now()).count();
     if (left <= 0) {
       timed_out = true;
@@ -295,12 +343,12 @@ CommandRun run_command(const std::string& command_line, double timeout) {
   // The run is over: its group goes with it (the program itself at the deadline or a stop;
   // whatever it left running once it has exited). Then what it printed by its exit, as far as it
   // is there now: a writer that escaped the group is not waited for.
-  run.kill_group();
+  run->kill_group();
   if (program_runs_stopped()) throw fitness::Stopped();  // the shell reaped, the pipes closed on the way out
   if (!timed_out)
     for (int k = 0; k < 2; ++k) read_available(ends[k], texts[k], keep[k]);
   for (ReadEnd& end : ends) end.close();
-  const int status = run.reap();
+  const int status = run->reap();
   const std::string& stdout_text = texts[0];
   const std::string err_tail = one_line_tail(texts[1]);
   const auto with_err = [&](std::string what) { return err_tail.empty() ? what : what + "; stderr: " + err_tail; };
