@@ -6,7 +6,7 @@
 
 namespace swarmtune::ga {
 
-std::string evaluations_csv(std::span<const LogEntry> log, const GaConfig& space) {
+std::string evaluations_csv(std::span<const LogEntry> log, const GaConfig& space, Direction direction) {
   std::string text = "index,phase,round";
   for (const std::string& column : point_columns(space)) text += "," + column;
   text += ",fitness,valid,simulations,cumulative\n";
@@ -14,8 +14,8 @@ std::string evaluations_csv(std::span<const LogEntry> log, const GaConfig& space
     const LogEntry& e = log[i];
     std::string cells;
     for (const std::string& cell : point_cells(e, space)) cells += "," + cell;
-    text += fmt::format("{},{},{}{},{},{},{},{}\n", i, e.phase, e.round, cells, e.fitness, e.valid ? 1 : 0,
-                        e.simulations, e.cumulative);
+    text += fmt::format("{},{},{}{},{},{},{},{}\n", i, e.phase, e.round, cells, oriented(e.fitness, direction),
+                        e.valid ? 1 : 0, e.simulations, e.cumulative);
   }
   return text;
 }

@@ -23,6 +23,7 @@
 #include "fitness/evaluator.h"
 #include "ga/journal.h"
 #include "ga/optimiser.h"
+#include "ga/run_log.h"
 #include "ga/progress.h"
 #include "ga/run.h"
 #include "ga/space.h"
@@ -49,21 +50,9 @@ struct RefineOptions {
 };
 
 // What makes a refine run: a resume must be given the same (refine.json in --out).
-// A point as refine.json and best.json write it: the paper's theta and rho, then every declared
-// parameter by name (a categorical's choice as text).
-nlohmann::json point_json(const fitness::Candidate& point, const ga::GaConfig& space) {
-  nlohmann::json j = nlohmann::json::object();
-  if (ga::is_paper_space(space)) j = {{"theta", point.theta}, {"rho", point.rho}};
-  for (const fitness::Setting& setting : point.extra) {
-    if (setting.text.empty()) j[setting.key] = setting.value;
-    else j[setting.key] = setting.text;
-  }
-  return j;
-}
-
 nlohmann::json run_settings(const RefineOptions& o, const fitness::Protocol& protocol, const fitness::Candidate& start,
                             const ga::GaConfig& space) {
-  const nlohmann::json start_json = point_json(start, space);
+  const nlohmann::json start_json = ga::point_json(start, space);
   return {{"algorithm", o.algorithm},
           {"budget", o.budget},
           {"seed", o.common.seed},
@@ -73,23 +62,6 @@ nlohmann::json run_settings(const RefineOptions& o, const fitness::Protocol& pro
           {"held_out_trials", o.held_out_trials},
           {"optimiser", optimiser_settings(o.optimiser)},
           {"objective", objective_settings(o.objective, space.direction)}};
-}
-
-// The point's columns (ga::point_columns: the paper's theta,log10_rho,rho and any declared
-// setting; a program's parameters by name), then the evaluation's (the user's value: a minimised
-// objective's own, not the negation the optimiser ranked).
-std::string log_csv(const ga::OptimiserRun& run, const ga::GaConfig& space) {
-  std::string text = "index,phase,round";
-  for (const std::string& column : ga::point_columns(space)) text += "," + column;
-  text += ",fitness,valid,simulations,cumulative\n";
-  for (std::size_t i = 0; i < run.log.size(); ++i) {
-    const ga::LogEntry& e = run.log[i];
-    std::string cells;
-    for (const std::string& cell : ga::point_cells(e, space)) cells += "," + cell;
-    text += fmt::format("{},{},{}{},{},{},{},{}\n", i, e.phase, e.round, cells,
-                        ga::oriented(e.fitness, space.direction), e.valid ? 1 : 0, e.simulations, e.cumulative);
-  }
-  return text;
 }
 
 // A program's start point: each parameter's default (or the middle of its range, a categorical's
@@ -290,13 +262,13 @@ void run_refine(const RefineOptions& o) {
                             {"seed", o.common.seed},
                             {"engine", program ? std::string("program") : o.common.engine},
                             {"noise", ga::to_string(options.rounds)},
-                            {"start", point_json(start, space)},
+                            {"start", ga::point_json(start, space)},
                             {"stops", run.stops},
                             {"wall_s", wall}});
   if (program) out["objective"] = objective_settings(o.objective, space.direction);
   // Which way "best" was meant; absent: maximize (as every best.json before it).
   if (space.direction == ga::Direction::minimize) out["direction"] = ga::to_string(space.direction);
-  out.update(point_json(best_candidate, space));  // the answer's parameters by name (the paper's theta, rho)
+  out.update(ga::point_json(best_candidate, space));  // the answer's parameters by name (the paper's theta, rho)
   std::string held_text;
   if (o.held_out_trials > 0 && program) {
     const fitness::Evaluation e = program_objective(o.objective, o.common.seed, o.common.threads, sim::Stream::held_out,
@@ -305,7 +277,7 @@ void run_refine(const RefineOptions& o) {
     // The simulator's record, less what a program has no notion of (n, s, d, c, T, choices).
     nlohmann::json held = to_json(e, protocol);
     for (const char* key : {"n", "s", "d", "c", "T", "choices", "theta", "rho", "variants"}) held.erase(key);
-    held.update(point_json(best_candidate, space));  // the program's own parameters, choices as text
+    held.update(ga::point_json(best_candidate, space));  // the program's own parameters, choices as text
     held["runs"] = e.overall.trials;
     out["held_out"] = std::move(held);
     out["fitness"] = e.overall.fitness;
@@ -330,7 +302,7 @@ void run_refine(const RefineOptions& o) {
       o.out.empty() ? "" : "; " + o.out + "/best.json");
   std::cout << std::flush;  // the answer is on screen before anything can fail writing it
   if (!o.out.empty()) {
-    sim::write_file_atomic(o.out + "/evaluations.csv", log_csv(run, options.ga));
+    sim::write_file_atomic(o.out + "/evaluations.csv", ga::evaluations_csv(run.log, options.ga, options.ga.direction));
     sim::write_file_atomic(o.out + "/best.json", out.dump(2) + "\n");
     if (!program) sim::write_file_atomic(o.out + "/protocol.toml", fitness::protocol_to_toml(protocol));
   }

@@ -673,8 +673,8 @@ constexpr long long kMaxBudget = 1'000'000'000'000LL;      // evaluations: the C
 constexpr long long kUnlimited = 1'000'000'000'000'000LL;  // an AskTell without a budget
 constexpr const char* kPythonEngine = "python";            // best.json's engine: the objective was a callable
 
-enum class Direction { maximize, minimize };
-std::string_view to_string(Direction d) { return d == Direction::minimize ? "minimize" : "maximize"; }
+using ga::Direction;  // fn's direction; the log below holds fn's own values whichever it is
+using ga::to_string;
 double sign_of(Direction d) { return d == Direction::minimize ? -1.0 : 1.0; }
 
 Direction direction_of(const py::handle& value) {
@@ -1011,7 +1011,7 @@ void write_folder(const std::string& dir, const Search& s, const Record& r) {
                         {"wall_s", r.wall_seconds},
                         {"objective", objective}};
   out.update(ga::point_json(best_candidate, s.space));
-  sim::write_file_atomic(dir + "/evaluations.csv", ga::evaluations_csv(r.log, s.space));
+  sim::write_file_atomic(dir + "/evaluations.csv", ga::evaluations_csv(r.log, s.space, ga::Direction::maximize));
   sim::write_file_atomic(dir + "/best.json", out.dump(2) + "\n");
 }
 
