@@ -26,6 +26,7 @@ namespace {
 using ::testing::HasSubstr;
 using ::testing::Not;
 namespace fs = std::filesystem;
+using swarmtune::test::csv_cells;
 using swarmtune::test::Result;
 using swarmtune::test::run;
 using swarmtune::test::slurp;
@@ -36,22 +37,14 @@ struct Csv {
   std::vector<std::map<std::string, std::string>> rows;
 };
 
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::string field;
-  std::istringstream in(line);
-  while (std::getline(in, field, ',')) out.push_back(field);
-  return out;
-}
-
 Csv read_csv(const fs::path& p) {
   Csv csv;
   std::istringstream in(slurp(p));
   std::string line;
   if (!std::getline(in, line)) return csv;
-  csv.header = split(line);
+  csv.header = csv_cells(line);
   while (std::getline(in, line)) {
-    const std::vector<std::string> fields = split(line);
+    const std::vector<std::string> fields = csv_cells(line);
     std::map<std::string, std::string> row;
     for (std::size_t i = 0; i < fields.size() && i < csv.header.size(); ++i) row[csv.header[i]] = fields[i];
     csv.rows.push_back(row);

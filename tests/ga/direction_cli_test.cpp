@@ -20,6 +20,7 @@
 namespace {
 
 namespace fs = std::filesystem;
+using swarmtune::test::csv_cells;
 using swarmtune::test::lines;
 using swarmtune::test::Result;
 using swarmtune::test::run;
@@ -32,17 +33,8 @@ const std::string kProgram = "--objective-command '" + kSource + "/tests/support
                              kSource + "/tests/support/bowl_space.toml' ";
 constexpr double kMinimum = 2.0;  // the bowl's lowest value, at x = 1.5, y = -0.5
 
-// The cells of a CSV row.
-std::vector<std::string> cells(const std::string& row) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  for (std::size_t comma; (comma = row.find(',', start)) != std::string::npos; start = comma + 1)
-    out.push_back(row.substr(start, comma - start));
-  out.push_back(row.substr(start));
-  return out;
-}
 std::size_t column(const std::string& header, const std::string& name) {
-  const std::vector<std::string> names = cells(header);
+  const std::vector<std::string> names = csv_cells(header);
   for (std::size_t i = 0; i < names.size(); ++i)
     if (names[i] == name) return i;
   ADD_FAILURE() << "no column " << name << " in " << header;
@@ -81,7 +73,7 @@ TEST_F(DirectionCli, EvolveMinimisesAConvexProgramAndItsFilesShowTheProgramsValu
   const std::size_t b = column(rows[0], "best_fitness"), m = column(rows[0], "mean_fitness");
   double previous = INFINITY;
   for (std::size_t i = 1; i < rows.size(); ++i) {
-    const double best_fitness = std::stod(cells(rows[i])[b]), mean = std::stod(cells(rows[i])[m]);
+    const double best_fitness = std::stod(csv_cells(rows[i])[b]), mean = std::stod(csv_cells(rows[i])[m]);
     EXPECT_GE(best_fitness, kMinimum) << rows[i];
     EXPECT_LE(best_fitness, previous) << rows[i];
     EXPECT_GE(mean, best_fitness) << rows[i];
@@ -117,7 +109,7 @@ TEST_F(DirectionCli, RefineWithSimplexMinimisesAConvexProgram) {
   const std::vector<std::string> rows = lines(slurp(fs::path(out) / "evaluations.csv"));
   ASSERT_GT(rows.size(), 10u);
   const std::size_t f = column(rows[0], "fitness");
-  for (std::size_t i = 1; i < rows.size(); ++i) EXPECT_GE(std::stod(cells(rows[i])[f]), kMinimum) << rows[i];
+  for (std::size_t i = 1; i < rows.size(); ++i) EXPECT_GE(std::stod(csv_cells(rows[i])[f]), kMinimum) << rows[i];
   EXPECT_THAT(r.output, HasSubstr("training fitness 2.0000"));
 
   // The same run resumed without --minimize would maximise: refused, naming the direction.
@@ -157,12 +149,12 @@ TEST_F(DirectionCli, CompareMinimisesAConvexProgramAndItsTablesShowTheProgramsVa
   const std::vector<std::string> runs = lines(slurp(fs::path(out) / "runs.csv"));
   const std::size_t t = column(runs[0], "training_fitness"), h = column(runs[0], "held_out_fitness");
   for (std::size_t i = 1; i < runs.size(); ++i) {
-    EXPECT_GE(std::stod(cells(runs[i])[t]), kMinimum) << runs[i];
-    EXPECT_GE(std::stod(cells(runs[i])[h]), kMinimum) << runs[i];
+    EXPECT_GE(std::stod(csv_cells(runs[i])[t]), kMinimum) << runs[i];
+    EXPECT_GE(std::stod(csv_cells(runs[i])[h]), kMinimum) << runs[i];
   }
   const std::vector<std::string> log = lines(slurp(fs::path(out) / "evaluations.csv"));
   const std::size_t f = column(log[0], "fitness");
-  for (std::size_t i = 1; i < log.size(); ++i) EXPECT_GE(std::stod(cells(log[i])[f]), kMinimum) << log[i];
+  for (std::size_t i = 1; i < log.size(); ++i) EXPECT_GE(std::stod(csv_cells(log[i])[f]), kMinimum) << log[i];
   // Resumed without --minimize it would maximise: refused before any run.
   const Result other = run("compare " + kProgram +
                            "--optimisers ga,LN_SBPLX --budget 150 --repeats 2 --held-out-trials 1 --checkpoints 2 "

@@ -63,6 +63,17 @@ inline std::string slurp(const std::filesystem::path& p) {
   return os.str();
 }
 
+// The comma-separated cells of a CSV row (no quoting: the files tested quote nothing), an empty
+// last cell kept ("a,b," has three).
+inline std::vector<std::string> csv_cells(const std::string& row) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  for (std::size_t comma; (comma = row.find(',', start)) != std::string::npos; start = comma + 1)
+    out.push_back(row.substr(start, comma - start));
+  out.push_back(row.substr(start));
+  return out;
+}
+
 // The lines of `text`, without their '\n'.
 inline std::vector<std::string> lines(const std::string& text) {
   std::vector<std::string> out;
