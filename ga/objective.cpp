@@ -36,24 +36,26 @@ fitness::Evaluation oriented(fitness::Evaluation evaluation, Direction direction
   return evaluation;
 }
 
-Objective directed(Objective objective, Direction direction) {
+namespace {
+// A batch objective (candidates and a round or an instance in, evaluations out) whose
+// evaluations are oriented; with maximize the objective itself.
+template <class Key, class Batch>
+Batch oriented_batches(Batch objective, Direction direction) {
   if (direction == Direction::maximize) return objective;
-  return [objective = std::move(objective), direction](std::span<const fitness::Candidate> candidates,
-                                                       std::uint64_t round) {
-    std::vector<fitness::Evaluation> out = objective(candidates, round);
+  return [objective = std::move(objective), direction](std::span<const fitness::Candidate> candidates, Key key) {
+    std::vector<fitness::Evaluation> out = objective(candidates, key);
     for (fitness::Evaluation& e : out) e = oriented(std::move(e), direction);
     return out;
   };
 }
+}  // namespace
+
+Objective directed(Objective objective, Direction direction) {
+  return oriented_batches<std::uint64_t>(std::move(objective), direction);
+}
 
 InstanceObjective directed_instances(InstanceObjective objective, Direction direction) {
-  if (direction == Direction::maximize) return objective;
-  return [objective = std::move(objective), direction](std::span<const fitness::Candidate> candidates,
-                                                       std::size_t instance) {
-    std::vector<fitness::Evaluation> out = objective(candidates, instance);
-    for (fitness::Evaluation& e : out) e = oriented(std::move(e), direction);
-    return out;
-  };
+  return oriented_batches<std::size_t>(std::move(objective), direction);
 }
 
 }  // namespace swarmtune::ga
