@@ -32,6 +32,14 @@ struct AskTell::Shared {
   std::optional<OptimiserRun> run;
 };
 
+std::vector<std::size_t> AskTell::untold(const Shared& s) {
+  std::vector<std::size_t> open;
+  if (!s.waiting) return open;
+  for (std::size_t i = 0; i < s.asked; ++i)
+    if (!s.told[i]) open.push_back(s.first_ticket + i);
+  return open;
+}
+
 AskTell::AskTell(Optimiser optimiser, OptimiseRequest request)
     : optimiser_(std::move(optimiser)), request_(std::move(request)), shared_(std::make_shared<Shared>()) {}
 
@@ -101,9 +109,7 @@ std::optional<AskTell::Asked> AskTell::ask() {
       const std::size_t i = s.asked++;
       return Asked{s.first_ticket + i, s.batch[i], s.round};
     }
-    std::vector<std::size_t> open;
-    for (std::size_t i = 0; i < s.batch.size(); ++i)
-      if (!s.told[i]) open.push_back(s.first_ticket + i);
+    const std::vector<std::size_t> open = untold(s);  // every point of the batch is asked here
     throw std::logic_error(fmt::format(
         "{}: the optimiser waits for the values of the {} point(s) asked and not yet told (ticket {}): tell "
         "them first (it asked for {} at once{})",
@@ -128,13 +134,8 @@ void AskTell::tell(std::size_t ticket, const fitness::Evaluation& evaluation) {
 }
 
 std::vector<std::size_t> AskTell::outstanding() const {
-  const Shared& s = *shared_;
   const std::lock_guard lock(shared_->mutex);
-  std::vector<std::size_t> open;
-  if (!s.waiting) return open;
-  for (std::size_t i = 0; i < s.asked; ++i)
-    if (!s.told[i]) open.push_back(s.first_ticket + i);
-  return open;
+  return untold(*shared_);
 }
 
 const OptimiserRun* AskTell::run() const {

@@ -57,6 +57,8 @@ class AskTell {
  private:
   struct Shared;
   void start();
+  // The tickets of the batch's points asked and not yet told (`s.mutex` held).
+  static std::vector<std::size_t> untold(const Shared& s);
 
   Optimiser optimiser_;
   OptimiseRequest request_;
