@@ -86,17 +86,6 @@ bool parse_whole(std::string_view field, T& out) {
   return !field.empty() && ec == std::errc{} && ptr == field.data() + field.size();
 }
 
-std::vector<std::string_view> split(std::string_view line) {
-  std::vector<std::string_view> fields;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t comma = line.find(',', start);
-    fields.push_back(line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start));
-    if (comma == std::string_view::npos) return fields;
-    start = comma + 1;
-  }
-}
-
 // What the fitness columns can hold (landscape_row writes them): a number that is none of these
 // is a damaged digit, which a resume would otherwise carry on.
 template <class Bad>
@@ -140,7 +129,7 @@ LandscapeFile parse_landscape(std::string_view text, const std::string& path, co
         fmt::format("{}: its header is not this protocol's landscape header ({}); use another --out or "
                     "delete it",
                     path, header.substr(0, header.size() - 1)));
-  const std::vector<std::string_view> names = split(std::string_view(header).substr(0, header.size() - 1));
+  const std::vector<std::string_view> names = sim::csv_fields(std::string_view(header).substr(0, header.size() - 1));
   LandscapeFile out;
   std::size_t pos = header.size();
   int line_number = 1;
@@ -154,7 +143,7 @@ LandscapeFile parse_landscape(std::string_view text, const std::string& path, co
       return std::runtime_error(fmt::format("{}: line {} (\"{}\"): {}; the file is damaged: fix or delete it", path,
                                             line_number, shown, what));
     };
-    const std::vector<std::string_view> fields = split(line);
+    const std::vector<std::string_view> fields = sim::csv_fields(line);
     if (fields.size() != names.size())
       throw bad(fmt::format("{} fields, the header has {}", fields.size(), names.size()));
     int i = -1, j = -1;

@@ -881,14 +881,6 @@ fitness::Candidate parse_best_json(std::string_view text, const std::string& pat
 
 std::vector<std::vector<double>> parse_population_csv(std::string_view text, const std::string& path,
                                                       const GaConfig& space) {
-  const auto split = [](std::string_view line) {
-    std::vector<std::string> cells;
-    std::size_t start = 0;
-    for (std::size_t comma; (comma = line.find(',', start)) != std::string_view::npos; start = comma + 1)
-      cells.emplace_back(line.substr(start, comma - start));
-    cells.emplace_back(line.substr(start));
-    return cells;
-  };
   std::vector<std::string> header;
   std::vector<std::vector<double>> points;
   std::size_t number = 0;
@@ -899,7 +891,8 @@ std::vector<std::vector<double>> parse_population_csv(std::string_view text, con
     ++number;
     if (line.ends_with('\r')) line.remove_suffix(1);  // a file saved with CRLF line ends
     if (line.find_first_not_of(" \t") == std::string_view::npos) continue;
-    const std::vector<std::string> cells = split(line);
+    const std::vector<std::string_view> fields = sim::csv_fields(line);
+    const std::vector<std::string> cells(fields.begin(), fields.end());
     if (header.empty()) {
       header = cells;
       continue;

@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "sim/io.h"
 #include "sim/rng.h"
 #include "sim/world.h"
 
@@ -135,15 +136,8 @@ std::vector<std::pair<double, double>> parse_capacity_csv(std::string_view text,
     pos = end + 1;
   }
   const auto split = [](const std::string& line) {
-    std::vector<std::string> cells;
-    std::size_t start = 0;
-    for (;;) {
-      const std::size_t comma = line.find(',', start);
-      cells.push_back(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-      if (comma == std::string::npos) break;
-      start = comma + 1;
-    }
-    return cells;
+    const std::vector<std::string_view> fields = csv_fields(line);
+    return std::vector<std::string>(fields.begin(), fields.end());
   };
   if (lines.empty())
     throw std::invalid_argument(fmt::format("{}: empty; expected a table from swarmtune capacity --csv", source));

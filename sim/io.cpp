@@ -268,6 +268,15 @@ FileLock::~FileLock() {
   ::close(fd_);
 }
 
+std::vector<std::string_view> csv_fields(std::string_view line) {
+  std::vector<std::string_view> fields;
+  std::size_t start = 0;
+  for (std::size_t comma; (comma = line.find(',', start)) != std::string_view::npos; start = comma + 1)
+    fields.push_back(line.substr(start, comma - start));
+  fields.push_back(line.substr(start));
+  return fields;
+}
+
 std::string toml_string(std::string_view text) {
   std::string out = "\"";
   for (const char ch : text) {

@@ -61,6 +61,9 @@ std::string did_you_mean(std::string_view word, const std::vector<std::string>& 
 // `text` as a TOML basic string: in double quotes, with quotes, backslashes and control characters
 // escaped (\uXXXX), so that any text reads back as itself.
 std::string toml_string(std::string_view text);
+// The comma-separated fields of one line of the CSV files swarmtune writes and reads (no quoting:
+// none of them quotes), an empty last field kept ("a,b," has three). Views into `line`.
+std::vector<std::string_view> csv_fields(std::string_view line);
 // A number read from TOML, with -0 read as 0. The writers print a double the shortest way that
 // reads back ({}), and that prints -0.0 as "-0", which TOML reads as the integer 0; reading -0 as
 // 0 makes every written file read back as itself (no setting means anything else by -0).

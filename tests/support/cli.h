@@ -24,6 +24,8 @@
 
 #include <gtest/gtest.h>
 
+#include "sim/io.h"
+
 #ifndef SWARMTUNE_BINARY
 #error "SWARMTUNE_BINARY must be defined (tests/CMakeLists.txt: swarmtune_test)"
 #endif
@@ -63,15 +65,10 @@ inline std::string slurp(const std::filesystem::path& p) {
   return os.str();
 }
 
-// The comma-separated cells of a CSV row (no quoting: the files tested quote nothing), an empty
-// last cell kept ("a,b," has three).
+// sim::csv_fields as strings: the cells of a CSV row, an empty last cell kept ("a,b," has three).
 inline std::vector<std::string> csv_cells(const std::string& row) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  for (std::size_t comma; (comma = row.find(',', start)) != std::string::npos; start = comma + 1)
-    out.push_back(row.substr(start, comma - start));
-  out.push_back(row.substr(start));
-  return out;
+  const std::vector<std::string_view> fields = swarmtune::sim::csv_fields(row);
+  return {fields.begin(), fields.end()};
 }
 
 // The lines of `text`, without their '\n'.
