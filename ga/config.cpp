@@ -531,14 +531,16 @@ void apply_sigmas(GaConfig& c, std::string_view list, std::string_view field) {
   }
 }
 
-GaConfig parse_ga_config(std::string_view toml_text, const std::string& source, bool program_names) {
-  toml::table root;
+toml::table parse_toml_table(std::string_view toml_text, const std::string& source) {
   try {
-    root = toml::parse(toml_text, source);
+    return toml::parse(toml_text, source);
   } catch (const toml::parse_error& e) {
     throw std::invalid_argument(fmt::format("{}: {}", source, sim::one_line(e.description())));
   }
-  return ga_config_from_table(root, source, program_names);
+}
+
+GaConfig parse_ga_config(std::string_view toml_text, const std::string& source, bool program_names) {
+  return ga_config_from_table(parse_toml_table(toml_text, source), source, program_names);
 }
 
 GaConfig ga_config_from_table(const toml::table& root, const std::string& source, bool program_names) {

@@ -404,15 +404,6 @@ Json hall_json(const GaConfig& config, const HallOfFameEntry& h, bool simulated)
   throw std::invalid_argument(fmt::format("{}: {} = {}: {}", source, field, shown.str(), allowed));
 }
 
-// A settings file's text as a TOML table; a syntax error names the file.
-toml::table parse_table(std::string_view toml_text, const std::string& source) {
-  try {
-    return toml::parse(toml_text, source);
-  } catch (const toml::parse_error& e) {
-    throw std::invalid_argument(fmt::format("{}: {}", source, sim::one_line(e.description())));
-  }
-}
-
 // The [objective] table of a program's run (program_toml's inverse), every field checked.
 ProgramObjective program_from(const toml::table& root, const std::string& source);
 
@@ -679,7 +670,7 @@ std::string program_toml(const ProgramObjective& p) {
 }
 
 ProgramObjective parse_program_toml(std::string_view toml_text, const std::string& source) {
-  return program_from(parse_table(toml_text, source), source);
+  return program_from(parse_toml_table(toml_text, source), source);
 }
 
 namespace {
@@ -737,7 +728,7 @@ std::string config_toml(const RunSpec& spec) {
 
 RunConfigFile parse_run_config(std::string_view toml_text, const std::string& source) {
   RunConfigFile file;
-  const toml::table root = parse_table(toml_text, source);
+  const toml::table root = parse_toml_table(toml_text, source);
   if (root.contains("objective")) {
     // A program's run: [objective], the space ([ga], [[parameters]]) and [run]; no protocol.
     for (const auto& [key, value] : root)

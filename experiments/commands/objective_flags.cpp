@@ -69,12 +69,7 @@ ga::GaConfig command_space(const ObjectiveFlags& flags) { return read_space_file
 
 SpaceFile read_space_file(const ObjectiveFlags& flags) {
   const std::string text = sim::read_file(flags.space, sim::kMaxSettingsBytes);
-  toml::table root;
-  try {
-    root = toml::parse(text, flags.space);
-  } catch (const toml::parse_error& e) {
-    throw std::invalid_argument(fmt::format("{}: {}", flags.space, sim::one_line(e.description())));
-  }
+  const toml::table root = ga::parse_toml_table(text, flags.space);
   SpaceFile file;
   file.space = ga::ga_config_from_table(root, flags.space, /*program_names=*/true);
   ga::GaConfig& space = file.space;
