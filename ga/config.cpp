@@ -349,15 +349,7 @@ void read_parameter(const toml::node& node, std::size_t index, GaConfig& c, std:
       const std::string item = fmt::format("{}.choices[{}]", field, i);
       if (!text) reject_parameter(source, item, *list->get(i), "must be a string");
       const std::string& choice = text->get();
-      // Passed to a program as one word of its command line: printable, no blanks or quotes.
-      const bool plain =
-          !choice.empty() && choice.size() <= 256 && std::all_of(choice.begin(), choice.end(), [](char ch) {
-            const auto u = static_cast<unsigned char>(ch);
-            return u > 0x20 && u != 0x7f && ch != '\'' && ch != '"' && ch != '\\';
-          });
-      if (!plain)
-        reject_parameter(source, item, *list->get(i),
-                         "a choice is 1 to 256 printable characters, no blanks, quotes or backslashes");
+      if (!is_plain_choice(choice)) reject_parameter(source, item, *list->get(i), kChoiceRule);
       if (std::find(p.choices.begin(), p.choices.end(), choice) != p.choices.end())
         reject_parameter(source, item, *list->get(i), "each choice once");
       p.choices.push_back(choice);

@@ -99,6 +99,13 @@ bool is_program_name(std::string_view name) {
   return true;
 }
 
+bool is_plain_choice(std::string_view choice) {
+  return !choice.empty() && choice.size() <= 256 && std::all_of(choice.begin(), choice.end(), [](char ch) {
+    const auto u = static_cast<unsigned char>(ch);
+    return u > 0x20 && u != 0x7f && ch != '\'' && ch != '"' && ch != '\\';
+  });
+}
+
 void validate(const Parameter& p, const std::string& field, bool program_names) {
   const auto fail = [&](std::string_view key, const std::string& value, const std::string& allowed) {
     throw std::invalid_argument(fmt::format("{}.{} = {}: {}", field, key, value, allowed));

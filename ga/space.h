@@ -88,6 +88,12 @@ std::string real_step_time_refusal(const std::string& name);
 // parameter (for the paper problem, not theta or rho): unknown key, non-finite or empty range,
 // log scale with lo <= 0, default outside the range, negative σ, a categorical without choices.
 void validate(const Parameter& parameter, const std::string& field, bool program_names = false);
+// A categorical's choice is one word of a program's command line and one cell of
+// evaluations.csv: 1 to 256 printable characters, no blanks, quotes or backslashes
+// (kChoiceRule says so in a refusal).
+bool is_plain_choice(std::string_view choice);
+inline constexpr std::string_view kChoiceRule =
+    "a choice is 1 to 256 printable characters, no blanks, quotes or backslashes";
 // A parameter name an external program may take as --NAME: 1 to 64 letters, digits, '_' and '-',
 // starting with a letter; not seed (which the engine passes) nor a key the run's files write beside
 // the parameters (phase, generation, index, round, fitness, simulations, valid, ...).

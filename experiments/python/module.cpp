@@ -750,17 +750,8 @@ ga::Parameter parameter_of(const std::string& name, const py::handle& entry, con
     for (const py::object& c : items_of(*choices, field + "['choices']", 1, "a list of str")) {
       const std::string item = fmt::format("{}['choices'][{}]", field, p.choices.size());
       const std::string choice = to_text(c, item, "a str");
-      // A space file's rule (ga/config.cpp): a choice is one word of a program's command line and
-      // one cell of evaluations.csv.
-      const bool plain =
-          !choice.empty() && choice.size() <= 256 && std::all_of(choice.begin(), choice.end(), [](char ch) {
-            const auto u = static_cast<unsigned char>(ch);
-            return u > 0x20 && u != 0x7f && ch != '\'' && ch != '"' && ch != '\\';
-          });
-      if (!plain)
-        raise(PyExc_ValueError, fmt::format("{} = {}: a choice is 1 to 256 printable characters, no blanks, quotes "
-                                            "or backslashes",
-                                            item, text_of(c)));
+      if (!ga::is_plain_choice(choice))  // a space file's rule
+        raise(PyExc_ValueError, fmt::format("{} = {}: {}", item, text_of(c), ga::kChoiceRule));
       p.choices.push_back(choice);
     }
     p.lo = 0.0;
