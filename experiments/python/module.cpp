@@ -675,7 +675,6 @@ constexpr const char* kPythonEngine = "python";            // best.json's engine
 
 using ga::Direction;  // fn's direction; the log below holds fn's own values whichever it is
 using ga::to_string;
-double sign_of(Direction d) { return d == Direction::minimize ? -1.0 : 1.0; }
 
 Direction direction_of(const py::handle& value) {
   constexpr std::string_view kDirections = "'maximize' or 'minimize'";
@@ -911,7 +910,7 @@ ga::OptimiseRequest request_of(const Search& s, long long budget) {
 fitness::Evaluation evaluation_of(const fitness::Candidate& candidate, double value, Direction d) {
   fitness::Evaluation e;
   e.candidate = candidate;
-  e.overall.fitness = sign_of(d) * value;
+  e.overall.fitness = ga::oriented(value, d);
   e.overall.trials = 1;
   e.simulations = 1;
   return e;
@@ -977,7 +976,7 @@ fitness::Candidate point_of(const ga::LogEntry& entry, const ga::GaConfig& space
 std::optional<std::size_t> best_of(std::span<const ga::LogEntry> log, Direction d) {
   std::optional<std::size_t> best;
   for (std::size_t i = 0; i < log.size(); ++i)
-    if (log[i].valid && (!best || sign_of(d) * log[i].fitness > sign_of(d) * log[*best].fitness)) best = i;
+    if (log[i].valid && (!best || ga::oriented(log[i].fitness, d) > ga::oriented(log[*best].fitness, d))) best = i;
   return best;
 }
 
@@ -1027,7 +1026,6 @@ py::dict optimize(const py::handle& fn, const py::handle& space, const py::handl
   std::unique_ptr<sim::FileLock> lock;
   if (out) lock = claim_folder(*out, replace, out_arg);  // refused now, not after the run
 
-  const double sign = sign_of(s.direction);
   const ga::Objective objective = [&](std::span<const fitness::Candidate> candidates, std::uint64_t) {
     std::vector<fitness::Evaluation> scored;
     scored.reserve(candidates.size());
@@ -1044,7 +1042,7 @@ py::dict optimize(const py::handle& fn, const py::handle& space, const py::handl
   const ga::OptimiserRun run = s.optimiser.run(objective, request_of(s, budget));
   Record r;
   r.log = run.log;
-  for (ga::LogEntry& e : r.log) e.fitness *= sign;  // fn's own values (an exact negation)
+  for (ga::LogEntry& e : r.log) e.fitness = ga::oriented(e.fitness, s.direction);  // fn's own values (exact)
   r.best = best_of(r.log, s.direction);
   r.stops = run.stops;
   r.budget = budget;
@@ -1121,7 +1119,7 @@ class AskTellObject {
     record_.log.push_back(std::move(e));
     const std::size_t last = record_.log.size() - 1;
     if (!record_.best ||
-        sign_of(search_.direction) * v > sign_of(search_.direction) * record_.log[*record_.best].fitness)
+        ga::oriented(v, search_.direction) > ga::oriented(record_.log[*record_.best].fitness, search_.direction))
       record_.best = last;
     pending_.erase(it);
   }
